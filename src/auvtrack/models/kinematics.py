@@ -1,0 +1,166 @@
+"""Rigid-body kinematics: Euler angles (zyx) and unit quaternions.
+
+NED world frame, body frame forward-starboard-down.  The paper's text says "xyz",
+but its J1 in eq. (3) is Fossen's usual zyx (roll-pitch-yaw) rotation, used here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ControlError
+
+__all__ = [
+    "DEFAULT_PITCH_MARGIN_RAD",
+    "J1",
+    "J2",
+    "J2_inverse",
+    "check_pitch",
+    "euler_rates",
+    "quaternion_from_euler",
+    "euler_from_quaternion",
+    "rotation_from_quaternion",
+    "quaternion_rates",
+    "normalize_quaternion",
+    "skew",
+]
+
+DEFAULT_PITCH_MARGIN_RAD = math.radians(5.0)
+"""Default closest approach of |theta| to 90 deg before J2 is declared singular."""
+
+
+def skew(a) -> np.ndarray:
+    """Cross-product matrix S(a), S(a) b = a x b."""
+    a = np.asarray(a, dtype=float)
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+def J1(eta2) -> np.ndarray:
+    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3).
+
+    Parameters
+    ----------
+    eta2 : (3,) array [rad]
+        Euler angles (phi, theta, psi).
+
+    Returns
+    -------
+    (3, 3) ndarray, eta1_dot = J1 nu1 (eq. (2)).
+    """
+    phi, theta, psi = eta2
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.array([
+        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
+        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
+        [-st, ct * sf, ct * cf],
+    ])
+
+
+def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> None:
+    """Raise :class:`ControlError` when |theta| is within ``margin_rad`` of 90 deg (J2 singular)."""
+    if not math.isfinite(theta) or math.pi / 2 - abs(theta) < margin_rad:
+        raise ControlError(
+            f"pitch theta = {math.degrees(theta):.3f} deg is within {math.degrees(margin_rad):.3g} deg of +/-90 deg, "
+            "where the Euler-angle kinematics J2 (eq. (5)) are singular; keep |theta| smaller or use quaternions")
+
+
+def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
+    """Euler-angle rate matrix J2(eta2), eq. (5): eta2_dot = J2 nu2 (eq. (4)).
+
+    Raises :class:`ControlError` near theta = +/-90 deg (see :func:`check_pitch`).
+    """
+    phi, theta, _ = eta2
+    check_pitch(theta, margin_rad)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, tt = math.cos(theta), math.tan(theta)
+    return np.array([
+        [1.0, sf * tt, cf * tt],
+        [0.0, cf, -sf],
+        [0.0, sf / ct, cf / ct],
+    ])
+
+
+def J2_inverse(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
+    """Inverse of J2 (eq. (5)): nu2 = J2^-1 eta2_dot.  Used in (18)."""
+    phi, theta, _ = eta2
+    check_pitch(theta, margin_rad)
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    return np.array([
+        [1.0, 0.0, -st],
+        [0.0, cf, ct * sf],
+        [0.0, -sf, ct * cf],
+    ])
+
+
+def euler_rates(eta2, nu2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
+    """eta2_dot = J2(eta2) nu2, eq. (4)."""
+    return J2(eta2, margin_rad) @ np.asarray(nu2, dtype=float)
+
+
+def quaternion_from_euler(eta2) -> np.ndarray:
+    """Unit quaternion q = [eta, eps1, eps2, eps3] (scalar first) of Rzyx(phi, theta, psi)."""
+    phi, theta, psi = eta2
+    cf, sf = math.cos(phi / 2), math.sin(phi / 2)
+    ct, st = math.cos(theta / 2), math.sin(theta / 2)
+    cp, sp = math.cos(psi / 2), math.sin(psi / 2)
+    q = np.array([
+        cf * ct * cp + sf * st * sp,
+        sf * ct * cp - cf * st * sp,
+        cf * st * cp + sf * ct * sp,
+        cf * ct * sp - sf * st * cp,
+    ])
+    return q if q[0] >= 0 else -q
+
+
+def rotation_from_quaternion(q) -> np.ndarray:
+    """Rotation matrix R(q) (body to NED) of a unit quaternion [eta, eps1, eps2, eps3]."""
+    q = normalize_quaternion(q)
+    e0, e1, e2, e3 = q
+    return np.array([
+        [1 - 2 * (e2 * e2 + e3 * e3), 2 * (e1 * e2 - e3 * e0), 2 * (e1 * e3 + e2 * e0)],
+        [2 * (e1 * e2 + e3 * e0), 1 - 2 * (e1 * e1 + e3 * e3), 2 * (e2 * e3 - e1 * e0)],
+        [2 * (e1 * e3 - e2 * e0), 2 * (e2 * e3 + e1 * e0), 1 - 2 * (e1 * e1 + e2 * e2)],
+    ])
+
+
+def euler_from_quaternion(q) -> np.ndarray:
+    """Euler angles (phi, theta, psi) [rad] of a unit quaternion (zyx convention)."""
+    R = rotation_from_quaternion(q)
+    phi = math.atan2(R[2, 1], R[2, 2])
+    theta = -math.asin(max(-1.0, min(1.0, R[2, 0])))
+    psi = math.atan2(R[1, 0], R[0, 0])
+    return np.array([phi, theta, psi])
+
+
+def normalize_quaternion(q) -> np.ndarray:
+    """Return q / |q|; raise :class:`ValueError` for a zero or non-finite quaternion."""
+    q = np.asarray(q, dtype=float)
+    n = float(np.linalg.norm(q))
+    if not math.isfinite(n) or n < 1e-12:
+        raise ValueError(f"quaternion {q!r} cannot be normalised")
+    return q / n
+
+
+def quaternion_rates(q, nu2, *, gain: float = 0.0) -> np.ndarray:
+    """Unit-quaternion kinematics q_dot = T_q(q) nu2 (Fossen 2011, eq. (2.61)).
+
+    With ``gain > 0`` the term ``gain/2 (1 - q.q) q`` is added, which keeps |q| = 1
+    under numerical integration (Fossen's normalisation feedback).  No singularity.
+    """
+    q = np.asarray(q, dtype=float)
+    e0, e1, e2, e3 = q
+    T = 0.5 * np.array([
+        [-e1, -e2, -e3],
+        [e0, -e3, e2],
+        [e3, e0, -e1],
+        [-e2, e1, e0],
+    ])
+    qd = T @ np.asarray(nu2, dtype=float)
+    if gain:
+        qd = qd + 0.5 * gain * (1.0 - q @ q) * q
+    return qd

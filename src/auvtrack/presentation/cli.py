@@ -1,0 +1,78 @@
+"""The ``auvtrack`` command line (click).  One module per subcommand in :mod:`.commands`.
+
+Exit codes: 0 ok; 1 a run failed or diverged; 2 bad input (one line on stderr,
+``auvtrack: error: <message>``, no traceback, no partial output file).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+from ..errors import AuvtrackError
+
+__all__ = ["main", "cli", "SUBCOMMANDS", "EXIT_OK", "EXIT_RUN_FAILED", "EXIT_BAD_INPUT"]
+
+EXIT_OK = 0
+EXIT_RUN_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+# name -> module under auvtrack.presentation.commands exposing a click command `command`
+SUBCOMMANDS = ("plan", "simulate", "reproduce", "analyze", "campaign", "report", "model")
+
+
+class _LazyGroup(click.Group):
+    def list_commands(self, ctx):
+        return [n for n in SUBCOMMANDS if importlib.util.find_spec(f"{__package__}.commands.{n}") is not None]
+
+    def get_command(self, ctx, name):
+        if name not in SUBCOMMANDS:
+            return None
+        try:
+            mod = importlib.import_module(f"{__package__}.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__package__}.commands.{name}":
+                return None
+            raise
+        return mod.command
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="auvtrack")
+def cli():
+    """auvtrack: 3-D trajectory planning and backstepping tracking control of underactuated AUVs.
+
+    \b
+    Example:
+      auvtrack reproduce --out results/    # the paper's Section IV
+    """
+
+
+def fail(message: str) -> None:
+    """Print the one-line user error and exit with code 2."""
+    click.echo(f"auvtrack: error: {message}", err=True)
+    sys.exit(EXIT_BAD_INPUT)
+
+
+def main(argv=None) -> None:
+    """Console entry point: user mistakes become one line and exit code 2."""
+    try:
+        cli.main(args=argv, prog_name="auvtrack", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("auvtrack: aborted", err=True)
+        sys.exit(130)
+    except click.UsageError as exc:
+        msg = exc.format_message().replace("\n", " ")
+        click.echo(f"auvtrack: error: {msg}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except click.ClickException as exc:
+        click.echo(f"auvtrack: error: {exc.format_message()}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except AuvtrackError as exc:
+        click.echo(f"auvtrack: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    sys.exit(EXIT_OK)

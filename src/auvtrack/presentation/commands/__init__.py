@@ -1,0 +1,3 @@
+"""One module per ``auvtrack`` subcommand; each exposes a click command named ``command``."""
+
+__all__: list[str] = []

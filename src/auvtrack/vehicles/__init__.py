@@ -1,0 +1,21 @@
+"""Vehicle parameters: shipped TOML data files loaded into frozen, typed objects."""
+
+from ._coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
+from ._params import (
+    Actuators,
+    CrossFlow,
+    Environment,
+    Propulsion,
+    RigidBody,
+    Vehicle,
+    builtin_vehicles,
+    load_environment,
+    load_vehicle,
+    vehicle_from_dict,
+)
+
+__all__ = [
+    "Actuators", "CrossFlow", "Environment", "Propulsion", "RigidBody", "Vehicle",
+    "builtin_vehicles", "load_environment", "load_vehicle", "vehicle_from_dict",
+    "KNOWN_COEFFICIENTS", "PAPER_MODEL_COEFFICIENTS",
+]
