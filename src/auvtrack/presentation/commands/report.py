@@ -1,0 +1,37 @@
+"""``auvtrack report DIR``: write the interactive HTML report of a run directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+__all__ = ["command"]
+
+
+@click.command("report")
+@click.argument("run_dir", type=click.Path(path_type=Path))
+@click.option("--out", "-o", type=click.Path(path_type=Path), default=None,
+              help="Output HTML file [default: RUN_DIR/report.html].")
+@click.option("--max-points", type=click.IntRange(min=4), default=3000, show_default=True,
+              help="Maximum samples per plotted trace (long series are min/max decimated).")
+@click.option("--glyph-interval", "glyph_interval_s", type=click.FloatRange(min=0.0, min_open=True),
+              default=None, help="Seconds between attitude glyphs on the 3-D paths [default: ~40 glyphs].")
+def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: float | None) -> None:
+    """Write a self-contained interactive HTML report of RUN_DIR.
+
+    RUN_DIR holds one sub-directory per variant with timeseries.csv and
+    summary.json (as written by `auvtrack reproduce`).  The report embeds
+    plotly.js and opens offline: 3-D paths with attitude glyphs, synchronised
+    error/input/V3 plots, the paper's claims per variant, settings and
+    provenance.
+
+    \b
+    Example:
+      auvtrack reproduce --out results/
+      auvtrack report results/            # writes results/report.html
+    """
+    from ..report import write_report
+
+    path = write_report(run_dir, out=out, max_points=max_points, glyph_interval_s=glyph_interval_s)
+    click.echo(f"wrote {path}")
