@@ -1,0 +1,134 @@
+"""Closed-loop simulation kernels: controller sampled once per step (zero-order hold), fin
+saturation and rate limit, RK4 plant step, run-status checks, optional decimated storage.
+
+Status codes (see ``simulation.result.Status``): 0 ok, 1 diverged, 2 singular_attitude,
+3 surge_too_low, 4 nonfinite.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .backstepping import backstepping_control
+from .paper import rk4_step_paper
+
+__all__ = ["closed_loop_paper", "closed_loop_paper_batch", "N_RUN_STATS",
+           "STAT_MAX_POS_ERR", "STAT_RUDDER_SAT", "STAT_STERN_SAT"]
+
+ST_OK = 0
+ST_DIVERGED = 1
+ST_SINGULAR = 2
+ST_SURGE = 3
+ST_NONFINITE = 4
+
+# per-run statistics accumulated on every step (also when only decimated samples are stored)
+STAT_MAX_POS_ERR = 0   # max |eta1 - eta1_R| [m]
+STAT_RUDDER_SAT = 1    # steps with |delta_r_cmd| > limit
+STAT_STERN_SAT = 2     # steps with |delta_s_cmd| > limit
+N_RUN_STATS = 3
+
+
+@njit(cache=True)
+def _check(x, ref, pitch_limit, min_surge, diverge_m):
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return ST_NONFINITE, 0.0
+    ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
+    e = math.sqrt(ex * ex + ey * ey + ez * ez)
+    if e > diverge_m:
+        return ST_DIVERGED, e
+    if abs(x[10]) > pitch_limit:
+        return ST_SINGULAR, e
+    if x[0] < min_surge:
+        return ST_SURGE, e
+    return ST_OK, e
+
+
+@njit(cache=True)
+def _apply_fins(cmd, prev, fin_limit, max_step, first, out):
+    """Saturate delta_r, delta_s, delta_b of ``cmd`` to +/- fin_limit and limit each change to max_step."""
+    out[0] = cmd[0]
+    for i in range(1, 4):
+        d = min(max(cmd[i], -fin_limit), fin_limit)
+        if max_step > 0.0 and not first:
+            d = min(max(d, prev[i] - max_step), prev[i] + max_step)
+        out[i] = d
+
+
+@njit(cache=True)
+def _closed_loop_core(x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+                      fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
+                      out_x, out_u, out_ucmd, out_V3, stats):
+    k1 = np.empty(12); k2 = np.empty(12); k3 = np.empty(12); k4 = np.empty(12); xt = np.empty(12)
+    xa = x0.copy(); xb = np.empty(12)
+    cmd = np.empty(4); tau = np.zeros(4); prev = np.zeros(4)
+    max_step = fin_rate_limit * dt
+    for i in range(stats.shape[0]):
+        stats[i] = 0.0
+    status = ST_OK
+    k = 0
+    while True:
+        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
+        if e > stats[STAT_MAX_POS_ERR]:
+            stats[STAT_MAX_POS_ERR] = e
+        V3 = np.nan
+        if status == ST_OK:
+            V3 = backstepping_control(xa, ref[k], ref_dot[k], cparams, gains, variant, cmd)
+            for i in range(4):
+                if not math.isfinite(cmd[i]):
+                    status = ST_SURGE if xa[0] < 10.0 * min_surge else ST_NONFINITE
+            if status == ST_OK:
+                _apply_fins(cmd, prev, fin_limit, max_step, k == 0, tau)
+                if abs(cmd[1]) > fin_limit:
+                    stats[STAT_RUDDER_SAT] += 1.0
+                if abs(cmd[2]) > fin_limit:
+                    stats[STAT_STERN_SAT] += 1.0
+        if k % save_every == 0:
+            j = k // save_every
+            out_x[j, :] = xa
+            out_u[j, :] = tau if status == ST_OK else np.nan
+            out_ucmd[j, :] = cmd if status == ST_OK else np.nan
+            out_V3[j] = V3
+        if status != ST_OK or k == n_steps:
+            break
+        rk4_step_paper(xa, tau, P, dt, k1, k2, k3, k4, xt, xb)
+        for i in range(4):
+            prev[i] = tau[i]
+        xa, xb = xb, xa
+        k += 1
+    return status, k
+
+
+@njit(cache=True)
+def closed_loop_paper(x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+                      fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
+                      out_x, out_u, out_ucmd, out_V3, stats):
+    """One closed-loop run of model (6) with the backstepping controller, every sample stored.
+
+    ref, ref_dot : (n_steps + 1, 12) reference and its time derivative on the grid t_k = k dt.
+    out_x (n_steps+1, 12), out_u / out_ucmd (n_steps+1, 4), out_V3 (n_steps+1,), stats (N_RUN_STATS,).
+    Returns (status, k_last): rows 0..k_last hold data; the run stopped at sample k_last.
+    """
+    return _closed_loop_core(x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+                             fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, 1,
+                             out_x, out_u, out_ucmd, out_V3, stats)
+
+
+@njit(cache=True, parallel=True)
+def closed_loop_paper_batch(x0, ref, ref_dot, ref_index, P, cparams, gains, variant, dt, n_steps,
+                            fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
+                            out_x, out_u, out_ucmd, out_V3, out_stats, out_status, out_last):
+    """B closed-loop runs in parallel (prange).  x0 (B,12); ref/ref_dot (R, n_steps+1, 12) with
+    ``ref_index (B,)`` choosing each run's reference; P, cparams (B, n_p); gains (B, n_g);
+    outputs decimated by ``save_every``: out_x (B, M, 12) etc. with M = n_steps // save_every + 1."""
+    B = x0.shape[0]
+    for b in prange(B):
+        r = ref_index[b]
+        st, last = _closed_loop_core(x0[b], ref[r], ref_dot[r], P[b], cparams[b], gains[b], variant, dt,
+                                     n_steps, fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
+                                     save_every, out_x[b], out_u[b], out_ucmd[b], out_V3[b], out_stats[b])
+        out_status[b] = st
+        out_last[b] = last

@@ -1,0 +1,326 @@
+"""The simulator: fixed-step RK4 with zero-order-hold inputs (the controller is sampled once per
+step), fin saturation and rate limit, run statuses, numba or numpy backend, and batches.
+
+An adaptive scipy integrator (:func:`integrate_adaptive`) is provided for cross-checks.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .._version import __version__
+from ..errors import ConfigError, SimulationError
+from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
+from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, pack_paper_params, paper_rhs
+from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .result import SimulationResult, Status
+
+__all__ = ["simulate", "integrate_adaptive", "sample_reference", "check_initial_state",
+           "DEFAULT_MIN_SURGE_M_S", "DEFAULT_DIVERGENCE_M"]
+
+DEFAULT_MIN_SURGE_M_S = 0.05
+"""Closed loop stops with ``surge_too_low`` below this surge speed (the laws divide by u^2)."""
+DEFAULT_DIVERGENCE_M = 1000.0
+"""Closed loop stops with ``diverged`` when the position error exceeds this [m]."""
+
+_MESSAGES = {
+    Status.DIVERGED: "position error {e:.3g} m exceeded {lim:.3g} m at t = {t:.3f} s",
+    Status.SINGULAR_ATTITUDE: "|theta| = {th:.2f} deg came within {mg:.2f} deg of 90 deg at t = {t:.3f} s "
+                              "(Euler kinematics singular)",
+    Status.SURGE_TOO_LOW: "surge speed u = {u:.4g} m/s fell below {us:.3g} m/s at t = {t:.3f} s "
+                          "(the control law divides by u^2)",
+    Status.NONFINITE: "the state or the control became non-finite at t = {t:.3f} s; the run stops there",
+}
+
+
+def _status_message(status: Status, t: float, x: np.ndarray, ref, limits) -> str:
+    if status is Status.OK:
+        return ""
+    e = float(np.linalg.norm(x[6:9] - ref[6:9])) if ref is not None else float("nan")
+    return _MESSAGES[status].format(t=t, e=e, lim=limits["divergence_m"], th=math.degrees(abs(x[10])),
+                                    mg=math.degrees(limits["pitch_margin_rad"]), u=x[0],
+                                    us=limits["min_surge_m_s"])
+
+
+def check_initial_state(x0, *, closed_loop: bool, pitch_margin_rad: float, min_surge_m_s: float) -> np.ndarray:
+    """Validate an initial state (12,): finite, |theta| away from 90 deg, u above the minimum (closed loop)."""
+    x0 = np.array(x0, dtype=np.float64)
+    if x0.shape != (N_STATES,):
+        raise ConfigError(f"initial_state must have 12 entries {STATE_LABELS}, got shape {x0.shape}")
+    bad = [STATE_LABELS[i] for i in range(N_STATES) if not math.isfinite(x0[i])]
+    if bad:
+        raise ConfigError(f"initial_state has non-finite {', '.join(bad)}; give finite numbers (SI, rad)")
+    if math.pi / 2 - abs(x0[10]) < pitch_margin_rad:
+        raise ConfigError(f"initial theta = {math.degrees(x0[10]):.3f} deg is within "
+                          f"{math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg (Euler kinematics singular); "
+                          "start with a smaller pitch")
+    if closed_loop and x0[0] < min_surge_m_s:
+        raise ConfigError(f"initial surge speed u = {x0[0]:.4g} m/s is below {min_surge_m_s} m/s: the "
+                          "tracking laws (13)-(15) divide by u^2; start the vehicle moving forward")
+    return x0
+
+
+def sample_reference(reference, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reference state and its derivative on the grid ``t``: (N, 12), (N, 12)."""
+    rt = np.asarray(reference.t)
+    n = len(t)
+    if len(rt) >= n and np.allclose(rt[:n], t, rtol=0.0, atol=1e-9):
+        return (np.ascontiguousarray(reference.state[:n], dtype=np.float64),
+                np.ascontiguousarray(reference.state_dot[:n], dtype=np.float64))
+    if t[-1] > rt[-1] + 1e-9:
+        raise ConfigError(f"the reference ends at t = {rt[-1]:.6g} s, before the simulation end "
+                          f"{t[-1]:.6g} s; plan a longer reference or shorten the duration")
+    ref = np.empty((n, 12)); ref_dot = np.empty((n, 12))
+    for k, tk in enumerate(t):
+        s, sd, _ = reference.at(float(tk))
+        ref[k] = s; ref_dot[k] = sd
+    return ref, ref_dot
+
+
+def _grid(duration: float, dt: float) -> tuple[np.ndarray, int]:
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ConfigError(f"duration must be a finite number of seconds > 0, got {duration!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1.0):
+        raise ConfigError(f"dt must be in (0, 1] s, got {dt!r}")
+    n = int(round(duration / dt))
+    if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
+        raise ConfigError(f"duration {duration} s is not a whole number of steps of dt = {dt} s")
+    if n > 50_000_000:
+        raise ConfigError(f"{n} steps is too many; increase dt or shorten the duration")
+    return np.arange(n + 1) * dt, n
+
+
+def _inputs_array(inputs, t: np.ndarray) -> np.ndarray:
+    n = len(t) - 1
+    if callable(inputs):
+        arr = np.array([np.asarray(inputs(float(tk)), dtype=float) for tk in t[:-1]])
+    else:
+        arr = np.asarray(inputs, dtype=float)
+        if arr.shape == (4,):
+            arr = np.tile(arr, (n, 1))
+    if arr.shape != (n, 4):
+        raise ConfigError(f"inputs must be (4,) constant [T, delta_r, delta_s, delta_b], ({n}, 4) per step, "
+                          f"or a callable t -> (4,); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError("inputs contain NaN or inf")
+    return np.ascontiguousarray(arr)
+
+
+def _saturate_open_loop(arr: np.ndarray, fin_limit: float, fin_rate: float, dt: float) -> np.ndarray:
+    out = arr.copy()
+    out[:, 1:] = np.clip(out[:, 1:], -fin_limit, fin_limit)
+    if fin_rate > 0:
+        step = fin_rate * dt
+        for k in range(1, len(out)):
+            out[k, 1:] = np.clip(out[k, 1:], out[k - 1, 1:] - step, out[k - 1, 1:] + step)
+    return out
+
+
+def _numpy_rk4(f, x, dt):
+    k1 = f(x)
+    k2 = f(x + 0.5 * dt * k1)
+    k3 = f(x + 0.5 * dt * k2)
+    k4 = f(x + dt * k3)
+    return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "paper",
+             vehicle: Vehicle | None = None, environment: Environment | None = None,
+             controller=None, reference=None, inputs=None,
+             fin_limit_rad: float | None = None, fin_rate_limit_rad_s: float | None = None,
+             pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+             min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S, divergence_m: float = DEFAULT_DIVERGENCE_M,
+             backend: str = "numba", raise_on_failure: bool = True) -> SimulationResult:
+    """Simulate one vehicle with fixed-step RK4 and zero-order-hold inputs.
+
+    Either open loop (``inputs``) or closed loop (``controller`` and ``reference``).
+
+    Parameters
+    ----------
+    initial_state : (12,) array
+        ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad], NED.
+    duration, dt : float [s]
+        Horizon (a whole number of steps) and step; the controller is sampled once per step.
+    plant : {"paper"}
+        Model (6).  (The full NPS AUV II plant is selected with ``plant="full"`` where available.)
+    vehicle, environment
+        Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
+    controller
+        A controller object exposing ``kernel_arguments() -> (cparams, gains, variant)`` and the
+        numpy twin ``control(x, ref, ref_dot) -> (tau_cmd (4,), V3)``.
+    reference
+        A :class:`auvtrack.planning.Reference` (anything with ``t``, ``state``, ``state_dot``, ``at``).
+    inputs
+        Open loop: (4,) constant ``[T, delta_r, delta_s, delta_b]``, (n_steps, 4), or callable t -> (4,).
+    fin_limit_rad, fin_rate_limit_rad_s
+        Fin saturation and rate limit (default: the vehicle's ``[actuators]``; rate 0 = none).
+    pitch_margin_rad, min_surge_m_s, divergence_m
+        Run-status limits.
+    backend : {"numba", "numpy"}
+        Compiled kernels or their pure-numpy twins (identical to ~1e-12).
+    raise_on_failure : bool
+        Raise :class:`SimulationError` (carrying the partial result) when the run does not end OK.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if plant not in ("paper", "full"):
+        _bad_plant(plant)
+    if plant == "full":
+        from .full import simulate_full  # the full NPS AUV II plant lives in its own module
+        return simulate_full(initial_state, duration=duration, dt=dt, vehicle=vehicle,
+                             environment=environment, controller=controller, reference=reference,
+                             inputs=inputs, fin_limit_rad=fin_limit_rad,
+                             fin_rate_limit_rad_s=fin_rate_limit_rad_s, pitch_margin_rad=pitch_margin_rad,
+                             min_surge_m_s=min_surge_m_s, divergence_m=divergence_m, backend=backend,
+                             raise_on_failure=raise_on_failure)
+    if backend not in ("numba", "numpy"):
+        raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
+    closed = controller is not None
+    if closed == (inputs is not None):
+        raise ConfigError("give either inputs (open loop) or controller and reference (closed loop)")
+    if closed and reference is None:
+        raise ConfigError("a controller needs a reference to track (see auvtrack.planning.plan)")
+    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
+    environment = environment or load_environment(vehicle.default_environment)
+    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
+    fin_rate = vehicle.actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
+    if not (0 < fin_limit <= math.pi / 2):
+        raise ConfigError(f"fin limit must be in (0, 90] deg, got {math.degrees(fin_limit):.4g} deg")
+    if fin_rate < 0:
+        raise ConfigError("fin rate limit must be >= 0 (0 = no limit)")
+    x0 = check_initial_state(initial_state, closed_loop=closed, pitch_margin_rad=pitch_margin_rad,
+                             min_surge_m_s=min_surge_m_s)
+    t, n = _grid(duration, dt)
+    P = pack_paper_params(vehicle, environment)
+    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
+    pitch_limit = math.pi / 2 - pitch_margin_rad
+    wall0 = time.perf_counter()
+    ref = ref_dot = u_cmd = V3 = None
+    stats: dict[str, Any] = {}
+    if closed:
+        ref, ref_dot = sample_reference(reference, t)
+        X = np.full((n + 1, 12), np.nan); U = np.full((n + 1, 4), np.nan)
+        u_cmd = np.full((n + 1, 4), np.nan); V3 = np.full(n + 1, np.nan)
+        if backend == "numba":
+            from ._kernels.loop import N_RUN_STATS, closed_loop_paper
+            cparams, gains, variant = controller.kernel_arguments()
+            st = np.zeros(N_RUN_STATS)
+            code, last = closed_loop_paper(x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
+                                           fin_limit, fin_rate, pitch_limit, min_surge_m_s, divergence_m,
+                                           X, U, u_cmd, V3, st)
+            status = Status.from_code(code)
+            stats.update(max_position_error_m=float(st[0]), rudder_saturated_steps=int(st[1]),
+                         stern_saturated_steps=int(st[2]))
+        else:
+            status, last = _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate,
+                                              pitch_limit, min_surge_m_s, divergence_m, X, U, u_cmd, V3, stats)
+    else:
+        tau = _saturate_open_loop(_inputs_array(inputs, t), fin_limit, fin_rate, dt)
+        X = np.full((n + 1, 12), np.nan)
+        if backend == "numba":
+            from ._kernels.paper import open_loop_paper
+            last = int(open_loop_paper(x0, tau, P, float(dt), n, X))
+        else:
+            X[0] = x0
+            last = n
+            for k in range(n):
+                X[k + 1] = _numpy_rk4(lambda x: paper_rhs(0.0, x, tau[k], P), X[k], dt)
+                if not np.all(np.isfinite(X[k + 1])):
+                    last = k
+                    break
+        status = Status.OK if last == n else Status.NONFINITE
+        U = np.vstack([tau, tau[-1:]])
+    wall = time.perf_counter() - wall0
+    keep = slice(0, last + 1)
+    # drop a trailing non-finite row (the run stops *at* the step that went non-finite)
+    msg = _status_message(status, float(t[last]), X[last], None if ref is None else ref[last], limits)
+    stats.update(steps=int(last), wall_time_s=wall)
+    result = SimulationResult(
+        status=status, message=msg, t=t[keep], x=X[keep], u=U[keep],
+        u_cmd=None if u_cmd is None else u_cmd[keep], lyapunov=None if V3 is None else V3[keep],
+        reference=None if ref is None else ref[keep], state_labels=STATE_LABELS, input_labels=INPUT_LABELS,
+        stats=stats,
+        metadata=dict(plant="paper", vehicle=vehicle.name, environment=environment.name,
+                      density_kg_m3=environment.density_kg_m3, dt=float(dt), duration=float(duration),
+                      fin_limit_rad=fin_limit, fin_rate_limit_rad_s=fin_rate, backend=backend,
+                      controller=None if controller is None else getattr(controller, "name", type(controller).__name__),
+                      version=__version__),
+    )
+    if raise_on_failure and not result.ok:
+        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
+    return result
+
+
+def _bad_plant(plant):
+    raise ConfigError(f"unknown plant {plant!r}; choose 'paper' (model (6)) or 'full' (NPS AUV II, MSS npsauv.m)")
+
+
+def _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate, pitch_limit,
+                       min_surge, divergence_m, X, U, u_cmd, V3, stats):
+    """Pure-numpy twin of ``_kernels.loop.closed_loop_paper`` (same order of operations)."""
+    x = x0.copy()
+    prev = np.zeros(4)
+    step = fin_rate * dt
+    max_e = 0.0; rud = 0; stern = 0
+    status = Status.OK
+    k = 0
+    while True:
+        if not np.all(np.isfinite(x)):
+            status = Status.NONFINITE
+        e = float(np.sqrt(np.sum((x[6:9] - ref[k, 6:9]) ** 2))) if status is Status.OK else 0.0
+        max_e = max(max_e, e)
+        if status is Status.OK:
+            if e > divergence_m:
+                status = Status.DIVERGED
+            elif abs(x[10]) > pitch_limit:
+                status = Status.SINGULAR_ATTITUDE
+            elif x[0] < min_surge:
+                status = Status.SURGE_TOO_LOW
+        X[k] = x
+        if status is Status.OK:
+            cmd, v3 = controller.control(x, ref[k], ref_dot[k])
+            cmd = np.asarray(cmd, dtype=float)
+            if not np.all(np.isfinite(cmd)):
+                status = Status.SURGE_TOO_LOW if x[0] < 10 * min_surge else Status.NONFINITE
+            else:
+                tau = cmd.copy()
+                tau[1:] = np.clip(cmd[1:], -fin_limit, fin_limit)
+                if step > 0 and k > 0:
+                    tau[1:] = np.clip(tau[1:], prev[1:] - step, prev[1:] + step)
+                rud += abs(cmd[1]) > fin_limit
+                stern += abs(cmd[2]) > fin_limit
+                U[k] = tau; u_cmd[k] = cmd; V3[k] = v3
+        if status is not Status.OK or k == n:
+            break
+        x = _numpy_rk4(lambda s: paper_rhs(0.0, s, tau, P), x, dt)
+        prev = tau
+        k += 1
+    stats.update(max_position_error_m=max_e, rudder_saturated_steps=int(rud), stern_saturated_steps=int(stern))
+    return status, k
+
+
+def integrate_adaptive(initial_state, *, duration: float, inputs: Callable[[float], np.ndarray],
+                       vehicle: Vehicle | None = None, environment: Environment | None = None,
+                       t_eval=None, rtol: float = 1e-11, atol: float = 1e-12, method: str = "DOP853"):
+    """Reference integrator for cross-checks: scipy ``solve_ivp`` on model (6), open loop.
+
+    ``inputs(t) -> (4,)`` is evaluated continuously (no hold).  Returns the scipy solution.
+    """
+    from scipy.integrate import solve_ivp
+    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
+    environment = environment or load_environment(vehicle.default_environment)
+    P = pack_paper_params(vehicle, environment)
+    x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD,
+                             min_surge_m_s=0.0)
+    sol = solve_ivp(lambda tt, x: paper_rhs(tt, x, np.asarray(inputs(tt), dtype=float), P), (0.0, duration),
+                    x0, method=method, rtol=rtol, atol=atol, t_eval=t_eval, dense_output=t_eval is None)
+    if not sol.success:
+        raise SimulationError(f"adaptive integration failed: {sol.message}")
+    return sol
