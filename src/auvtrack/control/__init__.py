@@ -1,0 +1,8 @@
+"""Controllers: the backstepping tracking law of Sec. III, its gains and parameter set."""
+
+from .backstepping import VARIANTS, BacksteppingController, backstepping_law, variant_code
+from .gains import BacksteppingGains, load_gains, pack_gains
+from .perturb import ParameterError, perturb_vehicle
+
+__all__ = ["VARIANTS", "BacksteppingController", "backstepping_law", "variant_code",
+           "BacksteppingGains", "load_gains", "pack_gains", "ParameterError", "perturb_vehicle"]

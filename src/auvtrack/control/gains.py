@@ -1,0 +1,144 @@
+"""Backstepping gains (Sec. III-IV) as a frozen dataclass, its TOML loader and the flat packer.
+
+The packed layout (index constants ``G_*``) is what the numba kernel
+:func:`auvtrack.simulation._kernels.backstepping.backstepping_control` reads.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..vehicles._toml import TableReader, read_toml
+
+__all__ = [
+    "BacksteppingGains",
+    "load_gains",
+    "pack_gains",
+    "GAIN_LABELS",
+    "N_GAINS",
+    "G_K", "G_K1", "G_K2", "G_K3", "G_CZU1", "G_CZU3", "G_CZQ1", "G_CZQ3", "G_CZR1", "G_CZR3",
+    "G_CP", "G_CQ", "G_CR", "G_MIN_SURGE", "G_COS_THETA_MIN", "G_FIN_LIMIT",
+]
+
+GAIN_LABELS: tuple[str, ...] = (
+    "k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3",
+    "c_p", "c_q", "c_r", "min_surge_m_s", "cos_theta_min", "fin_limit_rad",
+)
+(G_K, G_K1, G_K2, G_K3, G_CZU1, G_CZU3, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3,
+ G_CP, G_CQ, G_CR, G_MIN_SURGE, G_COS_THETA_MIN, G_FIN_LIMIT) = range(len(GAIN_LABELS))
+N_GAINS = len(GAIN_LABELS)
+
+_GAIN_KEYS = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BacksteppingGains:
+    """Gains of the backstepping law and the controller's validity limits.
+
+    Attributes
+    ----------
+    k, k1 : float [1/s]
+        K = diag(k), K1 = diag(k1) of the position virtual control (21).
+    k2, k3 : float [1/s]
+        K2, K3 of the attitude virtual control (18).
+    c_zu1, c_zu3 : float
+        Surge error gains of (28) [1/s], [s/m^2].
+    c_zq1, c_zq3, c_zr1, c_zr3 : float
+        Pitch / yaw rate error gains of (47), (48).
+    c_p : float
+        Roll-through-surge gain of (20).
+    c_q, c_r : float
+        Heave-through-pitch-rate (32) and sway-through-yaw-rate (33) gains.
+    min_surge_m_s : float [m/s]
+        Below |u| < min_surge_m_s the law (division by u^2 in (14), (15)) is not evaluated: NaN.
+    pitch_margin_deg : float [deg]
+        Closest approach of |theta| to 90 deg (J2^-1 of (18)) before the law returns NaN.
+    fin_limit_deg : float [deg]
+        Fin saturation applied by the simulator loop (the kernel is unsaturated).
+    source : str
+    """
+
+    k: float = 3.0
+    k1: float = 3.0
+    k2: float = 2.0
+    k3: float = 2.0
+    c_zu1: float = 3.0
+    c_zu3: float = 1.0
+    c_zq1: float = 2.0
+    c_zq3: float = 1.0
+    c_zr1: float = 1.0
+    c_zr3: float = 1.0
+    c_p: float = 0.05
+    c_q: float = 0.1
+    c_r: float = 0.05
+    min_surge_m_s: float = 0.2
+    pitch_margin_deg: float = 5.0
+    fin_limit_deg: float = 30.0
+    source: str = "Repoulias & Papadopoulos, Sec. IV"
+
+    def __post_init__(self):
+        for name in _GAIN_KEYS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:
+                raise ConfigError(f"gain {name} must be a finite number > 0 (the paper requires positive gains), "
+                                  f"got {value!r}")
+        if not (math.isfinite(self.min_surge_m_s) and self.min_surge_m_s > 0.0):
+            raise ConfigError(f"min_surge_m_s must be > 0 m/s (the law divides by u^2), got {self.min_surge_m_s!r}")
+        if not (0.0 < self.pitch_margin_deg < 90.0):
+            raise ConfigError(f"pitch_margin_deg must be in (0, 90) deg, got {self.pitch_margin_deg!r}")
+        if not (0.0 < self.fin_limit_deg <= 90.0):
+            raise ConfigError(f"fin_limit_deg must be in (0, 90] deg, got {self.fin_limit_deg!r}")
+
+    @property
+    def fin_limit_rad(self) -> float:
+        return math.radians(self.fin_limit_deg)
+
+
+def pack_gains(gains: BacksteppingGains) -> np.ndarray:
+    """Flat read-only float64 vector in the :data:`GAIN_LABELS` layout (for the numba kernel)."""
+    g = np.array([
+        gains.k, gains.k1, gains.k2, gains.k3, gains.c_zu1, gains.c_zu3, gains.c_zq1, gains.c_zq3,
+        gains.c_zr1, gains.c_zr3, gains.c_p, gains.c_q, gains.c_r, gains.min_surge_m_s,
+        math.cos(math.radians(90.0 - gains.pitch_margin_deg)), math.radians(gains.fin_limit_deg),
+    ], dtype=np.float64)
+    g.flags.writeable = False
+    return g
+
+
+def load_gains(path: str | Path | None = None) -> BacksteppingGains:
+    """Read a gains TOML file (default: the paper's, ``control/data/paper_gains.toml``).
+
+    Tables ``[gains]`` (every gain of :class:`BacksteppingGains`, ``source``) and ``[limits]``
+    (``min_surge_m_s``, ``pitch_margin_deg``, ``fin_limit_deg``, ``source``).  Unknown keys are rejected.
+    """
+    if path is None:
+        ref = resources.files("auvtrack.control.data").joinpath("paper_gains.toml")
+        with resources.as_file(ref) as p:
+            data, where = read_toml(p), "paper_gains.toml"
+    else:
+        data, where = read_toml(path), str(path)
+    top = TableReader(data, where)
+    tg = top.table("gains")
+    values = {name: tg.float(name, positive=True) for name in _GAIN_KEYS}
+    source = tg.str("source", "")
+    tg.finish()
+    tl = top.table("limits", None)
+    limits = dict(
+        min_surge_m_s=tl.float("min_surge_m_s", 0.2, positive=True, unit="m/s"),
+        pitch_margin_deg=tl.float("pitch_margin_deg", 5.0, positive=True, hi=89.0, unit="deg"),
+        fin_limit_deg=tl.float("fin_limit_deg", 30.0, positive=True, hi=90.0, unit="deg"),
+    )
+    tl.str("source", "")
+    tl.finish()
+    top.finish()
+    return BacksteppingGains(**values, **limits, source=source)
+
+
+def _field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(BacksteppingGains))
