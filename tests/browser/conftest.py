@@ -62,7 +62,7 @@ def write_variant(directory, name: str, cols: dict, *, holds: bool) -> None:
         "rudder_saturated_fraction": float(np.mean(np.abs(cols["delta_r_cmd"]) > FIN_LIMIT_RAD)),
         "claims": [
             {"claim": "position error < 5 mm after 15 s", "paper": 0.005,
-             "measured": float(pos_err[t > 15].max()), "holds": holds},
+             "measured": float(pos_err[t >= min(15.0, t[-1])].max()), "holds": holds},
             {"claim": "Euler error ~0.3 deg after 15 s", "paper": 0.3, "measured": 0.28, "holds": holds},
             {"claim": "rudder reaches its limit", "paper": True, "measured": True, "holds": True},
             {"claim": f"only in {name}", "paper": "-", "measured": None, "holds": None},
@@ -97,3 +97,9 @@ def report_path(run_dir, tmp_path_factory):
     from auvtrack.presentation.report import write_report
 
     return write_report(run_dir, out=tmp_path_factory.mktemp("rendered") / "report.html")
+
+
+@pytest.fixture
+def make_run():
+    """The factory :func:`make_run_dir` (root, *, duration_s, dt) -> root."""
+    return make_run_dir
