@@ -1,0 +1,45 @@
+"""Importing auvtrack (and its computational subpackages) does not pull in plotting or dask."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ("matplotlib", "plotly", "dask")
+ALWAYS = ("auvtrack", "auvtrack.models", "auvtrack.vehicles")
+IF_PRESENT = ("auvtrack.planning", "auvtrack.simulation", "auvtrack.control",
+              "auvtrack.presentation.cli", "auvtrack.presentation.commands.report",
+              "auvtrack.presentation.report")
+
+
+def _is_regular_package(name: str) -> bool:
+    """True if ``name`` exists as a module or a package with __init__.py (not a bare directory)."""
+    try:
+        spec = importlib.util.find_spec(name)
+    except ModuleNotFoundError:
+        return False
+    return spec is not None and spec.origin is not None
+
+
+MODULES = ALWAYS + tuple(m for m in IF_PRESENT if _is_regular_package(m))
+
+
+def _heavy_after_import(module: str) -> list[str]:
+    code = (f"import sys, {module}\n"
+            f"print(' '.join(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r}))))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr
+    return result.stdout.split()
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_import_is_light(module):
+    assert _heavy_after_import(module) == []
+
+
+def test_the_check_detects_a_heavy_import():
+    # guards against the subprocess check silently passing
+    assert _heavy_after_import("plotly") == ["plotly"]
