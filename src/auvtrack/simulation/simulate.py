@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..errors import ConfigError, SimulationError
+from ..errors import ConfigError, ControlError, SimulationError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, pack_paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .result import SimulationResult, Status
 
-__all__ = ["simulate", "integrate_adaptive", "sample_reference", "check_initial_state",
+__all__ = ["simulate", "integrate_adaptive", "sample_reference", "check_initial_state", "controller_kernel_arguments",
            "DEFAULT_MIN_SURGE_M_S", "DEFAULT_DIVERGENCE_M"]
 
 DEFAULT_MIN_SURGE_M_S = 0.05
@@ -32,8 +32,8 @@ _MESSAGES = {
     Status.DIVERGED: "position error {e:.3g} m exceeded {lim:.3g} m at t = {t:.3f} s",
     Status.SINGULAR_ATTITUDE: "|theta| = {th:.2f} deg came within {mg:.2f} deg of 90 deg at t = {t:.3f} s "
                               "(Euler kinematics singular)",
-    Status.SURGE_TOO_LOW: "surge speed u = {u:.4g} m/s fell below {us:.3g} m/s at t = {t:.3f} s "
-                          "(the control law divides by u^2)",
+    Status.SURGE_TOO_LOW: "surge speed u = {u:.4g} m/s at t = {t:.3f} s is too low for the control law, which "
+                          "divides by u^2 (simulator limit {us:.3g} m/s, or the controller's min_surge_m_s)",
     Status.NONFINITE: "the state or the control became non-finite at t = {t:.3f} s; the run stops there",
 }
 
@@ -151,8 +151,9 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     vehicle, environment
         Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
     controller
-        A controller object exposing ``kernel_arguments() -> (cparams, gains, variant)`` and the
-        numpy twin ``control(x, ref, ref_dot) -> (tau_cmd (4,), V3)``.
+        A controller such as :class:`auvtrack.control.BacksteppingController` (``cparams``,
+        ``gains_packed``, ``variant_id`` for the kernels; numpy twin
+        ``control(t, x, ref, ref_dot, backend="numpy") -> (tau_cmd (4,), V3)``).
     reference
         A :class:`auvtrack.planning.Reference` (anything with ``t``, ``state``, ``state_dot``, ``at``).
     inputs
@@ -210,7 +211,7 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         u_cmd = np.full((n + 1, 4), np.nan); V3 = np.full(n + 1, np.nan)
         if backend == "numba":
             from ._kernels.loop import N_RUN_STATS, closed_loop_paper
-            cparams, gains, variant = controller.kernel_arguments()
+            cparams, gains, variant = controller_kernel_arguments(controller)
             st = np.zeros(N_RUN_STATS)
             code, last = closed_loop_paper(x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
                                            fin_limit, fin_rate, pitch_limit, min_surge_m_s, divergence_m,
@@ -258,6 +259,15 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     return result
 
 
+def controller_kernel_arguments(controller) -> tuple[np.ndarray, np.ndarray, int]:
+    """(cparams, gains, variant) of a controller for the compiled loop kernels."""
+    if hasattr(controller, "kernel_arguments"):
+        c, g, v = controller.kernel_arguments()
+    else:
+        c, g, v = controller.cparams, controller.gains_packed, controller.variant_id
+    return (np.ascontiguousarray(c, dtype=np.float64), np.ascontiguousarray(g, dtype=np.float64), int(v))
+
+
 def _bad_plant(plant):
     raise ConfigError(f"unknown plant {plant!r}; choose 'paper' (model (6)) or 'full' (NPS AUV II, MSS npsauv.m)")
 
@@ -285,8 +295,11 @@ def _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_ra
                 status = Status.SURGE_TOO_LOW
         X[k] = x
         if status is Status.OK:
-            cmd, v3 = controller.control(x, ref[k], ref_dot[k])
-            cmd = np.asarray(cmd, dtype=float)
+            try:
+                cmd, v3 = controller.control(0.0, x, ref[k], ref_dot[k], backend="numpy")
+                cmd = np.asarray(cmd, dtype=float)
+            except ControlError:
+                cmd = np.full(4, np.nan)
             if not np.all(np.isfinite(cmd)):
                 status = Status.SURGE_TOO_LOW if x[0] < 10 * min_surge else Status.NONFINITE
             else:

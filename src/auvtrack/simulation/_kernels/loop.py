@@ -89,8 +89,12 @@ def _closed_loop_core(x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
         if k % save_every == 0:
             j = k // save_every
             out_x[j, :] = xa
-            out_u[j, :] = tau if status == ST_OK else np.nan
-            out_ucmd[j, :] = cmd if status == ST_OK else np.nan
+            if status == ST_OK:
+                out_u[j, :] = tau
+                out_ucmd[j, :] = cmd
+            else:
+                out_u[j, :] = np.nan
+                out_ucmd[j, :] = np.nan
             out_V3[j] = V3
         if status != ST_OK or k == n_steps:
             break
