@@ -1,0 +1,42 @@
+site_name: auvtrack
+site_description: 3-D trajectory planning and backstepping tracking control of the NPS AUV II
+repo_url: ""
+docs_dir: docs
+strict: true
+theme:
+  name: mkdocs
+  navigation_depth: 3
+nav:
+  - Home: index.md
+  - Tutorial: tutorial.md
+  - Command line: cli.md
+  - HTML report: report.md
+  - API reference: api.md
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_toc_entry: true
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 2
+markdown_extensions:
+  - admonition
+  - toc:
+      permalink: true
+  - tables
+  - fenced_code
+validation:
+  nav:
+    omitted_files: info
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
