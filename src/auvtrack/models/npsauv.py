@@ -374,10 +374,11 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
         b = w_r - xL * q
         Ucf = math.sqrt(a * a + b * b) + CROSSFLOW_EPS
         drag = Cdy * Hx * a * a + Cdz * Bx * b * b
-        Cy += dx * drag * a / Ucf
-        Cz += dx * drag * b / Ucf
-        Cm += dx * drag * (s_cfm * w_r + xL * q) / Ucf * xL
-        Cn += dx * drag * a / Ucf * xL
+        c = dx * drag / Ucf
+        Cy += c * a
+        Cz += c * b
+        Cm += c * (s_cfm * w_r + xL * q) * xL
+        Cn += c * a * xL
     half_rho = P[F_RHO] / 2.0
 
     # (6) restoring forces tau_g = -g(eta)
