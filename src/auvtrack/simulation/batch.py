@@ -103,11 +103,13 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
         raise ConfigError("vehicles and environments must be one object or one per run")
     P = np.ascontiguousarray([pack_paper_params(v, e) for v, e in zip(vehicles, environments)])
     args = [controller_kernel_arguments(c) for c in controllers]
-    variants = {int(a[2]) for a in args}
-    if len(variants) != 1:
-        raise ConfigError("all controllers of one batch must use the same variant")
-    C = np.ascontiguousarray([a[0] for a in args], dtype=np.float64)
-    G = np.ascontiguousarray([a[1] for a in args], dtype=np.float64)
+    kinds = {a[0] for a in args}
+    variants = {a[4] for a in args}
+    if len(variants) != 1 or len(kinds) != 1:
+        raise ConfigError("all controllers of one batch must be of the same kind and variant")
+    CS = np.ascontiguousarray([a[1] for a in args], dtype=np.float64)
+    C = np.ascontiguousarray([a[2] for a in args], dtype=np.float64)
+    G = np.ascontiguousarray([a[3] for a in args], dtype=np.float64)
     ridx = np.zeros(B, np.int64) if reference_index is None else np.asarray(reference_index, dtype=np.int64)
     if ridx.shape != (B,) or ridx.min() < 0 or ridx.max() >= len(references):
         raise ConfigError("reference_index must have one entry per run, each < len(references)")
@@ -120,7 +122,7 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
     ov = np.full((B, M), np.nan); ost = np.zeros((B, N_RUN_STATS))
     status = np.zeros(B, np.int64); last = np.zeros(B, np.int64)
     wall0 = time.perf_counter()
-    closed_loop_paper_batch(X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
+    closed_loop_paper_batch(kinds.pop(), CS, X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
                             math.pi / 2 - pitch_margin_rad, min_surge_m_s, divergence_m, save_every,
                             ox, ou, oc, ov, ost, status, last)
     wall = time.perf_counter() - wall0

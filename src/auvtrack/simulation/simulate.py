@@ -211,9 +211,9 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         u_cmd = np.full((n + 1, 4), np.nan); V3 = np.full(n + 1, np.nan)
         if backend == "numba":
             from ._kernels.loop import N_RUN_STATS, closed_loop_paper
-            cparams, gains, variant = controller_kernel_arguments(controller)
+            kind, cstate, cparams, gains, variant = controller_kernel_arguments(controller)
             st = np.zeros(N_RUN_STATS)
-            code, last = closed_loop_paper(x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
+            code, last = closed_loop_paper(kind, cstate, x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
                                            fin_limit, fin_rate, pitch_limit, min_surge_m_s, divergence_m,
                                            X, U, u_cmd, V3, st)
             status = Status.from_code(code)
@@ -259,13 +259,17 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     return result
 
 
-def controller_kernel_arguments(controller) -> tuple[np.ndarray, np.ndarray, int]:
-    """(cparams, gains, variant) of a controller for the compiled loop kernels."""
+def controller_kernel_arguments(controller) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, int]:
+    """(kind, initial controller state, cparams, gains, variant) of a controller for the loop kernels.
+
+    A controller may define ``kernel_arguments()`` returning that tuple; otherwise it is taken as
+    the backstepping controller (``cparams``, ``gains_packed``, ``variant_id``, no state)."""
     if hasattr(controller, "kernel_arguments"):
-        c, g, v = controller.kernel_arguments()
+        kind, cs, c, g, v = controller.kernel_arguments()
     else:
-        c, g, v = controller.cparams, controller.gains_packed, controller.variant_id
-    return (np.ascontiguousarray(c, dtype=np.float64), np.ascontiguousarray(g, dtype=np.float64), int(v))
+        kind, cs, c, g, v = 0, np.zeros(1), controller.cparams, controller.gains_packed, controller.variant_id
+    f = lambda a: np.array(a, dtype=np.float64, order="C")  # noqa: E731  (copies: the loop mutates cstate)
+    return int(kind), f(cs), f(c), f(g), int(v)
 
 
 def _bad_plant(plant):
