@@ -233,3 +233,26 @@ def test_report_renders_in_headless_chromium(report_path):
     rgb = np.asarray(Image.open(io.BytesIO(shot_3d)).convert("RGB"), dtype=int)
     orange = (np.abs(rgb - np.array([255, 127, 14])).sum(axis=-1) < 60).sum()
     assert orange > 200, f"only {orange} path pixels in the 3-D view"
+
+
+def test_diverged_values_become_gaps_not_infinities(tmp_path, make_run):
+    run = _small_run(tmp_path, make_run)
+    path = run / "paper" / "timeseries.csv"
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    for row, (col, value) in enumerate([("x", "inf"), ("V3", "1e45"), ("delta_r_cmd", "nan")], start=5):
+        fields = lines[row].split(",")
+        fields[header.index(col)] = value
+        lines[row] = ",".join(fields)
+    path.write_text("\n".join(lines))
+    variant = next(v for v in report.load_run(run) if v.name == "paper")
+    assert np.isinf(variant.columns["x"][4]) and np.isnan(variant.columns["delta_r_cmd"][6])
+    traces = list(report._figure_time(variant, max_points=3000).data)
+    traces += list(report._figure_3d(variant, max_points=3000, glyph_interval_s=1.0).data)
+    for trace in traces:
+        for axis in ("x", "y", "z"):
+            values = getattr(trace, axis, None)
+            if values is not None:
+                assert not np.isinf(np.asarray(values, dtype=float)).any(), trace.name
+    v3 = next(tr for tr in traces if tr.name == "V3")
+    assert np.isnan(v3.y[5]) and np.isfinite(v3.y[4])  # 1e45 overflows float32 -> shown as a gap

@@ -279,7 +279,10 @@ def _nice_interval(duration: float, n_target: int = 40) -> float:
 
 
 def _f32(a):
-    return np.asarray(a, dtype=np.float32)
+    """float32 for compact embedding; non-finite values (and float32 overflow) become NaN gaps."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.asarray(a, dtype=np.float32)
+    return np.where(np.isfinite(out), out, np.float32(np.nan))
 
 
 # ----------------------------------------------------------------------------- figures
@@ -542,7 +545,7 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
     runs = tuple(runs)
     if not runs:
         raise ConfigError("no variants to report")
-    config = {"displaylogo": False, "responsive": True, "scrollZoom": False}
+    config = {"displaylogo": False, "responsive": True, "scrollZoom": "gl3d"}  # page scroll stays free
     sections = []
     for k, run in enumerate(runs):
         fig3d = _figure_3d(run, max_points=max_points, glyph_interval_s=glyph_interval_s)
@@ -608,7 +611,12 @@ def write_report(run_dir, *, out=None, max_points: int = DEFAULT_MAX_POINTS,
     run_dir = Path(run_dir)
     runs = load_run(run_dir)
     claims_path = run_dir / "claims.md"
-    claims_md = claims_path.read_text(encoding="utf-8") if claims_path.is_file() else None
+    claims_md = None
+    if claims_path.is_file():
+        try:
+            claims_md = claims_path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"{claims_path}: not a readable UTF-8 text file ({exc})") from None
     text = render_report(runs, title=f"auvtrack report: {run_dir.resolve().name}", claims_md=claims_md,
                          max_points=max_points, glyph_interval_s=glyph_interval_s)
     out = run_dir / "report.html" if out is None else Path(out)
