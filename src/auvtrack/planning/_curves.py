@@ -1,0 +1,375 @@
+"""Reference curves: smooth maps t -> NED position with three time derivatives.
+
+Two kinds of objects:
+
+* a *trajectory* (:class:`Curve` protocol) has a native timing:
+  ``derivatives(t) -> (4, N, 3)`` = position, velocity, acceleration, jerk
+  [m, m/s, m/s^2, m/s^3] in NED (z down).  :class:`Helix` (56a-c) and
+  :class:`Sinusoid` are trajectories; so is a :class:`TimedPath`.
+* a *path* (:class:`Path` protocol) is parametrised by arc length s:
+  ``path_derivatives(s) -> (4, N, 3)`` with |dP/ds| = 1, and ``length_m``
+  (``math.inf`` for unbounded paths).  :class:`StraightLine` and
+  :class:`WaypointSpline` are paths; a timing law turns them into trajectories.
+
+Users may pass their own object with a ``derivatives(t)`` method of that shape.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from scipy.interpolate import make_interp_spline
+
+from ..errors import ConfigError, PlanningError
+from ._timing import TimingLaw
+
+__all__ = ["Curve", "Path", "Helix", "Sinusoid", "StraightLine", "WaypointSpline", "TimedPath"]
+
+
+@runtime_checkable
+class Curve(Protocol):
+    """A timed reference curve: ``derivatives(t)`` (N,) [s] -> (4, N, 3) [m, m/s, m/s^2, m/s^3]."""
+
+    def derivatives(self, t: np.ndarray) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Path(Protocol):
+    """An arc-length parametrised path: ``path_derivatives(s)`` (N,) [m] -> (4, N, 3); ``length_m``."""
+
+    length_m: float
+
+    def path_derivatives(self, s: np.ndarray) -> np.ndarray: ...
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    arr = np.array(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{name} must be 3 finite numbers (NED), got {value!r}")
+    arr.flags.writeable = False
+    return arr
+
+
+def _unit(name: str, value) -> np.ndarray:
+    arr = np.array(_vec3(name, value))
+    n = float(np.linalg.norm(arr))
+    if n < 1e-12:
+        raise ConfigError(f"{name} must be a non-zero direction, got {value!r}")
+    arr = arr / n
+    arr.flags.writeable = False
+    return arr
+
+
+_SENSES = {"starboard": 1.0, "port": -1.0}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Helix:
+    """Helix about a vertical axis, eq. (56a-c) for the paper's parameters.
+
+    x = x_c + a cos(phi0 + sigma w t), y = y_c + a sin(phi0 + sigma w t), z = z_c + zdot t  (NED).
+
+    Parameters
+    ----------
+    radius_m : float
+        a > 0 [m].
+    angular_rate_rad_s : float
+        w > 0 [rad/s], rate of the phase.
+    z_rate_m_s : float
+        Climb rate as dz/dt [m/s]; NED, so positive = descending (the paper's 0.3).
+    start_phase_rad : float
+        phi0 [rad]; the start point is (x_c + a cos phi0, y_c + a sin phi0, z_c).
+    sense : {"starboard", "port"}
+        "starboard": clockwise seen from above (sigma = +1, heading increases), the paper's;
+        "port": counter-clockwise (sigma = -1).
+    center_m : (3,) array [m]
+        (x_c, y_c, z_c): the axis and the depth at t = 0.
+    """
+
+    radius_m: float
+    angular_rate_rad_s: float
+    z_rate_m_s: float = 0.0
+    start_phase_rad: float = 0.0
+    sense: str = "starboard"
+    center_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self):
+        if not (math.isfinite(self.radius_m) and self.radius_m > 0):
+            raise ConfigError(f"Helix: radius_m must be > 0 m, got {self.radius_m!r}")
+        if not (math.isfinite(self.angular_rate_rad_s) and self.angular_rate_rad_s > 0):
+            raise ConfigError(f"Helix: angular_rate_rad_s must be > 0 rad/s, got {self.angular_rate_rad_s!r}"
+                              " (choose the turn direction with sense = 'starboard' or 'port')")
+        for name in ("z_rate_m_s", "start_phase_rad"):
+            if not math.isfinite(getattr(self, name)):
+                raise ConfigError(f"Helix: {name} must be finite")
+        if self.sense not in _SENSES:
+            raise ConfigError(f"Helix: sense = {self.sense!r} is not one of {sorted(_SENSES)}")
+        object.__setattr__(self, "center_m", _vec3("Helix center_m", self.center_m))
+
+    def derivatives(self, t) -> np.ndarray:
+        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        a, w = self.radius_m, _SENSES[self.sense] * self.angular_rate_rad_s
+        ph = self.start_phase_rad + w * t
+        c, s = np.cos(ph), np.sin(ph)
+        out = np.zeros((4, t.size, 3))
+        out[0, :, 0] = self.center_m[0] + a * c
+        out[0, :, 1] = self.center_m[1] + a * s
+        out[0, :, 2] = self.center_m[2] + self.z_rate_m_s * t
+        out[1, :, 0], out[1, :, 1], out[1, :, 2] = -a * w * s, a * w * c, self.z_rate_m_s
+        out[2, :, 0], out[2, :, 1] = -a * w * w * c, -a * w * w * s
+        out[3, :, 0], out[3, :, 1] = a * w**3 * s, -a * w**3 * c
+        return out
+
+
+_PLANES = ("horizontal", "vertical")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Sinusoid:
+    """Sinusoidal weave (horizontal plane) or dive (vertical plane) about a straight axis.
+
+    c(t) = c0 + U_a t e_a + A sin(2 pi t / T_p + phase) e_n, with e_a the unit axis direction
+    and e_n the unit normal: horizontal (starboard of the axis) for ``plane="horizontal"``,
+    in the vertical plane through the axis (pointing down) for ``plane="vertical"``.
+    The path speed is time varying (|c'| oscillates), the paper's future work.
+
+    Parameters
+    ----------
+    start_m : (3,) array [m]
+        c0, the point on the axis at t = 0.
+    direction : (3,) array
+        Axis direction (NED); normalised.  Must not be vertical.
+    axial_speed_m_s : float
+        U_a > 0 [m/s].
+    amplitude_m : float
+        A >= 0 [m].
+    period_s : float
+        T_p > 0 [s].
+    phase_rad : float
+        [rad].
+    plane : {"horizontal", "vertical"}
+    """
+
+    axial_speed_m_s: float
+    amplitude_m: float
+    period_s: float
+    plane: str = "horizontal"
+    start_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    direction: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    phase_rad: float = 0.0
+
+    def __post_init__(self):
+        if not (math.isfinite(self.axial_speed_m_s) and self.axial_speed_m_s > 0):
+            raise ConfigError(f"Sinusoid: axial_speed_m_s must be > 0 m/s, got {self.axial_speed_m_s!r}")
+        if not (math.isfinite(self.amplitude_m) and self.amplitude_m >= 0):
+            raise ConfigError(f"Sinusoid: amplitude_m must be >= 0 m, got {self.amplitude_m!r}")
+        if not (math.isfinite(self.period_s) and self.period_s > 0):
+            raise ConfigError(f"Sinusoid: period_s must be > 0 s, got {self.period_s!r}")
+        if not math.isfinite(self.phase_rad):
+            raise ConfigError("Sinusoid: phase_rad must be finite")
+        if self.plane not in _PLANES:
+            raise ConfigError(f"Sinusoid: plane = {self.plane!r} is not one of {list(_PLANES)}")
+        object.__setattr__(self, "start_m", _vec3("Sinusoid start_m", self.start_m))
+        e_a = _unit("Sinusoid direction", self.direction)
+        if math.hypot(e_a[0], e_a[1]) < 1e-6:
+            raise ConfigError("Sinusoid: direction must not be vertical")
+        object.__setattr__(self, "direction", e_a)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """(3,) unit normal e_n of the oscillation (NED)."""
+        e_a = self.direction
+        e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])   # horizontal, starboard
+        return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)      # e_a x e_h: down-ish
+
+    def derivatives(self, t) -> np.ndarray:
+        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        w = 2.0 * math.pi / self.period_s
+        ph = w * t + self.phase_rad
+        A = self.amplitude_m
+        e_a, e_n = self.direction, self.normal
+        out = np.empty((4, t.size, 3))
+        out[0] = self.start_m + np.outer(self.axial_speed_m_s * t, e_a) + np.outer(A * np.sin(ph), e_n)
+        out[1] = self.axial_speed_m_s * e_a + np.outer(A * w * np.cos(ph), e_n)
+        out[2] = np.outer(-A * w * w * np.sin(ph), e_n)
+        out[3] = np.outer(-A * w**3 * np.cos(ph), e_n)
+        return out
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class StraightLine:
+    """Straight path P(s) = start + s e (arc length s [m]); needs a timing law.
+
+    Parameters
+    ----------
+    start_m : (3,) array [m]
+        Start point (NED).
+    direction : (3,) array
+        Direction (NED, z down: a positive z component descends); normalised.
+    """
+
+    start_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    direction: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    length_m: float = math.inf
+
+    def __post_init__(self):
+        object.__setattr__(self, "start_m", _vec3("StraightLine start_m", self.start_m))
+        object.__setattr__(self, "direction", _unit("StraightLine direction", self.direction))
+        if not self.length_m > 0:
+            raise ConfigError(f"StraightLine: length_m must be > 0, got {self.length_m!r}")
+
+    def path_derivatives(self, s) -> np.ndarray:
+        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m]."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        out = np.zeros((4, s.size, 3))
+        out[0] = self.start_m + np.outer(s, self.direction)
+        out[1] = self.direction
+        return out
+
+
+# Gauss-Legendre nodes for the arc-length quadrature of one knot interval.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+
+
+class WaypointSpline:
+    """Quintic (C^4) interpolating spline through waypoints, reparametrised by arc length.
+
+    The spline c(lam) interpolates the waypoints at chord-length parameters lam_k
+    (``scipy.interpolate.make_interp_spline``, degree 5) with zero second and third
+    derivatives at both ends (the path starts and ends straight: zero curvature).
+    Arc length s(lam) = int |c'(lam)| dlam by 16-point Gauss-Legendre per interval; the
+    inverse lam(s) by Newton's method to rounding.  With lam' = 1/|c_lam|, the
+    arc-length derivatives follow by the chain rule (see ``docs/planning.md``):
+
+        P_s = c_l lam',  P_ss = c_ll lam'^2 + c_l lam'',
+        P_sss = c_lll lam'^3 + 3 c_ll lam' lam'' + c_l lam'''.
+
+    Parameters
+    ----------
+    waypoints_m : (K, 3) array [m]
+        K >= 3 NED waypoints; consecutive ones must differ.
+
+    Raises
+    ------
+    PlanningError
+        Duplicate consecutive waypoints, or a cusp (c'(lam) = 0) of the interpolant.
+    """
+
+    def __init__(self, waypoints_m):
+        P = np.array(waypoints_m, dtype=float)
+        if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 3 or not np.all(np.isfinite(P)):
+            raise ConfigError(f"WaypointSpline: waypoints_m must be a (K, 3) array of finite numbers "
+                              f"with K >= 3, got shape {P.shape}")
+        chords = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        k = int(np.argmin(chords))
+        if chords[k] < 1e-6:
+            raise PlanningError(f"WaypointSpline: waypoints {k} and {k + 1} coincide ({P[k].tolist()}); "
+                                "remove the duplicate")
+        lam = np.concatenate([[0.0], np.cumsum(chords)])
+        bc = ([(2, np.zeros(3)), (3, np.zeros(3))], [(2, np.zeros(3)), (3, np.zeros(3))])
+        self._spl = make_interp_spline(lam, P, k=5, bc_type=bc)
+        self._d = [self._spl.derivative(i) for i in (1, 2, 3)]
+        self.waypoints_m = P
+        self._knots = lam
+        # arc length at each knot
+        half = 0.5 * np.diff(lam)
+        mid = 0.5 * (lam[1:] + lam[:-1])
+        nodes = mid[:, None] + half[:, None] * _GL_X[None, :]
+        speed = np.linalg.norm(self._d[0](nodes.ravel()), axis=1).reshape(nodes.shape)
+        seg = (speed * _GL_W[None, :]).sum(axis=1) * half
+        self._s_knots = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length_m = float(self._s_knots[-1])
+        # cusp check on a fine grid
+        fine = np.linspace(0.0, lam[-1], 64 * len(lam))
+        sp = np.linalg.norm(self._d[0](fine), axis=1)
+        i = int(np.argmin(sp))
+        if sp[i] < 1e-3:
+            raise PlanningError(
+                f"WaypointSpline: the interpolating spline has a cusp near {self._spl(fine[i]).tolist()} "
+                f"(|dc/dlambda| = {sp[i]:.3g}); the waypoints turn back on themselves: spread them out")
+
+    def __repr__(self):
+        return f"WaypointSpline(waypoints_m={self.waypoints_m.tolist()!r})"
+
+    def _arc(self, lam) -> np.ndarray:
+        """s(lam) for lam in [0, lam_end]."""
+        j = np.clip(np.searchsorted(self._knots, lam, side="right") - 1, 0, len(self._knots) - 2)
+        a = self._knots[j]
+        half = 0.5 * (lam - a)
+        nodes = (a + half)[:, None] + half[:, None] * _GL_X[None, :]
+        speed = np.linalg.norm(self._d[0](nodes.ravel()), axis=1).reshape(nodes.shape)
+        return self._s_knots[j] + (speed * _GL_W[None, :]).sum(axis=1) * half
+
+    def parameter(self, s) -> np.ndarray:
+        """lam(s): the spline parameter at arc length ``s`` (N,) [m], by Newton's method."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        lam = np.interp(s, self._s_knots, self._knots)
+        for _ in range(30):
+            f = self._arc(lam) - s
+            step = f / np.linalg.norm(self._d[0](lam), axis=1)
+            lam = np.clip(lam - step, 0.0, self._knots[-1])
+            if np.all(np.abs(step) <= 1e-14 * (1.0 + self._knots[-1])):
+                break
+        return lam
+
+    def path_derivatives(self, s) -> np.ndarray:
+        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) in [0, length_m] [m]."""
+        lam = self.parameter(s)
+        c0 = self._spl(lam)
+        c1, c2, c3 = (d(lam) for d in self._d)
+        n2 = np.einsum("ij,ij->i", c1, c1)
+        n = np.sqrt(n2)
+        l1 = 1.0 / n                                    # lam'
+        g = np.einsum("ij,ij->i", c1, c2)               # c_l . c_ll
+        l2 = -g / (n2 * n2)                             # lam'' = -(c_l.c_ll) / |c_l|^4
+        # lam''' = d/ds lam'' = lam' d/dlam [-(c_l.c_ll) |c_l|^-4]
+        dg = np.einsum("ij,ij->i", c2, c2) + np.einsum("ij,ij->i", c1, c3)
+        l3 = l1 * (-dg / (n2 * n2) + 4.0 * g * g / (n2 * n2 * n2))
+        out = np.empty((4, lam.size, 3))
+        out[0] = c0
+        out[1] = c1 * l1[:, None]
+        out[2] = c2 * (l1 * l1)[:, None] + c1 * l2[:, None]
+        out[3] = c3 * (l1**3)[:, None] + 3.0 * c2 * (l1 * l2)[:, None] + c1 * l3[:, None]
+        return out
+
+
+@dataclass(frozen=True, slots=True)
+class TimedPath:
+    """A path traversed with a timing law: c(t) = P(s(t)) (a :class:`Curve`).
+
+    c' = P_s s', c'' = P_ss s'^2 + P_s s'', c''' = P_sss s'^3 + 3 P_ss s' s'' + P_s s'''.
+
+    Raises
+    ------
+    PlanningError
+        If s(t) leaves [0, length_m] (the timing law runs off the end of the path).
+    """
+
+    path: Path
+    timing: TimingLaw
+
+    def derivatives(self, t) -> np.ndarray:
+        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        sd = self.timing.arc_length(t)
+        s = sd[0]
+        L = self.path.length_m
+        bad = np.flatnonzero((s < -1e-9) | (s > L + 1e-9 * max(1.0, L)))
+        if bad.size:
+            i = bad[0]
+            raise PlanningError(
+                f"the timing law reaches arc length s = {s[i]:.6g} m at t = {t[i]:.6g} s, outside the path "
+                f"[0, {L:.6g}] m; shorten the duration (the path ends at s = {L:.6g} m) or slow down")
+        P = self.path.path_derivatives(np.clip(s, 0.0, L))
+        s1, s2, s3 = sd[1][:, None], sd[2][:, None], sd[3][:, None]
+        out = np.empty_like(P)
+        out[0] = P[0]
+        out[1] = P[1] * s1
+        out[2] = P[2] * s1**2 + P[1] * s2
+        out[3] = P[3] * s1**3 + 3.0 * P[2] * s1 * s2 + P[1] * s3
+        return out

@@ -1,0 +1,113 @@
+"""Forward-mode dual numbers ``a + b eps`` (eps^2 = 0), vectorised over numpy arrays.
+
+The planner writes every algebraic relation of the reference once, generically, and
+evaluates it either on plain arrays (values) or on :class:`Dual` numbers whose
+``d`` part carries the exact time derivative.  This gives q_dot, r_dot, u_dot, ...
+of the reference exactly (to rounding), without hand-differentiated formulas and
+without finite differences.  Only the operations the planner needs are provided.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["Dual", "value", "deriv", "sin", "cos", "sqrt", "atan2", "asin"]
+
+
+class Dual:
+    """A dual number ``v + d eps`` with array parts (same or broadcastable shapes).
+
+    Parameters
+    ----------
+    v : array_like
+        Value.
+    d : array_like
+        Derivative (with respect to time, in the planner).
+    """
+
+    __slots__ = ("v", "d")
+    __array_ufunc__ = None  # make ndarray/numpy-scalar (op) Dual defer to Dual's reflected methods
+
+    def __init__(self, v, d):
+        self.v = v
+        self.d = d
+
+    def __add__(self, o):
+        if isinstance(o, Dual):
+            return Dual(self.v + o.v, self.d + o.d)
+        return Dual(self.v + o, self.d)
+
+    __radd__ = __add__
+
+    def __sub__(self, o):
+        if isinstance(o, Dual):
+            return Dual(self.v - o.v, self.d - o.d)
+        return Dual(self.v - o, self.d)
+
+    def __rsub__(self, o):
+        return Dual(o - self.v, -self.d)
+
+    def __neg__(self):
+        return Dual(-self.v, -self.d)
+
+    def __mul__(self, o):
+        if isinstance(o, Dual):
+            return Dual(self.v * o.v, self.d * o.v + self.v * o.d)
+        return Dual(self.v * o, self.d * o)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, o):
+        if isinstance(o, Dual):
+            return Dual(self.v / o.v, (self.d * o.v - self.v * o.d) / (o.v * o.v))
+        return Dual(self.v / o, self.d / o)
+
+    def __rtruediv__(self, o):
+        return Dual(o / self.v, -o * self.d / (self.v * self.v))
+
+    def __repr__(self):
+        return f"Dual({self.v!r}, {self.d!r})"
+
+
+def value(x):
+    """The value part of ``x`` (``x`` itself if it is not a :class:`Dual`)."""
+    return x.v if isinstance(x, Dual) else x
+
+
+def deriv(x):
+    """The derivative part of ``x`` (zero if it is not a :class:`Dual`)."""
+    return x.d if isinstance(x, Dual) else np.zeros_like(np.asarray(x, dtype=float))
+
+
+def sin(x):
+    if isinstance(x, Dual):
+        return Dual(np.sin(x.v), np.cos(x.v) * x.d)
+    return np.sin(x)
+
+
+def cos(x):
+    if isinstance(x, Dual):
+        return Dual(np.cos(x.v), -np.sin(x.v) * x.d)
+    return np.cos(x)
+
+
+def sqrt(x):
+    if isinstance(x, Dual):
+        s = np.sqrt(x.v)
+        return Dual(s, 0.5 * x.d / s)
+    return np.sqrt(x)
+
+
+def atan2(y, x):
+    """atan2 with d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)."""
+    if isinstance(y, Dual) or isinstance(x, Dual):
+        yv, xv = value(y), value(x)
+        yd, xd = deriv(y), deriv(x)
+        return Dual(np.arctan2(yv, xv), (xv * yd - yv * xd) / (xv * xv + yv * yv))
+    return np.arctan2(y, x)
+
+
+def asin(x):
+    if isinstance(x, Dual):
+        return Dual(np.arcsin(x.v), x.d / np.sqrt(1.0 - x.v * x.v))
+    return np.arcsin(x)
