@@ -218,12 +218,18 @@ def test_report_renders_in_headless_chromium(report_path):
                 "document.querySelectorAll('#plottime-0 .scatterlayer .trace path.js-line').length")
             n_svgs = page.evaluate("document.querySelectorAll('#plottime-0 svg.main-svg').length")
             claims_text = page.inner_text("#claims-table")
+            # "first 20 s" button: every row of the shared time axis follows
+            page.locator("#plottime-0 .updatemenu-button").nth(1).click()
+            page.wait_for_function("document.getElementById('plottime-0')._fullLayout.xaxis7.range[1] < 21")
+            ranges = page.evaluate("[1,2,3,4,5,6,7].map(k => document.getElementById('plottime-0')"
+                                   "._fullLayout['xaxis' + (k > 1 ? k : '')].range)")
             shot_3d = page.locator("#plot3d-0").screenshot()
             shot_time = page.locator("#plottime-1").screenshot()
         finally:
             browser.close()
 
     assert errors == []
+    assert ranges == [[0.0, 20.0]] * 7
     assert n_svgs >= 1 and n_lines >= 15  # 3+3+3+3+5+1+1 traces
     assert "consistent-roll" in claims_text and "position error < 5 mm after 15 s" in claims_text
     for shot in (shot_3d, shot_time):

@@ -64,6 +64,7 @@ CLAIM_KEYS = ("claim", "paper", "measured", "holds")
 DEFAULT_MAX_POINTS = 3000
 DEFAULT_FIN_LIMIT_DEG = 30.0  # paper Section IV: |delta| <= 30 deg
 _ANGLES = ("phi", "theta", "psi")
+_FIRST_SECONDS = 20.0  # "First 20 s" panels of the paper's Figs. 3-7
 
 
 @dataclass(frozen=True)
@@ -391,8 +392,15 @@ def _figure_time(run: VariantRun, *, max_points: int):
             fig.add_hline(y=sign * thrust_limit, row=6, col=1, line=dict(color="#d62728", dash="dash", width=1))
     fig.update_yaxes(type="log", exponentformat="power", row=len(rows), col=1)
     fig.update_xaxes(title_text="time t [s]", row=len(rows), col=1)
-    fig.update_layout(height=190 * len(rows), margin=dict(l=60, r=20, t=40, b=40),
+    fig.update_layout(height=190 * len(rows), margin=dict(l=60, r=20, t=70, b=40),
                       hovermode="x unified", legend=dict(groupclick="toggleitem", tracegroupgap=100))
+    if t[-1] - t[0] > 2 * _FIRST_SECONDS:  # the paper's figures also show the first 20 s
+        fig.update_layout(updatemenus=[dict(
+            type="buttons", direction="left", x=0.0, y=1.0, xanchor="left", yanchor="bottom", pad=dict(b=28),
+            buttons=[dict(label="whole run", method="relayout", args=[{"xaxis.autorange": True}]),
+                     dict(label=f"first {_FIRST_SECONDS:g} s", method="relayout",
+                          args=[{"xaxis.range": [float(t[0]), float(t[0]) + _FIRST_SECONDS]}])],
+        )])
     return fig
 
 
