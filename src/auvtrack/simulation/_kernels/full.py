@@ -96,6 +96,10 @@ def npsauv_rhs_into(x, ui, P, out):
     # (2) propeller
     ue = u_r + PROP_EPS
     Ct1 = P[F_KTHRUST] * L * L / 2.0
+    if ue != ue:                      # NaN surge speed: nothing below is meaningful
+        for i in range(17):
+            out[i] = math.nan
+        return STATUS_NONFINITE
     if ue == 0.0:
         for i in range(17):
             out[i] = math.nan
