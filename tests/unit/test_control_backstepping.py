@@ -131,14 +131,17 @@ def test_variants_and_bad_names():
                                          backend="jax")
 
 
-def test_variants_differ_only_in_alpha_r2_sign():
+def test_variants_differ_only_in_the_48_cross_term():
+    """corrected = printed with + a_v u z_v in (48): delta_r differs by 2 a_v u z_v (Iz - r5 Nrdot)/(r3 u^2 Ndr)."""
     rng = np.random.default_rng(8)
     x, ref, rd = random_case(rng)
-    a = virtual_controls(x, ref, CP, G, 0)
-    b = virtual_controls(x, ref, CP, G, 1)
-    assert b["alpha_r2"] == pytest.approx(-a["alpha_r2"]) and a["alpha_r2"] != 0
-    for k in ("alpha_u", "alpha_v", "alpha_w", "alpha_p", "alpha_q"):
-        assert a[k] == b[k]
+    t0, _ = backstepping_law(x, ref, rd, CP, G, 0)
+    t1, _ = backstepping_law(x, ref, rd, CP, G, 1)
+    vc = virtual_controls(x, ref, CP, G, 0)
+    a_v = (CP[11] - CP[0]) / (CP[0] - CP[10])
+    expected = 2 * a_v * x[0] * vc["z_v"] * (CP[3] - CP[27]) / (x[0] ** 2 * CP[31])
+    assert t1[1] - t0[1] == pytest.approx(expected, rel=1e-9)
+    np.testing.assert_array_equal(t0[[0, 2, 3]], t1[[0, 2, 3]])
 
 
 def test_alpha_r2_sign_is_printed_33():

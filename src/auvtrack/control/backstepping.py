@@ -13,7 +13,8 @@ delta_b = -delta_s; (15) N_qp -> N_pq).  The alpha-dots are exact (complex step 
 controller's own model, see :func:`alpha_dots`).
 
 Variants: ``"printed"`` (0) is the law as printed; ``"corrected"`` (1) reverses the sign of
-the sway-through-yaw-rate virtual control (33); see ``docs/controller.md`` for the evidence.
+the z_v cross term of the yaw law (48) (``+ a_v u z_v``); see ``docs/controller.md`` for the
+evidence.  The virtual controls are identical in both variants.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     gains : (N_GAINS,) array
         :func:`~auvtrack.control.gains.pack_gains` layout.
     variant : int
-        0 printed, 1 corrected (sign of (33) reversed).
+        Accepted for symmetry; the virtual controls do not depend on the variant.
 
     Returns
     -------
@@ -129,8 +130,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     a_v, a_w, _ = _coupling(cparams)
     u = x[0]
     alpha_q2 = -g[G_CQ] * a_w * u * z_w                        # (32)
-    sign_r2 = 1.0 if variant == 1 else -1.0                    # (33) printed: minus
-    alpha_r2 = sign_r2 * g[G_CR] * a_v * u * z_v
+    alpha_r2 = -g[G_CR] * a_v * u * z_v                        # (33)
     alpha_q = alpha_q1 + alpha_q2                              # (35)
     alpha_r = alpha_r1 + alpha_r2                              # (34)
     return dict(alpha_u=alpha_u, alpha_v=alpha_v, alpha_w=alpha_w, alpha_p=alpha_p, alpha_q=alpha_q,
@@ -238,7 +238,8 @@ def backstepping_law(x, ref, ref_dot, cparams, gains, variant=0):
     # (47), (48): the attitude cross terms are (J2^T eta2e)_2 and (J2^T eta2e)_3
     b2 = J2.T @ eta2e
     tau_q = (ref_dot[4] + ad["alpha_q"] - a_w * u * z_w - b2[1] - g[G_CZQ1] * z_q - g[G_CZQ3] * z_q ** 3)
-    tau_r = (ref_dot[5] + ad["alpha_r"] - a_v * u * z_v - b2[2] - g[G_CZR1] * z_r - g[G_CZR3] * z_r ** 3)
+    s48 = 1.0 if variant == 1 else -1.0        # (48) printed: - a_v u z_v; corrected: + a_v u z_v
+    tau_r = (ref_dot[5] + ad["alpha_r"] + s48 * a_v * u * z_v - b2[2] - g[G_CZR1] * z_r - g[G_CZR3] * z_r ** 3)
     m = P[P_M]
     T = -((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u ** 2 + P[P_XVV] * v ** 2) \
         + (m - P[P_XA]) * tau_u                                                                 # (13)

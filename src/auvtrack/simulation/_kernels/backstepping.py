@@ -17,10 +17,11 @@ so alpha_u_dot is computed first, then tau_u, then alpha_q_dot and alpha_r_dot.
 Variants (``variant`` argument):
 
 * ``VARIANT_PRINTED = 0``: the law as printed.
-* ``VARIANT_CORRECTED = 1``: the sign of the sway-through-yaw-rate term (33) reversed,
-  alpha_r2 = + c_r a_v u z_v (see ``docs/controller.md``: with the printed sign the lateral
-  loop has a positive real closed-loop eigenvalue for every positive gain set).
-  Everything else, including the cancellation term of (48), is unchanged.
+* ``VARIANT_CORRECTED = 1``: the sign of the z_v cross term of the yaw law (48) reversed,
+  tau_r = ... + a_v u z_v ... instead of - a_v u z_v (see ``docs/controller.md``: with the
+  printed sign the lateral closed loop has a real eigenvalue near +0.45 1/s on the paper's
+  helix; the sway response a_v u r_e to yaw rate is opposite in sign to, and much weaker than,
+  the lateral motion u psi_e that the same yaw rate produces).  Everything else is unchanged.
 
 The controller ignores any water current (model (6) with V_c = 0) and wraps the Euler-angle
 errors to (-pi, pi] (identical to the printed law while |error| < pi).
@@ -73,7 +74,8 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
     (alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p) :
         alpha_u (22) = alpha_u,p (20) + alpha_u,eta1 (21) [m/s]; alpha_v, alpha_w (21) [m/s];
         alpha_p (18), alpha_q = alpha_q1 (18) + alpha_q2 (32) (35), alpha_r = alpha_r1 + alpha_r2
-        (33) (34) [rad/s]; z_p = p_e - alpha_p (19a).
+        (33) (34) [rad/s]; z_p = p_e - alpha_p (19a).  ``variant`` is accepted for symmetry (the
+        virtual controls are the same in every variant).
     """
     sf = np.sin(phi); cf = np.cos(phi)
     st = np.sin(theta); ct = np.cos(theta)
@@ -103,11 +105,8 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
     # (32), (33): a_w = (r3 Zq + m)/(m - r3 Zwdot), a_v = (r3 Yr - m)/(m - r3 Yvdot)
     a_w = (cp[_ZQ] + cp[_M]) / (cp[_M] - cp[_ZA])
     a_v = (cp[_YR] - cp[_M]) / (cp[_M] - cp[_YA])
-    alpha_q2 = -g[_GCQ] * a_w * u * z_w
-    if variant == 1:
-        alpha_r2 = g[_GCR] * a_v * u * z_v      # corrected: sign of (33) reversed
-    else:
-        alpha_r2 = -g[_GCR] * a_v * u * z_v     # (33) as printed
+    alpha_q2 = -g[_GCQ] * a_w * u * z_w                                    # (32)
+    alpha_r2 = -g[_GCR] * a_v * u * z_v                                    # (33)
     return alpha_u, alpha_v, alpha_w, alpha_p, alpha_q1 + alpha_q2, alpha_r1 + alpha_r2, z_p
 
 
@@ -218,7 +217,8 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
     a_v = (cp[_YR] - m) / (m - cp[_YA])
     tau_q = (ref_dot[4] + alpha_q_dot - a_w * u * z_w - eth * cf - epsi * sf / ct - ephi * sf * tt
              - g[_GCZQ1] * z_q - g[_GCZQ3] * z_q * z_q * z_q)               # (47)
-    tau_r = (ref_dot[5] + alpha_r_dot - a_v * u * z_v - epsi * cf / ct + eth * sf - ephi * cf * tt
+    s48 = 1.0 if variant == 1 else -1.0                                     # corrected: + a_v u z_v
+    tau_r = (ref_dot[5] + alpha_r_dot + s48 * a_v * u * z_v - epsi * cf / ct + eth * sf - ephi * cf * tt
              - g[_GCZR1] * z_r - g[_GCZR3] * z_r * z_r * z_r)               # (48)
 
     # inputs (13)-(15)
