@@ -135,7 +135,7 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
              fin_limit_rad: float | None = None, fin_rate_limit_rad_s: float | None = None,
              pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
              min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S, divergence_m: float = DEFAULT_DIVERGENCE_M,
-             backend: str = "numba", raise_on_failure: bool = True) -> SimulationResult:
+             backend: str = "numba", raise_on_failure: bool = True, plant_variant: str = "mss") -> SimulationResult:
     """Simulate one vehicle with fixed-step RK4 and zero-order-hold inputs.
 
     Either open loop (``inputs``) or closed loop (``controller`` and ``reference``).
@@ -146,8 +146,9 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad], NED.
     duration, dt : float [s]
         Horizon (a whole number of steps) and step; the controller is sampled once per step.
-    plant : {"paper"}
-        Model (6).  (The full NPS AUV II plant is selected with ``plant="full"`` where available.)
+    plant : {"paper", "full"}
+        Model (6), or the full NPS AUV II (MSS npsauv.m, 17 states; see
+        :func:`auvtrack.simulation.full.simulate_full` for its state and inputs).
     vehicle, environment
         Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
     controller
@@ -166,6 +167,8 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         Compiled kernels or their pure-numpy twins (identical to ~1e-12).
     raise_on_failure : bool
         Raise :class:`SimulationError` (carrying the partial result) when the run does not end OK.
+    plant_variant : {"mss", "corrected"}
+        Full plant only: reproduce npsauv.m, or its sign-corrected variant (docs/models.md).
 
     Returns
     -------
@@ -180,7 +183,7 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
                              inputs=inputs, fin_limit_rad=fin_limit_rad,
                              fin_rate_limit_rad_s=fin_rate_limit_rad_s, pitch_margin_rad=pitch_margin_rad,
                              min_surge_m_s=min_surge_m_s, divergence_m=divergence_m, backend=backend,
-                             raise_on_failure=raise_on_failure)
+                             raise_on_failure=raise_on_failure, plant_variant=plant_variant)
     if backend not in ("numba", "numpy"):
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     closed = controller is not None
