@@ -1,0 +1,94 @@
+"""``auvtrack plan``: plan a reference from a scenario file or a built-in scenario, write it as CSV.
+
+CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s`` (SI, radians, NED).
+The residual and feasibility summary goes to stdout (``--json`` for JSON).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import click
+import numpy as np
+
+from .._io import atomic_write_text
+
+__all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
+
+CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "T", "delta_r", "delta_s")
+
+
+def reference_csv(ref) -> str:
+    """The reference as CSV text with :data:`CSV_COLUMNS` (17 significant digits)."""
+    cols = {"t": ref.t}
+    for name in CSV_COLUMNS[1:]:
+        cols[name] = ref.signal(name)
+    table = np.column_stack([cols[c] for c in CSV_COLUMNS])
+    buf = io.StringIO()
+    buf.write(",".join(CSV_COLUMNS) + "\n")
+    np.savetxt(buf, table, delimiter=",", fmt="%.17g")
+    return buf.getvalue()
+
+
+def summary_text(name: str, report) -> str:
+    """Human-readable residual and feasibility summary of a plan."""
+    r = report
+    deg = math.degrees
+    lines = [
+        f"plan '{name}': mode {r.mode}, {r.n_samples} samples, t = 0 .. {r.duration_s:g} s (dt = {r.dt_s:g} s)",
+        f"  initial state: {r.initial_condition}",
+        "  max residuals over the horizon:",
+    ]
+    units = {"2": "m/s", "4": "rad/s", "6a": "m/s^2", "6b": "m/s^2", "6c": "m/s^2",
+             "6d": "rad/s^2", "6e": "rad/s^2", "6f": "rad/s^2"}
+    for k, v in r.residuals.items():
+        lines.append(f"    ({k:>2}) {v:10.3e} {units.get(k, '')}")
+    lines += [
+        f"  state_dot vs finite differences: {r.state_dot_fd_error:.3e}",
+        f"  thrust      max |T|       = {r.max_abs_thrust_N:10.4g} N    at t = {r.t_max_abs_thrust_s:g} s"
+        f" (limit {'none' if r.thrust_limit_N is None else f'{r.thrust_limit_N:g} N'})",
+        f"  rudder      max |delta_r| = {deg(r.max_abs_delta_r_rad):10.4g} deg  at t = {r.t_max_abs_delta_r_s:g} s"
+        f" (limit {deg(r.fin_limit_rad):g} deg)",
+        f"  stern/bow   max |delta_s| = {deg(r.max_abs_delta_s_rad):10.4g} deg  at t = {r.t_max_abs_delta_s_s:g} s"
+        f" (limit {deg(r.fin_limit_rad):g} deg)",
+        f"  surge       min u         = {r.min_surge_m_s:10.4g} m/s  at t = {r.t_min_surge_s:g} s"
+        f" (minimum {r.surge_limit_m_s:g} m/s)",
+        f"  pitch       90 deg - max |theta| = {deg(r.min_pitch_margin_rad):.4g} deg at t = {r.t_min_pitch_margin_s:g} s"
+        f" (margin {deg(r.pitch_margin_limit_rad):g} deg)",
+        f"  heading offset psi(0) - course(0) = {r.heading_offset_rad:.6g} rad",
+    ]
+    return "\n".join(lines)
+
+
+@click.command("plan")
+@click.argument("scenario_file", required=False, type=click.Path(dir_okay=False))
+@click.option("--builtin", "builtin", metavar="NAME", help="A built-in scenario instead of a file (paper-helix).")
+@click.option("--out", "out", required=True, type=click.Path(dir_okay=False), help="Output CSV file.")
+@click.option("--mode", type=click.Choice(["paper", "consistent"]), default=None,
+              help="Override the scenario's planning mode.")
+@click.option("--duration", type=float, default=None, help="Override the horizon [s].")
+@click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def command(scenario_file, builtin, out, mode, duration, dt, as_json):
+    """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
+
+    \b
+    Examples:
+      auvtrack plan --builtin paper-helix --out ref.csv
+      auvtrack plan examples/spline.toml --out spline.csv --json
+    """
+    from ...planning import builtin_scenario, load_scenario
+
+    if (scenario_file is None) == (builtin is None):
+        raise click.UsageError("give either SCENARIO_FILE or --builtin NAME (exactly one)")
+    scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
+    ref = scenario.plan(mode=mode, duration=duration, dt=dt)
+    atomic_write_text(out, reference_csv(ref))
+    if as_json:
+        payload = {"scenario": scenario.name, "out": str(out), "report": ref.report.to_dict()}
+        click.echo(json.dumps(payload, indent=2))
+    else:
+        click.echo(summary_text(scenario.name, ref.report))
+        click.echo(f"wrote {out}")
