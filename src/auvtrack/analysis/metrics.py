@@ -1,0 +1,69 @@
+"""Time-series metrics used by the claims of Sec. IV: settling time, saturation fraction, steady value.
+
+All functions are pure (numpy in, floats out) and work on the sampled signals of a run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["settling_time", "saturation_fraction", "steady_value", "first_time_above"]
+
+
+def steady_value(t, y, *, tail_fraction: float = 0.1) -> float:
+    """Median of ``y`` over the last ``tail_fraction`` of the time span (the steady-state value)."""
+    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    if t.size == 0:
+        return math.nan
+    t0 = t[-1] - tail_fraction * (t[-1] - t[0])
+    return float(np.median(y[t >= t0]))
+
+
+def settling_time(t, y, *, band: float, target: float | None = 0.0) -> float:
+    """Earliest time after which ``|y - target| <= band`` holds for every later sample.
+
+    Parameters
+    ----------
+    t : (N,) array [s]
+    y : (N,) array
+    band : float (> 0)
+        Half-width of the settling band, same unit as ``y``.
+    target : float or None
+        Value to settle to; ``None`` uses :func:`steady_value`.
+
+    Returns
+    -------
+    float [s] : ``t[0]`` if ``y`` is always in the band; ``inf`` if the last sample is outside it
+    (never settles) or ``y`` contains NaN.
+    """
+    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    if band <= 0 or not math.isfinite(band):
+        raise ValueError(f"band must be a finite number > 0, got {band!r}")
+    if t.size == 0 or not np.all(np.isfinite(y)):
+        return math.inf
+    c = steady_value(t, y) if target is None else float(target)
+    outside = np.abs(y - c) > band
+    if not outside.any():
+        return float(t[0])
+    last = int(np.nonzero(outside)[0][-1])
+    if last == t.size - 1:
+        return math.inf
+    return float(t[last + 1])
+
+
+def saturation_fraction(command, limit: float) -> float:
+    """Fraction of samples with ``|command| > limit`` (strictly; NaN samples are not counted)."""
+    c = np.asarray(command, dtype=float)
+    c = c[np.isfinite(c)]
+    if c.size == 0:
+        return math.nan
+    return float(np.mean(np.abs(c) > limit))
+
+
+def first_time_above(t, y, level: float) -> float:
+    """First time with ``|y| > level``; ``nan`` if never."""
+    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    idx = np.nonzero(np.abs(y) > level)[0]
+    return float(t[idx[0]]) if idx.size else math.nan

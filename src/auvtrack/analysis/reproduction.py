@@ -1,0 +1,135 @@
+"""Section IV of the paper as a computation: helix, initial errors, 10 % parameter errors, 300 s.
+
+:func:`run_section_iv` returns the time series (the ``timeseries.csv`` columns) and the summary
+(``summary.json``) of one variant; files are written by ``auvtrack reproduce`` (presentation).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
+from ..errors import ConfigError
+from ..models.paper import STATE_LABELS
+from ..vehicles import load_environment, load_vehicle
+from .claims import compute_claims
+from .lyapunov import check_lyapunov_bound
+
+__all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "section_iv_reference",
+           "run_section_iv"]
+
+# Sec. IV magnitudes, in STATE_LABELS order: |u_e| 0.1 m/s, |v_e| 0.01, |w_e| 1e-3, p_e = q_e = r_e = 0,
+# |x_e| = |y_e| = 0.3 m, |z_e| = 0.2 m, |phi_e| = |theta_e| = |psi_e| = 2 deg.
+SECTION_IV_INITIAL_ERROR = np.array([0.1, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.3, 0.3, 0.2,
+                                     math.radians(2), math.radians(2), math.radians(2)])
+
+TIMESERIES_COLUMNS = (("t",) + STATE_LABELS + tuple(f"{s}_ref" for s in STATE_LABELS)
+                      + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3"))
+
+
+def initial_error(signs: str = "+") -> np.ndarray:
+    """Sec. IV initial error with signs: ``"+"`` (all positive, default), ``"-"``, or 12 characters of +/-."""
+    if signs in ("+", "-"):
+        s = np.full(12, 1.0 if signs == "+" else -1.0)
+    elif len(signs) == 12 and set(signs) <= {"+", "-"}:
+        s = np.array([1.0 if c == "+" else -1.0 for c in signs])
+    else:
+        raise ConfigError(f"initial-error signs must be '+', '-' or 12 characters of +/- in the order "
+                          f"{', '.join(STATE_LABELS)}; got {signs!r}")
+    return s * SECTION_IV_INITIAL_ERROR
+
+
+def section_iv_reference(mode: str = "paper", *, duration: float = 300.0, dt: float = 0.01, vehicle=None,
+                         environment=None):
+    """The helix (56a-c) planned by :func:`auvtrack.planning.plan` (``mode`` "paper" or "consistent")."""
+    from ..planning import builtin_scenario, plan
+    if mode not in ("paper", "consistent"):
+        raise ConfigError(f"reference must be 'paper' or 'consistent', got {mode!r}")
+    sc = builtin_scenario("paper-helix")
+    return plan(sc.curve, mode=mode, duration=duration, dt=dt, vehicle=vehicle or sc.vehicle,
+                environment=environment or sc.environment, fin_limit_rad=sc.fin_limit_rad)
+
+
+def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=None, reference_mode: str = "paper",
+                   duration: float = 300.0, dt: float = 0.01, parameter_error: ParameterError | None = None,
+                   error_signs: str = "+", gains=None, fin_limit_deg: float | None = None) -> tuple[dict, dict]:
+    """One Section IV run.
+
+    Parameters
+    ----------
+    variant : {"printed", "corrected"}
+    plant : {"paper", "full"}
+        Model (6) or the full NPS AUV II model (the controller is always designed on (6)).
+    reference : Reference, optional
+        Default: :func:`section_iv_reference` with ``reference_mode``.
+    duration, dt : float [s]
+    parameter_error : ParameterError
+        Controller's parameter errors; default +10 % on every hydrodynamic coefficient.
+    error_signs : str
+        See :func:`initial_error`.
+    gains : BacksteppingGains, optional
+        Default the paper's.
+    fin_limit_deg : float, optional
+        Default the gains file's (30 deg).
+
+    Returns
+    -------
+    (timeseries, summary) : dict column -> (N,) array, JSON-ready dict
+    """
+    from ..simulation import simulate
+
+    vehicle = load_vehicle("nps-auv-ii-paper")
+    env = load_environment("paper")
+    gains = gains or load_gains()
+    fin = gains.fin_limit_rad if fin_limit_deg is None else math.radians(fin_limit_deg)
+    perr = parameter_error or ParameterError()
+    ref = reference if reference is not None else section_iv_reference(reference_mode, duration=duration, dt=dt)
+    ctrl = BacksteppingController(vehicle=perturb_vehicle(vehicle, perr), environment=env, gains=gains,
+                                  variant=variant)
+    ref0 = np.asarray(ref.state[0], dtype=float)
+    x0 = ref0 + initial_error(error_signs)
+    wall = time.perf_counter()
+    plant_vehicle = None if plant == "full" else vehicle
+    res = simulate(x0, duration=duration, dt=dt, plant=plant, vehicle=plant_vehicle, environment=env,
+                   controller=ctrl, reference=ref, fin_limit_rad=fin, raise_on_failure=False)
+    wall = time.perf_counter() - wall
+    X = np.asarray(res.x)[:, :12]
+    R = np.asarray(res.reference)[:, :12]
+    U = np.asarray(res.u)[:, :4]
+    Uc = np.asarray(res.u_cmd)[:, :4]
+    ts = {"t": np.asarray(res.t)}
+    for i, s in enumerate(STATE_LABELS):
+        ts[s] = X[:, i]
+    for i, s in enumerate(STATE_LABELS):
+        ts[f"{s}_ref"] = R[:, i]
+    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3],
+              delta_r_cmd=Uc[:, 1], delta_s_cmd=Uc[:, 2], V3=np.asarray(res.lyapunov))
+    status = res.status.value
+    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
+    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    finite = np.isfinite(epos)
+    last = int(np.nonzero(finite)[0][-1]) if finite.any() else 0
+    claims = compute_claims(ts, fin_limit_rad=fin, status=status)
+    lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
+    summary = dict(
+        variant=variant, plant=plant, reference=getattr(ref, "mode", reference_mode), status=status,
+        message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
+        final_position_error_m=float(epos[last]),
+        final_euler_error_deg=[float(v) for v in eeul[last]],
+        max_position_error_m=float(np.nanmax(epos)),
+        rudder_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 1]) > fin)),
+        stern_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 2]) > fin)),
+        claims=claims,
+        lyapunov=dict(lyap.as_dict(), equation="(53)-(55) with V3 of (45)"),
+        initial_error=dict(zip(STATE_LABELS, map(float, initial_error(error_signs)))),
+        parameter_error=dict(hydro_fraction=perr.hydro_fraction, signs=perr.signs, seed=perr.seed,
+                             rigid_body_fraction=perr.rigid_body_fraction),
+        fin_limit_deg=math.degrees(fin),
+        gains={k: getattr(gains, k) for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3",
+                                              "c_zr1", "c_zr3", "c_p", "c_q", "c_r")},
+        wall_time_s=wall,
+    )
+    return ts, summary
