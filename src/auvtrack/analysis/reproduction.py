@@ -26,8 +26,10 @@ __all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "s
 SECTION_IV_INITIAL_ERROR = np.array([0.1, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.3, 0.3, 0.2,
                                      math.radians(2), math.radians(2), math.radians(2)])
 
-TIMESERIES_COLUMNS = (("t",) + STATE_LABELS + tuple(f"{s}_ref" for s in STATE_LABELS)
+_CSV_STATES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+TIMESERIES_COLUMNS = (("t",) + _CSV_STATES + tuple(f"{s}_ref" for s in _CSV_STATES)
                       + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3"))
+"""Column order of ``timeseries.csv`` (the issue's layout: positions and angles first)."""
 
 
 def initial_error(signs: str = "+") -> np.ndarray:

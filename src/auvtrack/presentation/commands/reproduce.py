@@ -1,0 +1,124 @@
+"""``auvtrack reproduce``: Section IV of the paper, one directory per controller variant.
+
+Writes, for every variant ``V``: ``DIR/V/timeseries.csv`` (one row per controller step, columns
+:data:`auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`), ``DIR/V/summary.json`` (status, errors,
+saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
+then ``DIR/claims.md`` with the claims of all variants side by side.  A variant that fails
+(diverges, surge too low) is a result, not an error: exit code 0.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .._io import atomic_write_text
+
+__all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
+
+
+def timeseries_csv(ts) -> str:
+    """CSV text of a run's time series in the documented column order (17 significant digits)."""
+    from ...analysis.reproduction import TIMESERIES_COLUMNS
+    table = np.column_stack([np.asarray(ts[c], dtype=float) for c in TIMESERIES_COLUMNS])
+    buf = io.StringIO()
+    buf.write(",".join(TIMESERIES_COLUMNS) + "\n")
+    np.savetxt(buf, table, delimiter=",", fmt="%.17g")
+    return buf.getvalue()
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)
+
+
+def _clean(o):
+    """Replace non-finite floats by None (strict JSON)."""
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o
+
+
+def claims_markdown(summaries: list[dict]) -> str:
+    """Markdown table: one row per claim, one measured/holds column per variant."""
+    lines = ["# Section IV claims, measured", ""]
+    for s in summaries:
+        lines.append(f"- **{s['variant']}** (plant {s['plant']}, reference {s['reference']}): status "
+                     f"`{s['status']}`, final position error {s['final_position_error_m']:.4g} m, "
+                     f"max {s['max_position_error_m']:.4g} m, rudder saturated "
+                     f"{100 * s['rudder_saturated_fraction']:.3g} % of steps, Lyapunov bound (53)-(55) "
+                     f"observed: {s['lyapunov']['bound_observed']}")
+    lines += ["", "| claim | paper | " + " | ".join(s["variant"] for s in summaries) + " |",
+              "|---|---|" + "---|" * len(summaries)]
+    for i, c in enumerate(summaries[0]["claims"]):
+        cells = []
+        for s in summaries:
+            ci = s["claims"][i]
+            cells.append(f"{ci['measured']} ({'holds' if ci['holds'] else 'does not hold'})")
+        lines.append(f"| {c['claim']} | {c['paper']} | " + " | ".join(cells) + " |")
+    lines += ["", "Rules (from `auvtrack.analysis.claims`):", ""]
+    lines += [f"- {c['claim']}: {c['rule']}" for c in summaries[0]["claims"]]
+    return "\n".join(lines) + "\n"
+
+
+def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
+    """Write one variant's directory (CSV, JSON, figures), every file atomically."""
+    d = out / summary["variant"]
+    atomic_write_text(d / "timeseries.csv", timeseries_csv(ts))
+    atomic_write_text(d / "summary.json", json.dumps(_clean(summary), indent=2, default=_json_default) + "\n")
+    if figures:
+        from ..figures import write_reproduction_figures
+        write_reproduction_figures(ts, d, fin_limit_rad=math.radians(summary["fin_limit_deg"]),
+                                   title=f"{summary['variant']} law, {summary['plant']} plant")
+
+
+@click.command("reproduce")
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
+              help="Output directory (created).")
+@click.option("--variant", type=click.Choice(["printed", "corrected"]), default=None,
+              help="Controller variant; default: every variant.")
+@click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
+              help="Model (6) or the full NPS AUV II model.")
+@click.option("--reference", "reference_mode", type=click.Choice(["paper", "consistent"]), default="paper",
+              show_default=True, help="Planner mode of the helix (56a-c).")
+@click.option("--duration", type=float, default=300.0, show_default=True, help="Run length [s].")
+@click.option("--dt", type=float, default=0.01, show_default=True, help="Controller/RK4 step [s].")
+@click.option("--parameter-error", type=float, default=10.0, show_default=True,
+              help="Controller's hydrodynamic-coefficient error [%].")
+@click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus",
+              show_default=True, help="Sign of the parameter errors (random: per coefficient, --seed).")
+@click.option("--seed", type=int, default=None, help="Seed of the random parameter-error signs.")
+@click.option("--error-signs", default="+", show_default=True,
+              help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
+@click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
+            error_signs, no_figures):
+    """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant."""
+    from ...analysis.reproduction import run_section_iv, section_iv_reference
+    from ...control import VARIANTS, ParameterError
+
+    perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
+    variants = [variant] if variant else list(VARIANTS)
+    ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
+    summaries = []
+    for v in variants:
+        ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
+                                     duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
+        write_variant(out_dir, ts, summary, figures=not no_figures)
+        summaries.append(summary)
+        click.echo(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                   f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}")
+    atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
+    click.echo(f"claims: {out_dir / 'claims.md'}")
