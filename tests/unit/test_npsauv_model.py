@@ -222,7 +222,7 @@ def _bare_vehicle(**rigid):
 
 
 def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
-    """nu^T M_RB nu_dot = 0 for a free rigid body (Fossen 2021, Property 3.1: nu^T C_RB(nu) nu = 0).
+    """nu^T M_RB nu_dot = 0 for a free rigid body (nu^T C_RB(nu) nu = 0, C_RB skew-symmetric; Fossen 2021, Ch. 3).
 
     CG off all axes, CB = CG (no restoring moment), W = B.  The corrected variant conserves
     kinetic energy; npsauv.m's heave and pitch signs make the rigid body gain or lose energy.
