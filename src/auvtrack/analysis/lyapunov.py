@@ -4,8 +4,9 @@ The paper states V3(t) <= V3(0) exp(-2 xi t) + c_o / (2 xi) (54) for some xi > 0
 c_o >= 0 but gives neither constant.  Any bounded V3 satisfies (54) with a large c_o, so the check
 is made with the *observed* ultimate bound B = max V3 over the last ``tail_fraction`` of the run
 (B stands for c_o / (2 xi)) and asks for the largest rate xi* with V3(t) <= V3(0) e^{-2 xi* t} + B
-for all t.  The bound is "observed" when the run ended normally, V3 stayed finite and xi* > 0,
-i.e. V3 never rose above V3(0) + B.  This is a necessary check of (54), not a proof.
+for all t.  The bound is "observed" when the run ended normally, V3 stayed finite, the ultimate
+bound is below the initial value (B < V3(0): there was decay at all) and xi* > 0, i.e. V3 never
+rose above V3(0) + B.  This is a necessary check of (54), not a proof.
 """
 
 from __future__ import annotations
@@ -65,6 +66,6 @@ def check_lyapunov_bound(t, V3, *, tail_fraction: float = 0.2, completed: bool =
         xi = -math.inf if V0 <= 0 else float(np.min(-np.log(excess[mask] / V0) / (2 * (t[mask] - t[0]))))
     else:
         xi = float(np.min(-np.log(excess[mask] / V0) / (2 * (t[mask] - t[0]))))
-    observed = bool(completed and np.all(ok) and xi > 0)
+    observed = bool(completed and np.all(ok) and B < V0 and xi > 0)
     return LyapunovCheck(V0, float(V[-1]), float(V.max()), B, xi, observed,
                          float(V.max() / V0) if V0 > 0 else math.inf)
