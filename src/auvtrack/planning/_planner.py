@@ -398,19 +398,21 @@ def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
             f"the curve's flight-path angle reaches {math.degrees(gam[i]):.3f} deg at {_where(tf[i], d[0, i])}, "
             f"within {math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg where the Euler kinematics (5) are "
             "singular; make the dive or climb shallower")
-    # derivative consistency (Simpson on each step) for position, velocity, acceleration
+    # derivative consistency (Simpson on each step) for position, velocity, acceleration.  The jerk of a
+    # C^3 curve may have kinks (e.g. at the end of a speed ramp), where Simpson's rule is only O(dt^2)
+    # accurate: hence the looser tolerance on the last check; a jump of c'' still fails it.
     names = ("position", "velocity", "acceleration", "jerk")
-    for k in range(3):
+    for k, rtol in enumerate((1e-5, 1e-5, 1e-2)):
         lo, mid, hi = d[k + 1, 0:-1:2], d[k + 1, 1::2], d[k + 1, 2::2]
         simpson = dt / 6.0 * (lo + 4.0 * mid + hi)
         defect = np.linalg.norm(d[k, 2::2] - d[k, 0:-2:2] - simpson, axis=1)
         scale = dt * np.max(np.linalg.norm(d[k + 1], axis=1)) + 1e-12 * (1.0 + np.max(np.abs(d[k])))
         j = int(np.argmax(defect))
-        if defect[j] > 1e-5 * scale:
+        if defect[j] > rtol * scale:
             raise PlanningError(
                 f"the curve is not smooth enough or its derivatives are inconsistent: the change of the {names[k]} "
                 f"over [{tf[2 * j]:.6g}, {tf[2 * j + 2]:.6g}] s differs from the integral of the {names[k + 1]} "
-                f"by {defect[j]:.3g} (tolerance {1e-5 * scale:.3g}); the planner needs a C^3 curve with exact "
+                f"by {defect[j]:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
                 "derivatives (position, velocity, acceleration, jerk)")
     # jerk continuity: a jump shows as a midpoint far from the mean of the ends
     J = d[3]
