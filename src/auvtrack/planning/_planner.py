@@ -398,6 +398,15 @@ def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
             f"the curve's flight-path angle reaches {math.degrees(gam[i]):.3f} deg at {_where(tf[i], d[0, i])}, "
             f"within {math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg where the Euler kinematics (5) are "
             "singular; make the dive or climb shallower")
+    # jerk continuity: a jump shows as a midpoint far from the mean of the ends
+    J = d[3]
+    jdef = np.linalg.norm(J[1::2] - 0.5 * (J[0:-1:2] + J[2::2]), axis=1)
+    jscale = np.max(np.linalg.norm(J, axis=1))
+    j = int(np.argmax(jdef))
+    if jscale > 0 and jdef[j] > 0.02 * jscale:
+        raise PlanningError(
+            f"the curve is not smooth enough: its jerk is discontinuous (or varies faster than dt) near {_where(tf[2 * j + 1], d[0, 2 * j + 1])}: "
+            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)")
     # derivative consistency (Simpson on each step) for position, velocity, acceleration.  The jerk of a
     # C^3 curve may have kinks (e.g. at the end of a speed ramp), where Simpson's rule is only O(dt^2)
     # accurate: hence the looser tolerance on the last check; a jump of c'' still fails it.
@@ -414,15 +423,6 @@ def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
                 f"over [{tf[2 * j]:.6g}, {tf[2 * j + 2]:.6g}] s differs from the integral of the {names[k + 1]} "
                 f"by {defect[j]:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
                 "derivatives (position, velocity, acceleration, jerk)")
-    # jerk continuity: a jump shows as a midpoint far from the mean of the ends
-    J = d[3]
-    jdef = np.linalg.norm(J[1::2] - 0.5 * (J[0:-1:2] + J[2::2]), axis=1)
-    jscale = np.max(np.linalg.norm(J, axis=1))
-    j = int(np.argmax(jdef))
-    if jscale > 0 and jdef[j] > 0.02 * jscale:
-        raise PlanningError(
-            f"the curve's jerk is discontinuous (or varies faster than dt) near {_where(tf[2 * j + 1], d[0, 2 * j + 1])}: "
-            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)")
     return d
 
 
