@@ -9,6 +9,9 @@ theme:
 nav:
   - Home: index.md
   - Tutorial: tutorial.md
+  - Models: models.md
+  - Planning: planning.md
+  - Controller: controller.md
   - Command line: cli.md
   - HTML report: report.md
   - API reference: api.md

@@ -262,3 +262,19 @@ def test_diverged_values_become_gaps_not_infinities(tmp_path, make_run):
                 assert not np.isinf(np.asarray(values, dtype=float)).any(), trace.name
     v3 = next(tr for tr in traces if tr.name == "V3")
     assert np.isnan(v3.y[5]) and np.isfinite(v3.y[4])  # 1e45 overflows float32 -> shown as a gap
+
+
+def test_claims_are_matched_by_id_and_show_their_rule(tmp_path, make_run):
+    run = _small_run(tmp_path, make_run)
+    for k, name in enumerate(("paper", "consistent-roll")):
+        path = run / name / "summary.json"
+        summary = json.loads(path.read_text())
+        summary["claims"] = [{"id": "pos", "claim": f"wording {k}", "paper": "5 mm", "measured": f"{k} mm",
+                              "holds": k == 0, "rule": "max |e| <= 2 x 5 mm after 15 s"}]
+        path.write_text(json.dumps(summary))
+    text = report.write_report(run).read_text(encoding="utf-8")
+    claims = text[text.index("id='claims-table'"):]
+    claims = claims[:claims.index("</table>")]
+    assert claims.count("<tr>") == 3  # one claim row under the two header rows
+    assert "0 mm" in claims and "1 mm" in claims
+    assert "title='max |e| &lt;= 2 x 5 mm after 15 s'" in claims

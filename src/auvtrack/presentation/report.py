@@ -452,14 +452,19 @@ def _holds_cell(holds) -> str:
     return '<td class="na">– not checked</td>'
 
 
+def _claim_key(claim: dict) -> str:
+    """Claims are matched across variants by their optional ``id``, else by their text."""
+    return _fmt(claim["id"]) if claim.get("id") is not None else _fmt(claim["claim"])
+
+
 def _claims_table(runs) -> str:
-    order, paper = [], {}
+    order, first = [], {}
     for run in runs:
         for claim in run.summary["claims"]:
-            key = _fmt(claim["claim"])
-            if key not in paper:
+            key = _claim_key(claim)
+            if key not in first:
                 order.append(key)
-                paper[key] = claim["paper"]
+                first[key] = claim
     if not order:
         return "<p class='muted'>No claims recorded.</p>"
     head = "<tr><th rowspan=2>claim</th><th rowspan=2>paper</th>" + "".join(
@@ -467,9 +472,11 @@ def _claims_table(runs) -> str:
         "<th>measured</th><th>holds</th>" for _ in runs) + "</tr>"
     body = []
     for key in order:
-        cells = [f"<td>{html.escape(key)}</td><td>{_e(paper[key])}</td>"]
+        claim = first[key]
+        rule = f" title='{_e(claim['rule'])}'" if claim.get("rule") is not None else ""
+        cells = [f"<td{rule}>{_e(claim['claim'])}</td><td>{_e(claim['paper'])}</td>"]
         for run in runs:
-            match = next((c for c in run.summary["claims"] if _fmt(c["claim"]) == key), None)
+            match = next((c for c in run.summary["claims"] if _claim_key(c) == key), None)
             if match is None:
                 cells.append('<td class="na">–</td><td class="na">not evaluated</td>')
             else:
