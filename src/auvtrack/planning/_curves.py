@@ -17,7 +17,7 @@ Users may pass their own object with a ``derivatives(t)`` method of that shape.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -45,22 +45,20 @@ class Path(Protocol):
     def path_derivatives(self, s: np.ndarray) -> np.ndarray: ...
 
 
-def _vec3(name: str, value) -> np.ndarray:
+def _vec3(name: str, value) -> tuple[float, float, float]:
+    """3 finite floats as a tuple (hashable and comparable, so curves compare by value)."""
     arr = np.array(value, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ConfigError(f"{name} must be 3 finite numbers (NED), got {value!r}")
-    arr.flags.writeable = False
-    return arr
+    return tuple(float(x) for x in arr)
 
 
-def _unit(name: str, value) -> np.ndarray:
+def _unit(name: str, value) -> tuple[float, float, float]:
     arr = np.array(_vec3(name, value))
     n = float(np.linalg.norm(arr))
     if n < 1e-12:
         raise ConfigError(f"{name} must be a non-zero direction, got {value!r}")
-    arr = arr / n
-    arr.flags.writeable = False
-    return arr
+    return tuple(float(x) for x in arr / n)
 
 
 _SENSES = {"starboard": 1.0, "port": -1.0}
@@ -85,7 +83,7 @@ class Helix:
     sense : {"starboard", "port"}
         "starboard": clockwise seen from above (sigma = +1, heading increases), the paper's;
         "port": counter-clockwise (sigma = -1).
-    center_m : (3,) array [m]
+    center_m : (3,) tuple [m]
         (x_c, y_c, z_c): the axis and the depth at t = 0.
     """
 
@@ -94,7 +92,7 @@ class Helix:
     z_rate_m_s: float = 0.0
     start_phase_rad: float = 0.0
     sense: str = "starboard"
-    center_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    center_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         if not (math.isfinite(self.radius_m) and self.radius_m > 0):
@@ -139,9 +137,9 @@ class Sinusoid:
 
     Parameters
     ----------
-    start_m : (3,) array [m]
+    start_m : (3,) tuple [m]
         c0, the point on the axis at t = 0.
-    direction : (3,) array
+    direction : (3,) tuple
         Axis direction (NED); normalised.  Must not be vertical.
     axial_speed_m_s : float
         U_a > 0 [m/s].
@@ -158,8 +156,8 @@ class Sinusoid:
     amplitude_m: float
     period_s: float
     plane: str = "horizontal"
-    start_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    direction: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    start_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
     phase_rad: float = 0.0
 
     def __post_init__(self):
@@ -182,7 +180,7 @@ class Sinusoid:
     @property
     def normal(self) -> np.ndarray:
         """(3,) unit normal e_n of the oscillation (NED)."""
-        e_a = self.direction
+        e_a = np.array(self.direction)
         e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])   # horizontal, starboard
         return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)      # e_a x e_h: down-ish
 
@@ -192,9 +190,9 @@ class Sinusoid:
         w = 2.0 * math.pi / self.period_s
         ph = w * t + self.phase_rad
         A = self.amplitude_m
-        e_a, e_n = self.direction, self.normal
+        e_a, e_n = np.array(self.direction), self.normal
         out = np.empty((4, t.size, 3))
-        out[0] = self.start_m + np.outer(self.axial_speed_m_s * t, e_a) + np.outer(A * np.sin(ph), e_n)
+        out[0] = np.array(self.start_m) + np.outer(self.axial_speed_m_s * t, e_a) + np.outer(A * np.sin(ph), e_n)
         out[1] = self.axial_speed_m_s * e_a + np.outer(A * w * np.cos(ph), e_n)
         out[2] = np.outer(-A * w * w * np.sin(ph), e_n)
         out[3] = np.outer(-A * w**3 * np.cos(ph), e_n)
@@ -207,14 +205,14 @@ class StraightLine:
 
     Parameters
     ----------
-    start_m : (3,) array [m]
+    start_m : (3,) tuple [m]
         Start point (NED).
-    direction : (3,) array
+    direction : (3,) tuple
         Direction (NED, z down: a positive z component descends); normalised.
     """
 
-    start_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    direction: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    start_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
     length_m: float = math.inf
 
     def __post_init__(self):
@@ -227,7 +225,7 @@ class StraightLine:
         """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m]."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         out = np.zeros((4, s.size, 3))
-        out[0] = self.start_m + np.outer(s, self.direction)
+        out[0] = np.array(self.start_m) + np.outer(s, self.direction)
         out[1] = self.direction
         return out
 

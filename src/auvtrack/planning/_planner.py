@@ -222,17 +222,6 @@ class _Evaluator:
         return state, state_dot, ff
 
 
-class _ConstantSolution:
-    """Dense-output stand-in for a constant ODE solution (exact trim)."""
-
-    def __init__(self, y):
-        self.y = np.asarray(y, dtype=float)
-
-    def __call__(self, t):
-        t = np.atleast_1d(t)
-        return np.repeat(self.y[:, None], t.size, axis=1)
-
-
 # ----------------------------------------------------------------------------- report and reference
 @dataclass(frozen=True, slots=True, kw_only=True)
 class PlanReport:
@@ -664,7 +653,7 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
         max_abs_delta_r_rad=mr, t_max_abs_delta_r_s=tr, max_abs_delta_s_rad=ms, t_max_abs_delta_s_s=ts,
         fin_limit_rad=fin_limit, min_surge_m_s=mu, t_min_surge_s=tu, surge_limit_m_s=float(min_surge_m_s),
         min_pitch_margin_rad=mp, t_min_pitch_margin_s=tp, pitch_margin_limit_rad=float(pitch_margin_rad),
-        heading_offset_rad=float(state[0, 11] - math.atan2(V0[1], V0[0])),
+        heading_offset_rad=float((state[0, 11] - math.atan2(V0[1], V0[0]) + math.pi) % (2 * math.pi) - math.pi),
     )
     return Reference(t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report,
                      _evaluate=evaluate)
