@@ -14,9 +14,10 @@ from numba import njit, prange
 
 from .backstepping import backstepping_control
 from .paper import rk4_step_paper
+from .pid_los import pid_los_control
 
 __all__ = ["closed_loop_paper", "closed_loop_paper_batch", "N_RUN_STATS", "control_dispatch",
-           "CONTROLLER_BACKSTEPPING",
+           "CONTROLLER_BACKSTEPPING", "CONTROLLER_PID_LOS",
            "STAT_MAX_POS_ERR", "STAT_RUDDER_SAT", "STAT_STERN_SAT"]
 
 ST_OK = 0
@@ -34,6 +35,7 @@ N_RUN_STATS = 3
 
 # controller kinds understood by the loop (``kind`` argument)
 CONTROLLER_BACKSTEPPING = 0
+CONTROLLER_PID_LOS = 1      # baseline: PID autopilots + LOS guidance (_kernels/pid_los.py)
 
 
 @njit(cache=True)
@@ -43,6 +45,8 @@ def control_dispatch(kind, x, ref, ref_dot, cparams, gains, variant, cstate, dt,
     ``cstate`` is the controller's own state (e.g. integrators), updated in place once per step."""
     if kind == CONTROLLER_BACKSTEPPING:
         return backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau)
+    elif kind == CONTROLLER_PID_LOS:
+        return pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau)
     for i in range(4):
         out_tau[i] = np.nan
     return np.nan
