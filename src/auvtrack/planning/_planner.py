@@ -341,6 +341,12 @@ class Reference:
         """State (12,), state_dot (12,), feedforward (4,) at any time ``t`` [s] in the horizon."""
         tt = np.array([float(t)])
         self._check_times(tt)
+        # fast path on the grid (e.g. a zero-order-hold controller sampling at the plan's dt):
+        # the stored rows are the same evaluation
+        dt = self.report.dt_s
+        i = int(round((tt[0] - self.t[0]) / dt))
+        if 0 <= i < self.t.size and abs(tt[0] - self.t[i]) <= 1e-9 * dt:
+            return self.state[i].copy(), self.state_dot[i].copy(), self.feedforward[i].copy()
         s, sd, ff = self._evaluate(np.clip(tt, self.t[0], self.t[-1]))
         return s[0], sd[0], ff[0]
 
