@@ -15,11 +15,13 @@ from auvtrack.planning import (CURVE_KINDS, ConstantSpeed, Helix, Sinusoid, Spee
                                scenario_from_dict)
 
 REPO = Path(__file__).resolve().parents[2]
-EXAMPLES = sorted((REPO / "examples").glob("*.toml"))
+# scenario files are the examples with a [curve] table (examples/ also holds other formats, e.g. campaigns)
+EXAMPLES = sorted(p for p in (REPO / "examples").glob("*.toml") if "curve" in tomllib.loads(p.read_text()))
 TYPES = {"helix": Helix, "line": StraightLine, "sinusoid": Sinusoid, "spline": WaypointSpline}
 
 
 def test_one_example_per_curve_kind():
+    assert len(EXAMPLES) >= 6
     kinds = {tomllib.loads(p.read_text())["curve"]["kind"] for p in EXAMPLES}
     assert kinds == set(CURVE_KINDS)
     assert (REPO / "examples" / "paper-helix.toml").exists()
