@@ -200,3 +200,15 @@ def test_perturbed_vehicle_changes_the_feedforward():
     b = plan(hx, mode="consistent", duration=2.0, dt=0.5, vehicle=pert)
     assert max(b.report.residuals.values()) < 1e-8
     assert abs(a.feedforward[0, 1] - b.feedforward[0, 1]) > 1e-4
+
+
+@pytest.mark.parametrize("kind", ["sinusoid", "spline"])
+def test_paper_mode_satisfies_4_6b_6c_on_non_trim_curves(kind):
+    """The paper construction integrates (6b), (6c) along the whole curve (not only at trim)."""
+    curve, timing = random_curve(kind, 5)
+    ref = plan(curve, mode="paper", duration=20.0, dt=0.05, timing=timing)
+    res = ref.report.residuals
+    for eq in ("4", "6a", "6b", "6c", "6e", "6f"):
+        assert res[eq] < 1e-8, (eq, res[eq])
+    assert ref.report.state_dot_fd_error < 1e-7
+    assert np.ptp(ref.signal("v")) > 1e-4          # v really varies along the curve
