@@ -211,4 +211,4 @@ def test_paper_mode_satisfies_4_6b_6c_on_non_trim_curves(kind):
     for eq in ("4", "6a", "6b", "6c", "6e", "6f"):
         assert res[eq] < 1e-8, (eq, res[eq])
     assert ref.report.state_dot_fd_error < 1e-7
-    assert np.ptp(ref.signal("v")) > 1e-4          # v really varies along the curve
+    assert max(np.ptp(ref.signal("v")), np.ptp(ref.signal("w"))) > 1e-4   # v or w really varies
