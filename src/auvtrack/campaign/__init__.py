@@ -5,12 +5,12 @@ See ``docs/campaigns.md``.  This is the only package that imports dask.
 """
 
 from ._engine import CampaignOutcome, Progress, default_batch_size, finish_campaign, run_campaign
-from ._run import SampledReference, build_run, plan_references, simulate_runs
+from ._run import SampledReference, build_run, plan_references, rerun, simulate_runs
 from ._sampling import RunSample, run_seed, sample_run
-from ._spec import CampaignSpec, ControllerSpec, Distribution, load_campaign_spec, spec_from_dict
+from ._spec import CampaignSpec, ControllerSpec, Distribution, load_campaign_spec, spec_from_dict, spec_from_manifest
 from ._store import CampaignStore
 
-__all__ = ["CampaignSpec", "ControllerSpec", "Distribution", "load_campaign_spec", "spec_from_dict",
+__all__ = ["CampaignSpec", "ControllerSpec", "Distribution", "load_campaign_spec", "spec_from_dict", "spec_from_manifest",
            "RunSample", "run_seed", "sample_run", "SampledReference", "plan_references", "build_run",
-           "simulate_runs", "run_campaign", "finish_campaign", "CampaignOutcome", "Progress",
+           "simulate_runs", "rerun", "run_campaign", "finish_campaign", "CampaignOutcome", "Progress",
            "default_batch_size", "CampaignStore"]

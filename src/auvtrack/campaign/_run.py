@@ -18,7 +18,7 @@ from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle, load_envi
 from ._sampling import RunSample, reference_grid, sample_run
 from ._spec import CampaignSpec, ControllerSpec
 
-__all__ = ["SampledReference", "plan_references", "build_run", "load_controller_gains", "simulate_runs", "run_metrics",
+__all__ = ["SampledReference", "plan_references", "build_run", "load_controller_gains", "rerun", "simulate_runs", "run_metrics",
            "STATUS_ERROR", "warm_up"]
 
 STATUS_ERROR = "error"
@@ -213,3 +213,32 @@ def warm_up() -> float:
         simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
     assert len(STATE_LABELS) == 12
     return time.perf_counter() - t0
+
+
+def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None):
+    """One run of a campaign again, alone, with every step stored.
+
+    Returns ``(BatchResult of 1 run (save_every = 1), sample, row)`` where ``row`` is the metrics row
+    recomputed from the full-resolution result exactly as the campaign computes it (so it can be
+    compared with the stored row: the runs are bit-for-bit identical).
+    """
+    from ..simulation import simulate_batch
+    names = [c.name for c in spec.controllers]
+    if controller_name not in names:
+        raise ConfigError(f"unknown controller {controller_name!r}; this campaign has {', '.join(names)}")
+    if not (0 <= index < spec.runs):
+        raise ConfigError(f"run id {index} is outside this campaign's runs 0..{spec.runs - 1}")
+    cs = spec.controllers[names.index(controller_name)]
+    references = plan_references(spec) if references is None else references
+    sample, x0, plant, env, ctrl = build_run(spec, index, references, cs)
+    br = simulate_batch(x0[None, :], controllers=[ctrl], references=references,
+                        reference_index=[sample.trajectory_index], duration=spec.duration_s, dt=spec.dt_s,
+                        vehicles=[plant], environments=[env], save_every=1,
+                        fin_limit_rad=math.radians(spec.fin_limit_deg),
+                        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s), divergence_m=spec.divergence_m)
+    se = spec.save_every
+    status = br.status[0].value
+    m = run_metrics(spec, br.t[::se], br.x[0, ::se], br.reference[0, ::se], status=status,
+                    max_position_error_m=br.max_position_error_m[0], rudder=br.rudder_saturated_fraction[0],
+                    stern=br.stern_saturated_fraction[0], end_time_s=float(br.last_step[0]) * spec.dt_s)
+    return br, sample, _row(spec, sample, cs, status, br.message[0], m)

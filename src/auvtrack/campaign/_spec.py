@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from ..vehicles._toml import TableReader, read_toml
 
 __all__ = ["Distribution", "ControllerSpec", "CampaignSpec", "load_campaign_spec", "spec_from_dict",
-           "CONTROLLER_KINDS", "PARAMETER_SIGN_MODES", "INITIAL_SIGN_MODES", "METRICS", "REQUIRED_METRICS"]
+           "spec_from_manifest", "CONTROLLER_KINDS", "PARAMETER_SIGN_MODES", "INITIAL_SIGN_MODES", "METRICS", "REQUIRED_METRICS"]
 
 CONTROLLER_KINDS = ("backstepping", "pid-los")
 PARAMETER_SIGN_MODES = ("plus", "minus", "random", "uniform")
@@ -117,6 +117,7 @@ class CampaignSpec:
     source_text: str = ""
     file_digests: tuple[tuple[str, str], ...] = ()
     overrides: tuple[tuple[str, Any], ...] = field(default=())
+    base_dir: str = ""
 
     @property
     def n_steps(self) -> int:
@@ -146,7 +147,7 @@ class CampaignSpec:
         """Every resolved value as plain JSON data (what the hash covers)."""
         out: dict[str, Any] = {}
         for f in dataclasses.fields(self):
-            if f.name in ("source_text", "trajectory_path"):
+            if f.name in ("source_text", "trajectory_path", "base_dir"):
                 continue
             v = getattr(self, f.name)
             out[f.name] = _jsonable(v)
@@ -347,7 +348,7 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
         initial_scale=initial_scale, current_speed_m_s=current_speed, current_direction_deg=current_dir,
         trajectory_parameters=tuple(traj_params), keep=keep, settle_position_m=settle_position_m,
         envelope_dt_s=envelope_dt_s, worst_runs=worst_runs, source_text=source_text,
-        file_digests=tuple(sorted(digests.items())), overrides=(),
+        file_digests=tuple(sorted(digests.items())), overrides=(), base_dir=str(base_dir),
     )
 
 
@@ -360,6 +361,23 @@ def load_campaign_spec(path: str | Path) -> CampaignSpec:
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{path}: cannot read: {exc}") from None
     return spec_from_dict(data, str(path), base_dir=path.resolve().parent, source_text=text)
+
+
+def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
+    """The spec a campaign directory was started with (its text, base directory and overrides)."""
+    import tomllib
+    try:
+        data = tomllib.loads(manifest["spec_text"])
+        base = Path(manifest["spec_dir"])
+        ov = dict(manifest.get("overrides", {}))
+    except (KeyError, TypeError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"{where}: the manifest does not hold a readable spec ({exc})") from None
+    spec = spec_from_dict(data, f"{where} (spec)", base_dir=base, source_text=manifest["spec_text"])
+    spec = spec.with_overrides(runs=ov.get("runs"), duration_s=ov.get("duration_s"))
+    if spec.hash() != manifest.get("spec_hash"):
+        raise ConfigError(f"{where}: the spec no longer hashes to the manifest's {str(manifest.get('spec_hash'))[:12]} "
+                          "(a scenario or gains file it names has changed); restore it to rerun")
+    return spec
 
 
 def package_version() -> str:

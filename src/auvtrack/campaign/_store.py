@@ -82,7 +82,8 @@ class CampaignStore:
                 raise ConfigError(f"{self.root} holds result files but no manifest.json; "
                                   "use an empty --out directory")
             manifest = dict(format="auvtrack-campaign/1", spec_hash=h, spec_name=spec.name, spec=spec.canonical(),
-                            spec_text=spec.source_text, package_version=package_version(),
+                            spec_text=spec.source_text, spec_dir=spec.base_dir,
+                            overrides=dict(spec.overrides), package_version=package_version(),
                             master_seed=spec.master_seed, runs=spec.runs,
                             seed_rule="seed_i = SeedSequence(master_seed, spawn_key=(i,)).generate_state(1, uint64)[0] >> 1",
                             seeds=seeds if len(seeds) <= MAX_SEEDS_IN_MANIFEST else None,

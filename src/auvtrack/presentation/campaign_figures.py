@@ -1,0 +1,110 @@
+"""Figures of a campaign directory (matplotlib, Agg backend, imported lazily).
+
+* ``envelope.png``: position and Euler-angle error envelopes over time (median, 5-95 % band, max)
+  per controller, from the stored traces;
+* ``histograms.png``: final and peak position errors and final Euler-angle errors;
+* ``success_vs_parameter_error.png``: success rate against the size of the parameter error.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ._io import atomic_write_bytes
+
+__all__ = ["write_campaign_figures"]
+
+
+def _save(fig, path: Path) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def _trace(df, col):
+    rows = [np.asarray(v, dtype=float) for v in df[col]]
+    return np.vstack(rows) if rows else np.zeros((0, 0))
+
+
+def write_campaign_figures(directory: str | Path) -> list[Path]:
+    """Write the figures of a finished (or partial) campaign into ``directory``; returns their paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..campaign import CampaignStore, spec_from_manifest
+    directory = Path(directory)
+    store = CampaignStore(directory)
+    manifest = store.read_manifest()
+    spec = spec_from_manifest(manifest, str(directory / "manifest.json"))
+    df = store.read_results()
+    names = [c.name for c in spec.controllers]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    written = []
+
+    traces = [c for c in ("position_error_trace_m", "euler_error_trace_deg") if c in df.columns]
+    if traces:
+        fig, axes = plt.subplots(len(traces), 1, figsize=(8, 3.2 * len(traces)), sharex=True, squeeze=False)
+        for ax, col in zip(axes[:, 0], traces):
+            for k, n in enumerate(names):
+                tr = _trace(df[df["controller"] == n], col)
+                if tr.size == 0:
+                    continue
+                t = np.arange(tr.shape[1]) * spec.save_every * spec.dt_s
+                with np.errstate(all="ignore"):
+                    alive = np.isfinite(tr).any(axis=0)
+                    lo = np.where(alive, np.nanpercentile(np.where(np.isfinite(tr), tr, np.nan), 5, axis=0) if alive.any() else np.nan, np.nan)
+                    med = np.nanmedian(tr, axis=0); hi = np.nanpercentile(tr, 95, axis=0); mx = np.nanmax(tr, axis=0)
+                c = colors[k % len(colors)]
+                ax.fill_between(t, lo, hi, color=c, alpha=0.25, lw=0)
+                ax.plot(t, med, color=c, label=f"{n} median (band 5-95 %)")
+                ax.plot(t, mx, color=c, ls=":", label=f"{n} max")
+            ax.set_yscale("log")
+            ax.set_ylabel("position error [m]" if col.endswith("_m") else "Euler error [deg]")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0, 0].legend(fontsize=8)
+        axes[-1, 0].set_xlabel("t [s] (runs that stopped leave the envelope)")
+        fig.suptitle(f"Campaign {spec.name}: error envelopes over {df['run_id'].nunique()} runs")
+        fig.tight_layout()
+        written.append(directory / "envelope.png"); _save(fig, written[-1]); plt.close(fig)
+
+    cols = [("final_position_error_m", "final position error [m]"), ("max_position_error_m", "peak position error [m]"),
+            ("final_euler_error_deg", "final Euler error [deg]")]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
+    for ax, (col, label) in zip(axes, cols):
+        v_all = df[col].to_numpy(dtype=float)
+        v_all = v_all[np.isfinite(v_all) & (v_all > 0)]
+        if len(v_all) == 0:
+            continue
+        bins = np.logspace(np.log10(v_all.min()), np.log10(v_all.max()) + 1e-9, 30)
+        for k, n in enumerate(names):
+            v = df.loc[df["controller"] == n, col].to_numpy(dtype=float)
+            v = v[np.isfinite(v) & (v > 0)]
+            ax.hist(v, bins=bins, alpha=0.55, color=colors[k % len(colors)], label=n)
+        ax.set_xscale("log"); ax.set_xlabel(label); ax.set_ylabel("runs")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    written.append(directory / "histograms.png"); _save(fig, written[-1]); plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    x_all = df["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in df else df["parameter_fraction"].to_numpy(dtype=float)
+    edges = np.unique(np.quantile(x_all, np.linspace(0, 1, 9))) if len(x_all) else np.array([0.0])
+    for k, n in enumerate(names):
+        d = df[df["controller"] == n]
+        x = d["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in d else d["parameter_fraction"].to_numpy(dtype=float)
+        ok = (d["status"] == "ok").to_numpy()
+        if len(edges) < 2:
+            ax.plot([x.mean()], [ok.mean()], "o", color=colors[k % len(colors)], label=n)
+            continue
+        idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
+        centers = 0.5 * (edges[:-1] + edges[1:])
+        rate = np.array([ok[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(centers))])
+        ax.plot(100 * centers, rate, "o-", color=colors[k % len(colors)], label=n)
+    ax.set_xlabel("RMS hydrodynamic-parameter error of the controller's model [%]")
+    ax.set_ylabel("success rate"); ax.set_ylim(-0.05, 1.05); ax.grid(True, alpha=0.3); ax.legend(fontsize=8)
+    fig.tight_layout()
+    written.append(directory / "success_vs_parameter_error.png"); _save(fig, written[-1]); plt.close(fig)
+    return written
