@@ -84,7 +84,16 @@ def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
                    "print how many are stable per variant.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON rows.")
 def command(variant, reference, parameter_error, sweep, gain_sweep, as_json):
-    """Print the linearised closed-loop eigenvalues of each variant."""
+    """Print the linearised closed-loop eigenvalues of each variant.
+
+    Linearisation about the steady motion (trim helix of Sec. IV or a straight line), in the
+    reference's co-moving frame, where the eigenvalues are the exact Floquet exponents.
+
+    \b
+    Example:
+      auvtrack analyze
+      auvtrack analyze --reference line --sweep --json
+    """
     from ...control import VARIANTS
     variants = [variant] if variant else list(VARIANTS)
     if gain_sweep:

@@ -103,9 +103,21 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.option("--error-signs", default="+", show_default=True,
               help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+@click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures):
-    """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant."""
+            error_signs, no_figures, no_report, quiet):
+    """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
+
+    Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
+    DIR/report.html.  Exit code 0 when every variant ran and was written (a variant's divergence
+    is a result, reported in claims.md); with --variant, 1 when that run did not finish ok.
+
+    \b
+    Example:
+      auvtrack reproduce --out results
+      auvtrack reproduce --out results-full --plant full --variant corrected
+    """
     from ...analysis.reproduction import run_section_iv, section_iv_reference
     from ...control import VARIANTS, ParameterError
 
@@ -118,7 +130,16 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
                                      duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
         write_variant(out_dir, ts, summary, figures=not no_figures)
         summaries.append(summary)
-        click.echo(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                   f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}")
+        if not quiet:
+            click.echo(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                       f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}")
     atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
-    click.echo(f"claims: {out_dir / 'claims.md'}")
+    if not quiet:
+        click.echo(f"claims: {out_dir / 'claims.md'}")
+    if not no_report:
+        from ..report import write_report
+        path = write_report(out_dir)
+        if not quiet:
+            click.echo(f"report: {path}")
+    if variant and summaries[0]["status"] != "ok":
+        raise SystemExit(1)
