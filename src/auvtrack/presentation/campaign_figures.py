@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import io
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -54,10 +55,10 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
                 if tr.size == 0:
                     continue
                 t = np.arange(tr.shape[1]) * spec.save_every * spec.dt_s
-                with np.errstate(all="ignore"):
-                    alive = np.isfinite(tr).any(axis=0)
-                    lo = np.where(alive, np.nanpercentile(np.where(np.isfinite(tr), tr, np.nan), 5, axis=0) if alive.any() else np.nan, np.nan)
-                    med = np.nanmedian(tr, axis=0); hi = np.nanpercentile(tr, 95, axis=0); mx = np.nanmax(tr, axis=0)
+                with warnings.catch_warnings():   # columns where every run has stopped are all-NaN
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    lo, med, hi = np.nanpercentile(tr, [5, 50, 95], axis=0)
+                    mx = np.nanmax(tr, axis=0)
                 c = colors[k % len(colors)]
                 ax.fill_between(t, lo, hi, color=c, alpha=0.25, lw=0)
                 ax.plot(t, med, color=c, label=f"{n} median (band 5-95 %)")
