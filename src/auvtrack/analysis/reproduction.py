@@ -57,7 +57,9 @@ def section_iv_reference(mode: str = "paper", *, duration: float = 300.0, dt: fl
 
 def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=None, reference_mode: str = "paper",
                    duration: float = 300.0, dt: float = 0.01, parameter_error: ParameterError | None = None,
-                   error_signs: str = "+", gains=None, fin_limit_deg: float | None = None) -> tuple[dict, dict]:
+                   error_signs: str = "+", gains=None, fin_limit_deg: float | None = None,
+                   initial_error_vector=None, vehicle=None, environment=None,
+                   with_claims: bool = True) -> tuple[dict, dict]:
     """One Section IV run.
 
     Parameters
@@ -76,6 +78,13 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         Default the paper's.
     fin_limit_deg : float, optional
         Default the gains file's (30 deg).
+    initial_error_vector : (12,) array, optional
+        Initial state minus reference state; overrides ``error_signs`` (used by ``auvtrack simulate``).
+    vehicle, environment : optional
+        Paper-plant vehicle and the controller's nominal parameters (default the paper's NPS AUV II,
+        rho = 1000); the full plant always uses its own (MSS) data.
+    with_claims : bool
+        Evaluate the Section IV claims (only meaningful for the Sec. IV experiment).
 
     Returns
     -------
@@ -83,8 +92,8 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     """
     from ..simulation import simulate
 
-    vehicle = load_vehicle("nps-auv-ii-paper")
-    env = load_environment("paper")
+    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
+    env = environment or load_environment("paper")
     gains = gains or load_gains()
     fin = gains.fin_limit_rad if fin_limit_deg is None else math.radians(fin_limit_deg)
     perr = parameter_error or ParameterError()
@@ -92,10 +101,14 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     ctrl = BacksteppingController(vehicle=perturb_vehicle(vehicle, perr), environment=env, gains=gains,
                                   variant=variant)
     ref0 = np.asarray(ref.state[0], dtype=float)
-    x0 = ref0 + initial_error(error_signs)
+    e0 = initial_error(error_signs) if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
+    if e0.shape != (12,) or not np.all(np.isfinite(e0)):
+        raise ConfigError(f"initial error must be 12 finite numbers {STATE_LABELS}, got {e0!r}")
+    x0 = ref0 + e0
     wall = time.perf_counter()
-    plant_vehicle = None if plant == "full" else vehicle
-    res = simulate(x0, duration=duration, dt=dt, plant=plant, vehicle=plant_vehicle, environment=env,
+    # each plant uses its own data by default: the full plant the MSS vehicle and rho = 1025
+    plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
+    res = simulate(x0, duration=duration, dt=dt, plant=plant, vehicle=plant_vehicle, environment=plant_env,
                    controller=ctrl, reference=ref, fin_limit_rad=fin, raise_on_failure=False)
     wall = time.perf_counter() - wall
     X = np.asarray(res.x)[:, :12]
@@ -114,7 +127,7 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
     finite = np.isfinite(epos)
     last = int(np.nonzero(finite)[0][-1]) if finite.any() else 0
-    claims = compute_claims(ts, fin_limit_rad=fin, status=status)
+    claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []
     lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
     summary = dict(
         variant=variant, plant=plant, reference=getattr(ref, "mode", reference_mode), status=status,
@@ -126,7 +139,7 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         stern_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 2]) > fin)),
         claims=claims,
         lyapunov=dict(lyap.as_dict(), equation="(53)-(55) with V3 of (45)"),
-        initial_error=dict(zip(STATE_LABELS, map(float, initial_error(error_signs)))),
+        initial_error=dict(zip(STATE_LABELS, map(float, e0))),
         parameter_error=dict(hydro_fraction=perr.hydro_fraction, signs=perr.signs, seed=perr.seed,
                              rigid_body_fraction=perr.rigid_body_fraction),
         fin_limit_deg=math.degrees(fin),

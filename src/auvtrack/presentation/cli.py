@@ -59,7 +59,7 @@ def fail(message: str) -> None:
 def main(argv=None) -> None:
     """Console entry point: user mistakes become one line and exit code 2."""
     try:
-        cli.main(args=argv, prog_name="auvtrack", standalone_mode=False)
+        rv = cli.main(args=argv, prog_name="auvtrack", standalone_mode=False)
     except click.exceptions.Abort:
         click.echo("auvtrack: aborted", err=True)
         sys.exit(130)
@@ -75,4 +75,4 @@ def main(argv=None) -> None:
         sys.exit(EXIT_BAD_INPUT)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
-    sys.exit(EXIT_OK)
+    sys.exit(rv if isinstance(rv, int) else EXIT_OK)

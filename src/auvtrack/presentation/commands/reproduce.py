@@ -142,4 +142,4 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
         if not quiet:
             click.echo(f"report: {path}")
     if variant and summaries[0]["status"] != "ok":
-        raise SystemExit(1)
+        raise click.exceptions.Exit(1)

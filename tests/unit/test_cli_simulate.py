@@ -1,0 +1,59 @@
+"""``auvtrack simulate``: good input writes the run in the reproduce format; bad input -> exit 2, one
+line, no files; a failed run -> exit 1."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "auvtrack", "simulate", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=600)
+
+
+def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
+    out = tmp_path / "run"
+    r = run(str(repo_root / "examples" / "line.toml"), "--out", str(out), "--duration", "20", "--no-figures",
+            "--json", "--initial-error", "section-iv", "--dt", "0.01")
+    assert r.returncode == 0, r.stderr
+    summary = json.loads(r.stdout)
+    assert summary["status"] == "ok" and summary["variant"] == "corrected"
+    ts = pd.read_csv(out / "corrected" / "timeseries.csv")
+    assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 2001
+    # the Sec. IV initial position error (0.3, 0.3, 0.2) m has decayed below 5 mm after 20 s
+    assert summary["final_position_error_m"] < 5e-3 < summary["max_position_error_m"]
+    assert (out / "report.html").exists()
+
+
+def test_failed_run_exits_1(tmp_path):
+    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--variant", "printed", "--no-figures",
+            "--no-report", "--initial-error", "section-iv")
+    assert r.returncode == 1
+    assert "surge_too_low" in r.stdout and r.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("args,pattern", [
+    (["nope.toml"], "file not found"),
+    ([], "give a scenario file or --builtin"),
+    (["--builtin", "paper-helix", "--dt", "0"], "--dt must be"),
+    (["--builtin", "no-such"], "no-such"),
+])
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, pattern):
+    out = tmp_path / "out"
+    r = run(*args, "--out", str(out))
+    assert r.returncode == 2
+    assert r.stderr.startswith("auvtrack: error:") and r.stderr.count("\n") == 1
+    assert pattern in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_unknown_key_in_scenario_is_named(tmp_path, repo_root):
+    bad = tmp_path / "bad.toml"
+    bad.write_text((repo_root / "examples" / "line.toml").read_text().replace("[curve]", "[curve]\ndirection_deg = 3"))
+    r = run(str(bad), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2 and "direction_deg" in r.stderr and not (tmp_path / "out").exists()
