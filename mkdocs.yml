@@ -12,6 +12,9 @@ nav:
   - Models: models.md
   - Planning: planning.md
   - Controller: controller.md
+  - Errata of the paper: errata.md
+  - Independent check of the printed law: printed-law-independent-check.md
+  - Campaigns: campaigns.md
   - Command line: cli.md
   - HTML report: report.md
   - API reference: api.md
