@@ -316,7 +316,7 @@ class WaypointSpline:
         return lam
 
     def path_derivatives(self, s) -> np.ndarray:
-        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) in [0, length_m] [m]."""
+        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m."""
         lam = self.parameter(s)
         c0 = self._spl(lam)
         c1, c2, c3 = (d(lam) for d in self._d)

@@ -84,7 +84,7 @@ class SpeedProfile:
     Parameters
     ----------
     initial_speed_m_s : float
-        Speed on [0, change_times_s[0]] [m/s], > 0.
+        Speed [m/s] on the interval from 0 to change_times_s[0], > 0.
     change_times_s : tuple of float
         Start times of the changes [s], increasing; a change must end before the next starts.
     speeds_m_s : tuple of float
