@@ -38,7 +38,8 @@ def _spec(text, tmp_path):
 def test_example_paper_campaign_loads(repo_root):
     s = load_campaign_spec(repo_root / "examples" / "campaign-paper.toml")
     assert s.runs == 1000 and s.duration_s == 300.0 and s.dt_s == 0.01 and s.fin_limit_deg == 30.0
-    assert [c.kind for c in s.controllers] == ["backstepping", "pid-los"] and s.controllers[0].variant == "printed"
+    assert [c.kind for c in s.controllers] == ["backstepping", "backstepping", "pid-los"]
+    assert [c.variant for c in s.controllers[:2]] == ["printed", "corrected"]
     assert s.parameter_fraction.values == (0.10,) and s.parameter_signs == "random"
     assert s.initial_position_m == (0.3, 0.3, 0.2) and s.initial_euler_deg == (2.0, 2.0, 2.0)
 
