@@ -1,0 +1,26 @@
+"""The tutorial's Python code runs as written (docs/tutorial.md), and what it claims holds."""
+
+import re
+
+import numpy as np
+
+
+def test_tutorial_python_blocks_run(repo_root, tmp_path, monkeypatch):
+    text = (repo_root / "docs" / "tutorial.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert len(blocks) >= 2
+    (tmp_path / "examples").mkdir()
+    (tmp_path / "examples" / "campaign-paper.toml").write_text(
+        (repo_root / "examples" / "campaign-paper.toml").read_text())
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {}
+    for block in blocks:
+        exec(compile(block, "docs/tutorial.md", "exec"), ns)  # noqa: S102  (our own documentation)
+    # claims the tutorial makes in its comments
+    assert ns["reference"].state.shape == (12001, 12)
+    assert ns["result"].ok
+    assert np.linalg.norm(ns["errors"][-1, 6:9]) < 1e-3
+    assert list(ns["frame"].columns[:2]) == ["time", "u"]
+    ctrl = ns["outcome"].summary["controllers"]
+    assert ctrl["backstepping"]["runs_ok"] == 0
+    assert ctrl["backstepping-corrected"]["runs_ok"] == ctrl["pid-los"]["runs_ok"] == 40
