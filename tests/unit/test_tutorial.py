@@ -22,5 +22,7 @@ def test_tutorial_python_blocks_run(repo_root, tmp_path, monkeypatch):
     assert np.linalg.norm(ns["errors"][-1, 6:9]) < 1e-3
     assert list(ns["frame"].columns[:2]) == ["time", "u"]
     ctrl = ns["outcome"].summary["controllers"]
-    assert ctrl["backstepping"]["runs_ok"] == 0
+    med = {k: c["distributions"]["final_position_error_m"]["all_runs"]["median"] for k, c in ctrl.items()}
+    assert med["backstepping"] > 1.0
+    assert med["backstepping-corrected"] < 0.01 and med["pid-los"] < 0.01
     assert ctrl["backstepping-corrected"]["runs_ok"] == ctrl["pid-los"]["runs_ok"] == 40
