@@ -12,15 +12,13 @@ Every file is written to a temporary file in the same directory, flushed, fsynce
 
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from .._io import atomic_write_bytes as write_atomic
 from ..errors import ConfigError
 from ._spec import CampaignSpec, package_version
 
@@ -29,23 +27,6 @@ __all__ = ["CampaignStore", "write_atomic"]
 MANIFEST = "manifest.json"
 RESULTS = "results"
 MAX_SEEDS_IN_MANIFEST = 100_000
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file in the same directory, fsync, rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
 
 
 def _now() -> str:

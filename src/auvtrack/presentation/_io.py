@@ -1,38 +1,5 @@
-"""Atomic file writing: write to a temporary file beside the target, then rename."""
+"""Atomic file writing for the presentation layer (re-exported from :mod:`auvtrack._io`)."""
 
-from __future__ import annotations
-
-import contextlib
-import os
-import tempfile
-from pathlib import Path
+from .._io import atomic_write, atomic_write_bytes, atomic_write_text
 
 __all__ = ["atomic_write", "atomic_write_text", "atomic_write_bytes"]
-
-
-@contextlib.contextmanager
-def atomic_write(path, mode: str = "w", **kwargs):
-    """Context manager yielding a file object; the target appears only if the block succeeds."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, **kwargs) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_text(path, text: str) -> None:
-    with atomic_write(path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write(text)
-
-
-def atomic_write_bytes(path, data: bytes) -> None:
-    with atomic_write(path, "wb") as fh:
-        fh.write(data)
