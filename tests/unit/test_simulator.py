@@ -101,3 +101,28 @@ def test_result_labels_and_dataframe():
     np.testing.assert_array_equal(r.signal("theta"), r.x[:, 10])
     with pytest.raises(KeyError, match="available"):
         r.signal("nope")
+
+
+def test_vehicle_at_rest_in_the_water_drifts_with_the_current():
+    """Relative-velocity hydrodynamics: nu = R^T V_c, no rotation, no inputs -> no force; eta1_dot = V_c."""
+    from auvtrack.models.kinematics import J1
+    from auvtrack.vehicles import load_environment
+    env = load_environment("paper", current_ned_m_s=[0.3, -0.2, 0.05])
+    m = PaperModel(environment=env)
+    x = np.zeros(12); x[11] = 0.7
+    x[:3] = J1(x[9:12]).T @ env.current_ned_m_s
+    xdot = m.dynamics(0.0, x, np.zeros(4))
+    np.testing.assert_allclose(xdot[:6], 0.0, atol=1e-15)
+    np.testing.assert_allclose(xdot[6:9], env.current_ned_m_s, atol=1e-15)
+    # and the same vehicle in still water is braked by drag
+    assert PaperModel().dynamics(0.0, x, np.zeros(4))[0] * np.sign(x[0]) < 0
+
+
+def test_current_enters_the_compiled_kernel_like_the_numpy_twin():
+    from auvtrack.vehicles import load_environment
+    env = load_environment("paper", current_ned_m_s=[0.3, -0.2, 0.05])
+    a = simulate(X0, duration=10.0, dt=0.01, inputs=TAU, environment=env)
+    b = simulate(X0, duration=10.0, dt=0.01, inputs=TAU, environment=env, backend="numpy")
+    c = simulate(X0, duration=10.0, dt=0.01, inputs=TAU)
+    assert np.max(np.abs(a.x - b.x) / np.maximum(1.0, np.abs(b.x))) < 1e-12
+    assert np.max(np.abs(a.x[-1, 6:9] - c.x[-1, 6:9])) > 1.0   # the current moves the vehicle metres
