@@ -57,8 +57,9 @@ def command():
 @click.option("--duration", type=float, default=None, help="Override the spec's duration [s] (part of the spec hash).")
 @click.option("--batch-size", type=int, default=None, help="Runs per task (results do not depend on it).")
 @click.option("--figures/--no-figures", default=True, show_default=True, help="Write the PNG figures.")
+@click.option("--no-report", is_flag=True, help="Skip DIR/report.html (interactive HTML report).")
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figures, quiet):
+def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figures, no_report, quiet):
     """Run or resume a campaign.
 
     \b
@@ -99,6 +100,11 @@ def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figur
                f"simulated in {outcome.wall_time_s:.1f} s); " + "; ".join(
                    f"{n}: {c['runs_ok']} ok, {c['runs_failed']} failed" for n, c in sm["controllers"].items())
                + f"; summary in {Path(out) / 'summary.md'}")
+    if not no_report:
+        from ..campaign_report import write_campaign_report
+        path = write_campaign_report(out)
+        if not quiet:
+            click.echo(f"report: {path}")
 
 
 def rerun_timeseries_csv(br) -> str:

@@ -24,14 +24,22 @@ def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: 
     summary.json (as written by `auvtrack reproduce`).  The report embeds
     plotly.js and opens offline: 3-D paths with attitude glyphs, synchronised
     error/input/V3 plots, the paper's claims per variant, settings and
-    provenance.
+    provenance.  A campaign directory (manifest.json and results/, as written by
+    `auvtrack campaign`) gets the campaign report instead: controllers side by
+    side, error distributions, envelopes, worst runs and the manifest.
 
     \b
     Example:
       auvtrack reproduce --out results/
       auvtrack report results/            # writes results/report.html
+      auvtrack report runs/paper          # a campaign directory
     """
+    from ..campaign_report import is_campaign_dir
     from ..report import write_report
 
-    path = write_report(run_dir, out=out, max_points=max_points, glyph_interval_s=glyph_interval_s)
+    if is_campaign_dir(run_dir):  # manifest.json / results/ of `auvtrack campaign`
+        from ..campaign_report import write_campaign_report
+        path = write_campaign_report(run_dir, out=out)
+    else:
+        path = write_report(run_dir, out=out, max_points=max_points, glyph_interval_s=glyph_interval_s)
     click.echo(f"wrote {path}")

@@ -1,0 +1,112 @@
+"""The campaign HTML report renders in headless Chromium (``@pytest.mark.browser``): no console or
+page errors, no network request, every plot drawn, screenshots not blank.  Same approach as
+``test_report.py``; the campaign is built here with a tiny spec (about 1 s, no Dask)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+SPEC = """
+[campaign]
+name = "browser-test"
+runs = 8
+master_seed = 5
+[scenario]
+duration_s = 10.0
+dt_s = 0.01
+divergence_m = 2.0
+[[controller]]
+name = "bs"
+kind = "backstepping"
+variant = "printed"
+[[controller]]
+name = "pid-los"
+kind = "pid-los"
+[sample.parameter_error]
+fraction = {uniform = [0.0, 0.3]}
+signs = "random"
+[sample.initial_error]
+signs = "random"
+scale = {uniform = [0.5, 4.0]}
+[metrics]
+envelope_dt_s = 0.5
+worst_runs = 3
+"""
+PLOTS = ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes")
+PID_ORANGE = np.array([255, 127, 14])  # second controller's colour (the median line in the envelopes)
+
+
+@pytest.fixture(scope="module")
+def campaign_report_path(tmp_path_factory):
+    from auvtrack.campaign import load_campaign_spec, run_campaign
+    from auvtrack.presentation.campaign_report import write_campaign_report
+
+    root = tmp_path_factory.mktemp("campaign-browser")
+    (root / "spec.toml").write_text(SPEC, encoding="utf-8")
+    run_campaign(load_campaign_spec(root / "spec.toml"), root / "camp", workers=0)
+    return write_campaign_report(root / "camp")
+
+
+def _not_blank(shot: bytes) -> np.ndarray:
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"), dtype=int)
+    assert rgb.astype(float).std() > 10.0, "screenshot is blank"
+    return rgb
+
+
+@pytest.mark.browser
+def test_campaign_report_renders_in_headless_chromium(campaign_report_path):
+    if not CHROMIUM.exists():
+        pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+
+    errors = []
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.on("console", lambda m: errors.append(f"console: {m.text}") if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
+            page.on("request", lambda r: errors.append(f"network: {r.url}")
+                    if not r.url.startswith(("file:", "data:", "blob:")) else None)
+            page.goto(campaign_report_path.as_uri(), wait_until="load")
+            page.wait_for_function(
+                f"document.querySelectorAll('.js-plotly-plot').length === {len(PLOTS)} && "
+                + " && ".join(f"document.querySelector('#{p} svg.main-svg') !== null" for p in PLOTS),
+                timeout=20_000)
+            page.wait_for_timeout(300)
+            counts = page.evaluate("""() => ({
+                bars: document.querySelectorAll('#plot-status .barlayer .trace').length,
+                boxes: document.querySelectorAll('#plot-distributions .boxlayer .trace').length,
+                lines: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-line').length,
+                fills: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-fill').length,
+                points: document.querySelectorAll('#plot-parameter .scatterlayer .point').length,
+            })""")
+            controllers_text = page.inner_text("#controllers-table")
+            worst_text = page.inner_text("#worst-table")
+            shots = {p: page.locator(f"#{p}").screenshot() for p in ("plot-status", "plot-envelopes")}
+        finally:
+            browser.close()
+
+    assert errors == []
+    assert counts["bars"] >= 2                 # one stacked bar trace per status (ok and at least one failure)
+    assert counts["boxes"] >= 2 * 4            # two controllers in each of the error rows
+    assert counts["fills"] >= 2 * 2            # a 95 % band per controller, position and Euler rows
+    assert counts["lines"] >= 2 * 3            # medians (2 rows) and runs still flying, per controller
+    assert counts["points"] >= 2
+    assert "pid-los" in controllers_text and "bs" in controllers_text
+    assert "auvtrack campaign rerun" in worst_text
+    for shot in shots.values():
+        _not_blank(shot)
+    rgb = _not_blank(shots["plot-envelopes"])
+    orange = (np.abs(rgb - PID_ORANGE).sum(axis=-1) < 60).sum()
+    assert orange > 200, f"only {orange} pixels of the pid-los median line"

@@ -1,0 +1,270 @@
+"""The campaign HTML report (presentation/campaign_report.py): written by `auvtrack campaign` by
+default and by `auvtrack report DIR` for a campaign directory; self-contained, every controller,
+the numbers of summary.json; a bad directory is one line, exit 2 and no file."""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+import shutil
+import warnings
+
+import numpy as np
+import pytest
+
+from auvtrack.errors import ConfigError
+from auvtrack.presentation import campaign_report
+from auvtrack.presentation.cli import main
+from auvtrack.presentation.report import _fmt
+
+# Small and fast (about 1 s): two controllers, strong initial errors and a 2 m divergence threshold,
+# so that the outcomes differ (ok, diverged, surge_too_low) and the parameter error varies.
+SPEC = """
+[campaign]
+name = "report-test"
+runs = {runs}
+master_seed = 5
+[scenario]
+duration_s = {duration}
+dt_s = 0.01
+divergence_m = 2.0
+[[controller]]
+name = "bs"
+kind = "backstepping"
+variant = "printed"
+[[controller]]
+name = "pid-los"
+kind = "pid-los"
+[sample.parameter_error]
+fraction = {{uniform = [0.0, 0.3]}}
+signs = "random"
+[sample.initial_error]
+signs = "random"
+scale = {{uniform = [0.5, 4.0]}}
+[metrics]
+envelope_dt_s = 0.5
+worst_runs = 3
+"""
+CONTROLLERS = ("bs", "pid-los")
+
+
+def _cli(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    out, err = capsys.readouterr()
+    return exc.value.code, out, err
+
+
+def _spec_file(directory, runs=8, duration=10.0):
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "tiny.toml"
+    path.write_text(SPEC.format(runs=runs, duration=duration), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def campaign_dir(tmp_path_factory):
+    """A finished campaign, run through the CLI (which writes report.html by default)."""
+    root = tmp_path_factory.mktemp("campaign")
+    out = root / "camp"
+    with pytest.raises(SystemExit) as exc:
+        main(["campaign", str(_spec_file(root)), "--out", str(out), "--workers", "0", "-q", "--no-figures"])
+    assert exc.value.code == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def text(campaign_dir):
+    return (campaign_dir / "report.html").read_text(encoding="utf-8")
+
+
+@pytest.fixture(scope="module")
+def summary(campaign_dir):
+    return json.loads((campaign_dir / "summary.json").read_text(encoding="utf-8"))
+
+
+def _table(text, table_id):
+    start = text.index(f"<table id='{table_id}'>")
+    return text[start:text.index("</table>", start)]
+
+
+def _row(table, attr, value):
+    m = re.search(rf"<tr {attr}='{re.escape(value)}'>(.*?)</tr>", table)
+    assert m, f"no row {attr}={value!r}"
+    return m.group(1)
+
+
+def _cells(row):
+    return [html.unescape(re.sub(r"<[^>]+>", "", c)).strip() for c in re.findall(r"<t[dh][^>]*>(.*?)</t[dh]>", row)]
+
+
+# ----------------------------------------------------------------------------- content
+
+def test_campaign_writes_a_self_contained_report_by_default(text):
+    assert not re.search(r"<script[^>]+src\s*=\s*['\"]?https?:", text, flags=re.I)
+    assert not re.search(r"<script[^>]+src\s*=", text, flags=re.I), "external script reference"
+    assert not re.search(r"<link[^>]+href\s*=\s*['\"]?https?:", text, flags=re.I)
+    assert "window.Plotly" in text or "Plotly=" in text  # plotly.js is embedded
+    # status bars, distributions, success vs parameter error, envelopes
+    assert text.count("Plotly.newPlot(") == 4
+    for div_id in ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes"):
+        assert f'id="{div_id}"' in text
+
+
+def test_every_controller_is_present(text, summary):
+    assert tuple(summary["controllers"]) == CONTROLLERS
+    controllers = _table(text, "controllers-table")
+    worst = _table(text, "worst-table")
+    distributions = _table(text, "distributions-table")
+    for name in CONTROLLERS:
+        _row(controllers, "data-controller", name)
+        assert f"<th colspan=2>{name}</th>" in distributions
+        assert worst.count(f"<tr data-controller='{name}'>") == 3  # [metrics] worst_runs = 3
+        assert f"--controller {name}" in worst
+
+
+def test_side_by_side_numbers_match_summary_json(text, summary):
+    controllers = _table(text, "controllers-table")
+    statuses = set()
+    for name, c in summary["controllers"].items():
+        cells = _cells(_row(controllers, "data-controller", name))
+        assert cells[:4] == [name, str(c["runs_total"]), str(c["runs_ok"]), str(c["runs_failed"])]
+        assert cells[4] == f"{100 * c['success_rate']:.1f} %"
+        for status, n in c["status_counts"].items():
+            assert f"{status} {n}" in cells[5]
+        statuses |= set(c["status_counts"])
+    assert len(statuses) >= 2, "the test campaign should have more than one outcome"
+    # the status bars are drawn from the same counts
+    fig = campaign_report._figure_status(summary)
+    for bar in (tr for tr in fig.data if tr.type == "bar"):
+        assert list(bar.y) == [summary["controllers"][n]["status_counts"].get(bar.name, 0) for n in CONTROLLERS]
+
+
+def test_distribution_numbers_match_summary_json(text, summary):
+    table = _table(text, "distributions-table")
+    checked = 0
+    for metric in ("final_position_error_m", "max_position_error_m", "final_euler_error_deg", "max_euler_error_deg"):
+        cells = _cells(_row(table, "data-metric", metric))[1:]
+        for k, name in enumerate(CONTROLLERS):
+            d = summary["controllers"][name]["distributions"][metric]
+            for j, which in enumerate(("ok_runs", "all_runs")):
+                s = d[which]
+                cell = cells[2 * k + j]
+                if s["n"] == 0:
+                    assert cell == "–"
+                    continue
+                assert cell == f"{_fmt(s['median'])} / {_fmt(s['p95'])} / {_fmt(s['max'])} (n = {s['n']})"
+                checked += 1
+    assert checked >= 8
+
+
+def test_worst_runs_have_seeds_and_rerun_commands(text, summary, campaign_dir):
+    worst = _table(text, "worst-table")
+    for name, c in summary["controllers"].items():
+        for w in c["worst_runs"]:
+            assert str(w["seed"]) in worst
+            assert html.escape(f"auvtrack campaign rerun {campaign_dir} {w['run_id']} --controller {name}") in worst
+
+
+def test_manifest_and_provenance(text, campaign_dir):
+    manifest = json.loads((campaign_dir / "manifest.json").read_text(encoding="utf-8"))
+    provenance = _cells(_table(text, "provenance-table"))
+    pairs = dict(zip(provenance[0::2], provenance[1::2]))
+    assert pairs["spec hash"] == manifest["spec_hash"]
+    assert pairs["package version"] == manifest["package_version"]
+    assert pairs["master seed"] == "5" == str(manifest["master_seed"])
+    assert pairs["started at"] == manifest["started_at"]
+    assert "campaign spec (TOML, as started)" in text and 'name = &quot;report-test&quot;' in text
+
+
+def test_envelope_is_median_and_central_95_percent_band_of_runs_still_flying():
+    rng = np.random.default_rng(0)
+    traces = rng.lognormal(size=(400, 5))
+    traces[:200, 3:] = np.nan   # half the runs stopped
+    traces[:, 4] = np.nan       # no run left: no warning, NaN envelope
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        low, med, high, flying = campaign_report.envelope(traces)
+    assert flying.tolist() == [400, 400, 400, 200, 0]
+    assert med[0] == pytest.approx(np.median(traces[:, 0]))
+    assert low[3] == pytest.approx(np.percentile(traces[200:, 3], 2.5))
+    assert high[1] == pytest.approx(np.percentile(traces[:, 1], 97.5))
+    assert np.isnan([low[4], med[4], high[4]]).all()
+
+
+def test_envelope_traces_cover_the_stored_trace_interval(campaign_dir):
+    manifest, summary, results = campaign_report.load_campaign(campaign_dir)
+    fig = campaign_report._figure_envelopes(results, list(CONTROLLERS), 0.5)
+    median = next(tr for tr in fig.data if tr.name == "bs" and tr.showlegend)
+    assert len(median.x) == 10.0 / 0.5 + 1 and median.x[-1] == pytest.approx(10.0)
+
+
+# ----------------------------------------------------------------------------- commands
+
+def test_report_command_detects_a_campaign_directory(campaign_dir, tmp_path, capsys):
+    target = tmp_path / "elsewhere" / "c.html"
+    code, out, err = _cli(["report", str(campaign_dir), "--out", str(target)], capsys)
+    assert code == 0, err
+    assert str(target) in out
+    page = target.read_text(encoding="utf-8")
+    assert "auvtrack campaign report: report-test" in page and "id='controllers-table'" in page
+    assert campaign_report.is_campaign_dir(campaign_dir) and not campaign_report.is_campaign_dir(tmp_path)
+
+
+def test_no_report_flag(tmp_path, capsys):
+    out = tmp_path / "c"
+    code, _, err = _cli(["campaign", str(_spec_file(tmp_path, runs=2, duration=2.0)), "--out", str(out),
+                         "--workers", "0", "-q", "--no-figures", "--no-report"], capsys)
+    assert code == 0, err
+    assert (out / "summary.json").is_file() and not (out / "report.html").exists()
+
+
+def test_unfinished_campaign_is_reported_from_its_result_files(campaign_dir, tmp_path):
+    d = tmp_path / "partial"
+    shutil.copytree(campaign_dir, d)
+    (d / "summary.json").unlink()
+    page = campaign_report.write_campaign_report(d).read_text(encoding="utf-8")
+    assert "The campaign has not finished" in page
+    assert _table(page, "controllers-table") == _table(
+        (campaign_dir / "report.html").read_text(encoding="utf-8"), "controllers-table")
+
+
+def _corrupt_first_batch(d):
+    path = sorted((d / "results").glob("batch-*.parquet"))[0]
+    path.write_bytes(b"PAR1 not really")
+
+
+@pytest.mark.parametrize(
+    ("damage", "expected"),
+    [
+        (lambda d: (d / "manifest.json").unlink(), r"manifest\.json: missing"),
+        (lambda d: (d / "manifest.json").write_text("{not json"), r"manifest\.json: not a readable campaign manifest"),
+        (lambda d: (d / "manifest.json").write_text("[1, 2]"), r"manifest\.json: must hold a JSON object"),
+        (lambda d: (d / "manifest.json").write_text('{"spec_hash": "x"}'),
+         r"manifest\.json: missing key\(s\) spec_name"),
+        (lambda d: shutil.rmtree(d / "results"), r"results: no result files"),
+        (_corrupt_first_batch, r"results/batch-\d+-\d+\.parquet: not a readable Parquet file"),
+        (lambda d: (d / "summary.json").write_text("{"), r"summary\.json: not a readable campaign summary"),
+        (lambda d: (d / "summary.json").write_text('{"controllers": {}}'),
+         r"summary\.json: missing or empty 'controllers'"),
+    ],
+)
+def test_bad_campaign_dir_is_one_line_exit_2_and_no_file(campaign_dir, tmp_path, capsys, damage, expected):
+    d = tmp_path / "bad"
+    shutil.copytree(campaign_dir, d)
+    (d / "report.html").unlink()
+    damage(d)
+    code, out, err = _cli(["report", str(d)], capsys)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and err.startswith("auvtrack: error: "), err
+    assert re.search(expected, err), err
+    assert "Traceback" not in err and out == ""
+    assert not (d / "report.html").exists()
+    assert not list(d.glob(".report.html.*"))  # no temporary file left behind
+
+
+def test_missing_directory_names_it(tmp_path):
+    with pytest.raises(ConfigError, match=r"nope: no such campaign directory"):
+        campaign_report.write_campaign_report(tmp_path / "nope")
+    assert not (tmp_path / "nope").exists()
