@@ -12,7 +12,7 @@ HEAVY = ("matplotlib", "plotly", "dask")
 ALWAYS = ("auvtrack", "auvtrack.models", "auvtrack.vehicles")
 IF_PRESENT = ("auvtrack.planning", "auvtrack.simulation", "auvtrack.control",
               "auvtrack.presentation.cli", "auvtrack.presentation.commands.report",
-              "auvtrack.presentation.report")
+              "auvtrack.presentation.report", "auvtrack.presentation.campaign_report")
 
 
 def _is_regular_package(name: str) -> bool:
