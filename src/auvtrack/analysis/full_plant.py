@@ -7,9 +7,9 @@ vehicle; :func:`ablation_table` runs them and returns one row of metrics per cas
 :func:`stop_diagnosis` describes the sample at which a run stopped.  Pure computations (no I/O);
 the findings are in ``docs/controller.md`` section 6.
 
-Every case runs through :func:`auvtrack.simulation.full_limits.simulate_full_limited`, which with
-``reverse="unlimited"`` is step-for-step ``simulate(..., plant="full")`` and in addition reports
-the model status of the RK4 stage that stopped the run (propeller domain vs non-finite).
+Every case runs through :func:`auvtrack.simulation.full.simulate_full_limited`, which with
+``reverse="unlimited"`` is step-for-step ``simulate(..., plant="full")``; both report the model
+status of the RK4 stage that stopped the run (propeller domain vs non-finite).
 
 Options of the controller-to-plant interface studied here (none is a default anywhere):
 
@@ -20,7 +20,7 @@ Options of the controller-to-plant interface studied here (none is a default any
   ``20`` (the plant's limit) removes that windup.
 * ``reverse``: ``"unlimited"`` (``shaft_speed_from_thrust`` as is), ``"none"`` (shaft >= 0) or
   ``"domain"`` (reverse shaft speed limited so that prop = 0.012 n / u >= -0.9 x 2.983, i.e.
-  Ct >= -0.81: inside the propeller model, see ``simulation.full_limits``).
+  Ct >= -0.81: inside the propeller model, see ``simulation.full``).
 """
 
 from __future__ import annotations
@@ -197,8 +197,8 @@ def controller_for(case: FullPlantCase) -> BacksteppingController:
 
 
 def prop_floor_for(case: FullPlantCase, params) -> float:
-    """``prop_floor`` of :func:`~auvtrack.simulation.full_limits.simulate_full_limited` for ``case.reverse``."""
-    from ..simulation.full_limits import domain_prop_floor
+    """``prop_floor`` of :func:`~auvtrack.simulation.full.simulate_full_limited` for ``case.reverse``."""
+    from ..simulation.full import domain_prop_floor
     if case.reverse == "domain":
         return domain_prop_floor(params, DOMAIN_MARGIN)
     return 0.0 if case.reverse == "none" else -math.inf
@@ -207,7 +207,7 @@ def prop_floor_for(case: FullPlantCase, params) -> float:
 def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt: float = 0.01,
              backend: str = "numba"):
     """Simulate ``case`` (default reference: the paper-mode Sec. IV helix); returns the SimulationResult."""
-    from ..simulation.full_limits import simulate_full_limited
+    from ..simulation.full import simulate_full_limited
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     veh, env = plant_vehicle(case), plant_environment(case)
     P = pack_npsauv_params(veh, env, variant=case.plant_variant)

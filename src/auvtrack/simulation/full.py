@@ -1,4 +1,20 @@
-"""Simulation of the full NPS AUV II plant (MSS npsauv.m, 17 states), open or closed loop."""
+"""Simulation of the full NPS AUV II plant (MSS npsauv.m, 17 states), open or closed loop.
+
+Option (not a default) of the closed loop: a *propeller-aware* shaft command, ``prop_floor`` of
+:func:`simulate_full`.  The shaft command n is raised to at least ``prop_floor * u / 0.012`` rad/s,
+i.e. the advance ratio prop = 0.012 n / u stays >= prop_floor.
+
+* ``prop_floor = None`` or ``-inf``: no floor (``reproduce --plant full``).
+* ``prop_floor = 0``: no reverse thrust.
+* ``prop_floor = -PROP_DOMAIN_LIMIT * margin`` with 0 < margin < 1 (:func:`domain_prop_floor`):
+  reverse thrust allowed while Ct = 0.008 L^2 |prop| prop / 2 >= -margin^2 > -1, inside the domain of
+  the npsauv.m propeller model (it is undefined for Ct < -1, ``models.npsauv``).  The floor is set
+  from u at the sample; u falls during the step, so the margin must leave room (0.9 is used).
+
+The result's ``stats`` hold ``model_status`` (``models.npsauv.STATUS_*`` of the RK4 stage that
+stopped the run, 0 if none) and ``failed_stage`` (1..4), so that a ``nonfinite`` stop can be told
+apart: propeller domain (1, also named in the message) or a non-finite derivative (2).
+"""
 
 from __future__ import annotations
 
@@ -9,16 +25,21 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..errors import ConfigError, SimulationError
-from ..models.npsauv import (F_CD0, F_KADV, F_R2, FULL_STATE_LABELS, PROP_EPS, NpsAuvModel,
-                             npsauv_rhs, paper_inputs_to_full_commands)
+from ..errors import ConfigError, ControlError, SimulationError
+from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
+from ..models.npsauv import (F_CD0, F_KADV, F_KTHRUST, F_L, F_R2, FULL_STATE_LABELS, PROP_EPS, STATUS_NONFINITE,
+                             STATUS_OK, STATUS_PROPELLER_DOMAIN, NpsAuvModel, npsauv_rhs,
+                             paper_inputs_to_full_commands)
 from ..models.paper import INPUT_LABELS
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .result import SimulationResult, Status
-from .simulate import (_grid, _numpy_rk4, _status_message, check_initial_state,
-                       controller_kernel_arguments, sample_reference)
+from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _closed_loop_numpy, _grid, _status_message,
+                       check_initial_state, controller_kernel_arguments, sample_reference)
 
-__all__ = ["simulate_full", "full_initial_state", "applied_paper_inputs"]
+__all__ = ["simulate_full", "simulate_full_limited", "full_initial_state", "applied_paper_inputs",
+           "prop_domain_limit", "domain_prop_floor"]
+
+_PROPELLER_DOMAIN_NOTE = " (propeller model undefined: Ct < -1, reverse thrust)"
 
 
 def full_initial_state(state12, params) -> np.ndarray:
@@ -41,16 +62,38 @@ def applied_paper_inputs(x17: np.ndarray, params) -> np.ndarray:
     return np.column_stack([T, x17[:, 12], x17[:, 13], x17[:, 14]])
 
 
+def prop_domain_limit(params) -> float:
+    """|prop| at which Ct = 0.008 L^2 |prop| prop / 2 reaches -1 (2.983 for L = 5.3 m)."""
+    return math.sqrt(2.0 / (params[F_KTHRUST] * params[F_L] ** 2))
+
+
+def domain_prop_floor(params, margin: float = 0.9) -> float:
+    """``-margin * prop_domain_limit``: reverse thrust kept inside the propeller model (0 < margin < 1)."""
+    if not (0.0 < margin < 1.0):
+        raise ConfigError(f"propeller-domain margin must be in (0, 1), got {margin!r}")
+    return -margin * prop_domain_limit(params)
+
+
 def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None = None,
                   environment: Environment | None = None, controller=None, reference=None, inputs=None,
                   fin_limit_rad=None, fin_rate_limit_rad_s=None, pitch_margin_rad, min_surge_m_s,
-                  divergence_m, backend="numba", raise_on_failure=True, plant_variant: str = "mss"):
+                  divergence_m, backend="numba", raise_on_failure=True, plant_variant: str = "mss",
+                  prop_floor: float | None = None):
     """Full-plant counterpart of :func:`auvtrack.simulation.simulate` (same options).
 
     ``initial_state`` is (17,) or (12,) (then :func:`full_initial_state`); open-loop ``inputs`` are
     the five actuator commands (5,), (n_steps, 5) or callable.  ``u`` of the result holds the
     *applied* [T, delta_r, delta_s, delta_b] (:func:`applied_paper_inputs`); ``u_cmd`` the
     controller's unsaturated command.
+
+    prop_floor : float <= 0 or -inf, optional
+        Closed loop only: the shaft command is raised to at least ``prop_floor * u / 0.012`` rad/s
+        (module docstring; :func:`domain_prop_floor` keeps reverse thrust in the propeller model's
+        domain).  ``None`` (default): no floor, as ``-inf``; a value given is recorded in the
+        metadata with the shaft limit.
+
+    A run stopped by the propeller model leaving its domain (Ct < -1, reverse thrust) has status
+    ``nonfinite``, ``stats["model_status"] == STATUS_PROPELLER_DOMAIN`` and says so in its message.
     """
     vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
     environment = environment or load_environment(vehicle.default_environment)
@@ -63,6 +106,14 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
         raise ConfigError("a controller needs a reference to track (see auvtrack.planning.plan)")
     if backend not in ("numba", "numpy"):
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
+    floor = -math.inf
+    if prop_floor is not None:
+        floor = float(prop_floor)
+        if math.isnan(floor) or floor > 0.0:
+            raise ConfigError(f"prop_floor must be <= 0 (or -inf), got {prop_floor!r}")
+        if not closed:
+            raise ConfigError("prop_floor acts on the closed loop's shaft command; give a controller and a "
+                              "reference, or leave prop_floor=None for open-loop inputs")
     x0 = np.array(initial_state, dtype=np.float64)
     if x0.shape == (12,):
         x0 = full_initial_state(check_initial_state(x0, closed_loop=closed, pitch_margin_rad=pitch_margin_rad,
@@ -90,14 +141,16 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
             from ._kernels.loop_full import closed_loop_full
             kind, cs, c, g, v = controller_kernel_arguments(controller)
             st = np.zeros(N_RUN_STATS)
-            code, last = closed_loop_full(kind, cs, x0, ref, ref_dot, P, c, g, v, float(dt), n, fin_limit, fin_rate,
-                                          pitch_limit, min_surge_m_s, divergence_m, X, UI, u_cmd, V3, st)
+            code, last, mstat, stage = closed_loop_full(kind, cs, x0, ref, ref_dot, P, c, g, v, float(dt), n,
+                                                        fin_limit, fin_rate, pitch_limit, min_surge_m_s,
+                                                        divergence_m, floor, X, UI, u_cmd, V3, st)
             status = Status.from_code(code)
             stats.update(max_position_error_m=float(st[0]), rudder_saturated_steps=int(st[1]),
-                         stern_saturated_steps=int(st[2]))
+                         stern_saturated_steps=int(st[2]), model_status=int(mstat), failed_stage=int(stage))
         else:
             status, last = _closed_loop_full_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate,
-                                                   pitch_limit, min_surge_m_s, divergence_m, X, UI, u_cmd, V3, stats)
+                                                   pitch_limit, min_surge_m_s, divergence_m, floor,
+                                                   X, UI, u_cmd, V3, stats)
     else:
         if callable(inputs):
             ui = np.array([np.asarray(inputs(float(tk)), dtype=float) for tk in t[:-1]])
@@ -111,82 +164,115 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
         ui = np.ascontiguousarray(ui)
         if backend == "numba":
             from ._kernels.loop_full import open_loop_full
-            last = int(open_loop_full(x0, ui, P, float(dt), n, X))
+            last, mstat, stage = open_loop_full(x0, ui, P, float(dt), n, X)
         else:
-            X[0] = x0; last = n
+            X[0] = x0; last = n; mstat = stage = 0
             for k in range(n):
-                try:
-                    X[k + 1] = _numpy_rk4(lambda s: npsauv_rhs(0.0, s, ui[k], P), X[k], dt)
-                except (ArithmeticError, ValueError):
+                x_next, mstat, stage = _rk4_first_status_numpy(X[k], ui[k], P, dt)
+                if x_next is None:
                     last = k
                     break
+                X[k + 1] = x_next
                 if not np.all(np.isfinite(X[k + 1])):
                     last = k
                     break
+        last = int(last)
+        stats.update(model_status=int(mstat), failed_stage=int(stage))
         status = Status.OK if last == n else Status.NONFINITE
     wall = time.perf_counter() - wall0
     keep = slice(0, last + 1)
     Xk = X[keep]
     U = applied_paper_inputs(Xk, P)
     msg = _status_message(status, float(t[last]), Xk[-1], None if ref is None else ref[last], limits)
+    if stats["model_status"] == STATUS_PROPELLER_DOMAIN:
+        msg += _PROPELLER_DOMAIN_NOTE
     stats.update(steps=int(last), wall_time_s=wall)
+    option = {} if prop_floor is None else dict(prop_floor=floor, shaft_limit_rpm=vehicle.propulsion.max_speed_rpm)
     result = SimulationResult(
         status=status, message=msg, t=t[keep], x=Xk, u=U, u_cmd=None if u_cmd is None else u_cmd[keep],
         lyapunov=None if V3 is None else V3[keep], reference=None if ref is None else ref[keep],
         state_labels=FULL_STATE_LABELS, input_labels=INPUT_LABELS, stats=stats,
         metadata=dict(plant="full", plant_variant=plant_variant, vehicle=vehicle.name, environment=environment.name,
                       density_kg_m3=environment.density_kg_m3, dt=float(dt), duration=float(duration),
-                      fin_limit_rad=fin_limit, fin_rate_limit_rad_s=fin_rate, backend=backend,
+                      fin_limit_rad=fin_limit, fin_rate_limit_rad_s=fin_rate, **option, backend=backend,
                       controller=None if controller is None else type(controller).__name__, version=__version__))
     if raise_on_failure and not result.ok:
         raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
     return result
 
 
-def _closed_loop_full_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate, pitch_limit,
-                            min_surge, divergence_m, X, UI, u_cmd, V3, stats):
-    """Pure-numpy twin of ``_kernels.loop_full.closed_loop_full``."""
-    from ..errors import ControlError
-    x = x0.copy(); prev = np.zeros(4); step = fin_rate * dt
-    max_e = 0.0; rud = 0; stern = 0
-    k = 0
-    while True:
-        status = Status.OK if np.all(np.isfinite(x)) else Status.NONFINITE
-        if status is Status.OK:
-            e = float(np.linalg.norm(x[6:9] - ref[k, 6:9]))
-            max_e = max(max_e, e)
-            if e > divergence_m:
-                status = Status.DIVERGED
-            elif abs(x[10]) > pitch_limit:
-                status = Status.SINGULAR_ATTITUDE
-            elif x[0] < min_surge:
-                status = Status.SURGE_TOO_LOW
-        X[k] = x
-        if status is Status.OK:
-            try:
-                cmd, v3 = controller.control(0.0, x[:12], ref[k], ref_dot[k], backend="numpy")
-                cmd = np.asarray(cmd, dtype=float)
-            except ControlError:
-                cmd = np.full(4, np.nan)
-            if not np.all(np.isfinite(cmd)):
-                status = Status.SURGE_TOO_LOW if x[0] < 10 * min_surge else Status.NONFINITE
-            else:
-                tau = cmd.copy()
-                tau[1:] = np.clip(cmd[1:], -fin_limit, fin_limit)
-                if step > 0 and k > 0:
-                    tau[1:] = np.clip(tau[1:], prev[1:] - step, prev[1:] + step)
-                rud += abs(cmd[1]) > fin_limit
-                stern += abs(cmd[2]) > fin_limit
-                ui = paper_inputs_to_full_commands(tau[0], tau[1], tau[2], tau[3], x[0], P)
-                UI[k] = ui; u_cmd[k] = cmd; V3[k] = v3
-        if status is not Status.OK or k == n:
-            break
+def simulate_full_limited(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None = None,
+                          environment: Environment | None = None, controller, reference,
+                          fin_limit_rad: float | None = None, prop_floor: float = -math.inf,
+                          plant_variant: str = "mss", pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+                          min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
+                          divergence_m: float = DEFAULT_DIVERGENCE_M, backend: str = "numba") -> SimulationResult:
+    """Closed-loop run of the full plant with the shaft floor ``prop_floor``: :func:`simulate_full`
+    with a (12,) initial state, the run-status limits at the defaults of ``simulate``, the vehicle's
+    fin rate limit, and ``raise_on_failure=False`` (the status says how the run ended).
+
+    Fins are saturated to ``fin_limit_rad`` (default: the *plant vehicle's* limit, 20 deg for
+    ``nps-auv-ii-mss``; ``analysis.full_plant`` gives the controller's 30 deg or the plant's 20 deg).
+    ``prop_floor = -inf`` (default) is step for step ``simulate_full`` without the option; the
+    metadata records ``prop_floor`` and ``shaft_limit_rpm``.
+    """
+    if controller is None or reference is None:
+        raise ConfigError("simulate_full_limited needs a controller and a reference (closed loop only)")
+    x0 = np.array(initial_state, dtype=np.float64)
+    if x0.shape != (12,):
+        raise ConfigError(f"initial_state must have 12 entries, got {x0.shape}")
+    return simulate_full(x0, duration=duration, dt=dt, vehicle=vehicle, environment=environment,
+                         controller=controller, reference=reference, fin_limit_rad=fin_limit_rad,
+                         pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s, divergence_m=divergence_m,
+                         backend=backend, raise_on_failure=False, plant_variant=plant_variant, prop_floor=prop_floor)
+
+
+def _rk4_first_status_numpy(x, ui, P, dt):
+    """Numpy twin of ``_kernels.loop_full.rk4_step_full_first_status``: (x_next or None, model status, stage)."""
+    def f(s):
         try:
-            x = _numpy_rk4(lambda s: npsauv_rhs(0.0, s, ui, P), x, dt)
-        except (ArithmeticError, ValueError):
-            status = Status.NONFINITE
-            break
-        prev = tau
-        k += 1
-    stats.update(max_position_error_m=max_e, rudder_saturated_steps=int(rud), stern_saturated_steps=int(stern))
+            d = npsauv_rhs(0.0, s, ui, P)
+        except ControlError:         # the propeller model is undefined
+            return None, STATUS_PROPELLER_DOMAIN
+        except (ArithmeticError, ValueError):      # a NaN / inf state (ConfigError) or a failed operation
+            return None, STATUS_NONFINITE
+        return (d, STATUS_OK) if np.all(np.isfinite(d)) else (None, STATUS_NONFINITE)
+    k1, s = f(x)
+    if k1 is None:
+        return None, s, 1
+    k2, s = f(x + 0.5 * dt * k1)
+    if k2 is None:
+        return None, s, 2
+    k3, s = f(x + 0.5 * dt * k2)
+    if k3 is None:
+        return None, s, 3
+    k4, s = f(x + dt * k3)
+    if k4 is None:
+        return None, s, 4
+    return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4), STATUS_OK, 0
+
+
+def _closed_loop_full_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate, pitch_limit,
+                            min_surge, divergence_m, prop_floor, X, UI, u_cmd, V3, stats):
+    """Pure-numpy twin of ``_kernels.loop_full.closed_loop_full``: the shared loop
+    ``simulate._closed_loop_numpy`` with the full plant's command mapping (plus the shaft floor)
+    and RK4 step; adds ``model_status`` and ``failed_stage`` to ``stats``."""
+    failure = dict(model_status=0, failed_stage=0)
+
+    def plant_inputs(tau, x):
+        ui = paper_inputs_to_full_commands(tau[0], tau[1], tau[2], tau[3], x[0], P)
+        if prop_floor > -math.inf:
+            rpm_min = prop_floor * x[0] / P[F_KADV] * 60.0 / (2.0 * math.pi)
+            if ui[4] < rpm_min:
+                ui[4] = rpm_min
+        return ui
+
+    def plant_step(x, ui):
+        x_next, failure["model_status"], failure["failed_stage"] = _rk4_first_status_numpy(x, ui, P, dt)
+        return x_next
+
+    status, k = _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_rate * dt, pitch_limit, min_surge,
+                                   divergence_m, X, UI, u_cmd, V3, stats, plant_inputs=plant_inputs,
+                                   plant_step=plant_step)
+    stats.update(failure)
     return status, k

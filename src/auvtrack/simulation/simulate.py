@@ -223,8 +223,10 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
             stats.update(max_position_error_m=float(st[0]), rudder_saturated_steps=int(st[1]),
                          stern_saturated_steps=int(st[2]))
         else:
-            status, last = _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate,
-                                              pitch_limit, min_surge_m_s, divergence_m, X, U, u_cmd, V3, stats)
+            status, last = _closed_loop_numpy(
+                x0, ref, ref_dot, controller, n, fin_limit, fin_rate * dt, pitch_limit, min_surge_m_s, divergence_m,
+                X, U, u_cmd, V3, stats, plant_inputs=lambda tau, x: tau,
+                plant_step=lambda x, tau: _numpy_rk4(lambda s: paper_rhs(0.0, s, tau, P), x, dt))
     else:
         tau = _saturate_open_loop(_inputs_array(inputs, t), fin_limit, fin_rate, dt)
         X = np.full((n + 1, 12), np.nan)
@@ -279,21 +281,30 @@ def _bad_plant(plant):
     raise ConfigError(f"unknown plant {plant!r}; choose 'paper' (model (6)) or 'full' (NPS AUV II, MSS npsauv.m)")
 
 
-def _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_rate, pitch_limit,
-                       min_surge, divergence_m, X, U, u_cmd, V3, stats):
-    """Pure-numpy twin of ``_kernels.loop.closed_loop_paper`` (same order of operations)."""
+def _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_step, pitch_limit, min_surge, divergence_m,
+                       X, U, u_cmd, V3, stats, *, plant_inputs, plant_step):
+    """Pure-numpy twin of the closed-loop kernels ``_kernels.loop.closed_loop_paper`` and
+    ``_kernels.loop_full.closed_loop_full`` (same order of operations): run-status checks, the
+    controller (it sees ``x[:12]``), fin saturation to ``fin_limit`` and rate limit ``fin_step``
+    [rad per step], saturation counts, storage of every sample.
+
+    plant_inputs(tau, x) -> ui
+        What the plant receives for the saturated [T, delta_r, delta_s, delta_b] ``tau`` (stored in ``U``).
+    plant_step(x, ui) -> x_next or None
+        One RK4 step with ``ui`` held; None when the plant's right-hand side failed (the run stops
+        ``nonfinite``).
+
+    Returns (status, k_last); writes ``max_position_error_m`` and the saturation counts into ``stats``.
+    """
     x = x0.copy()
     prev = np.zeros(4)
-    step = fin_rate * dt
     max_e = 0.0; rud = 0; stern = 0
-    status = Status.OK
     k = 0
     while True:
-        if not np.all(np.isfinite(x)):
-            status = Status.NONFINITE
-        e = float(np.sqrt(np.sum((x[6:9] - ref[k, 6:9]) ** 2))) if status is Status.OK else 0.0
-        max_e = max(max_e, e)
+        status = Status.OK if np.all(np.isfinite(x)) else Status.NONFINITE
         if status is Status.OK:
+            e = float(np.sqrt(np.sum((x[6:9] - ref[k, 6:9]) ** 2)))
+            max_e = max(max_e, e)
             if e > divergence_m:
                 status = Status.DIVERGED
             elif abs(x[10]) > pitch_limit:
@@ -303,7 +314,7 @@ def _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_ra
         X[k] = x
         if status is Status.OK:
             try:
-                cmd, v3 = controller.control(0.0, x, ref[k], ref_dot[k], backend="numpy")
+                cmd, v3 = controller.control(0.0, x[:12], ref[k], ref_dot[k], backend="numpy")
                 cmd = np.asarray(cmd, dtype=float)
             except ControlError:
                 cmd = np.full(4, np.nan)
@@ -312,14 +323,19 @@ def _closed_loop_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, fin_ra
             else:
                 tau = cmd.copy()
                 tau[1:] = np.clip(cmd[1:], -fin_limit, fin_limit)
-                if step > 0 and k > 0:
-                    tau[1:] = np.clip(tau[1:], prev[1:] - step, prev[1:] + step)
+                if fin_step > 0 and k > 0:
+                    tau[1:] = np.clip(tau[1:], prev[1:] - fin_step, prev[1:] + fin_step)
                 rud += abs(cmd[1]) > fin_limit
                 stern += abs(cmd[2]) > fin_limit
-                U[k] = tau; u_cmd[k] = cmd; V3[k] = v3
+                ui = plant_inputs(tau, x)
+                U[k] = ui; u_cmd[k] = cmd; V3[k] = v3
         if status is not Status.OK or k == n:
             break
-        x = _numpy_rk4(lambda s: paper_rhs(0.0, s, tau, P), x, dt)
+        x_next = plant_step(x, ui)
+        if x_next is None:
+            status = Status.NONFINITE
+            break
+        x = x_next
         prev = tau
         k += 1
     stats.update(max_position_error_m=max_e, rudder_saturated_steps=int(rud), stern_saturated_steps=int(stern))

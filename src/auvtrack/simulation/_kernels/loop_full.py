@@ -1,10 +1,22 @@
 """Kernels for the full NPS AUV II plant (MSS npsauv.m, 17 states): RK4 with zero-order hold,
 open loop on actuator commands, and closed loop with a controller designed on model (6).
 
+Twins: ``simulation.full`` (``_rk4_first_status_numpy``, the numpy open loop and
+``simulation.simulate._closed_loop_numpy``).
+
 The controller sees the first 12 states; its [T, delta_r, delta_s, delta_b] is turned into the
 full plant's five commands: fins passed through after the loop's saturation/rate limit (the plant
 also clips its actuator states), both bow planes = delta_b, and the shaft speed whose
-quasi-steady propeller force equals T (``models.npsauv.shaft_speed_from_thrust``).
+quasi-steady propeller force equals T (``models.npsauv.shaft_speed_from_thrust``).  Option: a
+propeller-aware shaft floor ``prop_floor``, the shaft command raised to at least
+
+    n_min = prop_floor * u / 0.012   [rad/s]     (prop = 0.012 n / u >= prop_floor)
+
+prop_floor = -inf: no floor; 0: no reverse thrust; -2.983 < prop_floor < 0: reverse thrust kept
+inside the propeller model's domain (Ct = 0.008 L^2 |prop| prop / 2 >= -1, see ``models.npsauv``).
+
+The RK4 step reports the model status of the *first* stage that failed, so that a
+propeller-domain stage followed by NaN stages is not read as "non-finite".
 """
 
 from __future__ import annotations
@@ -16,29 +28,40 @@ from numba import njit
 
 from ...models.npsauv import F_CD0, F_KADV, F_NMAX, F_R2, PROP_EPS
 from .full import npsauv_rhs_into
-from .loop import N_RUN_STATS, ST_DIVERGED, ST_NONFINITE, ST_OK, ST_SINGULAR, ST_SURGE, _apply_fins, control_dispatch
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check, control_dispatch
 
-__all__ = ["rk4_step_full", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]
+__all__ = ["rk4_step_full_first_status", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]
+
+_RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
 @njit(cache=True)
-def rk4_step_full(x, ui, P, dt, k1, k2, k3, k4, xt, out):
-    """One RK4 step of the full plant with commands held; returns the worst model status."""
+def rk4_step_full_first_status(x, ui, P, dt, k1, k2, k3, k4, xt, out):
+    """One RK4 step of the full plant, commands held.  Returns (model status, stage 1..4) of the
+    first stage whose right-hand side failed (``out`` then not written), or (0, 0)."""
     n = x.shape[0]
     s = npsauv_rhs_into(x, ui, P, k1)
+    if s != 0:
+        return s, 1
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    s = max(s, npsauv_rhs_into(xt, ui, P, k2))
+    s = npsauv_rhs_into(xt, ui, P, k2)
+    if s != 0:
+        return s, 2
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    s = max(s, npsauv_rhs_into(xt, ui, P, k3))
+    s = npsauv_rhs_into(xt, ui, P, k3)
+    if s != 0:
+        return s, 3
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    s = max(s, npsauv_rhs_into(xt, ui, P, k4))
+    s = npsauv_rhs_into(xt, ui, P, k4)
+    if s != 0:
+        return s, 4
     h6 = dt / 6.0
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    return s
+    return 0, 0
 
 
 @njit(cache=True)
@@ -52,51 +75,50 @@ def shaft_rpm_from_thrust(T, u, P):
 
 @njit(cache=True)
 def open_loop_full(x0, ui, P, dt, n_steps, out_x):
-    """Open-loop RK4 of the full plant, commands ``ui (n_steps, 5)``; returns steps done."""
+    """Open-loop RK4 of the full plant, commands ``ui (n_steps, 5)``.
+
+    Returns (steps done, model status, stage) with the status and RK4 stage of the step that
+    failed as ``rk4_step_full_first_status`` ((0, 0) if none failed, also when the state itself
+    became non-finite)."""
     k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
     out_x[0, :] = x0
     for k in range(n_steps):
-        s = rk4_step_full(out_x[k], ui[k], P, dt, k1, k2, k3, k4, xt, out_x[k + 1])
+        s, stage = rk4_step_full_first_status(out_x[k], ui[k], P, dt, k1, k2, k3, k4, xt, out_x[k + 1])
         if s != 0:
-            return k
+            return k, s, stage
         for i in range(17):
             if not math.isfinite(out_x[k + 1, i]):
-                return k
-    return n_steps
+                return k, 0, 0
+    return n_steps, 0, 0
 
 
 @njit(cache=True)
 def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
-                     fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
+                     fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, prop_floor,
                      out_x, out_ui, out_ucmd, out_V3, stats):
     """Closed loop of the full plant.  out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant;
     out_ucmd (n+1, 4) the controller's unsaturated [T, delta_r, delta_s, delta_b]; stats (N_RUN_STATS,).
-    Returns (status, k_last)."""
+    Fin commands are saturated to ``fin_limit``; ``prop_floor`` is the shaft floor of the module
+    docstring (-inf: none).
+
+    Returns (status, k_last, model_status, stage): ``model_status`` is the ``npsauv_rhs_into``
+    status of the step that failed (0 if none; 1 propeller domain, 2 non-finite) and ``stage``
+    its RK4 stage (1..4)."""
     k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
     xa = x0.copy(); xb = np.empty(17)
     cmd = np.empty(4); tau = np.zeros(4); prev = np.zeros(4); ui = np.zeros(5)
     max_step = fin_rate_limit * dt
+    rpm_per_rad_s = _RPM_PER_RAD_S
     for i in range(N_RUN_STATS):
         stats[i] = 0.0
     status = ST_OK
+    model_status = 0
+    stage = 0
     k = 0
     while True:
-        status = ST_OK
-        for i in range(17):
-            if not math.isfinite(xa[i]):
-                status = ST_NONFINITE
-        e = 0.0
-        if status == ST_OK:
-            ex = xa[6] - ref[k, 6]; ey = xa[7] - ref[k, 7]; ez = xa[8] - ref[k, 8]
-            e = math.sqrt(ex * ex + ey * ey + ez * ez)
-            if e > stats[0]:
-                stats[0] = e
-            if e > diverge_m:
-                status = ST_DIVERGED
-            elif abs(xa[10]) > pitch_limit:
-                status = ST_SINGULAR
-            elif xa[0] < min_surge:
-                status = ST_SURGE
+        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
+        if e > stats[0]:
+            stats[0] = e
         V3 = np.nan
         if status == ST_OK:
             V3 = control_dispatch(kind, xa[:12], ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
@@ -110,7 +132,12 @@ def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant,
                 if abs(cmd[2]) > fin_limit:
                     stats[2] += 1.0
                 ui[0] = tau[1]; ui[1] = tau[2]; ui[2] = tau[3]; ui[3] = tau[3]
-                ui[4] = shaft_rpm_from_thrust(tau[0], xa[0], P)
+                rpm = shaft_rpm_from_thrust(tau[0], xa[0], P)
+                if prop_floor > -math.inf:
+                    rpm_min = prop_floor * xa[0] / P[F_KADV] * rpm_per_rad_s
+                    if rpm < rpm_min:
+                        rpm = rpm_min
+                ui[4] = rpm
         out_x[k, :] = xa
         if status == ST_OK:
             out_ui[k, :] = ui
@@ -118,12 +145,12 @@ def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant,
         out_V3[k] = V3
         if status != ST_OK or k == n_steps:
             break
-        s = rk4_step_full(xa, ui, P, dt, k1, k2, k3, k4, xt, xb)
-        if s != 0:
+        model_status, stage = rk4_step_full_first_status(xa, ui, P, dt, k1, k2, k3, k4, xt, xb)
+        if model_status != 0:
             status = ST_NONFINITE
             break
         for i in range(4):
             prev[i] = tau[i]
         xa, xb = xb, xa
         k += 1
-    return status, k
+    return status, k, model_status, stage
