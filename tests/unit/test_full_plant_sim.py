@@ -60,3 +60,25 @@ def test_full_initial_state_balances_drag():
 def test_bad_full_initial_state():
     with pytest.raises(ConfigError, match="12 or 17 entries"):
         simulate(np.zeros(5), duration=1.0, inputs=np.zeros(5), plant="full")
+
+
+def test_propeller_domain_stop_is_named_in_the_message():
+    """Full reverse at low forward speed: prop = 0.012 n / u < -2.98 (Ct < -1), outside npsauv.m's model."""
+    x0 = full_initial_state(np.r_[0.5, np.zeros(11)], NpsAuvModel().params)
+    x0[16] = -1500.0
+    for backend in ("numba", "numpy"):
+        r = simulate(x0, duration=5.0, dt=0.01, inputs=[0.0, 0.0, 0.0, 0.0, -1500.0], plant="full",
+                     backend=backend, raise_on_failure=False)
+        assert r.status is Status.NONFINITE
+        assert "propeller model undefined" in r.message and np.all(np.isfinite(r.x))
+
+
+def test_prop_floor_is_validated():
+    from auvtrack.models.kinematics import DEFAULT_PITCH_MARGIN_RAD
+    from auvtrack.simulation.full import simulate_full
+    ref = line_reference(1.0)
+    for bad in (float("nan"), 0.5):
+        with pytest.raises(ConfigError, match="prop_floor"):
+            simulate_full(perturbed_start(ref), duration=1.0, controller=BacksteppingController(), reference=ref,
+                          pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s=0.05, divergence_m=1000.0,
+                          prop_floor=bad)
