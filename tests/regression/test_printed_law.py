@@ -6,6 +6,7 @@ with ``surge_too_low`` before 300 s after errors above 100 m.  The corrected var
 Tolerances are loose on purpose: the pinned facts are qualitative (diverges / converges).
 """
 
+import numpy as np
 import pytest
 
 from auvtrack.analysis.reproduction import run_section_iv, section_iv_reference
@@ -29,6 +30,7 @@ def test_corrected_law_converges_on_section_iv(ref):
     ts, s = run_section_iv("corrected", reference=ref)
     assert s["status"] == "ok"
     assert s["final_position_error_m"] < 5e-3
-    assert max(s["final_euler_error_deg"]) < 0.3
+    assert max(s["final_euler_errors_deg"].values()) < 0.3
+    assert s["final_euler_error_deg"] == np.linalg.norm(list(s["final_euler_errors_deg"].values()))
     assert s["rudder_saturated_fraction"] < 0.05
     assert s["lyapunov"]["bound_observed"]

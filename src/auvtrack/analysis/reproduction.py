@@ -133,7 +133,8 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         variant=variant, plant=plant, reference=getattr(ref, "mode", reference_mode), status=status,
         message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
         final_position_error_m=float(epos[last]),
-        final_euler_error_deg=[float(v) for v in eeul[last]],
+        final_euler_error_deg=float(np.linalg.norm(eeul[last])),          # |(phi_e, theta_e, psi_e)|, as campaigns
+        final_euler_errors_deg=dict(zip(("phi", "theta", "psi"), map(float, eeul[last]))),
         max_position_error_m=float(np.nanmax(epos)),
         rudder_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 1]) > fin)),
         stern_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 2]) > fin)),
