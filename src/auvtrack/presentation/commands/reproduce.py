@@ -12,6 +12,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import sys
 from pathlib import Path
 
 import click
@@ -125,14 +126,22 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
     variants = [variant] if variant else list(VARIANTS)
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     summaries = []
-    for v in variants:
+    from tqdm import tqdm
+
+    from ...analysis.reproduction import initial_error
+    initial_error(error_signs)   # validate before anything is shown or written
+    steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
+                 file=sys.stderr, leave=False)
+    for v in steps:
+        steps.set_postfix_str(v)
         ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
                                      duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
         write_variant(out_dir, ts, summary, figures=not no_figures)
         summaries.append(summary)
         if not quiet:
-            click.echo(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                       f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}")
+            steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                        f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
+                        file=sys.stdout)
     atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
     if not quiet:
         click.echo(f"claims: {out_dir / 'claims.md'}")
