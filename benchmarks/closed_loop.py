@@ -22,7 +22,6 @@ import platform
 import statistics
 import time
 
-import numpy as np
 
 from auvtrack.analysis.reproduction import initial_error
 from auvtrack.analysis.trim import steady_helix

@@ -9,10 +9,47 @@ claims.md).
 
 from __future__ import annotations
 
+import contextlib
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+@contextlib.contextmanager
+def chromium_page(path: Path):
+    """Open ``path`` in Debian's headless Chromium through playwright.
+
+    Yields ``(page, errors)``: ``errors`` collects console errors, page errors and any request
+    that is not file:, data: or blob: (the reports must open offline).  Skips with a clear reason
+    when Chromium or playwright is missing (``.ci/run`` installs both)."""
+    if not CHROMIUM.exists():
+        pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    errors: list[str] = []
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.on("console", lambda m: errors.append(f"console: {m.text}") if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
+            page.on("request", lambda r: errors.append(f"network: {r.url}")
+                    if not r.url.startswith(("file:", "data:", "blob:")) else None)
+            page.goto(path.as_uri(), wait_until="load")
+            yield page, errors
+        finally:
+            browser.close()
+
+
+@pytest.fixture
+def open_in_chromium():
+    """The :func:`chromium_page` context manager, for the browser tests."""
+    return chromium_page
 
 STATE = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 COLUMNS = (("t",) + STATE + tuple(f"{s}_ref" for s in STATE)

@@ -5,14 +5,10 @@ page errors, no network request, every plot drawn, screenshots not blank.  Same 
 from __future__ import annotations
 
 import io
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 SPEC = """
 [campaign]
@@ -64,38 +60,23 @@ def _not_blank(shot: bytes) -> np.ndarray:
 
 
 @pytest.mark.browser
-def test_campaign_report_renders_in_headless_chromium(campaign_report_path):
-    if not CHROMIUM.exists():
-        pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api")
-
-    errors = []
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.on("console", lambda m: errors.append(f"console: {m.text}") if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
-            page.on("request", lambda r: errors.append(f"network: {r.url}")
-                    if not r.url.startswith(("file:", "data:", "blob:")) else None)
-            page.goto(campaign_report_path.as_uri(), wait_until="load")
-            page.wait_for_function(
-                f"document.querySelectorAll('.js-plotly-plot').length === {len(PLOTS)} && "
-                + " && ".join(f"document.querySelector('#{p} svg.main-svg') !== null" for p in PLOTS),
-                timeout=20_000)
-            page.wait_for_timeout(300)
-            counts = page.evaluate("""() => ({
-                bars: document.querySelectorAll('#plot-status .barlayer .trace').length,
-                boxes: document.querySelectorAll('#plot-distributions .boxlayer .trace').length,
-                lines: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-line').length,
-                fills: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-fill').length,
-                points: document.querySelectorAll('#plot-parameter .scatterlayer .point').length,
-            })""")
-            controllers_text = page.inner_text("#controllers-table")
-            worst_text = page.inner_text("#worst-table")
-            shots = {p: page.locator(f"#{p}").screenshot() for p in ("plot-status", "plot-envelopes")}
-        finally:
-            browser.close()
+def test_campaign_report_renders_in_headless_chromium(campaign_report_path, open_in_chromium):
+    with open_in_chromium(campaign_report_path) as (page, errors):
+        page.wait_for_function(
+            f"document.querySelectorAll('.js-plotly-plot').length === {len(PLOTS)} && "
+            + " && ".join(f"document.querySelector('#{p} svg.main-svg') !== null" for p in PLOTS),
+            timeout=20_000)
+        page.wait_for_timeout(300)
+        counts = page.evaluate("""() => ({
+            bars: document.querySelectorAll('#plot-status .barlayer .trace').length,
+            boxes: document.querySelectorAll('#plot-distributions .boxlayer .trace').length,
+            lines: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-line').length,
+            fills: document.querySelectorAll('#plot-envelopes .scatterlayer .trace path.js-fill').length,
+            points: document.querySelectorAll('#plot-parameter .scatterlayer .point').length,
+        })""")
+        controllers_text = page.inner_text("#controllers-table")
+        worst_text = page.inner_text("#worst-table")
+        shots = {p: page.locator(f"#{p}").screenshot() for p in ("plot-status", "plot-envelopes")}
 
     assert errors == []
     assert counts["bars"] >= 2                 # one stacked bar trace per status (ok and at least one failure)

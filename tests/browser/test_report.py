@@ -16,9 +16,6 @@ from auvtrack.errors import ConfigError
 from auvtrack.presentation import report
 from auvtrack.presentation.cli import main
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
 # ----------------------------------------------------------------------------- content (no browser)
@@ -193,40 +190,25 @@ def test_non_increasing_time_is_rejected(tmp_path, make_run):
 # ----------------------------------------------------------------------------- browser
 
 @pytest.mark.browser
-def test_report_renders_in_headless_chromium(report_path):
-    if not CHROMIUM.exists():
-        pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api")
+def test_report_renders_in_headless_chromium(report_path, open_in_chromium):
     from PIL import Image
-
-    errors = []
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.on("console", lambda m: errors.append(f"console: {m.text}") if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
-            page.on("request", lambda r: errors.append(f"network: {r.url}")
-                    if not r.url.startswith(("file:", "data:", "blob:")) else None)
-            page.goto(report_path.as_uri(), wait_until="load")
-            page.wait_for_function(
-                "document.querySelectorAll('.js-plotly-plot').length === 4 && "
-                "document.querySelectorAll('.js-plotly-plot .gl-container canvas').length >= 2",
-                timeout=20_000)
-            page.wait_for_timeout(500)  # let WebGL draw
-            n_lines = page.evaluate(
-                "document.querySelectorAll('#plottime-0 .scatterlayer .trace path.js-line').length")
-            n_svgs = page.evaluate("document.querySelectorAll('#plottime-0 svg.main-svg').length")
-            claims_text = page.inner_text("#claims-table")
-            # "first 20 s" button: every row of the shared time axis follows
-            page.locator("#plottime-0 .updatemenu-button").nth(1).click()
-            page.wait_for_function("document.getElementById('plottime-0')._fullLayout.xaxis7.range[1] < 21")
-            ranges = page.evaluate("[1,2,3,4,5,6,7].map(k => document.getElementById('plottime-0')"
-                                   "._fullLayout['xaxis' + (k > 1 ? k : '')].range)")
-            shot_3d = page.locator("#plot3d-0").screenshot()
-            shot_time = page.locator("#plottime-1").screenshot()
-        finally:
-            browser.close()
+    with open_in_chromium(report_path) as (page, errors):
+        page.wait_for_function(
+            "document.querySelectorAll('.js-plotly-plot').length === 4 && "
+            "document.querySelectorAll('.js-plotly-plot .gl-container canvas').length >= 2",
+            timeout=20_000)
+        page.wait_for_timeout(500)  # let WebGL draw
+        n_lines = page.evaluate(
+            "document.querySelectorAll('#plottime-0 .scatterlayer .trace path.js-line').length")
+        n_svgs = page.evaluate("document.querySelectorAll('#plottime-0 svg.main-svg').length")
+        claims_text = page.inner_text("#claims-table")
+        # "first 20 s" button: every row of the shared time axis follows
+        page.locator("#plottime-0 .updatemenu-button").nth(1).click()
+        page.wait_for_function("document.getElementById('plottime-0')._fullLayout.xaxis7.range[1] < 21")
+        ranges = page.evaluate("[1,2,3,4,5,6,7].map(k => document.getElementById('plottime-0')"
+                               "._fullLayout['xaxis' + (k > 1 ? k : '')].range)")
+        shot_3d = page.locator("#plot3d-0").screenshot()
+        shot_time = page.locator("#plottime-1").screenshot()
 
     assert errors == []
     assert ranges == [[0.0, 20.0]] * 7

@@ -15,7 +15,6 @@ Healey & Lienard (1993) coefficient values as in MSS npsauv.m (commit 736a3d1).
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
 from ..models.paper import paper_rhs
 from ..simulation._kernels.backstepping import backstepping_control
 

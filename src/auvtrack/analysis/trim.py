@@ -24,9 +24,8 @@ import numpy as np
 
 from ..errors import PlanningError
 from ..models.kinematics import J1, J2_inverse
-from ..models.paper import (P_IX, P_IY, P_IZ, P_KA, P_KP, P_KQR, P_M, P_MA, P_MDB, P_MDS, P_MPR, P_MUQ,
-                            P_MUW, P_NA, P_NDR, P_NPQ, P_NR, P_NV, P_XA, P_XUU, P_XVR, P_XVV, P_XWQ, P_YA,
-                            P_YR, P_YV, P_YWP, P_ZA, P_ZBB, P_ZQ, P_ZVP, P_ZW, paper_rhs)
+from ..models.paper import (P_IX, P_IY, P_IZ, P_M, P_MDB, P_MDS, P_MPR, P_MUQ, P_MUW, P_NDR, P_NPQ, P_NR,
+                            P_NV, P_XUU, P_XVR, P_XVV, P_XWQ, P_ZBB, paper_rhs)
 
 __all__ = ["ScrewReference", "straight_line", "steady_helix", "printed_helix", "trim_inputs"]
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 import datetime as _dt
 import html
 import json
-import math
 import shlex
 import warnings
 from pathlib import Path
