@@ -53,7 +53,7 @@ def numpy_rk4_loop(x, tau, P, dt, n):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=9)
     args = ap.parse_args(argv)
     P = PaperModel().params
     dt = 0.01
