@@ -60,7 +60,8 @@ def claims_markdown(summaries: list[dict]) -> str:
                      f"`{s['status']}`, final position error {s['final_position_error_m']:.4g} m, "
                      f"max {s['max_position_error_m']:.4g} m, rudder saturated "
                      f"{100 * s['rudder_saturated_fraction']:.3g} % of steps, Lyapunov bound (53)-(55) "
-                     f"observed: {s['lyapunov']['bound_observed']}")
+                     f"observed: {s['lyapunov']['bound_observed']}"
+                     + (f"; stopped: {s['message']}" if s.get("message") else ""))
     lines += ["", "| claim | paper | " + " | ".join(s["variant"] for s in summaries) + " |",
               "|---|---|" + "---|" * len(summaries)]
     for i, c in enumerate(summaries[0]["claims"]):
