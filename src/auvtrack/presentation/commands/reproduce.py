@@ -107,8 +107,9 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
 def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, quiet):
+            error_signs, no_figures, no_report, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
@@ -131,6 +132,7 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
 
     from ...analysis.reproduction import initial_error
     initial_error(error_signs)   # validate before anything is shown or written
+    quiet = quiet or as_json
     steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
                  file=sys.stderr, leave=False)
     for v in steps:
@@ -151,5 +153,7 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
         path = write_report(out_dir)
         if not quiet:
             click.echo(f"report: {path}")
+    if as_json:
+        click.echo(json.dumps(_clean(summaries), default=_json_default))
     if variant and summaries[0]["status"] != "ok":
         raise click.exceptions.Exit(1)
