@@ -63,6 +63,7 @@ import numpy as np
 from ..errors import ConfigError, ControlError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles._coefficients import HYDRODYNAMIC_NAMES
+from .kinematics import J1
 from .paper import STATE_LABELS
 
 __all__ = [
@@ -303,16 +304,8 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
     phi, theta, psi = xs[9:12]
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    # R_zyx, paper eq. (3)
-    R00, R01, R02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
-    R10, R11, R12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
-    R20, R21, R22 = -st, ct * sf, ct * cf
-    # current: nu_c = R^T V_c, relative velocity, nu_c_dot = nu_c x omega
-    Vx, Vy, Vz = P[F_VCX], P[F_VCY], P[F_VCZ]
-    uc = R00 * Vx + R10 * Vy + R20 * Vz
-    vc = R01 * Vx + R11 * Vy + R21 * Vz
-    wc = R02 * Vx + R12 * Vy + R22 * Vz
+    R = J1((phi, theta, psi))                      # Rzyx, eq. (3)
+    uc, vc, wc = R.T @ np.array([P[F_VCX], P[F_VCY], P[F_VCZ]])   # current in body axes, nu_c = R^T V_c
     u_r, v_r, w_r = u - uc, v - vc, w - wc
     dnc0, dnc1, dnc2 = vc * r - wc * q, wc * p - uc * r, uc * q - vc * p
 
@@ -440,9 +433,7 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
     out[2] = dnc2 + nu_dot[2]
     out[3:6] = nu_dot[3:6]
     # kinematics, paper eqs. (2)-(5), absolute velocities
-    out[6] = R00 * u + R01 * v + R02 * w
-    out[7] = R10 * u + R11 * v + R12 * w
-    out[8] = R20 * u + R21 * v + R22 * w
+    out[6:9] = R @ np.array([u, v, w])
     tt = st / ct
     out[9] = p + sf * tt * q + cf * tt * r
     out[10] = cf * q - sf * r

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from .kinematics import J1
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles._coefficients import PAPER_MODEL_COEFFICIENTS
 
@@ -121,16 +122,8 @@ def paper_rhs(t, x, tau, params) -> np.ndarray:
     T, dr, ds, db = tau[0], tau[1], tau[2], tau[3]
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    # J1 = Rzyx, eq. (3)
-    R00, R01, R02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
-    R10, R11, R12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
-    R20, R21, R22 = -st, ct * sf, ct * cf
-    # current in body axes, nu_c = R^T V_c, and relative velocity nu_r = nu - nu_c
-    Vx, Vy, Vz = P[P_VCX], P[P_VCY], P[P_VCZ]
-    uc = R00 * Vx + R10 * Vy + R20 * Vz
-    vc = R01 * Vx + R11 * Vy + R21 * Vz
-    wc = R02 * Vx + R12 * Vy + R22 * Vz
+    R = J1((phi, theta, psi))                      # Rzyx, eq. (3)
+    uc, vc, wc = R.T @ np.array([P[P_VCX], P[P_VCY], P[P_VCZ]])   # current in body axes, nu_c = R^T V_c
     ur, vr, wr = u - uc, v - vc, w - wc
     # omega x nu_c: added-mass inertia with nu_r_dot = nu_dot + omega x nu_c
     oxc_x = q * wc - r * vc
@@ -156,9 +149,7 @@ def paper_rhs(t, x, tau, params) -> np.ndarray:
     rdot = ((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * ur * vr + P[P_NR] * ur * r
             + ur * ur * P[P_NDR] * dr) / (P[P_IZ] - P[P_NA])
     # (2), (4)
-    xdot = R00 * u + R01 * v + R02 * w
-    ydot = R10 * u + R11 * v + R12 * w
-    zdot = R20 * u + R21 * v + R22 * w
+    xdot, ydot, zdot = R @ np.array([u, v, w])      # (2)
     phidot = p + (sf * q + cf * r) * st / ct
     thetadot = cf * q - sf * r
     psidot = (sf * q + cf * r) / ct
