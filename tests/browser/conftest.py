@@ -29,6 +29,8 @@ def chromium_page(path: Path):
     that is not file:, data: or blob: (the reports must open offline).  Skips with a clear reason
     when Chromium or playwright is missing (``.ci/run`` installs both)."""
     if not CHROMIUM.exists():
+        # Issue #6 allows a skip only where Debian's chromium is absent; .ci/run installs it and
+        # falls back to this skip (with a loud warning in its log) only if the mirror is unreachable.
         pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
     sync_api = pytest.importorskip("playwright.sync_api")
     errors: list[str] = []

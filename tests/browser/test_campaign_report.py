@@ -10,44 +10,17 @@ import numpy as np
 import pytest
 
 
-SPEC = """
-[campaign]
-name = "browser-test"
-runs = 8
-master_seed = 5
-[scenario]
-duration_s = 10.0
-dt_s = 0.01
-divergence_m = 2.0
-[[controller]]
-name = "bs"
-kind = "backstepping"
-variant = "printed"
-[[controller]]
-name = "pid-los"
-kind = "pid-los"
-[sample.parameter_error]
-fraction = {uniform = [0.0, 0.3]}
-signs = "random"
-[sample.initial_error]
-signs = "random"
-scale = {uniform = [0.5, 4.0]}
-[metrics]
-envelope_dt_s = 0.5
-worst_runs = 3
-"""
 PLOTS = ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes")
 PID_ORANGE = np.array([255, 127, 14])  # second controller's colour (the median line in the envelopes)
 
 
 @pytest.fixture(scope="module")
-def campaign_report_path(tmp_path_factory):
+def campaign_report_path(tmp_path_factory, tiny_campaign_spec):
     from auvtrack.campaign import load_campaign_spec, run_campaign
     from auvtrack.presentation.campaign_report import write_campaign_report
 
     root = tmp_path_factory.mktemp("campaign-browser")
-    (root / "spec.toml").write_text(SPEC, encoding="utf-8")
-    run_campaign(load_campaign_spec(root / "spec.toml"), root / "camp", workers=0)
+    run_campaign(load_campaign_spec(tiny_campaign_spec(root)), root / "camp", workers=0)
     return write_campaign_report(root / "camp")
 
 

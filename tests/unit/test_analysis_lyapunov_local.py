@@ -76,7 +76,8 @@ def test_reported_sublevel_set(estimates, key):
     lf, reg = estimates[key]
     # pinned numbers (docs/controller.md)
     assert reg.limited_by == "dV"
-    assert 1.08 < reg.c_dV < 1.14 and reg.c == pytest.approx(0.9 * reg.c_dV)
+    assert 1.08 < reg.c_dV < 1.14
+    assert reg.c == pytest.approx(0.9 * reg.c_dV)   # the documented 10 % safety margin below c_dV
     assert 8.3 < reg.c_guard < 8.5
     assert 0.002 < reg.decay_rate <= lf.linear_decay_rate and reg.max_dV_on_set < 0
     # fresh samples inside the reported set (other seed than the estimate): V' < 0 everywhere

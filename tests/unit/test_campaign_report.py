@@ -18,34 +18,6 @@ from auvtrack.presentation import campaign_report
 from auvtrack.presentation.cli import main
 from auvtrack.presentation.report import _fmt
 
-# Small and fast (about 1 s): two controllers, strong initial errors and a 2 m divergence threshold,
-# so that the outcomes differ (ok, diverged, surge_too_low) and the parameter error varies.
-SPEC = """
-[campaign]
-name = "report-test"
-runs = {runs}
-master_seed = 5
-[scenario]
-duration_s = {duration}
-dt_s = 0.01
-divergence_m = 2.0
-[[controller]]
-name = "bs"
-kind = "backstepping"
-variant = "printed"
-[[controller]]
-name = "pid-los"
-kind = "pid-los"
-[sample.parameter_error]
-fraction = {{uniform = [0.0, 0.3]}}
-signs = "random"
-[sample.initial_error]
-signs = "random"
-scale = {{uniform = [0.5, 4.0]}}
-[metrics]
-envelope_dt_s = 0.5
-worst_runs = 3
-"""
 CONTROLLERS = ("bs", "pid-los")
 
 
@@ -56,20 +28,13 @@ def _cli(argv, capsys):
     return exc.value.code, out, err
 
 
-def _spec_file(directory, runs=8, duration=10.0):
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / "tiny.toml"
-    path.write_text(SPEC.format(runs=runs, duration=duration), encoding="utf-8")
-    return path
-
-
 @pytest.fixture(scope="module")
-def campaign_dir(tmp_path_factory):
+def campaign_dir(tmp_path_factory, tiny_campaign_spec):
     """A finished campaign, run through the CLI (which writes report.html by default)."""
     root = tmp_path_factory.mktemp("campaign")
     out = root / "camp"
     with pytest.raises(SystemExit) as exc:
-        main(["campaign", str(_spec_file(root)), "--out", str(out), "--workers", "0", "-q", "--no-figures"])
+        main(["campaign", str(tiny_campaign_spec(root)), "--out", str(out), "--workers", "0", "-q", "--no-figures"])
     assert exc.value.code == 0
     return out
 
@@ -212,9 +177,9 @@ def test_report_command_detects_a_campaign_directory(campaign_dir, tmp_path, cap
     assert campaign_report.is_campaign_dir(campaign_dir) and not campaign_report.is_campaign_dir(tmp_path)
 
 
-def test_no_report_flag(tmp_path, capsys):
+def test_no_report_flag(tmp_path, capsys, tiny_campaign_spec):
     out = tmp_path / "c"
-    code, _, err = _cli(["campaign", str(_spec_file(tmp_path, runs=2, duration=2.0)), "--out", str(out),
+    code, _, err = _cli(["campaign", str(tiny_campaign_spec(tmp_path, runs=2, duration=2.0)), "--out", str(out),
                          "--workers", "0", "-q", "--no-figures", "--no-report"], capsys)
     assert code == 0, err
     assert (out / "summary.json").is_file() and not (out / "report.html").exists()
