@@ -7,7 +7,7 @@ The packed layout (index constants ``G_*``) is what the numba kernel
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -139,6 +139,3 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     top.finish()
     return BacksteppingGains(**values, **limits, source=source)
 
-
-def _field_names() -> tuple[str, ...]:
-    return tuple(f.name for f in fields(BacksteppingGains))
