@@ -200,7 +200,6 @@ def warm_up() -> float:
     """Load the compiled loop kernels (numba cache) in this process; returns the time taken [s]."""
     import time
     t0 = time.perf_counter()
-    from ..simulation._kernels.loop import N_RUN_STATS, closed_loop_paper_batch  # noqa: F401
     from ..control.backstepping import BacksteppingController
     from ..control.pid_los import PidLosController
     from ..simulation import simulate_batch
