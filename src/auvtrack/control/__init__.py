@@ -2,7 +2,9 @@
 
 from .backstepping import VARIANTS, BacksteppingController, backstepping_law, variant_code
 from .gains import BacksteppingGains, load_gains, pack_gains
+from .names import BACKSTEPPING_NAMES, CONTROLLER_NAMES, check_controller_name
 from .perturb import ParameterError, perturb_vehicle
 
 __all__ = ["VARIANTS", "BacksteppingController", "backstepping_law", "variant_code",
-           "BacksteppingGains", "load_gains", "pack_gains", "ParameterError", "perturb_vehicle"]
+           "BacksteppingGains", "load_gains", "pack_gains", "ParameterError", "perturb_vehicle",
+           "CONTROLLER_NAMES", "BACKSTEPPING_NAMES", "check_controller_name"]
