@@ -7,6 +7,7 @@ Exit codes: 0 ok; 1 a run failed or diverged; 2 bad input (one line on stderr,
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 
 import click
@@ -63,6 +64,10 @@ def main(argv=None) -> None:
     except click.exceptions.Abort:
         click.echo("auvtrack: aborted", err=True)
         sys.exit(130)
+    except click.exceptions.NoArgsIsHelpError as exc:
+        # a group called without a subcommand: its help, as `--help` prints it, and exit 0
+        click.echo(exc.ctx.get_help() if exc.ctx is not None else cli.get_help(click.Context(cli)))
+        sys.exit(EXIT_OK)
     except click.UsageError as exc:
         msg = exc.format_message().replace("\n", " ")
         click.echo(f"auvtrack: error: {msg}", err=True)
