@@ -18,6 +18,7 @@ from ..errors import ConfigError, ControlError, SimulationError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, pack_paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .guards import OPEN_LOOP_MIN_SURGE_M_S, first_violation, open_loop_message
 from .result import SimulationResult, Status
 
 __all__ = ["simulate", "integrate_adaptive", "sample_reference", "check_initial_state", "controller_kernel_arguments",
@@ -241,12 +242,27 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
                 if not np.all(np.isfinite(X[k + 1])):
                     last = k
                     break
+                if first_violation(X[k + 1:k + 2], pitch_margin_rad=pitch_margin_rad,
+                                   min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S)[1] is not Status.OK:
+                    last = k + 1                       # kept: the guard below names it
+                    break
         status = Status.OK if last == n else Status.NONFINITE
+        # the same guards as the closed loop (no reference: no divergence check); model (6) holds for u >= 0
+        k, guard = first_violation(X[:last + 1], pitch_margin_rad=pitch_margin_rad,
+                                   min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S)
+        if guard is not Status.OK:
+            status, last = guard, k
         U = np.vstack([tau, tau[-1:]])
     wall = time.perf_counter() - wall0
     keep = slice(0, last + 1)
     # drop a trailing non-finite row (the run stops *at* the step that went non-finite)
-    msg = _status_message(status, float(t[last]), X[last], None if ref is None else ref[last], limits)
+    if closed:
+        msg = _status_message(status, float(t[last]), X[last], None if ref is None else ref[last], limits)
+    elif status is Status.NONFINITE:
+        msg = _MESSAGES[status].format(t=float(t[last]))
+    else:
+        msg = open_loop_message(status, float(t[last]), X[last], pitch_margin_rad=pitch_margin_rad,
+                                min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S)
     stats.update(steps=int(last), wall_time_s=wall)
     result = SimulationResult(
         status=status, message=msg, t=t[keep], x=X[keep], u=U[keep],
@@ -344,19 +360,53 @@ def _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_step, pit
 
 def integrate_adaptive(initial_state, *, duration: float, inputs: Callable[[float], np.ndarray],
                        vehicle: Vehicle | None = None, environment: Environment | None = None,
-                       t_eval=None, rtol: float = 1e-11, atol: float = 1e-12, method: str = "DOP853"):
+                       t_eval=None, rtol: float = 1e-11, atol: float = 1e-12, method: str = "DOP853",
+                       pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, raise_on_failure: bool = True):
     """Reference integrator for cross-checks: scipy ``solve_ivp`` on model (6), open loop.
 
-    ``inputs(t) -> (4,)`` is evaluated continuously (no hold).  Returns the scipy solution.
+    ``inputs(t) -> (4,)`` is evaluated continuously (no hold).  Returns the scipy solution, with
+    ``guard_status`` (a :class:`Status`) and ``guard_message`` added.  The open-loop run guards of
+    :mod:`auvtrack.simulation.guards` are terminal events: singular attitude and surge below model (6)'s
+    validity stop the integration; with ``raise_on_failure`` (default) a :class:`SimulationError` carrying
+    the solution as ``partial_result`` is raised.
     """
     from scipy.integrate import solve_ivp
     vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
     environment = environment or load_environment(vehicle.default_environment)
     P = pack_paper_params(vehicle, environment)
-    x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD,
+    x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=pitch_margin_rad,
                              min_surge_m_s=0.0)
+    pitch_limit = math.pi / 2 - pitch_margin_rad
+
+    def pitch_event(tt, x):
+        return pitch_limit - abs(x[10])
+
+    def surge_event(tt, x):
+        return x[0] - OPEN_LOOP_MIN_SURGE_M_S + (1e-300 if x[0] == OPEN_LOOP_MIN_SURGE_M_S else 0.0)
+
+    pitch_event.terminal = True; pitch_event.direction = -1
+    surge_event.terminal = True; surge_event.direction = -1
     sol = solve_ivp(lambda tt, x: paper_rhs(tt, x, np.asarray(inputs(tt), dtype=float), P), (0.0, duration),
-                    x0, method=method, rtol=rtol, atol=atol, t_eval=t_eval, dense_output=t_eval is None)
-    if not sol.success:
-        raise SimulationError(f"adaptive integration failed: {sol.message}")
+                    x0, method=method, rtol=rtol, atol=atol, t_eval=t_eval, dense_output=t_eval is None,
+                    events=(pitch_event, surge_event))
+    status = Status.OK
+    t_stop, x_stop = float(duration), None
+    if x0[0] < OPEN_LOOP_MIN_SURGE_M_S:        # already outside the model: no crossing to detect
+        status, t_stop, x_stop = Status.SURGE_TOO_LOW, 0.0, x0
+    elif sol.status == 1:                     # a terminal event
+        for ev, st in ((0, Status.SINGULAR_ATTITUDE), (1, Status.SURGE_TOO_LOW)):
+            if len(sol.t_events[ev]):
+                status, t_stop, x_stop = st, float(sol.t_events[ev][0]), sol.y_events[ev][0]
+    elif not sol.success or not np.all(np.isfinite(sol.y)):
+        status = Status.NONFINITE
+        t_stop = float(sol.t[-1]) if len(sol.t) else 0.0
+    if status is Status.NONFINITE:
+        msg = _MESSAGES[status].format(t=t_stop) + (f" ({sol.message})" if not sol.success else "")
+    else:
+        msg = open_loop_message(status, t_stop, x_stop, pitch_margin_rad=pitch_margin_rad,
+                                min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S)
+    sol.guard_status = status
+    sol.guard_message = msg
+    if raise_on_failure and status is not Status.OK:
+        raise SimulationError(f"adaptive integration stopped ({status.value}): {msg}", partial_result=sol)
     return sol
