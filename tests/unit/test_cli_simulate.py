@@ -57,3 +57,20 @@ def test_unknown_key_in_scenario_is_named(tmp_path, repo_root):
     bad.write_text((repo_root / "examples" / "line.toml").read_text().replace("[curve]", "[curve]\ndirection_deg = 3"))
     r = run(str(bad), "--out", str(tmp_path / "out"))
     assert r.returncode == 2 and "direction_deg" in r.stderr and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("limit,pattern", [("fin_limit_deg = 5.0", "exceeds the fin limit 5 deg"),
+                                           ("thrust_limit_N = 10.0", "exceeds the limit 10 N"),
+                                           ("min_surge_m_s = 1.5", "surge"),
+                                           ("pitch_margin_deg = 88.0", "90 deg")])
+def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, limit, pattern):
+    """A scenario that `plan` rejects is rejected by `simulate` too, with the same message, exit 2."""
+    sc = tmp_path / "limited.toml"
+    sc.write_text((repo_root / "examples" / "spline.toml").read_text().replace("dt_s = 0.05", f"dt_s = 0.05\n{limit}"))
+    p = subprocess.run([sys.executable, "-m", "auvtrack", "plan", str(sc), "--out", str(tmp_path / "ref.csv")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and pattern in p.stderr, p.stderr
+    r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report")
+    assert r.returncode == 2, r.stdout
+    assert r.stderr == p.stderr                     # the same check, the same words
+    assert not (tmp_path / "out").exists()

@@ -44,7 +44,10 @@ from ._curves import Curve, Path, TimedPath
 from ._model import euler_rates, input_gains, model_rates, rotate_T, rotation
 from ._timing import TimingLaw
 
-__all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS"]
+__all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS", "DEFAULT_PLAN_MIN_SURGE_M_S"]
+
+DEFAULT_PLAN_MIN_SURGE_M_S = 0.1
+"""The planner refuses a reference whose surge speed falls to this [m/s] (the one default; scenarios use it)."""
 
 MODES = ("paper", "consistent")
 RESIDUAL_EQUATIONS = ("2", "4", "6a", "6b", "6c", "6d", "6e", "6f")
@@ -532,7 +535,7 @@ def _fd_error(evaluate, t, state_dot):
 def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float,
          vehicle: Vehicle | None = None, environment: Environment | None = None,
          timing: TimingLaw | None = None, fin_limit_rad: float | None = None,
-         pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = 0.1,
+         pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
          thrust_limit_N: float | None = None) -> Reference:
     """Plan a 6-DOF reference for model (6) along a curve (Sec. III.A).
 

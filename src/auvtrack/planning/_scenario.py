@@ -21,7 +21,7 @@ from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles._toml import TableReader, read_toml
 from ._curves import Helix, Sinusoid, StraightLine, WaypointSpline
-from ._planner import MODES, Reference, plan
+from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "builtin_scenario", "builtin_scenarios",
@@ -64,7 +64,7 @@ class Scenario:
     environment: Environment
     fin_limit_rad: float | None = None
     pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD
-    min_surge_m_s: float = 0.1
+    min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S
     thrust_limit_N: float | None = None
     description: str = ""
     source: str = ""
@@ -171,7 +171,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     fin = pt.float("fin_limit_deg", None, positive=True, hi=90.0, unit="deg")
     margin = pt.float("pitch_margin_deg", math.degrees(DEFAULT_PITCH_MARGIN_RAD), nonnegative=True, hi=89.0,
                       unit="deg")
-    min_surge = pt.float("min_surge_m_s", 0.1, nonnegative=True, unit="m/s")
+    min_surge = pt.float("min_surge_m_s", DEFAULT_PLAN_MIN_SURGE_M_S, nonnegative=True, unit="m/s")
     thrust = pt.float("thrust_limit_N", None, positive=True, unit="N")
     pt.finish()
     top.finish()

@@ -50,7 +50,7 @@ def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_er
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section_iv
     from ...control import ParameterError
     from ...errors import ConfigError
-    from ...planning import builtin_scenario, load_scenario, plan
+    from ...planning import builtin_scenario, load_scenario
     from .reproduce import _clean, _json_default, write_variant
 
     if (scenario is None) == (builtin is None):
@@ -62,8 +62,7 @@ def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_er
     step = sc.dt_s if dt is None else dt
     if not (math.isfinite(step) and 0 < step <= 1.0):
         raise ConfigError(f"--dt must be in (0, 1] s, got {step}")
-    ref = plan(sc.curve, mode=sc.mode, duration=T, dt=step, vehicle=sc.vehicle, environment=sc.environment,
-               timing=sc.timing)
+    ref = sc.plan(duration=T, dt=step)          # exactly as `auvtrack plan` does: every limit of the scenario
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
     ts, summary = run_section_iv(variant, plant=plant, reference=ref, duration=T, dt=step, parameter_error=perr,
