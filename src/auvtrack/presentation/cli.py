@@ -80,4 +80,16 @@ def main(argv=None) -> None:
         sys.exit(EXIT_BAD_INPUT)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
+    except UnicodeDecodeError as exc:
+        click.echo(f"auvtrack: error: an input file is not UTF-8 text ({exc.reason} at byte {exc.start})", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except MemoryError:
+        click.echo("auvtrack: error: out of memory; shorten --duration, use a longer --dt or --decimate", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except OSError as exc:
+        # the environment a user controls: permissions, a full or read-only disk, a directory where a file goes
+        where = exc.filename if exc.filename is not None else ""
+        what = exc.strerror or type(exc).__name__
+        click.echo(f"auvtrack: error: {where}{': ' if where else ''}{what}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
     sys.exit(rv if isinstance(rv, int) else EXIT_OK)

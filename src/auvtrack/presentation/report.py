@@ -206,9 +206,13 @@ def load_run(run_dir) -> tuple[VariantRun, ...]:
         raise ConfigError(f"{run_dir}: no such run directory; create one with `auvtrack reproduce --out {run_dir}`")
     if (run_dir / "timeseries.csv").exists() or (run_dir / "summary.json").exists():
         return (_read_variant(run_dir),)
+    from ._outdir import written_files
+    listed = written_files(run_dir)          # what the run that wrote the directory produced, when it says
     candidates = sorted(
         d for d in run_dir.iterdir()
-        if d.is_dir() and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
+        if d.is_dir() and not d.is_symlink()  # a symlinked subdirectory is not followed
+        and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
+        and (listed is None or f"{d.name}/summary.json" in listed)
     )
     if not candidates:
         raise ConfigError(f"{run_dir}: no variant directories with timeseries.csv and summary.json; "

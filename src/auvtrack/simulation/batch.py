@@ -14,6 +14,7 @@ from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, STATE_LABELS, pack_paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .memory import check_memory
 from .result import SimulationResult, Status
 from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message,
                        check_initial_state, controller_kernel_arguments, sample_reference)
@@ -95,6 +96,7 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
     if not isinstance(save_every, int) or save_every < 1:
         raise ConfigError(f"save_every must be an integer >= 1, got {save_every!r}")
     t, n = _grid(duration, dt)
+    check_memory(duration=duration, dt=dt, channels=33, runs=B, decimate=save_every)   # x, u, u_cmd, V3, ref
     if isinstance(vehicles, Vehicle) or vehicles is None:
         vehicles = [vehicles or load_vehicle("nps-auv-ii-paper")] * B
     if isinstance(environments, Environment) or environments is None:

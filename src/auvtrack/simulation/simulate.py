@@ -18,6 +18,7 @@ from ..errors import ConfigError, ControlError, SimulationError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, pack_paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .memory import check_memory
 from .guards import OPEN_LOOP_MIN_SURGE_M_S, first_violation, open_loop_message
 from .result import SimulationResult, Status
 
@@ -93,6 +94,7 @@ def _grid(duration: float, dt: float) -> tuple[np.ndarray, int]:
         raise ConfigError(f"duration {duration} s is not a whole number of steps of dt = {dt} s")
     if n > 50_000_000:
         raise ConfigError(f"{n} steps is too many; increase dt or shorten the duration")
+    check_memory(duration=duration, dt=dt, channels=64)
     return np.arange(n + 1) * dt, n
 
 

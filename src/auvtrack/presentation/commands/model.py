@@ -44,8 +44,13 @@ PAPER_IN_COLUMNS: tuple[str, ...] = _PAPER_STATE + ("T", "delta_r", "delta_s", "
 PAPER_OUT_COLUMNS: tuple[str, ...] = tuple(f"xdot_{s}" for s in _PAPER_STATE)
 
 
-def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...]):
+def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...], *, extra: tuple[str, ...] = (),
+               derived: dict | None = None):
     """Read a CSV of floats with exactly the columns ``required`` (any order).
+
+    ``extra`` columns are allowed and copied (``t`` of ``auvtrack plan``'s CSV); a column of ``derived``
+    (name -> function of the row's other required values by name) may be absent and is then computed
+    (``delta_b = -delta_s``, as the planner and the controllers use it).
 
     Returns
     -------
@@ -87,13 +92,16 @@ def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...]):
         if name in outputs:
             raise ConfigError(f"{path}: column '{name}' is an output of this plant; remove the output columns "
                               "(they are appended)")
-        if name not in required:
-            raise ConfigError(f"{path}: unknown column '{name or '<empty>'}'; allowed: {', '.join(required)}")
-    missing = [c for c in required if c not in seen]
+        if name not in required and name not in extra:
+            raise ConfigError(f"{path}: unknown column '{name or '<empty>'}'; allowed: "
+                              f"{', '.join((*required, *extra))}")
+    derived = {k: v for k, v in (derived or {}).items() if k not in seen}
+    missing = [c for c in required if c not in seen and c not in derived]
     if missing:
         raise ConfigError(f"{path}: missing column '{missing[0]}' ({len(missing)} missing); "
                           f"required: {', '.join(required)}")
-    index = [header.index(c) for c in required]
+    present = [c for c in required if c not in derived]
+    index = [header.index(c) for c in present]
     raw_rows, values = [], []
     for row in reader:
         line = reader.line_num
@@ -101,8 +109,8 @@ def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...]):
             continue
         if len(row) != len(header):
             raise ConfigError(f"{path} line {line}: {len(row)} fields, the header has {len(header)}")
-        vals = []
-        for j, col in zip(index, required):
+        got = {}
+        for j, col in zip(index, present):
             field = row[j].strip()
             try:
                 val = float(field)
@@ -110,7 +118,10 @@ def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...]):
                 raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a number") from None
             if not math.isfinite(val):
                 raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a finite number")
-            vals.append(val)
+            got[col] = val
+        for col, fn in derived.items():
+            got[col] = fn(got)
+        vals = [got[c] for c in required]
         raw_rows.append(row)
         values.append(vals)
     if not values:
@@ -162,15 +173,17 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
               help="Environment (default: the vehicle's, mss rho = 1025 or paper rho = 1000).")
 @click.option("--variant", type=click.Choice(["mss", "corrected"]), default="mss", show_default=True,
               help="Full plant only: npsauv.m signs, or Newton-Euler heave/pitch and strip-moment signs.")
-def command(plant, states, out, vehicle, environment, variant):
+@click.option("--force", is_flag=True, help="Replace an existing --out file.")
+def command(plant, states, out, vehicle, environment, variant, force):
     """Evaluate x_dot = f(x, u) of a plant for every row of --states and write --out.
 
     \b
     full:  in  x_u..x_n_p (17), ui_delta_r_cmd..ui_n_cmd (5)   [SI, rad, rpm]
            out xdot_u..xdot_n_p (17), U
-    paper: in  u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s,delta_b
-           out xdot_u..xdot_psi (12)
+    paper: in  u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s[,delta_b][,t]
+           out xdot_u..xdot_psi (12)   (delta_b = -delta_s when absent: reads `plan`'s CSV)
     Input columns are copied verbatim, outputs appended with full float64 precision.
+    Exit 1 when an output is non-finite (the row is named, nothing is written).
 
     \b
     Example:
@@ -181,11 +194,21 @@ def command(plant, states, out, vehicle, environment, variant):
         raise click.UsageError("--variant applies to --plant full only")
     required, outputs = ((FULL_IN_COLUMNS, FULL_OUT_COLUMNS) if plant == "full"
                          else (PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS))
-    header, raw_rows, values = read_table(states, required, outputs)
+    from .._outdir import check_output_file
+    check_output_file(out, inputs=[states], force=force)
+    extra, derived = ((), None) if plant == "full" else (("t",), {"delta_b": lambda r: -r["delta_s"]})
+    header, raw_rows, values = read_table(states, required, outputs, extra=extra, derived=derived)
     try:
         results = evaluate_rows(plant, values, vehicle=vehicle, environment=environment, variant=variant)
     except AuvtrackError as exc:
         raise type(exc)(f"{states}: {exc}") from None
+    for k, res in enumerate(results):
+        bad = [name for name, v in zip(outputs, res) if not math.isfinite(v)]
+        if bad:   # the model is outside its domain there: a result, not a file to write
+            click.echo(f"auvtrack: error: {states} data row {k + 1}: non-finite {', '.join(bad)} "
+                       f"({res[outputs.index(bad[0])]!r}); the plant is outside its domain there; nothing written",
+                       err=True)
+            raise click.exceptions.Exit(1)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow([*header, *outputs])

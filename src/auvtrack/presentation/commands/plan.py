@@ -71,7 +71,8 @@ def summary_text(name: str, report) -> str:
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-def command(scenario_file, builtin, out, mode, duration, dt, as_json):
+@click.option("--force", is_flag=True, help="Replace an existing --out file.")
+def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -83,7 +84,12 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json):
 
     if (scenario_file is None) == (builtin is None):
         raise click.UsageError("give either SCENARIO_FILE or --builtin NAME (exactly one)")
+    from ...simulation.memory import check_memory
+    from .._outdir import check_output_file
     scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
+    check_output_file(out, inputs=[scenario_file], force=force)
+    check_memory(duration=scenario.duration_s if duration is None else duration,
+                 dt=scenario.dt_s if dt is None else dt, channels=32)
     ref = scenario.plan(mode=mode, duration=duration, dt=dt)
     atomic_write_text(out, reference_csv(ref))
     if as_json:

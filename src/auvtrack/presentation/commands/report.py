@@ -37,6 +37,16 @@ def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: 
     from ..campaign_report import is_campaign_dir
     from ..report import write_report
 
+    if out is not None:
+        from ...errors import ConfigError
+        if out.is_dir():
+            raise ConfigError(f"{out}: is a directory; give the HTML file to write")
+        if out.exists() and out.resolve() != (run_dir / "report.html").resolve() and out.suffix.lower() != ".html":
+            raise ConfigError(f"{out}: exists and is not an HTML report (an input of the run?); "
+                              "choose another --out")
+        if run_dir.is_dir() and out.exists() and run_dir.resolve() in out.resolve().parents \
+                and out.name in ("timeseries.csv", "summary.json", "manifest.json"):
+            raise ConfigError(f"{out}: is an input of the report; choose another --out")
     if is_campaign_dir(run_dir):  # manifest.json / results/ of `auvtrack campaign`
         from ..campaign_report import write_campaign_report
         path = write_campaign_report(run_dir, out=out)

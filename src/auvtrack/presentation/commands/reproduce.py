@@ -101,15 +101,16 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
               help="Controller's hydrodynamic-coefficient error [%].")
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus",
               show_default=True, help="Sign of the parameter errors (random: per coefficient, --seed).")
-@click.option("--seed", type=int, default=None, help="Seed of the random parameter-error signs.")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs.")
 @click.option("--error-signs", default="+", show_default=True,
               help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
+@click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
 def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, quiet, as_json):
+            error_signs, no_figures, no_report, force, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
@@ -126,6 +127,10 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     variants = [variant] if variant else list(VARIANTS)
+    from ...simulation.memory import check_memory
+    from .._outdir import check_output_directory, output_directory
+    check_output_directory(out_dir, force=force)
+    check_memory(duration=duration, dt=dt)      # before the planner allocates anything
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     summaries = []
     from tqdm import tqdm
@@ -135,24 +140,25 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
     quiet = quiet or as_json
     steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
                  file=sys.stderr, leave=False)
-    for v in steps:
-        steps.set_postfix_str(v)
-        ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
-                                     duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
-        write_variant(out_dir, ts, summary, figures=not no_figures)
-        summaries.append(summary)
+    with output_directory(out_dir, force=force, command="reproduce"):
+        for v in steps:
+            steps.set_postfix_str(v)
+            ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
+                                         duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
+            write_variant(out_dir, ts, summary, figures=not no_figures)
+            summaries.append(summary)
+            if not quiet:
+                steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                            f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
+                            file=sys.stdout)
+        atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
         if not quiet:
-            steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                        f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
-                        file=sys.stdout)
-    atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
-    if not quiet:
-        click.echo(f"claims: {out_dir / 'claims.md'}")
-    if not no_report:
-        from ..report import write_report
-        path = write_report(out_dir)
-        if not quiet:
-            click.echo(f"report: {path}")
+            click.echo(f"claims: {out_dir / 'claims.md'}")
+        if not no_report:
+            from ..report import write_report
+            path = write_report(out_dir)
+            if not quiet:
+                click.echo(f"report: {path}")
     if as_json:
         click.echo(json.dumps(_clean(summaries), default=_json_default))
     if variant and summaries[0]["status"] != "ok":

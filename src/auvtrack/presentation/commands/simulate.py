@@ -26,13 +26,14 @@ __all__ = ["command"]
 @click.option("--parameter-error", type=float, default=10.0, show_default=True,
               help="Controller's hydrodynamic-coefficient error [%].")
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
-@click.option("--seed", type=int, default=None, help="Seed of random parameter-error signs.")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
+@click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run summary as JSON.")
 def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_error, parameter_error, parameter_signs,
-            seed, no_figures, no_report, quiet, as_json):
+            seed, no_figures, no_report, force, quiet, as_json):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
     Writes OUT/VARIANT/{timeseries.csv, summary.json, figures} in the reproduce format and
@@ -51,17 +52,21 @@ def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_er
     from ...control import ParameterError
     from ...errors import ConfigError
     from ...planning import builtin_scenario, load_scenario
+    from .._outdir import check_output_directory, output_directory
     from .reproduce import _clean, _json_default, write_variant
 
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
     sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
+    check_output_directory(out_dir, force=force, inputs=[scenario])
     T = sc.duration_s if duration is None else duration
     if not (math.isfinite(T) and T > 0):
         raise ConfigError(f"--duration must be > 0 s, got {T}")
     step = sc.dt_s if dt is None else dt
     if not (math.isfinite(step) and 0 < step <= 1.0):
         raise ConfigError(f"--dt must be in (0, 1] s, got {step}")
+    from ...simulation.memory import check_memory
+    check_memory(duration=T, dt=step)            # before the planner allocates anything
     ref = sc.plan(duration=T, dt=step)          # exactly as `auvtrack plan` does: every limit of the scenario
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
@@ -70,10 +75,11 @@ def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_er
                                  fin_limit_deg=None if sc.fin_limit_rad is None else math.degrees(sc.fin_limit_rad),
                                  with_claims=False)
     summary["scenario"] = sc.name
-    write_variant(out_dir, ts, summary, figures=not no_figures)
-    if not no_report:
-        from ..report import write_report
-        write_report(out_dir)
+    with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
+        write_variant(out_dir, ts, summary, figures=not no_figures)
+        if not no_report:
+            from ..report import write_report
+            write_report(out_dir)
     if as_json:
         click.echo(json.dumps(_clean(summary), default=_json_default))
     elif not quiet:
