@@ -41,5 +41,5 @@ def test_reproduce_bad_input_exits_2(tmp_path, capsys):
     code, out = run(["reproduce", "--out", str(tmp_path), "--error-signs", "+-"], capsys)
     assert code == 2
     assert out.err.startswith("auvtrack: error:") and len(out.err.strip().splitlines()) == 1
-    code, out = run(["reproduce", "--out", str(tmp_path), "--variant", "tuned"], capsys)
+    code, out = run(["reproduce", "--out", str(tmp_path), "--controller", "tuned"], capsys)
     assert code == 2

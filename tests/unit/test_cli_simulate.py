@@ -31,7 +31,7 @@ def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
 
 
 def test_failed_run_exits_1(tmp_path):
-    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--variant", "printed", "--no-figures",
+    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--controller", "printed", "--no-figures",
             "--no-report", "--initial-error", "section-iv")
     assert r.returncode == 1
     assert "surge_too_low" in r.stdout and r.stderr.count("\n") == 1

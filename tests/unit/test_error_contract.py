@@ -123,10 +123,10 @@ def test_existing_out_is_refused_then_replaced_with_force(tmp_path):
     first = json.loads((out / MARKER).read_text())["files"]
     assert "corrected/summary.json" in first and "report.html" in first
     (out / "notes.txt").write_text("mine")            # a user's own file
-    r = run("simulate", *FAST, "--out", str(out), "--variant", "printed")
+    r = run("simulate", *FAST, "--out", str(out), "--controller", "printed")
     assert_one_line_exit_2(r, "not empty", "--force")
     assert (out / "corrected" / "summary.json").exists() and not (out / "printed").exists()
-    r = run("simulate", *FAST, "--out", str(out), "--variant", "printed", "--force")
+    r = run("simulate", *FAST, "--out", str(out), "--controller", "printed", "--force")
     assert r.returncode in (0, 1), r.stderr
     assert not (out / "corrected").exists()           # the earlier run's files are gone ...
     assert (out / "notes.txt").read_text() == "mine"  # ... the user's are not

@@ -130,7 +130,9 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []
     lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
     summary = dict(
-        variant=variant, plant=plant, reference=getattr(ref, "mode", reference_mode), status=status,
+        variant=variant, controller=variant, plant=plant, reference=getattr(ref, "mode", reference_mode),
+        status=status, vehicle=res.metadata.get("vehicle"), environment=res.metadata.get("environment"),
+        density_kg_m3=res.metadata.get("density_kg_m3"),
         message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
         final_position_error_m=float(epos[last]),
         final_euler_error_deg=float(np.linalg.norm(eeul[last])),          # |(phi_e, theta_e, psi_e)|, as campaigns

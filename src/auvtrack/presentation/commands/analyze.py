@@ -13,6 +13,8 @@ import json
 import click
 import numpy as np
 
+from .._options import backstepping_only, controller_option
+
 __all__ = ["command", "analyse"]
 
 
@@ -72,8 +74,7 @@ def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
 
 
 @click.command("analyze")
-@click.option("--variant", type=click.Choice(["printed", "corrected"]), default=None,
-              help="Controller variant; default: every variant.")
+@controller_option(multiple=True)
 @click.option("--reference", type=click.Choice(["helix", "line"]), default="helix", show_default=True,
               help="Consistent Sec. IV trim helix or a straight line at the same speed.")
 @click.option("--parameter-error", type=float, default=10.0, show_default=True,
@@ -83,7 +84,7 @@ def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
               help="Instead: N random gain sets (each gain x 10^U(-1, 1), seed 0), exact parameters; "
                    "print how many are stable per variant.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON rows.")
-def command(variant, reference, parameter_error, sweep, gain_sweep, as_json):
+def command(controllers, reference, parameter_error, sweep, gain_sweep, as_json):
     """Print the linearised closed-loop eigenvalues of each variant.
 
     Linearisation about the steady motion (trim helix of Sec. IV or a straight line), in the
@@ -95,7 +96,7 @@ def command(variant, reference, parameter_error, sweep, gain_sweep, as_json):
       auvtrack analyze --reference line --sweep --json
     """
     from ...control import VARIANTS
-    variants = [variant] if variant else list(VARIANTS)
+    variants = backstepping_only(controllers, "analyze") if controllers else list(VARIANTS)
     if gain_sweep:
         out = gain_sweep_counts(variants=variants, reference=reference, n=gain_sweep)
         click.echo(json.dumps(out, indent=1) if as_json else

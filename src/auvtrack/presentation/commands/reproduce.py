@@ -19,6 +19,7 @@ import click
 import numpy as np
 
 from .._io import atomic_write_text
+from .._options import backstepping_only, controller_option, quiet_option
 
 __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
 
@@ -78,6 +79,8 @@ def claims_markdown(summaries: list[dict]) -> str:
 def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
     """Write one variant's directory (CSV, JSON, figures), every file atomically."""
     d = out / summary["variant"]
+    from .._provenance import provenance
+    summary.setdefault("provenance", provenance(summary))
     atomic_write_text(d / "timeseries.csv", timeseries_csv(ts))
     atomic_write_text(d / "summary.json", json.dumps(_clean(summary), indent=2, default=_json_default) + "\n")
     if figures:
@@ -89,8 +92,7 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.command("reproduce")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (created).")
-@click.option("--variant", type=click.Choice(["printed", "corrected"]), default=None,
-              help="Controller variant; default: every variant.")
+@controller_option(multiple=True)
 @click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
               help="Model (6) or the full NPS AUV II model.")
 @click.option("--reference", "reference_mode", type=click.Choice(["paper", "consistent"]), default="paper",
@@ -107,26 +109,26 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
-def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
+def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
             error_signs, no_figures, no_report, force, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
     DIR/report.html.  Exit code 0 when every variant ran and was written (a variant's divergence
-    is a result, reported in claims.md); with --variant, 1 when that run did not finish ok.
+    is a result, reported in claims.md); with --controller, 1 when a chosen run did not finish ok.
 
     \b
     Example:
       auvtrack reproduce --out results
-      auvtrack reproduce --out results-full --plant full --variant corrected
+      auvtrack reproduce --out results-full --plant full --controller corrected
     """
     from ...analysis.reproduction import run_section_iv, section_iv_reference
     from ...control import VARIANTS, ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    variants = [variant] if variant else list(VARIANTS)
+    variants = backstepping_only(controllers, "reproduce") if controllers else list(VARIANTS)
     from ...simulation.memory import check_memory
     from .._outdir import check_output_directory, output_directory
     check_output_directory(out_dir, force=force)
@@ -161,5 +163,5 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
                 click.echo(f"report: {path}")
     if as_json:
         click.echo(json.dumps(_clean(summaries), default=_json_default))
-    if variant and summaries[0]["status"] != "ok":
+    if controllers and any(s["status"] != "ok" for s in summaries):
         raise click.exceptions.Exit(1)

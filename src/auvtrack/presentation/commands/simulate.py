@@ -7,6 +7,8 @@ from pathlib import Path
 import click
 import numpy as np
 
+from .._options import backstepping_only, controller_option, quiet_option
+
 __all__ = ["command"]
 
 
@@ -14,9 +16,8 @@ __all__ = ["command"]
 @click.argument("scenario", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--builtin", default=None, help="A built-in scenario instead of a file (e.g. paper-helix).")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output directory (created); the run goes to OUT/VARIANT/.")
-@click.option("--variant", type=click.Choice(["printed", "corrected"]), default="corrected", show_default=True,
-              help="Controller variant (printed = the paper's law as printed; it diverges on curved paths).")
+              help="Output directory (created); the run goes to OUT/CONTROLLER/.")
+@controller_option(multiple=False, default="corrected")
 @click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
               help="Model (6) or the full NPS AUV II model.")
 @click.option("--duration", type=float, default=None, help="Override the scenario's duration [s].")
@@ -30,20 +31,20 @@ __all__ = ["command"]
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the run summary as JSON.")
-def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_error, parameter_error, parameter_signs,
+def command(scenario, builtin, out_dir, controller, plant, duration, dt, initial_error, parameter_error, parameter_signs,
             seed, no_figures, no_report, force, quiet, as_json):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
-    Writes OUT/VARIANT/{timeseries.csv, summary.json, figures} in the reproduce format and
+    Writes OUT/CONTROLLER/{timeseries.csv, summary.json, figures} in the reproduce format and
     OUT/report.html.  Exit code 0 when the run finished ok, 1 when it failed or diverged,
     2 on bad input.
 
     \b
     Example:
       auvtrack simulate examples/spline.toml --out runs/spline
-      auvtrack simulate --builtin paper-helix --out runs/helix --variant printed
+      auvtrack simulate --builtin paper-helix --out runs/helix --controller printed
     """
     import json
     import math
@@ -55,6 +56,7 @@ def command(scenario, builtin, out_dir, variant, plant, duration, dt, initial_er
     from .._outdir import check_output_directory, output_directory
     from .reproduce import _clean, _json_default, write_variant
 
+    variant = backstepping_only([controller], "simulate")[0]
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
     sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)

@@ -1,0 +1,40 @@
+"""Click options shared by the subcommands, so that a flag means the same everywhere.
+
+``--controller NAME`` takes a name of :data:`auvtrack.control.CONTROLLER_NAMES`; ``-q/--quiet`` prints
+nothing but errors (and what ``--json`` asks for), in every subcommand that has it.
+"""
+
+from __future__ import annotations
+
+import click
+
+from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
+from ..errors import ConfigError
+
+__all__ = ["controller_option", "quiet_option", "backstepping_only"]
+
+
+def controller_option(*, multiple: bool, default=None, what: str = "Controller"):
+    """``--controller NAME`` (repeatable when ``multiple``), choices :data:`CONTROLLER_NAMES`."""
+    if multiple:
+        help_ = (f"{what} to run; repeat for several (default: {', '.join(default or BACKSTEPPING_NAMES)}). "
+                 "printed = the paper's law as printed (it diverges on curved paths).")
+    else:
+        help_ = f"{what} (printed = the paper's law as printed; it diverges on curved paths)."
+    return click.option("--controller", "controllers" if multiple else "controller",
+                        type=click.Choice(CONTROLLER_NAMES), multiple=multiple,
+                        default=() if multiple else default, show_default=not multiple, help=help_)
+
+
+def quiet_option():
+    return click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors (and what --json asks for).")
+
+
+def backstepping_only(names, command: str) -> list[str]:
+    """The names, refusing those this command cannot run yet (the PID/LOS baseline runs in campaigns)."""
+    names = list(dict.fromkeys(names))                 # repeated names run once
+    other = [n for n in names if n not in BACKSTEPPING_NAMES]
+    if other:
+        raise ConfigError(f"--controller {other[0]}: `auvtrack {command}` runs the backstepping laws "
+                          f"({', '.join(BACKSTEPPING_NAMES)}); the {other[0]} baseline runs in `auvtrack campaign`")
+    return names
