@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -28,11 +29,16 @@ def chromium_page(path: Path):
     Yields ``(page, errors)``: ``errors`` collects console errors, page errors and any request
     that is not file:, data: or blob: (the reports must open offline).  Skips with a clear reason
     when Chromium or playwright is missing (``.ci/run`` installs both)."""
+    in_ci = os.environ.get("CI") == "true"
     if not CHROMIUM.exists():
-        # Issue #6 allows a skip only where Debian's chromium is absent; .ci/run installs it and
-        # falls back to this skip (with a loud warning in its log) only if the mirror is unreachable.
+        # In CI the browser tests must run (.ci/run installs Chromium or fails); elsewhere a skip says why.
+        if in_ci:
+            pytest.fail(f"CI=true but {CHROMIUM} is not installed: the browser tests must run in CI")
         pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
-    sync_api = pytest.importorskip("playwright.sync_api")
+    if in_ci:
+        from playwright import sync_api            # an ImportError fails the test in CI
+    else:
+        sync_api = pytest.importorskip("playwright.sync_api")
     errors: list[str] = []
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)

@@ -143,6 +143,6 @@ class SimulationResult:
         return pd.DataFrame(cols)
 
     def plot(self, **options):
-        """Plot the run (hands off to :mod:`auvtrack.presentation`, imported lazily)."""
-        from ..presentation.figures import plot_result
+        """Plot the run and return the matplotlib Figure (:mod:`auvtrack.presentation.result_plot`, lazily)."""
+        from ..presentation.result_plot import plot_result
         return plot_result(self, **options)
