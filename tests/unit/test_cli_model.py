@@ -150,3 +150,37 @@ def test_paper_plant_rejects_full_columns(states_csv, tmp_path, capsys):
 def test_help_shows_an_example(capsys):
     code, out, _ = _run(["model", "--help"], capsys)
     assert code == 0 and "Example" in out and "auvtrack model --plant full --states" in out
+
+
+def test_paper_model_reads_plans_csv_and_derives_delta_b(tmp_path, capsys):
+    """`model` reads `plan`'s CSV as written (t copied, delta_b optional = -delta_s); the derivatives agree
+    with the planner's own state_dot, an independent computation of (6) along the reference."""
+    import numpy as np
+    import pandas as pd
+
+    from auvtrack.planning import builtin_scenario
+    ref_csv = tmp_path / "ref.csv"
+    assert _run(["plan", "--builtin", "paper-helix", "--out", str(ref_csv), "--duration", "4", "--dt", "0.5",
+                 "--mode", "consistent"], capsys)[0] == 0
+    out = tmp_path / "xdot.csv"
+    code, _, err = _run(["model", "--plant", "paper", "--states", str(ref_csv), "--out", str(out)], capsys)
+    assert code == 0, err
+    df = pd.read_csv(out)
+    ref = builtin_scenario("paper-helix").plan(duration=4.0, dt=0.5, mode="consistent")   # satisfies (6)
+    xdot = df[list(PAPER_OUT_COLUMNS)].to_numpy()
+    np.testing.assert_allclose(xdot, ref.state_dot, atol=1e-8)
+    # without delta_b: the same derivatives
+    pd.read_csv(ref_csv).drop(columns=["delta_b"]).to_csv(tmp_path / "nob.csv", index=False)
+    out2 = tmp_path / "xdot2.csv"
+    assert _run(["model", "--plant", "paper", "--states", str(tmp_path / "nob.csv"), "--out", str(out2)],
+                capsys)[0] == 0
+    np.testing.assert_array_equal(pd.read_csv(out2)[list(PAPER_OUT_COLUMNS)].to_numpy(), xdot)
+
+
+def test_non_finite_model_output_exits_1_naming_the_row(tmp_path, capsys):
+    src = tmp_path / "s.csv"
+    src.write_text(",".join(PAPER_IN_COLUMNS) + "\n" + ",".join(["1"] * 16) + "\n"
+                   + ",".join(["1e200"] + ["1"] * 15) + "\n")
+    out = tmp_path / "o.csv"
+    code, _, err = _run(["model", "--plant", "paper", "--states", str(src), "--out", str(out)], capsys)
+    assert code == 1 and "data row 2: non-finite" in err and not out.exists()

@@ -30,7 +30,10 @@ def test_builtin_paper_helix_csv(tmp_path, capsys):
     assert code == 0, err
     df = pd.read_csv(out)
     assert tuple(df.columns) == CSV_COLUMNS == ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w",
-                                                "p", "q", "r", "T", "delta_r", "delta_s")
+                                                "p", "q", "r", "T", "delta_r", "delta_s", "delta_b")
+    from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
+    assert all(c in TIMESERIES_COLUMNS for c in CSV_COLUMNS)      # one vocabulary ...
+    assert [c for c in TIMESERIES_COLUMNS if c in CSV_COLUMNS] == list(CSV_COLUMNS)   # ... and one order
     assert len(df) == 21 and df["t"].iloc[-1] == 10.0
     ref = builtin_scenario("paper-helix").plan(duration=10.0, dt=0.5)
     for col in CSV_COLUMNS[1:]:

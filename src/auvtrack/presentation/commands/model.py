@@ -198,8 +198,10 @@ def command(plant, states, out, vehicle, environment, variant, force):
     check_output_file(out, inputs=[states], force=force)
     extra, derived = ((), None) if plant == "full" else (("t",), {"delta_b": lambda r: -r["delta_s"]})
     header, raw_rows, values = read_table(states, required, outputs, extra=extra, derived=derived)
+    import numpy as np
     try:
-        results = evaluate_rows(plant, values, vehicle=vehicle, environment=environment, variant=variant)
+        with np.errstate(over="ignore", invalid="ignore"):    # overflow is reported below, by row
+            results = evaluate_rows(plant, values, vehicle=vehicle, environment=environment, variant=variant)
     except AuvtrackError as exc:
         raise type(exc)(f"{states}: {exc}") from None
     for k, res in enumerate(results):

@@ -1,6 +1,7 @@
 """``auvtrack plan``: plan a reference from a scenario file or a built-in scenario, write it as CSV.
 
-CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s`` (SI, radians, NED).
+CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s,delta_b`` (SI, radians, NED), the
+names and order of a run's ``timeseries.csv``; ``auvtrack model --plant paper`` reads it as written.
 The residual and feasibility summary goes to stdout (``--json`` for JSON).
 """
 
@@ -17,7 +18,9 @@ from .._io import atomic_write_text
 
 __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
-CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "T", "delta_r", "delta_s")
+CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+               "T", "delta_r", "delta_s", "delta_b")
+"""The names and order of ``timeseries.csv`` (:data:`auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`)."""
 
 
 def reference_csv(ref) -> str:
