@@ -73,3 +73,16 @@ def test_module_doctests(name):
     mod = importlib.import_module(name)
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0, result
+
+
+def test_readme_example_commands_each_write_to_their_own_output(repo_root):
+    """The README's commands must not overwrite one another (`reproduce --out results --plant full`
+    silently replaced the quick start's results)."""
+    text = (repo_root / "README.md").read_text(encoding="utf-8")
+    outs = []
+    for line in text.splitlines():
+        line = line.split("#", 1)[0]
+        if re.search(r"\bauvtrack (plan|simulate|reproduce|campaign|model)\b", line) and "--out" in line:
+            outs.append(line.split("--out", 1)[1].split()[0].rstrip("/"))
+    assert len(outs) >= 5
+    assert len(set(outs)) == len(outs), outs
