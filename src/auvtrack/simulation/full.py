@@ -32,6 +32,7 @@ from ..models.npsauv import (F_CD0, F_KADV, F_KTHRUST, F_L, F_R2, FULL_STATE_LAB
                              paper_inputs_to_full_commands)
 from ..models.paper import INPUT_LABELS
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .guards import first_violation
 from .result import SimulationResult, Status
 from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _closed_loop_numpy, _grid, _status_message,
                        check_initial_state, controller_kernel_arguments, sample_reference)
@@ -179,6 +180,11 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
         last = int(last)
         stats.update(model_status=int(mstat), failed_stage=int(stage))
         status = Status.OK if last == n else Status.NONFINITE
+        # the run guards of every path (guards.py): attitude and non-finite; model (6)'s surge floor is not
+        # applied to npsauv.m, whose own domain check (the propeller model) stops a run as `nonfinite`
+        k, guard = first_violation(X[:last + 1], pitch_margin_rad=pitch_margin_rad, min_surge_m_s=-math.inf)
+        if guard is not Status.OK:
+            status, last = guard, k
     wall = time.perf_counter() - wall0
     keep = slice(0, last + 1)
     Xk = X[keep]

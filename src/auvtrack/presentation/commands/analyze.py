@@ -80,7 +80,7 @@ def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
 @click.option("--parameter-error", type=float, default=10.0, show_default=True,
               help="Controller's hydrodynamic-coefficient error [%] (negative: all minus).")
 @click.option("--sweep", is_flag=True, help="Sweep -20..+20 % (all one sign) and 8 random-sign draws of 10 %.")
-@click.option("--gain-sweep", type=int, default=0,
+@click.option("--gain-sweep", type=click.IntRange(min=0), default=0,
               help="Instead: N random gain sets (each gain x 10^U(-1, 1), seed 0), exact parameters; "
                    "print how many are stable per variant.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON rows.")
