@@ -130,8 +130,9 @@ def test_existing_out_is_refused_then_replaced_with_force(tmp_path):
     assert r.returncode in (0, 1), r.stderr
     assert not (out / "corrected").exists()           # the earlier run's files are gone ...
     assert (out / "notes.txt").read_text() == "mine"  # ... the user's are not
-    assert json.loads((out / MARKER).read_text())["files"] == sorted(
-        f for f in json.loads((out / MARKER).read_text())["files"])
+    files = json.loads((out / MARKER).read_text())["files"]
+    assert "printed/summary.json" in files and not any(f.startswith("corrected/") for f in files)
+    assert "notes.txt" not in files                   # the marker lists what auvtrack wrote, only
     # and the report shows only what this run wrote
     from auvtrack.presentation.report import load_run
     assert [v.name for v in load_run(out)] == ["printed"]
