@@ -58,5 +58,5 @@ def check_memory(*, duration: float, dt: float, channels: int = RUN_CHANNELS, ru
         raise ConfigError(
             f"a {duration:g} s run at dt = {dt:g} s holds {samples:.3g} samples x {channels} channels x 8 B"
             f"{f' x {runs} runs' if runs > 1 else ''} = {_gib(need)}, more than the {_gib(fraction * have)} "
-            f"this machine can give it; shorten --duration, use a longer --dt, or keep fewer samples (--decimate)")
+            f"this machine can give it; shorten --duration or use a longer --dt")
     return need
