@@ -25,8 +25,7 @@ dt_s = 0.01
 divergence_m = 2.0
 [[controller]]
 name = "bs"
-kind = "backstepping"
-variant = "printed"
+kind = "printed"
 [[controller]]
 name = "pid-los"
 kind = "pid-los"

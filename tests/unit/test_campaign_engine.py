@@ -26,8 +26,7 @@ dt_s = 0.01
 divergence_m = 5.0
 [[controller]]
 name = "bs"
-kind = "backstepping"
-variant = "printed"
+kind = "printed"
 [[controller]]
 name = "pid"
 kind = "pid-los"

@@ -15,7 +15,7 @@ master_seed = 3
 [scenario]
 duration_s = 10.0
 [[controller]]
-kind = "backstepping"
+kind = "printed"
 [sample.parameter_error]
 fraction = {uniform = [0.0, 0.2]}
 signs = "random"
@@ -38,7 +38,8 @@ def _spec(text, tmp_path):
 def test_example_paper_campaign_loads(repo_root):
     s = load_campaign_spec(repo_root / "examples" / "campaign-paper.toml")
     assert s.runs == 1000 and s.duration_s == 300.0 and s.dt_s == 0.01 and s.fin_limit_deg == 30.0
-    assert [c.kind for c in s.controllers] == ["backstepping", "backstepping", "pid-los"]
+    assert [c.kind for c in s.controllers] == ["printed", "corrected", "pid-los"]
+    assert [c.name for c in s.controllers] == ["printed", "corrected", "pid-los"]
     assert [c.variant for c in s.controllers[:2]] == ["printed", "corrected"]
     assert s.parameter_fraction.values == (0.10,) and s.parameter_signs == "random"
     assert s.initial_position_m == (0.3, 0.3, 0.2) and s.initial_euler_deg == (2.0, 2.0, 2.0)
@@ -54,8 +55,10 @@ def test_example_paper_campaign_loads(repo_root):
     ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = {uniform = [0.3, 0.0]}", r"lo <= hi"),
     ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = 7.0", r"key 'speed_m_s' = \[7.0\] is outside"),
     ("signs = \"random\"\n[sample.current]", "signs = \"sideways\"\n[sample.current]", r"key 'signs' = 'sideways'"),
-    ("kind = \"backstepping\"", "kind = \"lqr\"", r"key 'kind' = 'lqr' is not one of"),
-    ("kind = \"backstepping\"", "kind = \"backstepping\"\nvariant = \"fixed\"", r"key 'variant' = 'fixed'"),
+    ("kind = \"printed\"", "kind = \"lqr\"", r"key 'kind' = 'lqr' is not one of"),
+    ("kind = \"printed\"", "kind = \"backstepping\"", r"kind = \"backstepping\" was renamed: use kind = \"printed\""),
+    ("kind = \"printed\"", "kind = \"printed\"\nvariant = \"corrected\"", r"the key 'variant' is gone"),
+    ("duration_s = 10.0", "duration_s = 3601.0", r"key 'duration_s' = 3601.0 is above the maximum 3600"),
     ("duration_s = 10.0", "duration_s = 10.005", r"not a whole number of steps"),
     ("radius_m = {choice = [60.0, 70.0, 80.0]}", "radius_m = {uniform = [60.0, 80.0]}",
      r"a uniform distribution is not allowed here"),

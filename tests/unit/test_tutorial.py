@@ -23,6 +23,6 @@ def test_tutorial_python_blocks_run(repo_root, tmp_path, monkeypatch):
     assert list(ns["frame"].columns[:2]) == ["time", "u"]
     ctrl = ns["outcome"].summary["controllers"]
     med = {k: c["distributions"]["final_position_error_m"]["all_runs"]["median"] for k, c in ctrl.items()}
-    assert med["backstepping"] > 10.0
-    assert med["backstepping-corrected"] < 0.01 and med["pid-los"] < 0.1
-    assert ctrl["backstepping-corrected"]["runs_ok"] == ctrl["pid-los"]["runs_ok"] == 40
+    assert med["printed"] > 10.0
+    assert med["corrected"] < 0.01 and med["pid-los"] < 0.1
+    assert ctrl["corrected"]["runs_ok"] == ctrl["pid-los"]["runs_ok"] == 40

@@ -1,10 +1,13 @@
 """The campaign engine: batches of runs on Dask (``dask.distributed``) or in a plain loop.
 
 * ``workers=N`` (N >= 1): a :class:`~dask.distributed.LocalCluster` of N single-threaded worker
-  processes bound to 127.0.0.1 (no dashboard), each with ``NUMBA_NUM_THREADS=1`` so the batch
+  processes bound to 127.0.0.1 on random ports, over TLS with a fresh temporary key
+  (``Security.temporary()``: a client without that key is refused), no HTTP routes unless
+  ``dashboard``, Dask's local directory inside the campaign directory, each with ``NUMBA_NUM_THREADS=1`` so the batch
   kernel's ``prange`` runs serially inside a worker (no oversubscription); each worker loads
   the compiled kernels once before the first task.
-* ``scheduler="tcp://host:port"``: an existing Dask scheduler (its workers must have auvtrack).
+* ``scheduler="tls://host:port"`` with a security file, or ``tcp://host:port`` (unauthenticated):
+  an existing Dask scheduler (its workers must have auvtrack).
 * ``workers=0``: no Dask, the same batches in this process (the "plain loop").
 
 Results do not depend on any of this: each run is a pure function of the spec and its index
@@ -15,6 +18,7 @@ file per finished batch (atomically), so an interrupted campaign resumes where i
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,13 +26,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from ._run import plan_references, simulate_runs, warm_up
+from ._run import load_controller_gains, plan_references, simulate_runs, warm_up
 from ._sampling import run_seed
 from ._spec import CampaignSpec
 from ._store import CampaignStore
 from ._summary import summarize, summary_markdown
 
-__all__ = ["run_campaign", "CampaignOutcome", "Progress", "default_batch_size", "finish_campaign"]
+__all__ = ["run_campaign", "CampaignOutcome", "Progress", "default_batch_size", "finish_campaign",
+           "memory_estimate", "check_memory", "load_security", "DASK_DIR"]
 
 MAX_BATCH = 50
 
@@ -62,20 +67,154 @@ def _batches(indices: list[int], size: int) -> list[list[int]]:
     return [indices[i:i + size] for i in range(0, len(indices), size)]
 
 
-def _start_dask(workers: int, scheduler: str | None):
+DASK_DIR = ".dask"
+"""Dask's local directory (worker scratch space), inside the campaign directory; removed at the end."""
+
+# Memory model of a campaign, in float64 channels per simulation step (measured with tracemalloc on the
+# paper helix, docs/campaigns.md): planning one reference peaks at ~260 channels per step; a planned
+# reference is held as ~50; each process that simulates holds the references again (25) plus the
+# batch kernel's copies (24), and ~12 channels per run of a batch (the reference of every run on the
+# full grid) plus 21 stored channels per run and stored sample (states, inputs, commands, V3), twice.
+PLAN_CHANNELS, HELD_REF_CHANNELS, WORKER_REF_CHANNELS, RUN_CHANNELS, STORED_CHANNELS = 260, 50, 49, 12, 42
+
+
+def memory_estimate(spec: CampaignSpec, *, processes: int, batch_size: int, n_references: int) -> int:
+    """Bytes a campaign holds at once: samples x channels x 8 bytes x what is held together.
+
+    ``processes`` simulating processes (Dask workers, or 1 for the plain loop) each hold every
+    reference and one batch of ``batch_size`` runs; the client plans one reference at a time and
+    keeps all of them.
+    """
+    n1 = spec.n_steps + 1
+    m = spec.n_steps // spec.save_every + 1
+    client = 8 * n1 * (PLAN_CHANNELS + HELD_REF_CHANNELS * n_references)
+    worker = 8 * (n1 * WORKER_REF_CHANNELS * n_references + batch_size * (n1 * RUN_CHANNELS + m * STORED_CHANNELS))
+    return int(client + max(1, processes) * worker)
+
+
+def available_memory() -> int | None:
+    """MemAvailable of /proc/meminfo [bytes], else the physical memory, else None."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError):
+        pass
+    try:
+        import os
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(spec: CampaignSpec, *, processes: int, batch_size: int, available: int | None = None) -> int:
+    """Refuse (ConfigError, with the numbers and the fix) a campaign that would not fit in memory."""
+    from ._sampling import reference_grid
+    need = memory_estimate(spec, processes=processes, batch_size=batch_size, n_references=len(reference_grid(spec)))
+    have = available_memory() if available is None else available
+    if have is not None and need > have:
+        gib = 1024 ** 3
+        raise ConfigError(
+            f"this campaign needs about {need / gib:.1f} GiB of memory ({spec.n_steps + 1} steps of dt_s = "
+            f"{spec.dt_s:g} s, {len(reference_grid(spec))} reference(s), {max(1, processes)} process(es) with "
+            f"batches of {batch_size} runs) but {have / gib:.1f} GiB is available; use a longer dt_s, a shorter "
+            "duration, fewer trajectory choices, fewer --workers or a smaller --batch-size")
+    return need
+
+
+def _parse_scheduler(address: str) -> tuple[str, str, int]:
+    from urllib.parse import urlsplit
+    bad = ConfigError(f"--scheduler {address!r} is not a Dask scheduler address; expected tls://HOST:PORT "
+                      "(with --security FILE) or tcp://HOST:PORT")
+    try:
+        u = urlsplit(address)
+        port = u.port
+    except ValueError:
+        raise bad from None
+    if u.scheme not in ("tcp", "tls") or not u.hostname or port is None or not 0 < port < 65536 \
+            or u.path not in ("", "/") or u.query or u.fragment:
+        raise bad
+    return u.scheme, u.hostname, port
+
+
+def load_security(path: str | Path):
+    """A :class:`distributed.security.Security` from a TOML security file (docs/campaigns.md).
+
+    ``[tls]`` with ``ca_file``, ``cert`` and optionally ``key`` (PEM paths, relative to the file):
+    the CA that signed the scheduler's certificate, and this client's certificate and key.
+    """
+    from distributed.security import Security
+    from ..vehicles._toml import TableReader, read_toml
+    path = Path(path)
+    t = TableReader(read_toml(path), str(path)).table("tls")
+    files = {}
+    for key in ("ca_file", "cert", "key"):
+        v = t.str(key, None if key == "key" else ...)
+        if v is None:
+            continue
+        f = (path.resolve().parent / v)
+        if not f.is_file():
+            raise ConfigError(f"{path} [tls]: key '{key}' = {v!r}: file not found")
+        files[key] = str(f)
+    t.finish()
+    return Security(tls_ca_file=files["ca_file"], tls_client_cert=files["cert"],
+                    tls_client_key=files.get("key"), require_encryption=True)
+
+
+def _connect(scheduler: str, security_file: str | Path | None):
+    import socket
+    from dask.distributed import Client
+    scheme, host, port = _parse_scheduler(scheduler)
+    if scheme == "tls" and security_file is None:
+        raise ConfigError(f"--scheduler {scheduler}: a tls:// scheduler needs --security FILE (docs/campaigns.md)")
+    if scheme == "tcp" and security_file is not None:
+        raise ConfigError(f"--scheduler {scheduler}: --security needs a tls:// address")
+    security = load_security(security_file) if security_file is not None else None
+    try:
+        socket.create_connection((host, port), timeout=5.0).close()
+    except OSError as exc:
+        raise ConfigError(f"cannot reach the Dask scheduler at {scheduler} ({exc.strerror or exc}); "
+                          "check the address and that the scheduler runs") from None
+    try:
+        return Client(scheduler, security=security, timeout="10s")
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise ConfigError(f"cannot connect to the Dask scheduler at {scheduler} ({type(exc).__name__}: {exc}); "
+                          "check the address and the --security file") from None
+
+
+def _start_dask(workers: int, local_dir: Path, dashboard: bool):
+    """A LocalCluster with TLS (a fresh temporary key: a client without it is refused), random ports on
+    127.0.0.1, no HTTP routes unless ``dashboard``; Dask's local directory is ``local_dir``."""
     import logging
+    import warnings
+    import dask
     from dask.distributed import Client, LocalCluster
-    if scheduler is not None:
-        return None, Client(scheduler, timeout="20s")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, silence_logs=logging.ERROR,
-                           env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                                "OPENBLAS_NUM_THREADS": "1"})
-    return cluster, Client(cluster)
+    from distributed.security import Security
+    security = Security.temporary()
+    cfg = {"distributed.worker.http.routes": [], "temporary-directory": str(local_dir)}
+    if not dashboard:
+        cfg["distributed.scheduler.http.routes"] = []
+    with dask.config.set(cfg), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               protocol="tls", security=security, scheduler_port=0,
+                               dashboard_address="127.0.0.1:0", worker_dashboard_address=None,
+                               silence_logs=logging.ERROR, local_directory=str(local_dir),
+                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                                    "OPENBLAS_NUM_THREADS": "1"})
+        try:
+            client = Client(cluster, security=security)
+        except BaseException:
+            cluster.close()
+            raise
+    return cluster, client
 
 
 def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, scheduler: str | None = None,
-                 batch_size: int | None = None, progress: Callable[[Progress], None] | None = None) -> CampaignOutcome:
+                 security: str | Path | None = None, dashboard: bool = False,
+                 batch_size: int | None = None, progress: Callable[[Progress], None] | None = None,
+                 notice: Callable[[str], None] | None = None) -> CampaignOutcome:
     """Run (or resume) a campaign into directory ``out``; returns the summary.
 
     Parameters
@@ -84,74 +223,121 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
     out : path  the campaign directory (created; an existing one of the same spec is resumed)
     workers : int  Dask worker processes on this machine (0: plain loop in this process)
     scheduler : str, optional  address of an existing Dask scheduler (then ``workers`` is ignored)
+    security : path, optional  TLS security file for ``scheduler`` (:func:`load_security`)
+    dashboard : bool  serve the Dask dashboard of the local cluster (127.0.0.1, a random port)
     batch_size : int, optional  runs per task (default :func:`default_batch_size`)
     progress : callable, optional  called with a :class:`Progress` after every stored batch;
         an exception it raises (e.g. KeyboardInterrupt) stops the campaign, keeping what is stored.
+    notice : callable, optional  called with one line for events the user should know of
+        (a result file quarantined, the dashboard address).
+
+    The directory is locked for the whole call (a second campaign on it is refused at once).
+    The manifest is written only once the references are planned, the gains loaded and the
+    scheduler connected: a campaign that fails to start leaves nothing that would block the
+    fixed spec (a directory it created is removed again).
 
     Raises
     ------
-    ConfigError  the directory holds another campaign, or bad options.
+    ConfigError  the directory is locked or holds another campaign, bad options, not enough memory,
+        an unreachable scheduler.
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise ConfigError(f"--workers must be an integer >= 0 (0 = no Dask), got {workers!r}")
     if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
         raise ConfigError(f"--batch-size must be an integer >= 1, got {batch_size!r}")
+    if scheduler is not None:
+        _parse_scheduler(scheduler)
+    elif security is not None:
+        raise ConfigError("--security applies to --scheduler only (the local cluster makes its own key)")
+    say = notice or (lambda line: None)
     t0 = time.perf_counter()
+    out = Path(out)
+    created = not out.exists()
     store = CampaignStore(out)
-    seeds = [run_seed(spec.master_seed, i) for i in range(spec.runs)] if spec.runs <= 100_000 else []
-    manifest = store.open(spec, seeds)
-    done = store.done_run_ids()
-    stray = [i for i in done if not 0 <= i < spec.runs]
-    if stray:
-        raise ConfigError(f"{out}: result files hold run {stray[0]}, outside this spec's {spec.runs} runs")
-    missing = [i for i in range(spec.runs) if i not in done]
-    n_workers = workers if scheduler is None else 1
-    size = batch_size or default_batch_size(len(missing), max(1, n_workers))
-    batches = _batches(missing, size)
-    primary = spec.controllers[0].name
-    simulated = 0
-    failures = 0
-    setup = 0.0
+    store.lock()
+    local_dir = out / DASK_DIR
+    started = False
+    try:
+        store.check(spec)
+        for old, new in store.quarantine_unreadable():
+            say(f"unreadable result file {old} moved to {new}; its runs are simulated again")
+        done = store.done_run_ids()
+        stray = [i for i in done if not 0 <= i < spec.runs]
+        if stray:
+            raise ConfigError(f"{out}: result files hold run {stray[0]}, outside this spec's {spec.runs} runs")
+        seeds = [run_seed(spec.master_seed, i) for i in range(spec.runs)] if spec.runs <= 100_000 else []
+        missing = [i for i in range(spec.runs) if i not in done]
+        n_workers = workers if scheduler is None else 1
+        size = batch_size or default_batch_size(len(missing), max(1, n_workers))
+        batches = _batches(missing, size)
+        if batches:
+            check_memory(spec, processes=n_workers, batch_size=min(size, len(missing)))
+        primary = spec.controllers[0].name
+        simulated = 0
+        failures = 0
+        setup = 0.0
 
-    def stored(rows):
-        nonlocal simulated, failures
-        store.write_batch(rows)
-        ids = {r["run_id"] for r in rows}
-        simulated += len(ids)
-        failures += sum(1 for r in rows if r["controller"] == primary and r["status"] != "ok")
-        if progress is not None:
-            progress(Progress(runs_done=len(done) + simulated, runs_total=spec.runs, failures=failures,
-                              runs_this_session=simulated, elapsed_s=time.perf_counter() - t0))
+        def stored(rows):
+            nonlocal simulated, failures
+            store.write_batch(rows)
+            ids = {r["run_id"] for r in rows}
+            simulated += len(ids)
+            failures += sum(1 for r in rows if r["controller"] == primary and r["status"] != "ok")
+            if progress is not None:
+                progress(Progress(runs_done=len(done) + simulated, runs_total=spec.runs, failures=failures,
+                                  runs_this_session=simulated, elapsed_s=time.perf_counter() - t0))
 
-    if batches:
-        references = plan_references(spec)
-        if scheduler is None and workers == 0:
-            warm_up()
-            setup = time.perf_counter() - t0
-            for b in batches:
-                stored(simulate_runs(spec, b, references))
+        if not batches:
+            manifest = store.open(spec, seeds)
+            started = True
         else:
-            cluster, client = _start_dask(workers, scheduler)
-            try:
-                from dask.distributed import as_completed
-                client.run(warm_up)
-                refs = client.scatter(references, broadcast=True)
+            references = plan_references(spec)
+            for cs in spec.controllers:
+                load_controller_gains(cs)      # a bad gains file fails here, before anything is written
+            if scheduler is None and workers == 0:
+                warm_up()
                 setup = time.perf_counter() - t0
-                futures = [client.submit(simulate_runs, spec, b, refs, pure=False) for b in batches]
+                manifest = store.open(spec, seeds)
+                started = True
+                for b in batches:
+                    stored(simulate_runs(spec, b, references))
+            else:
+                if scheduler is None:
+                    local_dir.mkdir(exist_ok=True)
+                    cluster, client = _start_dask(workers, local_dir, dashboard)
+                else:
+                    cluster, client = None, _connect(scheduler, security)
                 try:
-                    for fut in as_completed(futures):
-                        stored(fut.result())
+                    from dask.distributed import as_completed
+                    if cluster is not None and dashboard:
+                        say(f"Dask dashboard: {cluster.dashboard_link}")
+                    client.run(warm_up)
+                    refs = client.scatter(references, broadcast=True)
+                    setup = time.perf_counter() - t0
+                    manifest = store.open(spec, seeds)
+                    started = True
+                    futures = [client.submit(simulate_runs, spec, b, refs, pure=False) for b in batches]
+                    try:
+                        for fut in as_completed(futures):
+                            stored(fut.result())
+                    finally:
+                        for f in futures:
+                            f.cancel()
                 finally:
-                    for f in futures:
-                        f.cancel()
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-    if progress is not None and not batches:
-        progress(Progress(runs_done=len(done), runs_total=spec.runs, failures=0, runs_this_session=0,
-                          elapsed_s=time.perf_counter() - t0))
-    summary = finish_campaign(spec, store, manifest)
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
+        if progress is not None and not batches:
+            progress(Progress(runs_done=len(done), runs_total=spec.runs, failures=0, runs_this_session=0,
+                              elapsed_s=time.perf_counter() - t0))
+        summary = finish_campaign(spec, store, manifest)
+    except BaseException:
+        if not started and created:
+            shutil.rmtree(out, ignore_errors=True)     # a failed start leaves nothing behind
+        raise
+    finally:
+        shutil.rmtree(local_dir, ignore_errors=True)
+        store.unlock()
     return CampaignOutcome(summary=summary, runs_simulated=simulated, runs_resumed=len(done),
                            wall_time_s=time.perf_counter() - t0, setup_time_s=setup)
 

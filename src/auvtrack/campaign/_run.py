@@ -71,7 +71,7 @@ def _controller_vehicle(plant: Vehicle, sample: RunSample) -> Vehicle:
 
 def load_controller_gains(cs: ControllerSpec):
     """The gains object of controller ``cs`` (its file, or the built-in default)."""
-    if cs.kind == "backstepping":
+    if cs.is_backstepping:
         from ..control.gains import load_gains
         return load_gains(cs.gains_path)
     from ..control.pid_los import load_pid_los_gains
@@ -80,7 +80,7 @@ def load_controller_gains(cs: ControllerSpec):
 
 def _make_controller(cs: ControllerSpec, vehicle: Vehicle, environment: Environment, gains=None):
     gains = load_controller_gains(cs) if gains is None else gains
-    if cs.kind == "backstepping":
+    if cs.is_backstepping:
         from ..control.backstepping import BacksteppingController
         return BacksteppingController(vehicle=vehicle, environment=environment, gains=gains, variant=cs.variant)
     from ..control.pid_los import PidLosController

@@ -21,9 +21,15 @@ from ..errors import ConfigError
 from ..vehicles._toml import TableReader, read_toml
 
 __all__ = ["Distribution", "ControllerSpec", "CampaignSpec", "load_campaign_spec", "spec_from_dict",
-           "spec_from_manifest", "CONTROLLER_KINDS", "PARAMETER_SIGN_MODES", "INITIAL_SIGN_MODES", "METRICS", "REQUIRED_METRICS"]
+           "spec_from_manifest", "CONTROLLER_KINDS", "MAX_DURATION_S", "PARAMETER_SIGN_MODES", "INITIAL_SIGN_MODES", "METRICS", "REQUIRED_METRICS"]
 
-CONTROLLER_KINDS = ("backstepping", "pid-los")
+from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
+
+CONTROLLER_KINDS = CONTROLLER_NAMES
+"""Values of ``kind`` in a ``[[controller]]`` table: the one vocabulary of controller names."""
+MAX_DURATION_S = 3600.0
+"""Largest ``duration_s`` (and ``--duration``): what runs within 24 GiB with 16 references, 2 workers and
+50-run batches at dt_s = 0.01 (references are held on the whole simulation grid; see docs/campaigns.md)."""
 PARAMETER_SIGN_MODES = ("plus", "minus", "random", "uniform")
 INITIAL_SIGN_MODES = ("plus", "minus", "random")
 MAX_RUNS = 10_000_000
@@ -69,13 +75,21 @@ class Distribution:
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ControllerSpec:
-    """One controller of the campaign: ``kind`` backstepping (``variant``) or pid-los; gains file or built-in."""
+    """One controller of the campaign: ``kind`` is one of :data:`CONTROLLER_NAMES`; gains file or built-in."""
 
     name: str
     kind: str
-    variant: str = "printed"
     gains: str = "default"
     gains_path: Path | None = None
+
+    @property
+    def is_backstepping(self) -> bool:
+        return self.kind in BACKSTEPPING_NAMES
+
+    @property
+    def variant(self) -> str:
+        """The backstepping variant (``printed`` / ``corrected``), ``"none"`` for pid-los."""
+        return self.kind if self.is_backstepping else "none"
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -128,10 +142,30 @@ class CampaignSpec:
         """Stored-sample decimation used for the traces and the stored-sample metrics."""
         return max(1, int(round(self.envelope_dt_s / self.dt_s)))
 
-    def with_overrides(self, *, runs: int | None = None, duration_s: float | None = None) -> "CampaignSpec":
-        """``--runs`` / ``--duration``: a new spec (the overrides are part of the hash)."""
+    def with_overrides(self, *, runs: int | None = None, duration_s: float | None = None,
+                       controllers: list[str] | tuple[str, ...] | None = None) -> "CampaignSpec":
+        """``--runs`` / ``--duration`` / ``--controller``: a new spec (the overrides are part of the hash).
+
+        ``controllers`` (``--controller NAME``, repeatable) keeps only the named controllers, in the
+        given order (the first is the campaign's subject); a name is a ``[[controller]]`` name of the
+        spec or one of :data:`CONTROLLER_NAMES` (that controller with its default gains).
+        """
         changes: dict[str, Any] = {}
         ov = dict(self.overrides)
+        if controllers:
+            by_name = {c.name: c for c in self.controllers}
+            chosen = []
+            for n in controllers:
+                if n in by_name:
+                    chosen.append(by_name[n])
+                elif n in CONTROLLER_NAMES:
+                    chosen.append(ControllerSpec(name=n, kind=n))
+                else:
+                    raise ConfigError(f"--controller {n!r}: not a controller of this spec ({', '.join(by_name)}) "
+                                      f"nor one of {', '.join(CONTROLLER_NAMES)}")
+            if len(set(controllers)) != len(controllers):
+                raise ConfigError(f"--controller names must be unique, got {list(controllers)}")
+            changes["controllers"] = tuple(chosen); ov["controllers"] = list(controllers)
         if runs is not None:
             if isinstance(runs, bool) or not isinstance(runs, int) or not (1 <= runs <= MAX_RUNS):
                 raise ConfigError(f"--runs must be an integer in [1, {MAX_RUNS}], got {runs!r}")
@@ -139,6 +173,9 @@ class CampaignSpec:
         if duration_s is not None:
             if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
                 raise ConfigError(f"--duration must be a number of seconds > 0, got {duration_s!r}")
+            if duration_s > MAX_DURATION_S:
+                raise ConfigError(f"--duration {duration_s:g} s is above the campaign maximum {MAX_DURATION_S:g} s "
+                                  "(docs/campaigns.md); split the horizon or use `auvtrack simulate`")
             _check_grid(float(duration_s), self.dt_s, self.envelope_dt_s, "--duration")
             changes["duration_s"] = float(duration_s); ov["duration_s"] = float(duration_s)
         return dataclasses.replace(self, **changes, overrides=tuple(sorted(ov.items())))
@@ -162,7 +199,7 @@ def _jsonable(v):
     if isinstance(v, Distribution):
         return v.to_json()
     if isinstance(v, ControllerSpec):
-        return {"name": v.name, "kind": v.kind, "variant": v.variant, "gains": v.gains}
+        return {"name": v.name, "kind": v.kind, "gains": v.gains}
     if isinstance(v, Path):
         return str(v)
     if isinstance(v, (tuple, list)):
@@ -250,7 +287,7 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     vehicle = ts.str("vehicle", "nps-auv-ii-paper")
     environment = ts.str("environment", "paper")
     plant = ts.str("plant", "paper", choices=("paper",))
-    duration_s = ts.float("duration_s", positive=True, hi=1e6, unit="s")
+    duration_s = ts.float("duration_s", positive=True, hi=MAX_DURATION_S, unit="s")
     dt_s = ts.float("dt_s", 0.01, positive=True, hi=1.0, unit="s")
     fin_limit_deg = ts.float("fin_limit_deg", 30.0, positive=True, hi=90.0, unit="deg")
     fin_rate = ts.float("fin_rate_limit_deg_s", 0.0, nonnegative=True, unit="deg/s")
@@ -263,13 +300,15 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     controllers = []
     for i, item in enumerate(raw_ctrl):
         t = TableReader(item, f"{where} [[controller]] #{i + 1}")
+        raw_kind = t.raw("kind", None)
+        if raw_kind == "backstepping":
+            raise ConfigError(f"{t.where}: kind = \"backstepping\" was renamed: use kind = \"printed\" (the law as "
+                              "printed) or kind = \"corrected\" (docs/campaigns.md); the 'variant' key is gone")
+        if "variant" in t.data:
+            raise ConfigError(f"{t.where}: the key 'variant' is gone: the kind names the law, kind = "
+                              f"{' or '.join(repr(n) for n in BACKSTEPPING_NAMES)}")
         kind = t.str("kind", choices=CONTROLLER_KINDS)
         cname = t.str("name", kind)
-        variant = t.str("variant", "printed") if kind == "backstepping" else "none"
-        if kind == "backstepping":
-            from ..control.backstepping import VARIANTS
-            if variant not in VARIANTS:
-                raise ConfigError(f"{t.where}: key 'variant' = {variant!r} is not one of {sorted(VARIANTS)}")
         gains = t.str("gains", "default")
         gpath = None
         if gains != "default":
@@ -280,7 +319,7 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
         t.finish()
         if not cname or any(c in cname for c in "/\\ :"):
             raise ConfigError(f"{t.where}: key 'name' = {cname!r} must be non-empty without '/', '\\', ':' or spaces")
-        controllers.append(ControllerSpec(name=cname, kind=kind, variant=variant, gains=gains, gains_path=gpath))
+        controllers.append(ControllerSpec(name=cname, kind=kind, gains=gains, gains_path=gpath))
     names = [c.name for c in controllers]
     if len(set(names)) != len(names):
         raise ConfigError(f"{where}: controller names must be unique, got {names}")
@@ -366,6 +405,8 @@ def load_campaign_spec(path: str | Path) -> CampaignSpec:
 def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
     """The spec a campaign directory was started with (its text, base directory and overrides)."""
     import tomllib
+    if not isinstance(manifest, dict):
+        raise ConfigError(f"{where}: not a campaign manifest (a JSON object), got a {type(manifest).__name__}")
     try:
         data = tomllib.loads(manifest["spec_text"])
         base = Path(manifest["spec_dir"])
@@ -373,7 +414,8 @@ def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
     except (KeyError, TypeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{where}: the manifest does not hold a readable spec ({exc})") from None
     spec = spec_from_dict(data, f"{where} (spec)", base_dir=base, source_text=manifest["spec_text"])
-    spec = spec.with_overrides(runs=ov.get("runs"), duration_s=ov.get("duration_s"))
+    spec = spec.with_overrides(runs=ov.get("runs"), duration_s=ov.get("duration_s"),
+                               controllers=ov.get("controllers"))
     if spec.hash() != manifest.get("spec_hash"):
         raise ConfigError(f"{where}: the spec no longer hashes to the manifest's {str(manifest.get('spec_hash'))[:12]} "
                           "(a scenario or gains file it names has changed); restore it to rerun")

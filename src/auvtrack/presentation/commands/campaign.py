@@ -39,7 +39,7 @@ def command():
     Example:
       auvtrack campaign examples/campaign-paper.toml --out runs/paper --workers 2
       auvtrack campaign examples/campaign-paper.toml --out runs/quick --runs 20 --duration 60
-      auvtrack campaign rerun runs/paper 17 --controller backstepping
+      auvtrack campaign rerun runs/paper 17 --controller printed
 
     Running the same command again after an interruption resumes: finished runs are kept,
     none is run twice.  A changed spec is refused in the same directory.
@@ -51,23 +51,37 @@ def command():
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Campaign directory (created; an existing one of the same spec is resumed).")
 @click.option("--workers", type=int, default=2, show_default=True,
-              help="Dask worker processes on this machine (127.0.0.1); 0 = no Dask, plain loop.")
-@click.option("--scheduler", default=None, metavar="ADDRESS", help="Use an existing Dask scheduler, e.g. tcp://10.0.0.5:8786.")
+              help="Dask worker processes on this machine (127.0.0.1, TLS); 0 = no Dask, plain loop.")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Use an existing Dask scheduler: tls://HOST:PORT with --security, or tcp://HOST:PORT (unauthenticated).")
+@click.option("--security", "security", default=None, type=click.Path(dir_okay=False, path_type=Path),
+              help="TLS security file (TOML, [tls] ca_file, cert, key) for a tls:// --scheduler.")
+@click.option("--dashboard", is_flag=True, help="Serve the Dask dashboard of the local cluster (127.0.0.1, random port).")
+@click.option("--controller", "controllers", multiple=True, metavar="NAME",
+              help="Run only this controller (repeatable; the first is the subject): a [[controller]] name of the "
+                   "spec, or printed, corrected, pid-los with default gains. Part of the spec hash.")
 @click.option("--runs", type=int, default=None, help="Override the spec's run count (part of the spec hash).")
-@click.option("--duration", type=float, default=None, help="Override the spec's duration [s] (part of the spec hash).")
+@click.option("--duration", type=float, default=None,
+              help="Override the spec's duration [s], at most 3600 (part of the spec hash).")
 @click.option("--batch-size", type=int, default=None, help="Runs per task (results do not depend on it).")
 @click.option("--figures/--no-figures", default=True, show_default=True, help="Write the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html (interactive HTML report).")
-@click.option("-q", "--quiet", is_flag=True, help="No progress bar.")
-def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figures, no_report, quiet):
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors and warnings (no progress bar).")
+def run_command(spec, out, workers, scheduler, security, dashboard, controllers, runs, duration, batch_size, figures,
+                no_report, quiet):
     """Run or resume a campaign.
+
+    Exit codes: 0 the campaign finished (runs that diverge or fail are results, counted in the
+    summary); 2 a bad spec or option, a locked or foreign directory, not enough memory, an
+    unreachable scheduler (nothing is left behind by a failed start); 130 interrupted (finished
+    batches are kept; the same command resumes).
 
     \b
     Example:
       auvtrack campaign examples/campaign-paper.toml --out runs/paper
     """
     from ...campaign import load_campaign_spec, run_campaign
-    s = load_campaign_spec(spec).with_overrides(runs=runs, duration_s=duration)
+    s = load_campaign_spec(spec).with_overrides(runs=runs, duration_s=duration, controllers=list(controllers) or None)
     bar = None
 
     def progress(p):
@@ -81,9 +95,12 @@ def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figur
         bar.update(p.runs_done - bar.n)
         bar.set_postfix(failures=p.failures, refresh=False)
 
+    def notice(line):
+        click.echo(f"auvtrack: warning: {line}" if "moved to" in line else f"auvtrack: {line}", err=True)
+
     try:
-        outcome = run_campaign(s, out, workers=workers, scheduler=scheduler, batch_size=batch_size,
-                               progress=progress)
+        outcome = run_campaign(s, out, workers=workers, scheduler=scheduler, security=security, dashboard=dashboard,
+                               batch_size=batch_size, progress=progress, notice=notice)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
@@ -96,10 +113,11 @@ def run_command(spec, out, workers, scheduler, runs, duration, batch_size, figur
         from ..campaign_figures import write_campaign_figures
         write_campaign_figures(out)
     sm = outcome.summary
-    click.echo(f"{sm['runs_done']}/{sm['runs']} runs ({outcome.runs_resumed} resumed, {outcome.runs_simulated} "
-               f"simulated in {outcome.wall_time_s:.1f} s); " + "; ".join(
-                   f"{n}: {c['runs_ok']} ok, {c['runs_failed']} failed" for n, c in sm["controllers"].items())
-               + f"; summary in {Path(out) / 'summary.md'}")
+    if not quiet:
+        click.echo(f"{sm['runs_done']}/{sm['runs']} runs ({outcome.runs_resumed} resumed, {outcome.runs_simulated} "
+                   f"simulated in {outcome.wall_time_s:.1f} s); " + "; ".join(
+                       f"{n}: {c['runs_ok']} ok, {c['runs_failed']} failed" for n, c in sm["controllers"].items())
+                   + f"; summary in {Path(out) / 'summary.md'}")
     if not no_report:
         from ..campaign_report import write_campaign_report
         path = write_campaign_report(out)
@@ -146,7 +164,8 @@ def _clean(o):
 @command.command("rerun")
 @click.argument("directory", type=click.Path(file_okay=False, path_type=Path))
 @click.argument("run_id", type=int)
-@click.option("--controller", default=None, help="Which controller (default: the campaign's first).")
+@click.option("--controller", default=None, metavar="NAME",
+              help="Which controller of the campaign (its name in the results; default: the campaign's first).")
 @click.option("--out", "out", default=None, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (default DIR/rerun/RUN_ID-CONTROLLER).")
 def rerun_command(directory, run_id, controller, out):
@@ -181,7 +200,7 @@ def rerun_command(directory, run_id, controller, out):
             (stored[k] == row[k]) or (math.isnan(stored[k]) and math.isnan(row[k])) for k in keys))
     cs = spec.controllers[[c.name for c in spec.controllers].index(name)]
     summary = dict(
-        variant=name if cs.kind != "backstepping" else f"{name} ({cs.variant})", plant=spec.plant,
+        variant=name if not cs.is_backstepping else f"{name} ({cs.variant})", plant=spec.plant,
         status=row["status"], message=row["message"],
         final_position_error_m=row["final_position_error_m"], final_euler_error_deg=row["final_euler_error_deg"],
         max_position_error_m=row["max_position_error_m"], max_euler_error_deg=row.get("max_euler_error_deg"),

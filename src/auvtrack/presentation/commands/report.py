@@ -38,7 +38,14 @@ def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: 
     from ..report import write_report
 
     if is_campaign_dir(run_dir):  # manifest.json / results/ of `auvtrack campaign`
+        from ...campaign import CampaignStore
+        from ...errors import ConfigError
         from ..campaign_report import write_campaign_report
+        dup = CampaignStore(run_dir).duplicated_run()
+        if dup is not None:
+            raise ConfigError(f"{run_dir}: run {dup} is stored more than once (two campaigns wrote this directory, "
+                              "or its files were copied by hand); the report would count runs twice: rerun the "
+                              "campaign into a new --out directory")
         path = write_campaign_report(run_dir, out=out)
     else:
         path = write_report(run_dir, out=out, max_points=max_points, glyph_interval_s=glyph_interval_s)
