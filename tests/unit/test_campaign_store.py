@@ -288,3 +288,28 @@ def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
         s.close()
     assert r.returncode == 0, r.stderr
     assert r.stdout == "" and r.stderr == ""
+
+
+def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
+    """--scheduler tls://... --security FILE runs on an existing cluster; without the file it is one line."""
+    import logging
+    from distributed import LocalCluster
+    from distributed.security import Security
+    sec = Security.temporary()
+    (tmp_path / "ca.pem").write_text(sec.tls_ca_file)
+    (tmp_path / "client.pem").write_text(sec.tls_client_cert)
+    (tmp_path / "client-key.pem").write_text(sec.tls_client_key)
+    (tmp_path / "tls.toml").write_text('[tls]\nca_file = "ca.pem"\ncert = "client.pem"\nkey = "client-key.pem"\n')
+    (tmp_path / "bad.toml").write_text('[tls]\nca_file = "nope.pem"\ncert = "client.pem"\n')
+    path = _write(tmp_path, runs=3, duration=2.0)
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", protocol="tls", security=sec,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        addr = cluster.scheduler_address
+        code, _, err = _cli(["campaign", path, "--out", tmp_path / "b", "--scheduler", addr, "--security",
+                             tmp_path / "bad.toml", "-q"], capsys)
+        assert code == 2 and "'nope.pem': file not found" in _one_error_line(err)
+        code, _, err = _cli(["campaign", path, "--out", tmp_path / "e", "--scheduler", addr, "--security",
+                             tmp_path / "tls.toml", "-q", "--no-figures", "--no-report"], capsys)
+        assert code == 0, err
+    run_campaign(load_campaign_spec(path), tmp_path / "loop", workers=0)
+    pd.testing.assert_frame_equal(_table(tmp_path / "e"), _table(tmp_path / "loop"), check_exact=True)
