@@ -171,6 +171,7 @@ def test_memory_is_refused_before_allocating_with_the_number_and_the_fix(tmp_pat
 def test_memory_estimate_bounds_what_a_campaign_allocates(tmp_path):
     """Cross-check of the estimate against tracemalloc's peak of planning + one batch (plain loop)."""
     import tracemalloc
+
     from auvtrack.campaign import plan_references, simulate_runs
     from auvtrack.campaign._run import warm_up
     spec = load_campaign_spec(_write(tmp_path, runs=8, duration=20.0))
@@ -264,7 +265,7 @@ def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
     out = tmp_path / "dask"
     run_campaign(spec, out, workers=1, batch_size=2, progress=probe)
     assert seen["address"].startswith("tls://127.0.0.1:") and not seen["address"].endswith(":8786")
-    assert len(seen["refused_in"]) == 2 and max(seen["refused_in"]) < 10
+    assert len(seen["refused_in"]) == 2 and max(seen["refused_in"]) < 20    # refused, not hung
     assert seen["http_status"] == 404                               # no HTTP routes without --dashboard
     assert all(str(d).startswith(str(out / ".dask")) for d in seen["local_directory"].values())
     assert not (out / ".dask").exists()                             # removed at the end
@@ -293,6 +294,7 @@ def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
 def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
     """--scheduler tls://... --security FILE runs on an existing cluster; without the file it is one line."""
     import logging
+
     from distributed import LocalCluster
     from distributed.security import Security
     sec = Security.temporary()

@@ -145,6 +145,7 @@ def load_security(path: str | Path):
     the CA that signed the scheduler's certificate, and this client's certificate and key.
     """
     from distributed.security import Security
+
     from ..vehicles._toml import TableReader, read_toml
     path = Path(path)
     t = TableReader(read_toml(path), str(path)).table("tls")
@@ -164,6 +165,7 @@ def load_security(path: str | Path):
 
 def _connect(scheduler: str, security_file: str | Path | None):
     import socket
+
     from dask.distributed import Client
     scheme, host, port = _parse_scheduler(scheduler)
     if scheme == "tls" and security_file is None:
@@ -188,6 +190,7 @@ def _start_dask(workers: int, local_dir: Path, dashboard: bool):
     127.0.0.1, no HTTP routes unless ``dashboard``; Dask's local directory is ``local_dir``."""
     import logging
     import warnings
+
     import dask
     from dask.distributed import Client, LocalCluster
     from distributed.security import Security

@@ -235,7 +235,6 @@ class CampaignStore:
     def read_results(self):
         """All rows as a pandas DataFrame sorted by (run_id, controller order of the files)."""
         import pandas as pd
-        import pyarrow.parquet as pq
         files = self.batch_files()
         if not files:
             raise ConfigError(f"{self.root}: no result files under {self.results_dir}")
