@@ -5,6 +5,7 @@ scheduler addresses that fail fast.  Tiny campaigns (seconds)."""
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -236,6 +237,21 @@ def test_controller_option_selects_by_the_one_vocabulary(tmp_path, capsys):
 
 # ----------------------------------------------------------------------------- Dask security
 
+# Dask's refused or closed comms leave sockets for the garbage collector (a ResourceWarning that the
+# suite's "error" filter would raise in whichever later test the collector runs): collect them here.
+_DASK_SOCKETS = [pytest.mark.filterwarnings("ignore::ResourceWarning"),
+                 pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")]
+
+
+def _apply(marks):
+    def deco(f):
+        for m in marks:
+            f = m(f)
+        return f
+    return deco
+
+
+@_apply(_DASK_SOCKETS)
 def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
     from distributed import Client
     from distributed.client import default_client
@@ -269,6 +285,7 @@ def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
     assert seen["http_status"] == 404                               # no HTTP routes without --dashboard
     assert all(str(d).startswith(str(out / ".dask")) for d in seen["local_directory"].values())
     assert not (out / ".dask").exists()                             # removed at the end
+    gc.collect()
 
 
 def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
@@ -291,6 +308,7 @@ def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
     assert r.stdout == "" and r.stderr == ""
 
 
+@_apply(_DASK_SOCKETS)
 def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
     """--scheduler tls://... --security FILE runs on an existing cluster; without the file it is one line."""
     import logging
@@ -315,3 +333,4 @@ def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
         assert code == 0, err
     run_campaign(load_campaign_spec(path), tmp_path / "loop", workers=0)
     pd.testing.assert_frame_equal(_table(tmp_path / "e"), _table(tmp_path / "loop"), check_exact=True)
+    gc.collect()
