@@ -7,14 +7,16 @@ and the frozen :class:`BacksteppingController` that binds the controller's own p
 (see :mod:`auvtrack.control.perturb`) and gains (:mod:`auvtrack.control.gains`).
 
 Equations: inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23),
-(32)-(35), Lyapunov function (45).  Printed typos corrected per ``shared/paper/NOTES.md``
+(32)-(35), Lyapunov function (45).  Printed typos corrected as listed in ``docs/errata.md`` section 0
 (added-mass dots; (14) M_uv -> M_uw and fin moment r3 u^2 (M_ds - 2 M_db) delta_s with
 delta_b = -delta_s; (15) N_qp -> N_pq).  The alpha-dots are exact (complex step along the
 controller's own model, see :func:`alpha_dots`).
 
 Variants: ``"printed"`` (0) is the law as printed; ``"corrected"`` (1) reverses the sign of
 the z_v cross term of the yaw law (48) (``+ a_v u z_v``); see ``docs/controller.md`` for the
-evidence.  The virtual controls are identical in both variants.
+evidence.  The virtual controls are identical in both variants.  Euler-angle errors are used as
+they are (as printed) unless ``gains.wrap_angles`` is set: then they are wrapped into [-pi, pi)
+(an option of either variant, default off for both).
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from ..models.paper import (N_PAPER_PARAMS, P_IX, P_IY, P_IZ, P_KA, P_KP, P_KQR,
                             P_XWQ, P_YA, P_YR, P_YV, P_YWP, P_ZA, P_ZBB, P_ZQ, P_ZVP, P_ZW, pack_paper_params)
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .gains import (G_CP, G_CQ, G_CR, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3, G_CZU1, G_CZU3, G_K, G_K1, G_K2, G_K3,
-                    N_GAINS, BacksteppingGains, load_gains, pack_gains)
+                    G_WRAP_ANGLES, N_GAINS, BacksteppingGains, load_gains, pack_gains)
 
 __all__ = [
     "VARIANTS",
@@ -58,7 +60,10 @@ def variant_code(variant: str | int) -> int:
     raise ConfigError(f"unknown controller variant {variant!r}; choose one of {', '.join(VARIANTS)}")
 
 
-def _wrap(a):
+def _wrap(a, on):
+    """a wrapped into [-pi, pi) when ``on`` (the gains' ``wrap_angles`` option), else a unchanged."""
+    if not on:
+        return a
     return a - 2.0 * np.pi * np.floor((np.real(a) + np.pi) / (2.0 * np.pi))
 
 
@@ -115,7 +120,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     e = x - ref
     eta1e = e[6:9]
     eta2 = x[9:12]
-    eta2e = _wrap(e[9:12])
+    eta2e = _wrap(e[9:12], g[G_WRAP_ANGLES] > 0.5)
     nu_e = e[0:6]
     J1 = _J1(eta2)
     J2 = _J2(eta2)

@@ -23,15 +23,15 @@ __all__ = [
     "GAIN_LABELS",
     "N_GAINS",
     "G_K", "G_K1", "G_K2", "G_K3", "G_CZU1", "G_CZU3", "G_CZQ1", "G_CZQ3", "G_CZR1", "G_CZR3",
-    "G_CP", "G_CQ", "G_CR", "G_MIN_SURGE", "G_COS_THETA_MIN", "G_FIN_LIMIT",
+    "G_CP", "G_CQ", "G_CR", "G_MIN_SURGE", "G_COS_THETA_MIN", "G_FIN_LIMIT", "G_WRAP_ANGLES",
 ]
 
 GAIN_LABELS: tuple[str, ...] = (
     "k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3",
-    "c_p", "c_q", "c_r", "min_surge_m_s", "cos_theta_min", "fin_limit_rad",
+    "c_p", "c_q", "c_r", "min_surge_m_s", "cos_theta_min", "fin_limit_rad", "wrap_angles",
 )
 (G_K, G_K1, G_K2, G_K3, G_CZU1, G_CZU3, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3,
- G_CP, G_CQ, G_CR, G_MIN_SURGE, G_COS_THETA_MIN, G_FIN_LIMIT) = range(len(GAIN_LABELS))
+ G_CP, G_CQ, G_CR, G_MIN_SURGE, G_COS_THETA_MIN, G_FIN_LIMIT, G_WRAP_ANGLES) = range(len(GAIN_LABELS))
 N_GAINS = len(GAIN_LABELS)
 
 _GAIN_KEYS = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
@@ -61,6 +61,11 @@ class BacksteppingGains:
         Closest approach of |theta| to 90 deg (J2^-1 of (18)) before the law returns NaN.
     fin_limit_deg : float [deg]
         Fin saturation applied by the simulator loop (the kernel is unsaturated).
+    wrap_angles : bool
+        ``False`` (default, the law as printed): the Euler-angle errors phi - phi_R, theta - theta_R,
+        psi - psi_R enter the law as they are.  ``True`` (an auvtrack option, not in the paper): each
+        is wrapped into [-pi, pi) first, ``e - 2 pi floor((e + pi) / (2 pi))``.  Identical while every
+        |error| < pi; it matters only once an error reaches pi (``printed`` on Sec. IV at t = 198.56 s).
     source : str
     """
 
@@ -80,6 +85,7 @@ class BacksteppingGains:
     min_surge_m_s: float = 0.2
     pitch_margin_deg: float = 5.0
     fin_limit_deg: float = 30.0
+    wrap_angles: bool = False
     source: str = "Repoulias & Papadopoulos, Sec. IV"
 
     def __post_init__(self):
@@ -94,6 +100,8 @@ class BacksteppingGains:
             raise ConfigError(f"pitch_margin_deg must be in (0, 90) deg, got {self.pitch_margin_deg!r}")
         if not (0.0 < self.fin_limit_deg <= 90.0):
             raise ConfigError(f"fin_limit_deg must be in (0, 90] deg, got {self.fin_limit_deg!r}")
+        if not isinstance(self.wrap_angles, bool):
+            raise ConfigError(f"wrap_angles must be true or false, got {self.wrap_angles!r}")
 
     @property
     def fin_limit_rad(self) -> float:
@@ -106,6 +114,7 @@ def pack_gains(gains: BacksteppingGains) -> np.ndarray:
         gains.k, gains.k1, gains.k2, gains.k3, gains.c_zu1, gains.c_zu3, gains.c_zq1, gains.c_zq3,
         gains.c_zr1, gains.c_zr3, gains.c_p, gains.c_q, gains.c_r, gains.min_surge_m_s,
         math.cos(math.radians(90.0 - gains.pitch_margin_deg)), math.radians(gains.fin_limit_deg),
+        1.0 if gains.wrap_angles else 0.0,
     ], dtype=np.float64)
     g.flags.writeable = False
     return g
@@ -115,7 +124,8 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     """Read a gains TOML file (default: the paper's, ``control/data/paper_gains.toml``).
 
     Tables ``[gains]`` (every gain of :class:`BacksteppingGains`, ``source``) and ``[limits]``
-    (``min_surge_m_s``, ``pitch_margin_deg``, ``fin_limit_deg``, ``source``).  Unknown keys are rejected.
+    (``min_surge_m_s``, ``pitch_margin_deg``, ``fin_limit_deg``, ``source``) and the optional ``[law]``
+    table (``wrap_angles``, default false: the law as printed).  Unknown keys are rejected.
     """
     if path is None:
         ref = resources.files("auvtrack.control.data").joinpath("paper_gains.toml")
@@ -136,6 +146,9 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     )
     tl.str("source", "")
     tl.finish()
+    tw = top.table("law", None)
+    wrap = tw.bool("wrap_angles", False)
+    tw.finish()
     top.finish()
-    return BacksteppingGains(**values, **limits, source=source)
+    return BacksteppingGains(**values, **limits, wrap_angles=wrap, source=source)
 

@@ -3,7 +3,7 @@
 Inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23), (32)-(35),
 Lyapunov function V3 (45).  Numpy twin: :mod:`auvtrack.control.backstepping` (tests: 1e-12).
 
-Typos corrected as listed in ``shared/paper/NOTES.md``: dots on added-mass coefficients,
+Typos corrected as listed in ``docs/errata.md`` section 0: dots on added-mass coefficients,
 (14) M_uv -> M_uw, fin moment with delta_b = -delta_s: r3 u^2 (M_ds - 2 M_db) delta_s,
 (15) N_qp -> N_pq.
 
@@ -23,8 +23,9 @@ Variants (``variant`` argument):
   helix; the sway response a_v u r_e to yaw rate is opposite in sign to, and much weaker than,
   the lateral motion u psi_e that the same yaw rate produces).  Everything else is unchanged.
 
-The controller ignores any water current (model (6) with V_c = 0) and wraps the Euler-angle
-errors to (-pi, pi] (identical to the printed law while |error| < pi).
+The controller ignores any water current (model (6) with V_c = 0).  The Euler-angle errors enter
+as they are (the law as printed) unless the gains' ``wrap_angles`` flag (packed entry 16) is set;
+then each is wrapped into [-pi, pi) first (an auvtrack option of every variant).
 """
 
 from __future__ import annotations
@@ -53,14 +54,17 @@ _NA, _NPQ, _NV, _NR, _NDR = 27, 28, 29, 30, 31
 # gains layout (control/gains.py GAIN_LABELS)
 _GK, _GK1, _GK2, _GK3, _GCZU1, _GCZU3, _GCZQ1, _GCZQ3, _GCZR1, _GCZR3 = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 _GCP, _GCQ, _GCR, _GUMIN, _GCTHMIN = 10, 11, 12, 13, 14
+_GWRAP = 16
 
 _TWO_PI = 2.0 * math.pi
 
 
 @njit(cache=True)
-def _wrap(a):
-    """a - 2 pi n with the integer n chosen on the real part (complex-step safe)."""
-    return a - _TWO_PI * np.floor((a.real + math.pi) / _TWO_PI)
+def _wrap(a, on):
+    """a wrapped into [-pi, pi) when ``on`` > 0.5 (n chosen on the real part: complex-step safe), else a."""
+    if on > 0.5:
+        return a - _TWO_PI * np.floor((a.real + math.pi) / _TWO_PI)
+    return a
 
 
 @njit(cache=True)
@@ -81,7 +85,8 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
     st = np.sin(theta); ct = np.cos(theta)
     sp = np.sin(psi); cps = np.cos(psi)
     ex = x - xR; ey = y - yR; ez = z - zR
-    ephi = _wrap(phi - phiR); eth = _wrap(theta - thetaR); epsi = _wrap(psi - psiR)
+    wr = g[_GWRAP]
+    ephi = _wrap(phi - phiR, wr); eth = _wrap(theta - thetaR, wr); epsi = _wrap(psi - psiR, wr)
     # (18): alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e, J2^-1 = [[1,0,-st],[0,cf,ct sf],[0,-sf,ct cf]]
     k23 = g[_GK2] + g[_GK3]
     alpha_p = -k23 * (ephi - st * epsi)
@@ -160,7 +165,7 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
         Reference state (same order) and its exact time derivative.
     cparams : (35,) float64
         ``pack_paper_params(controller's own vehicle, env)`` (current ignored).
-    gains : (16,) float64
+    gains : (17,) float64
         ``pack_gains(...)`` layout (control/gains.py).
     variant : int
         0 printed, 1 corrected.
@@ -192,7 +197,8 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
         u, v, w, p, x[6], x[7], x[8], phi, theta, psi,
         ref[0], ref[1], ref[2], ref[3], ref[6], ref[7], ref[8], ref[9], ref[10], ref[11], cp, g, variant)
     ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
-    ephi = _wrap(phi - ref[9]); eth = _wrap(theta - ref[10]); epsi = _wrap(psi - ref[11])
+    wr = g[_GWRAP]
+    ephi = _wrap(phi - ref[9], wr); eth = _wrap(theta - ref[10], wr); epsi = _wrap(psi - ref[11], wr)
     pe = p - ref[3]
     z_u = (u - ref[0]) - alpha_u                                           # (23)
     z_v = (v - ref[1]) - alpha_v
