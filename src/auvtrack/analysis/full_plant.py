@@ -55,8 +55,8 @@ class FullPlantCase:
     """One configuration of the Sec. IV run on the full plant.
 
     Defaults are exactly ``auvtrack reproduce --plant full`` (corrected variant): plant
-    ``nps-auv-ii-mss`` with npsauv.m signs, the *paper* environment (rho = 1000 kg/m^3: that is
-    what ``run_section_iv`` passes to the full plant), mass W/g, fins 20 deg / 0.1 s, shaft
+    ``nps-auv-ii-mss`` with npsauv.m signs, its own MSS water (rho = 1025 kg/m^3: that is
+    what ``run_section_iv`` gives the full plant, recorded as ``summary["environment"]["rho"]``), mass W/g, fins 20 deg / 0.1 s, shaft
     1500 rpm / 0.1 s; controller on the paper vehicle with +10 % errors; fin commands saturated at
     30 deg; reverse thrust as ``shaft_speed_from_thrust`` gives it.
 
@@ -94,7 +94,7 @@ class FullPlantCase:
     variant: str = "corrected"
     plant_variant: str = "mss"
     hydro: str = "full"
-    plant_density_kg_m3: float = 1000.0
+    plant_density_kg_m3: float = 1025.0
     mass_matched: bool = False
     plant_fin_limit_deg: float | None = None
     command_fin_limit_deg: float = 30.0
@@ -115,7 +115,7 @@ class FullPlantCase:
 _C = FullPlantCase
 _FAST = 0.02         # s: fin and shaft lags 5 x shorter (shorter ones make the RK4 stages at dt = 0.01 s overshoot)
 _MODEL_FREE = dict(plant_variant="corrected", mass_matched=True, actuator_time_constant_s=_FAST,
-                   controller_from_mss=True, parameter_error=0.0)
+                   controller_from_mss=True, parameter_error=0.0, plant_density_kg_m3=1000.0)
 _OPTION = dict(command_fin_limit_deg=20.0, reverse="domain")
 _PAPER_PLANT = dict(hydro="paper", plant_variant="corrected", actuator_time_constant_s=_FAST,
                     plant_fin_limit_deg=30.0, reverse="domain")
@@ -125,7 +125,7 @@ ABLATION_CASES: tuple[FullPlantCase, ...] = (
     # model differences, one at a time
     _C("plant signs corrected", plant_variant="corrected"),
     _C("plant mass 5454.54 kg", mass_matched=True),
-    _C("plant rho 1025 (MSS water)", plant_density_kg_m3=1025.0),
+    _C("plant rho 1000 (paper water)", plant_density_kg_m3=1000.0),
     _C("controller from MSS vehicle", controller_from_mss=True),
     _C("controller parameters exact", parameter_error=0.0),
     _C("actuator lags 0.02 s", actuator_time_constant_s=_FAST),

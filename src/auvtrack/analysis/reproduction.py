@@ -82,7 +82,8 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         Initial state minus reference state; overrides ``error_signs`` (used by ``auvtrack simulate``).
     vehicle, environment : optional
         Paper-plant vehicle and the controller's nominal parameters (default the paper's NPS AUV II,
-        rho = 1000); the full plant always uses its own (MSS) data.
+        rho = 1000); the full plant always uses its own (MSS) data, rho = 1025.  ``summary["environment"]``
+        records the plant's density (``rho``) and the controller's (``controller_rho``).
     with_claims : bool
         Evaluate the Section IV claims (only meaningful for the Sec. IV experiment).
 
@@ -144,6 +145,11 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         parameter_error=dict(hydro_fraction=perr.hydro_fraction, signs=perr.signs, seed=perr.seed,
                              rigid_body_fraction=perr.rigid_body_fraction),
         fin_limit_deg=math.degrees(fin),
+        # the plant's water: model (6) the paper's rho = 1000, the full plant its MSS data (rho = 1025);
+        # the controller's own model always uses ``env`` (default rho = 1000)
+        environment=dict(rho=float(res.metadata["density_kg_m3"]), name=str(res.metadata["environment"]),
+                         controller_rho=float(env.density_kg_m3)),
+        wrap_angles=bool(gains.wrap_angles),
         gains={k: getattr(gains, k) for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3",
                                               "c_zr1", "c_zr3", "c_p", "c_q", "c_r")},
         wall_time_s=wall,

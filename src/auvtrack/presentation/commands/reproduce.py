@@ -68,7 +68,7 @@ def claims_markdown(summaries: list[dict]) -> str:
         cells = []
         for s in summaries:
             ci = s["claims"][i]
-            cells.append(f"{ci['measured']} ({'holds' if ci['holds'] else 'does not hold'})")
+            cells.append(f"{ci['measured']} ({ci.get('verdict', 'holds' if ci['holds'] else 'does not hold')})")
         lines.append(f"| {c['claim']} | {c['paper']} | " + " | ".join(cells) + " |")
     lines += ["", "Rules (from `auvtrack.analysis.claims`):", ""]
     lines += [f"- {c['claim']}: {c['rule']}" for c in summaries[0]["claims"]]
