@@ -46,9 +46,18 @@ def _status(s):
     return "ok (300 s)" if s["status"] == "ok" else f"`{s['status']}` at t = {s['t_end_s']:.2f} s"
 
 
+def _num(v):
+    return f"{v:.0f}" if abs(v) >= 10 else _g(v, 2)
+
+
+def _sci(v, d=4):
+    m, e = f"{v:.{d - 1}e}".split("e")
+    return f"{m}e{int(e)}"
+
+
 def _euler(s):
     e = s["final_euler_errors_deg"]
-    return ", ".join(_g(e[k], 2) for k in ("phi", "theta", "psi"))
+    return ", ".join(_num(e[k]) for k in ("phi", "theta", "psi"))
 
 
 def section_iv() -> str:
@@ -71,7 +80,7 @@ def section_iv() -> str:
         f"| rudder / stern command saturated | {_pct(p['rudder_saturated_fraction'])} / "
         f"{_pct(p['stern_saturated_fraction'])} of steps | {_pct(c['rudder_saturated_fraction'])} / "
         f"{_pct(c['stern_saturated_fraction'])} of steps |",
-        f"| thrust at t = 0 | {tp['T'][0]:.4g} N | {tc['T'][0]:.4g} N |",
+        f"| thrust at t = 0 | {_sci(tp['T'][0])} N | {_sci(tc['T'][0])} N |",
         f"| Lyapunov bound (53)-(55) observed in this one run | "
         f"{'yes' if p['lyapunov']['bound_observed'] else 'no'} | "
         f"{'yes' if c['lyapunov']['bound_observed'] else 'no'} |",
@@ -83,7 +92,7 @@ def section_iv() -> str:
         f"{_status(pw)}, {_g(pw['final_position_error_m'])} m. "
         "`corrected` is unchanged by the option (its errors stay far below pi). "
         "With `--reference consistent` the final Euler errors of `corrected` are "
-        + ", ".join(f"{cc['final_euler_errors_deg'][k]:.1e}" for k in ("phi", "theta", "psi"))
+        + ", ".join(_sci(cc['final_euler_errors_deg'][k], 2) for k in ("phi", "theta", "psi"))
         + " deg: the 0.085 deg roll error of the paper-mode run is the printed phi_R (56d), "
         "which is not a trim of (6).",
     ]
@@ -155,7 +164,7 @@ def sign_choices() -> str:
 
 
 BLOCKS = {
-    "section-iv": (section_iv, ("README.md", "docs/controller.md")),
+    "section-iv": (section_iv, ("README.md", "docs/errata.md", "docs/controller.md")),
     "claims": (claims, ("docs/controller.md",)),
     "full-plant": (full_plant, ("docs/controller.md",)),
     "gain-sweep": (gain_sweep, ("docs/controller.md",)),
@@ -164,7 +173,7 @@ BLOCKS = {
 
 
 def block_pattern(name: str) -> re.Pattern:
-    return re.compile(rf"(<!-- numbers:{re.escape(name)}:start -->\n)(.*?)(\n<!-- numbers:{re.escape(name)}:end -->)",
+    return re.compile(rf"(<!-- numbers:{re.escape(name)}:start -->\n)(.*?)(<!-- numbers:{re.escape(name)}:end -->)",
                       re.S)
 
 
@@ -173,14 +182,14 @@ def quoted(name: str, path: str) -> str:
     m = block_pattern(name).search((ROOT / path).read_text(encoding="utf-8"))
     if m is None:
         raise LookupError(f"{path} has no numbers:{name} block")
-    return m.group(2)
+    return m.group(2).removesuffix("\n")
 
 
 def write(name: str, text: str) -> None:
     for path in BLOCKS[name][1]:
         f = ROOT / path
         src = f.read_text(encoding="utf-8")
-        new, n = block_pattern(name).subn(lambda m: m.group(1) + text + m.group(3), src)
+        new, n = block_pattern(name).subn(lambda m: m.group(1) + text + "\n" + m.group(3), src)
         if n != 1:
             raise LookupError(f"{path}: expected one numbers:{name} block, found {n}")
         f.write_text(new, encoding="utf-8")

@@ -1,11 +1,11 @@
 """Why the paper-designed controller fails on the full NPS AUV II plant (docs/controller.md section 6).
 
 Pins the findings of ``auvtrack.analysis.full_plant``:
-* the ``nonfinite`` stop of ``reproduce --plant full`` is the propeller model's domain (Ct < -1): the
-  shaft has been at -1500 rpm for 8 s and the surge speed falls below 0.632 m/s;
+* the ``nonfinite`` stop of ``reproduce --plant full`` (MSS water, rho = 1025) is the propeller model's
+  domain (Ct < -1): the shaft has been at -1500 rpm for 8 s and the surge speed falls below 0.632 m/s;
 * before that, the fin *states* have wound up far beyond the 20 deg actuator limit (commands at 30 deg);
 * removing every model difference (signs, mass, lags, controller parameters) changes nothing;
-* the shaft limit alone (max net thrust 192 N) makes the corrected law fail on model (6) itself;
+* the shaft limit alone (max net thrust 197 N at rho = 1025) makes the corrected law fail on model (6) itself;
 * with fin commands at the plant's 20 deg and reverse thrust kept in the propeller domain (the
   option), it completes 300 s; it tracks when the shaft may turn >= 2000 rpm or the initial errors
   are halved, and it fails with 1800 rpm.
@@ -60,7 +60,7 @@ def test_baseline_stops_in_the_propeller_domain_after_fin_windup(ref, rows):
     case = CASES["baseline (reproduce --plant full)"]
     d = stop_diagnosis(case, run_case(case, ref))
     assert d["model_status"] == "propeller_domain" and d["failed_stage"] in (2, 3, 4)
-    assert 59.0 < d["t_s"] < 60.0
+    assert 57.5 < d["t_s"] < 58.5
     assert d["shaft_rpm"] == pytest.approx(-1500.0)                    # full reverse, at the limit
     assert d["u_m_s"] < 0.633 and d["u_at_which_full_reverse_leaves_domain_m_s"] == pytest.approx(0.6318, abs=1e-4)
     assert d["Ct"] == pytest.approx(-1.0, abs=1e-3)                    # at the edge at the last sample
@@ -68,7 +68,7 @@ def test_baseline_stops_in_the_propeller_domain_after_fin_windup(ref, rows):
     assert abs(d["thrust_command_N"]) > 1e6 > 100 * d["max_net_thrust_N"]
     assert min(abs(v) for v in d["fin_states_deg"]) > 100.0 + d["plant_fin_limit_deg"]   # windup
     assert rows["printed: baseline"]["stop_cause"] == "propeller_domain"
-    assert 37.0 < rows["printed: baseline"]["t_end_s"] < 38.0
+    assert 36.5 < rows["printed: baseline"]["t_end_s"] < 37.5
 
 
 def test_model_differences_do_not_cause_the_failure(rows):
@@ -113,7 +113,7 @@ def test_first_failing_stage_is_reported_by_both_backends():
     _, s_np, stage_np = _rk4_first_status_numpy(x, ui, P, 0.01)
     assert s_nb == (s_np, stage_np) and s_np == STATUS_PROPELLER_DOMAIN and stage_np >= 2
     assert domain_prop_floor(P, 0.9) == pytest.approx(-0.9 * 2.98328, rel=1e-5)
-    assert max_net_thrust_N(P) == pytest.approx(192.1, abs=0.1)
+    assert max_net_thrust_N(P) == pytest.approx(192.1 * 1025.0 / 1000.0, abs=0.1)     # r2 Cd0 (0.012 n_max)^2
 
 
 def test_case_changes_reach_the_plant():
@@ -121,3 +121,14 @@ def test_case_changes_reach_the_plant():
     assert v.propulsion.max_speed_rpm == 1e7 and math.degrees(v.actuators.fin_limit_rad) == pytest.approx(30.0)
     assert v.hydro["Ydr"] == 0.0 and v.crossflow.Cdy == 0.0 and v.rigid_body.mass_kg == 5454.54
     assert plant_vehicle(CASES["baseline (reproduce --plant full)"]).hydro["Ydr"] != 0.0
+
+
+def test_baseline_is_reproduce_plant_full_at_mss_density(ref, rows):
+    from auvtrack.analysis.reproduction import run_section_iv
+    ts, s = run_section_iv("corrected", plant="full", reference=ref)
+    assert s["environment"]["rho"] == 1025.0 and s["environment"]["controller_rho"] == 1000.0
+    b = rows["baseline (reproduce --plant full)"]
+    assert s["status"] == b["status"] and s["t_end_s"] == b["t_end_s"]
+    assert s["max_position_error_m"] == b["max_position_error_m"]
+    _, p = run_section_iv("corrected", reference=ref, duration=1.0)
+    assert p["environment"]["rho"] == 1000.0

@@ -118,7 +118,7 @@ _MODEL_FREE = dict(plant_variant="corrected", mass_matched=True, actuator_time_c
                    controller_from_mss=True, parameter_error=0.0, plant_density_kg_m3=1000.0)
 _OPTION = dict(command_fin_limit_deg=20.0, reverse="domain")
 _PAPER_PLANT = dict(hydro="paper", plant_variant="corrected", actuator_time_constant_s=_FAST,
-                    plant_fin_limit_deg=30.0, reverse="domain")
+                    plant_density_kg_m3=1000.0, plant_fin_limit_deg=30.0, reverse="domain")
 
 ABLATION_CASES: tuple[FullPlantCase, ...] = (
     _C("baseline (reproduce --plant full)"),

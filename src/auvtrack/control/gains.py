@@ -65,7 +65,7 @@ class BacksteppingGains:
         ``False`` (default, the law as printed): the Euler-angle errors phi - phi_R, theta - theta_R,
         psi - psi_R enter the law as they are.  ``True`` (an auvtrack option, not in the paper): each
         is wrapped into [-pi, pi) first, ``e - 2 pi floor((e + pi) / (2 pi))``.  Identical while every
-        |error| < pi; it matters only once an error reaches pi (``printed`` on Sec. IV at t = 198.56 s).
+        |error| < pi; it matters only once an error reaches pi (``printed`` on Sec. IV near t = 198.6 s).
     source : str
     """
 

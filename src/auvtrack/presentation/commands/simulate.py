@@ -16,7 +16,8 @@ __all__ = ["command"]
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (created); the run goes to OUT/VARIANT/.")
 @click.option("--variant", type=click.Choice(["printed", "corrected"]), default="corrected", show_default=True,
-              help="Controller variant (printed = the paper's law as printed; it diverges on curved paths).")
+              help="Controller variant (printed = the paper's law as printed; unstable on every path, "
+                   "a straight level line included: linearised +0.45 1/s).")
 @click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
               help="Model (6) or the full NPS AUV II model.")
 @click.option("--duration", type=float, default=None, help="Override the scenario's duration [s].")

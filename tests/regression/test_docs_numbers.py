@@ -1,0 +1,47 @@
+"""Every generated numbers block of the docs equals what today's code produces (tests/regression/docs_numbers.py).
+
+Text is compared exactly; numbers with a tolerance: relative 1e-3 in general (print precision), and
+relative 5 % in the blocks and rows that quote Sec. IV runs of the printed law, which is unstable
+(+0.41 1/s) and amplifies round-off differences between library builds (as test_section_iv_golden.py).
+On a mismatch, regenerate with ``python tests/regression/docs_numbers.py --write`` after checking why.
+"""
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+import docs_numbers as D  # noqa: E402
+
+_NUM = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def _split(text):
+    return _NUM.sub("#", text), [float(x) for x in _NUM.findall(text)]
+
+
+def _compare(quoted: str, now: str, where: str, loose_block: bool = False):
+    ql, nl = quoted.splitlines(), now.splitlines()
+    assert len(ql) == len(nl), f"{where}: {len(ql)} lines quoted, {len(nl)} generated"
+    for a, b in zip(ql, nl):
+        ta, va = _split(a)
+        tb, vb = _split(b)
+        assert ta == tb, f"{where}: text differs:\n  docs: {a}\n  now:  {b}"
+        loose = loose_block or "printed:" in b
+        for x, y in zip(va, vb):
+            tol = (5e-2 if loose else 1e-3) * abs(y) + 1e-12
+            assert abs(x - y) <= tol, f"{where}: {x} quoted, {y} now:\n  docs: {a}\n  now:  {b}"
+
+
+def test_number_pattern_splits_text_from_values():
+    assert _split("| -8.676e4 N | 0.47 m / 0.83 mm |") == ("| # N | # m / # mm |", [-8.676e4, 0.47, 0.83])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(D.BLOCKS))
+def test_docs_quote_what_the_code_computes(name):
+    now = D.BLOCKS[name][0]()
+    for path in D.BLOCKS[name][1]:
+        _compare(D.quoted(name, path), now, f"{path} block {name}", loose_block=(name == "section-iv"))
