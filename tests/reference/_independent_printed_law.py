@@ -1,6 +1,6 @@
 """Independent second derivation of the printed backstepping law (Repoulias & Papadopoulos, Sec. III).
 
-Written from the paper and ``shared/paper/NOTES.md`` only, without reading the package's
+Written from the paper and the readings of ``docs/errata.md`` section 2 only, without reading the package's
 ``control/backstepping.py`` or the numba kernel.  Plain scalar python/numpy.
 
 Method (differs from the package, which uses complex step): the alpha-dots are computed by
@@ -131,7 +131,7 @@ def _der(x):
 
 # ----------------------------------------------------------------------------- kinematics
 def _J1(phi, th, psi):
-    """Eq. (3): zyx rotation body -> NED (NOTES.md: the text's 'xyz' is the usual zyx)."""
+    """Eq. (3): zyx rotation body -> NED (docs/errata.md section 2: the text's 'xyz' is the usual zyx)."""
     cf, sf, ct, st, cp, sp = _cos(phi), _sin(phi), _cos(th), _sin(th), _cos(psi), _sin(psi)
     return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
             (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
@@ -160,7 +160,7 @@ def _mtv(M, v):
 
 # ----------------------------------------------------------------------------- model (6)
 def model6_rhs(x, tau, P):
-    """Model (6) + kinematics (2)-(5), no current, NOTES.md corrections; x may hold Duals.
+    """Model (6) + kinematics (2)-(5), no current, docs/errata.md section 2 corrections; x may hold Duals.
 
     tau = (T, delta_r, delta_s, delta_b).  Returns a 12-tuple.
     """

@@ -1,7 +1,7 @@
 """The paper's helix (56a-c) and its printed reference (56d-l).
 
 Source: Repoulias & Papadopoulos, "Three Dimensional Trajectory Control of Underactuated
-AUVs", Sec. IV, eq. (56); ../shared/paper/NOTES.md.  Tolerance: the printed digits
+AUVs", Sec. IV, eq. (56); docs/errata.md.  Tolerance: the printed digits
 (each value is compared after rounding to the digits the paper prints).
 """
 
@@ -23,7 +23,7 @@ REPO = Path(__file__).resolve().parents[2]
 PRINTED = {
     "phi": ("-6.71e-3", 3),      # (56d) rad
     "theta": ("-0.211", 3),      # (56e) rad
-    "psi_dot": ("0.02", 1),      # (56f) psi = 0.02 t (+ offset, NOTES.md)
+    "psi_dot": ("0.02", 1),      # (56f) psi = 0.02 t (+ offset, docs/errata.md section 3)
     "u": ("1.431", 4),           # (56g) m/s
     "v": ("-0.0448", 3),         # (56h) m/s
     "w": ("0.436e-3", 3),        # (56i) m/s
@@ -72,7 +72,7 @@ def test_helix_is_56abc(paper_ref):
 
 
 def test_heading_offset_is_computed_not_copied(paper_ref):
-    """psi_R = pi/2 + offset + 0.02 t (NOTES.md on (56f)); offset from R = Rz(chi) Ry(gamma) Rz(-beta)."""
+    """psi_R = pi/2 + offset + 0.02 t (docs/errata.md section 3 on (56f)); offset from R = Rz(chi) Ry(gamma) Rz(-beta)."""
     U = math.hypot(1.4, 0.3)
     v = paper_ref.signal("v")[0]
     beta = math.asin(v / U)
@@ -116,7 +116,7 @@ def test_paper_mode_residuals_are_reported_not_hidden(paper_ref):
 def test_consistent_helix(consistent_ref, paper_ref):
     res = consistent_ref.report.residuals
     assert max(res.values()) < 1e-8
-    # trim: body velocities and attitude constant; roll differs from the geometric one (NOTES.md on (56d))
+    # trim: body velocities and attitude constant; roll differs from the geometric one (docs/errata.md section 3 on (56d))
     for k in ("u", "v", "w", "p", "q", "r", "phi", "theta"):
         sig = consistent_ref.signal(k)
         assert np.ptp(sig) < 1e-10, k

@@ -1,7 +1,7 @@
 """The package's ``printed`` backstepping law against an independent derivation.
 
 ``_independent_printed_law.py`` implements (13)-(15), (18)-(23), (28), (32)-(35), (45),
-(47), (48) from the paper (NOTES.md typo fixes) with alpha-dots by forward-mode dual
+(47), (48) from the paper (docs/errata.md section 2 typo fixes) with alpha-dots by forward-mode dual
 numbers; the package uses complex step.  See ``docs/printed-law-independent-check.md``.
 
 Tolerance: relative 1e-8 on every command entry and on V3 (measured: ~1e-15).

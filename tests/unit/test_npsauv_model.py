@@ -31,7 +31,7 @@ from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES
 MSS = load_vehicle("nps-auv-ii-mss")
 ENV = load_environment("mss")
 
-# Coefficients exactly as listed in ../shared/data/README.md (npsauv.m at commit 736a3d1);
+# Coefficients exactly as listed in MSS npsauv.m (commit 736a3d1);
 # "db2" names without the "2", Xuu = -Cd0.
 README_COEFFICIENTS = """
 Xpp 7.0e-3 Xqq -1.5e-2 Xrr 4.0e-3 Xpr 7.5e-4 Xudot -7.6e-3 Xwq -2.0e-1 Xvp -3.0e-3 Xvr 2.0e-2

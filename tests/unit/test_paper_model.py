@@ -1,6 +1,6 @@
-"""Model (6) (auvtrack.models.paper) against the full model, and the typo corrections of NOTES.md.
+"""Model (6) (auvtrack.models.paper) against the full model, and the typo corrections of docs/errata.md section 2.
 
-Sources: the paper's eq. (6) and Sec. II.B; ../shared/paper/NOTES.md (typos, constants);
+Sources: the paper's eq. (6) and Sec. II.B; docs/errata.md (typos, constants);
 Healey & Lienard (1993) coefficient values as in MSS npsauv.m (commit 736a3d1).
 
 1. Cross-check.  The full model (models.npsauv) reduced to the terms that (6) contains
@@ -9,7 +9,7 @@ Healey & Lienard (1993) coefficient values as in MSS npsauv.m (commit 736a3d1).
    (1e-10) with the Newton-Euler signs (variant "corrected"); with npsauv.m's own signs
    (variant "mss") it differs by exactly 2 m (v p - u q) in heave and -2 (Iz - Ix) p r in pitch.
 2. Typos.  Each correction of the printed (6) is pinned by a derivative of paper_rhs whose
-   value is computed here from the NOTES.md constants; the printed version gives another value.
+   value is computed here from the constants of docs/errata.md section 2; the printed version gives another value.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ PAPER = load_vehicle("nps-auv-ii-paper")
 MSS = load_vehicle("nps-auv-ii-mss")
 ENV = load_environment("paper")
 
-# NOTES.md / paper Sec. II.B constants, typed here (independent of the data files).
+# Paper Sec. II.B and docs/errata.md section 2 constants, typed here (independent of the data files).
 RHO, L, M_KG = 1000.0, 5.3, 5454.54
 IX, IY, IZ, B_N, Z_CB = 2038.0, 13587.0, 13587.0, 53400.0, -0.061
 R2, R3, R4, R5 = (0.5 * RHO * L**i for i in (2, 3, 4, 5))

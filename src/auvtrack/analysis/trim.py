@@ -12,7 +12,7 @@ Two helices of Sec. IV are offered:
 * :func:`steady_helix` -- dynamically consistent: (6b), (6c), (6d) hold at steady state, so
   ``state_dot`` equals model (6) with the trim inputs (the ``consistent`` reference);
 * :func:`printed_helix` -- the printed values (56d)-(56l) with psi_R = pi/2 + psi0 + 0.02 t,
-  where psi0 is computed (NOTES.md: the printed 0.02 t drops a constant).
+  where psi0 is computed (docs/errata.md section 3: the printed 0.02 t drops a constant).
 """
 
 from __future__ import annotations
@@ -179,7 +179,7 @@ def steady_helix(params, *, radius_m: float = 70.0, omega_rad_s: float = 0.02, c
 
 def printed_helix(params, *, dt: float = 0.01, duration: float = 300.0) -> ScrewReference:
     """The printed Sec. IV reference (56a)-(56l); psi_R = pi/2 + psi0 + 0.02 t with psi0 chosen so
-    that J1(eta2_R) nu1_R points along the helix tangent in the horizontal plane (NOTES.md)."""
+    that J1(eta2_R) nu1_R points along the helix tangent in the horizontal plane (docs/errata.md section 3)."""
     u, v, w = 1.431, -0.0448, 0.436e-3
     p, q, r = 4.19e-3, -0.131e-3, 0.0196
     phi, theta = -6.71e-3, -0.211

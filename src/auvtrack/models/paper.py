@@ -5,7 +5,7 @@ input ``tau = [T, delta_r, delta_s, delta_b]`` (:data:`INPUT_LABELS`): net propu
 force [N], rudder, stern plane and bow-plane angles [rad].  The paper ties
 delta_b = -delta_s; the model keeps the bow input separate (the controller ties it).
 
-Corrections of the printed equations (``../shared/paper/NOTES.md``), each pinned by a test:
+Corrections of the printed equations (``docs/errata.md`` section 2), each pinned by a test:
 
 * added-mass coefficients carry their dots (X_udot, Y_vdot, Z_wdot, K_pdot, M_qdot, N_rdot);
 * (6b) Y_vp -> Y_wp and Y_uv -> Y_v;  (6c) Z_uw -> Z_w;  (6e) M_vw -> M_uw (term r3 Muw u w),

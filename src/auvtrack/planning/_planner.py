@@ -2,7 +2,7 @@
 
 Two constructions (``docs/planning.md`` has the derivations):
 
-``mode="paper"`` (Sec. III.A, NOTES.md)
+``mode="paper"`` (Sec. III.A; docs/errata.md section 3)
     The body frame is the flight-path frame Rz(chi) Ry(gamma) of the curve (it equals
     the Frenet frame of the paper's helix and, unlike the Frenet frame, is defined on
     straight lines and at inflection points) turned by the sideslip angle only,
