@@ -83,7 +83,8 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
     if figures:
         from ..figures import write_reproduction_figures
         write_reproduction_figures(ts, d, fin_limit_rad=math.radians(summary["fin_limit_deg"]),
-                                   title=f"{summary['variant']} law, {summary['plant']} plant")
+                                   title=f"{summary['variant']} law, {summary['plant']} plant",
+                                   scenario=summary.get("scenario", "paper-helix"))
 
 
 @click.command("reproduce")
