@@ -80,11 +80,18 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         v_all = v_all[np.isfinite(v_all) & (v_all > 0)]
         if len(v_all) == 0:
             continue
-        bins = np.logspace(np.log10(v_all.min()), np.log10(v_all.max()) + 1e-9, 30)
+        lo, hi = v_all.min(), v_all.max()
+        if hi <= lo * 1.01:                     # (nearly) constant quantity: a visible bin around it
+            lo, hi = lo / 1.5, hi * 1.5
+            ax.set_title(f"all runs ~ {v_all.min():.3g}", fontsize=8)
+        bins = np.logspace(np.log10(lo), np.log10(hi), 30)
         for k, n in enumerate(names):
             v = df.loc[df["controller"] == n, col].to_numpy(dtype=float)
             v = v[np.isfinite(v) & (v > 0)]
-            ax.hist(v, bins=bins, alpha=0.55, color=colors[k % len(colors)], label=n)
+            c = colors[k % len(colors)]
+            # filled, translucent, plus an outline: one controller's bars never hide another's
+            ax.hist(v, bins=bins, alpha=0.3, color=c)
+            ax.hist(v, bins=bins, histtype="step", lw=1.4, ls=("-", "--", ":", "-.")[k % 4], color=c, label=n)
         ax.set_xscale("log"); ax.set_xlabel(label); ax.set_ylabel("runs")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
@@ -93,13 +100,23 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(6, 3.6))
     x_all = df["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in df else df["parameter_fraction"].to_numpy(dtype=float)
     edges = np.unique(np.quantile(x_all, np.linspace(0, 1, 9))) if len(x_all) else np.array([0.0])
+    if len(edges) < 2 or np.ptp(x_all) <= 1e-12 * max(1.0, float(np.max(np.abs(x_all)))):
+        # the parameter error is not sampled (one value): success rate per controller as bars, not a lone point
+        rates = [float((df.loc[df["controller"] == n, "status"] == "ok").mean()) for n in names]
+        ax.bar(range(len(names)), rates, color=[colors[k % len(colors)] for k in range(len(names))])
+        for k, r in enumerate(rates):
+            ax.text(k, r + 0.02, f"{100 * r:.0f} %", ha="center", fontsize=8)
+        ax.set_xticks(range(len(names)), names)
+        x0 = 100 * float(x_all[0]) if len(x_all) else float("nan")
+        ax.set_xlabel(f"controller (parameter error not sampled: {x0:.3g} % in every run)")
+        ax.set_ylabel("success rate"); ax.set_ylim(0.0, 1.1); ax.grid(True, axis="y", alpha=0.3)
+        fig.tight_layout()
+        written.append(directory / "success_vs_parameter_error.png"); _save(fig, written[-1]); plt.close(fig)
+        return written
     for k, n in enumerate(names):
         d = df[df["controller"] == n]
         x = d["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in d else d["parameter_fraction"].to_numpy(dtype=float)
         ok = (d["status"] == "ok").to_numpy()
-        if len(edges) < 2:
-            ax.plot([x.mean()], [ok.mean()], "o", color=colors[k % len(colors)], label=n)
-            continue
         idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
         centers = 0.5 * (edges[:-1] + edges[1:])
         rate = np.array([ok[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(centers))])

@@ -134,10 +134,11 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
     from ...analysis.reproduction import initial_error
     initial_error(error_signs)   # validate before anything is shown or written
     quiet = quiet or as_json
-    steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
-                 file=sys.stderr, leave=False)
+    tty = not quiet and sys.stderr.isatty()
+    steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
     for v in steps:
-        steps.set_postfix_str(v)
+        steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
+        steps.refresh()
         ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
                                      duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
         write_variant(out_dir, ts, summary, figures=not no_figures)
