@@ -6,6 +6,7 @@ strict: true
 theme:
   name: mkdocs
   navigation_depth: 3
+  highlightjs: false          # no CDN: code blocks are not colour-highlighted (the site works offline)
 nav:
   - Home: index.md
   - Tutorial: tutorial.md
@@ -39,6 +40,13 @@ markdown_extensions:
       permalink: true
   - tables
   - fenced_code
+  - pymdownx.arithmatex:
+      generic: true
+extra_css:
+  - assets/katex/katex.min.css
+extra_javascript:
+  - assets/katex/katex.min.js
+  - assets/katex-init.js
 validation:
   nav:
     omitted_files: info

@@ -1,6 +1,6 @@
 """Exception hierarchy of auvtrack.
 
-Every error a user can cause derives from :class:`AuvtrackError` and also from
+Every error a user can cause derives from ``AuvtrackError`` and also from
 the matching builtin, so ``except ValueError`` keeps working.  Messages state
 the value, the limit and the fix.  The CLI prints ``auvtrack: error: <msg>``
 as one line and exits with code 2.

@@ -6,7 +6,7 @@ Every claim is one sentence of Sec. IV turned into a measurable rule (stated in 
 * "of the order of X" holds when the measured steady magnitude is <= 2 X;
 * a run that did not finish (status other than ``ok``) holds no claim.
 
-Settling uses :func:`auvtrack.analysis.metrics.settling_time` with the band given per claim:
+Settling uses ``auvtrack.analysis.metrics.settling_time()`` with the band given per claim:
 2 % of the signal's peak excursion, floored by an absolute tolerance (velocities 1e-4 m/s, rates
 1e-5 rad/s, fins 0.1 deg); position and Euler-angle convergence use the paper's own numbers as band
 (5 mm; 0.3 deg steady value +/- 0.05 deg).

@@ -1,13 +1,13 @@
 """Why the controller designed on model (6) fails on the full NPS AUV II plant: an ablation study.
 
 Starting from ``auvtrack reproduce --plant full`` (Sec. IV helix, +10 % controller parameter
-errors, the paper's gains, fins commanded up to 30 deg), each :class:`FullPlantCase` removes (or
+errors, the paper's gains, fins commanded up to 30 deg), each ``FullPlantCase`` removes (or
 adds) differences between the two plants and between the controller's assumptions and the
-vehicle; :func:`ablation_table` runs them and returns one row of metrics per case.
-:func:`stop_diagnosis` describes the sample at which a run stopped.  Pure computations (no I/O);
+vehicle; ``ablation_table()`` runs them and returns one row of metrics per case.
+``stop_diagnosis()`` describes the sample at which a run stopped.  Pure computations (no I/O);
 the findings are in ``docs/controller.md`` section 6.
 
-Every case runs through :func:`auvtrack.simulation.full.simulate_full_limited`, which with
+Every case runs through ``auvtrack.simulation.full.simulate_full_limited()``, which with
 ``reverse="unlimited"`` is step-for-step ``simulate(..., plant="full")``; both report the model
 status of the RK4 stage that stopped the run (propeller domain vs non-finite).
 
@@ -197,7 +197,7 @@ def controller_for(case: FullPlantCase) -> BacksteppingController:
 
 
 def prop_floor_for(case: FullPlantCase, params) -> float:
-    """``prop_floor`` of :func:`~auvtrack.simulation.full.simulate_full_limited` for ``case.reverse``."""
+    """``prop_floor`` of ``simulate_full_limited()`` for ``case.reverse``."""
     from ..simulation.full import domain_prop_floor
     if case.reverse == "domain":
         return domain_prop_floor(params, DOMAIN_MARGIN)
@@ -281,6 +281,6 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
 
 
 def ablation_table(cases=ABLATION_CASES, reference=None, *, duration: float = 300.0, dt: float = 0.01) -> list[dict]:
-    """Run every case on the same reference; one :func:`case_metrics` row per case, in order."""
+    """Run every case on the same reference; one ``case_metrics()`` row per case, in order."""
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     return [case_metrics(c, run_case(c, ref, duration=duration, dt=dt)) for c in cases]

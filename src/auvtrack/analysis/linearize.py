@@ -1,6 +1,6 @@
 """Linearisation of the closed loop (model (6) + backstepping law) about a trim reference.
 
-Along a screw-motion reference (straight line, steady helix; :mod:`auvtrack.analysis.trim`)
+Along a screw-motion reference (straight line, steady helix; ``auvtrack.analysis.trim``)
 the closed loop is equivariant under NED yaw rotation and translation: model (6) is, and the
 law uses only body-frame position errors J1^T eta1e (21), Euler-angle errors and body rates.
 Writing x = g_t z with g_t the reference's screw motion gives the *autonomous* system
@@ -9,7 +9,7 @@ Writing x = g_t z with g_t the reference's screw motion gives the *autonomous* s
 
 with xi the screw generator.  Its equilibria are the closed loop's steady (periodic in NED)
 motions; the eigenvalues of dG/dz there are the Floquet exponents of the periodic orbit in NED,
-exactly (not a frozen-time approximation).  :func:`monodromy` computes the Floquet multipliers
+exactly (not a frozen-time approximation).  ``monodromy()`` computes the Floquet multipliers
 independently, from the NED flow over one period, as a cross-check.
 
 Jacobians are central finite differences (the law itself contains complex-step derivatives, so
@@ -111,7 +111,7 @@ def linearise(reference, plant_params, cparams, gains, variant, *, at_reference:
     ----------
     reference : ScrewReference
     plant_params, cparams : (35,) array
-        Plant's and controller's :func:`pack_paper_params`.
+        Plant's and controller's ``pack_paper_params()``.
     gains : (16,) array
     variant : int
     at_reference : bool
@@ -136,12 +136,12 @@ def linearise(reference, plant_params, cparams, gains, variant, *, at_reference:
 
 def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e-9, vehicle=None,
                          environment=None):
-    """Floquet-type exponents from the simulated NED flow over ``horizon``, independent of :func:`linearise`.
+    """Floquet-type exponents from the simulated NED flow over ``horizon``, independent of ``linearise()``.
 
-    Phi(tau) (central differences of the sampled closed loop, :func:`auvtrack.simulation.simulate`,
+    Phi(tau) (central differences of the sampled closed loop, ``auvtrack.simulation.simulate()``,
     fins unlimited) is mapped back to the co-moving frame, M = Dg_tau^-1 Phi(tau), where Dg_tau
     rotates positions by omega tau about NED z.  If the co-moving reduction is right, the
-    eigenvalues of M are exp(lambda tau) with lambda the eigenvalues of :func:`linearise`; over a
+    eigenvalues of M are exp(lambda tau) with lambda the eigenvalues of ``linearise()``; over a
     full period 2 pi / omega (Dg = I) M is the monodromy matrix and these are the Floquet multipliers.
     Requires the reference to be the closed loop's own orbit (controller model = plant, consistent
     reference).  ``horizon`` is kept short so that strongly growing or decaying directions stay resolvable.
@@ -178,7 +178,7 @@ def perturbation_growth_rate(reference, controller, *, vehicle=None, environment
 
     Simulates from ref(0) + eps d (d: ``direction``, default the body-lateral position y) and fits
     log |x(t) - ref(t)| over the second half of ``duration``.  Compare with the largest real part
-    of :func:`linearise` (a cross-check usable also when a full-period monodromy would overflow).
+    of ``linearise()`` (a cross-check usable also when a full-period monodromy would overflow).
     """
     from ..simulation import simulate
     ref = reference.with_grid(dt=dt, duration=duration)

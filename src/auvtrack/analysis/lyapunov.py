@@ -21,7 +21,7 @@ __all__ = ["LyapunovCheck", "check_lyapunov_bound"]
 
 @dataclass(frozen=True)
 class LyapunovCheck:
-    """Result of :func:`check_lyapunov_bound` (all floats; JSON-ready via :meth:`as_dict`)."""
+    """Result of ``check_lyapunov_bound()`` (all floats; JSON-ready via ``as_dict()``)."""
 
     V3_initial: float
     V3_final: float

@@ -5,7 +5,7 @@ The paper's V3 (45) is not a Lyapunov function of the ``corrected`` law (the rev
 cross term of (48) no longer cancels in V3').  What can be offered instead is local:
 
 1. **Linear certificate (proven).**  Let A = dG/dz at the steady motion z* of the co-moving closed
-   loop (:func:`auvtrack.analysis.linearize.linearise`; for a straight line or a steady helix the
+   loop (``auvtrack.analysis.linearize.linearise()``; for a straight line or a steady helix the
    co-moving loop is autonomous and A's eigenvalues are exact Floquet exponents).  In scaled error
    coordinates s = D^-1 (z - z*), A_s = D^-1 A D, the Lyapunov equation
 
@@ -21,7 +21,7 @@ cross term of (48) no longer cancels in V3').  What can be offered instead is lo
 2. **Region estimate (sampled, not a proof).**  The nonlinear V' = 2 e^T P G(z* + e) is evaluated
    with the same right-hand side G as the linearisation (model (6) plant, the law, no fin
    saturation).  The level c_guard beyond which {V <= c} leaves the law's domain (surge and pitch
-   guards) is exact (:func:`guard_level`).  Below it, seeded points on the level set V = c
+   guards) is exact (``guard_level()``).  Below it, seeded points on the level set V = c
    (e = sqrt(c) L^-T w / |w|, P = L L^T) are sampled, V' is maximised locally over the level set from
    the worst samples, and c is lowered by bisection until the maximum is negative: c_dV.  The
    reported level is c = margin * min(c_guard, c_dV), and {V <= c} is re-sampled (boundary and
@@ -30,7 +30,7 @@ cross term of (48) no longer cancels in V3').  What can be offered instead is lo
    maximisation; a worse local maximum elsewhere could still be missed: this estimates the largest
    sublevel set, it does not certify it.
 
-Scaling (default :data:`ERROR_SCALE`): the Sec. IV initial-error magnitudes of every state that has
+Scaling (default ``ERROR_SCALE``): the Sec. IV initial-error magnitudes of every state that has
 one (u 0.1 m/s, v 0.01 m/s, w 1e-3 m/s, x, y 0.3 m, z 0.2 m, Euler angles 2 deg) and 2 deg/s for the
 body rates p, q, r (zero in Sec. IV).  The Sec. IV initial error is then s = (1, 1, 1, 0, 0, 0, 1, 1,
 0.67, 1, 1, 1).
@@ -92,7 +92,7 @@ class LocalLyapunov:
     A : (12, 12) array
         dG/dz at z*, physical coordinates.
     scale : (12,) array
-        D (:data:`ERROR_SCALE` by default); s = e / scale.
+        D (``ERROR_SCALE`` by default); s = e / scale.
     A_scaled, P_scaled, Q_scaled : (12, 12) arrays
         D^-1 A D, the solution of A_s^T P_s + P_s A_s = -Q_s, and Q_s (identity by default).
     P : (12, 12) array
@@ -131,19 +131,19 @@ class LocalLyapunov:
 
 
 def local_lyapunov(reference, plant_params, cparams, gains, variant, *, scale=None, Q=None) -> LocalLyapunov:
-    """Linearise about the steady motion (:func:`linearise`) and solve the scaled Lyapunov equation.
+    """Linearise about the steady motion (``linearise()``) and solve the scaled Lyapunov equation.
 
     Parameters
     ----------
     reference : ScrewReference
-        :func:`auvtrack.analysis.trim.steady_helix` or :func:`~auvtrack.analysis.trim.straight_line`.
+        ``auvtrack.analysis.trim.steady_helix()`` or ``straight_line()``.
     plant_params, cparams : (35,) array
-        Plant's and controller's :func:`~auvtrack.models.paper.pack_paper_params`.
+        Plant's and controller's ``pack_paper_params()``.
     gains : (16,) array
     variant : int
         Kernel code (0 ``printed``, 1 ``corrected``).
     scale : (12,) array, optional
-        Error scale D (default :data:`ERROR_SCALE`).
+        Error scale D (default ``ERROR_SCALE``).
     Q : (12, 12) array, optional
         Q_s in scaled coordinates (default the identity).
 
@@ -167,7 +167,7 @@ def local_lyapunov(reference, plant_params, cparams, gains, variant, *, scale=No
 def lyapunov_derivative(lf: LocalLyapunov, E, reference, plant_params, cparams, gains, variant) -> np.ndarray:
     """V'(e) = 2 e^T P G(z* + e) of the *nonlinear* co-moving closed loop, for each row of E (N, 12).
 
-    G is :func:`auvtrack.analysis.linearize.comoving_rhs` (model (6) plant, the law (13)-(15), no fin
+    G is ``auvtrack.analysis.linearize.comoving_rhs()`` (model (6) plant, the law (13)-(15), no fin
     saturation).  States the law refuses (surge guard, pitch guard) give nan.
     """
     E = np.atleast_2d(np.asarray(E, dtype=float))
@@ -315,7 +315,7 @@ def estimate_region(lf: LocalLyapunov, reference, plant_params, cparams, gains, 
                     margin: float = 0.9, n_set_samples: int = 600) -> RegionEstimate:
     """Sampled largest sublevel set of V on which V' < 0 for the nonlinear loop (see the module docstring).
 
-    1. c_guard (exact, :func:`guard_level`): beyond it the law is undefined.
+    1. c_guard (exact, ``guard_level()``): beyond it the law is undefined.
     2. ``n_boundary`` seeded points on V = c_guard; from the ``n_starts`` with the largest V', V' is
        maximised locally over the level set (L-BFGS-B); if the maximum is >= 0, the level is lowered by
        geometric bisection (``bisections`` steps, warm-started maximiser), giving c_dV; c_cross = min.
@@ -327,7 +327,7 @@ def estimate_region(lf: LocalLyapunov, reference, plant_params, cparams, gains, 
     ----------
     lf : LocalLyapunov (positive definite)
     reference, plant_params, cparams, gains, variant
-        As for :func:`local_lyapunov` (the same closed loop).
+        As for ``local_lyapunov()`` (the same closed loop).
     seed : int
         One ``numpy.random.default_rng(seed)`` stream for all samples.
     n_boundary, n_starts, maxiter, bisections, margin, n_set_samples
@@ -393,7 +393,7 @@ def comoving_errors(t, X, R) -> np.ndarray:
     """Errors x - x_R in the reference's co-moving frame, (N, 12).
 
     The NED position error is rotated back about NED z by the reference's turn angle
-    psi_R(t) - psi_R(t[0]) (the screw motion g_t of :mod:`auvtrack.analysis.linearize`); Euler-angle
+    psi_R(t) - psi_R(t[0]) (the screw motion g_t of ``auvtrack.analysis.linearize``); Euler-angle
     errors are wrapped to (-pi, pi]; velocities and rates are body-frame and unchanged.
     """
     X = np.asarray(X, dtype=float)[:, :12]
@@ -415,7 +415,7 @@ class RunLyapunov:
     Attributes
     ----------
     t, V : (N,) arrays
-        Time [s] and V(e(t) - offset), e the co-moving error (:func:`comoving_errors`); non-finite
+        Time [s] and V(e(t) - offset), e the co-moving error (``comoving_errors()``); non-finite
         samples (a run that stopped) are dropped.
     V_initial, V_final : float
     monotone_from_s : float
@@ -450,12 +450,12 @@ def lyapunov_along_run(lf: LocalLyapunov, t, X, R, *, c: float, offset=None, rto
     t : (N,) array [s]; X, R : (N, >=12) arrays
         Simulated state and reference (``STATE_LABELS`` order).
     c : float
-        Level of the estimated set (:attr:`RegionEstimate.c`).
+        Level of the estimated set (``RegionEstimate.c``).
     offset : (12,) array, optional
         Steady error subtracted from the co-moving error (default none: errors relative to the run's
         reference; V then tends to the floor left by the steady tracking offset).
     rtol, atol : float
-        Rise tolerance, see :attr:`RunLyapunov.monotone_from_s`.
+        Rise tolerance, see ``RunLyapunov.monotone_from_s``.
 
     Returns
     -------

@@ -31,7 +31,7 @@ def settling_time(t, y, *, band: float, target: float | None = 0.0) -> float:
     band : float (> 0)
         Half-width of the settling band, same unit as ``y``.
     target : float or None
-        Value to settle to; ``None`` uses :func:`steady_value`.
+        Value to settle to; ``None`` uses ``steady_value()``.
 
     Returns
     -------

@@ -1,6 +1,6 @@
 """Section IV of the paper as a computation: helix, initial errors, 10 % parameter errors, 300 s.
 
-:func:`run_section_iv` returns the time series (the ``timeseries.csv`` columns) and the summary
+``run_section_iv()`` returns the time series (the ``timeseries.csv`` columns) and the summary
 (``summary.json``) of one variant; files are written by ``auvtrack reproduce`` (presentation).
 """
 
@@ -46,7 +46,7 @@ def initial_error(signs: str = "+") -> np.ndarray:
 
 def section_iv_reference(mode: str = "paper", *, duration: float = 300.0, dt: float = 0.01, vehicle=None,
                          environment=None):
-    """The helix (56a-c) planned by :func:`auvtrack.planning.plan` (``mode`` "paper" or "consistent")."""
+    """The helix (56a-c) planned by ``auvtrack.planning.plan()`` (``mode`` "paper" or "consistent")."""
     from ..planning import builtin_scenario, plan
     if mode not in ("paper", "consistent"):
         raise ConfigError(f"reference must be 'paper' or 'consistent', got {mode!r}")
@@ -68,12 +68,12 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     plant : {"paper", "full"}
         Model (6) or the full NPS AUV II model (the controller is always designed on (6)).
     reference : Reference, optional
-        Default: :func:`section_iv_reference` with ``reference_mode``.
+        Default: ``section_iv_reference()`` with ``reference_mode``.
     duration, dt : float [s]
     parameter_error : ParameterError
         Controller's parameter errors; default +10 % on every hydrodynamic coefficient.
     error_signs : str
-        See :func:`initial_error`.
+        See ``initial_error()``.
     gains : BacksteppingGains, optional
         Default the paper's.
     fin_limit_deg : float, optional

@@ -4,14 +4,14 @@ A trim ("trimming trajectory") has constant body velocities nu and constant roll
 vehicle turns at a constant rate omega about the NED z axis and climbs/dives at a constant
 rate.  Model (6) is invariant under NED yaw rotation and translation, so along a trim the
 closed loop written in the reference's co-moving frame is time invariant (see
-:mod:`auvtrack.analysis.linearize`).  These references are used by the analysis and as a
-stand-in reference in tests; the planner (:mod:`auvtrack.planning`) is the production source.
+``auvtrack.analysis.linearize``).  These references are used by the analysis and as a
+stand-in reference in tests; the planner (``auvtrack.planning``) is the production source.
 
 Two helices of Sec. IV are offered:
 
-* :func:`steady_helix` -- dynamically consistent: (6b), (6c), (6d) hold at steady state, so
+* ``steady_helix()`` -- dynamically consistent: (6b), (6c), (6d) hold at steady state, so
   ``state_dot`` equals model (6) with the trim inputs (the ``consistent`` reference);
-* :func:`printed_helix` -- the printed values (56d)-(56l) with psi_R = pi/2 + psi0 + 0.02 t,
+* ``printed_helix()`` -- the printed values (56d)-(56l) with psi_R = pi/2 + psi0 + 0.02 t,
   where psi0 is computed (docs/errata.md section 3: the printed 0.02 t drops a constant).
 """
 

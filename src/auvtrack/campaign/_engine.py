@@ -1,6 +1,6 @@
 """The campaign engine: batches of runs on Dask (``dask.distributed``) or in a plain loop.
 
-* ``workers=N`` (N >= 1): a :class:`~dask.distributed.LocalCluster` of N single-threaded worker
+* ``workers=N`` (N >= 1): a ``LocalCluster`` of N single-threaded worker
   processes bound to 127.0.0.1 (no dashboard), each with ``NUMBA_NUM_THREADS=1`` so the batch
   kernel's ``prange`` runs serially inside a worker (no oversubscription); each worker loads
   the compiled kernels once before the first task.
@@ -8,7 +8,7 @@
 * ``workers=0``: no Dask, the same batches in this process (the "plain loop").
 
 Results do not depend on any of this: each run is a pure function of the spec and its index
-(:mod:`._sampling`), and a batch only groups independent runs.  The client writes one Parquet
+(``._sampling``), and a batch only groups independent runs.  The client writes one Parquet
 file per finished batch (atomically), so an interrupted campaign resumes where it stopped.
 """
 
@@ -84,8 +84,8 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
     out : path  the campaign directory (created; an existing one of the same spec is resumed)
     workers : int  Dask worker processes on this machine (0: plain loop in this process)
     scheduler : str, optional  address of an existing Dask scheduler (then ``workers`` is ignored)
-    batch_size : int, optional  runs per task (default :func:`default_batch_size`)
-    progress : callable, optional  called with a :class:`Progress` after every stored batch;
+    batch_size : int, optional  runs per task (default ``default_batch_size()``)
+    progress : callable, optional  called with a ``Progress`` after every stored batch;
         an exception it raises (e.g. KeyboardInterrupt) stops the campaign, keeping what is stored.
 
     Raises

@@ -164,7 +164,7 @@ def _simulate(spec, items, references, cs: ControllerSpec):
 def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any]]:
     """Simulate runs ``indices`` with every controller of the spec: one row per (run, controller).
 
-    The runs of one controller go through :func:`auvtrack.simulation.simulate_batch` together; if
+    The runs of one controller go through ``auvtrack.simulation.simulate_batch()`` together; if
     the batch raises, each run is retried alone and a run that still raises is recorded with
     status ``"error"`` and the exception's message, so one bad run never stops a campaign.
     """

@@ -1,7 +1,7 @@
-"""Campaign specification: the strict TOML format (``docs/campaigns.md``) -> frozen :class:`CampaignSpec`.
+"""Campaign specification: the strict TOML format (``docs/campaigns.md``) -> frozen ``CampaignSpec``.
 
-Every problem is a :class:`~auvtrack.errors.ConfigError` naming the file, the table and the key.
-The spec hash (:meth:`CampaignSpec.hash`) is the SHA-256 of a canonical JSON form of every
+Every problem is a ``ConfigError`` naming the file, the table and the key.
+The spec hash (``CampaignSpec.hash()``) is the SHA-256 of a canonical JSON form of every
 resolved value (defaults included, overrides applied) plus the contents of every file the spec
 refers to (scenario, gains); it guards resuming a campaign in the same directory.
 """
@@ -58,7 +58,7 @@ class Distribution:
         return max(self.values)
 
     def draw(self, rng) -> float:
-        """One value from ``rng`` (a :class:`numpy.random.Generator`); always consumes one draw."""
+        """One value from ``rng`` (a ``numpy.random.Generator``); always consumes one draw."""
         x = rng.random()
         if self.kind == "fixed":
             return self.values[0]
@@ -224,7 +224,7 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
 
 
 def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, source_text: str = "") -> CampaignSpec:
-    """Build a :class:`CampaignSpec` from parsed TOML (strict: unknown keys rejected with the allowed list)."""
+    """Build a ``CampaignSpec`` from parsed TOML (strict: unknown keys rejected with the allowed list)."""
     base_dir = base_dir or Path.cwd()
     digests: dict[str, str] = {}
     top = TableReader(data, where)

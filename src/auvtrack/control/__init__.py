@@ -1,8 +1,10 @@
-"""Controllers: the backstepping tracking law of Sec. III, its gains and parameter set."""
+"""Controllers: the backstepping tracking law of Sec. III (its gains and parameter set) and the PID/LOS baseline."""
 
 from .backstepping import VARIANTS, BacksteppingController, backstepping_law, variant_code
 from .gains import BacksteppingGains, load_gains, pack_gains
 from .perturb import ParameterError, perturb_vehicle
+from .pid_los import PidLosController, PidLosGains, load_pid_los_gains
 
 __all__ = ["VARIANTS", "BacksteppingController", "backstepping_law", "variant_code",
-           "BacksteppingGains", "load_gains", "pack_gains", "ParameterError", "perturb_vehicle"]
+           "BacksteppingGains", "load_gains", "pack_gains", "ParameterError", "perturb_vehicle",
+           "PidLosController", "PidLosGains", "load_pid_los_gains"]

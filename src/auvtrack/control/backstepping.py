@@ -1,16 +1,16 @@
 """Backstepping trajectory-tracking law of Repoulias & Papadopoulos, Sec. III (numpy twin + object).
 
 This module is the pure-numpy twin of the numba kernel
-:func:`auvtrack.simulation._kernels.backstepping.backstepping_control` (tests: agreement to
+``auvtrack.simulation._kernels.backstepping.backstepping_control()`` (tests: agreement to
 1e-12), written in the paper's matrix form (J1, J2 of (3), (5)) rather than scalar by scalar,
-and the frozen :class:`BacksteppingController` that binds the controller's own parameter set
-(see :mod:`auvtrack.control.perturb`) and gains (:mod:`auvtrack.control.gains`).
+and the frozen ``BacksteppingController`` that binds the controller's own parameter set
+(see ``auvtrack.control.perturb``) and gains (``auvtrack.control.gains``).
 
 Equations: inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23),
 (32)-(35), Lyapunov function (45).  Printed typos corrected as listed in ``docs/errata.md`` section 0
 (added-mass dots; (14) M_uv -> M_uw and fin moment r3 u^2 (M_ds - 2 M_db) delta_s with
 delta_b = -delta_s; (15) N_qp -> N_pq).  The alpha-dots are exact (complex step along the
-controller's own model, see :func:`alpha_dots`).
+controller's own model, see ``alpha_dots()``).
 
 Variants: ``"printed"`` (0) is the law as printed; ``"corrected"`` (1) reverses the sign of
 the z_v cross term of the yaw law (48) (``+ a_v u z_v``); see ``docs/controller.md`` for the
@@ -104,7 +104,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     cparams : (N_PAPER_PARAMS,) array
         The controller's own model parameters.
     gains : (N_GAINS,) array
-        :func:`~auvtrack.control.gains.pack_gains` layout.
+        ``pack_gains()`` layout.
     variant : int
         Accepted for symmetry; the virtual controls do not depend on the variant.
 
@@ -176,11 +176,11 @@ def alpha_dots(x, ref, ref_dot, cparams, gains, variant=0, *, u_dot=0.0, step=_H
     """Exact time derivatives of the virtual controls along the controller's model (complex step).
 
     ``d alpha / dt = Im alpha(x + i h x_dot, ref + i h ref_dot) / h``, h = 1e-30, with x_dot from
-    :func:`controller_model_rates` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
+    ``controller_model_rates()`` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
 
     Returns
     -------
-    dict with the same keys as :func:`virtual_controls` (scalars and arrays), each the time derivative.
+    dict with the same keys as ``virtual_controls()`` (scalars and arrays), each the time derivative.
     """
     xd = controller_model_rates(x, cparams)
     xd[0] = u_dot
@@ -191,7 +191,7 @@ def alpha_dots(x, ref, ref_dot, cparams, gains, variant=0, *, u_dot=0.0, step=_H
 
 
 def lyapunov_v3(vc: dict) -> float:
-    """V3 of eq. (45) from the dict of :func:`virtual_controls`."""
+    """V3 of eq. (45) from the dict of ``virtual_controls()``."""
     return float(0.5 * (np.sum(np.real(vc["eta1e"]) ** 2) + np.sum(np.real(vc["eta2e"]) ** 2)
                         + sum(float(np.real(vc[k])) ** 2 for k in ("z_p", "z_u", "z_v", "z_w", "z_q", "z_r"))))
 

@@ -1,7 +1,7 @@
 """Backstepping gains (Sec. III-IV) as a frozen dataclass, its TOML loader and the flat packer.
 
 The packed layout (index constants ``G_*``) is what the numba kernel
-:func:`auvtrack.simulation._kernels.backstepping.backstepping_control` reads.
+``auvtrack.simulation._kernels.backstepping.backstepping_control()`` reads.
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ class BacksteppingGains:
 
 
 def pack_gains(gains: BacksteppingGains) -> np.ndarray:
-    """Flat read-only float64 vector in the :data:`GAIN_LABELS` layout (for the numba kernel)."""
+    """Flat read-only float64 vector in the ``GAIN_LABELS`` layout (for the numba kernel)."""
     g = np.array([
         gains.k, gains.k1, gains.k2, gains.k3, gains.c_zu1, gains.c_zu3, gains.c_zq1, gains.c_zq3,
         gains.c_zr1, gains.c_zr3, gains.c_p, gains.c_q, gains.c_r, gains.min_surge_m_s,
@@ -123,7 +123,7 @@ def pack_gains(gains: BacksteppingGains) -> np.ndarray:
 def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     """Read a gains TOML file (default: the paper's, ``control/data/paper_gains.toml``).
 
-    Tables ``[gains]`` (every gain of :class:`BacksteppingGains`, ``source``) and ``[limits]``
+    Tables ``[gains]`` (every gain of ``BacksteppingGains``, ``source``) and ``[limits]``
     (``min_surge_m_s``, ``pitch_margin_deg``, ``fin_limit_deg``, ``source``) and the optional ``[law]``
     table (``wrap_angles``, default false: the law as printed).  Unknown keys are rejected.
     """

@@ -5,9 +5,9 @@ This is the kind of autopilot used by MSS (``remus100.m``) and PythonVehicleSimu
 (``depthHeadingAutopilot``), designed after T. I. Fossen, *Handbook of Marine Craft Hydrodynamics
 and Motion Control*, 2nd ed., Wiley 2021 (LOS guidance; PID pole placement
 Kp = m w_n^2 - k, Kd = 2 zeta w_n m - d, Ki = (w_n/10) Kp).  Nothing is copied from those
-projects; the equations are in :mod:`auvtrack.simulation._kernels.pid_los`, and this module is
-their pure-numpy twin (:func:`pid_los_law`, tests: 1e-12) plus the frozen
-:class:`PidLosController` whose gains come from ``control/data/pid_los_gains.toml``.
+projects; the equations are in ``auvtrack.simulation._kernels.pid_los``, and this module is
+their pure-numpy twin (``pid_los_law()``, tests: 1e-12) plus the frozen
+``PidLosController`` whose gains come from ``control/data/pid_los_gains.toml``.
 
 Why this baseline: it is what practitioners fly on torpedo AUVs, it uses the same reference
 (position, attitude, speed and their rates) as the backstepping law, and it needs only the
@@ -154,7 +154,7 @@ def pid_los_law(x, ref, ref_dot, cparams, gains, cstate, dt):
     ----------
     x, ref, ref_dot : (12,) array
     cparams : (N_PAPER_PARAMS,) array  the controller's own model
-    gains : (N_PID_GAINS,) array       :func:`pack_pid_los_gains` layout
+    gains : (N_PID_GAINS,) array       ``pack_pid_los_gains()`` layout
     cstate : (5,) array                integrator states (not modified)
     dt : float [s]
 
@@ -248,7 +248,7 @@ class PidLosController:
     def control(self, t, x, ref, ref_dot, state, *, dt: float, backend: str = "numba"):
         """Unsaturated command and the next controller state: ``(tau (4,), new_state (5,))``.
 
-        ``state`` is not modified.  ``backend="numpy"`` uses :func:`pid_los_law`.
+        ``state`` is not modified.  ``backend="numpy"`` uses ``pid_los_law()``.
         """
         x = np.ascontiguousarray(x, dtype=np.float64)
         ref = np.ascontiguousarray(ref, dtype=np.float64)

@@ -61,7 +61,7 @@ def J1(eta2) -> np.ndarray:
 
 
 def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> None:
-    """Raise :class:`ControlError` when |theta| is within ``margin_rad`` of 90 deg (J2 singular)."""
+    """Raise ``ControlError`` when |theta| is within ``margin_rad`` of 90 deg (J2 singular)."""
     if not math.isfinite(theta) or math.pi / 2 - abs(theta) < margin_rad:
         raise ControlError(
             f"pitch theta = {math.degrees(theta):.3f} deg is within {math.degrees(margin_rad):.3g} deg of +/-90 deg, "
@@ -71,7 +71,7 @@ def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> N
 def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
     """Euler-angle rate matrix J2(eta2), eq. (5): eta2_dot = J2 nu2 (eq. (4)).
 
-    Raises :class:`ControlError` near theta = +/-90 deg (see :func:`check_pitch`).
+    Raises ``ControlError`` near theta = +/-90 deg (see ``check_pitch()``).
     """
     phi, theta, _ = eta2
     check_pitch(theta, margin_rad)
@@ -138,7 +138,7 @@ def euler_from_quaternion(q) -> np.ndarray:
 
 
 def normalize_quaternion(q) -> np.ndarray:
-    """Return q / |q|; raise :class:`ValueError` for a zero or non-finite quaternion."""
+    """Return q / |q|; raise ``ValueError`` for a zero or non-finite quaternion."""
     q = np.asarray(q, dtype=float)
     n = float(np.linalg.norm(q))
     if not math.isfinite(n) or n < 1e-12:

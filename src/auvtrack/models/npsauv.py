@@ -7,13 +7,13 @@ and first-order actuator dynamics.  It reproduces ``npsauv.m`` of the MSS toolbo
 ``CRAFT/AUV/models/npsauv.m``) to rounding: see ``tests/reference/test_mss_npsauv.py``
 (100 reference evaluations, relative error <= 1e-9).
 
-State (:data:`FULL_STATE_LABELS`, MSS order, 17 entries)::
+State (``FULL_STATE_LABELS``, MSS order, 17 entries)::
 
     x = [u, v, w, p, q, r, x, y, z, phi, theta, psi,       (same as models.paper.STATE_LABELS)
          delta_r, delta_s, delta_bp, delta_bs, n_rpm]      (actuator states)
 
 in [m/s, rad/s, m (NED, z down), rad (zyx Euler), rad (fins), rpm (shaft)].
-Input (:data:`FULL_INPUT_LABELS`): the commands of the five actuators [rad, rpm].
+Input (``FULL_INPUT_LABELS``): the commands of the five actuators [rad, rpm].
 
 Model (equation numbers refer to the list below; r_i = (rho/2) L^i, m' = mass / r3)
 
@@ -48,9 +48,9 @@ uses ``(w_r + x q)`` where the moment of the strip heave forces needs ``-(w_r - 
 three signs (Newton-Euler rigid body, consistent strip moment).
 
 Propeller domain: when Ct < -1, i.e. prop = 0.012 n / u_r < -sqrt(2 / (0.008 L^2)) = -2.98
-(reverse thrust, n and u_r of opposite signs), ``eps`` is complex in ``npsauv.m``; here :func:`npsauv_rhs` raises
-:class:`~auvtrack.errors.ControlError` and the numba twin returns status
-:data:`STATUS_PROPELLER_DOMAIN` with NaN derivatives.  Never a silent NaN.
+(reverse thrust, n and u_r of opposite signs), ``eps`` is complex in ``npsauv.m``; here ``npsauv_rhs()`` raises
+``ControlError`` and the numba twin returns status
+``STATUS_PROPELLER_DOMAIN`` with NaN derivatives.  Never a silent NaN.
 """
 
 from __future__ import annotations
@@ -188,7 +188,7 @@ def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray
 
 def pack_npsauv_params(vehicle: Vehicle | None = None, environment: Environment | None = None,
                        *, variant: str = "mss") -> np.ndarray:
-    """Flat, read-only float64 parameter vector of the full model (see :data:`FULL_PARAM_LABELS`).
+    """Flat, read-only float64 parameter vector of the full model (see ``FULL_PARAM_LABELS``).
 
     Parameters
     ----------
@@ -273,11 +273,11 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
     t : float [s]
         Time (unused: the model is time invariant).
     x : (17,) array
-        :data:`FULL_STATE_LABELS` [m/s, rad/s, m, rad, rad (fins), rpm].
+        ``FULL_STATE_LABELS`` [m/s, rad/s, m, rad, rad (fins), rpm].
     ui : (5,) array
-        :data:`FULL_INPUT_LABELS`: fin commands [rad] and shaft speed command [rpm].
+        ``FULL_INPUT_LABELS``: fin commands [rad] and shaft speed command [rpm].
     params : (N_FULL_PARAMS,) array
-        From :func:`pack_npsauv_params`.
+        From ``pack_npsauv_params()``.
 
     Returns
     -------
@@ -468,7 +468,7 @@ def shaft_speed_from_thrust(T, u, params) -> float:
     u : float [m/s]
         Surge speed relative to the water, > 0.
     params : (N_FULL_PARAMS,) array
-        From :func:`pack_npsauv_params`.
+        From ``pack_npsauv_params()``.
 
     Returns
     -------
@@ -498,7 +498,7 @@ def paper_inputs_to_full_commands(T, delta_r, delta_s, delta_b, u, params) -> np
 
     ``[delta_r, delta_s, delta_b, delta_b, n]``: both bow planes get delta_b (the full model's
     per-plane Mdb then gives the paper's 2 Mdb delta_b of (6e)), n from
-    :func:`shaft_speed_from_thrust`.  Fin commands are passed through unclipped (the plant
+    ``shaft_speed_from_thrust()``.  Fin commands are passed through unclipped (the plant
     saturates its actuator state, as npsauv.m).
 
     Parameters
@@ -511,7 +511,7 @@ def paper_inputs_to_full_commands(T, delta_r, delta_s, delta_b, u, params) -> np
 
     Returns
     -------
-    (5,) ndarray : :data:`FULL_INPUT_LABELS` [rad, rad, rad, rad, rpm].
+    (5,) ndarray : ``FULL_INPUT_LABELS`` [rad, rad, rad, rad, rpm].
     """
     n_rpm = shaft_speed_from_thrust(T, u, params)
     return np.array([float(delta_r), float(delta_s), float(delta_b), float(delta_b), n_rpm])
@@ -537,7 +537,7 @@ class NpsAuvModel:
         object.__setattr__(self, "params", pack_npsauv_params(self.vehicle, self.environment, variant=self.variant))
 
     def dynamics(self, t, x, u) -> np.ndarray:
-        """x_dot (17,) of the full model; checks shapes and finiteness, see :func:`npsauv_rhs`."""
+        """x_dot (17,) of the full model; checks shapes and finiteness, see ``npsauv_rhs()``."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         if x.shape != (N_FULL_STATES,) or u.shape != (N_FULL_INPUTS,):

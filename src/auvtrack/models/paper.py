@@ -1,7 +1,7 @@
 """The paper's simplified NPS AUV II model, eq. (6) (Repoulias & Papadopoulos, Sec. II.B).
 
-State ``x = [u, v, w, p, q, r, x, y, z, phi, theta, psi]`` (:data:`STATE_LABELS`),
-input ``tau = [T, delta_r, delta_s, delta_b]`` (:data:`INPUT_LABELS`): net propulsion
+State ``x = [u, v, w, p, q, r, x, y, z, phi, theta, psi]`` (``STATE_LABELS``),
+input ``tau = [T, delta_r, delta_s, delta_b]`` (``INPUT_LABELS``): net propulsion
 force [N], rudder, stern plane and bow-plane angles [rad].  The paper ties
 delta_b = -delta_s; the model keeps the bow input separate (the controller ties it).
 
@@ -70,7 +70,7 @@ N_PAPER_PARAMS = len(PAPER_PARAM_LABELS)
 
 
 def pack_paper_params(vehicle: Vehicle, environment: Environment) -> np.ndarray:
-    """Flat float64 vector of the dimensional coefficients of (6), see :data:`PAPER_PARAM_LABELS`.
+    """Flat float64 vector of the dimensional coefficients of (6), see ``PAPER_PARAM_LABELS``.
 
     r_i = (rho / 2) L^i, eq. (7).  ``zB_B`` is z_CB * B, the restoring-moment factor of (6d), (6e).
     """
@@ -110,7 +110,7 @@ def paper_rhs(t, x, tau, params) -> np.ndarray:
     tau : (4,) array
         ``[T, delta_r, delta_s, delta_b]`` [N, rad, rad, rad].
     params : (N_PAPER_PARAMS,) array
-        From :func:`pack_paper_params`.
+        From ``pack_paper_params()``.
 
     Returns
     -------
@@ -174,7 +174,7 @@ class PaperModel:
         object.__setattr__(self, "params", pack_paper_params(self.vehicle, self.environment))
 
     def dynamics(self, t, x, u) -> np.ndarray:
-        """x_dot of model (6).  Checks shapes and finiteness; see :func:`paper_rhs`."""
+        """x_dot of model (6).  Checks shapes and finiteness; see ``paper_rhs()``."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         if x.shape != (N_STATES,) or u.shape != (N_INPUTS,):

@@ -1,4 +1,4 @@
-"""Trajectory planning: curves, timing laws and the planner -> :class:`Reference` (Sec. III.A).
+"""Trajectory planning: curves, timing laws and the planner -> ``Reference`` (Sec. III.A).
 
 See ``docs/planning.md`` for the theory, the (56) comparison and the scenario file format.
 """

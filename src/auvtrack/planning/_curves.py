@@ -2,14 +2,14 @@
 
 Two kinds of objects:
 
-* a *trajectory* (:class:`Curve` protocol) has a native timing:
+* a *trajectory* (``Curve`` protocol) has a native timing:
   ``derivatives(t) -> (4, N, 3)`` = position, velocity, acceleration, jerk
-  [m, m/s, m/s^2, m/s^3] in NED (z down).  :class:`Helix` (56a-c) and
-  :class:`Sinusoid` are trajectories; so is a :class:`TimedPath`.
-* a *path* (:class:`Path` protocol) is parametrised by arc length s:
+  [m, m/s, m/s^2, m/s^3] in NED (z down).  ``Helix`` (56a-c) and
+  ``Sinusoid`` are trajectories; so is a ``TimedPath``.
+* a *path* (``Path`` protocol) is parametrised by arc length s:
   ``path_derivatives(s) -> (4, N, 3)`` with |dP/ds| = 1, and ``length_m``
-  (``math.inf`` for unbounded paths).  :class:`StraightLine` and
-  :class:`WaypointSpline` are paths; a timing law turns them into trajectories.
+  (``math.inf`` for unbounded paths).  ``StraightLine`` and
+  ``WaypointSpline`` are paths; a timing law turns them into trajectories.
 
 Users may pass their own object with a ``derivatives(t)`` method of that shape.
 """
@@ -338,7 +338,7 @@ class WaypointSpline:
 
 @dataclass(frozen=True, slots=True)
 class TimedPath:
-    """A path traversed with a timing law: c(t) = P(s(t)) (a :class:`Curve`).
+    """A path traversed with a timing law: c(t) = P(s(t)) (a ``Curve``).
 
     c' = P_s s', c'' = P_ss s'^2 + P_s s'', c''' = P_sss s'^3 + 3 P_ss s' s'' + P_s s'''.
 

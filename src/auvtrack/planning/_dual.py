@@ -1,7 +1,7 @@
 """Forward-mode dual numbers ``a + b eps`` (eps^2 = 0), vectorised over numpy arrays.
 
 The planner writes every algebraic relation of the reference once, generically, and
-evaluates it either on plain arrays (values) or on :class:`Dual` numbers whose
+evaluates it either on plain arrays (values) or on ``Dual`` numbers whose
 ``d`` part carries the exact time derivative.  This gives q_dot, r_dot, u_dot, ...
 of the reference exactly (to rounding), without hand-differentiated formulas and
 without finite differences.  Only the operations the planner needs are provided.
@@ -70,12 +70,12 @@ class Dual:
 
 
 def value(x):
-    """The value part of ``x`` (``x`` itself if it is not a :class:`Dual`)."""
+    """The value part of ``x`` (``x`` itself if it is not a ``Dual``)."""
     return x.v if isinstance(x, Dual) else x
 
 
 def deriv(x):
-    """The derivative part of ``x`` (zero if it is not a :class:`Dual`)."""
+    """The derivative part of ``x`` (zero if it is not a ``Dual``)."""
     return x.d if isinstance(x, Dual) else np.zeros_like(np.asarray(x, dtype=float))
 
 

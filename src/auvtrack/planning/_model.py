@@ -1,9 +1,9 @@
 """Model (6) and kinematics (2)-(5) written generically over arrays and dual numbers.
 
-These are the planner's own twins of :func:`auvtrack.models.paper.paper_rhs`
+These are the planner's own twins of ``auvtrack.models.paper.paper_rhs()``
 (same equations, same corrections of the printed text, same constant-current
 convention), vectorised over time samples and usable with
-:class:`~auvtrack.planning._dual.Dual` so that time derivatives come out exactly.
+``Dual`` so that time derivatives come out exactly.
 The plan's residual report re-checks every sample against ``paper_rhs`` itself.
 
 Tuples of components are used for vectors (``(u, v, w)``) and row tuples for
@@ -58,7 +58,7 @@ def model_rates(P, nu, om, R):
     Parameters
     ----------
     P : (N_PAPER_PARAMS,) array
-        :func:`auvtrack.models.paper.pack_paper_params`.
+        ``auvtrack.models.paper.pack_paper_params()``.
     nu : tuple (u, v, w) [m/s]
     om : tuple (p, q, r) [rad/s]
     R : rows of J1(eta2)

@@ -48,7 +48,7 @@ __all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS"]
 
 MODES = ("paper", "consistent")
 RESIDUAL_EQUATIONS = ("2", "4", "6a", "6b", "6c", "6d", "6e", "6f")
-"""Keys of :attr:`PlanReport.residuals` (equation numbers of the paper)."""
+"""Keys of ``PlanReport.residuals`` (equation numbers of the paper)."""
 
 _ODE_RTOL = 1e-12
 _ODE_ATOL = 1e-13
@@ -236,7 +236,7 @@ class PlanReport:
         How the initial state (and hence the transient) was chosen.
     residuals : mapping str -> float
         Max over the samples of |state_dot - f(state, feedforward)| for each equation
-        of :data:`RESIDUAL_EQUATIONS`, f from :func:`auvtrack.models.paper.paper_rhs`:
+        of ``RESIDUAL_EQUATIONS``, f from ``auvtrack.models.paper.paper_rhs()``:
         (2) [m/s], (4) [rad/s], (6a)-(6c) [m/s^2], (6d)-(6f) [rad/s^2].
     state_dot_fd_error : float
         Max |state_dot - central difference of at(t)| (5-point, h = 1e-3 s) over interior samples:
@@ -351,7 +351,7 @@ class Reference:
         return s[0], sd[0], ff[0]
 
     def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vectorised :meth:`at`: times (M,) -> state (M, 12), state_dot (M, 12), feedforward (M, 4)."""
+        """Vectorised ``at()``: times (M,) -> state (M, 12), state_dot (M, 12), feedforward (M, 4)."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         self._check_times(tt)
         return self._evaluate(np.clip(tt, self.t[0], self.t[-1]))

@@ -2,7 +2,7 @@
 
 The format is documented in ``docs/planning.md`` ("Scenario file reference"); one
 example per curve kind is in ``examples/``.  Unknown keys are errors that name the
-key and the allowed ones (:class:`~auvtrack.vehicles._toml.TableReader`).
+key and the allowed ones (``TableReader``).
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ class Scenario:
     source: str = ""
 
     def plan(self, *, mode: str | None = None, duration: float | None = None, dt: float | None = None) -> Reference:
-        """Run :func:`auvtrack.planning.plan` with this scenario, optionally overriding mode, duration, dt."""
+        """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt."""
         return plan(self.curve, mode=self.mode if mode is None else mode,
                     duration=self.duration_s if duration is None else duration,
                     dt=self.dt_s if dt is None else dt,
@@ -139,7 +139,7 @@ def _timing(t: TableReader):
 
 
 def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None) -> Scenario:
-    """Build a :class:`Scenario` from parsed TOML (strict; see ``docs/planning.md``).
+    """Build a ``Scenario`` from parsed TOML (strict; see ``docs/planning.md``).
 
     ``base_dir`` resolves a relative vehicle file path (``vehicle = "my_auv.toml"``).
     """

@@ -1,4 +1,4 @@
-"""Atomic file writing for the presentation layer (re-exported from :mod:`auvtrack._io`)."""
+"""Atomic file writing for the presentation layer (re-exported from ``auvtrack._io``)."""
 
 from .._io import atomic_write, atomic_write_bytes, atomic_write_text
 

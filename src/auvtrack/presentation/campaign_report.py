@@ -6,7 +6,7 @@ A campaign directory (``auvtrack campaign SPEC --out DIR``, see ``docs/campaigns
     DIR/results/batch-*.parquet    one row per (run, controller)
     DIR/summary.json               success rates, distributions, worst runs (written at the end)
 
-:func:`write_campaign_report` turns it into ``DIR/report.html``: the controllers side by side
+``write_campaign_report()`` turns it into ``DIR/report.html``: the controllers side by side
 (success rates and status counts, from ``summary.json``), box plots of the final and peak
 position and attitude errors and of the settle times per controller, the success rate against
 the size of the controller's parameter error, error envelopes over time (median and central
@@ -287,7 +287,7 @@ def envelope(traces):
     Returns
     -------
     low, median, high : (n_samples,) arrays
-        The :data:`ENVELOPE_PERCENTILES` over the runs still flying (NaN where none is).
+        The ``ENVELOPE_PERCENTILES`` over the runs still flying (NaN where none is).
     flying : (n_samples,) int array
         Number of runs with a finite value.
     """
@@ -462,7 +462,7 @@ def render_campaign_report(manifest: dict, summary: dict, results, *, campaign_d
     Parameters
     ----------
     manifest, summary, results
-        As returned by :func:`load_campaign`.
+        As returned by ``load_campaign()``.
     campaign_dir : str or Path
         The directory (shown in the ``rerun`` commands).
     title : str, optional

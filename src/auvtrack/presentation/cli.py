@@ -1,4 +1,4 @@
-"""The ``auvtrack`` command line (click).  One module per subcommand in :mod:`.commands`.
+"""The ``auvtrack`` command line (click).  One module per subcommand in ``.commands``.
 
 Exit codes: 0 ok; 1 a run failed or diverged; 2 bad input (one line on stderr,
 ``auvtrack: error: <message>``, no traceback, no partial output file).

@@ -8,7 +8,7 @@ A run directory holds one sub-directory per controller/plant variant::
       VARIANT/summary.json       # status, metrics, claims, settings and provenance
 
 A directory that itself holds ``timeseries.csv`` and ``summary.json`` is read as
-a single variant.  :func:`write_report` turns this into ``DIR/report.html``:
+a single variant.  ``write_report()`` turns this into ``DIR/report.html``:
 a rotatable 3-D view of the reference and actual paths with body-axis glyphs,
 synchronised time plots (shared time axis) of the tracking errors, inputs with
 their saturation limits and the Lyapunov function V3 (log scale), the claims of
@@ -541,7 +541,7 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
     Parameters
     ----------
     runs : sequence of VariantRun
-        As returned by :func:`load_run`.
+        As returned by ``load_run()``.
     title : str
     claims_md : str, optional
         Text of ``claims.md``, shown verbatim.

@@ -56,7 +56,7 @@ class BatchResult:
         return len(self.status)
 
     def run(self, i: int) -> SimulationResult:
-        """Run ``i`` as a :class:`SimulationResult` (stored rows only)."""
+        """Run ``i`` as a ``SimulationResult`` (stored rows only)."""
         keep = np.isfinite(self.x[i, :, 0])
         n = int(keep.sum())
         return SimulationResult(status=self.status[i], message=self.message[i], t=self.t[:n], x=self.x[i, :n],

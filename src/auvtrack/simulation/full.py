@@ -1,12 +1,12 @@
 """Simulation of the full NPS AUV II plant (MSS npsauv.m, 17 states), open or closed loop.
 
 Option (not a default) of the closed loop: a *propeller-aware* shaft command, ``prop_floor`` of
-:func:`simulate_full`.  The shaft command n is raised to at least ``prop_floor * u / 0.012`` rad/s,
+``simulate_full()``.  The shaft command n is raised to at least ``prop_floor * u / 0.012`` rad/s,
 i.e. the advance ratio prop = 0.012 n / u stays >= prop_floor.
 
 * ``prop_floor = None`` or ``-inf``: no floor (``reproduce --plant full``).
 * ``prop_floor = 0``: no reverse thrust.
-* ``prop_floor = -PROP_DOMAIN_LIMIT * margin`` with 0 < margin < 1 (:func:`domain_prop_floor`):
+* ``prop_floor = -PROP_DOMAIN_LIMIT * margin`` with 0 < margin < 1 (``domain_prop_floor()``):
   reverse thrust allowed while Ct = 0.008 L^2 |prop| prop / 2 >= -margin^2 > -1, inside the domain of
   the npsauv.m propeller model (it is undefined for Ct < -1, ``models.npsauv``).  The floor is set
   from u at the sample; u falls during the step, so the margin must leave room (0.9 is used).
@@ -79,16 +79,16 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
                   fin_limit_rad=None, fin_rate_limit_rad_s=None, pitch_margin_rad, min_surge_m_s,
                   divergence_m, backend="numba", raise_on_failure=True, plant_variant: str = "mss",
                   prop_floor: float | None = None):
-    """Full-plant counterpart of :func:`auvtrack.simulation.simulate` (same options).
+    """Full-plant counterpart of ``auvtrack.simulation.simulate()`` (same options).
 
-    ``initial_state`` is (17,) or (12,) (then :func:`full_initial_state`); open-loop ``inputs`` are
+    ``initial_state`` is (17,) or (12,) (then ``full_initial_state()``); open-loop ``inputs`` are
     the five actuator commands (5,), (n_steps, 5) or callable.  ``u`` of the result holds the
-    *applied* [T, delta_r, delta_s, delta_b] (:func:`applied_paper_inputs`); ``u_cmd`` the
+    *applied* [T, delta_r, delta_s, delta_b] (``applied_paper_inputs()``); ``u_cmd`` the
     controller's unsaturated command.
 
     prop_floor : float <= 0 or -inf, optional
         Closed loop only: the shaft command is raised to at least ``prop_floor * u / 0.012`` rad/s
-        (module docstring; :func:`domain_prop_floor` keeps reverse thrust in the propeller model's
+        (module docstring; ``domain_prop_floor()`` keeps reverse thrust in the propeller model's
         domain).  ``None`` (default): no floor, as ``-inf``; a value given is recorded in the
         metadata with the shaft limit.
 
@@ -207,7 +207,7 @@ def simulate_full_limited(initial_state, *, duration, dt=0.01, vehicle: Vehicle 
                           plant_variant: str = "mss", pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
                           min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
                           divergence_m: float = DEFAULT_DIVERGENCE_M, backend: str = "numba") -> SimulationResult:
-    """Closed-loop run of the full plant with the shaft floor ``prop_floor``: :func:`simulate_full`
+    """Closed-loop run of the full plant with the shaft floor ``prop_floor``: ``simulate_full()``
     with a (12,) initial state, the run-status limits at the defaults of ``simulate``, the vehicle's
     fin rate limit, and ``raise_on_failure=False`` (the status says how the run ended).
 

@@ -143,6 +143,6 @@ class SimulationResult:
         return pd.DataFrame(cols)
 
     def plot(self, **options):
-        """Plot the run (hands off to :mod:`auvtrack.presentation`, imported lazily)."""
+        """Plot the run (hands off to ``auvtrack.presentation``, imported lazily)."""
         from ..presentation.figures import plot_result
         return plot_result(self, **options)

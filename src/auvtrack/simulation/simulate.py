@@ -1,7 +1,7 @@
 """The simulator: fixed-step RK4 with zero-order-hold inputs (the controller is sampled once per
 step), fin saturation and rate limit, run statuses, numba or numpy backend, and batches.
 
-An adaptive scipy integrator (:func:`integrate_adaptive`) is provided for cross-checks.
+An adaptive scipy integrator (``integrate_adaptive()``) is provided for cross-checks.
 """
 
 from __future__ import annotations
@@ -148,15 +148,15 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         Horizon (a whole number of steps) and step; the controller is sampled once per step.
     plant : {"paper", "full"}
         Model (6), or the full NPS AUV II (MSS npsauv.m, 17 states; see
-        :func:`auvtrack.simulation.full.simulate_full` for its state and inputs).
+        ``auvtrack.simulation.full.simulate_full()`` for its state and inputs).
     vehicle, environment
         Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
     controller
-        A controller such as :class:`auvtrack.control.BacksteppingController` (``cparams``,
+        A controller such as ``auvtrack.control.BacksteppingController`` (``cparams``,
         ``gains_packed``, ``variant_id`` for the kernels; numpy twin
         ``control(t, x, ref, ref_dot, backend="numpy") -> (tau_cmd (4,), V3)``).
     reference
-        A :class:`auvtrack.planning.Reference` (anything with ``t``, ``state``, ``state_dot``, ``at``).
+        A ``auvtrack.planning.Reference`` (anything with ``t``, ``state``, ``state_dot``, ``at``).
     inputs
         Open loop: (4,) constant ``[T, delta_r, delta_s, delta_b]``, (n_steps, 4), or callable t -> (4,).
     fin_limit_rad, fin_rate_limit_rad_s
@@ -166,7 +166,7 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     backend : {"numba", "numpy"}
         Compiled kernels or their pure-numpy twins (identical to ~1e-12).
     raise_on_failure : bool
-        Raise :class:`SimulationError` (carrying the partial result) when the run does not end OK.
+        Raise ``SimulationError`` (carrying the partial result) when the run does not end OK.
     plant_variant : {"mss", "corrected"}
         Full plant only: reproduce npsauv.m, or its sign-corrected variant (docs/models.md).
 

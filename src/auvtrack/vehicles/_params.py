@@ -3,7 +3,7 @@
 A vehicle file has the tables ``[vehicle]``, ``[rigid_body]``, ``[hydrodynamics]``,
 ``[actuators]`` and, for the full NPS AUV II model, ``[propulsion]`` and
 ``[crossflow]``.  A second vehicle is a new data file, not new code.
-Water density, gravity and current are an :class:`Environment`, not a vehicle property.
+Water density, gravity and current are an ``Environment``, not a vehicle property.
 """
 
 from __future__ import annotations
@@ -164,8 +164,8 @@ class Vehicle:
     """One vehicle: rigid body, nondimensional hydrodynamic coefficients, actuators.
 
     ``hydro`` maps coefficient names (MSS npsauv.m spelling, see
-    :mod:`auvtrack.vehicles._coefficients`) to nondimensional values.
-    Variants are made with :func:`dataclasses.replace` or :meth:`with_hydro`.
+    ``auvtrack.vehicles._coefficients``) to nondimensional values.
+    Variants are made with ``dataclasses.replace()`` or ``with_hydro()``.
     """
 
     name: str
@@ -189,7 +189,7 @@ class Vehicle:
         object.__setattr__(self, "hydro", MappingProxyType(dict(self.hydro)))
 
     def require(self, names, model: str) -> None:
-        """Raise :class:`ConfigError` unless every coefficient in ``names`` is present."""
+        """Raise ``ConfigError`` unless every coefficient in ``names`` is present."""
         missing = [n for n in names if n not in self.hydro]
         if missing:
             raise ConfigError(f"vehicle '{self.name}' lacks coefficient(s) {', '.join(missing)} needed by the {model} model")
@@ -235,7 +235,7 @@ def _resolve(name_or_path: str | Path, builtin: dict[str, str]) -> Path | resour
 
 
 def vehicle_from_dict(data: dict, where: str) -> Vehicle:
-    """Build a :class:`Vehicle` from parsed TOML (strict)."""
+    """Build a ``Vehicle`` from parsed TOML (strict)."""
     top = TableReader(data, where)
     vt = top.table("vehicle")
     name = vt.str("name")
@@ -312,7 +312,7 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
 
 
 def load_vehicle(name_or_path: str | Path = "nps-auv-ii-paper") -> Vehicle:
-    """Load a vehicle by built-in name (see :func:`builtin_vehicles`) or TOML path.
+    """Load a vehicle by built-in name (see ``builtin_vehicles()``) or TOML path.
 
     Raises
     ------

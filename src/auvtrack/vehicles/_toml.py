@@ -1,6 +1,6 @@
 """Strict TOML reading helpers shared by every loader (vehicles, gains, scenarios, campaigns).
 
-Only loaders read files.  Every problem becomes a :class:`~auvtrack.errors.ConfigError`
+Only loaders read files.  Every problem becomes a ``ConfigError``
 that names the file, the table, the key and what was expected.
 """
 
@@ -18,7 +18,7 @@ __all__ = ["read_toml", "TableReader"]
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file, turning I/O and syntax problems into :class:`ConfigError`."""
+    """Parse a TOML file, turning I/O and syntax problems into ``ConfigError``."""
     path = Path(path)
     try:
         with path.open("rb") as fh:

@@ -1,7 +1,7 @@
 """``auvtrack analyze``: closed-loop eigenvalues of the backstepping law about a trim reference.
 
 Linearises model (6) + the law in the reference's co-moving frame (exact for a straight line or
-a steady helix: the eigenvalues are the Floquet exponents, see :mod:`auvtrack.analysis.linearize`)
+a steady helix: the eigenvalues are the Floquet exponents, see ``auvtrack.analysis.linearize``)
 about the steady closed-loop motion, for each variant, with the controller's parameter errors.
 ``--sweep`` repeats it over error sizes -20 % .. +20 % and 8 random-sign draws.
 """

@@ -1,6 +1,6 @@
 """``auvtrack model``: evaluate a plant's right-hand side x_dot = f(x, u) for every row of a CSV file.
 
-``--plant full`` (MSS npsauv.m model, :mod:`auvtrack.models.npsauv`) reads the state and
+``--plant full`` (MSS npsauv.m model, ``auvtrack.models.npsauv``) reads the state and
 command columns of ``tests/data/mss_npsauv_reference.csv``::
 
     x_u,x_v,x_w,x_p,x_q,x_r,x_xpos,x_ypos,x_zpos,x_phi,x_theta,x_psi,
@@ -8,13 +8,13 @@ command columns of ``tests/data/mss_npsauv_reference.csv``::
     ui_delta_r_cmd,ui_delta_s_cmd,ui_delta_bp_cmd,ui_delta_bs_cmd,ui_n_cmd
 
 and appends ``xdot_u .. xdot_n_p`` (17) and ``U``.  ``--plant paper`` (model (6),
-:mod:`auvtrack.models.paper`) reads ``u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s,delta_b``
+``auvtrack.models.paper``) reads ``u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s,delta_b``
 and appends ``xdot_u .. xdot_psi`` (12).  SI units, radians, rpm for the shaft.
 
 The input columns are copied verbatim; the appended values are written with ``repr`` (the
 shortest string that reads back to the same float64).  Columns are strict: every input column
 must be present, and no other column is allowed (a column named like an output is reported as
-such).  Any problem is a :class:`~auvtrack.errors.ConfigError` naming the file, line and
+such).  Any problem is a ``ConfigError`` naming the file, line and
 column; the CLI prints one line, exits 2, and writes no output file.
 """
 

@@ -21,7 +21,7 @@ CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q
 
 
 def reference_csv(ref) -> str:
-    """The reference as CSV text with :data:`CSV_COLUMNS` (17 significant digits)."""
+    """The reference as CSV text with ``CSV_COLUMNS`` (17 significant digits)."""
     cols = {"t": ref.t}
     for name in CSV_COLUMNS[1:]:
         cols[name] = ref.signal(name)

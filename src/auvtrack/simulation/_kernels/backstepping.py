@@ -1,7 +1,7 @@
 """Numba kernel of the backstepping tracking law of Repoulias & Papadopoulos, Sec. III.
 
 Inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23), (32)-(35),
-Lyapunov function V3 (45).  Numpy twin: :mod:`auvtrack.control.backstepping` (tests: 1e-12).
+Lyapunov function V3 (45).  Numpy twin: ``auvtrack.control.backstepping`` (tests: 1e-12).
 
 Typos corrected as listed in ``docs/errata.md`` section 0: dots on added-mass coefficients,
 (14) M_uv -> M_uw, fin moment with delta_b = -delta_s: r3 u^2 (M_ds - 2 M_db) delta_s,

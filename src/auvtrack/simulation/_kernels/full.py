@@ -3,7 +3,7 @@
 ``npsauv_rhs_into(x, ui, P, out)`` is the hot path of full-plant simulations: scalar
 locals only, no heap allocation per call, ``@njit(cache=True)`` without fastmath.  The
 equations, their order of evaluation and the parameter layout (``F_*`` indices) are those
-of :mod:`auvtrack.models.npsauv`; see its docstring for the model and sources.
+of ``auvtrack.models.npsauv``; see its docstring for the model and sources.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Numba kernel of the baseline: decoupled PID depth/heading/speed autopilots with LOS guidance.
 
-Numpy twin: :func:`auvtrack.control.pid_los.pid_los_law` (tests: agreement to 1e-12).
-Design and references: :mod:`auvtrack.control.pid_los` and ``docs/campaigns.md``.
+Numpy twin: ``auvtrack.control.pid_los.pid_los_law()`` (tests: agreement to 1e-12).
+Design and references: ``auvtrack.control.pid_los`` and ``docs/campaigns.md``.
 
 Guidance (lookahead-based line of sight along the reference curve, decoupled horizontal and
 vertical planes): at the current reference point p_R with tangent p_R_dot,
@@ -89,7 +89,7 @@ def pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau):
         Plant state, reference state and its time derivative (STATE_LABELS order).
     cparams : (N_PAPER_PARAMS,) float64
         The controller's own model (``pack_paper_params``), used for gain scheduling and feedforward.
-    gains : (N_PID_GAINS,) float64, :data:`PID_GAIN_LABELS` layout.
+    gains : (N_PID_GAINS,) float64, ``PID_GAIN_LABELS`` layout.
     cstate : (N_PID_STATES,) float64
         Integrator states, updated in place (once per call).
     dt : float [s]
