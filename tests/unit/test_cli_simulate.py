@@ -31,10 +31,12 @@ def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
 
 
 def test_failed_run_exits_1(tmp_path):
-    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--variant", "printed", "--no-figures",
+    # the printed law no longer stops on this scenario (it is as printed, Euler errors unwrapped: it runs the
+    # 200 s far off the path); the full plant stops in the propeller model's domain (docs/controller.md §6)
+    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--plant", "full", "--no-figures",
             "--no-report", "--initial-error", "section-iv")
     assert r.returncode == 1
-    assert "surge_too_low" in r.stdout and r.stderr.count("\n") == 1
+    assert "nonfinite" in r.stdout and r.stderr.count("\n") == 1
 
 
 @pytest.mark.parametrize("args,pattern", [
