@@ -72,7 +72,8 @@ def test_helix_is_56abc(paper_ref):
 
 
 def test_heading_offset_is_computed_not_copied(paper_ref):
-    """psi_R = pi/2 + offset + 0.02 t (docs/errata.md section 3 on (56f)); offset from R = Rz(chi) Ry(gamma) Rz(-beta)."""
+    """psi_R = pi/2 + offset + 0.02 t (docs/errata.md section 3 on (56f));
+    offset from R = Rz(chi) Ry(gamma) Rz(-beta)."""
     U = math.hypot(1.4, 0.3)
     v = paper_ref.signal("v")[0]
     beta = math.asin(v / U)
@@ -116,7 +117,8 @@ def test_paper_mode_residuals_are_reported_not_hidden(paper_ref):
 def test_consistent_helix(consistent_ref, paper_ref):
     res = consistent_ref.report.residuals
     assert max(res.values()) < 1e-8
-    # trim: body velocities and attitude constant; roll differs from the geometric one (docs/errata.md section 3 on (56d))
+    # trim: body velocities and attitude constant; roll differs from the geometric one
+    # (docs/errata.md section 3 on (56d))
     for k in ("u", "v", "w", "p", "q", "r", "phi", "theta"):
         sig = consistent_ref.signal(k)
         assert np.ptp(sig) < 1e-10, k

@@ -18,7 +18,8 @@ def test_steady_helix_is_a_trim_of_model_6_and_close_to_56():
     h = steady_helix(P)
     s, sd, ff = h.at(0.0)
     np.testing.assert_allclose(paper_rhs(0, s, ff, P), sd, atol=1e-10)
-    # printed (56g-l) to their printed digits (u, v, r); roll differs (docs/errata.md section 3: (56d) is not consistent)
+    # printed (56g-l) to their printed digits (u, v, r); roll differs
+    # (docs/errata.md section 3: (56d) is not consistent)
     assert s[0] == pytest.approx(1.431, abs=5e-4)
     assert s[1] == pytest.approx(-0.0448, abs=5e-5)
     assert s[5] == pytest.approx(0.0196, abs=5e-5)

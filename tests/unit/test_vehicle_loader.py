@@ -37,7 +37,8 @@ fin_limit_deg = 30.0
 def test_paper_vehicle_values_match_the_paper_and_notes():
     v = load_vehicle("nps-auv-ii-paper")
     rb = v.rigid_body
-    # Paper Sec. II.B: m = 5454.54 kg, Ix = 2038, Iy = Iz = 13587, L = 5.3 m; Healey & Lienard / npsauv.m (docs/errata.md section 2): W = B = 53400 N, z_CB = -0.061 m
+    # Paper Sec. II.B: m = 5454.54 kg, Ix = 2038, Iy = Iz = 13587, L = 5.3 m;
+    # Healey & Lienard / npsauv.m (docs/errata.md section 2): W = B = 53400 N, z_CB = -0.061 m
     assert (rb.mass_kg, rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2, rb.length_m) == (5454.54, 2038.0, 13587.0, 13587.0, 5.3)
     assert rb.weight_N == rb.buoyancy_N == 53400.0
     assert rb.z_cb_m == pytest.approx(-0.061)

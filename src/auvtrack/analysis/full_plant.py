@@ -56,7 +56,8 @@ class FullPlantCase:
 
     Defaults are exactly ``auvtrack reproduce --plant full`` (corrected variant): plant
     ``nps-auv-ii-mss`` with npsauv.m signs, its own MSS water (rho = 1025 kg/m^3: that is
-    what ``run_section_iv`` gives the full plant, recorded as ``summary["environment"]["rho"]``), mass W/g, fins 20 deg / 0.1 s, shaft
+    what ``run_section_iv`` gives the full plant, recorded as ``summary["environment"]["rho"]``), mass W/g,
+    fins 20 deg / 0.1 s, shaft
     1500 rpm / 0.1 s; controller on the paper vehicle with +10 % errors; fin commands saturated at
     30 deg; reverse thrust as ``shaft_speed_from_thrust`` gives it.
 

@@ -105,7 +105,8 @@ def model_rates(P, nu, om, R):
 def input_gains(P, ur):
     """d(udot)/dT, d(qdot)/d(delta_s) with delta_b = -delta_s, d(rdot)/d(delta_r) of (6a), (6e), (6f).
 
-    The stern/bow moment is r3 u_r^2 (Mds - 2 Mdb) delta_s (docs/errata.md section 2), the rudder moment r3 u_r^2 Ndr delta_r.
+    The stern/bow moment is r3 u_r^2 (Mds - 2 Mdb) delta_s (docs/errata.md section 2), the rudder moment
+    r3 u_r^2 Ndr delta_r.
     """
     return (1.0 / (P[P_M] - P[P_XA]),
             ur * ur * (P[P_MDS] - 2.0 * P[P_MDB]) / (P[P_IY] - P[P_MA]),
