@@ -1,6 +1,6 @@
 """The campaign engine: batches of runs on Dask (``dask.distributed``) or in a plain loop.
 
-* ``workers=N`` (N >= 1): a :class:`~dask.distributed.LocalCluster` of N single-threaded worker
+* ``workers=N`` (N >= 1): a ``LocalCluster`` of N single-threaded worker
   processes bound to 127.0.0.1 on random ports, over TLS with a fresh temporary key
   (``Security.temporary()``: a client without that key is refused), no HTTP routes unless
   ``dashboard``, Dask's local directory inside the campaign directory, each with ``NUMBA_NUM_THREADS=1`` so the batch
@@ -11,7 +11,7 @@
 * ``workers=0``: no Dask, the same batches in this process (the "plain loop").
 
 Results do not depend on any of this: each run is a pure function of the spec and its index
-(:mod:`._sampling`), and a batch only groups independent runs.  The client writes one Parquet
+(``._sampling``), and a batch only groups independent runs.  The client writes one Parquet
 file per finished batch (atomically), so an interrupted campaign resumes where it stopped.
 """
 
@@ -139,7 +139,7 @@ def _parse_scheduler(address: str) -> tuple[str, str, int]:
 
 
 def load_security(path: str | Path):
-    """A :class:`distributed.security.Security` from a TOML security file (docs/campaigns.md).
+    """A ``distributed.security.Security`` from a TOML security file (docs/campaigns.md).
 
     ``[tls]`` with ``ca_file``, ``cert`` and optionally ``key`` (PEM paths, relative to the file):
     the CA that signed the scheduler's certificate, and this client's certificate and key.
@@ -226,10 +226,10 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
     out : path  the campaign directory (created; an existing one of the same spec is resumed)
     workers : int  Dask worker processes on this machine (0: plain loop in this process)
     scheduler : str, optional  address of an existing Dask scheduler (then ``workers`` is ignored)
-    security : path, optional  TLS security file for ``scheduler`` (:func:`load_security`)
+    security : path, optional  TLS security file for ``scheduler`` (``load_security``)
     dashboard : bool  serve the Dask dashboard of the local cluster (127.0.0.1, a random port)
-    batch_size : int, optional  runs per task (default :func:`default_batch_size`)
-    progress : callable, optional  called with a :class:`Progress` after every stored batch;
+    batch_size : int, optional  runs per task (default ``default_batch_size()``)
+    progress : callable, optional  called with a ``Progress`` after every stored batch;
         an exception it raises (e.g. KeyboardInterrupt) stops the campaign, keeping what is stored.
     notice : callable, optional  called with one line for events the user should know of
         (a result file quarantined, the dashboard address).

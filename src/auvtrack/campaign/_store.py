@@ -50,7 +50,7 @@ class CampaignStore:
     def lock(self) -> None:
         """Take the exclusive lock on the directory (``DIR/.lock``, ``fcntl.flock``), or fail at once.
 
-        The lock file keeps the holder's PID.  The lock is released by :meth:`unlock` or when the
+        The lock file keeps the holder's PID.  The lock is released by ``unlock`` or when the
         process ends (however it ends: the kernel drops flock locks with the last descriptor).
 
         Raises

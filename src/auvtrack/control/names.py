@@ -25,7 +25,7 @@ BACKSTEPPING_NAMES: tuple[str, ...] = ("printed", "corrected")
 
 
 def check_controller_name(name: str) -> str:
-    """Return ``name`` if it is one of :data:`CONTROLLER_NAMES`, else raise ConfigError naming the choices."""
+    """Return ``name`` if it is one of ``CONTROLLER_NAMES``, else raise ConfigError naming the choices."""
     if name not in CONTROLLER_NAMES:
         raise ConfigError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
     return name

@@ -1,9 +1,9 @@
 """Model (6) and kinematics (2)-(5) written generically over arrays and dual numbers.
 
-These are the planner's own twins of :func:`auvtrack.models.paper.paper_rhs`
+These are the planner's own twins of ``auvtrack.models.paper.paper_rhs()``
 (same equations, same corrections of the printed text, same constant-current
 convention), vectorised over time samples and usable with
-:class:`~auvtrack.planning._dual.Dual` so that time derivatives come out exactly.
+``Dual`` so that time derivatives come out exactly.
 The plan's residual report re-checks every sample against ``paper_rhs`` itself.
 
 Tuples of components are used for vectors (``(u, v, w)``) and row tuples for
@@ -58,7 +58,7 @@ def model_rates(P, nu, om, R):
     Parameters
     ----------
     P : (N_PAPER_PARAMS,) array
-        :func:`auvtrack.models.paper.pack_paper_params`.
+        ``auvtrack.models.paper.pack_paper_params()``.
     nu : tuple (u, v, w) [m/s]
     om : tuple (p, q, r) [rad/s]
     R : rows of J1(eta2)
@@ -105,7 +105,8 @@ def model_rates(P, nu, om, R):
 def input_gains(P, ur):
     """d(udot)/dT, d(qdot)/d(delta_s) with delta_b = -delta_s, d(rdot)/d(delta_r) of (6a), (6e), (6f).
 
-    The stern/bow moment is r3 u_r^2 (Mds - 2 Mdb) delta_s (NOTES.md), the rudder moment r3 u_r^2 Ndr delta_r.
+    The stern/bow moment is r3 u_r^2 (Mds - 2 Mdb) delta_s (docs/errata.md section 2), the rudder moment
+    r3 u_r^2 Ndr delta_r.
     """
     return (1.0 / (P[P_M] - P[P_XA]),
             ur * ur * (P[P_MDS] - 2.0 * P[P_MDB]) / (P[P_IY] - P[P_MA]),

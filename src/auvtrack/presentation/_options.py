@@ -1,6 +1,6 @@
 """Click options shared by the subcommands, so that a flag means the same everywhere.
 
-``--controller NAME`` takes a name of :data:`auvtrack.control.CONTROLLER_NAMES`; ``-q/--quiet`` prints
+``--controller NAME`` takes a name of ``auvtrack.control.CONTROLLER_NAMES``; ``-q/--quiet`` prints
 nothing but errors (and what ``--json`` asks for), in every subcommand that has it.
 """
 
@@ -15,12 +15,12 @@ __all__ = ["controller_option", "quiet_option", "backstepping_only"]
 
 
 def controller_option(*, multiple: bool, default=None, what: str = "Controller"):
-    """``--controller NAME`` (repeatable when ``multiple``), choices :data:`CONTROLLER_NAMES`."""
+    """``--controller NAME`` (repeatable when ``multiple``), choices ``CONTROLLER_NAMES``."""
     if multiple:
         help_ = (f"{what} to run; repeat for several (default: {', '.join(default or BACKSTEPPING_NAMES)}). "
-                 "printed = the paper's law as printed (it diverges on curved paths).")
+                 "printed = the paper's law as printed (unstable on every path, a straight level line included: linearised +0.45 1/s).")
     else:
-        help_ = f"{what} (printed = the paper's law as printed; it diverges on curved paths)."
+        help_ = f"{what} (printed = the paper's law as printed; unstable on every path, a straight level line included: linearised +0.45 1/s)."
     return click.option("--controller", "controllers" if multiple else "controller",
                         type=click.Choice(CONTROLLER_NAMES), multiple=multiple,
                         default=() if multiple else default, show_default=not multiple, help=help_)

@@ -1,6 +1,6 @@
 """Output directories: refuse to mix runs, clear only what auvtrack wrote, leave nothing partial.
 
-Every command that writes a directory (``simulate``, ``reproduce``) goes through :func:`output_directory`:
+Every command that writes a directory (``simulate``, ``reproduce``) goes through ``output_directory``:
 
 * an existing non-empty ``--out`` is refused unless ``--force``;
 * ``--force`` removes the files listed in ``--out/.auvtrack-written.json`` (the marker the previous run wrote)
@@ -112,7 +112,7 @@ def _clear(out: Path) -> None:
 
 
 def check_output_directory(out, *, force: bool = False, inputs=()) -> bool:
-    """The refusals of :func:`output_directory`, without touching anything (call it before a long run).
+    """The refusals of ``output_directory``, without touching anything (call it before a long run).
 
     Returns True when ``out`` holds an earlier auvtrack run that ``--force`` will clear."""
     out = Path(out)

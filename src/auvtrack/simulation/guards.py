@@ -15,7 +15,7 @@ names the guard and the message the time:
     only for forward motion (``OPEN_LOOP_MIN_SURGE_M_S`` = 0).
 
 The compiled loop kernels (``_kernels/loop.py``, ``loop_full.py``) apply the closed-loop checks in the
-same order; :func:`first_violation` is the vectorised form used for open-loop and adaptive runs.
+same order; ``first_violation`` is the vectorised form used for open-loop and adaptive runs.
 
 >>> import numpy as np
 >>> x = np.zeros((3, 12)); x[:, 0] = [1.0, 0.5, -0.1]

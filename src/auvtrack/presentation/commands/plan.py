@@ -20,11 +20,11 @@ __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
 CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
                "T", "delta_r", "delta_s", "delta_b")
-"""The names and order of ``timeseries.csv`` (:data:`auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`)."""
+"""The names and order of ``timeseries.csv`` (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``)."""
 
 
 def reference_csv(ref) -> str:
-    """The reference as CSV text with :data:`CSV_COLUMNS` (17 significant digits)."""
+    """The reference as CSV text with ``CSV_COLUMNS`` (17 significant digits)."""
     cols = {"t": ref.t}
     for name in CSV_COLUMNS[1:]:
         cols[name] = ref.signal(name)

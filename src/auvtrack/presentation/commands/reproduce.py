@@ -1,7 +1,7 @@
 """``auvtrack reproduce``: Section IV of the paper, one directory per controller variant.
 
 Writes, for every variant ``V``: ``DIR/V/timeseries.csv`` (one row per controller step, columns
-:data:`auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`), ``DIR/V/summary.json`` (status, errors,
+``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``), ``DIR/V/summary.json`` (status, errors,
 saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
 then ``DIR/claims.md`` with the claims of all variants side by side.  A variant that fails
 (diverges, surge too low) is a result, not an error: exit code 0.
@@ -69,7 +69,7 @@ def claims_markdown(summaries: list[dict]) -> str:
         cells = []
         for s in summaries:
             ci = s["claims"][i]
-            cells.append(f"{ci['measured']} ({'holds' if ci['holds'] else 'does not hold'})")
+            cells.append(f"{ci['measured']} ({ci.get('verdict', 'holds' if ci['holds'] else 'does not hold')})")
         lines.append(f"| {c['claim']} | {c['paper']} | " + " | ".join(cells) + " |")
     lines += ["", "Rules (from `auvtrack.analysis.claims`):", ""]
     lines += [f"- {c['claim']}: {c['rule']}" for c in summaries[0]["claims"]]
@@ -86,7 +86,8 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
     if figures:
         from ..figures import write_reproduction_figures
         write_reproduction_figures(ts, d, fin_limit_rad=math.radians(summary["fin_limit_deg"]),
-                                   title=f"{summary['variant']} law, {summary['plant']} plant")
+                                   title=f"{summary['variant']} law, {summary['plant']} plant",
+                                   scenario=summary.get("scenario", "paper-helix"))
 
 
 @click.command("reproduce")
@@ -140,11 +141,12 @@ def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter
     from ...analysis.reproduction import initial_error
     initial_error(error_signs)   # validate before anything is shown or written
     quiet = quiet or as_json
-    steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
-                 file=sys.stderr, leave=False)
+    tty = not quiet and sys.stderr.isatty()
+    steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
     with output_directory(out_dir, force=force, command="reproduce"):
         for v in steps:
-            steps.set_postfix_str(v)
+            steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
+            steps.refresh()
             ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
                                          duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
             write_variant(out_dir, ts, summary, figures=not no_figures)
