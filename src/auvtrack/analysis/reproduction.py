@@ -132,7 +132,7 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
     summary = dict(
         variant=variant, controller=variant, plant=plant, reference=getattr(ref, "mode", reference_mode),
-        status=status, vehicle=res.metadata.get("vehicle"), environment=res.metadata.get("environment"),
+        status=status, vehicle=res.metadata.get("vehicle"),
         density_kg_m3=res.metadata.get("density_kg_m3"),
         message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
         final_position_error_m=float(epos[last]),
