@@ -13,12 +13,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from auvtrack.presentation.timeseries import read_timeseries  # noqa: E402
+
 run = Path(sys.argv[1])
 fig = plt.figure(figsize=(11, 4.2))
 ax3 = fig.add_subplot(1, 2, 1, projection="3d")
 ax = fig.add_subplot(1, 2, 2)
 for name, color in (("printed", "tab:red"), ("corrected", "tab:blue")):
-    ts = pd.read_csv(run / name / "timeseries.csv")
+    ts = pd.DataFrame(read_timeseries(run / name))   # timeseries.parquet or timeseries.csv
     if name == "corrected":
         ax3.plot(ts.x_ref, ts.y_ref, ts.z_ref, "k--", lw=1, label="reference (56a-c)")
     ax3.plot(ts.x, ts.y, ts.z, color=color, lw=1.2, label=f"{name} law")

@@ -158,7 +158,7 @@ def test_cli_run_rerun_and_one_line_errors(tmp_path):
     assert r.exit_code == 0, r.output
     assert "matches the campaign row: True" in r.output
     d = tmp_path / "o" / "rerun" / "2-pid"
-    ts = pd.read_csv(d / "timeseries.csv")
+    ts = pd.read_parquet(d / "timeseries.parquet")      # Parquet by default, as simulate/reproduce
     from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
     assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 401
     rs = json.loads((d / "summary.json").read_text())

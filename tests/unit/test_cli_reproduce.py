@@ -21,8 +21,8 @@ def test_reproduce_short_run_writes_files(tmp_path, capsys):
     assert code == 0, out.err
     for v in ("printed", "corrected"):
         d = tmp_path / v
-        df = pd.read_csv(d / "timeseries.csv")
-        assert tuple(df.columns) == TIMESERIES_COLUMNS
+        df = pd.read_parquet(d / "timeseries.parquet")        # Parquet by default
+        assert tuple(df.columns) == TIMESERIES_COLUMNS and not (d / "timeseries.csv").exists()
         assert df["t"].iloc[0] == 0.0
         np.testing.assert_allclose(df["delta_b"], -df["delta_s"])
         s = json.loads((d / "summary.json").read_text())

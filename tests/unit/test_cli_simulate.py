@@ -23,7 +23,7 @@ def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
     assert r.returncode == 0, r.stderr
     summary = json.loads(r.stdout)
     assert summary["status"] == "ok" and summary["variant"] == "corrected"
-    ts = pd.read_csv(out / "corrected" / "timeseries.csv")
+    ts = pd.read_parquet(out / "corrected" / "timeseries.parquet")     # Parquet by default
     assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 2001
     # the Sec. IV initial position error (0.3, 0.3, 0.2) m has decayed below 5 mm after 20 s
     assert summary["final_position_error_m"] < 5e-3 < summary["max_position_error_m"]

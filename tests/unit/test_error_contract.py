@@ -167,7 +167,7 @@ def test_force_does_not_follow_a_symlinked_subdirectory(tmp_path):
 def test_output_equal_to_an_input_is_refused(tmp_path):
     out = tmp_path / "run"
     assert run("simulate", *FAST, "--out", str(out)).returncode == 0
-    ts = out / "corrected" / "timeseries.csv"
+    ts = out / "corrected" / "timeseries.parquet"
     before = ts.read_bytes()
     assert_one_line_exit_2(run("report", str(out), "-o", str(ts)), "input")
     assert ts.read_bytes() == before

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
-from ..models.paper import STATE_LABELS
+from ..models.paper import FILE_STATE_ORDER, STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from .claims import compute_claims
 from .lyapunov import check_lyapunov_bound
@@ -26,10 +26,11 @@ __all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "s
 SECTION_IV_INITIAL_ERROR = np.array([0.1, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.3, 0.3, 0.2,
                                      math.radians(2), math.radians(2), math.radians(2)])
 
-_CSV_STATES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+_CSV_STATES = FILE_STATE_ORDER
 TIMESERIES_COLUMNS = (("t",) + _CSV_STATES + tuple(f"{s}_ref" for s in _CSV_STATES)
                       + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3"))
-"""Column order of ``timeseries.csv`` (the issue's layout: positions and angles first)."""
+"""Columns of a run's time series (``timeseries.parquet`` / ``timeseries.csv``), in order: positions and
+angles first (``auvtrack.models.paper.FILE_STATE_ORDER``), as in the plan CSV and ``to_dataframe()``."""
 
 
 def initial_error(signs: str = "+") -> np.ndarray:

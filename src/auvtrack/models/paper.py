@@ -31,6 +31,7 @@ from ..vehicles._coefficients import PAPER_MODEL_COEFFICIENTS
 
 __all__ = [
     "STATE_LABELS",
+    "FILE_STATE_ORDER",
     "INPUT_LABELS",
     "N_STATES",
     "N_INPUTS",
@@ -41,6 +42,9 @@ __all__ = [
 ]
 
 STATE_LABELS: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")
+FILE_STATE_ORDER: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+"""The state columns of every table auvtrack writes or returns (plan CSV, run time series,
+``SimulationResult.to_dataframe()``): positions and angles first; arrays keep ``STATE_LABELS`` order."""
 INPUT_LABELS: tuple[str, ...] = ("T", "delta_r", "delta_s", "delta_b")
 N_STATES = 12
 N_INPUTS = 4

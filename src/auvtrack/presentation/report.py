@@ -4,10 +4,11 @@ A run directory holds one sub-directory per controller/plant variant::
 
     DIR/
       claims.md                  # optional, shown verbatim
-      VARIANT/timeseries.csv     # one row per controller step (columns: TIMESERIES_COLUMNS)
+      VARIANT/timeseries.parquet # one row per controller step (columns: TIMESERIES_COLUMNS),
+                                 # or VARIANT/timeseries.csv (same columns)
       VARIANT/summary.json       # status, metrics, claims, settings and provenance
 
-A directory that itself holds ``timeseries.csv`` and ``summary.json`` is read as
+A directory that itself holds a time series and ``summary.json`` is read as
 a single variant.  ``write_report()`` turns this into ``DIR/report.html``:
 a rotatable 3-D view of the reference and actual paths with body-axis glyphs,
 synchronised time plots (shared time axis) of the tracking errors, inputs with
@@ -35,6 +36,11 @@ import numpy as np
 from .._version import __version__
 from ..errors import ConfigError
 from ._io import atomic_write_text
+from .timeseries import TIMESERIES_COLUMNS, find_timeseries, has_timeseries, read_timeseries
+
+# TIMESERIES_COLUMNS (re-exported): the columns a time series file must have (more are allowed and ignored);
+# one definition, in ``auvtrack.analysis.reproduction``.
+_STATE = TIMESERIES_COLUMNS[1:13]
 
 __all__ = [
     "TIMESERIES_COLUMNS",
@@ -47,12 +53,6 @@ __all__ = [
     "decimate_minmax",
 ]
 
-_STATE = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-#: Columns ``timeseries.csv`` must have (more are allowed and ignored).
-TIMESERIES_COLUMNS = (
-    ("t",) + _STATE + tuple(f"{s}_ref" for s in _STATE)
-    + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3")
-)
 #: Keys ``summary.json`` must have.
 SUMMARY_KEYS = (
     "variant", "plant", "status", "final_position_error_m", "final_euler_error_deg",
@@ -76,7 +76,7 @@ class VariantRun:
     name : str
         Directory name of the variant.
     columns : dict of str -> (N,) float64 array
-        The ``timeseries.csv`` columns, SI units and radians.
+        The time series columns (``TIMESERIES_COLUMNS``), SI units and radians.
     summary : dict
         The parsed ``summary.json``.
     """
@@ -125,32 +125,7 @@ def _find_key(obj, key):
 
 
 def _read_timeseries(path: Path) -> dict:
-    import pandas as pd
-
-    try:
-        frame = pd.read_csv(path)
-    except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]}); "
-                          "regenerate it with `auvtrack reproduce`") from None
-    missing = [c for c in TIMESERIES_COLUMNS if c not in frame.columns]
-    if missing:
-        raise ConfigError(f"{path}: missing column(s) {', '.join(missing)}; "
-                          f"a timeseries.csv needs {', '.join(TIMESERIES_COLUMNS)}")
-    if len(frame) < 2:
-        raise ConfigError(f"{path}: has {len(frame)} data row(s); at least 2 are needed")
-    columns = {}
-    for name in TIMESERIES_COLUMNS:
-        values = pd.to_numeric(frame[name], errors="coerce").to_numpy(dtype=np.float64)
-        bad = np.isnan(values) & frame[name].notna().to_numpy()
-        if bad.any():
-            row = int(np.flatnonzero(bad)[0])
-            raise ConfigError(f"{path}: column {name!r} row {row + 1} is not a number "
-                              f"({frame[name].iloc[row]!r})")
-        columns[name] = values
-    t = columns["t"]
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
-        raise ConfigError(f"{path}: column 't' must be finite and strictly increasing")
-    return columns
+    return read_timeseries(path)
 
 
 def _read_summary(path: Path) -> dict:
@@ -174,11 +149,14 @@ def _read_summary(path: Path) -> dict:
 
 
 def _read_variant(directory: Path) -> VariantRun:
-    csv_path, json_path = directory / "timeseries.csv", directory / "summary.json"
-    for path in (csv_path, json_path):
-        if not path.is_file():
-            raise ConfigError(f"{path}: missing; each variant directory needs timeseries.csv and summary.json")
-    return VariantRun(name=directory.name, columns=_read_timeseries(csv_path), summary=_read_summary(json_path))
+    series_path, json_path = find_timeseries(directory), directory / "summary.json"
+    if series_path is None:
+        raise ConfigError(f"{directory / 'timeseries.parquet'}: missing; each variant directory needs "
+                          "timeseries.parquet (or timeseries.csv) and summary.json")
+    if not json_path.is_file():
+        raise ConfigError(f"{json_path}: missing; each variant directory needs timeseries.parquet "
+                          "(or timeseries.csv) and summary.json")
+    return VariantRun(name=directory.name, columns=_read_timeseries(series_path), summary=_read_summary(json_path))
 
 
 def load_run(run_dir) -> tuple[VariantRun, ...]:
@@ -187,7 +165,7 @@ def load_run(run_dir) -> tuple[VariantRun, ...]:
     Parameters
     ----------
     run_dir : str or Path
-        Directory with ``VARIANT/timeseries.csv`` and ``VARIANT/summary.json``
+        Directory with ``VARIANT/timeseries.parquet`` (or ``.csv``) and ``VARIANT/summary.json``
         (or those two files directly).
 
     Returns
@@ -204,18 +182,18 @@ def load_run(run_dir) -> tuple[VariantRun, ...]:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise ConfigError(f"{run_dir}: no such run directory; create one with `auvtrack reproduce --out {run_dir}`")
-    if (run_dir / "timeseries.csv").exists() or (run_dir / "summary.json").exists():
+    if has_timeseries(run_dir) or (run_dir / "summary.json").exists():
         return (_read_variant(run_dir),)
     from ._outdir import written_files
     listed = written_files(run_dir)          # what the run that wrote the directory produced, when it says
     candidates = sorted(
         d for d in run_dir.iterdir()
         if d.is_dir() and not d.is_symlink()  # a symlinked subdirectory is not followed
-        and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
+        and (has_timeseries(d) or (d / "summary.json").exists())
         and (listed is None or f"{d.name}/summary.json" in listed)
     )
     if not candidates:
-        raise ConfigError(f"{run_dir}: no variant directories with timeseries.csv and summary.json; "
+        raise ConfigError(f"{run_dir}: no variant directories with a time series and summary.json; "
                           "create them with `auvtrack reproduce`")
     return tuple(_read_variant(d) for d in candidates)
 

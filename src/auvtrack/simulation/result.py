@@ -102,7 +102,9 @@ class SimulationResult:
         return self.status is Status.OK
 
     def signal(self, name: str) -> np.ndarray:
-        """One signal by label: a state, an input, ``<state>_ref``, ``<input>_cmd`` or ``V3``."""
+        """One signal by label: ``t``, a state, an input, ``<state>_ref``, ``<input>_cmd`` or ``V3``."""
+        if name == "t":
+            return self.t
         if name in self.state_labels:
             return self.x[:, self.state_labels.index(name)]
         if name in self.input_labels:
@@ -115,10 +117,18 @@ class SimulationResult:
             return self.lyapunov
         raise KeyError(f"no signal '{name}'; available: {', '.join(self.signal_names())}")
 
+    def _state_columns(self) -> list[str]:
+        """State labels in the file order (``FILE_STATE_ORDER`` first, then any further states)."""
+        from ..models.paper import FILE_STATE_ORDER
+        first = [s for s in FILE_STATE_ORDER if s in self.state_labels]
+        return first + [s for s in self.state_labels if s not in first]
+
     def signal_names(self) -> list[str]:
-        names = ["time", *self.state_labels]
+        """``t`` and every signal, in the column order of a run's time series file (and of ``plan``'s CSV)."""
+        states = self._state_columns()
+        names = ["t", *states]
         if self.reference is not None:
-            names += [f"{s}_ref" for s in self.state_labels[:12]]
+            names += [f"{s}_ref" for s in states if s in self.state_labels[:12]]
         names += list(self.input_labels)
         if self.u_cmd is not None:
             names += [f"{s}_cmd" for s in self.input_labels]
@@ -135,12 +145,14 @@ class SimulationResult:
         return e
 
     def to_dataframe(self):
-        """pandas DataFrame with columns ``time`` + labels (pandas imported lazily)."""
+        """pandas DataFrame with columns ``signal_names()`` (pandas imported lazily).
+
+        ``t``, the states (``x, y, z, phi, theta, psi, u, v, w, p, q, r``, then any further states of the
+        plant), ``<state>_ref``, the inputs, ``<input>_cmd`` and ``V3``: the names and order of a run's
+        time series file (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``) and of ``auvtrack plan``'s CSV.
+        """
         import pandas as pd
-        cols = {"time": self.t}
-        for name in self.signal_names()[1:]:
-            cols[name] = self.signal(name)
-        return pd.DataFrame(cols)
+        return pd.DataFrame({name: self.signal(name) for name in self.signal_names()})
 
     def plot(self, **options):
         """Plot the run and return the matplotlib Figure (``auvtrack.presentation.result_plot``, imported lazily)."""

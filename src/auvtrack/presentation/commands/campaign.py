@@ -1,13 +1,13 @@
 """``auvtrack campaign``: robustness campaigns on Dask, resumable; ``auvtrack campaign rerun``.
 
 ``auvtrack campaign SPEC.toml --out DIR`` runs (or resumes) the campaign; ``auvtrack campaign
-rerun DIR RUN_ID`` re-simulates one run alone and writes ``timeseries.csv`` and ``summary.json``
+rerun DIR RUN_ID`` re-simulates one run alone and writes ``timeseries.parquet`` (``--format csv``:
+``timeseries.csv``) and ``summary.json``
 in the ``auvtrack reproduce`` format.  See ``docs/campaigns.md``.
 """
 
 from __future__ import annotations
 
-import io
 import json
 import math
 from pathlib import Path
@@ -16,8 +16,9 @@ import click
 import numpy as np
 
 from .._io import atomic_write_text
+from ..timeseries import format_option, write_timeseries
 
-__all__ = ["command", "run_command", "rerun_command", "rerun_timeseries_csv"]
+__all__ = ["command", "run_command", "rerun_command", "rerun_timeseries", "rerun_timeseries_csv"]
 
 _SUB = ("run", "rerun")
 
@@ -125,28 +126,31 @@ def run_command(spec, out, workers, scheduler, security, dashboard, controllers,
             click.echo(f"report: {path}")
 
 
-def rerun_timeseries_csv(br) -> str:
-    """``timeseries.csv`` text (reproduce column order) of a 1-run BatchResult stored at every step."""
+def rerun_timeseries(br) -> dict:
+    """Time series (``TIMESERIES_COLUMNS``, reproduce order) of a 1-run BatchResult stored at every step."""
     from ...models.paper import STATE_LABELS
+    from ..timeseries import TIMESERIES_COLUMNS
     keep = np.isfinite(br.x[0, :, 0])
     x, ref = br.x[0, keep], br.reference[0, keep]
     u, uc = br.u[0, keep], br.u_cmd[0, keep]
     cols = {"t": br.t[keep]}
     idx = {name: i for i, name in enumerate(STATE_LABELS)}
-    order = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-    for n in order:
+    for n in TIMESERIES_COLUMNS[1:13]:
         cols[n] = x[:, idx[n]]
-    for n in order:
+    for n in TIMESERIES_COLUMNS[1:13]:
         cols[f"{n}_ref"] = ref[:, idx[n]]
     for k, n in enumerate(("T", "delta_r", "delta_s", "delta_b")):
         cols[n] = u[:, k]
     cols["delta_r_cmd"] = uc[:, 1]
     cols["delta_s_cmd"] = uc[:, 2]
     cols["V3"] = br.lyapunov[0, keep]
-    buf = io.StringIO()
-    buf.write(",".join(cols) + "\n")
-    np.savetxt(buf, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
-    return buf.getvalue()
+    return cols
+
+
+def rerun_timeseries_csv(br) -> str:
+    """``timeseries.csv`` text of ``rerun_timeseries(br)``."""
+    from ..timeseries import timeseries_csv
+    return timeseries_csv(rerun_timeseries(br))
 
 
 def _clean(o):
@@ -168,10 +172,12 @@ def _clean(o):
               help="Which controller of the campaign (its name in the results; default: the campaign's first).")
 @click.option("--out", "out", default=None, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (default DIR/rerun/RUN_ID-CONTROLLER).")
-def rerun_command(directory, run_id, controller, out):
+@format_option()
+def rerun_command(directory, run_id, controller, out, series_format):
     """Re-simulate one run of a campaign alone, at full time resolution.
 
-    Writes ``timeseries.csv`` and ``summary.json`` in the ``auvtrack reproduce`` format, and checks
+    Writes ``timeseries.parquet`` (or ``timeseries.csv``) and ``summary.json`` in the ``auvtrack reproduce``
+    format, and checks
     the metrics against the campaign's stored row.
 
     \b
@@ -215,7 +221,7 @@ def rerun_command(directory, run_id, controller, out):
                       divergence_m=spec.divergence_m), package_version=manifest.get("package_version"),
     )
     out = out or directory / "rerun" / f"{run_id}-{name}"
-    atomic_write_text(out / "timeseries.csv", rerun_timeseries_csv(br))
+    write_timeseries(out, rerun_timeseries(br), series_format)
     atomic_write_text(out / "summary.json", json.dumps(_clean(summary), indent=1, allow_nan=False) + "\n")
     click.echo(f"run {run_id} ({name}): {row['status']}, max position error {row['max_position_error_m']:.4g} m"
                + ("" if matches is None else f"; matches the campaign row: {matches}") + f"; written to {out}")

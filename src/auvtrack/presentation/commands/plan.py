@@ -14,13 +14,13 @@ import math
 import click
 import numpy as np
 
+from ...models.paper import FILE_STATE_ORDER
 from .._io import atomic_write_text
 
 __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
-CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
-               "T", "delta_r", "delta_s", "delta_b")
-"""The names and order of ``timeseries.csv`` (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``)."""
+CSV_COLUMNS = ("t", *FILE_STATE_ORDER, "T", "delta_r", "delta_s", "delta_b")
+"""The names and order of a run's time series (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``)."""
 
 
 def reference_csv(ref) -> str:

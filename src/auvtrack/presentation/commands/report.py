@@ -20,8 +20,8 @@ __all__ = ["command"]
 def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: float | None) -> None:
     """Write a self-contained interactive HTML report of RUN_DIR.
 
-    RUN_DIR holds one sub-directory per variant with timeseries.csv and
-    summary.json (as written by `auvtrack reproduce`).  The report embeds
+    RUN_DIR holds one sub-directory per variant with timeseries.parquet (or
+    timeseries.csv) and summary.json (as written by `auvtrack reproduce`).  The report embeds
     plotly.js and opens offline: 3-D paths with attitude glyphs, synchronised
     error/input/V3 plots, the paper's claims per variant, settings and
     provenance.  A campaign directory (manifest.json and results/, as written by
@@ -45,7 +45,7 @@ def command(run_dir: Path, out: Path | None, max_points: int, glyph_interval_s: 
             raise ConfigError(f"{out}: exists and is not an HTML report (an input of the run?); "
                               "choose another --out")
         if run_dir.is_dir() and out.exists() and run_dir.resolve() in out.resolve().parents \
-                and out.name in ("timeseries.csv", "summary.json", "manifest.json"):
+                and out.name in ("timeseries.parquet", "timeseries.csv", "summary.json", "manifest.json"):
             raise ConfigError(f"{out}: is an input of the report; choose another --out")
     if is_campaign_dir(run_dir):  # manifest.json / results/ of `auvtrack campaign`
         from ...campaign import CampaignStore

@@ -1,7 +1,7 @@
 """``auvtrack reproduce``: Section IV of the paper, one directory per controller variant.
 
-Writes, for every variant ``V``: ``DIR/V/timeseries.csv`` (one row per controller step, columns
-``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``), ``DIR/V/summary.json`` (status, errors,
+Writes, for every variant ``V``: ``DIR/V/timeseries.parquet`` (or ``timeseries.csv`` with ``--format csv``;
+one row per controller step, columns ``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``), ``DIR/V/summary.json`` (status, errors,
 saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
 then ``DIR/claims.md`` with the claims of all variants side by side.  A variant that fails
 (diverges, surge too low) is a result, not an error: exit code 0.
@@ -9,7 +9,6 @@ then ``DIR/claims.md`` with the claims of all variants side by side.  A variant 
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import sys
@@ -20,18 +19,9 @@ import numpy as np
 
 from .._io import atomic_write_text
 from .._options import backstepping_only, controller_option, quiet_option
+from ..timeseries import DEFAULT_FORMAT, format_option, timeseries_csv, write_timeseries
 
 __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
-
-
-def timeseries_csv(ts) -> str:
-    """CSV text of a run's time series in the documented column order (17 significant digits)."""
-    from ...analysis.reproduction import TIMESERIES_COLUMNS
-    table = np.column_stack([np.asarray(ts[c], dtype=float) for c in TIMESERIES_COLUMNS])
-    buf = io.StringIO()
-    buf.write(",".join(TIMESERIES_COLUMNS) + "\n")
-    np.savetxt(buf, table, delimiter=",", fmt="%.17g")
-    return buf.getvalue()
 
 
 def _json_default(o):
@@ -76,12 +66,12 @@ def claims_markdown(summaries: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
-    """Write one variant's directory (CSV, JSON, figures), every file atomically."""
+def write_variant(out: Path, ts, summary, *, figures: bool = True, series_format: str = DEFAULT_FORMAT) -> None:
+    """Write one variant's directory (time series in ``series_format``, JSON, figures), every file atomically."""
     d = out / summary["variant"]
     from .._provenance import provenance
     summary.setdefault("provenance", provenance(summary))
-    atomic_write_text(d / "timeseries.csv", timeseries_csv(ts))
+    write_timeseries(d, ts, series_format)
     atomic_write_text(d / "summary.json", json.dumps(_clean(summary), indent=2, default=_json_default) + "\n")
     if figures:
         from ..figures import write_reproduction_figures
@@ -107,16 +97,18 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs.")
 @click.option("--error-signs", default="+", show_default=True,
               help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
+@format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
 def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, force, quiet, as_json):
+            error_signs, series_format, no_figures, no_report, force, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
-    Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
+    Writes DIR/VARIANT/{timeseries.parquet (or .csv with --format csv), summary.json, fig2.png..fig7.png},
+    DIR/claims.md and
     DIR/report.html.  Exit code 0 when every variant ran and was written (a variant's divergence
     is a result, reported in claims.md); with --controller, 1 when a chosen run did not finish ok.
 
@@ -149,7 +141,7 @@ def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter
             steps.refresh()
             ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
                                          duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
-            write_variant(out_dir, ts, summary, figures=not no_figures)
+            write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
             summaries.append(summary)
             if not quiet:
                 steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "

@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from .._options import backstepping_only, controller_option, quiet_option
+from ..timeseries import format_option
 
 __all__ = ["command"]
 
@@ -28,16 +29,18 @@ __all__ = ["command"]
               help="Controller's hydrodynamic-coefficient error [%].")
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
+@format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the run summary as JSON.")
 def command(scenario, builtin, out_dir, controller, plant, duration, dt, initial_error, parameter_error, parameter_signs,
-            seed, no_figures, no_report, force, quiet, as_json):
+            seed, series_format, no_figures, no_report, force, quiet, as_json):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
-    Writes OUT/CONTROLLER/{timeseries.csv, summary.json, figures} in the reproduce format and
+    Writes OUT/CONTROLLER/{timeseries.parquet (or .csv with --format csv), summary.json, figures}
+    in the reproduce format and
     OUT/report.html.  Exit code 0 when the run finished ok, 1 when it failed or diverged,
     2 on bad input.
 
@@ -78,7 +81,7 @@ def command(scenario, builtin, out_dir, controller, plant, duration, dt, initial
                                  with_claims=False)
     summary["scenario"] = sc.name
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
-        write_variant(out_dir, ts, summary, figures=not no_figures)
+        write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
         if not no_report:
             from ..report import write_report
             write_report(out_dir)
