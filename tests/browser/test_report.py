@@ -123,7 +123,8 @@ def _drop_column(path: Path, column: str) -> None:
     ("damage", "expected"),
     [
         (lambda d: shutil.rmtree(d / "paper"), None),  # still fine: one variant left
-        (lambda d: (d / "paper" / "timeseries.csv").unlink(), r"paper/timeseries\.csv: missing"),
+        (lambda d: (d / "paper" / "timeseries.csv").unlink(),
+         r"paper: missing timeseries\.parquet \(or timeseries\.csv\)"),
         (lambda d: (d / "paper" / "summary.json").unlink(), r"paper/summary\.json: missing"),
         (lambda d: _drop_column(d / "paper" / "timeseries.csv", "V3"), r"timeseries\.csv: missing column\(s\) V3;"),
         (lambda d: (d / "paper" / "timeseries.csv").write_text(""), r"timeseries\.csv: not a readable CSV"),

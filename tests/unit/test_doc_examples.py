@@ -65,7 +65,7 @@ def test_package_docstring_example_runs_and_plot_returns_the_figure():
                  "auvtrack/__init__.py docstring", "exec"), ns)  # noqa: S102
     assert ns["res"].ok
     assert isinstance(ns["fig"], matplotlib.figure.Figure) and len(ns["fig"].axes) == 6
-    assert list(ns["frame"].columns[:2]) == ["time", "u"]
+    assert list(ns["frame"].columns[:2]) == ["t", "x"]
 
 
 @pytest.mark.parametrize("name", DOCTEST_MODULES)

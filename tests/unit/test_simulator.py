@@ -97,7 +97,7 @@ def test_result_labels_and_dataframe():
     r = simulate(X0, duration=1.0, dt=0.1, inputs=TAU)
     assert r.ok and r.message == ""
     df = r.to_dataframe()
-    assert list(df.columns[:4]) == ["time", "u", "v", "w"] and len(df) == 11
+    assert list(df.columns[:4]) == ["t", "x", "y", "z"] and len(df) == 11      # the time series file order
     np.testing.assert_array_equal(r.signal("theta"), r.x[:, 10])
     with pytest.raises(KeyError, match="available"):
         r.signal("nope")

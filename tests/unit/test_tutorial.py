@@ -20,7 +20,7 @@ def test_tutorial_python_blocks_run(repo_root, tmp_path, monkeypatch):
     assert ns["reference"].state.shape == (12001, 12)
     assert ns["result"].ok
     assert np.linalg.norm(ns["errors"][-1, 6:9]) < 1e-3
-    assert list(ns["frame"].columns[:2]) == ["time", "u"]
+    assert list(ns["frame"].columns[:2]) == ["t", "x"]
     ctrl = ns["outcome"].summary["controllers"]
     med = {k: c["distributions"]["final_position_error_m"]["all_runs"]["median"] for k, c in ctrl.items()}
     assert med["printed"] > 10.0

@@ -128,7 +128,7 @@ def reproduction_figures(ts, *, fin_limit_rad: float, title: str = "", scenario:
 
     Parameters
     ----------
-    ts : mapping column -> array (the ``timeseries.csv`` columns)
+    ts : mapping column -> array (the time series columns, ``TIMESERIES_COLUMNS``)
     fin_limit_rad : float
     title : str
         Prefix of every figure title (variant, plant).

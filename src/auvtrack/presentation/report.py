@@ -151,8 +151,8 @@ def _read_summary(path: Path) -> dict:
 def _read_variant(directory: Path) -> VariantRun:
     series_path, json_path = find_timeseries(directory), directory / "summary.json"
     if series_path is None:
-        raise ConfigError(f"{directory / 'timeseries.parquet'}: missing; each variant directory needs "
-                          "timeseries.parquet (or timeseries.csv) and summary.json")
+        raise ConfigError(f"{directory}: missing timeseries.parquet (or timeseries.csv); each variant directory "
+                          "needs a time series and summary.json")
     if not json_path.is_file():
         raise ConfigError(f"{json_path}: missing; each variant directory needs timeseries.parquet "
                           "(or timeseries.csv) and summary.json")

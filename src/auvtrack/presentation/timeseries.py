@@ -22,8 +22,8 @@ from ..analysis.reproduction import TIMESERIES_COLUMNS
 from ..errors import ConfigError
 from ._io import atomic_write, atomic_write_text
 
-__all__ = ["FORMATS", "DEFAULT_FORMAT", "FILENAMES", "TIMESERIES_COLUMNS", "timeseries_csv", "write_timeseries",
-           "find_timeseries", "has_timeseries", "read_timeseries", "format_option"]
+__all__ = ["FORMATS", "DEFAULT_FORMAT", "FILENAMES", "TIMESERIES_COLUMNS", "timeseries_csv",
+           "write_timeseries", "find_timeseries", "has_timeseries", "read_timeseries", "format_option"]
 
 FORMATS = ("parquet", "csv")
 DEFAULT_FORMAT = "parquet"

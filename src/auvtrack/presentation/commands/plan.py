@@ -1,7 +1,8 @@
 """``auvtrack plan``: plan a reference from a scenario file or a built-in scenario, write it as CSV.
 
 CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s,delta_b`` (SI, radians, NED), the
-names and order of a run's ``timeseries.csv``; ``auvtrack model --plant paper`` reads it as written.
+names and order of a run's time series (``timeseries.parquet``/``.csv``) and of ``to_dataframe()``;
+``auvtrack model --plant paper`` reads it as written.
 The residual and feasibility summary goes to stdout (``--json`` for JSON).
 """
 

@@ -1,8 +1,8 @@
 """``auvtrack reproduce``: Section IV of the paper, one directory per controller variant.
 
 Writes, for every variant ``V``: ``DIR/V/timeseries.parquet`` (or ``timeseries.csv`` with ``--format csv``;
-one row per controller step, columns ``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``), ``DIR/V/summary.json`` (status, errors,
-saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
+one row per controller step, columns ``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``),
+``DIR/V/summary.json`` (status, errors, saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
 then ``DIR/claims.md`` with the claims of all variants side by side.  A variant that fails
 (diverges, surge too low) is a result, not an error: exit code 0.
 """
