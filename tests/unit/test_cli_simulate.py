@@ -1,9 +1,11 @@
 """``auvtrack simulate``: good input writes the run in the reproduce format; bad input -> exit 2, one
 line, no files; a failed run -> exit 1."""
 
+import contextlib
+import io
 import json
+import os
 import subprocess
-import sys
 
 import pandas as pd
 import pytest
@@ -12,8 +14,29 @@ from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "auvtrack", "simulate", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=600)
+    return _in_process(["simulate", *args], cwd=cwd)
+
+
+def _in_process(argv, cwd=None):
+    """``auvtrack ARGV`` run in this process (``presentation.cli.main``, the code ``python -m auvtrack`` and the
+    console script run), with its exit code and its stdout/stderr text.  Running it here shares the compiled
+    kernels and the imports between tests; the installed script itself runs as a subprocess in
+    test_console_script.py."""
+    from auvtrack.presentation.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main(list(argv))
+                code = 0
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        os.chdir(old)
+    return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
 
 
 def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
@@ -69,8 +92,7 @@ def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, li
     """A scenario that `plan` rejects is rejected by `simulate` too, with the same message, exit 2."""
     sc = tmp_path / "limited.toml"
     sc.write_text((repo_root / "examples" / "spline.toml").read_text().replace("dt_s = 0.05", f"dt_s = 0.05\n{limit}"))
-    p = subprocess.run([sys.executable, "-m", "auvtrack", "plan", str(sc), "--out", str(tmp_path / "ref.csv")],
-                       capture_output=True, text=True, timeout=120)
+    p = _in_process(["plan", str(sc), "--out", str(tmp_path / "ref.csv")])
     assert p.returncode == 2 and pattern in p.stderr, p.stderr
     r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report")
     assert r.returncode == 2, r.stdout

@@ -4,10 +4,10 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
@@ -19,8 +19,29 @@ FAST = ["--builtin", "paper-helix", "--duration", "2", "--no-figures", "-q"]
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True,
-                          timeout=300, cwd=cwd)
+    return _in_process(args, cwd=cwd)
+
+
+def _in_process(argv, cwd=None):
+    """``auvtrack ARGV`` run in this process (``presentation.cli.main``, the code ``python -m auvtrack`` and the
+    console script run), with its exit code and its stdout/stderr text.  Running it here shares the compiled
+    kernels and the imports between tests; the installed script itself runs as a subprocess in
+    test_console_script.py."""
+    from auvtrack.presentation.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main(list(argv))
+                code = 0
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        os.chdir(old)
+    return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
 
 
 def assert_one_line_exit_2(r, *patterns):
