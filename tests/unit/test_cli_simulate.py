@@ -92,9 +92,10 @@ def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, li
     """A scenario that `plan` rejects is rejected by `simulate` too, with the same message, exit 2."""
     sc = tmp_path / "limited.toml"
     sc.write_text((repo_root / "examples" / "spline.toml").read_text().replace("dt_s = 0.05", f"dt_s = 0.05\n{limit}"))
-    p = _in_process(["plan", str(sc), "--out", str(tmp_path / "ref.csv")])
+    # a 20 s horizon (of the scenario's 60 s) holds a violation of every limit and halves the planning
+    p = _in_process(["plan", str(sc), "--out", str(tmp_path / "ref.csv"), "--duration", "20"])
     assert p.returncode == 2 and pattern in p.stderr, p.stderr
-    r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report")
+    r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report", "--duration", "20")
     assert r.returncode == 2, r.stdout
     assert r.stderr == p.stderr                     # the same check, the same words
     assert not (tmp_path / "out").exists()
