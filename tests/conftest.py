@@ -1,5 +1,9 @@
 """Shared fixtures."""
 
+import contextlib
+import io
+import os
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -50,3 +54,31 @@ def tiny_campaign_spec():
         path.write_text(TINY_CAMPAIGN_SPEC.format(runs=runs, duration=duration), encoding="utf-8")
         return path
     return write
+
+
+def _auvtrack_in_process(argv, cwd=None) -> subprocess.CompletedProcess:
+    """``auvtrack ARGV`` run in this process (``presentation.cli.main``, the code ``python -m auvtrack`` and the
+    console script run), with its exit code and its stdout/stderr text.  Running it here shares the compiled
+    kernels and the imports between tests; the installed script itself runs as a subprocess in
+    tests/unit/test_console_script.py."""
+    from auvtrack.presentation.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                main(list(argv))
+                code = 0
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        os.chdir(old)
+    return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
+
+
+@pytest.fixture(scope="session")
+def auvtrack_cli():
+    """``auvtrack_cli(argv, cwd=None)`` -> CompletedProcess (returncode, stdout, stderr) of an in-process run."""
+    return _auvtrack_in_process

@@ -1,11 +1,7 @@
 """``auvtrack simulate``: good input writes the run in the reproduce format; bad input -> exit 2, one
 line, no files; a failed run -> exit 1."""
 
-import contextlib
-import io
 import json
-import os
-import subprocess
 
 import pandas as pd
 import pytest
@@ -13,33 +9,13 @@ import pytest
 from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 
 
-def run(*args, cwd=None):
-    return _in_process(["simulate", *args], cwd=cwd)
+@pytest.fixture
+def run(auvtrack_cli):
+    """``auvtrack simulate ARGS`` in this process (tests/conftest.py)."""
+    return lambda *args, cwd=None: auvtrack_cli(["simulate", *args], cwd=cwd)
 
 
-def _in_process(argv, cwd=None):
-    """``auvtrack ARGV`` run in this process (``presentation.cli.main``, the code ``python -m auvtrack`` and the
-    console script run), with its exit code and its stdout/stderr text.  Running it here shares the compiled
-    kernels and the imports between tests; the installed script itself runs as a subprocess in
-    test_console_script.py."""
-    from auvtrack.presentation.cli import main
-    out, err = io.StringIO(), io.StringIO()
-    old = os.getcwd()
-    try:
-        if cwd is not None:
-            os.chdir(cwd)
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                main(list(argv))
-                code = 0
-            except SystemExit as exc:
-                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        os.chdir(old)
-    return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
-
-
-def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
+def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root, run):
     out = tmp_path / "run"
     r = run(str(repo_root / "examples" / "line.toml"), "--out", str(out), "--duration", "20", "--no-figures",
             "--json", "--initial-error", "section-iv", "--dt", "0.01")
@@ -53,7 +29,7 @@ def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
     assert (out / "report.html").exists()
 
 
-def test_failed_run_exits_1(tmp_path):
+def test_failed_run_exits_1(tmp_path, run):
     # the printed law no longer stops on this scenario (it is as printed, Euler errors unwrapped: it runs the
     # 200 s far off the path); the full plant stops in the propeller model's domain (docs/controller.md §6)
     r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--plant", "full", "--no-figures",
@@ -68,7 +44,7 @@ def test_failed_run_exits_1(tmp_path):
     (["--builtin", "paper-helix", "--dt", "0"], "--dt must be"),
     (["--builtin", "no-such"], "no-such"),
 ])
-def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, pattern):
+def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, pattern, run):
     out = tmp_path / "out"
     r = run(*args, "--out", str(out))
     assert r.returncode == 2
@@ -77,7 +53,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, pattern
     assert not out.exists()
 
 
-def test_unknown_key_in_scenario_is_named(tmp_path, repo_root):
+def test_unknown_key_in_scenario_is_named(tmp_path, repo_root, run):
     bad = tmp_path / "bad.toml"
     bad.write_text((repo_root / "examples" / "line.toml").read_text().replace("[curve]", "[curve]\ndirection_deg = 3"))
     r = run(str(bad), "--out", str(tmp_path / "out"))
@@ -88,12 +64,13 @@ def test_unknown_key_in_scenario_is_named(tmp_path, repo_root):
                                            ("thrust_limit_N = 10.0", "exceeds the limit 10 N"),
                                            ("min_surge_m_s = 1.5", "surge"),
                                            ("pitch_margin_deg = 88.0", "90 deg")])
-def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, limit, pattern):
+def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, limit, pattern, run,
+                                                         auvtrack_cli):
     """A scenario that `plan` rejects is rejected by `simulate` too, with the same message, exit 2."""
     sc = tmp_path / "limited.toml"
     sc.write_text((repo_root / "examples" / "spline.toml").read_text().replace("dt_s = 0.05", f"dt_s = 0.05\n{limit}"))
     # a 20 s horizon (of the scenario's 60 s) holds a violation of every limit and halves the planning
-    p = _in_process(["plan", str(sc), "--out", str(tmp_path / "ref.csv"), "--duration", "20"])
+    p = auvtrack_cli(["plan", str(sc), "--out", str(tmp_path / "ref.csv"), "--duration", "20"])
     assert p.returncode == 2 and pattern in p.stderr, p.stderr
     r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report", "--duration", "20")
     assert r.returncode == 2, r.stdout

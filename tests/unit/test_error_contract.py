@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import contextlib
-import io
 import json
 import os
 import subprocess
@@ -18,30 +17,10 @@ from auvtrack.presentation._outdir import MARKER
 FAST = ["--builtin", "paper-helix", "--duration", "2", "--no-figures", "-q"]
 
 
-def run(*args, cwd=None):
-    return _in_process(args, cwd=cwd)
-
-
-def _in_process(argv, cwd=None):
-    """``auvtrack ARGV`` run in this process (``presentation.cli.main``, the code ``python -m auvtrack`` and the
-    console script run), with its exit code and its stdout/stderr text.  Running it here shares the compiled
-    kernels and the imports between tests; the installed script itself runs as a subprocess in
-    test_console_script.py."""
-    from auvtrack.presentation.cli import main
-    out, err = io.StringIO(), io.StringIO()
-    old = os.getcwd()
-    try:
-        if cwd is not None:
-            os.chdir(cwd)
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                main(list(argv))
-                code = 0
-            except SystemExit as exc:
-                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        os.chdir(old)
-    return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
+@pytest.fixture
+def run(auvtrack_cli):
+    """``auvtrack ARGS`` in this process (tests/conftest.py)."""
+    return lambda *args, cwd=None: auvtrack_cli(args, cwd=cwd)
 
 
 def assert_one_line_exit_2(r, *patterns):
@@ -70,7 +49,7 @@ def tmpfs(options: str):
         d.rmdir()
 
 
-def test_read_only_output_directory(tmp_path):
+def test_read_only_output_directory(tmp_path, run):
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o555)
@@ -92,7 +71,7 @@ def test_read_only_output_directory(tmp_path):
         assert list(mnt.iterdir()) == []
 
 
-def test_full_disk_leaves_nothing_partial():
+def test_full_disk_leaves_nothing_partial(run):
     with tmpfs("size=32k") as mnt:                    # report.html (~5 MB with plotly.js) does not fit
         out = mnt / "run"
         r = run("simulate", *FAST[:-1], "--out", str(out))
@@ -100,7 +79,7 @@ def test_full_disk_leaves_nothing_partial():
         assert not out.exists() and list(mnt.iterdir()) == []
 
 
-def test_non_utf8_scenario(tmp_path, repo_root):
+def test_non_utf8_scenario(tmp_path, repo_root, run):
     bad = tmp_path / "latin1.toml"
     bad.write_bytes((repo_root / "examples" / "line.toml").read_bytes().replace(b'name = "', b'name = "\xe9'))
     out = tmp_path / "out"
@@ -110,7 +89,7 @@ def test_non_utf8_scenario(tmp_path, repo_root):
     assert not out.exists() and not (tmp_path / "r.csv").exists()
 
 
-def test_output_path_that_is_a_directory(tmp_path):
+def test_output_path_that_is_a_directory(tmp_path, run):
     (tmp_path / "d").mkdir()
     r = run("plan", "--builtin", "paper-helix", "--out", str(tmp_path / "d"))
     assert_one_line_exit_2(r, "is a directory")
@@ -121,7 +100,7 @@ def test_output_path_that_is_a_directory(tmp_path):
     assert f.read_text() == "keep"
 
 
-def test_negative_seed(tmp_path):
+def test_negative_seed(tmp_path, run):
     for cmd in ("simulate", "reproduce"):
         r = run(cmd, "--out", str(tmp_path / cmd), "--seed", "-1", *(["--builtin", "paper-helix"] if cmd == "simulate" else []))
         assert_one_line_exit_2(r, "--seed")
@@ -129,7 +108,7 @@ def test_negative_seed(tmp_path):
 
 
 @pytest.mark.parametrize("cmd", [["simulate", "--builtin", "paper-helix"], ["reproduce"], ["plan", "--builtin", "paper-helix"]])
-def test_memory_is_refused_before_allocating(tmp_path, cmd):
+def test_memory_is_refused_before_allocating(tmp_path, cmd, run):
     """--duration 1e9 asked numpy for ~150 GiB; now the estimate is refused with the number and the fix."""
     out = tmp_path / ("ref.csv" if cmd[0] == "plan" else "out")
     r = run(*cmd, "--duration", "1e9", "--out", str(out))
@@ -138,7 +117,7 @@ def test_memory_is_refused_before_allocating(tmp_path, cmd):
     assert "e+0" in r.stderr and not out.exists()
 
 
-def test_existing_out_is_refused_then_replaced_with_force(tmp_path):
+def test_existing_out_is_refused_then_replaced_with_force(tmp_path, run):
     out = tmp_path / "run"
     assert run("simulate", *FAST, "--out", str(out)).returncode == 0
     first = json.loads((out / MARKER).read_text())["files"]
@@ -159,7 +138,7 @@ def test_existing_out_is_refused_then_replaced_with_force(tmp_path):
     assert [v.name for v in load_run(out)] == ["printed"]
 
 
-def test_force_does_not_clear_a_directory_auvtrack_did_not_write(tmp_path):
+def test_force_does_not_clear_a_directory_auvtrack_did_not_write(tmp_path, run):
     out = tmp_path / "mine"
     out.mkdir()
     (out / "thesis.tex").write_text("keep")
@@ -168,7 +147,7 @@ def test_force_does_not_clear_a_directory_auvtrack_did_not_write(tmp_path):
     assert (out / "thesis.tex").read_text() == "keep" and len(list(out.iterdir())) == 1
 
 
-def test_force_does_not_follow_a_symlinked_subdirectory(tmp_path):
+def test_force_does_not_follow_a_symlinked_subdirectory(tmp_path, run):
     out = tmp_path / "run"
     assert run("simulate", *FAST, "--out", str(out)).returncode == 0
     elsewhere = tmp_path / "elsewhere"
@@ -185,7 +164,7 @@ def test_force_does_not_follow_a_symlinked_subdirectory(tmp_path):
     assert (elsewhere / "summary.json").read_text() == "{}"
 
 
-def test_output_equal_to_an_input_is_refused(tmp_path):
+def test_output_equal_to_an_input_is_refused(tmp_path, run):
     out = tmp_path / "run"
     assert run("simulate", *FAST, "--out", str(out)).returncode == 0
     ts = out / "corrected" / "timeseries.parquet"

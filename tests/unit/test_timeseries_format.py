@@ -11,7 +11,12 @@ from click.testing import CliRunner
 from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 from auvtrack.errors import ConfigError
 from auvtrack.presentation.cli import cli
-from auvtrack.presentation.timeseries import FILENAMES, find_timeseries, read_timeseries, write_timeseries
+from auvtrack.presentation.timeseries import (
+    FILENAMES,
+    find_timeseries,
+    read_timeseries,
+    write_timeseries,
+)
 
 
 def _synthetic(n=257, seed=0):
