@@ -61,9 +61,13 @@ def test_package_docstring_example_runs_and_plot_returns_the_figure():
     import auvtrack
     code = textwrap.dedent(auvtrack.__doc__.split("::", 1)[1].split("\n\n", 2)[1])
     ns: dict = {}
+    assert code.count("duration=300.0") == 2
+    # the example as written, on a 20 s horizon (what is asserted does not depend on the length; 300 s of
+    # RK4 and a 30000-point figure cost ~25 s)
+    code = code.replace("duration=300.0", "duration=20.0")
     exec(compile(code.replace("res.to_dataframe(); res.plot()", "frame = res.to_dataframe(); fig = res.plot()"),
                  "auvtrack/__init__.py docstring", "exec"), ns)  # noqa: S102
-    assert ns["res"].ok
+    assert ns["res"].ok and ns["res"].t[-1] == pytest.approx(20.0)
     assert isinstance(ns["fig"], matplotlib.figure.Figure) and len(ns["fig"].axes) == 6
     assert list(ns["frame"].columns[:2]) == ["t", "x"]
 
