@@ -5,8 +5,9 @@ Every command that writes a run's time series (``simulate``, ``reproduce``, ``ca
 ``read_timeseries``/``find_timeseries``.  Both formats hold the same columns in the same order,
 ``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`` (SI units, radians, float64):
 
-* Parquet keeps every float64 bit (zstd-compressed; the 300 s Section IV run is a few MB instead of 20 MB);
-* CSV prints 17 significant digits, so it reads back to the same float64 values too, at about 4x the size.
+* Parquet keeps every float64 bit (zstd-compressed; the 300 s Section IV run is 20 MB as CSV, and
+  tests/unit/test_timeseries_format.py checks that a run's Parquet file is under half its CSV);
+* CSV prints 17 significant digits, so it reads back to the same float64 values too.
 
 pyarrow and pandas are imported only when a file is written or read.
 """
