@@ -26,7 +26,7 @@ import time
 from auvtrack.analysis.reproduction import initial_error
 from auvtrack.analysis.trim import steady_helix
 from auvtrack.control import BacksteppingController, perturb_vehicle
-from auvtrack.models.paper import pack_paper_params
+from auvtrack.models.paper import paper_params
 from auvtrack.simulation import simulate
 from auvtrack.vehicles import load_environment, load_vehicle
 
@@ -47,7 +47,7 @@ def main(argv=None):
     ap.add_argument("--numpy-duration", type=float, default=3.0, help="horizon of the numpy run [s]")
     a = ap.parse_args(argv)
     v = load_vehicle(); env = load_environment()
-    P = pack_paper_params(v, env)
+    P = paper_params(v, env)
     dt, duration = 0.01, 300.0
     ref = steady_helix(P, dt=dt, duration=duration)
     ctrl = BacksteppingController(vehicle=perturb_vehicle(v), variant="corrected")

@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from auvtrack.models import PaperModel, paper_rhs
+from auvtrack.models.paper import paper_params_array
 from auvtrack.simulation._kernels.paper import open_loop_paper, open_loop_paper_batch
 
 X0 = np.array([1.431, -0.0448, 4.4e-4, 4.19e-3, -1.3e-4, 0.0196, 70.0, 0.0, 0.0, -6.7e-3, -0.211, 1.6])
@@ -72,7 +73,7 @@ def main(argv=None):
         single.append(n_single / (time.perf_counter() - t0))
 
     B, n_batch = 1000, 3000
-    x0 = np.tile(X0, (B, 1)); tb = np.tile(TAU, (B, 1)); Pb = np.tile(P, (B, 1))
+    x0 = np.tile(X0, (B, 1)); tb = np.tile(TAU, (B, 1)); Pb = paper_params_array([P] * B)
     fin = np.empty((B, 12)); steps = np.empty(B, np.int64)
     open_loop_paper_batch(x0, tb, Pb, dt, 10, fin, steps)
     batch = []

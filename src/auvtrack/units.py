@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["deg2rad", "rad2deg", "rpm2rad_s", "rad_s2rpm", "wrap_angle"]
+__all__ = ["deg2rad", "rad2deg", "rpm2rad_s", "rad_s2rpm"]
 
 
 def deg2rad(angle_deg):
@@ -27,8 +27,3 @@ def rpm2rad_s(speed_rpm):
 def rad_s2rpm(speed_rad_s):
     """rad/s to revolutions per minute."""
     return speed_rad_s * (60.0 / (2.0 * math.pi))
-
-
-def wrap_angle(angle_rad):
-    """Wrap an angle (scalar or array) to [-pi, pi)."""
-    return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auvtrack.models import kinematics as K
-from auvtrack.units import wrap_angle
+from auvtrack.models.kinematics import wrap_angle
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 pitch = st.floats(-1.45, 1.45, allow_nan=False)   # |theta| < 83 deg (margin 5 deg = 1.4835 rad)

@@ -19,7 +19,7 @@ state and reference entry is seeded with its own time derivative:
 
 Propagating the duals through alpha(x, ref) gives d alpha / dt exactly (to rounding).
 
-Equations implemented (dimensional coefficients ``P[P_*]`` of ``pack_paper_params``):
+Equations implemented (dimensional coefficients ``P[P_*]`` of ``paper_params``):
 
 * (18) alpha_v2 = [alpha_p, alpha_q1, alpha_r1] = -J2^-1(eta2) (K2 + K3) eta2e;  z_p = p_e - alpha_p
 * (20) alpha_up = tanh(p_e) c_p z_p
@@ -42,11 +42,6 @@ import math
 
 import numpy as np
 
-from auvtrack.models.paper import (
-    P_IX, P_IY, P_IZ, P_KA, P_KP, P_KQR, P_M, P_MA, P_MDB, P_MDS, P_MPR, P_MUQ, P_MUW, P_NA, P_NDR,
-    P_NPQ, P_NR, P_NV, P_XA, P_XUU, P_XVR, P_XVV, P_XWQ, P_YA, P_YR, P_YV, P_YWP, P_ZA, P_ZBB, P_ZQ,
-    P_ZVP, P_ZW,
-)
 
 __all__ = ["Dual", "printed_law", "model6_rhs", "closed_loop_rhs", "GAIN_ORDER", "PAPER_GAINS"]
 
@@ -166,15 +161,15 @@ def model6_rhs(x, tau, P):
     """
     u, v, w, p, q, r, _, _, _, phi, th, psi = x
     T, dr, ds, db = tau
-    m = P[P_M]
-    udot = ((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u * u + P[P_XVV] * v * v + T) / (m - P[P_XA])
-    vdot = ((P[P_YR] - m) * u * r + (P[P_YWP] + m) * w * p + P[P_YV] * u * v) / (m - P[P_YA])
-    wdot = ((P[P_ZQ] + m) * u * q + (P[P_ZVP] - m) * v * p + P[P_ZW] * u * w) / (m - P[P_ZA])
-    pdot = ((P[P_KQR] + P[P_IY] - P[P_IZ]) * q * r + P[P_KP] * u * p + P[P_ZBB] * _cos(th) * _sin(phi)) / (P[P_IX] - P[P_KA])
-    qdot = ((P[P_MPR] + P[P_IZ] - P[P_IX]) * p * r + P[P_MUQ] * u * q + P[P_MUW] * u * w
-            + u * u * (P[P_MDS] * ds + 2.0 * P[P_MDB] * db) + P[P_ZBB] * _sin(th)) / (P[P_IY] - P[P_MA])
-    rdot = ((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * u * v + P[P_NR] * u * r
-            + u * u * P[P_NDR] * dr) / (P[P_IZ] - P[P_NA])
+    m = P.m
+    udot = ((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v + T) / (m - P.r3_Xudot)
+    vdot = ((P.r3_Yr - m) * u * r + (P.r3_Ywp + m) * w * p + P.r2_Yv * u * v) / (m - P.r3_Yvdot)
+    wdot = ((P.r3_Zq + m) * u * q + (P.r3_Zvp - m) * v * p + P.r2_Zw * u * w) / (m - P.r3_Zwdot)
+    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * u * p + P.zB_B * _cos(th) * _sin(phi)) / (P.Ix - P.r5_Kpdot)
+    qdot = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * u * q + P.r3_Muw * u * w
+            + u * u * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db) + P.zB_B * _sin(th)) / (P.Iy - P.r5_Mqdot)
+    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * u * v + P.r4_Nr * u * r
+            + u * u * P.r3_Ndr * dr) / (P.Iz - P.r5_Nrdot)
     eta1dot = _mv(_J1(phi, th, psi), (u, v, w))
     eta2dot = _mv(_J2(phi, th), (p, q, r))
     return (udot, vdot, wdot, pdot, qdot, rdot) + eta1dot + eta2dot
@@ -182,10 +177,10 @@ def model6_rhs(x, tau, P):
 
 # ----------------------------------------------------------------------------- the law
 def _coeffs(P):
-    m = P[P_M]
-    a_v = (P[P_YR] - m) / (m - P[P_YA])
-    a_w = (P[P_ZQ] + m) / (m - P[P_ZA])
-    a_p = P[P_KP] / (P[P_IX] - P[P_KA])
+    m = P.m
+    a_v = (P.r3_Yr - m) / (m - P.r3_Yvdot)
+    a_w = (P.r3_Zq + m) / (m - P.r3_Zwdot)
+    a_p = P.r4_Kp / (P.Ix - P.r5_Kpdot)
     return a_v, a_w, a_p
 
 
@@ -249,7 +244,7 @@ def printed_law(x, ref, ref_dot, P, gains, *, mods=None, return_parts=False):
     Parameters
     ----------
     x, ref, ref_dot : (12,) arrays  (u, v, w, p, q, r, x, y, z, phi, theta, psi)
-    P : packed parameters (``pack_paper_params`` of the controller's vehicle)
+    P : packed parameters (``paper_params`` of the controller's vehicle)
     gains : (13,) in :data:`GAIN_ORDER`
     mods : dict, optional (stability study only): ``alpha_r2_sign``, ``alpha_q2_sign`` (+-1),
         ``zv_cross_sign`` (+1 printed: the "- a_v u z_v" of (48); -1 reverses it),
@@ -262,7 +257,7 @@ def printed_law(x, ref, ref_dot, P, gains, *, mods=None, return_parts=False):
     G = np.asarray(gains, float)
     c_zu1, c_zu3, c_zq1, c_zq3, c_zr1, c_zr3 = G[4], G[5], G[6], G[7], G[8], G[9]
     a_v, a_w, a_p = _coeffs(P)
-    m = P[P_M]
+    m = P.m
     u, v, w, p, q, r = x[:6]
     phi, th = x[9], x[10]
     cf, sf, ct, tt = math.cos(phi), math.sin(phi), math.cos(th), math.tan(th)
@@ -301,11 +296,11 @@ def printed_law(x, ref, ref_dot, P, gains, *, mods=None, return_parts=False):
              + the * sf - phe * cf * tt - c_zr1 * z_r - c_zr3 * z_r ** 3)
 
     # ---- (13)-(15)
-    T = -((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u * u + P[P_XVV] * v * v) + (m - P[P_XA]) * tau_u
-    ds = (((P[P_IX] - P[P_MPR] - P[P_IZ]) * p * r - P[P_MUQ] * u * q - P[P_MUW] * u * w - P[P_ZBB] * st_)
-          + (P[P_IY] - P[P_MA]) * tau_q) / (u * u * (P[P_MDS] - 2.0 * P[P_MDB]))
-    dr = (((P[P_IY] - P[P_NPQ] - P[P_IX]) * p * q - P[P_NV] * u * v - P[P_NR] * u * r)
-          + (P[P_IZ] - P[P_NA]) * tau_r) / (u * u * P[P_NDR])
+    T = -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v) + (m - P.r3_Xudot) * tau_u
+    ds = (((P.Ix - P.r5_Mpr - P.Iz) * p * r - P.r4_Muq * u * q - P.r3_Muw * u * w - P.zB_B * st_)
+          + (P.Iy - P.r5_Mqdot) * tau_q) / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
+    dr = (((P.Iy - P.r5_Npq - P.Ix) * p * q - P.r3_Nv * u * v - P.r4_Nr * u * r)
+          + (P.Iz - P.r5_Nrdot) * tau_r) / (u * u * P.r3_Ndr)
     tau = np.array([T, dr, ds, -ds])
 
     # ---- (45)

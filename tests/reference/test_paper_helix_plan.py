@@ -88,7 +88,7 @@ def test_heading_offset_is_computed_not_copied(paper_ref):
 
 
 def test_v_w_satisfy_steady_6b_6c_from_raw_coefficients(paper_ref):
-    """(6b), (6c) with v_dot = w_dot = 0, written from the nondimensional data (not pack_paper_params)."""
+    """(6b), (6c) with v_dot = w_dot = 0, written from the nondimensional data (not paper_params)."""
     veh = load_vehicle("nps-auv-ii-paper")
     rho = load_environment("paper").density_kg_m3
     assert rho == 1000.0

@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 import _independent_printed_law as L  # noqa: E402
 
 from auvtrack.control import BacksteppingController, ParameterError, perturb_vehicle  # noqa: E402
-from auvtrack.models.paper import pack_paper_params, paper_rhs  # noqa: E402
+from auvtrack.models.paper import paper_params, paper_rhs  # noqa: E402
 from auvtrack.planning import builtin_scenario  # noqa: E402
 from auvtrack.vehicles import load_environment, load_vehicle  # noqa: E402
 
@@ -33,7 +33,7 @@ SIGMA = np.array([0.1, 0.01, 0.005, 0.01, 0.01, 0.01, 0.3, 0.3, 0.2, 0.035, 0.03
 @pytest.fixture(scope="module")
 def plant():
     veh, env = load_vehicle("nps-auv-ii-paper"), load_environment("paper")
-    return veh, env, pack_paper_params(veh, env)
+    return veh, env, paper_params(veh, env)
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +120,7 @@ def test_package_printed_law_agrees_with_perturbed_controller_parameters(plant, 
     veh, env, _ = plant
     for err in (ParameterError(), ParameterError(signs="random", seed=3)):
         cveh = perturb_vehicle(veh, err)
-        Pc = pack_paper_params(cveh, env)
+        Pc = paper_params(cveh, env)
         ctrl = BacksteppingController(vehicle=cveh, environment=env, variant="printed")
         for x, r, rd in _samples(helix_ref, 10, seed=11):
             tau_ref, V_ref = L.printed_law(x, r, rd, Pc, L.PAPER_GAINS)
@@ -144,10 +144,9 @@ def closed_loop_jacobian(P, ref, rd, mods=None, h=1e-6):
 def lateral_determinant(P, u, gains=L.PAPER_GAINS):
     """det of the linearised (y, psi, z_v, z_r) block at straight level trim (doc, Sec. 4):
     -(k + k1) (1 + c_r c_zr1) a_v delta_v u^3, a_v = (r3 Yr - m)/(m - r3 Yvdot), delta_v = r2 Yv/(m - r3 Yvdot)."""
-    from auvtrack.models.paper import P_M, P_YA, P_YR, P_YV
-    m = P[P_M]
-    a_v = (P[P_YR] - m) / (m - P[P_YA])
-    d_v = P[P_YV] / (m - P[P_YA])
+    m = P.m
+    a_v = (P.r3_Yr - m) / (m - P.r3_Yvdot)
+    d_v = P.r2_Yv / (m - P.r3_Yvdot)
     k, k1, c_zr1, c_r = gains[0], gains[1], gains[8], gains[12]
     return -(k + k1) * (1.0 + c_r * c_zr1) * a_v * d_v * u ** 3
 

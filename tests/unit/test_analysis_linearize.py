@@ -7,10 +7,10 @@ from auvtrack.analysis.linearize import comoving_rhs, linearise, transition_expo
 from auvtrack.analysis.trim import printed_helix, steady_helix, straight_line
 from auvtrack.control import BacksteppingController
 from auvtrack.control.gains import load_gains, pack_gains
-from auvtrack.models.paper import pack_paper_params, paper_rhs
+from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import load_environment, load_vehicle
 
-P = pack_paper_params(load_vehicle(), load_environment())
+P = paper_params(load_vehicle(), load_environment())
 G = pack_gains(load_gains())
 
 
@@ -49,7 +49,7 @@ def test_corrected_law_is_locally_exponentially_stable_on_helix_with_errors():
     from auvtrack.control.perturb import ParameterError, perturb_vehicle
     v = load_vehicle()
     for err in (ParameterError(), ParameterError(signs="minus"), ParameterError(signs="random", seed=1)):
-        C = pack_paper_params(perturb_vehicle(v, err), load_environment())
+        C = paper_params(perturb_vehicle(v, err), load_environment())
         r = linearise(steady_helix(P), P, C, G, 1)
         assert r.residual < 1e-10 and r.max_real < -0.15
         rp = linearise(steady_helix(P), P, C, G, 0)

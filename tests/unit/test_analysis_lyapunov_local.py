@@ -19,13 +19,13 @@ from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section
 from auvtrack.analysis.trim import steady_helix, straight_line
 from auvtrack.control import ParameterError, load_gains, pack_gains, perturb_vehicle
 from auvtrack.errors import ConfigError
-from auvtrack.models.paper import STATE_LABELS, pack_paper_params
+from auvtrack.models.paper import STATE_LABELS, paper_params
 from auvtrack.vehicles import load_environment, load_vehicle
 
 VEH = load_vehicle()
 ENV = load_environment()
-P = pack_paper_params(VEH, ENV)
-C10 = pack_paper_params(perturb_vehicle(VEH, ParameterError()), ENV)
+P = paper_params(VEH, ENV)
+C10 = paper_params(perturb_vehicle(VEH, ParameterError()), ENV)
 G = pack_gains(load_gains())
 CORRECTED, PRINTED = 1, 0
 

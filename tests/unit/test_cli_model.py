@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auvtrack.models.paper import pack_paper_params, paper_rhs
+from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.presentation.cli import main
 from auvtrack.presentation.commands.model import FULL_IN_COLUMNS, PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS
 from auvtrack.vehicles import load_environment, load_vehicle
@@ -88,7 +88,7 @@ def test_paper_plant(tmp_path, capsys):
     header, rows = _read(out)
     assert tuple(header) == PAPER_IN_COLUMNS + PAPER_OUT_COLUMNS
     assert PAPER_OUT_COLUMNS[0] == "xdot_u" and PAPER_OUT_COLUMNS[-1] == "xdot_psi"
-    P = pack_paper_params(load_vehicle("nps-auv-ii-paper"), load_environment("paper"))
+    P = paper_params(load_vehicle("nps-auv-ii-paper"), load_environment("paper"))
     for row, x in zip(rows, X):
         np.testing.assert_array_equal([float(v) for v in row[16:]], paper_rhs(0.0, x[:12], x[12:], P))
 

@@ -9,11 +9,11 @@ from auvtrack.control.backstepping import (BacksteppingController, alpha_dots, b
                                            controller_model_rates, variant_code, virtual_controls)
 from auvtrack.control.gains import load_gains, pack_gains
 from auvtrack.errors import ConfigError, ControlError
-from auvtrack.models.paper import pack_paper_params, paper_rhs
+from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.simulation._kernels.backstepping import backstepping_control
 from auvtrack.vehicles import load_environment, load_vehicle
 
-CP = pack_paper_params(load_vehicle(), load_environment())
+CP = paper_params(load_vehicle(), load_environment())
 G = pack_gains(load_gains())
 U0 = 1.431
 

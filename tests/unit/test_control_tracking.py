@@ -5,11 +5,11 @@ import pytest
 
 from auvtrack.analysis.trim import steady_helix, straight_line
 from auvtrack.control import BacksteppingController
-from auvtrack.models.paper import pack_paper_params
+from auvtrack.models.paper import paper_params
 from auvtrack.simulation import simulate
 from auvtrack.vehicles import load_environment, load_vehicle
 
-P = pack_paper_params(load_vehicle(), load_environment())
+P = paper_params(load_vehicle(), load_environment())
 
 
 @pytest.mark.parametrize("variant", ["printed", "corrected"])

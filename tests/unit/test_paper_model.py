@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from auvtrack.models.npsauv import npsauv_rhs, pack_npsauv_params, shaft_speed_from_thrust
-from auvtrack.models.paper import pack_paper_params, paper_rhs
+from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
 from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
 
@@ -40,7 +40,7 @@ NOTES_COEFFICIENTS = dict(
     Mqdot=-0.017, Mpr=5e-3, Muq=-0.068, Muw=0.1, Mds=-0.041, Mdb=3.5e-3,
     Nrdot=-3.4e-3, Npq=-0.021, Nv=-7.4e-3, Nr=-0.016, Ndr=-0.013,
 )
-PP = pack_paper_params(PAPER, ENV)
+PP = paper_params(PAPER, ENV)
 
 
 def test_paper_data_match_notes_and_mss():
@@ -170,7 +170,7 @@ def test_6c_uses_Zw_and_Newton_Euler_signs():
 def test_6d_has_the_rigid_body_term_Iy_minus_Iz():
     iy = 14000.0                                   # only visible when Iy != Iz
     rb = dataclasses.replace(PAPER.rigid_body, Iy_kg_m2=iy)
-    params = pack_paper_params(dataclasses.replace(PAPER, rigid_body=rb), ENV)
+    params = paper_params(dataclasses.replace(PAPER, rigid_body=rb), ENV)
     assert _d2("p", "q", "r", params) == pytest.approx((R5 * 0.017 + iy - IZ) / DEN["p"], rel=1e-7)
     assert _d2("p", "q", "r") == pytest.approx(R5 * 0.017 / DEN["p"], rel=1e-7)
 

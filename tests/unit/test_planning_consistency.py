@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from auvtrack.errors import PlanningError
-from auvtrack.models.paper import STATE_LABELS, pack_paper_params, paper_rhs
+from auvtrack.models.paper import STATE_LABELS, paper_params, paper_rhs
 from auvtrack.planning import (ConstantSpeed, Helix, Reference, Sinusoid, SpeedProfile, StraightLine,
                                WaypointSpline, plan)
 from auvtrack.vehicles import load_environment, load_vehicle
@@ -43,7 +43,7 @@ def random_curve(kind: str, seed: int):
 
 @pytest.fixture(scope="module")
 def params():
-    return pack_paper_params(load_vehicle("nps-auv-ii-paper"), load_environment("paper"))
+    return paper_params(load_vehicle("nps-auv-ii-paper"), load_environment("paper"))
 
 
 @pytest.fixture(scope="module", params=[(k, s) for k in KINDS for s in (11, 12)], ids=lambda p: f"{p[0]}-{p[1]}")

@@ -7,6 +7,7 @@ import pytest
 
 from auvtrack.errors import ConfigError, SimulationError
 from auvtrack.models import PaperModel
+from auvtrack.models.paper import PaperParams, paper_params_array
 from auvtrack.simulation import Status, integrate_adaptive, simulate
 from auvtrack.simulation._kernels.paper import open_loop_paper, open_loop_paper_batch
 
@@ -43,7 +44,7 @@ def test_batch_of_n_equals_n_single_runs():
     P0 = PaperModel().params
     x0 = np.tile(X0, (B, 1)) + rng.normal(scale=0.02, size=(B, 12))
     tau = np.tile(TAU, (B, 1)) * rng.uniform(0.5, 1.5, size=(B, 4))
-    P = np.tile(P0, (B, 1)) * rng.uniform(0.95, 1.05, size=(B, len(P0)))
+    P = paper_params_array([PaperParams(*(np.array(P0) * f)) for f in rng.uniform(0.95, 1.05, size=(B, len(P0)))])
     final = np.empty((B, 12)); steps = np.empty(B, np.int64)
     open_loop_paper_batch(x0, tau, P, 0.01, n, final, steps)
     for b in range(B):

@@ -36,7 +36,7 @@ from ..errors import ConfigError
 from ..models.npsauv import (F_CD0, F_FINMAX, F_KADV, F_KTHRUST, F_L, F_NMAX, F_R2, STATUS_NONFINITE,
                              STATUS_OK, STATUS_PROPELLER_DOMAIN, pack_npsauv_params)
 from ..vehicles import CrossFlow, load_environment, load_vehicle
-from ..vehicles._coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
+from ..vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
 from .reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
 
 __all__ = ["FullPlantCase", "ABLATION_CASES", "REVERSE_MODES", "DOMAIN_MARGIN", "plant_vehicle",

@@ -111,7 +111,7 @@ def linearise(reference, plant_params, cparams, gains, variant, *, at_reference:
     ----------
     reference : ScrewReference
     plant_params, cparams : (35,) array
-        Plant's and controller's :func:`pack_paper_params`.
+        Plant's and controller's :func:`paper_params`.
     gains : (16,) array
     variant : int
     at_reference : bool

@@ -138,7 +138,7 @@ def local_lyapunov(reference, plant_params, cparams, gains, variant, *, scale=No
     reference : ScrewReference
         :func:`auvtrack.analysis.trim.steady_helix` or :func:`~auvtrack.analysis.trim.straight_line`.
     plant_params, cparams : (35,) array
-        Plant's and controller's :func:`~auvtrack.models.paper.pack_paper_params`.
+        Plant's and controller's :func:`~auvtrack.models.paper.paper_params`.
     gains : (16,) array
     variant : int
         Kernel code (0 ``printed``, 1 ``corrected``).

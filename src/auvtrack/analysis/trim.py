@@ -24,8 +24,7 @@ import numpy as np
 
 from ..errors import PlanningError
 from ..models.kinematics import J1, J2_inverse
-from ..models.paper import (P_IX, P_IY, P_IZ, P_M, P_MDB, P_MDS, P_MPR, P_MUQ, P_MUW, P_NDR, P_NPQ, P_NR,
-                            P_NV, P_XUU, P_XVR, P_XVV, P_XWQ, P_ZBB, paper_rhs)
+from ..models.paper import paper_rhs
 
 __all__ = ["ScrewReference", "straight_line", "steady_helix", "printed_helix", "trim_inputs"]
 
@@ -126,11 +125,11 @@ def trim_inputs(x, params) -> np.ndarray:
     P = params
     u, v, w, p, q, r = x[:6]
     theta = x[10]
-    m = P[P_M]
-    T = -((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u * u + P[P_XVV] * v * v)
-    ds = -((P[P_MPR] + P[P_IZ] - P[P_IX]) * p * r + P[P_MUQ] * u * q + P[P_MUW] * u * w
-           + P[P_ZBB] * math.sin(theta)) / (u * u * (P[P_MDS] - 2 * P[P_MDB]))
-    dr = -((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * u * v + P[P_NR] * u * r) / (u * u * P[P_NDR])
+    m = P.m
+    T = -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v)
+    ds = -((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * u * q + P.r3_Muw * u * w
+           + P.zB_B * math.sin(theta)) / (u * u * (P.r3_Mds - 2 * P.r3_Mdb))
+    dr = -((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * u * v + P.r4_Nr * u * r) / (u * u * P.r3_Ndr)
     return np.array([T, dr, ds, -ds])
 
 

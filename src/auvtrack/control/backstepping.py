@@ -25,9 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, ControlError
-from ..models.paper import (N_PAPER_PARAMS, P_IX, P_IY, P_IZ, P_KA, P_KP, P_KQR, P_M, P_MA, P_MDB, P_MDS,
-                            P_MPR, P_MUQ, P_MUW, P_NA, P_NDR, P_NPQ, P_NR, P_NV, P_XA, P_XUU, P_XVR, P_XVV,
-                            P_XWQ, P_YA, P_YR, P_YV, P_YWP, P_ZA, P_ZBB, P_ZQ, P_ZVP, P_ZW, pack_paper_params)
+from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .gains import (G_CP, G_CQ, G_CR, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3, G_CZU1, G_CZU3, G_K, G_K1, G_K2, G_K3,
                     N_GAINS, BacksteppingGains, load_gains, pack_gains)
@@ -83,9 +81,9 @@ def _J2(eta2):
 def _coupling(cparams):
     """a_v (16b), a_w (16c), a_p (16d) of the controller's model."""
     P = cparams
-    a_v = (P[P_YR] - P[P_M]) / (P[P_M] - P[P_YA])
-    a_w = (P[P_ZQ] + P[P_M]) / (P[P_M] - P[P_ZA])
-    a_p = P[P_KP] / (P[P_IX] - P[P_KA])
+    a_v = (P.r3_Yr - P.m) / (P.m - P.r3_Yvdot)
+    a_w = (P.r3_Zq + P.m) / (P.m - P.r3_Zwdot)
+    a_p = P.r4_Kp / (P.Ix - P.r5_Kpdot)
     return a_v, a_w, a_p
 
 
@@ -96,7 +94,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     ----------
     x, ref : (12,) array (float or complex)
         Plant and reference state ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]``.
-    cparams : (N_PAPER_PARAMS,) array
+    cparams : PaperParams
         The controller's own model parameters.
     gains : (N_GAINS,) array
         :func:`~auvtrack.control.gains.pack_gains` layout.
@@ -145,7 +143,7 @@ def controller_model_rates(x, cparams) -> np.ndarray:
     Parameters
     ----------
     x : (12,) array
-    cparams : (N_PAPER_PARAMS,) array
+    cparams : PaperParams
 
     Returns
     -------
@@ -155,11 +153,11 @@ def controller_model_rates(x, cparams) -> np.ndarray:
     P = cparams
     u, v, w, p, q, r = x[:6]
     eta2 = x[9:12]
-    m = P[P_M]
-    vdot = ((P[P_YR] - m) * u * r + (P[P_YWP] + m) * w * p + P[P_YV] * u * v) / (m - P[P_YA])   # (6b)
-    wdot = ((P[P_ZQ] + m) * u * q + (P[P_ZVP] - m) * v * p + P[P_ZW] * u * w) / (m - P[P_ZA])   # (6c)
-    pdot = ((P[P_KQR] + P[P_IY] - P[P_IZ]) * q * r + P[P_KP] * u * p
-            + P[P_ZBB] * math.cos(eta2[1]) * math.sin(eta2[0])) / (P[P_IX] - P[P_KA])            # (6d)
+    m = P.m
+    vdot = ((P.r3_Yr - m) * u * r + (P.r3_Ywp + m) * w * p + P.r2_Yv * u * v) / (m - P.r3_Yvdot)   # (6b)
+    wdot = ((P.r3_Zq + m) * u * q + (P.r3_Zvp - m) * v * p + P.r2_Zw * u * w) / (m - P.r3_Zwdot)   # (6c)
+    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * u * p
+            + P.zB_B * math.cos(eta2[1]) * math.sin(eta2[0])) / (P.Ix - P.r5_Kpdot)            # (6d)
     out = np.zeros(12)
     out[1:4] = vdot, wdot, pdot
     out[6:9] = _J1(eta2) @ x[0:3]           # (2)
@@ -198,8 +196,8 @@ def backstepping_law(x, ref, ref_dot, cparams, gains, variant=0):
     ----------
     x, ref, ref_dot : (12,) array
         Plant state, reference state and its time derivative.
-    cparams : (N_PAPER_PARAMS,) array
-        ``pack_paper_params`` of the controller's own vehicle.
+    cparams : PaperParams
+        ``paper_params`` of the controller's own vehicle.
     gains : (N_GAINS,) array
         ``pack_gains`` layout.
     variant : int
@@ -240,14 +238,14 @@ def backstepping_law(x, ref, ref_dot, cparams, gains, variant=0):
     tau_q = (ref_dot[4] + ad["alpha_q"] - a_w * u * z_w - b2[1] - g[G_CZQ1] * z_q - g[G_CZQ3] * z_q ** 3)
     s48 = 1.0 if variant == 1 else -1.0        # (48) printed: - a_v u z_v; corrected: + a_v u z_v
     tau_r = (ref_dot[5] + ad["alpha_r"] + s48 * a_v * u * z_v - b2[2] - g[G_CZR1] * z_r - g[G_CZR3] * z_r ** 3)
-    m = P[P_M]
-    T = -((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u ** 2 + P[P_XVV] * v ** 2) \
-        + (m - P[P_XA]) * tau_u                                                                 # (13)
-    delta_s = (((P[P_IX] - P[P_MPR] - P[P_IZ]) * p * r - P[P_MUQ] * u * q - P[P_MUW] * u * w
-                - P[P_ZBB] * math.sin(theta) + (P[P_IY] - P[P_MA]) * tau_q)
-               / (u ** 2 * (P[P_MDS] - 2.0 * P[P_MDB])))                                        # (14)
-    delta_r = (((P[P_IY] - P[P_NPQ] - P[P_IX]) * p * q - P[P_NV] * u * v - P[P_NR] * u * r
-                + (P[P_IZ] - P[P_NA]) * tau_r) / (u ** 2 * P[P_NDR]))                           # (15)
+    m = P.m
+    T = -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u ** 2 + P.r2_Xvv * v ** 2) \
+        + (m - P.r3_Xudot) * tau_u                                                                 # (13)
+    delta_s = (((P.Ix - P.r5_Mpr - P.Iz) * p * r - P.r4_Muq * u * q - P.r3_Muw * u * w
+                - P.zB_B * math.sin(theta) + (P.Iy - P.r5_Mqdot) * tau_q)
+               / (u ** 2 * (P.r3_Mds - 2.0 * P.r3_Mdb)))                                        # (14)
+    delta_r = (((P.Iy - P.r5_Npq - P.Ix) * p * q - P.r3_Nv * u * v - P.r4_Nr * u * r
+                + (P.Iz - P.r5_Nrdot) * tau_r) / (u ** 2 * P.r3_Ndr))                           # (15)
     return np.array([T, delta_r, delta_s, -delta_s]), lyapunov_v3(vc)
 
 
@@ -271,15 +269,15 @@ class BacksteppingController:
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
     gains: BacksteppingGains = field(default_factory=load_gains)
     variant: str = "printed"
-    cparams: np.ndarray = field(init=False, repr=False)
+    cparams: PaperParams = field(init=False, repr=False)
     gains_packed: np.ndarray = field(init=False, repr=False)
     variant_id: int = field(init=False)
 
     def __post_init__(self):
         object.__setattr__(self, "variant_id", variant_code(self.variant))
-        object.__setattr__(self, "cparams", pack_paper_params(self.vehicle, self.environment))
+        object.__setattr__(self, "cparams", paper_params(self.vehicle, self.environment))
         object.__setattr__(self, "gains_packed", pack_gains(self.gains))
-        assert self.cparams.shape == (N_PAPER_PARAMS,) and self.gains_packed.shape == (N_GAINS,)
+        assert isinstance(self.cparams, PaperParams) and self.gains_packed.shape == (N_GAINS,)
 
     @property
     def fin_limit_rad(self) -> float:

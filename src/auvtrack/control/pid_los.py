@@ -24,8 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..models.paper import (N_PAPER_PARAMS, P_IY, P_IZ, P_M, P_MA, P_MDB, P_MDS, P_MUQ, P_NA, P_NDR, P_NR,
-                            P_XA, P_XUU, P_ZBB, pack_paper_params)
+from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles._toml import TableReader, read_toml
 
@@ -153,7 +152,7 @@ def pid_los_law(x, ref, ref_dot, cparams, gains, cstate, dt):
     Parameters
     ----------
     x, ref, ref_dot : (12,) array
-    cparams : (N_PAPER_PARAMS,) array  the controller's own model
+    cparams : PaperParams  the controller's own model
     gains : (N_PID_GAINS,) array       :func:`pack_pid_los_gains` layout
     cstate : (5,) array                integrator states (not modified)
     dt : float [s]
@@ -190,21 +189,21 @@ def pid_los_law(x, ref, ref_dot, cparams, gains, cstate, dt):
     e_th = x[10] - theta_d
     e_u = u_d - u
     # yaw autopilot: PID pole placement on (Iz - r5 N_rdot) r_dot = r4 N_r u r + r3 N_dr u^2 delta_r
-    m = P[P_IZ] - P[P_NA]
+    m = P.Iz - P.r5_Nrdot
     kp = m * WPSI * WPSI
-    kd = max(2.0 * ZPSI * WPSI * m + P[P_NR] * us, 0.0)
+    kd = max(2.0 * ZPSI * WPSI * m + P.r4_Nr * us, 0.0)
     ki = KIPSI * WPSI * kp
-    n_cmd = -P[P_NR] * us * r_d - kp * e_psi - kd * (x[5] - r_d) - ki * c[2]
-    delta_r = n_cmd / (us * us * P[P_NDR])
+    n_cmd = -P.r4_Nr * us * r_d - kp * e_psi - kd * (x[5] - r_d) - ki * c[2]
+    delta_r = n_cmd / (us * us * P.r3_Ndr)
     # pitch autopilot: (Iy - r5 M_qdot) q_dot = r4 M_uq u q + z_CB B sin(theta) + r3 (M_ds - 2 M_db) u^2 delta_s
-    m = P[P_IY] - P[P_MA]
-    kp = m * WTH * WTH + P[P_ZBB]
-    kd = max(2.0 * ZTH * WTH * m + P[P_MUQ] * us, 0.0)
+    m = P.Iy - P.r5_Mqdot
+    kp = m * WTH * WTH + P.zB_B
+    kd = max(2.0 * ZTH * WTH * m + P.r4_Muq * us, 0.0)
     ki = KITH * WTH * max(kp, 0.0)
-    m_cmd = -P[P_ZBB] * math.sin(theta_d) - P[P_MUQ] * us * q_d - kp * e_th - kd * (x[4] - q_d) - ki * c[3]
-    delta_s = m_cmd / (us * us * (P[P_MDS] - 2.0 * P[P_MDB]))
+    m_cmd = -P.zB_B * math.sin(theta_d) - P.r4_Muq * us * q_d - kp * e_th - kd * (x[4] - q_d) - ki * c[3]
+    delta_s = m_cmd / (us * us * (P.r3_Mds - 2.0 * P.r3_Mdb))
     # surge: drag feedforward + PI on the speed error
-    T = -P[P_XUU] * u_d * abs(u_d) + (P[P_M] - P[P_XA]) * (KU * e_u + KIU * c[4])
+    T = -P.r2_Xuu * u_d * abs(u_d) + (P.m - P.r3_Xudot) * (KU * e_u + KIU * c[4])
     new = np.array([_clip(c[0] + dt * e_h, LOSLIM), _clip(c[1] + dt * e_v, LOSLIM),
                     _clip(c[2] + dt * e_psi, ATTLIM), _clip(c[3] + dt * e_th, ATTLIM),
                     _clip(c[4] + dt * e_u, ULIM)])
@@ -229,13 +228,13 @@ class PidLosController:
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
     gains: PidLosGains = field(default_factory=load_pid_los_gains)
     name: str = "pid-los"
-    cparams: np.ndarray = field(init=False, repr=False)
+    cparams: PaperParams = field(init=False, repr=False)
     gains_packed: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "cparams", pack_paper_params(self.vehicle, self.environment))
+        object.__setattr__(self, "cparams", paper_params(self.vehicle, self.environment))
         object.__setattr__(self, "gains_packed", pack_pid_los_gains(self.gains))
-        assert self.cparams.shape == (N_PAPER_PARAMS,)
+        assert isinstance(self.cparams, PaperParams)
 
     def initial_state(self) -> np.ndarray:
         """Integrators at rest: (5,) zeros."""

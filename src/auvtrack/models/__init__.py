@@ -1,6 +1,10 @@
-"""Vehicle models as pure functions f(t, x, u, params) -> x_dot (no I/O, no state)."""
+"""Vehicle models as pure functions f(t, x, u, params) -> x_dot (no I/O, no state).
+
+Each model is written once, as a plain function compiled into the simulation kernels by numba
+(``numba.extending.register_jitable``) and run as Python by its numpy-facing wrapper.
+"""
 
 from . import kinematics
-from .paper import INPUT_LABELS, STATE_LABELS, PaperModel, pack_paper_params, paper_rhs
+from .paper import INPUT_LABELS, STATE_LABELS, PaperModel, PaperParams, paper_params, paper_rhs
 
-__all__ = ["kinematics", "PaperModel", "pack_paper_params", "paper_rhs", "STATE_LABELS", "INPUT_LABELS"]
+__all__ = ["kinematics", "PaperModel", "PaperParams", "paper_params", "paper_rhs", "STATE_LABELS", "INPUT_LABELS"]

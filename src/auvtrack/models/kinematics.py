@@ -9,14 +9,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ..errors import ControlError
 
 __all__ = [
     "DEFAULT_PITCH_MARGIN_RAD",
     "J1",
+    "J1_rows",
     "J2",
+    "J2_apply",
     "J2_inverse",
+    "J2_inverse_apply",
+    "wrap_angle",
     "check_pitch",
     "euler_rates",
     "quaternion_from_euler",
@@ -37,8 +42,71 @@ def skew(a) -> np.ndarray:
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
-def J1(eta2) -> np.ndarray:
-    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3).
+_TWO_PI = 2.0 * math.pi
+
+
+@register_jitable
+def wrap_angle(a):  # type: ignore[no-untyped-def]
+    """Angle wrapped to [-pi, pi): ``a - 2 pi n`` with n = floor((Re a + pi) / 2 pi).
+
+    The one angle wrap of auvtrack.  Generic: float, complex (the integer n is chosen on the real
+    part, so complex-step derivatives pass through unchanged) and numpy arrays; compiled when
+    called from a numba kernel.  Returns ``a`` itself (bit for bit) when -pi <= a < pi.
+    """
+    return a - _TWO_PI * np.floor((np.real(a) + math.pi) / _TWO_PI)
+
+
+@register_jitable
+def J1_rows(phi, theta, psi):  # type: ignore[no-untyped-def]
+    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), as a tuple of three rows.
+
+    The one source of eq. (3): generic in float, complex and numpy-array angles (np.sin/np.cos),
+    and compiled into the numba kernels (no allocation there).  eta1_dot = J1 nu1, eq. (2).
+    """
+    cf = np.cos(phi)
+    sf = np.sin(phi)
+    ct = np.cos(theta)
+    st = np.sin(theta)
+    cp = np.cos(psi)
+    sp = np.sin(psi)
+    return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
+            (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
+            (-st, ct * sf, ct * cf))
+
+
+@register_jitable
+def J2_apply(phi, theta, p, q, r):  # type: ignore[no-untyped-def]
+    """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as a tuple (phi_dot, theta_dot, psi_dot).
+
+    Written in the factored form (sin phi q + cos phi r) tan theta of eq. (5); generic in float,
+    complex and numpy-array arguments, compiled into the numba kernels.  Singular at cos(theta) = 0
+    (no check: see :func:`J2`).  The matrix J2 is this map applied to the unit vectors.
+    """
+    cf = np.cos(phi)
+    sf = np.sin(phi)
+    ct = np.cos(theta)
+    st = np.sin(theta)
+    sq_cr = sf * q + cf * r
+    return p + sq_cr * st / ct, cf * q - sf * r, sq_cr / ct
+
+
+@register_jitable
+def J2_inverse_apply(phi, theta, a, b, c):  # type: ignore[no-untyped-def]
+    """nu2 = J2^-1(eta2) eta2_dot for eta2_dot = (a, b, c), inverse of eq. (5) (used in (18)); a tuple."""
+    cf = np.cos(phi)
+    sf = np.sin(phi)
+    ct = np.cos(theta)
+    st = np.sin(theta)
+    return a - st * c, cf * b + ct * sf * c, -sf * b + ct * cf * c
+
+
+def _matrix_of(apply, phi, theta) -> np.ndarray:  # type: ignore[no-untyped-def]
+    cols = [apply(phi, theta, *e) for e in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))]
+    return np.array(cols).T
+
+
+def J1(eta2) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), as a (3, 3) array.
 
     Parameters
     ----------
@@ -47,17 +115,9 @@ def J1(eta2) -> np.ndarray:
 
     Returns
     -------
-    (3, 3) ndarray, eta1_dot = J1 nu1 (eq. (2)).
+    (3, 3) ndarray, eta1_dot = J1 nu1 (eq. (2)); see :func:`J1_rows`.
     """
-    phi, theta, psi = eta2
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
-        [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
-        [-st, ct * sf, ct * cf],
-    ])
+    return np.array(J1_rows(eta2[0], eta2[1], eta2[2]))
 
 
 def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> None:
@@ -68,38 +128,25 @@ def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> N
             "where the Euler-angle kinematics J2 (eq. (5)) are singular; keep |theta| smaller or use quaternions")
 
 
-def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
-    """Euler-angle rate matrix J2(eta2), eq. (5): eta2_dot = J2 nu2 (eq. (4)).
+def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Euler-angle rate matrix J2(eta2), eq. (5), as a (3, 3) array: eta2_dot = J2 nu2 (eq. (4)).
 
     Raises :class:`ControlError` near theta = +/-90 deg (see :func:`check_pitch`).
     """
-    phi, theta, _ = eta2
-    check_pitch(theta, margin_rad)
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, tt = math.cos(theta), math.tan(theta)
-    return np.array([
-        [1.0, sf * tt, cf * tt],
-        [0.0, cf, -sf],
-        [0.0, sf / ct, cf / ct],
-    ])
+    check_pitch(float(np.real(eta2[1])), margin_rad)
+    return _matrix_of(J2_apply, eta2[0], eta2[1])
 
 
-def J2_inverse(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
-    """Inverse of J2 (eq. (5)): nu2 = J2^-1 eta2_dot.  Used in (18)."""
-    phi, theta, _ = eta2
-    check_pitch(theta, margin_rad)
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    return np.array([
-        [1.0, 0.0, -st],
-        [0.0, cf, ct * sf],
-        [0.0, -sf, ct * cf],
-    ])
+def J2_inverse(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Inverse of J2 (eq. (5)) as a (3, 3) array: nu2 = J2^-1 eta2_dot.  Used in (18)."""
+    check_pitch(float(np.real(eta2[1])), margin_rad)
+    return _matrix_of(J2_inverse_apply, eta2[0], eta2[1])
 
 
-def euler_rates(eta2, nu2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
-    """eta2_dot = J2(eta2) nu2, eq. (4)."""
-    return J2(eta2, margin_rad) @ np.asarray(nu2, dtype=float)
+def euler_rates(eta2, nu2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """eta2_dot = J2(eta2) nu2, eq. (4), with the pitch check of :func:`J2`."""
+    check_pitch(float(np.real(eta2[1])), margin_rad)
+    return np.array(J2_apply(eta2[0], eta2[1], nu2[0], nu2[1], nu2[2]))
 
 
 def quaternion_from_euler(eta2) -> np.ndarray:

@@ -62,7 +62,7 @@ import numpy as np
 
 from ..errors import ConfigError, ControlError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..vehicles._coefficients import HYDRODYNAMIC_NAMES
+from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
 from .kinematics import J1
 from .paper import STATE_LABELS
 

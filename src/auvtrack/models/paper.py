@@ -21,22 +21,29 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ..errors import ConfigError
-from .kinematics import J1
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..vehicles._coefficients import PAPER_MODEL_COEFFICIENTS
+from ..vehicles.coefficients import PAPER_MODEL_COEFFICIENTS
+from .kinematics import J1_rows, J2_apply
+from ..records import record_array
 
 __all__ = [
     "STATE_LABELS",
     "INPUT_LABELS",
     "N_STATES",
     "N_INPUTS",
-    "PAPER_PARAM_LABELS",
-    "pack_paper_params",
+    "PaperParams",
+    "paper_params",
+    "paper_params_array",
+    "paper_rhs_into",
     "paper_rhs",
+    "rudder_from_moment",
+    "stern_from_moment",
     "PaperModel",
 ]
 
@@ -45,34 +52,58 @@ INPUT_LABELS: tuple[str, ...] = ("T", "delta_r", "delta_s", "delta_b")
 N_STATES = 12
 N_INPUTS = 4
 
-# Dimensional coefficients of (6), packed as a flat float64 vector.  Index constants
-# (P_*) are shared by the numpy twin below and the numba kernels.
-PAPER_PARAM_LABELS: tuple[str, ...] = (
-    "m", "Ix", "Iy", "Iz", "zB_B",
-    "Xa", "Xwq", "Xvr", "Xuu", "Xvv",          # r3 Xudot, r3 Xwq, r3 Xvr, r2 Xuu, r2 Xvv
-    "Ya", "Yr", "Ywp", "Yv",                   # r3 Yvdot, r3 Yr, r3 Ywp, r2 Yv
-    "Za", "Zq", "Zvp", "Zw",                   # r3 Zwdot, r3 Zq, r3 Zvp, r2 Zw
-    "Ka", "Kqr", "Kp",                         # r5 Kpdot, r5 Kqr, r4 Kp
-    "Ma", "Mpr", "Muq", "Muw", "Mds", "Mdb",   # r5 Mqdot, r5 Mpr, r4 Muq, r3 Muw, r3 Mds, r3 Mdb
-    "Na", "Npq", "Nv", "Nr", "Ndr",            # r5 Nrdot, r5 Npq, r3 Nv, r4 Nr, r3 Ndr
-    "Vcx", "Vcy", "Vcz",                       # NED current [m/s]
-)
-(P_M, P_IX, P_IY, P_IZ, P_ZBB,
- P_XA, P_XWQ, P_XVR, P_XUU, P_XVV,
- P_YA, P_YR, P_YWP, P_YV,
- P_ZA, P_ZQ, P_ZVP, P_ZW,
- P_KA, P_KQR, P_KP,
- P_MA, P_MPR, P_MUQ, P_MUW, P_MDS, P_MDB,
- P_NA, P_NPQ, P_NV, P_NR, P_NDR,
- P_VCX, P_VCY, P_VCZ) = range(len(PAPER_PARAM_LABELS))
-N_PAPER_PARAMS = len(PAPER_PARAM_LABELS)
+
+class PaperParams(NamedTuple):
+    """Dimensional coefficients of model (6), by name (numba compiles this record).
+
+    ``rK_Name`` is r_K times the nondimensional TOML coefficient ``Name``, r_K = (rho / 2) L^K
+    (eq. (7)); e.g. ``r3_Ndr`` [N/rad / (m/s)^2] is the dimensional rudder coefficient, the TOML's
+    ``Ndr`` is nondimensional.  ``zB_B`` = z_CB B [N m], the restoring-moment factor of (6d), (6e);
+    ``Vc_x, Vc_y, Vc_z`` the constant NED current [m/s].  Built by :func:`paper_params`.
+    """
+
+    m: float
+    Ix: float
+    Iy: float
+    Iz: float
+    zB_B: float
+    r3_Xudot: float
+    r3_Xwq: float
+    r3_Xvr: float
+    r2_Xuu: float
+    r2_Xvv: float
+    r3_Yvdot: float
+    r3_Yr: float
+    r3_Ywp: float
+    r2_Yv: float
+    r3_Zwdot: float
+    r3_Zq: float
+    r3_Zvp: float
+    r2_Zw: float
+    r5_Kpdot: float
+    r5_Kqr: float
+    r4_Kp: float
+    r5_Mqdot: float
+    r5_Mpr: float
+    r4_Muq: float
+    r3_Muw: float
+    r3_Mds: float
+    r3_Mdb: float
+    r5_Nrdot: float
+    r5_Npq: float
+    r3_Nv: float
+    r4_Nr: float
+    r3_Ndr: float
+    Vc_x: float
+    Vc_y: float
+    Vc_z: float
 
 
+def paper_params(vehicle: Vehicle, environment: Environment) -> PaperParams:
+    """The named dimensional coefficients of (6) for a vehicle in an environment.
 
-def pack_paper_params(vehicle: Vehicle, environment: Environment) -> np.ndarray:
-    """Flat float64 vector of the dimensional coefficients of (6), see :data:`PAPER_PARAM_LABELS`.
-
-    r_i = (rho / 2) L^i, eq. (7).  ``zB_B`` is z_CB * B, the restoring-moment factor of (6d), (6e).
+    Every field ``rK_Name`` is filled by its name: r_K = (rho / 2) L^K (eq. (7)) times the
+    vehicle's nondimensional ``Name``; the rigid-body and current fields from the dataclasses.
     """
     vehicle.require(PAPER_MODEL_COEFFICIENTS, "paper (6)")
     rb = vehicle.rigid_body
@@ -81,25 +112,87 @@ def pack_paper_params(vehicle: Vehicle, environment: Environment) -> np.ndarray:
     if abs(rb.weight_N - rb.buoyancy_N) > 1e-9 * rb.weight_N:
         raise ConfigError("model (6) assumes a neutrally buoyant vehicle (W = B); "
                           f"got W = {rb.weight_N} N, B = {rb.buoyancy_N} N")
-    h = vehicle.hydro
     rho, L = environment.density_kg_m3, rb.length_m
-    r2, r3, r4, r5 = (0.5 * rho * L**i for i in (2, 3, 4, 5))
-    p = np.array([
-        rb.mass_kg, rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2, rb.z_cb_m * rb.buoyancy_N,
-        r3 * h["Xudot"], r3 * h["Xwq"], r3 * h["Xvr"], r2 * h["Xuu"], r2 * h["Xvv"],
-        r3 * h["Yvdot"], r3 * h["Yr"], r3 * h["Ywp"], r2 * h["Yv"],
-        r3 * h["Zwdot"], r3 * h["Zq"], r3 * h["Zvp"], r2 * h["Zw"],
-        r5 * h["Kpdot"], r5 * h["Kqr"], r4 * h["Kp"],
-        r5 * h["Mqdot"], r5 * h["Mpr"], r4 * h["Muq"], r3 * h["Muw"], r3 * h["Mds"], r3 * h["Mdb"],
-        r5 * h["Nrdot"], r5 * h["Npq"], r3 * h["Nv"], r4 * h["Nr"], r3 * h["Ndr"],
-        *environment.current_ned_m_s,
-    ], dtype=np.float64)
-    p.flags.writeable = False
-    return p
+    r = {f"r{i}": 0.5 * rho * L**i for i in (2, 3, 4, 5)}
+    vc = environment.current_ned_m_s
+    direct = {"m": rb.mass_kg, "Ix": rb.Ix_kg_m2, "Iy": rb.Iy_kg_m2, "Iz": rb.Iz_kg_m2,
+              "zB_B": rb.z_cb_m * rb.buoyancy_N,
+              "Vc_x": float(vc[0]), "Vc_y": float(vc[1]), "Vc_z": float(vc[2])}
+    values: dict[str, float] = {}
+    for name in PaperParams._fields:
+        if name in direct:
+            values[name] = float(direct[name])
+        else:
+            power, coefficient = name.split("_", 1)
+            values[name] = float(r[power] * vehicle.hydro[coefficient])
+    return PaperParams(**values)
 
 
-def paper_rhs(t, x, tau, params) -> np.ndarray:
-    """State derivative of model (6) with kinematics (2)-(5): pure numpy twin of the kernel.
+def paper_params_array(records: Any) -> np.ndarray:
+    """(B,) structured array of :class:`PaperParams` rows, for batch kernels (``P[b].m`` compiles)."""
+    return record_array(PaperParams, records)
+
+
+@register_jitable
+def paper_rhs_into(x, tau, P, out):  # type: ignore[no-untyped-def]
+    """x_dot of model (6) with kinematics (2)-(5) written into ``out`` (12,): the one source of (6).
+
+    Compiled into the simulation kernels (numba) and run as plain Python by :func:`paper_rhs`.
+
+    Parameters
+    ----------
+    x : (12,) array
+        ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad].
+    tau : (4,) array
+        ``[T, delta_r, delta_s, delta_b]`` [N, rad, rad, rad].
+    P : PaperParams (or a structured record with its fields)
+    out : (12,) array, written
+    """
+    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]  # noqa: E702
+    phi = x[9]; theta = x[10]; psi = x[11]  # noqa: E702
+    R0, R1, R2 = J1_rows(phi, theta, psi)                       # eq. (3)
+    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
+    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z  # noqa: E702
+    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:                      # nu_c = J1^T V_c
+        uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
+        vc = R0[1] * Vx + R1[1] * Vy + R2[1] * Vz
+        wc = R0[2] * Vx + R1[2] * Vy + R2[2] * Vz
+    else:
+        uc = 0.0; vc = 0.0; wc = 0.0  # noqa: E702
+    ur = u - uc; vr = v - vc; wr = w - wc  # noqa: E702
+    oxc_x = q * wc - r * vc                                      # omega x nu_c
+    oxc_y = r * uc - p * wc
+    oxc_z = p * vc - q * uc
+    m = P.m
+    # (6a)
+    out[0] = (-m * w * q + m * v * r + P.r3_Xwq * wr * q + P.r3_Xvr * vr * r
+              + P.r2_Xuu * ur * ur + P.r2_Xvv * vr * vr + tau[0] + P.r3_Xudot * oxc_x) / (m - P.r3_Xudot)
+    # (6b)  (Y_vp -> Y_wp, Y_uv -> Y_v)
+    out[1] = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p
+              + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (m - P.r3_Yvdot)
+    # (6c)  (Z_uw -> Z_w)
+    out[2] = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p
+              + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (m - P.r3_Zwdot)
+    # (6d)  (+ (Iy - Iz) q r, zero for NPS AUV II)
+    out[3] = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p
+              + P.zB_B * ct * sf) / (P.Ix - P.r5_Kpdot)
+    # (6e)  (M_vw -> M_uw; M_as, M_ab -> M_ds, M_db; two bow planes)
+    out[4] = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * ur * q + P.r3_Muw * ur * wr
+              + ur * ur * (P.r3_Mds * tau[2] + 2.0 * P.r3_Mdb * tau[3]) + P.zB_B * st) / (P.Iy - P.r5_Mqdot)
+    # (6f)  (N_qp -> N_pq)
+    out[5] = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r
+              + ur * ur * P.r3_Ndr * tau[1]) / (P.Iz - P.r5_Nrdot)
+    # (2)
+    out[6] = R0[0] * u + R0[1] * v + R0[2] * w
+    out[7] = R1[0] * u + R1[1] * v + R1[2] * w
+    out[8] = R2[0] * u + R2[1] * v + R2[2] * w
+    # (4)
+    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+
+
+def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:
+    """State derivative of model (6) with kinematics (2)-(5): :func:`paper_rhs_into` run as Python.
 
     Parameters
     ----------
@@ -109,51 +202,31 @@ def paper_rhs(t, x, tau, params) -> np.ndarray:
         ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad].
     tau : (4,) array
         ``[T, delta_r, delta_s, delta_b]`` [N, rad, rad, rad].
-    params : (N_PAPER_PARAMS,) array
-        From :func:`pack_paper_params`.
+    params : PaperParams
+        From :func:`paper_params`.
 
     Returns
     -------
     (12,) ndarray : x_dot.
     """
-    P = params
-    u, v, w, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
-    phi, theta, psi = x[9], x[10], x[11]
-    T, dr, ds, db = tau[0], tau[1], tau[2], tau[3]
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    R = J1((phi, theta, psi))                      # Rzyx, eq. (3)
-    uc, vc, wc = R.T @ np.array([P[P_VCX], P[P_VCY], P[P_VCZ]])   # current in body axes, nu_c = R^T V_c
-    ur, vr, wr = u - uc, v - vc, w - wc
-    # omega x nu_c: added-mass inertia with nu_r_dot = nu_dot + omega x nu_c
-    oxc_x = q * wc - r * vc
-    oxc_y = r * uc - p * wc
-    oxc_z = p * vc - q * uc
-    m = P[P_M]
-    # (6a)
-    udot = (-m * w * q + m * v * r + P[P_XWQ] * wr * q + P[P_XVR] * vr * r
-            + P[P_XUU] * ur * ur + P[P_XVV] * vr * vr + T + P[P_XA] * oxc_x) / (m - P[P_XA])
-    # (6b)  (Y_vp -> Y_wp, Y_uv -> Y_v)
-    vdot = (-m * u * r + m * w * p + P[P_YR] * ur * r + P[P_YWP] * wr * p
-            + P[P_YV] * ur * vr + P[P_YA] * oxc_y) / (m - P[P_YA])
-    # (6c)  (Z_uw -> Z_w)
-    wdot = (m * u * q - m * v * p + P[P_ZQ] * ur * q + P[P_ZVP] * vr * p
-            + P[P_ZW] * ur * wr + P[P_ZA] * oxc_z) / (m - P[P_ZA])
-    # (6d)  (+ (Iy - Iz) q r, zero for NPS AUV II)
-    pdot = ((P[P_KQR] + P[P_IY] - P[P_IZ]) * q * r + P[P_KP] * ur * p
-            + P[P_ZBB] * ct * sf) / (P[P_IX] - P[P_KA])
-    # (6e)  (M_vw -> M_uw; M_as, M_ab -> M_ds, M_db; two bow planes)
-    qdot = ((P[P_MPR] + P[P_IZ] - P[P_IX]) * p * r + P[P_MUQ] * ur * q + P[P_MUW] * ur * wr
-            + ur * ur * (P[P_MDS] * ds + 2.0 * P[P_MDB] * db) + P[P_ZBB] * st) / (P[P_IY] - P[P_MA])
-    # (6f)  (N_qp -> N_pq)
-    rdot = ((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * ur * vr + P[P_NR] * ur * r
-            + ur * ur * P[P_NDR] * dr) / (P[P_IZ] - P[P_NA])
-    # (2), (4)
-    xdot, ydot, zdot = R @ np.array([u, v, w])      # (2)
-    phidot = p + (sf * q + cf * r) * st / ct
-    thetadot = cf * q - sf * r
-    psidot = (sf * q + cf * r) / ct
-    return np.array([udot, vdot, wdot, pdot, qdot, rdot, xdot, ydot, zdot, phidot, thetadot, psidot])
+    out = np.empty(N_STATES)
+    paper_rhs_into(x, tau, params, out)
+    return out
+
+
+@register_jitable
+def rudder_from_moment(P, u, N):  # type: ignore[no-untyped-def]
+    """delta_r = N / (u^2 r3 N_dr): the rudder angle whose term u^2 r3_Ndr delta_r of (6f) is N [N m].
+
+    The inverse of the rudder term, used by every law and trim solution that asks for a yaw moment.
+    """
+    return N / (u * u * P.r3_Ndr)
+
+
+@register_jitable
+def stern_from_moment(P, u, M):  # type: ignore[no-untyped-def]
+    """delta_s with delta_b = -delta_s whose fin term u^2 (r3_Mds - 2 r3_Mdb) delta_s of (6e) is M [N m]."""
+    return M / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,13 +238,13 @@ class PaperModel:
 
     vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
-    params: np.ndarray = field(init=False, repr=False)
+    params: PaperParams = field(init=False, repr=False)
 
     state_labels = STATE_LABELS
     input_labels = INPUT_LABELS
 
     def __post_init__(self):
-        object.__setattr__(self, "params", pack_paper_params(self.vehicle, self.environment))
+        object.__setattr__(self, "params", paper_params(self.vehicle, self.environment))
 
     def dynamics(self, t, x, u) -> np.ndarray:
         """x_dot of model (6).  Checks shapes and finiteness; see :func:`paper_rhs`."""

@@ -13,11 +13,6 @@ matrices, so that each component may be an array or a Dual.
 from __future__ import annotations
 
 from . import _dual as D
-from ..models.paper import (
-    P_IX, P_IY, P_IZ, P_KA, P_KP, P_KQR, P_M, P_MA, P_MDB, P_MDS, P_MPR, P_MUQ, P_MUW,
-    P_NA, P_NDR, P_NPQ, P_NR, P_NV, P_VCX, P_VCY, P_VCZ, P_XA, P_XUU, P_XVR, P_XVV, P_XWQ,
-    P_YA, P_YR, P_YV, P_YWP, P_ZA, P_ZBB, P_ZQ, P_ZVP, P_ZW,
-)
 
 __all__ = ["rotation", "rotate_T", "euler_rates", "model_rates", "input_gains"]
 
@@ -49,7 +44,7 @@ def euler_rates(phi, theta, om):
 
 
 def _has_current(P) -> bool:
-    return bool(P[P_VCX] != 0.0 or P[P_VCY] != 0.0 or P[P_VCZ] != 0.0)
+    return bool(P.Vc_x != 0.0 or P.Vc_y != 0.0 or P.Vc_z != 0.0)
 
 
 def model_rates(P, nu, om, R):
@@ -57,8 +52,8 @@ def model_rates(P, nu, om, R):
 
     Parameters
     ----------
-    P : (N_PAPER_PARAMS,) array
-        :func:`auvtrack.models.paper.pack_paper_params`.
+    P : PaperParams
+        :func:`auvtrack.models.paper.paper_params`.
     nu : tuple (u, v, w) [m/s]
     om : tuple (p, q, r) [rad/s]
     R : rows of J1(eta2)
@@ -72,33 +67,33 @@ def model_rates(P, nu, om, R):
     u, v, w = nu
     p, q, r = om
     if _has_current(P):
-        uc, vc, wc = rotate_T(R, (P[P_VCX], P[P_VCY], P[P_VCZ]))
+        uc, vc, wc = rotate_T(R, (P.Vc_x, P.Vc_y, P.Vc_z))
     else:
         uc = vc = wc = 0.0
     ur, vr, wr = u - uc, v - vc, w - wc
     oxc_x = q * wc - r * vc
     oxc_y = r * uc - p * wc
     oxc_z = p * vc - q * uc
-    m = P[P_M]
+    m = P.m
     st = -1.0 * R[2][0]                 # sin(theta)
     ct_sf = R[2][1]                     # cos(theta) sin(phi)
     # (6a)
-    udot = (-m * w * q + m * v * r + P[P_XWQ] * wr * q + P[P_XVR] * vr * r
-            + P[P_XUU] * ur * ur + P[P_XVV] * vr * vr + P[P_XA] * oxc_x) / (m - P[P_XA])
+    udot = (-m * w * q + m * v * r + P.r3_Xwq * wr * q + P.r3_Xvr * vr * r
+            + P.r2_Xuu * ur * ur + P.r2_Xvv * vr * vr + P.r3_Xudot * oxc_x) / (m - P.r3_Xudot)
     # (6b) (Y_vp -> Y_wp, Y_uv -> Y_v)
-    vdot = (-m * u * r + m * w * p + P[P_YR] * ur * r + P[P_YWP] * wr * p
-            + P[P_YV] * ur * vr + P[P_YA] * oxc_y) / (m - P[P_YA])
+    vdot = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p
+            + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (m - P.r3_Yvdot)
     # (6c) (Z_uw -> Z_w)
-    wdot = (m * u * q - m * v * p + P[P_ZQ] * ur * q + P[P_ZVP] * vr * p
-            + P[P_ZW] * ur * wr + P[P_ZA] * oxc_z) / (m - P[P_ZA])
+    wdot = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p
+            + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (m - P.r3_Zwdot)
     # (6d) (+ (Iy - Iz) q r)
-    pdot = ((P[P_KQR] + P[P_IY] - P[P_IZ]) * q * r + P[P_KP] * ur * p
-            + P[P_ZBB] * ct_sf) / (P[P_IX] - P[P_KA])
+    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p
+            + P.zB_B * ct_sf) / (P.Ix - P.r5_Kpdot)
     # (6e) without the fin term (M_vw -> M_uw)
-    qdot = ((P[P_MPR] + P[P_IZ] - P[P_IX]) * p * r + P[P_MUQ] * ur * q + P[P_MUW] * ur * wr
-            + P[P_ZBB] * st) / (P[P_IY] - P[P_MA])
+    qdot = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * ur * q + P.r3_Muw * ur * wr
+            + P.zB_B * st) / (P.Iy - P.r5_Mqdot)
     # (6f) without the rudder term (N_qp -> N_pq)
-    rdot = ((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * ur * vr + P[P_NR] * ur * r) / (P[P_IZ] - P[P_NA])
+    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r) / (P.Iz - P.r5_Nrdot)
     return udot, vdot, wdot, pdot, qdot, rdot, ur
 
 
@@ -107,6 +102,6 @@ def input_gains(P, ur):
 
     The stern/bow moment is r3 u_r^2 (Mds - 2 Mdb) delta_s (NOTES.md), the rudder moment r3 u_r^2 Ndr delta_r.
     """
-    return (1.0 / (P[P_M] - P[P_XA]),
-            ur * ur * (P[P_MDS] - 2.0 * P[P_MDB]) / (P[P_IY] - P[P_MA]),
-            ur * ur * P[P_NDR] / (P[P_IZ] - P[P_NA]))
+    return (1.0 / (P.m - P.r3_Xudot),
+            ur * ur * (P.r3_Mds - 2.0 * P.r3_Mdb) / (P.Iy - P.r5_Mqdot),
+            ur * ur * P.r3_Ndr / (P.Iz - P.r5_Nrdot))

@@ -37,7 +37,7 @@ from scipy.optimize import root
 
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import INPUT_LABELS, STATE_LABELS, pack_paper_params, paper_rhs
+from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from . import _dual as D
 from ._curves import Curve, Path, TimedPath
@@ -593,7 +593,7 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
                           f"got {type(curve).__name__}")
     vehicle = load_vehicle("nps-auv-ii-paper") if vehicle is None else vehicle
     environment = load_environment("paper") if environment is None else environment
-    P = pack_paper_params(vehicle, environment)
+    P = paper_params(vehicle, environment)
     fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
     if not (0 < fin_limit <= math.pi / 2):
         raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")

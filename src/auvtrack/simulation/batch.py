@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import INPUT_LABELS, STATE_LABELS, pack_paper_params
+from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_params_array
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .result import SimulationResult, Status
 from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message,
@@ -101,7 +101,7 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
         environments = [environments or load_environment(vehicles[0].default_environment)] * B
     if len(vehicles) != B or len(environments) != B:
         raise ConfigError("vehicles and environments must be one object or one per run")
-    P = np.ascontiguousarray([pack_paper_params(v, e) for v, e in zip(vehicles, environments)])
+    P = paper_params_array([paper_params(v, e) for v, e in zip(vehicles, environments)])
     args = [controller_kernel_arguments(c) for c in controllers]
     kinds = {a[0] for a in args}
     variants = {a[4] for a in args}

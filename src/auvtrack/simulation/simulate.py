@@ -16,7 +16,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import ConfigError, ControlError, SimulationError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, pack_paper_params, paper_rhs
+from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS, paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .result import SimulationResult, Status
 
@@ -202,7 +202,7 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     x0 = check_initial_state(initial_state, closed_loop=closed, pitch_margin_rad=pitch_margin_rad,
                              min_surge_m_s=min_surge_m_s)
     t, n = _grid(duration, dt)
-    P = pack_paper_params(vehicle, environment)
+    P = paper_params(vehicle, environment)
     limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
     pitch_limit = math.pi / 2 - pitch_margin_rad
     wall0 = time.perf_counter()
@@ -352,7 +352,7 @@ def integrate_adaptive(initial_state, *, duration: float, inputs: Callable[[floa
     from scipy.integrate import solve_ivp
     vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
     environment = environment or load_environment(vehicle.default_environment)
-    P = pack_paper_params(vehicle, environment)
+    P = paper_params(vehicle, environment)
     x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD,
                              min_surge_m_s=0.0)
     sol = solve_ivp(lambda tt, x: paper_rhs(tt, x, np.asarray(inputs(tt), dtype=float), P), (0.0, duration),

@@ -1,6 +1,6 @@
 """Vehicle parameters: shipped TOML data files loaded into frozen, typed objects."""
 
-from ._coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
+from .coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
 from ._params import (
     Actuators,
     CrossFlow,

@@ -19,7 +19,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ConfigError
-from ._coefficients import KNOWN_COEFFICIENTS
+from .coefficients import KNOWN_COEFFICIENTS
 from ._toml import TableReader, read_toml
 
 __all__ = [

@@ -21,11 +21,11 @@ def analyse(*, variants, reference: str, fractions, signs, seeds):
     from ...analysis.linearize import linearise
     from ...analysis.trim import steady_helix, straight_line
     from ...control import ParameterError, load_gains, pack_gains, perturb_vehicle, variant_code
-    from ...models.paper import pack_paper_params
+    from ...models.paper import paper_params
     from ...vehicles import load_environment, load_vehicle
 
     v = load_vehicle(); env = load_environment()
-    P = pack_paper_params(v, env)
+    P = paper_params(v, env)
     G = pack_gains(load_gains())
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
     cases = []
@@ -37,7 +37,7 @@ def analyse(*, variants, reference: str, fractions, signs, seeds):
     rows = []
     for name in variants:
         for f, sg, seed in cases:
-            C = pack_paper_params(perturb_vehicle(v, ParameterError(hydro_fraction=f, signs=sg, seed=seed)), env)
+            C = paper_params(perturb_vehicle(v, ParameterError(hydro_fraction=f, signs=sg, seed=seed)), env)
             r = linearise(ref, P, C, G, variant_code(name))
             rows.append(dict(variant=name, reference=ref.name, error_fraction=f, signs=sg, seed=seed,
                              max_real=r.max_real, stable=r.stable, residual=r.residual,
@@ -54,10 +54,10 @@ def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
     from ...analysis.trim import steady_helix, straight_line
     from ...control import load_gains, pack_gains, variant_code
     from ...control.gains import _GAIN_KEYS
-    from ...models.paper import pack_paper_params
+    from ...models.paper import paper_params
     from ...vehicles import load_environment, load_vehicle
 
-    P = pack_paper_params(load_vehicle(), load_environment())
+    P = paper_params(load_vehicle(), load_environment())
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
     base = load_gains()
     rng = np.random.default_rng(seed)

@@ -134,10 +134,10 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
             x, ui = np.array(vals[:17]), np.array(vals[17:])
             return [*npsauv_rhs(0.0, x, ui, P).tolist(), npsauv_speed(x)]
     else:
-        from ...models.paper import pack_paper_params, paper_rhs
+        from ...models.paper import paper_params, paper_rhs
         veh = load_vehicle(vehicle or "nps-auv-ii-paper")
         env = load_environment(environment or veh.default_environment)
-        P = pack_paper_params(veh, env)
+        P = paper_params(veh, env)
 
         def f(vals):
             return paper_rhs(0.0, np.array(vals[:12]), np.array(vals[12:]), P).tolist()

@@ -159,7 +159,7 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
     ref, ref_dot : (12,) float64
         Reference state (same order) and its exact time derivative.
     cparams : (35,) float64
-        ``pack_paper_params(controller's own vehicle, env)`` (current ignored).
+        ``paper_params(controller's own vehicle, env)`` (current ignored).
     gains : (16,) float64
         ``pack_gains(...)`` layout (control/gains.py).
     variant : int

@@ -88,7 +88,7 @@ def pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau):
     x, ref, ref_dot : (12,) float64 arrays
         Plant state, reference state and its time derivative (STATE_LABELS order).
     cparams : (N_PAPER_PARAMS,) float64
-        The controller's own model (``pack_paper_params``), used for gain scheduling and feedforward.
+        The controller's own model (``paper_params``), used for gain scheduling and feedforward.
     gains : (N_PID_GAINS,) float64, :data:`PID_GAIN_LABELS` layout.
     cstate : (N_PID_STATES,) float64
         Integrator states, updated in place (once per call).
