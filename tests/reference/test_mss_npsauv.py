@@ -19,9 +19,9 @@ from auvtrack.models.npsauv import (
     NpsAuvModel,
     npsauv_rhs,
     npsauv_speed,
-    pack_npsauv_params,
+    npsauv_params,
 )
-from auvtrack.simulation._kernels.full import npsauv_rhs_into
+from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
 from auvtrack.vehicles import load_environment, load_vehicle
 
 CSV = Path(__file__).resolve().parents[1] / "data" / "mss_npsauv_reference.csv"
@@ -65,13 +65,13 @@ def test_reference_file_shape_and_coverage():
 
 
 def test_numpy_twin_reproduces_npsauv_m():
-    P = pack_npsauv_params(load_vehicle("nps-auv-ii-mss"), load_environment("mss"))
+    P = npsauv_params(load_vehicle("nps-auv-ii-mss"), load_environment("mss"))
     got = np.array([npsauv_rhs(0.0, x, u, P) for x, u in zip(X, UI)])
     _assert_matches(got, XDOT, "numpy npsauv_rhs")
 
 
 def test_numba_kernel_reproduces_npsauv_m():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     out = np.empty(17)
     got = np.empty_like(XDOT)
     for k in range(len(X)):
@@ -94,7 +94,7 @@ def test_speed_output():
 
 def test_sign_variant_corrected_does_not_reproduce_npsauv_m():
     """The CSV decides the npsauv.m signs: flipping them (variant "corrected") misses by O(1) in w_dot, q_dot."""
-    P = pack_npsauv_params(variant="corrected")
+    P = npsauv_params(variant="corrected")
     got = np.array([npsauv_rhs(0.0, x, u, P) for x, u in zip(X, UI)])
     rel = np.abs(got - XDOT) / np.maximum(np.abs(XDOT), 1e-12)
     assert np.median(rel[:, 2]) > 1e-2 and np.median(rel[:, 4]) > 1e-2

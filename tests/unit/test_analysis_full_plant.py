@@ -23,7 +23,7 @@ from auvtrack.analysis.full_plant import (ABLATION_CASES, FullPlantCase, ablatio
                                           max_net_thrust_N, plant_environment, plant_vehicle, run_case,
                                           stop_diagnosis)
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
-from auvtrack.models.npsauv import STATUS_PROPELLER_DOMAIN, pack_npsauv_params
+from auvtrack.models.npsauv import STATUS_PROPELLER_DOMAIN, npsauv_params
 from auvtrack.simulation import simulate
 from auvtrack.simulation.full import _rk4_first_status_numpy, domain_prop_floor
 
@@ -105,7 +105,7 @@ def test_numpy_twin_of_the_limited_loop(ref):
 def test_first_failing_stage_is_reported_by_both_backends():
     from auvtrack.simulation._kernels.loop_full import rk4_step_full_first_status
     case = FullPlantCase("x")
-    P = pack_npsauv_params(plant_vehicle(case), plant_environment(case))
+    P = npsauv_params(plant_vehicle(case), plant_environment(case))
     x = np.zeros(17); x[0] = 0.6319; x[16] = -1500.0      # prop = -2.9830: inside (limit 2.9833), but u falls
     ui = np.array([0.0, 0.0, 0.0, 0.0, -1500.0])
     work = [np.empty(17) for _ in range(6)]

@@ -67,13 +67,13 @@ def test_full_plant_reproduces_the_mss_file(states_csv, tmp_path, capsys):
 
 def test_output_values_round_trip_exactly(states_csv, tmp_path, capsys):
     """Appended floats are written with repr: reading them back gives the same float64."""
-    from auvtrack.models.npsauv import npsauv_rhs, pack_npsauv_params
+    from auvtrack.models.npsauv import npsauv_rhs, npsauv_params
     out = tmp_path / "xdot.csv"
     assert _run(["model", "--plant", "full", "--states", str(states_csv), "--out", str(out)], capsys)[0] == 0
     _, rows = _read(out)
     x = np.array([float(v) for v in rows[5][:17]])
     ui = np.array([float(v) for v in rows[5][17:22]])
-    expect = npsauv_rhs(0.0, x, ui, pack_npsauv_params())
+    expect = npsauv_rhs(0.0, x, ui, npsauv_params())
     np.testing.assert_array_equal([float(v) for v in rows[5][22:39]], expect)
 
 

@@ -10,7 +10,6 @@ import pytest
 
 from auvtrack.errors import ConfigError, ControlError
 from auvtrack.models.npsauv import (
-    F_SCFM,
     FULL_INPUT_LABELS,
     FULL_STATE_LABELS,
     STATUS_NONFINITE,
@@ -19,12 +18,12 @@ from auvtrack.models.npsauv import (
     NpsAuvModel,
     npsauv_mass_matrix,
     npsauv_rhs,
-    pack_npsauv_params,
+    npsauv_params,
     paper_inputs_to_full_commands,
     shaft_speed_from_thrust,
 )
 from auvtrack.models.paper import STATE_LABELS
-from auvtrack.simulation._kernels.full import npsauv_rhs_into
+from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
 from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES
 
@@ -121,7 +120,7 @@ def test_mass_matrix_structure():
 @pytest.mark.parametrize("current", [(0.0, 0.0, 0.0), (0.2, -0.15, 0.05)])
 def test_numba_matches_numpy_on_random_states(variant, current):
     rng = np.random.default_rng(20240603)
-    P = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=current), variant=variant)
+    P = npsauv_params(MSS, load_environment("mss", current_ned_m_s=current), variant=variant)
     X, U = _random_states(rng, 300, u_lo=0.5)  # u_r > 0.2 m/s: inside the propeller domain
     out = np.empty(17)
     for x, u in zip(X, U):
@@ -134,7 +133,7 @@ def test_numba_matches_numpy_off_axis_centre_of_gravity():
     """x_G, y_G != 0 and r_B != 0 exercise the terms that the NPS AUV II data leave at zero."""
     rb = dataclasses.replace(MSS.rigid_body, r_g_m=[0.05, -0.02, 0.061], r_b_m=[0.01, 0.0, -0.01],
                              buoyancy_N=53000.0)
-    P = pack_npsauv_params(dataclasses.replace(MSS, rigid_body=rb), ENV)
+    P = npsauv_params(dataclasses.replace(MSS, rigid_body=rb), ENV)
     rng = np.random.default_rng(7)
     X, U = _random_states(rng, 100)
     out = np.empty(17)
@@ -145,9 +144,11 @@ def test_numba_matches_numpy_off_axis_centre_of_gravity():
 
 
 def test_params_are_read_only():
-    P = pack_npsauv_params()
-    with pytest.raises(ValueError):
+    P = npsauv_params()
+    with pytest.raises(TypeError):
         P[0] = 1.0
+    with pytest.raises(AttributeError):
+        P.mass = 1.0
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -158,9 +159,9 @@ def test_nan_state_is_a_config_error(index):
     with pytest.raises(ConfigError, match=FULL_STATE_LABELS[index]):
         NpsAuvModel().dynamics(0.0, x, np.zeros(5))
     with pytest.raises(ConfigError, match="not finite"):
-        npsauv_rhs(0.0, x, np.zeros(5), pack_npsauv_params())
+        npsauv_rhs(0.0, x, np.zeros(5), npsauv_params())
     out = np.empty(17)
-    assert npsauv_rhs_into(x, np.zeros(5), pack_npsauv_params(), out) == STATUS_NONFINITE
+    assert npsauv_rhs_into(x, np.zeros(5), npsauv_params(), out) == STATUS_NONFINITE
 
 
 def test_inf_command_and_wrong_shape_are_config_errors():
@@ -177,7 +178,7 @@ def test_reverse_thrust_outside_the_propeller_model_is_not_a_silent_nan():
     with pytest.raises(ControlError, match=r"Ct = -1\.59"):
         NpsAuvModel().dynamics(0.0, x, np.zeros(5))
     out = np.zeros(17)
-    assert npsauv_rhs_into(x, np.zeros(5), pack_npsauv_params(), out) == STATUS_PROPELLER_DOMAIN
+    assert npsauv_rhs_into(x, np.zeros(5), npsauv_params(), out) == STATUS_PROPELLER_DOMAIN
     assert np.all(np.isnan(out))
     # just inside the domain (Ct = -0.99) the model is finite, and eps is real
     n_ok = -math.sqrt(0.99 / (0.008 * 5.3**2 / 2)) * 0.5 / 0.012 * 60 / (2 * math.pi)
@@ -187,19 +188,19 @@ def test_reverse_thrust_outside_the_propeller_model_is_not_a_silent_nan():
 
 def test_pack_rejects_unknown_variant_and_rate_limit():
     with pytest.raises(ConfigError, match="variant 'fossen'.*allowed: mss, corrected"):
-        pack_npsauv_params(variant="fossen")
+        npsauv_params(variant="fossen")
     act = dataclasses.replace(MSS.actuators, fin_rate_limit_rad_s=0.5)
     with pytest.raises(ConfigError, match="rate limit"):
-        pack_npsauv_params(dataclasses.replace(MSS, actuators=act), ENV)
+        npsauv_params(dataclasses.replace(MSS, actuators=act), ENV)
     with pytest.raises(ConfigError, match=r"\[propulsion\]"):
-        pack_npsauv_params(dataclasses.replace(MSS, propulsion=None), ENV)
+        npsauv_params(dataclasses.replace(MSS, propulsion=None), ENV)
     with pytest.raises(ConfigError, match="lacks coefficient"):
-        pack_npsauv_params(load_vehicle("nps-auv-ii-paper"), ENV)
+        npsauv_params(load_vehicle("nps-auv-ii-paper"), ENV)
 
 
 # ----------------------------------------------------------------------------- actuators
 def test_actuator_state_is_saturated_not_the_command():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     base = np.array([1.5, 0.05, 0.02, 0.01, 0.02, 0.03, 0, 0, 10, 0.1, 0.05, 0.3, 0, 0, 0, 0, 1000.0])
     lim = math.radians(20.0)
     x_in, x_out = base.copy(), base.copy()
@@ -233,7 +234,7 @@ def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
     X, U = _random_states(rng, 50)
     X[:, 16] = 0.0                                  # no propeller
     for variant, conserves in (("corrected", True), ("mss", False)):
-        P = pack_npsauv_params(veh, ENV, variant=variant)
+        P = npsauv_params(veh, ENV, variant=variant)
         power = []
         for x in X:
             nu = x[:6]
@@ -270,7 +271,7 @@ def test_crossflow_against_strip_theory(variant):
     off = dataclasses.replace(on, crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10))
     on = dataclasses.replace(on, crossflow=MSS.crossflow)
     M = npsauv_mass_matrix(on, ENV)
-    P_on, P_off = pack_npsauv_params(on, ENV, variant=variant), pack_npsauv_params(off, ENV, variant=variant)
+    P_on, P_off = npsauv_params(on, ENV, variant=variant), npsauv_params(off, ENV, variant=variant)
     x = np.array([1.2, 0.2, 0.15, 0.0, 0.08, -0.05, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0, 0.0])
     tau_cf = M @ (npsauv_rhs(0, x, np.zeros(5), P_on) - npsauv_rhs(0, x, np.zeros(5), P_off))[:6]
     Fy, Fz, Mm, Nm = _strip_forces(0.2, 0.15, 0.08, -0.05, on)
@@ -280,14 +281,14 @@ def test_crossflow_against_strip_theory(variant):
         assert tau_cf[4] == pytest.approx(Mm, rel=1e-9)
     else:
         assert abs(tau_cf[4] - Mm) > 0.1 * abs(Mm)
-    assert P_on[F_SCFM] == (1.0 if variant == "mss" else -1.0)
+    assert P_on.s_cfm == (1.0 if variant == "mss" else -1.0)
 
 
 def test_moving_with_the_current_feels_no_hydrodynamic_force():
     """nu = nu_c, omega = 0: the relative velocity is zero, so nu_dot is the at-rest value; eta_dot = V_c."""
     Vc = np.array([0.5, -0.3, 0.1])
-    P_c = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=Vc))
-    P_0 = pack_npsauv_params(MSS, ENV)
+    P_c = npsauv_params(MSS, load_environment("mss", current_ned_m_s=Vc))
+    P_0 = npsauv_params(MSS, ENV)
     phi, theta, psi = 0.2, -0.1, 1.0
     from auvtrack.models.kinematics import J1
     nu_c = J1((phi, theta, psi)).T @ Vc
@@ -303,8 +304,8 @@ def test_horizontal_current_matches_the_npsauv_m_formula_for_level_flight():
     """phi = theta = 0, p = q = 0: npsauv.m's nu_c = Vc[cos(beta - psi), sin(beta - psi), 0] and
     Dnu_c = [v_c r, -u_c r, 0] are exact, so x_dot = Dnu_c + f_0(nu_r) with f_0 the current-free model."""
     Vc, beta, psi = 0.6, 0.7, -0.4
-    P_c = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=[Vc * math.cos(beta), Vc * math.sin(beta), 0]))
-    P_0 = pack_npsauv_params(MSS, ENV)
+    P_c = npsauv_params(MSS, load_environment("mss", current_ned_m_s=[Vc * math.cos(beta), Vc * math.sin(beta), 0]))
+    P_0 = npsauv_params(MSS, ENV)
     u_c, v_c = Vc * math.cos(beta - psi), Vc * math.sin(beta - psi)
     x = np.array([1.6, 0.1, 0.05, 0.0, 0.0, 0.07, 1, 2, 3, 0.0, 0.0, psi, 0.05, -0.03, 0.02, 0.02, 1200.0])
     ui = np.array([0.1, 0.0, 0.0, 0.0, 1000.0])
@@ -315,7 +316,7 @@ def test_horizontal_current_matches_the_npsauv_m_formula_for_level_flight():
 
 # ----------------------------------------------------------------------------- thrust mapping
 def test_shaft_speed_closed_form_and_independent_of_u():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     r2 = 0.5 * 1025.0 * 5.3**2
     n_expect = math.sqrt(100.0 / (r2 * 0.00385 * 0.012**2)) * 60 / (2 * math.pi)   # T = r2 Cd0 k^2 n^2
     assert n_expect == pytest.approx(1068.9, abs=0.1)
@@ -333,7 +334,7 @@ def test_shaft_speed_closed_form_and_independent_of_u():
 @pytest.mark.parametrize("T", [50.0, 120.0, -30.0])
 def test_shaft_speed_gives_the_net_force_T_in_the_full_model(T):
     """M (nu_dot(n(T)) - nu_dot(n = 0)) = [T, 0, 0, 0, 0, 0] when the eps terms vanish (delta_s = p = q = w = 0)."""
-    P = pack_npsauv_params()
+    P = npsauv_params()
     M = npsauv_mass_matrix(MSS, ENV)
     u = 1.431
     x = np.array([u, 0.04, 0.0, 0.0, 0.0, 0.02, 0, 0, 10, 0.05, 0.02, 0.3, 0.03, 0.0, 0.0, 0.0, 0.0])
@@ -344,7 +345,7 @@ def test_shaft_speed_gives_the_net_force_T_in_the_full_model(T):
 
 
 def test_paper_inputs_to_full_commands_ties_both_bow_planes():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     cmd = paper_inputs_to_full_commands(80.0, 0.1, -0.05, 0.05, 1.4, P)
     np.testing.assert_array_equal(cmd[:4], [0.1, -0.05, 0.05, 0.05])
     assert cmd[4] == shaft_speed_from_thrust(80.0, 1.4, P)
@@ -353,7 +354,7 @@ def test_paper_inputs_to_full_commands_ties_both_bow_planes():
 
 def test_full_plant_top_speed_is_0p012_n_max():
     """prop = 0.012 n / u = 1 makes X_prop = 0: thrust equals hull drag at u = 0.012 * 1500 rpm = 1.885 m/s."""
-    P = pack_npsauv_params()
+    P = npsauv_params()
     u_max = 0.012 * 1500.0 * 2 * math.pi / 60
     assert u_max == pytest.approx(1.885, abs=1e-3)
     x = np.array([u_max, 0, 0, 0, 0, 0, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0, 1500.0])

@@ -19,7 +19,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from auvtrack.models.npsauv import npsauv_rhs, pack_npsauv_params, shaft_speed_from_thrust
+from auvtrack.models.npsauv import npsauv_rhs, npsauv_params, shaft_speed_from_thrust
 from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
 from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
@@ -62,7 +62,7 @@ def _reduced_full_params(variant):
         MSS, rigid_body=PAPER.rigid_body, hydro=hydro,
         crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10),
         propulsion=dataclasses.replace(MSS.propulsion, max_speed_rpm=1e7))   # no shaft saturation
-    return pack_npsauv_params(veh, ENV, variant=variant)
+    return npsauv_params(veh, ENV, variant=variant)
 
 
 def _states(rng, n):

@@ -33,8 +33,8 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
-from ..models.npsauv import (F_CD0, F_FINMAX, F_KADV, F_KTHRUST, F_L, F_NMAX, F_R2, STATUS_NONFINITE,
-                             STATUS_OK, STATUS_PROPELLER_DOMAIN, pack_npsauv_params)
+from ..models.npsauv import (STATUS_NONFINITE,
+                             STATUS_OK, STATUS_PROPELLER_DOMAIN, npsauv_params)
 from ..vehicles import CrossFlow, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
 from .reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
@@ -210,7 +210,7 @@ def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt
     from ..simulation.full import simulate_full_limited
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     veh, env = plant_vehicle(case), plant_environment(case)
-    P = pack_npsauv_params(veh, env, variant=case.plant_variant)
+    P = npsauv_params(veh, env, variant=case.plant_variant)
     x0 = np.asarray(ref.state[0], dtype=float) + case.initial_error_scale * SECTION_IV_INITIAL_ERROR
     return simulate_full_limited(x0, duration=duration, dt=dt, vehicle=veh, environment=env,
                                  controller=controller_for(case), reference=ref,
@@ -222,8 +222,8 @@ def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt
 def max_net_thrust_N(params) -> float:
     """Largest net propeller force of the full plant's quasi-steady model, r2 Cd0 (0.012 n_max)^2 [N]
     (the T of model (6) at full shaft speed; independent of u)."""
-    n = params[F_NMAX] * 2.0 * math.pi / 60.0
-    return float(params[F_R2] * params[F_CD0] * (params[F_KADV] * n) ** 2)
+    n = params.n_max_rpm * 2.0 * math.pi / 60.0
+    return float(params.r2 * params.Cd0 * (params.k_adv * n) ** 2)
 
 
 def case_metrics(case: FullPlantCase, result) -> dict:
@@ -255,11 +255,11 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
     ``prop`` = 0.012 n / u and ``Ct`` = 0.008 L^2 |prop| prop / 2 at that sample (Ct < -1 is outside
     the propeller model); ``shaft_reversed_since_s`` is the start of the last interval with n < 0.
     """
-    P = pack_npsauv_params(plant_vehicle(case), plant_environment(case), variant=case.plant_variant)
+    P = npsauv_params(plant_vehicle(case), plant_environment(case), variant=case.plant_variant)
     X = np.asarray(result.x); t = np.asarray(result.t); Uc = np.asarray(result.u_cmd)
     x = X[-1]
     n = x[16] * 2.0 * math.pi / 60.0
-    prop = P[F_KADV] * n / x[0]
+    prop = P.k_adv * n / x[0]
     k = len(X) - 1
     while k > 0 and X[k - 1, 16] < 0.0:
         k -= 1
@@ -268,14 +268,14 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
         t_s=float(t[-1]), status=result.status.value,
         model_status=_MODEL_STATUS.get(int(result.stats.get("model_status", 0)), "?"),
         failed_stage=int(result.stats.get("failed_stage", 0)),
-        u_m_s=float(x[0]), shaft_rpm=float(x[16]), shaft_limit_rpm=float(P[F_NMAX]), prop=float(prop),
-        Ct=float(P[F_KTHRUST] * P[F_L] ** 2 * abs(prop) * prop / 2.0),
-        prop_domain_limit=float(math.sqrt(2.0 / (P[F_KTHRUST] * P[F_L] ** 2))),
+        u_m_s=float(x[0]), shaft_rpm=float(x[16]), shaft_limit_rpm=float(P.n_max_rpm), prop=float(prop),
+        Ct=float(P.k_thrust * P.L ** 2 * abs(prop) * prop / 2.0),
+        prop_domain_limit=float(math.sqrt(2.0 / (P.k_thrust * P.L ** 2))),
         u_at_which_full_reverse_leaves_domain_m_s=float(
-            P[F_KADV] * P[F_NMAX] * 2.0 * math.pi / 60.0 / math.sqrt(2.0 / (P[F_KTHRUST] * P[F_L] ** 2))),
+            P.k_adv * P.n_max_rpm * 2.0 * math.pi / 60.0 / math.sqrt(2.0 / (P.k_thrust * P.L ** 2))),
         shaft_reversed_since_s=rev,
         thrust_command_N=float(Uc[-1, 0]) if np.isfinite(Uc[-1, 0]) else math.nan,
-        fin_states_deg=[float(v) for v in np.degrees(x[12:16])], plant_fin_limit_deg=math.degrees(P[F_FINMAX]),
+        fin_states_deg=[float(v) for v in np.degrees(x[12:16])], plant_fin_limit_deg=math.degrees(P.fin_max),
         max_net_thrust_N=max_net_thrust_N(P),
     )
 

@@ -49,21 +49,28 @@ three signs (Newton-Euler rigid body, consistent strip moment).
 
 Propeller domain: when Ct < -1, i.e. prop = 0.012 n / u_r < -sqrt(2 / (0.008 L^2)) = -2.98
 (reverse thrust, n and u_r of opposite signs), ``eps`` is complex in ``npsauv.m``; here :func:`npsauv_rhs` raises
-:class:`~auvtrack.errors.ControlError` and the numba twin returns status
+:class:`~auvtrack.errors.ControlError` and :func:`npsauv_rhs_into` (the kernel) returns status
 :data:`STATUS_PROPELLER_DOMAIN` with NaN derivatives.  Never a silent NaN.
+
+One source: :func:`npsauv_rhs_into` is a plain function (``numba.extending.register_jitable``),
+compiled into the simulation kernels and by :data:`npsauv_rhs_kernel`, and run as Python by
+:func:`npsauv_rhs`.  Parameters arrive as the named record :class:`NpsAuvParams`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numba import njit
+from numba.extending import register_jitable
 
 from ..errors import ConfigError, ControlError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
-from .kinematics import J1
+from .kinematics import J1_rows, J2_apply
+from .npsauv_params import VARIANTS, NpsAuvParams, npsauv_mass_matrix, npsauv_params
 from .paper import STATE_LABELS
 
 __all__ = [
@@ -71,18 +78,20 @@ __all__ = [
     "FULL_INPUT_LABELS",
     "N_FULL_STATES",
     "N_FULL_INPUTS",
-    "FULL_PARAM_LABELS",
-    "N_FULL_PARAMS",
     "VARIANTS",
     "STATUS_OK",
     "STATUS_PROPELLER_DOMAIN",
     "STATUS_NONFINITE",
     "PROP_EPS",
     "CROSSFLOW_EPS",
+    "NpsAuvParams",
     "npsauv_mass_matrix",
-    "pack_npsauv_params",
+    "npsauv_params",
+    "npsauv_rhs_into",
+    "npsauv_rhs_kernel",
     "npsauv_rhs",
     "npsauv_speed",
+    "shaft_rpm_from_thrust",
     "shaft_speed_from_thrust",
     "paper_inputs_to_full_commands",
     "NpsAuvModel",
@@ -92,9 +101,6 @@ FULL_STATE_LABELS: tuple[str, ...] = STATE_LABELS + ("delta_r", "delta_s", "delt
 FULL_INPUT_LABELS: tuple[str, ...] = ("delta_r_cmd", "delta_s_cmd", "delta_bp_cmd", "delta_bs_cmd", "n_cmd_rpm")
 N_FULL_STATES = 17
 N_FULL_INPUTS = 5
-
-VARIANTS: tuple[str, ...] = ("mss", "corrected")
-"""``"mss"``: reproduce npsauv.m; ``"corrected"``: Newton-Euler heave/pitch signs, consistent strip moment."""
 
 STATUS_OK = 0
 STATUS_PROPELLER_DOMAIN = 1
@@ -107,166 +113,203 @@ PROP_EPS = 1e-10
 CROSSFLOW_EPS = 1e-6
 """npsauv.m ``epsilon_drag``: added to the local cross-flow speed [m/s]."""
 
-# ---------------------------------------------------------------------------------------------
-# Packed parameter vector: scalars, then M^-1 (row major), then the 94 nondimensional
-# coefficients in HYDRODYNAMIC_NAMES order.  F_* index constants are shared with the numba
-# kernel simulation/_kernels/full.py.
-_SCALAR_LABELS: tuple[str, ...] = (
-    "L", "rho", "r2", "r3", "r4", "r5", "mass", "m_nd",    # m_nd = m' = mass / r3
-    "W", "B", "xG", "yG", "zG", "xB", "yB", "zB",          # [N], [m] (r_g, r_b from the body origin)
-    "Ix", "Iy", "Iz", "Ixy", "Iyz", "Ixz",                 # [kg m^2], signed products (npsauv.m)
-    "Cd0", "k_adv", "k_thrust", "n_max_rpm", "T_prop",     # propeller: Cd0 = -Xuu, 0.012, 0.008, rpm, s
-    "fin_max", "T_fin",                                    # [rad], [s]
-    "Cdy", "Cdz", "Hx", "Bx", "n_strips", "dx_strip",      # cross-flow strip model
-    "Vcx", "Vcy", "Vcz",                                   # constant NED current [m/s]
-    "s_heave", "s_pitch", "s_cfm",                         # sign variant: +1 npsauv.m, -1 corrected
-)
-(F_L, F_RHO, F_R2, F_R3, F_R4, F_R5, F_MASS, F_MND,
- F_W, F_B, F_XG, F_YG, F_ZG, F_XB, F_YB, F_ZB,
- F_IX, F_IY, F_IZ, F_IXY, F_IYZ, F_IXZ,
- F_CD0, F_KADV, F_KTHRUST, F_NMAX, F_TPROP,
- F_FINMAX, F_TFIN,
- F_CDY, F_CDZ, F_HX, F_BX, F_NSTRIPS, F_DX,
- F_VCX, F_VCY, F_VCZ,
- F_SHEAVE, F_SPITCH, F_SCFM) = range(len(_SCALAR_LABELS))
-F_MINV = len(_SCALAR_LABELS)
-"""Start of M^-1 (6 x 6, row major): element (i, j) at F_MINV + 6 i + j."""
-F_HYDRO = F_MINV + 36
-"""Start of the nondimensional coefficients (HYDRODYNAMIC_NAMES order)."""
-(F_XPP, F_XQQ, F_XRR, F_XPR, F_XUDOT, F_XWQ, F_XVP, F_XVR, F_XQDS, F_XQDB, F_XRDR, F_XVV, F_XWW,
- F_XVDR, F_XWDS, F_XWDB, F_XDSDS, F_XDRDR, F_XQDSN, F_XWDSN, F_XDSDSN, F_XUU, F_YPDOT, F_YRDOT,
- F_YPQ, F_YQR, F_YVDOT, F_YP, F_YR, F_YVQ, F_YWP, F_YWR, F_YV, F_YVW, F_YDR, F_ZQDOT, F_ZPP,
- F_ZPR, F_ZRR, F_ZWDOT, F_ZQ, F_ZVP, F_ZVR, F_ZW, F_ZVV, F_ZDS, F_ZDB, F_ZQN, F_ZWN, F_ZDSN,
- F_KPDOT, F_KRDOT, F_KPQ, F_KQR, F_KVDOT, F_KP, F_KR, F_KVQ, F_KWP, F_KWR, F_KV, F_KVW, F_KDB,
- F_KPN, F_KPROP, F_MQDOT, F_MPP, F_MPR, F_MRR, F_MWDOT, F_MUQ, F_MVP, F_MVR, F_MUW, F_MVV,
- F_MDS, F_MDB, F_MQN, F_MWN, F_MDSN, F_NPDOT, F_NRDOT, F_NPQ, F_NQR, F_NVDOT, F_NP, F_NR, F_NVQ,
- F_NWP, F_NWR, F_NV, F_NVW, F_NDR, F_NPROP) = range(F_HYDRO, F_HYDRO + len(HYDRODYNAMIC_NAMES))
-FULL_PARAM_LABELS: tuple[str, ...] = (
-    _SCALAR_LABELS + tuple(f"Minv{i}{j}" for i in range(6) for j in range(6)) + HYDRODYNAMIC_NAMES)
-N_FULL_PARAMS = len(FULL_PARAM_LABELS)
-assert F_NPROP == N_FULL_PARAMS - 1 and FULL_PARAM_LABELS[F_MUW] == "Muw"
 
-# Signs (s_heave, s_pitch, s_cfm) of each variant.
-_VARIANT_SIGNS = {"mss": (1.0, 1.0, 1.0), "corrected": (-1.0, -1.0, -1.0)}
-
-
-def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray:
-    """Constant mass matrix M = M_RB + M_A of ``npsauv.m`` (Fossen 2021, eqs. (3.44), (6.47)).
-
-    M_RB = [[mass I3, -mass S(r_g)], [mass S(r_g), I_g]] with the signed products of inertia
-    (I_g holds -Ixy, -Iyz, -Ixz off the diagonal); M_A = -r3 T A T, T = diag(1, 1, 1, L, L, L),
-    A the added-mass derivatives Xudot; Yvdot, Ypdot, Yrdot; Zwdot, Zqdot; Kvdot, Kpdot, Krdot;
-    Mwdot, Mqdot; Nvdot, Npdot, Nrdot.
-
-    Returns
-    -------
-    (6, 6) ndarray [kg, kg m, kg m^2]
-    """
-    rb = vehicle.rigid_body
-    h = vehicle.hydro
-    vehicle.require(HYDRODYNAMIC_NAMES, "full NPS AUV II (npsauv)")
-    L = rb.length_m
-    r3 = 0.5 * environment.density_kg_m3 * L**3
-    xg, yg, zg = rb.r_g_m
-    S = np.array([[0.0, -zg, yg], [zg, 0.0, -xg], [-yg, xg, 0.0]])
-    MRB = np.zeros((6, 6))
-    MRB[:3, :3] = rb.mass_kg * np.eye(3)
-    MRB[:3, 3:] = -rb.mass_kg * S
-    MRB[3:, :3] = rb.mass_kg * S
-    MRB[3:, 3:] = rb.inertia_matrix
-    A = np.zeros((6, 6))
-    A[0, 0] = h["Xudot"]
-    A[1, 1], A[1, 3], A[1, 5] = h["Yvdot"], h["Ypdot"], h["Yrdot"]
-    A[2, 2], A[2, 4] = h["Zwdot"], h["Zqdot"]
-    A[3, 1], A[3, 3], A[3, 5] = h["Kvdot"], h["Kpdot"], h["Krdot"]
-    A[4, 2], A[4, 4] = h["Mwdot"], h["Mqdot"]
-    A[5, 1], A[5, 3], A[5, 5] = h["Nvdot"], h["Npdot"], h["Nrdot"]
-    T = np.diag([1.0, 1.0, 1.0, L, L, L])
-    MA = r3 * (T @ (-A) @ T)
-    return MRB + MA
-
-
-def pack_npsauv_params(vehicle: Vehicle | None = None, environment: Environment | None = None,
-                       *, variant: str = "mss") -> np.ndarray:
-    """Flat, read-only float64 parameter vector of the full model (see :data:`FULL_PARAM_LABELS`).
-
-    Parameters
-    ----------
-    vehicle : Vehicle, optional
-        Needs all of ``HYDRODYNAMIC_NAMES``, ``[propulsion]``, ``[crossflow]`` and a fin time
-        constant > 0.  Default: ``load_vehicle("nps-auv-ii-mss")``.
-    environment : Environment, optional
-        Density, gravity (unused: W and B are given in N) and constant NED current.
-        Default: ``load_environment("mss")`` (rho = 1025 kg/m^3).
-    variant : {"mss", "corrected"}
-        Sign variant, see the module docstring.
-
-    Returns
-    -------
-    (N_FULL_PARAMS,) read-only ndarray
-
-    Raises
-    ------
-    ConfigError
-        Missing coefficients or tables, a fin rate limit (npsauv.m has none), a zero time
-        constant, an unknown variant or a singular mass matrix.
-    """
-    vehicle = load_vehicle("nps-auv-ii-mss") if vehicle is None else vehicle
-    environment = load_environment("mss") if environment is None else environment
-    if variant not in _VARIANT_SIGNS:
-        raise ConfigError(f"unknown npsauv variant {variant!r}; allowed: {', '.join(VARIANTS)}")
-    vehicle.require(HYDRODYNAMIC_NAMES, "full NPS AUV II (npsauv)")
-    if vehicle.propulsion is None or vehicle.crossflow is None:
-        raise ConfigError(f"vehicle '{vehicle.name}' needs [propulsion] and [crossflow] tables for the "
-                          "full NPS AUV II model; use 'nps-auv-ii-mss' or add them to the TOML file")
-    act, prop, cf = vehicle.actuators, vehicle.propulsion, vehicle.crossflow
-    if act.fin_time_constant_s <= 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': actuators.fin_time_constant_s = {act.fin_time_constant_s!r}; "
-                          "the full model has first-order fins and needs a time constant > 0 s (npsauv.m: 0.1 s)")
-    if act.fin_rate_limit_rad_s != 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': actuators.fin_rate_limit_deg_s = "
-                          f"{math.degrees(act.fin_rate_limit_rad_s)!r}, but the full model (npsauv.m) has no fin "
-                          "rate limit; set it to 0")
-    Cd0 = -vehicle.hydro["Xuu"]
-    if not Cd0 > 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': Xuu = {vehicle.hydro['Xuu']!r} must be < 0 "
-                          "(Xuu = -Cd0, npsauv.m Cd0 = 0.00385)")
-    M = npsauv_mass_matrix(vehicle, environment)
-    cond = np.linalg.cond(M)
-    if not (np.isfinite(cond) and cond < 1e10):
-        raise ConfigError(f"vehicle '{vehicle.name}': the mass matrix M_RB + M_A has condition number {cond:.3g} "
-                          "(limit 1e10); check the mass, inertia and added-mass coefficients")
-    Minv = np.linalg.inv(M)
-    rb = vehicle.rigid_body
-    rho, L = environment.density_kg_m3, rb.length_m
-    r2, r3, r4, r5 = (0.5 * rho * L**i for i in (2, 3, 4, 5))
-    scalars = (
-        L, rho, r2, r3, r4, r5, rb.mass_kg, rb.mass_kg / r3,
-        rb.weight_N, rb.buoyancy_N, *rb.r_g_m, *rb.r_b_m,
-        rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2, rb.Ixy_kg_m2, rb.Iyz_kg_m2, rb.Ixz_kg_m2,
-        Cd0, prop.advance_coefficient, prop.thrust_coefficient, prop.max_speed_rpm, prop.time_constant_s,
-        act.fin_limit_rad, act.fin_time_constant_s,
-        cf.Cdy, cf.Cdz, cf.height_m, cf.breadth_m, float(cf.n_strips), L / cf.n_strips,
-        *environment.current_ned_m_s,
-        *_VARIANT_SIGNS[variant],
-    )
-    out = np.concatenate([np.asarray(scalars, dtype=np.float64), Minv.ravel(),
-                          np.array([vehicle.hydro[n] for n in HYDRODYNAMIC_NAMES], dtype=np.float64)])
-    assert out.shape == (N_FULL_PARAMS,)
-    out.flags.writeable = False
-    return out
-
-
-def _sign(a: float) -> float:
-    return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
-
-
-def _clip(a: float, lim: float) -> float:
+@register_jitable
+def _clip(a, lim):  # type: ignore[no-untyped-def]
     return min(max(a, -lim), lim)
 
 
-def npsauv_rhs(t, x, ui, params) -> np.ndarray:
-    """State derivative of the full NPS AUV II model (MSS ``npsauv.m``): pure numpy twin.
+@register_jitable
+def _sign(a):  # type: ignore[no-untyped-def]
+    if a > 0.0:
+        return 1.0
+    if a < 0.0:
+        return -1.0
+    return 0.0
+
+
+@register_jitable
+def npsauv_rhs_into(x, ui, P, out):  # type: ignore[no-untyped-def]
+    """Full-model x_dot written into ``out`` (17,); returns a status code.  The one source of the model.
+
+    Parameters
+    ----------
+    x : (17,) float64 array
+        State, ``models.npsauv.FULL_STATE_LABELS``.
+    ui : (5,) float64 array
+        Commands, ``models.npsauv.FULL_INPUT_LABELS`` [rad, rpm].
+    P : NpsAuvParams
+        From :func:`npsauv_params`.
+    out : (17,) float64 array
+        Receives x_dot.
+
+    Returns
+    -------
+    int
+        ``STATUS_OK`` (0); ``STATUS_PROPELLER_DOMAIN`` (1): Ct < -1 or u_r + 1e-10 == 0, the
+        propeller model is undefined, ``out`` is all NaN; ``STATUS_NONFINITE`` (2): some
+        derivative is NaN or inf.  (:func:`npsauv_rhs` raises instead.)
+    """
+    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
+    phi = x[9]; theta = x[10]; psi = x[11]
+    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
+    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_rows(phi, theta, psi)   # eq. (3)
+    Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z
+    uc = R00 * Vx + R10 * Vy + R20 * Vz
+    vc = R01 * Vx + R11 * Vy + R21 * Vz
+    wc = R02 * Vx + R12 * Vy + R22 * Vz
+    u_r = u - uc; v_r = v - vc; w_r = w - wc
+    dnc0 = vc * r - wc * q; dnc1 = wc * p - uc * r; dnc2 = uc * q - vc * p
+
+    # (1) actuators
+    fmax = P.fin_max
+    d_r = _clip(x[12], fmax); d_s = _clip(x[13], fmax)
+    d_bp = _clip(x[14], fmax); d_bs = _clip(x[15], fmax)
+    n_a = _clip(x[16], P.n_max_rpm)
+    Tf = P.T_fin
+    n_p = n_a / 60.0 * 2.0 * math.pi
+
+    L = P.L; r2 = P.r2; r3 = P.r3; r4 = P.r4; r5 = P.r5
+    mass = P.mass; m = P.m_nd
+    xG = P.xG; yG = P.yG; zG = P.zG
+
+    # (2) propeller
+    ue = u_r + PROP_EPS
+    Ct1 = P.k_thrust * L * L / 2.0
+    if ue != ue:                      # NaN surge speed: nothing below is meaningful
+        for i in range(17):
+            out[i] = math.nan
+        return STATUS_NONFINITE
+    if ue == 0.0:
+        for i in range(17):
+            out[i] = math.nan
+        return STATUS_PROPELLER_DOMAIN
+    prop = P.k_adv * n_p / ue
+    Xprop = P.Cd0 * (abs(prop) * prop - 1.0)
+    Ct = P.k_thrust * L * L * abs(prop) * prop / 2.0
+    if Ct < -1.0:
+        for i in range(17):
+            out[i] = math.nan
+        return STATUS_PROPELLER_DOMAIN
+    eps = -1.0 + _sign(n_p) / _sign(ue) * (math.sqrt(Ct + 1.0) - 1.0) / (math.sqrt(Ct1 + 1.0) - 1.0 + PROP_EPS)
+
+    # (3) control forces
+    tau1 = (r3 * (P.Xrdr * u_r * r * d_r + (P.Xqds * d_s + P.Xqdb * d_bp + P.Xqdb * d_bs) * u_r * q)
+            + r2 * (P.Xvdr * u_r * v_r * d_r + (P.Xwds * d_s + P.Xwdb * d_bs + P.Xwdb * d_bp) * u_r * w_r
+                    + (P.Xdsds * d_s * d_s + P.Xdrdr * d_r * d_r) * u_r * u_r)
+            + r3 * P.Xqdsn * u_r * q * d_s * eps
+            + r2 * (P.Xwdsn * u_r * w_r * d_s + P.Xdsdsn * u_r * u_r * d_s * d_s) * eps
+            + r2 * u_r * u_r * Xprop)
+    tau2 = r2 * P.Ydr * u_r * u_r * d_r
+    tau3 = (r2 * u_r * u_r * (P.Zds * d_s + P.Zdb * d_bs + P.Zdb * d_bp)
+            + r3 * P.Zqn * u_r * q * eps + r2 * (P.Zwn * u_r * w_r + P.Zdsn * u_r * u_r * d_s) * eps)
+    tau4 = (r4 * P.Kpn * u_r * p * eps + r3 * u_r * u_r * u_r * P.Kprop
+            + r3 * u_r * u_r * (P.Kdb * d_bp + P.Kdb * d_bs))
+    tau5 = (r4 * P.Mqn * u_r * q * eps + r3 * (P.Mwn * w_r * u_r + P.Mdsn * u_r * u_r * d_s) * eps
+            + r3 * u_r * u_r * (P.Mds * d_s + P.Mdb * d_bp + P.Mdb * d_bs))
+    tau6 = r3 * u_r * u_r * P.Nprop + r3 * u_r * u_r * P.Ndr * d_r
+
+    # (5) cross-flow drag
+    Cdy = P.Cdy; Cdz = P.Cdz; Hx = P.Hx; Bx = P.Bx; dx = P.dx_strip
+    s_cfm = P.s_cfm
+    Cy = 0.0; Cz = 0.0; Cm = 0.0; Cn = 0.0
+    for k in range(int(P.n_strips) + 1):
+        xL = -L / 2.0 + k * dx
+        a = v_r + xL * r
+        b = w_r - xL * q
+        Ucf = math.sqrt(a * a + b * b) + CROSSFLOW_EPS
+        drag = Cdy * Hx * a * a + Cdz * Bx * b * b
+        c = dx * drag / Ucf
+        Cy += c * a
+        Cz += c * b
+        Cm += c * (s_cfm * w_r + xL * q) * xL
+        Cn += c * a * xL
+    half_rho = P.rho / 2.0
+
+    # (6) restoring
+    W = P.W; B = P.B
+    xB = P.xB; yB = P.yB; zB = P.zB
+    g0 = (W - B) * st
+    g1 = -(W - B) * ct * sf
+    g2 = -(W - B) * ct * cf
+    g3 = -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf
+    g4 = (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf
+    g5 = -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st
+
+    # (4) hydrodynamic and rigid-body Coriolis terms
+    Ix = P.Ix; Iy = P.Iy; Iz = P.Iz
+    Ixy = P.Ixy; Iyz = P.Iyz; Ixz = P.Ixz
+    X_h = (r2 * (P.Xvv * v_r * v_r + P.Xww * w_r * w_r)
+           + r3 * ((m + P.Xvr) * v_r * r + (P.Xwq - m) * w_r * q + P.Xvp * v_r * p)
+           + r4 * ((m * xG / L + P.Xqq) * q * q + (m * xG / L + P.Xrr) * r * r - m * yG / L * p * q
+                   + (P.Xpr - m * zG / L) * p * r + P.Xpp * p * p))
+    Y_h = (r2 * (P.Yv * u_r * v_r + P.Yvw * v_r * w_r)
+           + r3 * (P.Yp * u_r * p + P.Yr * u_r * r + P.Yvq * v_r * q + P.Ywp * w_r * p
+                   + P.Ywr * w_r * r)
+           + r4 * (P.Ypq * p * q + P.Yqr * q * r)
+           - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r))
+    Z_h = (r2 * (P.Zw * w_r * u_r + P.Zvv * v_r * v_r)
+           + r3 * (P.Zq * u_r * q + P.Zvp * v_r * p + P.Zvr * v_r * r)
+           + r4 * (P.Zpp * p * p + P.Zpr * p * r + P.Zrr * r * r)
+           + P.s_heave * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q)))
+    K_h = (r3 * (P.Kv * u_r * v_r + P.Kvw * v_r * w_r)
+           + r4 * (P.Kp * u_r * p + P.Kr * u_r * r + P.Kvq * v_r * q + P.Kwp * w_r * p
+                   + P.Kwr * w_r * r)
+           + r5 * (P.Kpq * p * q + P.Kqr * q * r)
+           + (Iy - Iz) * q * r - Ixy * p * r - (r * r - q * q) * Iyz + Ixz * p * q
+           - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p)))
+    M_h = (r3 * (P.Muw * u_r * w_r + P.Mvv * v_r * v_r)
+           + r4 * (P.Muq * u_r * q + P.Mvp * v_r * p + P.Mvr * v_r * r)
+           + r5 * (P.Mpp * p * p + P.Mpr * p * r + P.Mrr * r * r)
+           - P.s_pitch * (Iz - Ix) * p * r + Ixy * q * r - Iyz * p * q - (p * p - r * r) * Ixz
+           + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r)))
+    N_h = (r3 * (P.Nv * u_r * v_r + P.Nvw * v_r * w_r)
+           + r4 * (P.Np * u_r * p + P.Nr * u_r * r + P.Nvq * v_r * q + P.Nwp * w_r * p
+                   + P.Nwr * w_r * r)
+           + r5 * (P.Npq * p * q + P.Nqr * q * r)
+           + (Ix - Iy) * p * q + (p * p - q * q) * Ixy + Iyz * p * r - Ixz * q * r
+           - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r)))
+
+    # (7) nu_dot = nu_c_dot + M^-1 tau
+    t0 = tau1 + X_h + 0.0 - g0
+    t1 = tau2 + Y_h + half_rho * -Cy - g1
+    t2 = tau3 + Z_h + half_rho * -Cz - g2
+    t3 = tau4 + K_h + 0.0 - g3
+    t4 = tau5 + M_h + half_rho * -Cm - g4
+    t5 = tau6 + N_h + half_rho * -Cn - g5
+    out[0] = P.Minv_00 * t0 + P.Minv_01 * t1 + P.Minv_02 * t2 + P.Minv_03 * t3 + P.Minv_04 * t4 + P.Minv_05 * t5
+    out[1] = P.Minv_10 * t0 + P.Minv_11 * t1 + P.Minv_12 * t2 + P.Minv_13 * t3 + P.Minv_14 * t4 + P.Minv_15 * t5
+    out[2] = P.Minv_20 * t0 + P.Minv_21 * t1 + P.Minv_22 * t2 + P.Minv_23 * t3 + P.Minv_24 * t4 + P.Minv_25 * t5
+    out[3] = P.Minv_30 * t0 + P.Minv_31 * t1 + P.Minv_32 * t2 + P.Minv_33 * t3 + P.Minv_34 * t4 + P.Minv_35 * t5
+    out[4] = P.Minv_40 * t0 + P.Minv_41 * t1 + P.Minv_42 * t2 + P.Minv_43 * t3 + P.Minv_44 * t4 + P.Minv_45 * t5
+    out[5] = P.Minv_50 * t0 + P.Minv_51 * t1 + P.Minv_52 * t2 + P.Minv_53 * t3 + P.Minv_54 * t4 + P.Minv_55 * t5
+    out[0] += dnc0
+    out[1] += dnc1
+    out[2] += dnc2
+    # kinematics, paper eqs. (2)-(5)
+    out[6] = R00 * u + R01 * v + R02 * w
+    out[7] = R10 * u + R11 * v + R12 * w
+    out[8] = R20 * u + R21 * v + R22 * w
+    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+    # actuator states
+    out[12] = (ui[0] - d_r) / Tf
+    out[13] = (ui[1] - d_s) / Tf
+    out[14] = (ui[2] - d_bp) / Tf
+    out[15] = (ui[3] - d_bs) / Tf
+    out[16] = (ui[4] - n_a) / P.T_prop
+    for i in range(17):
+        if not math.isfinite(out[i]):
+            return STATUS_NONFINITE
+    return STATUS_OK
+
+
+npsauv_rhs_kernel = njit(cache=True)(npsauv_rhs_into)
+""":func:`npsauv_rhs_into` compiled on its own (tests, tools); the simulation loops compile it in."""
+
+
+def npsauv_rhs(t: float, x: Any, ui: Any, params: NpsAuvParams) -> np.ndarray:
+    """State derivative of the full NPS AUV II model (MSS ``npsauv.m``): :func:`npsauv_rhs_into` run as Python.
 
     Parameters
     ----------
@@ -276,8 +319,8 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
         :data:`FULL_STATE_LABELS` [m/s, rad/s, m, rad, rad (fins), rpm].
     ui : (5,) array
         :data:`FULL_INPUT_LABELS`: fin commands [rad] and shaft speed command [rpm].
-    params : (N_FULL_PARAMS,) array
-        From :func:`pack_npsauv_params`.
+    params : NpsAuvParams
+        From :func:`npsauv_params`.
 
     Returns
     -------
@@ -295,156 +338,48 @@ def npsauv_rhs(t, x, ui, params) -> np.ndarray:
     P = params
     if len(x) != N_FULL_STATES or len(ui) != N_FULL_INPUTS:
         raise ConfigError(f"full model expects x of length 17 and ui of length 5, got {len(x)} and {len(ui)}")
-    xs = [float(a) for a in x]
-    us = [float(a) for a in ui]
-    for label, val in zip(FULL_STATE_LABELS + FULL_INPUT_LABELS, xs + us):
+    xs = np.array([float(a) for a in x])
+    us = np.array([float(a) for a in ui])
+    for label, val in zip(FULL_STATE_LABELS + FULL_INPUT_LABELS, list(xs) + list(us)):
         if not math.isfinite(val):
             raise ConfigError(f"full model: {label} = {val!r} is not finite; give finite states and commands")
-    u, v, w, p, q, r = xs[0:6]
-    phi, theta, psi = xs[9:12]
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    R = J1((phi, theta, psi))                      # Rzyx, eq. (3)
-    uc, vc, wc = R.T @ np.array([P[F_VCX], P[F_VCY], P[F_VCZ]])   # current in body axes, nu_c = R^T V_c
-    u_r, v_r, w_r = u - uc, v - vc, w - wc
-    dnc0, dnc1, dnc2 = vc * r - wc * q, wc * p - uc * r, uc * q - vc * p
-
-    # (1) actuators: the state is saturated, first-order dynamics towards the command
-    fmax, nmax = P[F_FINMAX], P[F_NMAX]
-    d_r, d_s = _clip(xs[12], fmax), _clip(xs[13], fmax)
-    d_bp, d_bs = _clip(xs[14], fmax), _clip(xs[15], fmax)
-    n_a = _clip(xs[16], nmax)
-    Tf, Tp = P[F_TFIN], P[F_TPROP]
-    act_dot = ((us[0] - d_r) / Tf, (us[1] - d_s) / Tf, (us[2] - d_bp) / Tf, (us[3] - d_bs) / Tf,
-               (us[4] - n_a) / Tp)
-    n_p = n_a / 60.0 * 2.0 * math.pi
-
-    L, r2, r3, r4, r5 = P[F_L], P[F_R2], P[F_R3], P[F_R4], P[F_R5]
-    mass, m = P[F_MASS], P[F_MND]
-    xG, yG, zG = P[F_XG], P[F_YG], P[F_ZG]
-
-    # (2) propeller
-    ue = u_r + PROP_EPS
-    if ue == 0.0:
-        raise ControlError("full model: u_r + 1e-10 = 0, the propeller advance ratio 0.012 n / u is undefined; "
-                           "avoid this exact surge speed")
-    Cd0 = P[F_CD0]
-    prop = P[F_KADV] * n_p / ue
-    Xprop = Cd0 * (abs(prop) * prop - 1.0)
-    Ct = P[F_KTHRUST] * L * L * abs(prop) * prop / 2.0
-    Ct1 = P[F_KTHRUST] * L * L / 2.0
-    if Ct < -1.0:
-        raise ControlError(
-            f"full model: propeller thrust coefficient Ct = {Ct:.6g} < -1 at n = {xs[16]:.6g} rpm, u_r = {u_r:.6g} m/s "
-            "(reverse thrust; npsauv.m's eps = sqrt(Ct + 1) is complex); keep 0.012 n / u_r > "
-            f"{-math.sqrt(2.0 / (P[F_KTHRUST] * L * L)):.4g} (n in rad/s)")
-    eps = -1.0 + _sign(n_p) / _sign(ue) * (math.sqrt(Ct + 1.0) - 1.0) / (math.sqrt(Ct1 + 1.0) - 1.0 + PROP_EPS)
-
-    h = P
-    # (3) control forces
-    tau1 = (r3 * (h[F_XRDR] * u_r * r * d_r + (h[F_XQDS] * d_s + h[F_XQDB] * d_bp + h[F_XQDB] * d_bs) * u_r * q)
-            + r2 * (h[F_XVDR] * u_r * v_r * d_r + (h[F_XWDS] * d_s + h[F_XWDB] * d_bs + h[F_XWDB] * d_bp) * u_r * w_r
-                    + (h[F_XDSDS] * d_s * d_s + h[F_XDRDR] * d_r * d_r) * u_r * u_r)
-            + r3 * h[F_XQDSN] * u_r * q * d_s * eps
-            + r2 * (h[F_XWDSN] * u_r * w_r * d_s + h[F_XDSDSN] * u_r * u_r * d_s * d_s) * eps
-            + r2 * u_r * u_r * Xprop)
-    tau2 = r2 * h[F_YDR] * u_r * u_r * d_r
-    tau3 = (r2 * u_r * u_r * (h[F_ZDS] * d_s + h[F_ZDB] * d_bs + h[F_ZDB] * d_bp)
-            + r3 * h[F_ZQN] * u_r * q * eps + r2 * (h[F_ZWN] * u_r * w_r + h[F_ZDSN] * u_r * u_r * d_s) * eps)
-    tau4 = (r4 * h[F_KPN] * u_r * p * eps + r3 * u_r * u_r * u_r * h[F_KPROP]
-            + r3 * u_r * u_r * (h[F_KDB] * d_bp + h[F_KDB] * d_bs))
-    tau5 = (r4 * h[F_MQN] * u_r * q * eps + r3 * (h[F_MWN] * w_r * u_r + h[F_MDSN] * u_r * u_r * d_s) * eps
-            + r3 * u_r * u_r * (h[F_MDS] * d_s + h[F_MDB] * d_bp + h[F_MDB] * d_bs))
-    tau6 = r3 * u_r * u_r * h[F_NPROP] + r3 * u_r * u_r * h[F_NDR] * d_r
-
-    # (5) cross-flow drag, strip theory over n_strips + 1 nodes
-    Cdy, Cdz, Hx, Bx, dx = P[F_CDY], P[F_CDZ], P[F_HX], P[F_BX], P[F_DX]
-    s_cfm = P[F_SCFM]
-    Cy = Cz = Cm = Cn = 0.0
-    for k in range(int(P[F_NSTRIPS]) + 1):
-        xL = -L / 2.0 + k * dx
-        a = v_r + xL * r
-        b = w_r - xL * q
-        Ucf = math.sqrt(a * a + b * b) + CROSSFLOW_EPS
-        drag = Cdy * Hx * a * a + Cdz * Bx * b * b
-        c = dx * drag / Ucf
-        Cy += c * a
-        Cz += c * b
-        Cm += c * (s_cfm * w_r + xL * q) * xL
-        Cn += c * a * xL
-    half_rho = P[F_RHO] / 2.0
-
-    # (6) restoring forces tau_g = -g(eta)
-    W, B = P[F_W], P[F_B]
-    xB, yB, zB = P[F_XB], P[F_YB], P[F_ZB]
-    g0 = (W - B) * st
-    g1 = -(W - B) * ct * sf
-    g2 = -(W - B) * ct * cf
-    g3 = -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf
-    g4 = (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf
-    g5 = -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st
-
-    # (4) hydrodynamic and rigid-body Coriolis terms (Healey & Lienard; npsauv.m)
-    Ix, Iy, Iz = P[F_IX], P[F_IY], P[F_IZ]
-    Ixy, Iyz, Ixz = P[F_IXY], P[F_IYZ], P[F_IXZ]
-    X_h = (r2 * (h[F_XVV] * v_r * v_r + h[F_XWW] * w_r * w_r)
-           + r3 * ((m + h[F_XVR]) * v_r * r + (h[F_XWQ] - m) * w_r * q + h[F_XVP] * v_r * p)
-           + r4 * ((m * xG / L + h[F_XQQ]) * q * q + (m * xG / L + h[F_XRR]) * r * r - m * yG / L * p * q
-                   + (h[F_XPR] - m * zG / L) * p * r + h[F_XPP] * p * p))
-    Y_h = (r2 * (h[F_YV] * u_r * v_r + h[F_YVW] * v_r * w_r)
-           + r3 * (h[F_YP] * u_r * p + h[F_YR] * u_r * r + h[F_YVQ] * v_r * q + h[F_YWP] * w_r * p + h[F_YWR] * w_r * r)
-           + r4 * (h[F_YPQ] * p * q + h[F_YQR] * q * r)
-           - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r))
-    # heave: npsauv.m has +mass(...); Newton-Euler gives -mass(...)  (s_heave)
-    Z_h = (r2 * (h[F_ZW] * w_r * u_r + h[F_ZVV] * v_r * v_r)
-           + r3 * (h[F_ZQ] * u_r * q + h[F_ZVP] * v_r * p + h[F_ZVR] * v_r * r)
-           + r4 * (h[F_ZPP] * p * p + h[F_ZPR] * p * r + h[F_ZRR] * r * r)
-           + P[F_SHEAVE] * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q)))
-    K_h = (r3 * (h[F_KV] * u_r * v_r + h[F_KVW] * v_r * w_r)
-           + r4 * (h[F_KP] * u_r * p + h[F_KR] * u_r * r + h[F_KVQ] * v_r * q + h[F_KWP] * w_r * p + h[F_KWR] * w_r * r)
-           + r5 * (h[F_KPQ] * p * q + h[F_KQR] * q * r)
-           + (Iy - Iz) * q * r - Ixy * p * r - (r * r - q * q) * Iyz + Ixz * p * q
-           - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p)))
-    # pitch: npsauv.m has -(Iz - Ix) p r; Newton-Euler gives +(Iz - Ix) p r  (s_pitch)
-    M_h = (r3 * (h[F_MUW] * u_r * w_r + h[F_MVV] * v_r * v_r)
-           + r4 * (h[F_MUQ] * u_r * q + h[F_MVP] * v_r * p + h[F_MVR] * v_r * r)
-           + r5 * (h[F_MPP] * p * p + h[F_MPR] * p * r + h[F_MRR] * r * r)
-           - P[F_SPITCH] * (Iz - Ix) * p * r + Ixy * q * r - Iyz * p * q - (p * p - r * r) * Ixz
-           + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r)))
-    N_h = (r3 * (h[F_NV] * u_r * v_r + h[F_NVW] * v_r * w_r)
-           + r4 * (h[F_NP] * u_r * p + h[F_NR] * u_r * r + h[F_NVQ] * v_r * q + h[F_NWP] * w_r * p + h[F_NWR] * w_r * r)
-           + r5 * (h[F_NPQ] * p * q + h[F_NQR] * q * r)
-           + (Ix - Iy) * p * q + (p * p - q * q) * Ixy + Iyz * p * r - Ixz * q * r
-           - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r)))
-
-    # (7) sum in npsauv.m order: control + hydrodynamic + cross-flow + hydrostatic
-    tau = np.array([
-        tau1 + X_h + 0.0 - g0,
-        tau2 + Y_h + half_rho * -Cy - g1,
-        tau3 + Z_h + half_rho * -Cz - g2,
-        tau4 + K_h + 0.0 - g3,
-        tau5 + M_h + half_rho * -Cm - g4,
-        tau6 + N_h + half_rho * -Cn - g5,
-    ])
-    nu_dot = P[F_MINV:F_MINV + 36].reshape(6, 6) @ tau
     out = np.empty(N_FULL_STATES)
-    out[0] = dnc0 + nu_dot[0]
-    out[1] = dnc1 + nu_dot[1]
-    out[2] = dnc2 + nu_dot[2]
-    out[3:6] = nu_dot[3:6]
-    # kinematics, paper eqs. (2)-(5), absolute velocities
-    out[6:9] = R @ np.array([u, v, w])
-    tt = st / ct
-    out[9] = p + sf * tt * q + cf * tt * r
-    out[10] = cf * q - sf * r
-    out[11] = sf / ct * q + cf / ct * r
-    out[12:17] = act_dot
+    if npsauv_rhs_into(xs, us, P, out) == STATUS_PROPELLER_DOMAIN:
+        raise ControlError(_propeller_domain_message(xs, P))
     return out
+
+
+def _propeller_domain_message(x: np.ndarray, P: NpsAuvParams) -> str:
+    """Why the propeller model is undefined at state x (the quantities of step (2) of the module docstring)."""
+    R = np.array(J1_rows(x[9], x[10], x[11]))
+    u_r = float(x[0] - R[:, 0] @ np.array([P.Vc_x, P.Vc_y, P.Vc_z]))
+    if u_r + PROP_EPS == 0.0:
+        return ("full model: u_r + 1e-10 = 0, the propeller advance ratio 0.012 n / u is undefined; "
+                "avoid this exact surge speed")
+    n_p = _clip(x[16], P.n_max_rpm) / 60.0 * 2.0 * math.pi
+    prop = P.k_adv * n_p / (u_r + PROP_EPS)
+    Ct = P.k_thrust * P.L * P.L * abs(prop) * prop / 2.0
+    return (f"full model: propeller thrust coefficient Ct = {Ct:.6g} < -1 at n = {x[16]:.6g} rpm, u_r = {u_r:.6g} m/s "
+            "(reverse thrust; npsauv.m's eps = sqrt(Ct + 1) is complex); keep 0.012 n / u_r > "
+            f"{-math.sqrt(2.0 / (P.k_thrust * P.L * P.L)):.4g} (n in rad/s)")
 
 
 def npsauv_speed(x) -> float:
     """Speed U = sqrt(u^2 + v^2 + w^2) [m/s], the second output of ``npsauv.m``."""
     return math.sqrt(float(x[0]) ** 2 + float(x[1]) ** 2 + float(x[2]) ** 2)
+
+
+@register_jitable
+def shaft_rpm_from_thrust(T, u, P):  # type: ignore[no-untyped-def]
+    """Shaft speed [rpm] whose quasi-steady propeller force is the paper's net force T (u > 0 assumed).
+
+    |prop| prop = T / (r2 Cd0 u^2), n = prop (u + 1e-10) / k_adv, clipped to +/- n_max; see
+    :func:`shaft_speed_from_thrust` (the checked Python entry point) for the derivation.
+    """
+    pp = T / (P.r2 * P.Cd0 * u * u)            # |prop| prop
+    prop = math.copysign(math.sqrt(abs(pp)), pp)
+    rpm = prop * (u + PROP_EPS) / P.k_adv * 60.0 / (2.0 * math.pi)
+    return min(max(rpm, -P.n_max_rpm), P.n_max_rpm)
 
 
 def shaft_speed_from_thrust(T, u, params) -> float:
@@ -467,8 +402,8 @@ def shaft_speed_from_thrust(T, u, params) -> float:
         Net propulsion force of model (6).
     u : float [m/s]
         Surge speed relative to the water, > 0.
-    params : (N_FULL_PARAMS,) array
-        From :func:`pack_npsauv_params`.
+    params : NpsAuvParams
+        From :func:`npsauv_params`.
 
     Returns
     -------
@@ -486,11 +421,7 @@ def shaft_speed_from_thrust(T, u, params) -> float:
     if not (math.isfinite(u) and u > 0.0):
         raise ControlError(f"shaft_speed_from_thrust: surge speed u = {u!r} m/s must be > 0; the npsauv.m "
                            "propeller force r2 u^2 Cd0 |prop| prop with prop = 0.012 n / u needs forward motion")
-    P = params
-    pp = T / (P[F_R2] * P[F_CD0] * u * u)            # |prop| prop
-    prop = math.copysign(math.sqrt(abs(pp)), pp)
-    n_rad_s = prop * (u + PROP_EPS) / P[F_KADV]
-    return _clip(n_rad_s * 60.0 / (2.0 * math.pi), P[F_NMAX])
+    return float(shaft_rpm_from_thrust(T, u, params))
 
 
 def paper_inputs_to_full_commands(T, delta_r, delta_s, delta_b, u, params) -> np.ndarray:
@@ -507,7 +438,7 @@ def paper_inputs_to_full_commands(T, delta_r, delta_s, delta_b, u, params) -> np
     delta_r, delta_s, delta_b : float [rad]
     u : float [m/s]
         Surge speed relative to the water (> 0).
-    params : (N_FULL_PARAMS,) array
+    params : NpsAuvParams
 
     Returns
     -------
@@ -528,13 +459,13 @@ class NpsAuvModel:
     vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
     environment: Environment = field(default_factory=lambda: load_environment("mss"))
     variant: str = "mss"
-    params: np.ndarray = field(init=False, repr=False)
+    params: NpsAuvParams = field(init=False, repr=False)
 
     state_labels = FULL_STATE_LABELS
     input_labels = FULL_INPUT_LABELS
 
     def __post_init__(self):
-        object.__setattr__(self, "params", pack_npsauv_params(self.vehicle, self.environment, variant=self.variant))
+        object.__setattr__(self, "params", npsauv_params(self.vehicle, self.environment, variant=self.variant))
 
     def dynamics(self, t, x, u) -> np.ndarray:
         """x_dot (17,) of the full model; checks shapes and finiteness, see :func:`npsauv_rhs`."""

@@ -27,7 +27,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import ConfigError, ControlError, SimulationError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.npsauv import (F_CD0, F_KADV, F_KTHRUST, F_L, F_R2, FULL_STATE_LABELS, PROP_EPS, STATUS_NONFINITE,
+from ..models.npsauv import (FULL_STATE_LABELS, PROP_EPS, STATUS_NONFINITE,
                              STATUS_OK, STATUS_PROPELLER_DOMAIN, NpsAuvModel, npsauv_rhs,
                              paper_inputs_to_full_commands)
 from ..models.paper import INPUT_LABELS
@@ -48,7 +48,7 @@ def full_initial_state(state12, params) -> np.ndarray:
     x = np.zeros(17)
     x[:12] = state12
     u = max(float(state12[0]), 0.0)
-    x[16] = u / params[F_KADV] * 60.0 / (2.0 * math.pi)
+    x[16] = u / params.k_adv * 60.0 / (2.0 * math.pi)
     return x
 
 
@@ -57,14 +57,14 @@ def applied_paper_inputs(x17: np.ndarray, params) -> np.ndarray:
     (delta_b = port bow plane), T = r2 Cd0 u^2 |prop| prop from the shaft state."""
     u = x17[:, 0]
     n = x17[:, 16] * 2.0 * math.pi / 60.0
-    prop = params[F_KADV] * n / (u + PROP_EPS)
-    T = params[F_R2] * params[F_CD0] * u * u * np.abs(prop) * prop
+    prop = params.k_adv * n / (u + PROP_EPS)
+    T = params.r2 * params.Cd0 * u * u * np.abs(prop) * prop
     return np.column_stack([T, x17[:, 12], x17[:, 13], x17[:, 14]])
 
 
 def prop_domain_limit(params) -> float:
     """|prop| at which Ct = 0.008 L^2 |prop| prop / 2 reaches -1 (2.983 for L = 5.3 m)."""
-    return math.sqrt(2.0 / (params[F_KTHRUST] * params[F_L] ** 2))
+    return math.sqrt(2.0 / (params.k_thrust * params.L ** 2))
 
 
 def domain_prop_floor(params, margin: float = 0.9) -> float:
@@ -262,7 +262,7 @@ def _closed_loop_full_numpy(x0, ref, ref_dot, P, controller, dt, n, fin_limit, f
     def plant_inputs(tau, x):
         ui = paper_inputs_to_full_commands(tau[0], tau[1], tau[2], tau[3], x[0], P)
         if prop_floor > -math.inf:
-            rpm_min = prop_floor * x[0] / P[F_KADV] * 60.0 / (2.0 * math.pi)
+            rpm_min = prop_floor * x[0] / P.k_adv * 60.0 / (2.0 * math.pi)
             if ui[4] < rpm_min:
                 ui[4] = rpm_min
         return ui

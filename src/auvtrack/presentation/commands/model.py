@@ -125,10 +125,10 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
     from ...vehicles import load_environment, load_vehicle
 
     if plant == "full":
-        from ...models.npsauv import npsauv_rhs, npsauv_speed, pack_npsauv_params
+        from ...models.npsauv import npsauv_rhs, npsauv_speed, npsauv_params
         veh = load_vehicle(vehicle or "nps-auv-ii-mss")
         env = load_environment(environment or veh.default_environment)
-        P = pack_npsauv_params(veh, env, variant=variant)
+        P = npsauv_params(veh, env, variant=variant)
 
         def f(vals):
             x, ui = np.array(vals[:17]), np.array(vals[17:])

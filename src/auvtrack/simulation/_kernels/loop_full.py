@@ -26,11 +26,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ...models.npsauv import F_CD0, F_KADV, F_NMAX, F_R2, PROP_EPS
-from .full import npsauv_rhs_into
+from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
 from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check, control_dispatch
 
-__all__ = ["rk4_step_full_first_status", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]
+__all__ = ["rk4_step_full_first_status", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]  # re-exported from models.npsauv
 
 _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
@@ -62,15 +61,6 @@ def rk4_step_full_first_status(x, ui, P, dt, k1, k2, k3, k4, xt, out):
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return 0, 0
-
-
-@njit(cache=True)
-def shaft_rpm_from_thrust(T, u, P):
-    """Kernel twin of ``models.npsauv.shaft_speed_from_thrust`` (u > 0 assumed by the caller)."""
-    pp = T / (P[F_R2] * P[F_CD0] * u * u)
-    prop = math.copysign(math.sqrt(abs(pp)), pp)
-    rpm = prop * (u + PROP_EPS) / P[F_KADV] * 60.0 / (2.0 * math.pi)
-    return min(max(rpm, -P[F_NMAX]), P[F_NMAX])
 
 
 @njit(cache=True)
@@ -134,7 +124,7 @@ def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant,
                 ui[0] = tau[1]; ui[1] = tau[2]; ui[2] = tau[3]; ui[3] = tau[3]
                 rpm = shaft_rpm_from_thrust(tau[0], xa[0], P)
                 if prop_floor > -math.inf:
-                    rpm_min = prop_floor * xa[0] / P[F_KADV] * rpm_per_rad_s
+                    rpm_min = prop_floor * xa[0] / P.k_adv * rpm_per_rad_s
                     if rpm < rpm_min:
                         rpm = rpm_min
                 ui[4] = rpm
