@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..vehicles._toml import TableReader, read_toml
+from ..config import TableReader, read_toml
 
 __all__ = [
     "BacksteppingGains",

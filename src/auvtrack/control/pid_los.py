@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..vehicles._toml import TableReader, read_toml
+from ..config import TableReader, read_toml
 
 __all__ = ["PidLosGains", "load_pid_los_gains", "pack_pid_los_gains", "pid_los_law", "PidLosController",
            "CONTROLLER_KIND_PID_LOS"]

@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..vehicles._toml import TableReader, read_toml
+from ..config import TableReader, read_toml
 from ._curves import Helix, Sinusoid, StraightLine, WaypointSpline
 from ._planner import MODES, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .coefficients import KNOWN_COEFFICIENTS
-from ._toml import TableReader, read_toml
+from ..config import TableReader, read_toml
 
 __all__ = [
     "RigidBody",
