@@ -41,6 +41,7 @@ __all__ = [
     "paper_params",
     "paper_params_array",
     "paper_rhs_into",
+    "paper_body_rates",
     "paper_rhs",
     "rudder_from_moment",
     "stern_from_moment",
@@ -150,9 +151,37 @@ def paper_rhs_into(x, tau, P, out):  # type: ignore[no-untyped-def]
     """
     u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]  # noqa: E702
     phi = x[9]; theta = x[10]; psi = x[11]  # noqa: E702
-    R0, R1, R2 = J1_rows(phi, theta, psi)                       # eq. (3)
-    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
-    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    R = J1_rows(phi, theta, psi)                                 # eq. (3)
+    out[0], out[1], out[2], out[3], out[4], out[5], _ = paper_body_rates(
+        P, u, v, w, p, q, r, R, np.cos(theta), np.sin(phi), np.sin(theta), tau[0], tau[1], tau[2], tau[3])
+    R0, R1, R2 = R
+    # (2)
+    out[6] = R0[0] * u + R0[1] * v + R0[2] * w
+    out[7] = R1[0] * u + R1[1] * v + R1[2] * w
+    out[8] = R2[0] * u + R2[1] * v + R2[2] * w
+    # (4)
+    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+
+
+@register_jitable
+def paper_body_rates(P, u, v, w, p, q, r, R, ct, sf, st, T, dr, ds, db):  # type: ignore[no-untyped-def]
+    """Body accelerations (6a)-(6f) and the relative surge speed: the one source of model (6).
+
+    Generic: floats in the kernels, numpy arrays and the planner's dual numbers (arithmetic only).
+
+    Parameters
+    ----------
+    P : PaperParams
+    u, v, w, p, q, r : body velocities [m/s, rad/s]
+    R : rows of J1(eta2), eq. (3) (:func:`~auvtrack.models.kinematics.J1_rows`)
+    ct, sf, st : cos(theta), sin(phi), sin(theta)
+    T, dr, ds, db : inputs [N, rad, rad, rad]
+
+    Returns
+    -------
+    (udot, vdot, wdot, pdot, qdot, rdot, u_r) [m/s^2, rad/s^2, m/s]
+    """
+    R0, R1, R2 = R
     Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z  # noqa: E702
     if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:                      # nu_c = J1^T V_c
         uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
@@ -166,29 +195,24 @@ def paper_rhs_into(x, tau, P, out):  # type: ignore[no-untyped-def]
     oxc_z = p * vc - q * uc
     m = P.m
     # (6a)
-    out[0] = (-m * w * q + m * v * r + P.r3_Xwq * wr * q + P.r3_Xvr * vr * r
-              + P.r2_Xuu * ur * ur + P.r2_Xvv * vr * vr + tau[0] + P.r3_Xudot * oxc_x) / (m - P.r3_Xudot)
+    udot = (-m * w * q + m * v * r + P.r3_Xwq * wr * q + P.r3_Xvr * vr * r
+            + P.r2_Xuu * ur * ur + P.r2_Xvv * vr * vr + T + P.r3_Xudot * oxc_x) / (m - P.r3_Xudot)
     # (6b)  (Y_vp -> Y_wp, Y_uv -> Y_v)
-    out[1] = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p
-              + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (m - P.r3_Yvdot)
+    vdot = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p
+            + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (m - P.r3_Yvdot)
     # (6c)  (Z_uw -> Z_w)
-    out[2] = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p
-              + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (m - P.r3_Zwdot)
+    wdot = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p
+            + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (m - P.r3_Zwdot)
     # (6d)  (+ (Iy - Iz) q r, zero for NPS AUV II)
-    out[3] = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p
-              + P.zB_B * ct * sf) / (P.Ix - P.r5_Kpdot)
+    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p
+            + P.zB_B * ct * sf) / (P.Ix - P.r5_Kpdot)
     # (6e)  (M_vw -> M_uw; M_as, M_ab -> M_ds, M_db; two bow planes)
-    out[4] = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * ur * q + P.r3_Muw * ur * wr
-              + ur * ur * (P.r3_Mds * tau[2] + 2.0 * P.r3_Mdb * tau[3]) + P.zB_B * st) / (P.Iy - P.r5_Mqdot)
+    qdot = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * ur * q + P.r3_Muw * ur * wr
+            + ur * ur * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db) + P.zB_B * st) / (P.Iy - P.r5_Mqdot)
     # (6f)  (N_qp -> N_pq)
-    out[5] = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r
-              + ur * ur * P.r3_Ndr * tau[1]) / (P.Iz - P.r5_Nrdot)
-    # (2)
-    out[6] = R0[0] * u + R0[1] * v + R0[2] * w
-    out[7] = R1[0] * u + R1[1] * v + R1[2] * w
-    out[8] = R2[0] * u + R2[1] * v + R2[2] * w
-    # (4)
-    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r
+            + ur * ur * P.r3_Ndr * dr) / (P.Iz - P.r5_Nrdot)
+    return udot, vdot, wdot, pdot, qdot, rdot, ur
 
 
 def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:

@@ -26,7 +26,24 @@ class Dual:
     """
 
     __slots__ = ("v", "d")
-    __array_ufunc__ = None  # make ndarray/numpy-scalar (op) Dual defer to Dual's reflected methods
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        """numpy ufuncs on Duals: np.sin / np.cos / np.sqrt / np.negative, and ndarray (op) Dual.
+
+        So that the generic model and kinematics sources (written with np.sin, np.cos, operators)
+        run on Duals unchanged; ``ndarray op Dual`` goes to Dual's reflected method as before.
+        """
+        if method != "__call__" or kwargs:
+            return NotImplemented
+        if len(inputs) == 1 and ufunc in _UNARY:
+            return _UNARY[ufunc](inputs[0])
+        if len(inputs) == 2 and ufunc in _BINARY:
+            a, b = inputs
+            forward, reflected = _BINARY[ufunc]
+            if isinstance(a, Dual):
+                return getattr(a, forward)(b)
+            return getattr(b, reflected)(a)
+        return NotImplemented
 
     def __init__(self, v, d):
         self.v = v
@@ -67,6 +84,10 @@ class Dual:
 
     def __repr__(self):
         return f"Dual({self.v!r}, {self.d!r})"
+
+
+_BINARY = {np.add: ("__add__", "__radd__"), np.subtract: ("__sub__", "__rsub__"),
+           np.multiply: ("__mul__", "__rmul__"), np.true_divide: ("__truediv__", "__rtruediv__")}
 
 
 def value(x):
@@ -111,3 +132,6 @@ def asin(x):
     if isinstance(x, Dual):
         return Dual(np.arcsin(x.v), x.d / np.sqrt(1.0 - x.v * x.v))
     return np.arcsin(x)
+
+
+_UNARY = {np.sin: sin, np.cos: cos, np.sqrt: sqrt, np.negative: Dual.__neg__}

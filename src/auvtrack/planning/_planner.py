@@ -37,11 +37,11 @@ from scipy.optimize import root
 
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_rhs
+from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_rhs, rudder_from_moment, stern_from_moment
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from . import _dual as D
 from ._curves import Curve, Path, TimedPath
-from ._model import euler_rates, input_gains, model_rates, rotate_T, rotation
+from ._model import euler_rates, model_rates, rotate_T, rotation
 from ._timing import TimingLaw
 
 __all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS"]
@@ -108,11 +108,11 @@ def _paper_kin(P, vw, V, A):
     R = rotation(phi, theta, chi + dpsi)
     nu = (u, v, w)
     # (6b) with r = r0 - k vdot: vdot = F0 + (F1 - F0) vdot
-    F0 = model_rates(P, nu, (p, q, r0), R)[1]
-    F1 = model_rates(P, nu, (p, q, r0 - k), R)[1]
+    F0 = model_rates(P, nu, (p, q, r0), R, phi, theta)[1]
+    F1 = model_rates(P, nu, (p, q, r0 - k), R, phi, theta)[1]
     vdot = F0 / (1.0 - (F1 - F0))
     r = r0 - k * vdot
-    rates = model_rates(P, nu, (p, q, r), R)
+    rates = model_rates(P, nu, (p, q, r), R, phi, theta)
     return {"nu": nu, "om": (p, q, r), "phi": phi, "theta": theta, "dpsi": dpsi, "chi": chi,
             "vdot": vdot, "wdot": rates[2], "rates": rates, "R": R}
 
@@ -131,7 +131,7 @@ def _consistent_kin(P, s, V, A):
     u, v, w = nu
 
     def resid(q, r):
-        rates = model_rates(P, nu, (p, q, r), R)
+        rates = model_rates(P, nu, (p, q, r), R, phi, theta)
         kv = a[1] - (r * u - p * w)          # (R^T A - nu2 x nu1)_y
         kw = a[2] - (p * v - q * u)          # (R^T A - nu2 x nu1)_z
         return kv - rates[1], kw - rates[2]
@@ -144,7 +144,7 @@ def _consistent_kin(P, s, V, A):
     q = (Mbr * c0 - Mcr * b0) / det
     r = (Mcq * b0 - Mbq * c0) / det
     om = (p, q, r)
-    rates = model_rates(P, nu, om, R)
+    rates = model_rates(P, nu, om, R, phi, theta)
     return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": euler_rates(phi, theta, om)}
 
 
@@ -168,10 +168,10 @@ def _dual_cols(d, k):
 
 def _feedforward(P, nu, om, R, rates, udot, qdot, rdot):
     """T (6a), delta_r (6f), delta_s (6e) with delta_b = -delta_s making the reference exact."""
-    gT, gs, gr = input_gains(P, rates[6])
-    T = (udot - rates[0]) / gT
-    ds = (qdot - rates[4]) / gs
-    dr = (rdot - rates[5]) / gr
+    ur = rates[6]
+    T = (P.m - P.r3_Xudot) * (udot - rates[0])
+    ds = stern_from_moment(P, ur, (P.Iy - P.r5_Mqdot) * (qdot - rates[4]))
+    dr = rudder_from_moment(P, ur, (P.Iz - P.r5_Nrdot) * (rdot - rates[5]))
     return np.stack([T, dr, ds, -ds], axis=-1)
 
 
