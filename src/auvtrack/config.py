@@ -6,6 +6,7 @@ that names the file, the table, the key and what was expected.
 
 from __future__ import annotations
 
+import builtins
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -119,7 +120,7 @@ class TableReader:
             raise ConfigError(f"{self.where}: key '{key}' = {value!r} is not one of {sorted(choices)}")
         return value
 
-    def bool(self, key: str, default: Any = ...) -> bool:
+    def bool(self, key: builtins.str, default: Any = ...) -> builtins.bool:
         self._used.add(key)
         if key not in self.data:
             if default is ...:
@@ -130,7 +131,7 @@ class TableReader:
             raise ConfigError(f"{self.where}: key '{key}' must be true or false, got {value!r}")
         return value
 
-    def vector(self, key: str, length: int, default: Any = ..., *, unit: str = "") -> tuple[float, ...]:
+    def vector(self, key: builtins.str, length: builtins.int, default: Any = ..., *, unit: builtins.str = "") -> tuple[builtins.float, ...]:
         self._used.add(key)
         if key not in self.data:
             if default is ...:
@@ -145,7 +146,7 @@ class TableReader:
             raise ConfigError(f"{self.where}: key '{key}' must be finite, got {value!r}")
         return out
 
-    def table(self, key: str, default: Any = ...) -> "TableReader":
+    def table(self, key: builtins.str, default: Any = ...) -> "TableReader":
         self._used.add(key)
         if key not in self.data:
             if default is ...:
@@ -153,7 +154,7 @@ class TableReader:
             return TableReader({}, f"{self.where} [{key}]") if default is None else default
         return TableReader(self.data[key], f"{self.where} [{key}]")
 
-    def finish(self, allowed_extra: Iterable[str] = ()) -> None:
+    def finish(self, allowed_extra: Iterable[builtins.str] = ()) -> None:
         """Reject any key that was not read (and is not in ``allowed_extra``)."""
         allowed = self._used | set(allowed_extra)
         unknown = sorted(set(self.data) - allowed)

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PlanningError
-from ..models.kinematics import J1, J2_inverse
-from ..models.paper import paper_rhs
+from ..models.kinematics import J1, J1_rows, J2_inverse
+from ..models.paper import paper_body_rates, paper_rhs, rudder_from_moment, stern_from_moment
 
 __all__ = ["ScrewReference", "straight_line", "steady_helix", "printed_helix", "trim_inputs"]
 
@@ -121,15 +121,19 @@ class ScrewReference:
 
 
 def trim_inputs(x, params) -> np.ndarray:
-    """Inputs that make u_dot = q_dot = r_dot = 0 in (6a), (6e), (6f) at state x (delta_b = -delta_s)."""
+    """Inputs that make u_dot = q_dot = r_dot = 0 in (6a), (6e), (6f) at state x (delta_b = -delta_s).
+
+    Model (6) at zero input gives the accelerations to cancel; T, and the fin moments through
+    :func:`~auvtrack.models.paper.stern_from_moment` and :func:`~auvtrack.models.paper.rudder_from_moment`.
+    """
     P = params
-    u, v, w, p, q, r = x[:6]
-    theta = x[10]
-    m = P.m
-    T = -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v)
-    ds = -((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * u * q + P.r3_Muw * u * w
-           + P.zB_B * math.sin(theta)) / (u * u * (P.r3_Mds - 2 * P.r3_Mdb))
-    dr = -((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * u * v + P.r4_Nr * u * r) / (u * u * P.r3_Ndr)
+    u, v, w, p, q, r = (float(a) for a in x[:6])
+    phi, theta, psi = (float(a) for a in x[9:12])
+    udot, _, _, _, qdot, rdot, ur = paper_body_rates(P, u, v, w, p, q, r, J1_rows(phi, theta, psi), math.cos(theta),
+                                                      math.sin(phi), math.sin(theta), 0.0, 0.0, 0.0, 0.0)
+    T = -(P.m - P.r3_Xudot) * udot
+    ds = stern_from_moment(P, ur, -(P.Iy - P.r5_Mqdot) * qdot)
+    dr = rudder_from_moment(P, ur, -(P.Iz - P.r5_Nrdot) * rdot)
     return np.array([T, dr, ds, -ds])
 
 

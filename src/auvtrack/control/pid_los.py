@@ -162,7 +162,7 @@ def pid_los_law(x, ref, ref_dot, cparams, gains, cstate, dt):
     tau : (4,) ndarray  unsaturated [T, delta_r, delta_s, delta_b] [N, rad, rad, rad]
     new_cstate : (5,) ndarray  integrator states after this step
     """
-    P = np.asarray(cparams, dtype=float)
+    P = cparams
     g = np.asarray(gains, dtype=float)
     c = np.asarray(cstate, dtype=float)
     (DH, DV, KIH, KIV, LOSLIM, WPSI, ZPSI, KIPSI, WTH, ZTH, KITH, ATTLIM,

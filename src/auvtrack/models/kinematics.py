@@ -6,6 +6,8 @@ but its J1 in eq. (3) is Fossen's usual zyx (roll-pitch-yaw) rotation, used here
 
 from __future__ import annotations
 
+from typing import Any
+
 import math
 
 import numpy as np
@@ -36,7 +38,7 @@ DEFAULT_PITCH_MARGIN_RAD = math.radians(5.0)
 """Default closest approach of |theta| to 90 deg before J2 is declared singular."""
 
 
-def skew(a) -> np.ndarray:
+def skew(a: Any) -> np.ndarray:
     """Cross-product matrix S(a), S(a) b = a x b."""
     a = np.asarray(a, dtype=float)
     return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
@@ -46,7 +48,7 @@ _TWO_PI = 2.0 * math.pi
 
 
 @register_jitable
-def wrap_angle(a):  # type: ignore[no-untyped-def]
+def wrap_angle(a: Any) -> Any:
     """Angle wrapped to [-pi, pi): ``a - 2 pi n`` with n = floor((Re a + pi) / 2 pi).
 
     The one angle wrap of auvtrack.  Generic: float, complex (the integer n is chosen on the real
@@ -57,7 +59,7 @@ def wrap_angle(a):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def J1_rows(phi, theta, psi):  # type: ignore[no-untyped-def]
+def J1_rows(phi: Any, theta: Any, psi: Any) -> Any:
     """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), as a tuple of three rows.
 
     The one source of eq. (3): generic in float, complex and numpy-array angles (np.sin/np.cos),
@@ -75,7 +77,7 @@ def J1_rows(phi, theta, psi):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def J2_apply(phi, theta, p, q, r):  # type: ignore[no-untyped-def]
+def J2_apply(phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
     """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as a tuple (phi_dot, theta_dot, psi_dot).
 
     Written in the factored form (sin phi q + cos phi r) tan theta of eq. (5); generic in float,
@@ -91,7 +93,7 @@ def J2_apply(phi, theta, p, q, r):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def J2_inverse_apply(phi, theta, a, b, c):  # type: ignore[no-untyped-def]
+def J2_inverse_apply(phi: Any, theta: Any, a: Any, b: Any, c: Any) -> Any:
     """nu2 = J2^-1(eta2) eta2_dot for eta2_dot = (a, b, c), inverse of eq. (5) (used in (18)); a tuple."""
     cf = np.cos(phi)
     sf = np.sin(phi)
@@ -100,12 +102,12 @@ def J2_inverse_apply(phi, theta, a, b, c):  # type: ignore[no-untyped-def]
     return a - st * c, cf * b + ct * sf * c, -sf * b + ct * cf * c
 
 
-def _matrix_of(apply, phi, theta) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _matrix_of(apply: Any, phi: Any, theta: Any) -> np.ndarray:
     cols = [apply(phi, theta, *e) for e in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))]
     return np.array(cols).T
 
 
-def J1(eta2) -> np.ndarray:  # type: ignore[no-untyped-def]
+def J1(eta2: Any) -> np.ndarray:
     """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), as a (3, 3) array.
 
     Parameters
@@ -128,7 +130,7 @@ def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> N
             "where the Euler-angle kinematics J2 (eq. (5)) are singular; keep |theta| smaller or use quaternions")
 
 
-def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+def J2(eta2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
     """Euler-angle rate matrix J2(eta2), eq. (5), as a (3, 3) array: eta2_dot = J2 nu2 (eq. (4)).
 
     Raises :class:`ControlError` near theta = +/-90 deg (see :func:`check_pitch`).
@@ -137,19 +139,19 @@ def J2(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # typ
     return _matrix_of(J2_apply, eta2[0], eta2[1])
 
 
-def J2_inverse(eta2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+def J2_inverse(eta2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
     """Inverse of J2 (eq. (5)) as a (3, 3) array: nu2 = J2^-1 eta2_dot.  Used in (18)."""
     check_pitch(float(np.real(eta2[1])), margin_rad)
     return _matrix_of(J2_inverse_apply, eta2[0], eta2[1])
 
 
-def euler_rates(eta2, nu2, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:  # type: ignore[no-untyped-def]
+def euler_rates(eta2: Any, nu2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
     """eta2_dot = J2(eta2) nu2, eq. (4), with the pitch check of :func:`J2`."""
     check_pitch(float(np.real(eta2[1])), margin_rad)
     return np.array(J2_apply(eta2[0], eta2[1], nu2[0], nu2[1], nu2[2]))
 
 
-def quaternion_from_euler(eta2) -> np.ndarray:
+def quaternion_from_euler(eta2: Any) -> np.ndarray:
     """Unit quaternion q = [eta, eps1, eps2, eps3] (scalar first) of Rzyx(phi, theta, psi)."""
     phi, theta, psi = eta2
     cf, sf = math.cos(phi / 2), math.sin(phi / 2)
@@ -164,7 +166,7 @@ def quaternion_from_euler(eta2) -> np.ndarray:
     return q if q[0] >= 0 else -q
 
 
-def rotation_from_quaternion(q) -> np.ndarray:
+def rotation_from_quaternion(q: Any) -> np.ndarray:
     """Rotation matrix R(q) (body to NED) of a unit quaternion [eta, eps1, eps2, eps3]."""
     q = normalize_quaternion(q)
     e0, e1, e2, e3 = q
@@ -175,7 +177,7 @@ def rotation_from_quaternion(q) -> np.ndarray:
     ])
 
 
-def euler_from_quaternion(q) -> np.ndarray:
+def euler_from_quaternion(q: Any) -> np.ndarray:
     """Euler angles (phi, theta, psi) [rad] of a unit quaternion (zyx convention)."""
     R = rotation_from_quaternion(q)
     phi = math.atan2(R[2, 1], R[2, 2])
@@ -184,16 +186,17 @@ def euler_from_quaternion(q) -> np.ndarray:
     return np.array([phi, theta, psi])
 
 
-def normalize_quaternion(q) -> np.ndarray:
+def normalize_quaternion(q: Any) -> np.ndarray:
     """Return q / |q|; raise :class:`ValueError` for a zero or non-finite quaternion."""
     q = np.asarray(q, dtype=float)
     n = float(np.linalg.norm(q))
     if not math.isfinite(n) or n < 1e-12:
         raise ValueError(f"quaternion {q!r} cannot be normalised")
-    return q / n
+    out: np.ndarray = q / n
+    return out
 
 
-def quaternion_rates(q, nu2, *, gain: float = 0.0) -> np.ndarray:
+def quaternion_rates(q: Any, nu2: Any, *, gain: float = 0.0) -> np.ndarray:
     """Unit-quaternion kinematics q_dot = T_q(q) nu2 (Fossen 2011, eq. (2.61)).
 
     With ``gain > 0`` the term ``gain/2 (1 - q.q) q`` is added, which keeps |q| = 1
@@ -210,4 +213,5 @@ def quaternion_rates(q, nu2, *, gain: float = 0.0) -> np.ndarray:
     qd = T @ np.asarray(nu2, dtype=float)
     if gain:
         qd = qd + 0.5 * gain * (1.0 - q @ q) * q
-    return qd
+    out: np.ndarray = qd
+    return out

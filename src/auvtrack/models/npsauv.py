@@ -115,12 +115,12 @@ CROSSFLOW_EPS = 1e-6
 
 
 @register_jitable
-def _clip(a, lim):  # type: ignore[no-untyped-def]
+def _clip(a: Any, lim: Any) -> Any:
     return min(max(a, -lim), lim)
 
 
 @register_jitable
-def _sign(a):  # type: ignore[no-untyped-def]
+def _sign(a: Any) -> Any:
     if a > 0.0:
         return 1.0
     if a < 0.0:
@@ -129,7 +129,7 @@ def _sign(a):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def npsauv_rhs_into(x, ui, P, out):  # type: ignore[no-untyped-def]
+def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     """Full-model x_dot written into ``out`` (17,); returns a status code.  The one source of the model.
 
     Parameters
@@ -364,13 +364,13 @@ def _propeller_domain_message(x: np.ndarray, P: NpsAuvParams) -> str:
             f"{-math.sqrt(2.0 / (P.k_thrust * P.L * P.L)):.4g} (n in rad/s)")
 
 
-def npsauv_speed(x) -> float:
+def npsauv_speed(x: Any) -> float:
     """Speed U = sqrt(u^2 + v^2 + w^2) [m/s], the second output of ``npsauv.m``."""
     return math.sqrt(float(x[0]) ** 2 + float(x[1]) ** 2 + float(x[2]) ** 2)
 
 
 @register_jitable
-def shaft_rpm_from_thrust(T, u, P):  # type: ignore[no-untyped-def]
+def shaft_rpm_from_thrust(T: Any, u: Any, P: Any) -> Any:
     """Shaft speed [rpm] whose quasi-steady propeller force is the paper's net force T (u > 0 assumed).
 
     |prop| prop = T / (r2 Cd0 u^2), n = prop (u + 1e-10) / k_adv, clipped to +/- n_max; see
@@ -382,7 +382,7 @@ def shaft_rpm_from_thrust(T, u, P):  # type: ignore[no-untyped-def]
     return min(max(rpm, -P.n_max_rpm), P.n_max_rpm)
 
 
-def shaft_speed_from_thrust(T, u, params) -> float:
+def shaft_speed_from_thrust(T: float, u: float, params: NpsAuvParams) -> float:
     """Shaft speed [rpm] at which the full model's propeller gives the paper's net force T.
 
     The full model's surge propeller term is r2 u^2 X_prop = r2 u^2 Cd0 (|prop| prop - 1),
@@ -424,7 +424,8 @@ def shaft_speed_from_thrust(T, u, params) -> float:
     return float(shaft_rpm_from_thrust(T, u, params))
 
 
-def paper_inputs_to_full_commands(T, delta_r, delta_s, delta_b, u, params) -> np.ndarray:
+def paper_inputs_to_full_commands(T: float, delta_r: float, delta_s: float, delta_b: float, u: float,
+                                  params: NpsAuvParams) -> np.ndarray:
     """Commands of the full plant from the inputs of model (6).
 
     ``[delta_r, delta_s, delta_b, delta_b, n]``: both bow planes get delta_b (the full model's
@@ -464,10 +465,10 @@ class NpsAuvModel:
     state_labels = FULL_STATE_LABELS
     input_labels = FULL_INPUT_LABELS
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "params", npsauv_params(self.vehicle, self.environment, variant=self.variant))
 
-    def dynamics(self, t, x, u) -> np.ndarray:
+    def dynamics(self, t: float, x: Any, u: Any) -> np.ndarray:
         """x_dot (17,) of the full model; checks shapes and finiteness, see :func:`npsauv_rhs`."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
@@ -475,7 +476,7 @@ class NpsAuvModel:
             raise ConfigError(f"full model expects x of shape (17,) and u of shape (5,), got {x.shape} and {u.shape}")
         return npsauv_rhs(t, x, u, self.params)
 
-    def commands_from_paper_inputs(self, tau, u) -> np.ndarray:
+    def commands_from_paper_inputs(self, tau: Any, u: float) -> np.ndarray:
         """(5,) full-plant commands from ``tau = [T, delta_r, delta_s, delta_b]`` at surge speed ``u``."""
         T, dr, ds, db = (float(a) for a in tau)
         return paper_inputs_to_full_commands(T, dr, ds, db, u, self.params)

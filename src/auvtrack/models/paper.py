@@ -135,7 +135,7 @@ def paper_params_array(records: Any) -> np.ndarray:
 
 
 @register_jitable
-def paper_rhs_into(x, tau, P, out):  # type: ignore[no-untyped-def]
+def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     """x_dot of model (6) with kinematics (2)-(5) written into ``out`` (12,): the one source of (6).
 
     Compiled into the simulation kernels (numba) and run as plain Python by :func:`paper_rhs`.
@@ -164,7 +164,7 @@ def paper_rhs_into(x, tau, P, out):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def paper_body_rates(P, u, v, w, p, q, r, R, ct, sf, st, T, dr, ds, db):  # type: ignore[no-untyped-def]
+def paper_body_rates(P: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, R: Any, ct: Any, sf: Any, st: Any, T: Any, dr: Any, ds: Any, db: Any) -> Any:
     """Body accelerations (6a)-(6f) and the relative surge speed: the one source of model (6).
 
     Generic: floats in the kernels, numpy arrays and the planner's dual numbers (arithmetic only).
@@ -239,7 +239,7 @@ def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:
 
 
 @register_jitable
-def rudder_from_moment(P, u, N):  # type: ignore[no-untyped-def]
+def rudder_from_moment(P: Any, u: Any, N: Any) -> Any:
     """delta_r = N / (u^2 r3 N_dr): the rudder angle whose term u^2 r3_Ndr delta_r of (6f) is N [N m].
 
     The inverse of the rudder term, used by every law and trim solution that asks for a yaw moment.
@@ -248,7 +248,7 @@ def rudder_from_moment(P, u, N):  # type: ignore[no-untyped-def]
 
 
 @register_jitable
-def stern_from_moment(P, u, M):  # type: ignore[no-untyped-def]
+def stern_from_moment(P: Any, u: Any, M: Any) -> Any:
     """delta_s with delta_b = -delta_s whose fin term u^2 (r3_Mds - 2 r3_Mdb) delta_s of (6e) is M [N m]."""
     return M / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
 
@@ -267,10 +267,10 @@ class PaperModel:
     state_labels = STATE_LABELS
     input_labels = INPUT_LABELS
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "params", paper_params(self.vehicle, self.environment))
 
-    def dynamics(self, t, x, u) -> np.ndarray:
+    def dynamics(self, t: float, x: Any, u: Any) -> np.ndarray:
         """x_dot of model (6).  Checks shapes and finiteness; see :func:`paper_rhs`."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -42,7 +43,7 @@ _BUILTIN_VEHICLES = {
 }
 
 
-def _readonly(values) -> np.ndarray:
+def _readonly(values: Any) -> np.ndarray:
     arr = np.array(values, dtype=np.float64)
     arr.flags.writeable = False
     return arr
@@ -77,7 +78,7 @@ class RigidBody:
     r_b_m: np.ndarray = field(default_factory=lambda: _readonly([0.0, 0.0, 0.0]))
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("length_m", "mass_kg", "weight_N", "buoyancy_N", "Ix_kg_m2", "Iy_kg_m2", "Iz_kg_m2"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -114,7 +115,7 @@ class Actuators:
     fin_time_constant_s: float = 0.0
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (0.0 < self.fin_limit_rad <= math.pi / 2):
             raise ConfigError(f"actuators.fin_limit_deg must be in (0, 90] deg, got {math.degrees(self.fin_limit_rad)!r}")
         if self.fin_rate_limit_rad_s < 0.0 or not math.isfinite(self.fin_rate_limit_rad_s):
@@ -133,7 +134,7 @@ class Propulsion:
     time_constant_s: float
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("advance_coefficient", "thrust_coefficient", "max_speed_rpm", "time_constant_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -151,7 +152,7 @@ class CrossFlow:
     n_strips: int
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.n_strips < 1:
             raise ConfigError(f"crossflow.n_strips must be >= 1, got {self.n_strips}")
         for name in ("Cdy", "Cdz", "height_m", "breadth_m"):
@@ -179,7 +180,7 @@ class Vehicle:
     source: str = ""
     path: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         unknown = sorted(set(self.hydro) - KNOWN_COEFFICIENTS)
         if unknown:
             raise ConfigError(f"unknown hydrodynamic coefficient '{unknown[0]}'; allowed: {', '.join(sorted(KNOWN_COEFFICIENTS))}")
@@ -188,7 +189,7 @@ class Vehicle:
                 raise ConfigError(f"hydrodynamic coefficient '{k}' must be finite, got {v!r}")
         object.__setattr__(self, "hydro", MappingProxyType(dict(self.hydro)))
 
-    def require(self, names, model: str) -> None:
+    def require(self, names: Iterable[str], model: str) -> None:
         """Raise :class:`ConfigError` unless every coefficient in ``names`` is present."""
         missing = [n for n in names if n not in self.hydro]
         if missing:
@@ -211,7 +212,7 @@ class Environment:
     name: str = ""
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (math.isfinite(self.density_kg_m3) and 500.0 <= self.density_kg_m3 <= 1500.0):
             raise ConfigError(f"environment density_kg_m3 must be in [500, 1500] kg/m^3, got {self.density_kg_m3!r}")
         if not (math.isfinite(self.gravity_m_s2) and self.gravity_m_s2 > 0):
@@ -256,8 +257,8 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
         Ixy_kg_m2=rb.float("Ixy_kg_m2", 0.0),
         Iyz_kg_m2=rb.float("Iyz_kg_m2", 0.0),
         Ixz_kg_m2=rb.float("Ixz_kg_m2", 0.0),
-        r_g_m=rb.vector("r_g_m", 3, unit="m"),
-        r_b_m=rb.vector("r_b_m", 3, unit="m"),
+        r_g_m=_readonly(rb.vector("r_g_m", 3, unit="m")),
+        r_b_m=_readonly(rb.vector("r_b_m", 3, unit="m")),
         source=rb.str("source"),
     )
     rb.finish()
@@ -340,7 +341,7 @@ def builtin_vehicles() -> tuple[str, ...]:
     return tuple(sorted(_BUILTIN_VEHICLES))
 
 
-def load_environment(name: str = "paper", *, current_ned_m_s=None) -> Environment:
+def load_environment(name: str = "paper", *, current_ned_m_s: Any = None) -> Environment:
     """Load a shipped environment (``"paper"``: rho = 1000; ``"mss"``: rho = 1025).
 
     ``current_ned_m_s`` optionally overrides the constant current [m/s, NED].
@@ -354,7 +355,7 @@ def load_environment(name: str = "paper", *, current_ned_m_s=None) -> Environmen
     env = Environment(
         density_kg_m3=t.float("density_kg_m3", positive=True),
         gravity_m_s2=t.float("gravity_m_s2", positive=True),
-        current_ned_m_s=t.vector("current_ned_m_s", 3),
+        current_ned_m_s=_readonly(t.vector("current_ned_m_s", 3)),
         name=name, source=t.str("source"),
     )
     t.finish()

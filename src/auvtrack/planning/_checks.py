@@ -1,0 +1,100 @@
+"""Feasibility checks of the planner: the curve before planning, the reference and its inputs after."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import PlanningError
+from ._modes import _curve_derivs
+
+__all__: list[str] = []
+
+
+# ----------------------------------------------------------------------------- checks
+def _where(t, pos) -> str:
+    return f"t = {t:.6g} s (x, y, z = {pos[0]:.4g}, {pos[1]:.4g}, {pos[2]:.4g} m)"
+
+
+def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
+    """Sample the curve on the grid and its midpoints; raise PlanningError for unusable curves."""
+    dt = t[1] - t[0]
+    tf = np.linspace(t[0], t[-1], 2 * (t.size - 1) + 1)
+    d = _curve_derivs(curve, tf)
+    finite = np.all(np.isfinite(d), axis=(0, 2))
+    if not np.all(finite):
+        i = int(np.argmin(finite))
+        raise PlanningError(f"the curve returns NaN or inf at t = {tf[i]:.6g} s; check its parameters")
+    V = d[1]
+    U = np.linalg.norm(V, axis=1)
+    i = int(np.argmin(U))
+    if U[i] <= min_surge_m_s:
+        raise PlanningError(
+            f"the curve's speed |c'(t)| = {U[i]:.4g} m/s at {_where(tf[i], d[0, i])} is not above the minimum surge "
+            f"speed {min_surge_m_s:g} m/s; model (6) and the fin feedforward need u > 0: keep the vehicle moving")
+    gam = np.arctan2(-V[:, 2], np.hypot(V[:, 0], V[:, 1]))
+    i = int(np.argmax(np.abs(gam)))
+    if math.pi / 2 - abs(gam[i]) < pitch_margin_rad:
+        raise PlanningError(
+            f"the curve's flight-path angle reaches {math.degrees(gam[i]):.3f} deg at {_where(tf[i], d[0, i])}, "
+            f"within {math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg where the Euler kinematics (5) are "
+            "singular; make the dive or climb shallower")
+    # jerk continuity: a jump shows as a midpoint far from the mean of the ends
+    J = d[3]
+    jdef = np.linalg.norm(J[1::2] - 0.5 * (J[0:-1:2] + J[2::2]), axis=1)
+    jscale = np.max(np.linalg.norm(J, axis=1))
+    j = int(np.argmax(jdef))
+    if jscale > 0 and jdef[j] > 0.02 * jscale:
+        raise PlanningError(
+            f"the curve is not smooth enough: its jerk is discontinuous (or varies faster than dt) near {_where(tf[2 * j + 1], d[0, 2 * j + 1])}: "
+            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)")
+    # derivative consistency (Simpson on each step) for position, velocity, acceleration.  The jerk of a
+    # C^3 curve may have kinks (e.g. at the end of a speed ramp), where Simpson's rule is only O(dt^2)
+    # accurate: hence the looser tolerance on the last check; a jump of c'' still fails it.
+    names = ("position", "velocity", "acceleration", "jerk")
+    for k, rtol in enumerate((1e-5, 1e-5, 1e-2)):
+        lo, mid, hi = d[k + 1, 0:-1:2], d[k + 1, 1::2], d[k + 1, 2::2]
+        simpson = dt / 6.0 * (lo + 4.0 * mid + hi)
+        defect = np.linalg.norm(d[k, 2::2] - d[k, 0:-2:2] - simpson, axis=1)
+        scale = dt * np.max(np.linalg.norm(d[k + 1], axis=1)) + 1e-12 * (1.0 + np.max(np.abs(d[k])))
+        j = int(np.argmax(defect))
+        if defect[j] > rtol * scale:
+            raise PlanningError(
+                f"the curve is not smooth enough or its derivatives are inconsistent: the change of the {names[k]} "
+                f"over [{tf[2 * j]:.6g}, {tf[2 * j + 2]:.6g}] s differs from the integral of the {names[k + 1]} "
+                f"by {defect[j]:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
+                "derivatives (position, velocity, acceleration, jerk)")
+    return d
+
+
+def _check_feasible(ref_t, state, ff, fin_limit, pitch_margin, min_surge, thrust_limit):
+    pos = state[:, 6:9]
+    bad = ~np.all(np.isfinite(state), axis=1) | ~np.all(np.isfinite(ff), axis=1)
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise PlanningError(f"the reference becomes NaN or inf at t = {ref_t[i]:.6g} s; the curve is not flyable there")
+    u = state[:, 0]
+    i = int(np.argmin(u))
+    if u[i] <= min_surge:
+        raise PlanningError(f"surge speed u = {u[i]:.4g} m/s at {_where(ref_t[i], pos[i])} is not above the minimum "
+                            f"{min_surge:g} m/s (the paper assumes u != 0); fly faster or with less sideslip")
+    th = state[:, 10]
+    i = int(np.argmax(np.abs(th)))
+    if math.pi / 2 - abs(th[i]) < pitch_margin:
+        raise PlanningError(f"pitch theta = {math.degrees(th[i]):.3f} deg at {_where(ref_t[i], pos[i])} is within "
+                            f"{math.degrees(pitch_margin):.3g} deg of +/-90 deg (J2 (5) singular); make the curve shallower")
+    for col, name, eq in ((1, "rudder delta_r", "(6f)"), (2, "stern plane delta_s", "(6e)")):
+        i = int(np.argmax(np.abs(ff[:, col])))
+        if abs(ff[i, col]) > fin_limit:
+            raise PlanningError(
+                f"{name} = {math.degrees(ff[i, col]):.2f} deg needed by {eq} at {_where(ref_t[i], pos[i])} exceeds "
+                f"the fin limit {math.degrees(fin_limit):.3g} deg; reduce the curvature or the rate of change of "
+                "curvature there, change the speed, or raise fin_limit_rad")
+    if thrust_limit is not None:
+        i = int(np.argmax(np.abs(ff[:, 0])))
+        if abs(ff[i, 0]) > thrust_limit:
+            raise PlanningError(f"thrust T = {ff[i, 0]:.4g} N needed by (6a) at {_where(ref_t[i], pos[i])} exceeds the "
+                                f"limit {thrust_limit:g} N; reduce the speed or the acceleration, or raise thrust_limit_N")
+
+

@@ -1,0 +1,184 @@
+"""The two reference constructions of the planner (module docstring of ``_planner``): the kinematics
+of ``mode="paper"`` (flight-path frame turned by the sideslip) and ``mode="consistent"`` ((2), (4),
+(6b)-(6d) exact), their initial conditions, and the curve-sampling helpers.  Generic over numpy
+arrays and dual numbers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import root
+
+from ..errors import PlanningError
+from . import _dual as D
+from ._model import euler_rates, model_rates, rotate_T, rotation
+
+__all__: list[str] = []
+
+
+# ----------------------------------------------------------------------------- sampling
+def _curve_derivs(curve, t) -> np.ndarray:
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    d = np.asarray(curve.derivatives(t), dtype=float)
+    if d.shape != (4, t.size, 3):
+        raise PlanningError(f"curve.derivatives(t) must return shape (4, {t.size}, 3) (position, velocity, "
+                            f"acceleration, jerk), got {d.shape}")
+    return d
+
+
+def _cols(d, k):
+    return (d[k, :, 0], d[k, :, 1], d[k, :, 2])
+
+
+def _dual_cols(d, k):
+    return tuple(D.Dual(d[k, :, i], d[k + 1, :, i]) for i in range(3))
+
+
+# ----------------------------------------------------------------------------- geometry
+def _flight_path(V, A):
+    """Speed, heading and flight-path angle of the velocity, and their rates (generic).
+
+    chi = atan2(Vy, Vx), gamma = atan2(-Vz, |V_h|) (positive climbing, NED).
+    """
+    Vx, Vy, Vz = V
+    Ax, Ay, Az = A
+    Vh2 = Vx * Vx + Vy * Vy
+    Vh = D.sqrt(Vh2)
+    U2 = Vh2 + Vz * Vz
+    U = D.sqrt(U2)
+    Udot = (Vx * Ax + Vy * Ay + Vz * Az) / U
+    Vhdot = (Vx * Ax + Vy * Ay) / Vh
+    chi = D.atan2(Vy, Vx)
+    gamma = D.atan2(-1.0 * Vz, Vh)
+    chidot = (Vx * Ay - Vy * Ax) / Vh2
+    gammadot = (Vz * Vhdot - Az * Vh) / U2
+    return U, Udot, chi, gamma, chidot, gammadot
+
+
+def _frame_omega(gamma, chidot, gammadot):
+    """Angular velocity of the flight-path frame Rz(chi) Ry(gamma) in its own axes."""
+    return (-1.0 * D.sin(gamma) * chidot, gammadot, D.cos(gamma) * chidot)
+
+
+# ----------------------------------------------------------------------------- paper mode
+def _paper_kin(P, vw, V, A):
+    """Paper construction (Sec. III.A): attitude = flight-path frame turned by the sideslip only.
+
+    Returns a dict with nu (u, v, w), om (p, q, r), eta2 parts, the (6b) and (6c)
+    accelerations vdot, wdot and the zero-input model rates.
+    """
+    v, w = vw
+    U, Udot, chi, gam, chid, gamd = _flight_path(V, A)
+    sb = v / U
+    cb = D.sqrt(1.0 - sb * sb)
+    u = D.sqrt(U * U - v * v - w * w)                   # |nu_1| = |c'| (Sec. III.A)
+    cg, sg = D.cos(gam), D.sin(gam)
+    w1, w2, w3 = _frame_omega(gam, chid, gamd)
+    # nu_2 = Rz(beta) omega_F + (0, 0, -beta_dot), since R_B = R_F Rz(-beta)
+    p = w1 * cb - w2 * sb
+    q = w1 * sb + w2 * cb
+    # r = w3 - beta_dot,  beta_dot = (vdot / U - v Udot / U^2) / cos(beta)  (affine in vdot)
+    k = 1.0 / (U * cb)
+    r0 = w3 + v * Udot / (U * U * cb)
+    # Euler angles of Rz(chi) Ry(gamma) Rz(-beta) (zyx): psi = chi + dpsi
+    phi = D.atan2(-1.0 * sg * sb, cg)
+    theta = D.asin(sg * cb)
+    dpsi = D.atan2(-1.0 * sb, cg * cb)
+    R = rotation(phi, theta, chi + dpsi)
+    nu = (u, v, w)
+    # (6b) with r = r0 - k vdot: vdot = F0 + (F1 - F0) vdot
+    F0 = model_rates(P, nu, (p, q, r0), R, phi, theta)[1]
+    F1 = model_rates(P, nu, (p, q, r0 - k), R, phi, theta)[1]
+    vdot = F0 / (1.0 - (F1 - F0))
+    r = r0 - k * vdot
+    rates = model_rates(P, nu, (p, q, r), R, phi, theta)
+    return {"nu": nu, "om": (p, q, r), "phi": phi, "theta": theta, "dpsi": dpsi, "chi": chi,
+            "vdot": vdot, "wdot": rates[2], "rates": rates, "R": R}
+
+
+# ----------------------------------------------------------------------------- consistent mode
+def _consistent_kin(P, s, V, A):
+    """Complete construction: q, r from (6b), (6c) given s = (phi, theta, psi, p) and the curve.
+
+    nu_1 = R^T c', nu_1_dot = R^T c'' - nu_2 x nu_1; (6b), (6c) are affine in (q, r),
+    so three evaluations give the 2x2 system, solved by Cramer's rule.
+    """
+    phi, theta, psi, p = s
+    R = rotation(phi, theta, psi)
+    nu = rotate_T(R, V)
+    a = rotate_T(R, A)
+    u, v, w = nu
+
+    def resid(q, r):
+        rates = model_rates(P, nu, (p, q, r), R, phi, theta)
+        kv = a[1] - (r * u - p * w)          # (R^T A - nu2 x nu1)_y
+        kw = a[2] - (p * v - q * u)          # (R^T A - nu2 x nu1)_z
+        return kv - rates[1], kw - rates[2]
+
+    b0, c0 = resid(0.0, 0.0)
+    bq, cq = resid(1.0, 0.0)
+    br, cr = resid(0.0, 1.0)
+    Mbq, Mcq, Mbr, Mcr = bq - b0, cq - c0, br - b0, cr - c0
+    det = Mbq * Mcr - Mbr * Mcq
+    q = (Mbr * c0 - Mcr * b0) / det
+    r = (Mcq * b0 - Mbq * c0) / det
+    om = (p, q, r)
+    rates = model_rates(P, nu, om, R, phi, theta)
+    return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": euler_rates(phi, theta, om)}
+
+
+# ----------------------------------------------------------------------------- initial conditions
+def _paper_initial(P, d0):
+    V, A = _cols(d0, 1), _cols(d0, 2)
+
+    def f(x):
+        k = _paper_kin(P, (np.array([x[0]]), np.array([x[1]])), V, A)
+        return np.array([k["vdot"][0], k["wdot"][0]])
+
+    sol = root(f, np.zeros(2), method="hybr", options={"xtol": 1e-15})
+    res = f(sol.x)
+    if not np.all(np.isfinite(res)) or np.max(np.abs(res)) > 1e-11:
+        raise PlanningError(f"no quasi-steady sway/heave state (6b), (6c) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
+                            f"{sol.message}); start the curve on a gentler segment")
+    return sol.x
+
+
+def _rz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _ry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _consistent_initial(P, d0):
+    """(phi, theta, psi, p) at t = 0 with the attitude stationary relative to the flight-path frame.
+
+    Equations: nu_2 = R_rel^T omega_F (3), p_dot = 0 from (6d) (1); R_rel = R_F^T R_B.
+    For a trim curve (helix, line) this is the trim state.
+    """
+    V, A = _cols(d0, 1), _cols(d0, 2)
+    _, _, chi, gam, chid, gamd = (float(np.asarray(x).ravel()[0]) for x in _flight_path(V, A))
+    RF = _rz(chi) @ _ry(gam)
+    wF = np.array([-math.sin(gam) * chid, gamd, math.cos(gam) * chid])
+
+    def f(x):
+        s = (np.array([x[0]]), np.array([x[1]]), np.array([chi + x[2]]), np.array([x[3]]))
+        k = _consistent_kin(P, s, V, A)
+        RB = np.array([[float(e[0]) for e in row] for row in k["R"]])
+        target = (RF.T @ RB).T @ wF
+        om = np.array([float(e[0]) for e in k["om"]])
+        return np.concatenate([om - target, [float(k["rates"][3][0])]])
+
+    x0 = np.array([0.0, gam, 0.0, wF[0]])
+    sol = root(f, x0, method="hybr", options={"xtol": 1e-15})
+    res = f(sol.x)
+    if not np.all(np.isfinite(res)) or np.max(np.abs(res)) > 1e-11:
+        raise PlanningError(f"no quasi-steady attitude (6b)-(6d) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
+                            f"{sol.message}); start the curve on a gentler segment")
+    return np.array([sol.x[0], sol.x[1], chi + sol.x[2], sol.x[3]])
+
+
