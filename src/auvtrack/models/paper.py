@@ -19,7 +19,6 @@ inertia uses nu_r_dot = nu_dot + omega x nu_c (constant current).  With V_c = 0 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 

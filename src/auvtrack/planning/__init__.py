@@ -6,7 +6,13 @@ See ``docs/planning.md`` for the theory, the (56) comparison and the scenario fi
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, TimedPath, WaypointSpline
 from ._planner import MODES, RESIDUAL_EQUATIONS, PlanReport, Reference, plan
 from ._scenario import (
-    CURVE_KINDS, TIMING_KINDS, Scenario, builtin_scenario, builtin_scenarios, load_scenario, scenario_from_dict,
+    CURVE_KINDS,
+    TIMING_KINDS,
+    Scenario,
+    builtin_scenario,
+    builtin_scenarios,
+    load_scenario,
+    scenario_from_dict,
 )
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -13,11 +14,11 @@ __all__: list[str] = []
 
 
 # ----------------------------------------------------------------------------- checks
-def _where(t, pos) -> str:
+def _where(t: Any, pos: Any) -> str:
     return f"t = {t:.6g} s (x, y, z = {pos[0]:.4g}, {pos[1]:.4g}, {pos[2]:.4g} m)"
 
 
-def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
+def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) -> Any:
     """Sample the curve on the grid and its midpoints; raise PlanningError for unusable curves."""
     dt = t[1] - t[0]
     tf = np.linspace(t[0], t[-1], 2 * (t.size - 1) + 1)
@@ -68,7 +69,7 @@ def _check_curve(curve, t, pitch_margin_rad, min_surge_m_s):
     return d
 
 
-def _check_feasible(ref_t, state, ff, fin_limit, pitch_margin, min_surge, thrust_limit):
+def _check_feasible(ref_t: Any, state: Any, ff: Any, fin_limit: Any, pitch_margin: Any, min_surge: Any, thrust_limit: Any) -> Any:
     pos = state[:, 6:9]
     bad = ~np.all(np.isfinite(state), axis=1) | ~np.all(np.isfinite(ff), axis=1)
     if np.any(bad):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
@@ -40,25 +40,26 @@ class Curve(Protocol):
 class Path(Protocol):
     """An arc-length parametrised path: ``path_derivatives(s)`` (N,) [m] -> (4, N, 3); ``length_m``."""
 
-    length_m: float
+    @property
+    def length_m(self) -> float: ...
 
     def path_derivatives(self, s: np.ndarray) -> np.ndarray: ...
 
 
-def _vec3(name: str, value) -> tuple[float, float, float]:
+def _vec3(name: str, value: Any) -> tuple[float, float, float]:
     """3 finite floats as a tuple (hashable and comparable, so curves compare by value)."""
     arr = np.array(value, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ConfigError(f"{name} must be 3 finite numbers (NED), got {value!r}")
-    return tuple(float(x) for x in arr)
+    return float(arr[0]), float(arr[1]), float(arr[2])
 
 
-def _unit(name: str, value) -> tuple[float, float, float]:
+def _unit(name: str, value: Any) -> tuple[float, float, float]:
     arr = np.array(_vec3(name, value))
     n = float(np.linalg.norm(arr))
     if n < 1e-12:
         raise ConfigError(f"{name} must be a non-zero direction, got {value!r}")
-    return tuple(float(x) for x in arr / n)
+    return float(arr[0] / n), float(arr[1] / n), float(arr[2] / n)
 
 
 _SENSES = {"starboard": 1.0, "port": -1.0}
@@ -94,7 +95,7 @@ class Helix:
     sense: str = "starboard"
     center_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (math.isfinite(self.radius_m) and self.radius_m > 0):
             raise ConfigError(f"Helix: radius_m must be > 0 m, got {self.radius_m!r}")
         if not (math.isfinite(self.angular_rate_rad_s) and self.angular_rate_rad_s > 0):
@@ -107,7 +108,7 @@ class Helix:
             raise ConfigError(f"Helix: sense = {self.sense!r} is not one of {sorted(_SENSES)}")
         object.__setattr__(self, "center_m", _vec3("Helix center_m", self.center_m))
 
-    def derivatives(self, t) -> np.ndarray:
+    def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         a, w = self.radius_m, _SENSES[self.sense] * self.angular_rate_rad_s
@@ -160,7 +161,7 @@ class Sinusoid:
     direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
     phase_rad: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (math.isfinite(self.axial_speed_m_s) and self.axial_speed_m_s > 0):
             raise ConfigError(f"Sinusoid: axial_speed_m_s must be > 0 m/s, got {self.axial_speed_m_s!r}")
         if not (math.isfinite(self.amplitude_m) and self.amplitude_m >= 0):
@@ -184,7 +185,7 @@ class Sinusoid:
         e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])   # horizontal, starboard
         return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)      # e_a x e_h: down-ish
 
-    def derivatives(self, t) -> np.ndarray:
+    def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         w = 2.0 * math.pi / self.period_s
@@ -215,13 +216,13 @@ class StraightLine:
     direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
     length_m: float = math.inf
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "start_m", _vec3("StraightLine start_m", self.start_m))
         object.__setattr__(self, "direction", _unit("StraightLine direction", self.direction))
         if not self.length_m > 0:
             raise ConfigError(f"StraightLine: length_m must be > 0, got {self.length_m!r}")
 
-    def path_derivatives(self, s) -> np.ndarray:
+    def path_derivatives(self, s: Any) -> np.ndarray:
         """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m]."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         out = np.zeros((4, s.size, 3))
@@ -258,7 +259,7 @@ class WaypointSpline:
         Duplicate consecutive waypoints, or a cusp (c'(lam) = 0) of the interpolant.
     """
 
-    def __init__(self, waypoints_m):
+    def __init__(self, waypoints_m: Any) -> None:
         P = np.array(waypoints_m, dtype=float)
         if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 3 or not np.all(np.isfinite(P)):
             raise ConfigError(f"WaypointSpline: waypoints_m must be a (K, 3) array of finite numbers "
@@ -291,19 +292,20 @@ class WaypointSpline:
                 f"WaypointSpline: the interpolating spline has a cusp near {self._spl(fine[i]).tolist()} "
                 f"(|dc/dlambda| = {sp[i]:.3g}); the waypoints turn back on themselves: spread them out")
 
-    def __repr__(self):
+    def __repr__(self) -> Any:
         return f"WaypointSpline(waypoints_m={self.waypoints_m.tolist()!r})"
 
-    def _arc(self, lam) -> np.ndarray:
+    def _arc(self, lam: Any) -> np.ndarray:
         """s(lam) for lam in [0, lam_end]."""
         j = np.clip(np.searchsorted(self._knots, lam, side="right") - 1, 0, len(self._knots) - 2)
         a = self._knots[j]
         half = 0.5 * (lam - a)
         nodes = (a + half)[:, None] + half[:, None] * _GL_X[None, :]
         speed = np.linalg.norm(self._d[0](nodes.ravel()), axis=1).reshape(nodes.shape)
-        return self._s_knots[j] + (speed * _GL_W[None, :]).sum(axis=1) * half
+        out: np.ndarray = self._s_knots[j] + (speed * _GL_W[None, :]).sum(axis=1) * half
+        return out
 
-    def parameter(self, s) -> np.ndarray:
+    def parameter(self, s: Any) -> np.ndarray:
         """lam(s): the spline parameter at arc length ``s`` (N,) [m], by Newton's method."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         lam = np.interp(s, self._s_knots, self._knots)
@@ -313,9 +315,10 @@ class WaypointSpline:
             lam = np.clip(lam - step, 0.0, self._knots[-1])
             if np.all(np.abs(step) <= 1e-14 * (1.0 + self._knots[-1])):
                 break
-        return lam
+        out: np.ndarray = lam
+        return out
 
-    def path_derivatives(self, s) -> np.ndarray:
+    def path_derivatives(self, s: Any) -> np.ndarray:
         """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m."""
         lam = self.parameter(s)
         c0 = self._spl(lam)
@@ -351,7 +354,7 @@ class TimedPath:
     path: Path
     timing: TimingLaw
 
-    def derivatives(self, t) -> np.ndarray:
+    def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         sd = self.timing.arc_length(t)

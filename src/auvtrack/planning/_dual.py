@@ -9,6 +9,8 @@ without finite differences.  Only the operations the planner needs are provided.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 __all__ = ["Dual", "value", "deriv", "sin", "cos", "sqrt", "atan2", "asin"]
@@ -27,7 +29,7 @@ class Dual:
 
     __slots__ = ("v", "d")
 
-    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+    def __array_ufunc__(self, ufunc: Any, method: Any, *inputs: Any, **kwargs: Any) -> Any:
         """numpy ufuncs on Duals: np.sin / np.cos / np.sqrt / np.negative, and ndarray (op) Dual.
 
         So that the generic model and kinematics sources (written with np.sin, np.cos, operators)
@@ -45,44 +47,44 @@ class Dual:
             return getattr(b, reflected)(a)
         return NotImplemented
 
-    def __init__(self, v, d):
+    def __init__(self, v: Any, d: Any) -> None:
         self.v = v
         self.d = d
 
-    def __add__(self, o):
+    def __add__(self, o: Any) -> Any:
         if isinstance(o, Dual):
             return Dual(self.v + o.v, self.d + o.d)
         return Dual(self.v + o, self.d)
 
     __radd__ = __add__
 
-    def __sub__(self, o):
+    def __sub__(self, o: Any) -> Any:
         if isinstance(o, Dual):
             return Dual(self.v - o.v, self.d - o.d)
         return Dual(self.v - o, self.d)
 
-    def __rsub__(self, o):
+    def __rsub__(self, o: Any) -> Any:
         return Dual(o - self.v, -self.d)
 
-    def __neg__(self):
+    def __neg__(self) -> Any:
         return Dual(-self.v, -self.d)
 
-    def __mul__(self, o):
+    def __mul__(self, o: Any) -> Any:
         if isinstance(o, Dual):
             return Dual(self.v * o.v, self.d * o.v + self.v * o.d)
         return Dual(self.v * o, self.d * o)
 
     __rmul__ = __mul__
 
-    def __truediv__(self, o):
+    def __truediv__(self, o: Any) -> Any:
         if isinstance(o, Dual):
             return Dual(self.v / o.v, (self.d * o.v - self.v * o.d) / (o.v * o.v))
         return Dual(self.v / o, self.d / o)
 
-    def __rtruediv__(self, o):
+    def __rtruediv__(self, o: Any) -> Any:
         return Dual(o / self.v, -o * self.d / (self.v * self.v))
 
-    def __repr__(self):
+    def __repr__(self) -> Any:
         return f"Dual({self.v!r}, {self.d!r})"
 
 
@@ -90,36 +92,36 @@ _BINARY = {np.add: ("__add__", "__radd__"), np.subtract: ("__sub__", "__rsub__")
            np.multiply: ("__mul__", "__rmul__"), np.true_divide: ("__truediv__", "__rtruediv__")}
 
 
-def value(x):
+def value(x: Any) -> Any:
     """The value part of ``x`` (``x`` itself if it is not a :class:`Dual`)."""
     return x.v if isinstance(x, Dual) else x
 
 
-def deriv(x):
+def deriv(x: Any) -> Any:
     """The derivative part of ``x`` (zero if it is not a :class:`Dual`)."""
     return x.d if isinstance(x, Dual) else np.zeros_like(np.asarray(x, dtype=float))
 
 
-def sin(x):
+def sin(x: Any) -> Any:
     if isinstance(x, Dual):
         return Dual(np.sin(x.v), np.cos(x.v) * x.d)
     return np.sin(x)
 
 
-def cos(x):
+def cos(x: Any) -> Any:
     if isinstance(x, Dual):
         return Dual(np.cos(x.v), -np.sin(x.v) * x.d)
     return np.cos(x)
 
 
-def sqrt(x):
+def sqrt(x: Any) -> Any:
     if isinstance(x, Dual):
         s = np.sqrt(x.v)
         return Dual(s, 0.5 * x.d / s)
     return np.sqrt(x)
 
 
-def atan2(y, x):
+def atan2(y: Any, x: Any) -> Any:
     """atan2 with d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)."""
     if isinstance(y, Dual) or isinstance(x, Dual):
         yv, xv = value(y), value(x)
@@ -128,7 +130,7 @@ def atan2(y, x):
     return np.arctan2(y, x)
 
 
-def asin(x):
+def asin(x: Any) -> Any:
     if isinstance(x, Dual):
         return Dual(np.arcsin(x.v), x.d / np.sqrt(1.0 - x.v * x.v))
     return np.arcsin(x)

@@ -6,6 +6,7 @@ arrays and dual numbers."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from scipy.optimize import root
@@ -18,7 +19,7 @@ __all__: list[str] = []
 
 
 # ----------------------------------------------------------------------------- sampling
-def _curve_derivs(curve, t) -> np.ndarray:
+def _curve_derivs(curve: Any, t: Any) -> np.ndarray:
     t = np.atleast_1d(np.asarray(t, dtype=float))
     d = np.asarray(curve.derivatives(t), dtype=float)
     if d.shape != (4, t.size, 3):
@@ -27,16 +28,16 @@ def _curve_derivs(curve, t) -> np.ndarray:
     return d
 
 
-def _cols(d, k):
+def _cols(d: Any, k: Any) -> Any:
     return (d[k, :, 0], d[k, :, 1], d[k, :, 2])
 
 
-def _dual_cols(d, k):
+def _dual_cols(d: Any, k: Any) -> Any:
     return tuple(D.Dual(d[k, :, i], d[k + 1, :, i]) for i in range(3))
 
 
 # ----------------------------------------------------------------------------- geometry
-def _flight_path(V, A):
+def _flight_path(V: Any, A: Any) -> Any:
     """Speed, heading and flight-path angle of the velocity, and their rates (generic).
 
     chi = atan2(Vy, Vx), gamma = atan2(-Vz, |V_h|) (positive climbing, NED).
@@ -56,13 +57,13 @@ def _flight_path(V, A):
     return U, Udot, chi, gamma, chidot, gammadot
 
 
-def _frame_omega(gamma, chidot, gammadot):
+def _frame_omega(gamma: Any, chidot: Any, gammadot: Any) -> Any:
     """Angular velocity of the flight-path frame Rz(chi) Ry(gamma) in its own axes."""
     return (-1.0 * D.sin(gamma) * chidot, gammadot, D.cos(gamma) * chidot)
 
 
 # ----------------------------------------------------------------------------- paper mode
-def _paper_kin(P, vw, V, A):
+def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
     """Paper construction (Sec. III.A): attitude = flight-path frame turned by the sideslip only.
 
     Returns a dict with nu (u, v, w), om (p, q, r), eta2 parts, the (6b) and (6c)
@@ -98,7 +99,7 @@ def _paper_kin(P, vw, V, A):
 
 
 # ----------------------------------------------------------------------------- consistent mode
-def _consistent_kin(P, s, V, A):
+def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
     """Complete construction: q, r from (6b), (6c) given s = (phi, theta, psi, p) and the curve.
 
     nu_1 = R^T c', nu_1_dot = R^T c'' - nu_2 x nu_1; (6b), (6c) are affine in (q, r),
@@ -110,7 +111,7 @@ def _consistent_kin(P, s, V, A):
     a = rotate_T(R, A)
     u, v, w = nu
 
-    def resid(q, r):
+    def resid(q: Any, r: Any) -> Any:
         rates = model_rates(P, nu, (p, q, r), R, phi, theta)
         kv = a[1] - (r * u - p * w)          # (R^T A - nu2 x nu1)_y
         kw = a[2] - (p * v - q * u)          # (R^T A - nu2 x nu1)_z
@@ -129,10 +130,10 @@ def _consistent_kin(P, s, V, A):
 
 
 # ----------------------------------------------------------------------------- initial conditions
-def _paper_initial(P, d0):
+def _paper_initial(P: Any, d0: Any) -> Any:
     V, A = _cols(d0, 1), _cols(d0, 2)
 
-    def f(x):
+    def f(x: Any) -> Any:
         k = _paper_kin(P, (np.array([x[0]]), np.array([x[1]])), V, A)
         return np.array([k["vdot"][0], k["wdot"][0]])
 
@@ -144,17 +145,17 @@ def _paper_initial(P, d0):
     return sol.x
 
 
-def _rz(a):
+def _rz(a: Any) -> Any:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _ry(a):
+def _ry(a: Any) -> Any:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def _consistent_initial(P, d0):
+def _consistent_initial(P: Any, d0: Any) -> Any:
     """(phi, theta, psi, p) at t = 0 with the attitude stationary relative to the flight-path frame.
 
     Equations: nu_2 = R_rel^T omega_F (3), p_dot = 0 from (6d) (1); R_rel = R_F^T R_B.
@@ -165,7 +166,7 @@ def _consistent_initial(P, d0):
     RF = _rz(chi) @ _ry(gam)
     wF = np.array([-math.sin(gam) * chid, gamd, math.cos(gam) * chid])
 
-    def f(x):
+    def f(x: Any) -> Any:
         s = (np.array([x[0]]), np.array([x[1]]), np.array([chi + x[2]]), np.array([x[3]]))
         k = _consistent_kin(P, s, V, A)
         RB = np.array([[float(e[0]) for e in row] for row in k["R"]])

@@ -27,6 +27,7 @@ part of the reference, which remains an exact solution of the equations.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -36,9 +37,9 @@ from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import paper_params, paper_rhs, rudder_from_moment, stern_from_moment
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from . import _dual as D
-from ._curves import Curve, Path, TimedPath
 from ._checks import _check_curve, _check_feasible
-from ._modes import _consistent_initial, _consistent_kin, _cols, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
+from ._curves import Curve, Path, TimedPath
+from ._modes import _cols, _consistent_initial, _consistent_kin, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
 from ._reference import RESIDUAL_EQUATIONS, PlanReport, Reference
 from ._timing import TimingLaw
 
@@ -52,7 +53,7 @@ _FD_STEP = 1e-3
 
 
 # ----------------------------------------------------------------------------- evaluation
-def _feedforward(P, nu, om, R, rates, udot, qdot, rdot):
+def _feedforward(P: Any, nu: Any, om: Any, R: Any, rates: Any, udot: Any, qdot: Any, rdot: Any) -> Any:
     """T (6a), delta_r (6f), delta_s (6e) with delta_b = -delta_s making the reference exact."""
     ur = rates[6]
     T = (P.m - P.r3_Xudot) * (udot - rates[0])
@@ -64,16 +65,16 @@ def _feedforward(P, nu, om, R, rates, udot, qdot, rdot):
 class _Evaluator:
     """Continuous evaluation of a plan: times (M,) -> state, state_dot (M, 12), feedforward (M, 4)."""
 
-    def __init__(self, curve, params, mode, solution, t0, t1, chi_grid=None):
+    def __init__(self, curve: Any, params: Any, mode: Any, solution: Any, t0: Any, t1: Any, chi_grid: Any=None) -> None:
         self.curve, self.P, self.mode, self.sol = curve, params, mode, solution
         self.t0, self.t1 = t0, t1
         self.chi_grid = chi_grid  # (t, unwrapped chi) for the paper mode heading
 
-    def _ode_state(self, t):
+    def _ode_state(self, t: Any) -> Any:
         y = self.sol(t)
         return y.reshape(y.shape[0], -1)
 
-    def __call__(self, t):
+    def __call__(self, t: Any) -> Any:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         d = _curve_derivs(self.curve, t)
         y = self._ode_state(t)
@@ -101,7 +102,9 @@ class _Evaluator:
         rates = [D.value(x) for x in k["rates"]]
         R = [[D.value(x) for x in row] for row in k["R"]]
         n = t.size
-        bc = lambda x: np.broadcast_to(np.asarray(x, dtype=float), (n,))  # noqa: E731
+
+        def bc(x: Any) -> np.ndarray:
+            return np.broadcast_to(np.asarray(x, dtype=float), (n,))
         state = np.stack([bc(x) for x in (*nu, *om, *_cols(d, 0), *eta2)], axis=1)
         state_dot = np.stack([bc(x) for x in (*nudot, *omdot, *V, *eta2dot)], axis=1)
         ff = _feedforward(P, nu, om, R, [bc(x) for x in rates], nudot[0], omdot[1], omdot[2])
@@ -109,7 +112,7 @@ class _Evaluator:
 
 
 # ----------------------------------------------------------------------------- plan
-def _integrate(rhs, y0, t1, mode):
+def _integrate(rhs: Any, y0: Any, t1: Any, mode: Any) -> Any:
     try:
         sol = solve_ivp(rhs, (0.0, t1), y0, method="DOP853", rtol=_ODE_RTOL, atol=_ODE_ATOL, dense_output=True)
     except (FloatingPointError, ZeroDivisionError) as exc:  # pragma: no cover - defensive
@@ -121,7 +124,7 @@ def _integrate(rhs, y0, t1, mode):
     return sol.sol
 
 
-def _fd_error(evaluate, t, state_dot):
+def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
     h = _FD_STEP
     inner = np.flatnonzero((t - 2 * h >= t[0]) & (t + 2 * h <= t[-1]))
     if inner.size == 0:
@@ -212,7 +215,7 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
         y0 = _paper_initial(P, d0)
         ic = "quasi-steady sway/heave at t = 0: vdot = wdot = 0 in (6b), (6c) (the trim state on trim curves)"
 
-        def rhs(tt, y):
+        def rhs(tt: Any, y: Any) -> Any:
             d = _curve_derivs(curve, tt)
             k = _paper_kin(P, (y[0:1], y[1:2]), _cols(d, 1), _cols(d, 2))
             return np.array([k["vdot"][0], k["wdot"][0]])
@@ -221,7 +224,7 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
         ic = ("quasi-steady at t = 0: attitude stationary relative to the flight-path frame and p_dot = 0 "
               "(the trim state on trim curves)")
 
-        def rhs(tt, y):
+        def rhs(tt: Any, y: Any) -> Any:
             d = _curve_derivs(curve, tt)
             k = _consistent_kin(P, tuple(y[i:i + 1] for i in range(4)), _cols(d, 1), _cols(d, 2))
             return np.array([k["eta2dot"][0][0], k["eta2dot"][1][0], k["eta2dot"][2][0], k["rates"][3][0]])
@@ -245,7 +248,7 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
               "6d": slice(3, 4), "6e": slice(4, 5), "6f": slice(5, 6)}
     residuals = {k: float(np.max(diff[:, sl])) for k, sl in groups.items()}
 
-    def arg(a, fn):
+    def arg(a: Any, fn: Any) -> Any:
         i = int(fn(a))
         return float(a[i]), float(t[i])
 

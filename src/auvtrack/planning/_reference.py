@@ -72,7 +72,7 @@ class PlanReport:
     pitch_margin_limit_rad: float
     heading_offset_rad: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "residuals", MappingProxyType(dict(self.residuals)))
 
     def to_dict(self) -> dict[str, Any]:
@@ -119,7 +119,7 @@ class Reference:
     state_labels = STATE_LABELS
     input_labels = INPUT_LABELS
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("t", "state", "state_dot", "feedforward"):
             arr = np.array(getattr(self, name), dtype=np.float64)
             arr.flags.writeable = False
@@ -146,11 +146,12 @@ class Reference:
         s, sd, ff = self._evaluate(np.clip(tt, self.t[0], self.t[-1]))
         return s[0], sd[0], ff[0]
 
-    def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised :meth:`at`: times (M,) -> state (M, 12), state_dot (M, 12), feedforward (M, 4)."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         self._check_times(tt)
-        return self._evaluate(np.clip(tt, self.t[0], self.t[-1]))
+        out: tuple[np.ndarray, np.ndarray, np.ndarray] = self._evaluate(np.clip(tt, self.t[0], self.t[-1]))
+        return out
 
     def signal(self, name: str) -> np.ndarray:
         """A column of ``state`` or ``feedforward`` by label, (N,)."""

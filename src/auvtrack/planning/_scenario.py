@@ -16,13 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..config import TableReader, read_toml
-from ._curves import Helix, Sinusoid, StraightLine, WaypointSpline
+from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
 from ._planner import MODES, Reference, plan
-from ._timing import ConstantSpeed, SpeedProfile
+from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "builtin_scenario", "builtin_scenarios",
            "CURVE_KINDS", "TIMING_KINDS"]
@@ -93,25 +93,32 @@ def _waypoints(t: TableReader, key: str) -> np.ndarray:
     return arr
 
 
-def _curve(t: TableReader):
+def _v3(t: TableReader, key: str, default: Any = ..., *, unit: str = "") -> tuple[float, float, float]:
+    """A 3-vector key (NED, metres or a direction)."""
+    v = t.vector(key, 3, default, unit=unit)
+    return float(v[0]), float(v[1]), float(v[2])
+
+
+def _curve(t: TableReader) -> Any:
     kind = t.str("kind", choices=CURVE_KINDS)
+    c: Curve | Path
     if kind == "helix":
         c = Helix(radius_m=t.float("radius_m", positive=True, unit="m"),
                   angular_rate_rad_s=t.float("angular_rate_rad_s", positive=True, unit="rad/s"),
                   z_rate_m_s=t.float("z_rate_m_s", 0.0, unit="m/s"),
                   start_phase_rad=math.radians(t.float("start_phase_deg", 0.0, unit="deg")),
                   sense=t.str("sense", "starboard", choices=("starboard", "port")),
-                  center_m=t.vector("center_m", 3, (0.0, 0.0, 0.0), unit="m"))
+                  center_m=_v3(t, "center_m", (0.0, 0.0, 0.0), unit="m"))
     elif kind == "line":
-        c = StraightLine(start_m=t.vector("start_m", 3, (0.0, 0.0, 0.0), unit="m"),
-                         direction=t.vector("direction", 3))
+        c = StraightLine(start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
+                         direction=_v3(t, "direction"))
     elif kind == "sinusoid":
         c = Sinusoid(axial_speed_m_s=t.float("axial_speed_m_s", positive=True, unit="m/s"),
                      amplitude_m=t.float("amplitude_m", nonnegative=True, unit="m"),
                      period_s=t.float("period_s", positive=True, unit="s"),
                      plane=t.str("plane", "horizontal", choices=("horizontal", "vertical")),
-                     start_m=t.vector("start_m", 3, (0.0, 0.0, 0.0), unit="m"),
-                     direction=t.vector("direction", 3, (1.0, 0.0, 0.0)),
+                     start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
+                     direction=_v3(t, "direction", (1.0, 0.0, 0.0)),
                      phase_rad=math.radians(t.float("phase_deg", 0.0, unit="deg")))
     else:
         c = WaypointSpline(_waypoints(t, "waypoints_m"))
@@ -119,8 +126,9 @@ def _curve(t: TableReader):
     return kind, c
 
 
-def _timing(t: TableReader):
+def _timing(t: TableReader) -> Any:
     kind = t.str("kind", choices=TIMING_KINDS)
+    law: TimingLaw
     if kind == "constant-speed":
         law = ConstantSpeed(speed_m_s=t.float("speed_m_s", positive=True, unit="m/s"),
                             start_m=t.float("start_m", 0.0, nonnegative=True, unit="m"))

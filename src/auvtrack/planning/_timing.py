@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -41,13 +41,13 @@ class ConstantSpeed:
     speed_m_s: float
     start_m: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (math.isfinite(self.speed_m_s) and self.speed_m_s > 0.0):
             raise ConfigError(f"ConstantSpeed: speed_m_s must be > 0 m/s, got {self.speed_m_s!r}")
         if not (math.isfinite(self.start_m) and self.start_m >= 0.0):
             raise ConfigError(f"ConstantSpeed: start_m must be >= 0 m, got {self.start_m!r}")
 
-    def arc_length(self, t) -> np.ndarray:
+    def arc_length(self, t: Any) -> np.ndarray:
         """(4, N) array: s, s_dot, s_ddot, s_dddot at times ``t`` (N,) [s]."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.zeros((4, t.size))
@@ -56,7 +56,7 @@ class ConstantSpeed:
         return out
 
 
-def _smoothstep(x):
+def _smoothstep(x: Any) -> Any:
     """Quintic smoothstep S(x) = 6x^5 - 15x^4 + 10x^3 on [0, 1], its integral and derivatives.
 
     S', S'' vanish at both ends, so a speed change built on it has continuous
@@ -101,7 +101,7 @@ class SpeedProfile:
     max_acceleration_m_s2: float
     start_m: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "change_times_s", tuple(float(x) for x in self.change_times_s))
         object.__setattr__(self, "speeds_m_s", tuple(float(x) for x in self.speeds_m_s))
         if len(self.change_times_s) != len(self.speeds_m_s):
@@ -127,7 +127,7 @@ class SpeedProfile:
     def _duration(self, u0: float, u1: float) -> float:
         return 15.0 / 8.0 * abs(u1 - u0) / self.max_acceleration_m_s2
 
-    def arc_length(self, t) -> np.ndarray:
+    def arc_length(self, t: Any) -> np.ndarray:
         """(4, N) array: s, s_dot, s_ddot, s_dddot at times ``t`` (N,) [s]."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.zeros((4, t.size))
