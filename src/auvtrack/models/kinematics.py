@@ -19,10 +19,13 @@ __all__ = [
     "DEFAULT_PITCH_MARGIN_RAD",
     "J1",
     "J1_rows",
+    "J1_trig",
     "J2",
     "J2_apply",
+    "J2_apply_trig",
     "J2_inverse",
     "J2_inverse_apply",
+    "J2_inverse_apply_trig",
     "wrap_angle",
     "check_pitch",
     "euler_rates",
@@ -59,47 +62,52 @@ def wrap_angle(a: Any) -> Any:
 
 
 @register_jitable
-def J1_rows(phi: Any, theta: Any, psi: Any) -> Any:
-    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), as a tuple of three rows.
+def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
+    """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), from the angles' cosines and sines.
 
-    The one source of eq. (3): generic in float, complex and numpy-array angles (np.sin/np.cos),
-    and compiled into the numba kernels (no allocation there).  eta1_dot = J1 nu1, eq. (2).
+    The one source of eq. (3), as a tuple of three rows; generic in float, complex and numpy-array
+    entries and compiled into the numba kernels (no allocation there).  eta1_dot = J1 nu1, eq. (2).
+    ``cf, sf = cos, sin(phi)``, ``ct, st`` of theta, ``cp, sp`` of psi.
     """
-    cf = np.cos(phi)
-    sf = np.sin(phi)
-    ct = np.cos(theta)
-    st = np.sin(theta)
-    cp = np.cos(psi)
-    sp = np.sin(psi)
     return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
             (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
             (-st, ct * sf, ct * cf))
 
 
 @register_jitable
-def J2_apply(phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
-    """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as a tuple (phi_dot, theta_dot, psi_dot).
+def J1_rows(phi: Any, theta: Any, psi: Any) -> Any:
+    """J1(eta2) of eq. (3) as a tuple of rows (:func:`J1_trig` of the angles)."""
+    return J1_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi))
 
-    Written in the factored form (sin phi q + cos phi r) tan theta of eq. (5); generic in float,
-    complex and numpy-array arguments, compiled into the numba kernels.  Singular at cos(theta) = 0
-    (no check: see :func:`J2`).  The matrix J2 is this map applied to the unit vectors.
+
+@register_jitable
+def J2_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, p: Any, q: Any, r: Any) -> Any:
+    """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as (phi_dot, theta_dot, psi_dot).
+
+    Written in the factored form (sin phi q + cos phi r) tan theta of eq. (5), from the cosines and
+    sines of phi and theta; generic like :func:`J1_trig`.  Singular at cos(theta) = 0 (no check: see
+    :func:`J2`).  The matrix J2 is this map applied to the unit vectors.
     """
-    cf = np.cos(phi)
-    sf = np.sin(phi)
-    ct = np.cos(theta)
-    st = np.sin(theta)
     sq_cr = sf * q + cf * r
     return p + sq_cr * st / ct, cf * q - sf * r, sq_cr / ct
 
 
 @register_jitable
-def J2_inverse_apply(phi: Any, theta: Any, a: Any, b: Any, c: Any) -> Any:
+def J2_apply(phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
+    """eta2_dot = J2(eta2) nu2 (:func:`J2_apply_trig` of the angles)."""
+    return J2_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), p, q, r)
+
+
+@register_jitable
+def J2_inverse_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, a: Any, b: Any, c: Any) -> Any:
     """nu2 = J2^-1(eta2) eta2_dot for eta2_dot = (a, b, c), inverse of eq. (5) (used in (18)); a tuple."""
-    cf = np.cos(phi)
-    sf = np.sin(phi)
-    ct = np.cos(theta)
-    st = np.sin(theta)
     return a - st * c, cf * b + ct * sf * c, -sf * b + ct * cf * c
+
+
+@register_jitable
+def J2_inverse_apply(phi: Any, theta: Any, a: Any, b: Any, c: Any) -> Any:
+    """nu2 = J2^-1(eta2) eta2_dot (:func:`J2_inverse_apply_trig` of the angles)."""
+    return J2_inverse_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), a, b, c)
 
 
 def _matrix_of(apply: Any, phi: Any, theta: Any) -> np.ndarray:

@@ -69,7 +69,7 @@ from numba.extending import register_jitable
 
 from ..errors import ConfigError, ControlError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from .kinematics import J1_rows, J2_apply
+from .kinematics import J1_rows, J1_trig, J2_apply_trig
 from .npsauv_params import VARIANTS, NpsAuvParams, npsauv_mass_matrix, npsauv_params
 from .paper import STATE_LABELS
 
@@ -154,7 +154,7 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     phi = x[9]; theta = x[10]; psi = x[11]
     cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
     ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
-    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_rows(phi, theta, psi)   # eq. (3)
+    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
     Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z
     uc = R00 * Vx + R10 * Vy + R20 * Vz
     vc = R01 * Vx + R11 * Vy + R21 * Vz
@@ -291,7 +291,7 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     out[6] = R00 * u + R01 * v + R02 * w
     out[7] = R10 * u + R11 * v + R12 * w
     out[8] = R20 * u + R21 * v + R22 * w
-    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+    out[9], out[10], out[11] = J2_apply_trig(cf, sf, ct, st, p, q, r)
     # actuator states
     out[12] = (ui[0] - d_r) / Tf
     out[13] = (ui[1] - d_s) / Tf

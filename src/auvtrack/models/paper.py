@@ -19,6 +19,7 @@ inertia uses nu_r_dot = nu_dot + omega x nu_c (constant current).  With V_c = 0 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -28,7 +29,7 @@ from numba.extending import register_jitable
 from ..errors import ConfigError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles.coefficients import PAPER_MODEL_COEFFICIENTS
-from .kinematics import J1_rows, J2_apply
+from .kinematics import J1_trig, J2_apply_trig
 from ..records import record_array
 
 __all__ = [
@@ -150,16 +151,18 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     """
     u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]  # noqa: E702
     phi = x[9]; theta = x[10]; psi = x[11]  # noqa: E702
-    R = J1_rows(phi, theta, psi)                                 # eq. (3)
+    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
+    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    R = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))  # eq. (3)
     out[0], out[1], out[2], out[3], out[4], out[5], _ = paper_body_rates(
-        P, u, v, w, p, q, r, R, np.cos(theta), np.sin(phi), np.sin(theta), tau[0], tau[1], tau[2], tau[3])
+        P, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3])
     R0, R1, R2 = R
     # (2)
     out[6] = R0[0] * u + R0[1] * v + R0[2] * w
     out[7] = R1[0] * u + R1[1] * v + R1[2] * w
     out[8] = R2[0] * u + R2[1] * v + R2[2] * w
     # (4)
-    out[9], out[10], out[11] = J2_apply(phi, theta, p, q, r)
+    out[9], out[10], out[11] = J2_apply_trig(cf, sf, ct, st, p, q, r)
 
 
 @register_jitable
