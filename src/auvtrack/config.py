@@ -1,6 +1,6 @@
 """Strict TOML reading helpers shared by every loader (vehicles, gains, scenarios, campaigns).
 
-Only loaders read files.  Every problem becomes a :class:`~auvtrack.errors.ConfigError`
+Only loaders read files.  Every problem becomes a ``auvtrack.errors.ConfigError``
 that names the file, the table, the key and what was expected.
 """
 
@@ -19,7 +19,7 @@ __all__ = ["read_toml", "TableReader"]
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file, turning I/O and syntax problems into :class:`ConfigError`."""
+    """Parse a TOML file, turning I/O and syntax problems into ``ConfigError``."""
     path = Path(path)
     try:
         with path.open("rb") as fh:
@@ -30,6 +30,9 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ConfigError(f"{path}: is a directory, expected a TOML file") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.object[exc.start:exc.start + 1]!r}); "
+                          "TOML files must be UTF-8, re-save it as UTF-8") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
 

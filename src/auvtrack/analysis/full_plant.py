@@ -1,13 +1,13 @@
 """Why the controller designed on model (6) fails on the full NPS AUV II plant: an ablation study.
 
 Starting from ``auvtrack reproduce --plant full`` (Sec. IV helix, +10 % controller parameter
-errors, the paper's gains, fins commanded up to 30 deg), each :class:`FullPlantCase` removes (or
+errors, the paper's gains, fins commanded up to 30 deg), each ``FullPlantCase`` removes (or
 adds) differences between the two plants and between the controller's assumptions and the
-vehicle; :func:`ablation_table` runs them and returns one row of metrics per case.
-:func:`stop_diagnosis` describes the sample at which a run stopped.  Pure computations (no I/O);
+vehicle; ``ablation_table()`` runs them and returns one row of metrics per case.
+``stop_diagnosis()`` describes the sample at which a run stopped.  Pure computations (no I/O);
 the findings are in ``docs/controller.md`` section 6.
 
-Every case runs through :func:`auvtrack.simulation.full.simulate_full_limited`, which with
+Every case runs through ``auvtrack.simulation.full.simulate_full_limited()``, which with
 ``reverse="unlimited"`` is step-for-step ``simulate(..., plant="full")``; both report the model
 status of the RK4 stage that stopped the run (propeller domain vs non-finite).
 
@@ -55,8 +55,9 @@ class FullPlantCase:
     """One configuration of the Sec. IV run on the full plant.
 
     Defaults are exactly ``auvtrack reproduce --plant full`` (corrected variant): plant
-    ``nps-auv-ii-mss`` with npsauv.m signs, the *paper* environment (rho = 1000 kg/m^3: that is
-    what ``run_section_iv`` passes to the full plant), mass W/g, fins 20 deg / 0.1 s, shaft
+    ``nps-auv-ii-mss`` with npsauv.m signs, its own MSS water (rho = 1025 kg/m^3: that is
+    what ``run_section_iv`` gives the full plant, recorded as ``summary["environment"]["rho"]``), mass W/g,
+    fins 20 deg / 0.1 s, shaft
     1500 rpm / 0.1 s; controller on the paper vehicle with +10 % errors; fin commands saturated at
     30 deg; reverse thrust as ``shaft_speed_from_thrust`` gives it.
 
@@ -94,7 +95,7 @@ class FullPlantCase:
     variant: str = "corrected"
     plant_variant: str = "mss"
     hydro: str = "full"
-    plant_density_kg_m3: float = 1000.0
+    plant_density_kg_m3: float = 1025.0
     mass_matched: bool = False
     plant_fin_limit_deg: float | None = None
     command_fin_limit_deg: float = 30.0
@@ -115,17 +116,17 @@ class FullPlantCase:
 _C = FullPlantCase
 _FAST = 0.02         # s: fin and shaft lags 5 x shorter (shorter ones make the RK4 stages at dt = 0.01 s overshoot)
 _MODEL_FREE = dict(plant_variant="corrected", mass_matched=True, actuator_time_constant_s=_FAST,
-                   controller_from_mss=True, parameter_error=0.0)
+                   controller_from_mss=True, parameter_error=0.0, plant_density_kg_m3=1000.0)
 _OPTION = dict(command_fin_limit_deg=20.0, reverse="domain")
 _PAPER_PLANT = dict(hydro="paper", plant_variant="corrected", actuator_time_constant_s=_FAST,
-                    plant_fin_limit_deg=30.0, reverse="domain")
+                    plant_density_kg_m3=1000.0, plant_fin_limit_deg=30.0, reverse="domain")
 
 ABLATION_CASES: tuple[FullPlantCase, ...] = (
     _C("baseline (reproduce --plant full)"),
     # model differences, one at a time
     _C("plant signs corrected", plant_variant="corrected"),
     _C("plant mass 5454.54 kg", mass_matched=True),
-    _C("plant rho 1025 (MSS water)", plant_density_kg_m3=1025.0),
+    _C("plant rho 1000 (paper water)", plant_density_kg_m3=1000.0),
     _C("controller from MSS vehicle", controller_from_mss=True),
     _C("controller parameters exact", parameter_error=0.0),
     _C("actuator lags 0.02 s", actuator_time_constant_s=_FAST),
@@ -197,7 +198,7 @@ def controller_for(case: FullPlantCase) -> BacksteppingController:
 
 
 def prop_floor_for(case: FullPlantCase, params) -> float:
-    """``prop_floor`` of :func:`~auvtrack.simulation.full.simulate_full_limited` for ``case.reverse``."""
+    """``prop_floor`` of ``simulate_full_limited()`` for ``case.reverse``."""
     from ..simulation.full import domain_prop_floor
     if case.reverse == "domain":
         return domain_prop_floor(params, DOMAIN_MARGIN)
@@ -281,6 +282,6 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
 
 
 def ablation_table(cases=ABLATION_CASES, reference=None, *, duration: float = 300.0, dt: float = 0.01) -> list[dict]:
-    """Run every case on the same reference; one :func:`case_metrics` row per case, in order."""
+    """Run every case on the same reference; one ``case_metrics()`` row per case, in order."""
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     return [case_metrics(c, run_case(c, ref, duration=duration, dt=dt)) for c in cases]

@@ -1,6 +1,6 @@
 """Section IV of the paper as a computation: helix, initial errors, 10 % parameter errors, 300 s.
 
-:func:`run_section_iv` returns the time series (the ``timeseries.csv`` columns) and the summary
+``run_section_iv()`` returns the time series (the ``timeseries.csv`` columns) and the summary
 (``summary.json``) of one variant; files are written by ``auvtrack reproduce`` (presentation).
 """
 
@@ -46,7 +46,7 @@ def initial_error(signs: str = "+") -> np.ndarray:
 
 def section_iv_reference(mode: str = "paper", *, duration: float = 300.0, dt: float = 0.01, vehicle=None,
                          environment=None):
-    """The helix (56a-c) planned by :func:`auvtrack.planning.plan` (``mode`` "paper" or "consistent")."""
+    """The helix (56a-c) planned by ``auvtrack.planning.plan()`` (``mode`` "paper" or "consistent")."""
     from ..planning import builtin_scenario, plan
     if mode not in ("paper", "consistent"):
         raise ConfigError(f"reference must be 'paper' or 'consistent', got {mode!r}")
@@ -68,12 +68,12 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     plant : {"paper", "full"}
         Model (6) or the full NPS AUV II model (the controller is always designed on (6)).
     reference : Reference, optional
-        Default: :func:`section_iv_reference` with ``reference_mode``.
+        Default: ``section_iv_reference()`` with ``reference_mode``.
     duration, dt : float [s]
     parameter_error : ParameterError
         Controller's parameter errors; default +10 % on every hydrodynamic coefficient.
     error_signs : str
-        See :func:`initial_error`.
+        See ``initial_error()``.
     gains : BacksteppingGains, optional
         Default the paper's.
     fin_limit_deg : float, optional
@@ -82,7 +82,8 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         Initial state minus reference state; overrides ``error_signs`` (used by ``auvtrack simulate``).
     vehicle, environment : optional
         Paper-plant vehicle and the controller's nominal parameters (default the paper's NPS AUV II,
-        rho = 1000); the full plant always uses its own (MSS) data.
+        rho = 1000); the full plant always uses its own (MSS) data, rho = 1025.  ``summary["environment"]``
+        records the plant's density (``rho``) and the controller's (``controller_rho``).
     with_claims : bool
         Evaluate the Section IV claims (only meaningful for the Sec. IV experiment).
 
@@ -130,7 +131,9 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []
     lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
     summary = dict(
-        variant=variant, plant=plant, reference=getattr(ref, "mode", reference_mode), status=status,
+        variant=variant, controller=variant, plant=plant, reference=getattr(ref, "mode", reference_mode),
+        status=status, vehicle=res.metadata.get("vehicle"),
+        density_kg_m3=res.metadata.get("density_kg_m3"),
         message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
         final_position_error_m=float(epos[last]),
         final_euler_error_deg=float(np.linalg.norm(eeul[last])),          # |(phi_e, theta_e, psi_e)|, as campaigns
@@ -144,6 +147,11 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         parameter_error=dict(hydro_fraction=perr.hydro_fraction, signs=perr.signs, seed=perr.seed,
                              rigid_body_fraction=perr.rigid_body_fraction),
         fin_limit_deg=math.degrees(fin),
+        # the plant's water: model (6) the paper's rho = 1000, the full plant its MSS data (rho = 1025);
+        # the controller's own model always uses ``env`` (default rho = 1000)
+        environment=dict(rho=float(res.metadata["density_kg_m3"]), name=str(res.metadata["environment"]),
+                         controller_rho=float(env.density_kg_m3)),
+        wrap_angles=bool(gains.wrap_angles),
         gains={k: getattr(gains, k) for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3",
                                               "c_zr1", "c_zr3", "c_p", "c_q", "c_r")},
         wall_time_s=wall,

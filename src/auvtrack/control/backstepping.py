@@ -1,20 +1,22 @@
 """Backstepping trajectory-tracking law of Repoulias & Papadopoulos, Sec. III (numpy twin + object).
 
 This module is the pure-numpy twin of the numba kernel
-:func:`auvtrack.simulation._kernels.backstepping.backstepping_control` (tests: agreement to
+``auvtrack.simulation._kernels.backstepping.backstepping_control()`` (tests: agreement to
 1e-12), written in the paper's matrix form (J1, J2 of (3), (5)) rather than scalar by scalar,
-and the frozen :class:`BacksteppingController` that binds the controller's own parameter set
-(see :mod:`auvtrack.control.perturb`) and gains (:mod:`auvtrack.control.gains`).
+and the frozen ``BacksteppingController`` that binds the controller's own parameter set
+(see ``auvtrack.control.perturb``) and gains (``auvtrack.control.gains``).
 
 Equations: inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23),
-(32)-(35), Lyapunov function (45).  Printed typos corrected per ``shared/paper/NOTES.md``
+(32)-(35), Lyapunov function (45).  Printed typos corrected as listed in ``docs/errata.md`` section 0
 (added-mass dots; (14) M_uv -> M_uw and fin moment r3 u^2 (M_ds - 2 M_db) delta_s with
 delta_b = -delta_s; (15) N_qp -> N_pq).  The alpha-dots are exact (complex step along the
-controller's own model, see :func:`alpha_dots`).
+controller's own model, see ``alpha_dots()``).
 
 Variants: ``"printed"`` (0) is the law as printed; ``"corrected"`` (1) reverses the sign of
 the z_v cross term of the yaw law (48) (``+ a_v u z_v``); see ``docs/controller.md`` for the
-evidence.  The virtual controls are identical in both variants.
+evidence.  The virtual controls are identical in both variants.  Euler-angle errors are used as
+they are (as printed) unless ``gains.wrap_angles`` is set: then they are wrapped into [-pi, pi)
+(an option of either variant, default off for both).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from ..errors import ConfigError, ControlError
 from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .gains import (G_CP, G_CQ, G_CR, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3, G_CZU1, G_CZU3, G_K, G_K1, G_K2, G_K3,
-                    N_GAINS, BacksteppingGains, load_gains, pack_gains)
+                    G_WRAP_ANGLES, N_GAINS, BacksteppingGains, load_gains, pack_gains)
 
 __all__ = [
     "VARIANTS",
@@ -56,7 +58,10 @@ def variant_code(variant: str | int) -> int:
     raise ConfigError(f"unknown controller variant {variant!r}; choose one of {', '.join(VARIANTS)}")
 
 
-def _wrap(a):
+def _wrap(a, on):
+    """a wrapped into [-pi, pi) when ``on`` (the gains' ``wrap_angles`` option), else a unchanged."""
+    if not on:
+        return a
     return a - 2.0 * np.pi * np.floor((np.real(a) + np.pi) / (2.0 * np.pi))
 
 
@@ -97,7 +102,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     cparams : PaperParams
         The controller's own model parameters.
     gains : (N_GAINS,) array
-        :func:`~auvtrack.control.gains.pack_gains` layout.
+        ``pack_gains()`` layout.
     variant : int
         Accepted for symmetry; the virtual controls do not depend on the variant.
 
@@ -113,7 +118,7 @@ def virtual_controls(x, ref, cparams, gains, variant=0) -> dict:
     e = x - ref
     eta1e = e[6:9]
     eta2 = x[9:12]
-    eta2e = _wrap(e[9:12])
+    eta2e = _wrap(e[9:12], g[G_WRAP_ANGLES] > 0.5)
     nu_e = e[0:6]
     J1 = _J1(eta2)
     J2 = _J2(eta2)
@@ -169,11 +174,11 @@ def alpha_dots(x, ref, ref_dot, cparams, gains, variant=0, *, u_dot=0.0, step=_H
     """Exact time derivatives of the virtual controls along the controller's model (complex step).
 
     ``d alpha / dt = Im alpha(x + i h x_dot, ref + i h ref_dot) / h``, h = 1e-30, with x_dot from
-    :func:`controller_model_rates` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
+    ``controller_model_rates()`` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
 
     Returns
     -------
-    dict with the same keys as :func:`virtual_controls` (scalars and arrays), each the time derivative.
+    dict with the same keys as ``virtual_controls()`` (scalars and arrays), each the time derivative.
     """
     xd = controller_model_rates(x, cparams)
     xd[0] = u_dot
@@ -184,7 +189,7 @@ def alpha_dots(x, ref, ref_dot, cparams, gains, variant=0, *, u_dot=0.0, step=_H
 
 
 def lyapunov_v3(vc: dict) -> float:
-    """V3 of eq. (45) from the dict of :func:`virtual_controls`."""
+    """V3 of eq. (45) from the dict of ``virtual_controls()``."""
     return float(0.5 * (np.sum(np.real(vc["eta1e"]) ** 2) + np.sum(np.real(vc["eta2e"]) ** 2)
                         + sum(float(np.real(vc[k])) ** 2 for k in ("z_p", "z_u", "z_v", "z_w", "z_q", "z_r"))))
 

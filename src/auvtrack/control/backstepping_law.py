@@ -2,7 +2,7 @@
 
 Inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23), (32)-(35),
 Lyapunov function V3 (45).  Plain functions marked ``numba.extending.register_jitable``: the
-simulation loops compile them in, :mod:`auvtrack.control.backstepping` runs them as Python.  The
+simulation loops compile them in, ``auvtrack.control.backstepping`` runs them as Python.  The
 truly independent check is ``tests/reference/_independent_printed_law.py``.
 
 Typos corrected as listed in ``docs/errata.md`` section 0: dots on added-mass coefficients,
@@ -38,7 +38,7 @@ from numba.extending import register_jitable
 from ..models.kinematics import J1_trig, J2_apply_trig, J2_inverse_apply_trig, wrap_angle
 from ..models.paper import rudder_from_moment, stern_from_moment
 
-__all__ = ["backstepping_control", "virtual_controls", "VARIANT_PRINTED", "VARIANT_CORRECTED",
+__all__ = ["backstepping_control", "virtual_controls", "design_model_rates", "VARIANT_PRINTED", "VARIANT_CORRECTED",
            "N_VARIANTS", "COMPLEX_STEP"]
 
 VARIANT_PRINTED = 0
@@ -49,7 +49,7 @@ COMPLEX_STEP = 1e-30
 
 @register_jitable
 def _angle_error(a: Any, on: Any) -> Any:
-    """a wrapped into [-pi, pi) when ``on`` > 0.5 (complex-step safe, :func:`wrap_angle`), else a."""
+    """a wrapped into [-pi, pi) when ``on`` > 0.5 (complex-step safe, ``wrap_angle()``), else a."""
     if on > 0.5:
         return wrap_angle(a)
     return a
@@ -63,10 +63,12 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
 
     Returns
     -------
-    (alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p) :
+    (alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p, alpha_q1, alpha_r1, alpha_q2, alpha_r2,
+     e_phi, e_theta, e_psi) :
         alpha_u (22) = alpha_u,p (20) + alpha_u,eta1 (21) [m/s]; alpha_v, alpha_w (21) [m/s];
         alpha_p (18), alpha_q = alpha_q1 (18) + alpha_q2 (32) (35), alpha_r = alpha_r1 + alpha_r2
-        (33) (34) [rad/s]; z_p = p_e - alpha_p (19a).  ``variant`` is accepted for symmetry (the
+        (33) (34) [rad/s]; z_p = p_e - alpha_p (19a); the parts of alpha_q, alpha_r; and the Euler-angle
+        errors as the law uses them (wrapped only with the ``wrap_angles`` option).  ``variant`` is accepted for symmetry (the
         virtual controls are the same in every variant).
     """
     sf = np.sin(phi); cf = np.cos(phi)
@@ -99,11 +101,12 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
     a_v = (cp.r3_Yr - cp.m) / (cp.m - cp.r3_Yvdot)
     alpha_q2 = -g.c_q * a_w * u * z_w                                    # (32)
     alpha_r2 = -g.c_r * a_v * u * z_v                                    # (33)
-    return alpha_u, alpha_v, alpha_w, alpha_p, alpha_q1 + alpha_q2, alpha_r1 + alpha_r2, z_p
+    return (alpha_u, alpha_v, alpha_w, alpha_p, alpha_q1 + alpha_q2, alpha_r1 + alpha_r2, z_p,
+            alpha_q1, alpha_r1, alpha_q2, alpha_r2, ephi, eth, epsi)
 
 
 @register_jitable
-def _model_rates(x, cp):
+def design_model_rates(x, cp):
     """Controller-model derivatives needed by the alpha-dots: (6b), (6c), (6d), (2), (4)."""
     u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
     phi = x[9]; theta = x[10]; psi = x[11]
@@ -179,13 +182,10 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
     m = cp.m
 
     # virtual controls and error variables (18)-(23), (32)-(35)
-    alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p = virtual_controls(
+    alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p, _, _, _, _, ephi, eth, epsi = virtual_controls(
         u, v, w, p, x[6], x[7], x[8], phi, theta, psi,
         ref[0], ref[1], ref[2], ref[3], ref[6], ref[7], ref[8], ref[9], ref[10], ref[11], cp, g, variant)
     ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
-    wr = g.wrap_angles
-    ephi = _angle_error(phi - ref[9], wr); eth = _angle_error(theta - ref[10], wr)
-    epsi = _angle_error(psi - ref[11], wr)
     pe = p - ref[3]
     z_u = (u - ref[0]) - alpha_u                                           # (23)
     z_v = (v - ref[1]) - alpha_v
@@ -194,7 +194,7 @@ def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
     z_r = (r - ref[5]) - alpha_r
 
     # controller-model rates (6b)-(6d), (2), (4)
-    vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot = _model_rates(x, cp)
+    vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot = design_model_rates(x, cp)
 
     # alpha_u_dot (alpha_u depends on eta1e, eta2, p_e only), then tau_u (28)
     alpha_u_dot, _, _ = _alpha_dots(x, ref, ref_dot, 0.0, vdot, wdot, pdot, xdot, ydot, zdot,

@@ -5,12 +5,12 @@ function with the uniform signature
 
     step(x, ref, ref_dot, cparams, gains, variant, cstate, dt, out_tau) -> V (float, NaN if none)
 
-under the field names of its gains record (:class:`~auvtrack.control.gains.BacksteppingGainsRecord`,
-:class:`~auvtrack.control.pid_los_law.PidLosGainsRecord`).  :func:`control_step` dispatches on
+under the field names of its gains record (``auvtrack.control.gains.BacksteppingGainsRecord``,
+``auvtrack.control.pid_los_law.PidLosGainsRecord``).  ``control_step()`` dispatches on
 those names: in Python by the record's ``_fields``, inside numba at compile time (an
 ``overload``), for a NamedTuple (one run) or a structured-array row (a batch).  The simulation
-loops call :func:`control_step` and know no law; a new law registers here (or calls
-:func:`register_law`) and needs no change in ``simulation/``.
+loops call ``control_step()`` and know no law; a new law registers here (or calls
+``register_law()``) and needs no change in ``simulation/``.
 """
 
 from __future__ import annotations

@@ -76,7 +76,7 @@ def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
 
 @register_jitable
 def J1_rows(phi: Any, theta: Any, psi: Any) -> Any:
-    """J1(eta2) of eq. (3) as a tuple of rows (:func:`J1_trig` of the angles)."""
+    """J1(eta2) of eq. (3) as a tuple of rows (``J1_trig()`` of the angles)."""
     return J1_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi))
 
 
@@ -85,8 +85,8 @@ def J2_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, p: Any, q: Any, r: Any) ->
     """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as (phi_dot, theta_dot, psi_dot).
 
     Written in the factored form (sin phi q + cos phi r) tan theta of eq. (5), from the cosines and
-    sines of phi and theta; generic like :func:`J1_trig`.  Singular at cos(theta) = 0 (no check: see
-    :func:`J2`).  The matrix J2 is this map applied to the unit vectors.
+    sines of phi and theta; generic like ``J1_trig()``.  Singular at cos(theta) = 0 (no check: see
+    ``J2()``).  The matrix J2 is this map applied to the unit vectors.
     """
     sq_cr = sf * q + cf * r
     return p + sq_cr * st / ct, cf * q - sf * r, sq_cr / ct
@@ -94,7 +94,7 @@ def J2_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, p: Any, q: Any, r: Any) ->
 
 @register_jitable
 def J2_apply(phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
-    """eta2_dot = J2(eta2) nu2 (:func:`J2_apply_trig` of the angles)."""
+    """eta2_dot = J2(eta2) nu2 (``J2_apply_trig()`` of the angles)."""
     return J2_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), p, q, r)
 
 
@@ -106,7 +106,7 @@ def J2_inverse_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, a: Any, b: Any, c:
 
 @register_jitable
 def J2_inverse_apply(phi: Any, theta: Any, a: Any, b: Any, c: Any) -> Any:
-    """nu2 = J2^-1(eta2) eta2_dot (:func:`J2_inverse_apply_trig` of the angles)."""
+    """nu2 = J2^-1(eta2) eta2_dot (``J2_inverse_apply_trig()`` of the angles)."""
     return J2_inverse_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), a, b, c)
 
 
@@ -125,13 +125,13 @@ def J1(eta2: Any) -> np.ndarray:
 
     Returns
     -------
-    (3, 3) ndarray, eta1_dot = J1 nu1 (eq. (2)); see :func:`J1_rows`.
+    (3, 3) ndarray, eta1_dot = J1 nu1 (eq. (2)); see ``J1_rows()``.
     """
     return np.array(J1_rows(eta2[0], eta2[1], eta2[2]))
 
 
 def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> None:
-    """Raise :class:`ControlError` when |theta| is within ``margin_rad`` of 90 deg (J2 singular)."""
+    """Raise ``ControlError`` when |theta| is within ``margin_rad`` of 90 deg (J2 singular)."""
     if not math.isfinite(theta) or math.pi / 2 - abs(theta) < margin_rad:
         raise ControlError(
             f"pitch theta = {math.degrees(theta):.3f} deg is within {math.degrees(margin_rad):.3g} deg of +/-90 deg, "
@@ -141,7 +141,7 @@ def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> N
 def J2(eta2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
     """Euler-angle rate matrix J2(eta2), eq. (5), as a (3, 3) array: eta2_dot = J2 nu2 (eq. (4)).
 
-    Raises :class:`ControlError` near theta = +/-90 deg (see :func:`check_pitch`).
+    Raises ``ControlError`` near theta = +/-90 deg (see ``check_pitch()``).
     """
     check_pitch(float(np.real(eta2[1])), margin_rad)
     return _matrix_of(J2_apply, eta2[0], eta2[1])
@@ -154,7 +154,7 @@ def J2_inverse(eta2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.nd
 
 
 def euler_rates(eta2: Any, nu2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
-    """eta2_dot = J2(eta2) nu2, eq. (4), with the pitch check of :func:`J2`."""
+    """eta2_dot = J2(eta2) nu2, eq. (4), with the pitch check of ``J2()``."""
     check_pitch(float(np.real(eta2[1])), margin_rad)
     return np.array(J2_apply(eta2[0], eta2[1], nu2[0], nu2[1], nu2[2]))
 
@@ -195,7 +195,7 @@ def euler_from_quaternion(q: Any) -> np.ndarray:
 
 
 def normalize_quaternion(q: Any) -> np.ndarray:
-    """Return q / |q|; raise :class:`ValueError` for a zero or non-finite quaternion."""
+    """Return q / |q|; raise ``ValueError`` for a zero or non-finite quaternion."""
     q = np.asarray(q, dtype=float)
     n = float(np.linalg.norm(q))
     if not math.isfinite(n) or n < 1e-12:

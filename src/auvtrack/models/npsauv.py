@@ -7,13 +7,13 @@ and first-order actuator dynamics.  It reproduces ``npsauv.m`` of the MSS toolbo
 ``CRAFT/AUV/models/npsauv.m``) to rounding: see ``tests/reference/test_mss_npsauv.py``
 (100 reference evaluations, relative error <= 1e-9).
 
-State (:data:`FULL_STATE_LABELS`, MSS order, 17 entries)::
+State (``FULL_STATE_LABELS``, MSS order, 17 entries)::
 
     x = [u, v, w, p, q, r, x, y, z, phi, theta, psi,       (same as models.paper.STATE_LABELS)
          delta_r, delta_s, delta_bp, delta_bs, n_rpm]      (actuator states)
 
 in [m/s, rad/s, m (NED, z down), rad (zyx Euler), rad (fins), rpm (shaft)].
-Input (:data:`FULL_INPUT_LABELS`): the commands of the five actuators [rad, rpm].
+Input (``FULL_INPUT_LABELS``): the commands of the five actuators [rad, rpm].
 
 Model (equation numbers refer to the list below; r_i = (rho/2) L^i, m' = mass / r3)
 
@@ -48,13 +48,13 @@ uses ``(w_r + x q)`` where the moment of the strip heave forces needs ``-(w_r - 
 three signs (Newton-Euler rigid body, consistent strip moment).
 
 Propeller domain: when Ct < -1, i.e. prop = 0.012 n / u_r < -sqrt(2 / (0.008 L^2)) = -2.98
-(reverse thrust, n and u_r of opposite signs), ``eps`` is complex in ``npsauv.m``; here :func:`npsauv_rhs` raises
-:class:`~auvtrack.errors.ControlError` and :func:`npsauv_rhs_into` (the kernel) returns status
-:data:`STATUS_PROPELLER_DOMAIN` with NaN derivatives.  Never a silent NaN.
+(reverse thrust, n and u_r of opposite signs), ``eps`` is complex in ``npsauv.m``; here ``npsauv_rhs()`` raises
+``auvtrack.errors.ControlError`` and ``npsauv_rhs_into()`` (the kernel) returns status
+``STATUS_PROPELLER_DOMAIN`` with NaN derivatives.  Never a silent NaN.
 
-One source: :func:`npsauv_rhs_into` is a plain function (``numba.extending.register_jitable``),
-compiled into the simulation kernels and by :data:`npsauv_rhs_kernel`, and run as Python by
-:func:`npsauv_rhs`.  Parameters arrive as the named record :class:`NpsAuvParams`.
+One source: ``npsauv_rhs_into()`` is a plain function (``numba.extending.register_jitable``),
+compiled into the simulation kernels and by ``npsauv_rhs_kernel``, and run as Python by
+``npsauv_rhs()``.  Parameters arrive as the named record ``NpsAuvParams``.
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     ui : (5,) float64 array
         Commands, ``models.npsauv.FULL_INPUT_LABELS`` [rad, rpm].
     P : NpsAuvParams
-        From :func:`npsauv_params`.
+        From ``npsauv_params()``.
     out : (17,) float64 array
         Receives x_dot.
 
@@ -148,7 +148,7 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     int
         ``STATUS_OK`` (0); ``STATUS_PROPELLER_DOMAIN`` (1): Ct < -1 or u_r + 1e-10 == 0, the
         propeller model is undefined, ``out`` is all NaN; ``STATUS_NONFINITE`` (2): some
-        derivative is NaN or inf.  (:func:`npsauv_rhs` raises instead.)
+        derivative is NaN or inf.  (``npsauv_rhs()`` raises instead.)
     """
     u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
     phi = x[9]; theta = x[10]; psi = x[11]
@@ -305,22 +305,22 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
 
 
 npsauv_rhs_kernel = njit(cache=True)(npsauv_rhs_into)
-""":func:`npsauv_rhs_into` compiled on its own (tests, tools); the simulation loops compile it in."""
+"""``npsauv_rhs_into()`` compiled on its own (tests, tools); the simulation loops compile it in."""
 
 
 def npsauv_rhs(t: float, x: Any, ui: Any, params: NpsAuvParams) -> np.ndarray:
-    """State derivative of the full NPS AUV II model (MSS ``npsauv.m``): :func:`npsauv_rhs_into` run as Python.
+    """State derivative of the full NPS AUV II model (MSS ``npsauv.m``): ``npsauv_rhs_into()`` run as Python.
 
     Parameters
     ----------
     t : float [s]
         Time (unused: the model is time invariant).
     x : (17,) array
-        :data:`FULL_STATE_LABELS` [m/s, rad/s, m, rad, rad (fins), rpm].
+        ``FULL_STATE_LABELS`` [m/s, rad/s, m, rad, rad (fins), rpm].
     ui : (5,) array
-        :data:`FULL_INPUT_LABELS`: fin commands [rad] and shaft speed command [rpm].
+        ``FULL_INPUT_LABELS``: fin commands [rad] and shaft speed command [rpm].
     params : NpsAuvParams
-        From :func:`npsauv_params`.
+        From ``npsauv_params()``.
 
     Returns
     -------
@@ -374,7 +374,7 @@ def shaft_rpm_from_thrust(T: Any, u: Any, P: Any) -> Any:
     """Shaft speed [rpm] whose quasi-steady propeller force is the paper's net force T (u > 0 assumed).
 
     |prop| prop = T / (r2 Cd0 u^2), n = prop (u + 1e-10) / k_adv, clipped to +/- n_max; see
-    :func:`shaft_speed_from_thrust` (the checked Python entry point) for the derivation.
+    ``shaft_speed_from_thrust()`` (the checked Python entry point) for the derivation.
     """
     pp = T / (P.r2 * P.Cd0 * u * u)            # |prop| prop
     prop = math.copysign(math.sqrt(abs(pp)), pp)
@@ -403,7 +403,7 @@ def shaft_speed_from_thrust(T: float, u: float, params: NpsAuvParams) -> float:
     u : float [m/s]
         Surge speed relative to the water, > 0.
     params : NpsAuvParams
-        From :func:`npsauv_params`.
+        From ``npsauv_params()``.
 
     Returns
     -------
@@ -430,7 +430,7 @@ def paper_inputs_to_full_commands(T: float, delta_r: float, delta_s: float, delt
 
     ``[delta_r, delta_s, delta_b, delta_b, n]``: both bow planes get delta_b (the full model's
     per-plane Mdb then gives the paper's 2 Mdb delta_b of (6e)), n from
-    :func:`shaft_speed_from_thrust`.  Fin commands are passed through unclipped (the plant
+    ``shaft_speed_from_thrust()``.  Fin commands are passed through unclipped (the plant
     saturates its actuator state, as npsauv.m).
 
     Parameters
@@ -443,7 +443,7 @@ def paper_inputs_to_full_commands(T: float, delta_r: float, delta_s: float, delt
 
     Returns
     -------
-    (5,) ndarray : :data:`FULL_INPUT_LABELS` [rad, rad, rad, rad, rpm].
+    (5,) ndarray : ``FULL_INPUT_LABELS`` [rad, rad, rad, rad, rpm].
     """
     n_rpm = shaft_speed_from_thrust(T, u, params)
     return np.array([float(delta_r), float(delta_s), float(delta_b), float(delta_b), n_rpm])
@@ -469,7 +469,7 @@ class NpsAuvModel:
         object.__setattr__(self, "params", npsauv_params(self.vehicle, self.environment, variant=self.variant))
 
     def dynamics(self, t: float, x: Any, u: Any) -> np.ndarray:
-        """x_dot (17,) of the full model; checks shapes and finiteness, see :func:`npsauv_rhs`."""
+        """x_dot (17,) of the full model; checks shapes and finiteness, see ``npsauv_rhs()``."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         if x.shape != (N_FULL_STATES,) or u.shape != (N_FULL_INPUTS,):

@@ -1,6 +1,6 @@
 """Named parameter record of the full NPS AUV II model (MSS ``npsauv.m``) and its builder.
 
-See :mod:`auvtrack.models.npsauv` for the model.  The record holds dimensional scalars by name,
+See ``auvtrack.models.npsauv`` for the model.  The record holds dimensional scalars by name,
 the inverse mass matrix as ``Minv_ij`` and the nondimensional Healey & Lienard coefficients under
 their TOML names (the model multiplies them by r2 ... r5 itself).
 """
@@ -26,7 +26,7 @@ _VARIANT_SIGNS = {"mss": (1.0, 1.0, 1.0), "corrected": (-1.0, -1.0, -1.0)}
 
 
 class NpsAuvParams(NamedTuple):
-    """Parameters of the full model, by name (numba compiles this record); built by :func:`npsauv_params`."""
+    """Parameters of the full model, by name (numba compiles this record); built by ``npsauv_params()``."""
 
     L: float  # hull length [m]
     rho: float  # water density [kg/m^3]
@@ -244,7 +244,7 @@ def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray
 
 def npsauv_params(vehicle: Vehicle | None = None, environment: Environment | None = None,
                   *, variant: str = "mss") -> NpsAuvParams:
-    """Named parameter record of the full model (:class:`NpsAuvParams`), filled by field name.
+    """Named parameter record of the full model (``NpsAuvParams``), filled by field name.
 
     Parameters
     ----------

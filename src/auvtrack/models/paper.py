@@ -1,11 +1,11 @@
 """The paper's simplified NPS AUV II model, eq. (6) (Repoulias & Papadopoulos, Sec. II.B).
 
-State ``x = [u, v, w, p, q, r, x, y, z, phi, theta, psi]`` (:data:`STATE_LABELS`),
-input ``tau = [T, delta_r, delta_s, delta_b]`` (:data:`INPUT_LABELS`): net propulsion
+State ``x = [u, v, w, p, q, r, x, y, z, phi, theta, psi]`` (``STATE_LABELS``),
+input ``tau = [T, delta_r, delta_s, delta_b]`` (``INPUT_LABELS``): net propulsion
 force [N], rudder, stern plane and bow-plane angles [rad].  The paper ties
 delta_b = -delta_s; the model keeps the bow input separate (the controller ties it).
 
-Corrections of the printed equations (``../shared/paper/NOTES.md``), each pinned by a test:
+Corrections of the printed equations (``docs/errata.md`` section 2), each pinned by a test:
 
 * added-mass coefficients carry their dots (X_udot, Y_vdot, Z_wdot, K_pdot, M_qdot, N_rdot);
 * (6b) Y_vp -> Y_wp and Y_uv -> Y_v;  (6c) Z_uw -> Z_w;  (6e) M_vw -> M_uw (term r3 Muw u w),
@@ -60,7 +60,7 @@ class PaperParams(NamedTuple):
     ``rK_Name`` is r_K times the nondimensional TOML coefficient ``Name``, r_K = (rho / 2) L^K
     (eq. (7)); e.g. ``r3_Ndr`` [N/rad / (m/s)^2] is the dimensional rudder coefficient, the TOML's
     ``Ndr`` is nondimensional.  ``zB_B`` = z_CB B [N m], the restoring-moment factor of (6d), (6e);
-    ``Vc_x, Vc_y, Vc_z`` the constant NED current [m/s].  Built by :func:`paper_params`.
+    ``Vc_x, Vc_y, Vc_z`` the constant NED current [m/s].  Built by ``paper_params()``.
     """
 
     m: float
@@ -130,7 +130,7 @@ def paper_params(vehicle: Vehicle, environment: Environment) -> PaperParams:
 
 
 def paper_params_array(records: Any) -> np.ndarray:
-    """(B,) structured array of :class:`PaperParams` rows, for batch kernels (``P[b].m`` compiles)."""
+    """(B,) structured array of ``PaperParams`` rows, for batch kernels (``P[b].m`` compiles)."""
     return record_array(PaperParams, records)
 
 
@@ -138,7 +138,7 @@ def paper_params_array(records: Any) -> np.ndarray:
 def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     """x_dot of model (6) with kinematics (2)-(5) written into ``out`` (12,): the one source of (6).
 
-    Compiled into the simulation kernels (numba) and run as plain Python by :func:`paper_rhs`.
+    Compiled into the simulation kernels (numba) and run as plain Python by ``paper_rhs()``.
 
     Parameters
     ----------
@@ -175,7 +175,7 @@ def paper_body_rates(P: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, R: 
     ----------
     P : PaperParams
     u, v, w, p, q, r : body velocities [m/s, rad/s]
-    R : rows of J1(eta2), eq. (3) (:func:`~auvtrack.models.kinematics.J1_rows`)
+    R : rows of J1(eta2), eq. (3) (``auvtrack.models.kinematics.J1_rows()``)
     ct, sf, st : cos(theta), sin(phi), sin(theta)
     T, dr, ds, db : inputs [N, rad, rad, rad]
 
@@ -218,7 +218,7 @@ def paper_body_rates(P: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, R: 
 
 
 def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:
-    """State derivative of model (6) with kinematics (2)-(5): :func:`paper_rhs_into` run as Python.
+    """State derivative of model (6) with kinematics (2)-(5): ``paper_rhs_into()`` run as Python.
 
     Parameters
     ----------
@@ -229,7 +229,7 @@ def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:
     tau : (4,) array
         ``[T, delta_r, delta_s, delta_b]`` [N, rad, rad, rad].
     params : PaperParams
-        From :func:`paper_params`.
+        From ``paper_params()``.
 
     Returns
     -------
@@ -273,7 +273,7 @@ class PaperModel:
         object.__setattr__(self, "params", paper_params(self.vehicle, self.environment))
 
     def dynamics(self, t: float, x: Any, u: Any) -> np.ndarray:
-        """x_dot of model (6).  Checks shapes and finiteness; see :func:`paper_rhs`."""
+        """x_dot of model (6).  Checks shapes and finiteness; see ``paper_rhs()``."""
         x = np.asarray(x, dtype=float)
         u = np.asarray(u, dtype=float)
         if x.shape != (N_STATES,) or u.shape != (N_INPUTS,):

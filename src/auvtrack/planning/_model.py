@@ -1,8 +1,8 @@
 """Model (6) and kinematics (2)-(5) for the planner: the models' own sources on arrays and dual numbers.
 
-The planner evaluates :func:`auvtrack.models.paper.paper_body_rates` (eq. (6)) and
-:func:`auvtrack.models.kinematics.J1_rows` / ``J2_apply`` (eqs. (3)-(5)) on numpy arrays of time
-samples and on :class:`~auvtrack.planning._dual.Dual` numbers, so that time derivatives come out
+The planner evaluates ``auvtrack.models.paper.paper_body_rates()`` (eq. (6)) and
+``auvtrack.models.kinematics.J1_rows()`` / ``J2_apply`` (eqs. (3)-(5)) on numpy arrays of time
+samples and on ``auvtrack.planning._dual.Dual`` numbers, so that time derivatives come out
 exactly; no equation of the model is written here.  Tuples of components are used for vectors
 (``(u, v, w)``) and row tuples for matrices, so that each component may be an array or a Dual.
 """
@@ -41,7 +41,7 @@ def model_rates(P: PaperParams, nu: Any, om: Any, R: Any, phi: Any, theta: Any) 
     Parameters
     ----------
     P : PaperParams
-        :func:`auvtrack.models.paper.paper_params`.
+        ``auvtrack.models.paper.paper_params()``.
     nu : tuple (u, v, w) [m/s]
     om : tuple (p, q, r) [rad/s]
     R : rows of J1(eta2)

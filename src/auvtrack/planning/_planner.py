@@ -2,7 +2,7 @@
 
 Two constructions (``docs/planning.md`` has the derivations):
 
-``mode="paper"`` (Sec. III.A, NOTES.md)
+``mode="paper"`` (Sec. III.A; docs/errata.md section 3)
     The body frame is the flight-path frame Rz(chi) Ry(gamma) of the curve (it equals
     the Frenet frame of the paper's helix and, unlike the Frenet frame, is defined on
     straight lines and at inflection points) turned by the sideslip angle only,
@@ -43,7 +43,10 @@ from ._modes import _cols, _consistent_initial, _consistent_kin, _curve_derivs, 
 from ._reference import RESIDUAL_EQUATIONS, PlanReport, Reference
 from ._timing import TimingLaw
 
-__all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS"]
+__all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS", "DEFAULT_PLAN_MIN_SURGE_M_S"]
+
+DEFAULT_PLAN_MIN_SURGE_M_S = 0.1
+"""The planner refuses a reference whose surge speed falls to this [m/s] (the one default; scenarios use it)."""
 
 MODES = ("paper", "consistent")
 
@@ -138,7 +141,7 @@ def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
 def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float,
          vehicle: Vehicle | None = None, environment: Environment | None = None,
          timing: TimingLaw | None = None, fin_limit_rad: float | None = None,
-         pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = 0.1,
+         pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
          thrust_limit_N: float | None = None) -> Reference:
     """Plan a 6-DOF reference for model (6) along a curve (Sec. III.A).
 

@@ -2,7 +2,7 @@
 
 The format is documented in ``docs/planning.md`` ("Scenario file reference"); one
 example per curve kind is in ``examples/``.  Unknown keys are errors that name the
-key and the allowed ones (:class:`~auvtrack.vehicles._toml.TableReader`).
+key and the allowed ones (``auvtrack.config.TableReader``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
-from ._planner import MODES, Reference, plan
+from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "builtin_scenario", "builtin_scenarios",
@@ -64,13 +64,13 @@ class Scenario:
     environment: Environment
     fin_limit_rad: float | None = None
     pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD
-    min_surge_m_s: float = 0.1
+    min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S
     thrust_limit_N: float | None = None
     description: str = ""
     source: str = ""
 
     def plan(self, *, mode: str | None = None, duration: float | None = None, dt: float | None = None) -> Reference:
-        """Run :func:`auvtrack.planning.plan` with this scenario, optionally overriding mode, duration, dt."""
+        """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt."""
         return plan(self.curve, mode=self.mode if mode is None else mode,
                     duration=self.duration_s if duration is None else duration,
                     dt=self.dt_s if dt is None else dt,
@@ -147,7 +147,7 @@ def _timing(t: TableReader) -> Any:
 
 
 def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None) -> Scenario:
-    """Build a :class:`Scenario` from parsed TOML (strict; see ``docs/planning.md``).
+    """Build a ``Scenario`` from parsed TOML (strict; see ``docs/planning.md``).
 
     ``base_dir`` resolves a relative vehicle file path (``vehicle = "my_auv.toml"``).
     """
@@ -179,7 +179,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     fin = pt.float("fin_limit_deg", None, positive=True, hi=90.0, unit="deg")
     margin = pt.float("pitch_margin_deg", math.degrees(DEFAULT_PITCH_MARGIN_RAD), nonnegative=True, hi=89.0,
                       unit="deg")
-    min_surge = pt.float("min_surge_m_s", 0.1, nonnegative=True, unit="m/s")
+    min_surge = pt.float("min_surge_m_s", DEFAULT_PLAN_MIN_SURGE_M_S, nonnegative=True, unit="m/s")
     thrust = pt.float("thrust_limit_N", None, positive=True, unit="N")
     pt.finish()
     top.finish()

@@ -1,4 +1,4 @@
-"""The ``auvtrack`` command line (click).  One module per subcommand in :mod:`.commands`.
+"""The ``auvtrack`` command line (click).  One module per subcommand in ``.commands``.
 
 Exit codes: 0 ok; 1 a run failed or diverged; 2 bad input (one line on stderr,
 ``auvtrack: error: <message>``, no traceback, no partial output file).
@@ -7,6 +7,7 @@ Exit codes: 0 ok; 1 a run failed or diverged; 2 bad input (one line on stderr,
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 
 import click
@@ -63,6 +64,10 @@ def main(argv=None) -> None:
     except click.exceptions.Abort:
         click.echo("auvtrack: aborted", err=True)
         sys.exit(130)
+    except click.exceptions.NoArgsIsHelpError as exc:
+        # a group called without a subcommand: its help, as `--help` prints it, and exit 0
+        click.echo(exc.ctx.get_help() if exc.ctx is not None else cli.get_help(click.Context(cli)))
+        sys.exit(EXIT_OK)
     except click.UsageError as exc:
         msg = exc.format_message().replace("\n", " ")
         click.echo(f"auvtrack: error: {msg}", err=True)
@@ -75,4 +80,16 @@ def main(argv=None) -> None:
         sys.exit(EXIT_BAD_INPUT)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
+    except UnicodeDecodeError as exc:
+        click.echo(f"auvtrack: error: an input file is not UTF-8 text ({exc.reason} at byte {exc.start})", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except MemoryError:
+        click.echo("auvtrack: error: out of memory; shorten --duration, use a longer --dt or --decimate", err=True)
+        sys.exit(EXIT_BAD_INPUT)
+    except OSError as exc:
+        # the environment a user controls: permissions, a full or read-only disk, a directory where a file goes
+        where = exc.filename if exc.filename is not None else ""
+        what = exc.strerror or type(exc).__name__
+        click.echo(f"auvtrack: error: {where}{': ' if where else ''}{what}", err=True)
+        sys.exit(EXIT_BAD_INPUT)
     sys.exit(rv if isinstance(rv, int) else EXIT_OK)

@@ -8,7 +8,7 @@ A run directory holds one sub-directory per controller/plant variant::
       VARIANT/summary.json       # status, metrics, claims, settings and provenance
 
 A directory that itself holds ``timeseries.csv`` and ``summary.json`` is read as
-a single variant.  :func:`write_report` turns this into ``DIR/report.html``:
+a single variant.  ``write_report()`` turns this into ``DIR/report.html``:
 a rotatable 3-D view of the reference and actual paths with body-axis glyphs,
 synchronised time plots (shared time axis) of the tracking errors, inputs with
 their saturation limits and the Lyapunov function V3 (log scale), the claims of
@@ -206,9 +206,13 @@ def load_run(run_dir) -> tuple[VariantRun, ...]:
         raise ConfigError(f"{run_dir}: no such run directory; create one with `auvtrack reproduce --out {run_dir}`")
     if (run_dir / "timeseries.csv").exists() or (run_dir / "summary.json").exists():
         return (_read_variant(run_dir),)
+    from ._outdir import written_files
+    listed = written_files(run_dir)          # what the run that wrote the directory produced, when it says
     candidates = sorted(
         d for d in run_dir.iterdir()
-        if d.is_dir() and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
+        if d.is_dir() and not d.is_symlink()  # a symlinked subdirectory is not followed
+        and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
+        and (listed is None or f"{d.name}/summary.json" in listed)
     )
     if not candidates:
         raise ConfigError(f"{run_dir}: no variant directories with timeseries.csv and summary.json; "
@@ -541,7 +545,7 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
     Parameters
     ----------
     runs : sequence of VariantRun
-        As returned by :func:`load_run`.
+        As returned by ``load_run()``.
     title : str
     claims_md : str, optional
         Text of ``claims.md``, shown verbatim.

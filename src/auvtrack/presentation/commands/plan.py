@@ -1,6 +1,7 @@
 """``auvtrack plan``: plan a reference from a scenario file or a built-in scenario, write it as CSV.
 
-CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s`` (SI, radians, NED).
+CSV columns: ``t,x,y,z,phi,theta,psi,u,v,w,p,q,r,T,delta_r,delta_s,delta_b`` (SI, radians, NED), the
+names and order of a run's ``timeseries.csv``; ``auvtrack model --plant paper`` reads it as written.
 The residual and feasibility summary goes to stdout (``--json`` for JSON).
 """
 
@@ -17,11 +18,13 @@ from .._io import atomic_write_text
 
 __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
-CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "T", "delta_r", "delta_s")
+CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+               "T", "delta_r", "delta_s", "delta_b")
+"""The names and order of ``timeseries.csv`` (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``)."""
 
 
 def reference_csv(ref) -> str:
-    """The reference as CSV text with :data:`CSV_COLUMNS` (17 significant digits)."""
+    """The reference as CSV text with ``CSV_COLUMNS`` (17 significant digits)."""
     cols = {"t": ref.t}
     for name in CSV_COLUMNS[1:]:
         cols[name] = ref.signal(name)
@@ -71,7 +74,8 @@ def summary_text(name: str, report) -> str:
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-def command(scenario_file, builtin, out, mode, duration, dt, as_json):
+@click.option("--force", is_flag=True, help="Replace an existing --out file.")
+def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -83,7 +87,12 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json):
 
     if (scenario_file is None) == (builtin is None):
         raise click.UsageError("give either SCENARIO_FILE or --builtin NAME (exactly one)")
+    from ...simulation.memory import check_memory
+    from .._outdir import check_output_file
     scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
+    check_output_file(out, inputs=[scenario_file], force=force)
+    check_memory(duration=scenario.duration_s if duration is None else duration,
+                 dt=scenario.dt_s if dt is None else dt, channels=32)
     ref = scenario.plan(mode=mode, duration=duration, dt=dt)
     atomic_write_text(out, reference_csv(ref))
     if as_json:

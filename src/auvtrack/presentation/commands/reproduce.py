@@ -1,7 +1,7 @@
 """``auvtrack reproduce``: Section IV of the paper, one directory per controller variant.
 
 Writes, for every variant ``V``: ``DIR/V/timeseries.csv`` (one row per controller step, columns
-:data:`auvtrack.analysis.reproduction.TIMESERIES_COLUMNS`), ``DIR/V/summary.json`` (status, errors,
+``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``), ``DIR/V/summary.json`` (status, errors,
 saturation, the claims table and the Lyapunov check) and ``DIR/V/fig2.png`` ... ``fig7.png``;
 then ``DIR/claims.md`` with the claims of all variants side by side.  A variant that fails
 (diverges, surge too low) is a result, not an error: exit code 0.
@@ -19,6 +19,7 @@ import click
 import numpy as np
 
 from .._io import atomic_write_text
+from .._options import backstepping_only, controller_option, quiet_option
 
 __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
 
@@ -68,7 +69,7 @@ def claims_markdown(summaries: list[dict]) -> str:
         cells = []
         for s in summaries:
             ci = s["claims"][i]
-            cells.append(f"{ci['measured']} ({'holds' if ci['holds'] else 'does not hold'})")
+            cells.append(f"{ci['measured']} ({ci.get('verdict', 'holds' if ci['holds'] else 'does not hold')})")
         lines.append(f"| {c['claim']} | {c['paper']} | " + " | ".join(cells) + " |")
     lines += ["", "Rules (from `auvtrack.analysis.claims`):", ""]
     lines += [f"- {c['claim']}: {c['rule']}" for c in summaries[0]["claims"]]
@@ -78,19 +79,21 @@ def claims_markdown(summaries: list[dict]) -> str:
 def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
     """Write one variant's directory (CSV, JSON, figures), every file atomically."""
     d = out / summary["variant"]
+    from .._provenance import provenance
+    summary.setdefault("provenance", provenance(summary))
     atomic_write_text(d / "timeseries.csv", timeseries_csv(ts))
     atomic_write_text(d / "summary.json", json.dumps(_clean(summary), indent=2, default=_json_default) + "\n")
     if figures:
         from ..figures import write_reproduction_figures
         write_reproduction_figures(ts, d, fin_limit_rad=math.radians(summary["fin_limit_deg"]),
-                                   title=f"{summary['variant']} law, {summary['plant']} plant")
+                                   title=f"{summary['variant']} law, {summary['plant']} plant",
+                                   scenario=summary.get("scenario", "paper-helix"))
 
 
 @click.command("reproduce")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (created).")
-@click.option("--variant", type=click.Choice(["printed", "corrected"]), default=None,
-              help="Controller variant; default: every variant.")
+@controller_option(multiple=True)
 @click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
               help="Model (6) or the full NPS AUV II model.")
 @click.option("--reference", "reference_mode", type=click.Choice(["paper", "consistent"]), default="paper",
@@ -101,31 +104,36 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
               help="Controller's hydrodynamic-coefficient error [%].")
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus",
               show_default=True, help="Sign of the parameter errors (random: per coefficient, --seed).")
-@click.option("--seed", type=int, default=None, help="Seed of the random parameter-error signs.")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs.")
 @click.option("--error-signs", default="+", show_default=True,
               help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
-@click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
+@click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
+@quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
-def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, quiet, as_json):
+def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
+            error_signs, no_figures, no_report, force, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
     DIR/report.html.  Exit code 0 when every variant ran and was written (a variant's divergence
-    is a result, reported in claims.md); with --variant, 1 when that run did not finish ok.
+    is a result, reported in claims.md); with --controller, 1 when a chosen run did not finish ok.
 
     \b
     Example:
       auvtrack reproduce --out results
-      auvtrack reproduce --out results-full --plant full --variant corrected
+      auvtrack reproduce --out results-full --plant full --controller corrected
     """
     from ...analysis.reproduction import run_section_iv, section_iv_reference
     from ...control import VARIANTS, ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    variants = [variant] if variant else list(VARIANTS)
+    variants = backstepping_only(controllers, "reproduce") if controllers else list(VARIANTS)
+    from ...simulation.memory import check_memory
+    from .._outdir import check_output_directory, output_directory
+    check_output_directory(out_dir, force=force)
+    check_memory(duration=duration, dt=dt)      # before the planner allocates anything
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     summaries = []
     from tqdm import tqdm
@@ -133,27 +141,29 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
     from ...analysis.reproduction import initial_error
     initial_error(error_signs)   # validate before anything is shown or written
     quiet = quiet or as_json
-    steps = tqdm(variants, desc="reproduce", unit="variant", disable=quiet or not sys.stderr.isatty(),
-                 file=sys.stderr, leave=False)
-    for v in steps:
-        steps.set_postfix_str(v)
-        ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
-                                     duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
-        write_variant(out_dir, ts, summary, figures=not no_figures)
-        summaries.append(summary)
+    tty = not quiet and sys.stderr.isatty()
+    steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
+    with output_directory(out_dir, force=force, command="reproduce"):
+        for v in steps:
+            steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
+            steps.refresh()
+            ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
+                                         duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
+            write_variant(out_dir, ts, summary, figures=not no_figures)
+            summaries.append(summary)
+            if not quiet:
+                steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                            f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
+                            file=sys.stdout)
+        atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
         if not quiet:
-            steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                        f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
-                        file=sys.stdout)
-    atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
-    if not quiet:
-        click.echo(f"claims: {out_dir / 'claims.md'}")
-    if not no_report:
-        from ..report import write_report
-        path = write_report(out_dir)
-        if not quiet:
-            click.echo(f"report: {path}")
+            click.echo(f"claims: {out_dir / 'claims.md'}")
+        if not no_report:
+            from ..report import write_report
+            path = write_report(out_dir)
+            if not quiet:
+                click.echo(f"report: {path}")
     if as_json:
         click.echo(json.dumps(_clean(summaries), default=_json_default))
-    if variant and summaries[0]["status"] != "ok":
+    if controllers and any(s["status"] != "ok" for s in summaries):
         raise click.exceptions.Exit(1)
