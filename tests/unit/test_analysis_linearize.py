@@ -6,12 +6,12 @@ import pytest
 from auvtrack.analysis.linearize import comoving_rhs, linearise, transition_exponents
 from auvtrack.analysis.trim import printed_helix, steady_helix, straight_line
 from auvtrack.control import BacksteppingController
-from auvtrack.control.gains import load_gains, pack_gains
+from auvtrack.control.gains import load_gains, gains_record
 from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import load_environment, load_vehicle
 
 P = paper_params(load_vehicle(), load_environment())
-G = pack_gains(load_gains())
+G = gains_record(load_gains())
 
 
 def test_steady_helix_is_a_trim_of_model_6_and_close_to_56():
@@ -63,7 +63,7 @@ def test_transition_exponents_confirm_comoving_eigenvalues():
     for variant in ("printed", "corrected"):
         c = BacksteppingController(variant=variant)
         lam = transition_exponents(h, c, horizon=20.0)
-        r = linearise(h, P, c.cparams, c.gains_packed, c.variant_id)
+        r = linearise(h, P, c.cparams, c.gains_record, c.variant_id)
         assert lam[0].real == pytest.approx(r.eigenvalues[0].real, abs=5e-3)
 
 

@@ -17,7 +17,7 @@ from auvtrack.analysis.lyapunov_local import (ERROR_SCALE, estimate_region, guar
                                               sample_sublevel_set)
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section_iv
 from auvtrack.analysis.trim import steady_helix, straight_line
-from auvtrack.control import ParameterError, load_gains, pack_gains, perturb_vehicle
+from auvtrack.control import ParameterError, load_gains, gains_record, perturb_vehicle
 from auvtrack.errors import ConfigError
 from auvtrack.models.paper import STATE_LABELS, paper_params
 from auvtrack.vehicles import load_environment, load_vehicle
@@ -26,7 +26,7 @@ VEH = load_vehicle()
 ENV = load_environment()
 P = paper_params(VEH, ENV)
 C10 = paper_params(perturb_vehicle(VEH, ParameterError()), ENV)
-G = pack_gains(load_gains())
+G = gains_record(load_gains())
 CORRECTED, PRINTED = 1, 0
 
 CASES = {("helix", "exact"): (steady_helix(P), P), ("helix", "+10%"): (steady_helix(P), C10),

@@ -7,14 +7,14 @@ import pytest
 
 from auvtrack.control.backstepping import (BacksteppingController, alpha_dots, backstepping_law,
                                            controller_model_rates, variant_code, virtual_controls)
-from auvtrack.control.gains import load_gains, pack_gains
+from auvtrack.control.gains import load_gains, gains_record
 from auvtrack.errors import ConfigError, ControlError
 from auvtrack.models.paper import paper_params, paper_rhs
-from auvtrack.simulation._kernels.backstepping import backstepping_control
+from auvtrack.control.kernels import backstepping_kernel as backstepping_control
 from auvtrack.vehicles import load_environment, load_vehicle
 
 CP = paper_params(load_vehicle(), load_environment())
-G = pack_gains(load_gains())
+G = gains_record(load_gains())
 U0 = 1.431
 
 
@@ -93,9 +93,9 @@ def test_surge_rate_equals_tau_u_with_exact_model():
         # recompute tau_u from (28)
         vc = vcf(x, ref, CP, G, 0)
         ad = alpha_dots(x, ref, rd, CP, G, 0)
-        from auvtrack.control.backstepping import _J1, _coupling
-        b1 = (_J1(x[9:12]).T @ vc["eta1e"])[0]
-        a_p = _coupling(CP)[2]
+        from auvtrack.models.kinematics import J1
+        b1 = (J1(x[9:12]).T @ vc["eta1e"])[0]
+        a_p = CP.r4_Kp / (CP.Ix - CP.r5_Kpdot)
         tau_u = rd[0] - 3 * vc["z_u"] - vc["z_u"] ** 3 + ad["alpha_u"] - b1 - vc["z_p"] * a_p * vc["nu_e"][3]
         assert xd[0] == pytest.approx(tau_u, rel=1e-10, abs=1e-12)
 

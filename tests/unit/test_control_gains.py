@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from auvtrack.control.gains import GAIN_LABELS, BacksteppingGains, load_gains, pack_gains
+from auvtrack.control.gains import GAIN_LABELS, BacksteppingGains, gains_record, load_gains
 from auvtrack.control.perturb import ParameterError, perturb_vehicle
 from auvtrack.errors import ConfigError
 from auvtrack.vehicles import PAPER_MODEL_COEFFICIENTS, load_vehicle
@@ -18,9 +18,11 @@ def test_paper_gains_sec_iv():
     assert (g.c_zu3, g.c_zr1, g.c_zr3, g.c_zq3) == (1, 1, 1, 1)
     assert (g.c_p, g.c_r, g.c_q) == (0.05, 0.05, 0.1)
     assert g.fin_limit_deg == 30.0
-    p = pack_gains(g)
-    assert p.shape == (len(GAIN_LABELS),) and not p.flags.writeable
-    assert p[GAIN_LABELS.index("cos_theta_min")] == pytest.approx(math.cos(math.radians(85)))
+    p = gains_record(g)
+    assert p._fields == GAIN_LABELS and (p.k, p.c_r, p.wrap_angles) == (3.0, 0.05, 0.0)
+    with pytest.raises(AttributeError):
+        p.k = 1.0                                  # records are immutable
+    assert p.cos_theta_min == pytest.approx(math.cos(math.radians(85)))
 
 
 def test_gains_reject_unknown_keys_and_nonpositive(tmp_path):

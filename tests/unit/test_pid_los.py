@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from auvtrack.control.pid_los import (PidLosController, PidLosGains, load_pid_los_gains, pack_pid_los_gains,
+from auvtrack.control.pid_los import (PidLosController, PidLosGains, load_pid_los_gains, pid_los_gains_record,
                                       pid_los_law)
 from auvtrack.errors import ConfigError
 from auvtrack.models import PaperModel, paper_rhs
 from auvtrack.simulation import simulate
-from auvtrack.simulation._kernels.loop import CONTROLLER_PID_LOS
-from auvtrack.simulation._kernels.pid_los import N_PID_GAINS, N_PID_STATES, pid_los_control
+from auvtrack.control.kernels import pid_los_kernel as pid_los_control
+from auvtrack.control.pid_los_law import N_PID_STATES, PID_GAIN_LABELS, PidLosGainsRecord
 
 U0, PSI0 = 1.5, 0.3
 
@@ -46,9 +46,9 @@ def test_kernel_matches_numpy_twin_to_1e_12():
     c = PidLosController()
     for _ in range(200):
         x, ref, ref_dot, cs = _random_case(rng)
-        tau_np, cs_np = pid_los_law(x, ref, ref_dot, c.cparams, c.gains_packed, cs, 0.01)
+        tau_np, cs_np = pid_los_law(x, ref, ref_dot, c.cparams, c.gains_record, cs, 0.01)
         cs_nb = cs.copy(); tau_nb = np.empty(4)
-        v3 = pid_los_control(x, ref, ref_dot, c.cparams, c.gains_packed, cs_nb, 0.01, tau_nb)
+        v3 = pid_los_control(x, ref, ref_dot, c.cparams, c.gains_record, cs_nb, 0.01, tau_nb)
         assert math.isnan(v3)
         np.testing.assert_allclose(tau_nb, tau_np, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(cs_nb, cs_np, rtol=1e-12, atol=1e-15)
@@ -58,9 +58,9 @@ def test_kernel_matches_numpy_twin_to_1e_12():
 
 def test_controller_object_and_kernel_arguments():
     c = PidLosController()
-    kind, cs0, cparams, gains, variant = c.kernel_arguments()
-    assert kind == CONTROLLER_PID_LOS == 1 and variant == 0
-    assert cs0.shape == (N_PID_STATES,) and not cs0.any() and gains.shape == (N_PID_GAINS,)
+    cs0, cparams, gains, variant = c.kernel_arguments()
+    assert variant == 0
+    assert cs0.shape == (N_PID_STATES,) and not cs0.any() and isinstance(gains, PidLosGainsRecord)
     x, ref, ref_dot, cs = _random_case(np.random.default_rng(1))
     a, sa = c.control(0.0, x, ref, ref_dot, cs, dt=0.01)
     b, sb = c.control(0.0, x, ref, ref_dot, cs, dt=0.01, backend="numpy")
@@ -73,7 +73,7 @@ def _numpy_closed_loop(x0, ref, c, n, dt, fin_limit):
     P = PaperModel().params
     x = x0.copy(); cs = c.initial_state(); X = [x.copy()]
     for k in range(n):
-        cmd, cs = pid_los_law(x, ref.state[k], ref.state_dot[k], c.cparams, c.gains_packed, cs, dt)
+        cmd, cs = pid_los_law(x, ref.state[k], ref.state_dot[k], c.cparams, c.gains_record, cs, dt)
         tau = cmd.copy(); tau[1:] = np.clip(cmd[1:], -fin_limit, fin_limit)
         f = lambda s: paper_rhs(0.0, s, tau, P)  # noqa: E731
         k1 = f(x); k2 = f(x + 0.5 * dt * k1); k3 = f(x + 0.5 * dt * k2); k4 = f(x + dt * k3)
@@ -108,7 +108,7 @@ def test_tracks_a_line_from_a_large_offset_and_compensates_model_errors():
 def test_gains_file_is_strict(tmp_path):
     g = load_pid_los_gains()
     assert g.lookahead_horizontal_m == 15.0 and "Fossen" in g.source
-    assert pack_pid_los_gains(g).shape == (N_PID_GAINS,)
+    assert pid_los_gains_record(g)._fields == PID_GAIN_LABELS
     text = (tmp_path / "g.toml")
     from importlib import resources
     base = resources.files("auvtrack.control.data").joinpath("pid_los_gains.toml").read_text()

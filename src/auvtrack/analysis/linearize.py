@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.paper import paper_rhs
-from ..simulation._kernels.backstepping import backstepping_control
+from ..control.kernels import backstepping_kernel as backstepping_control
 
 __all__ = ["closed_loop_rhs", "comoving_rhs", "find_steady_motion", "jacobian", "LinearisationResult",
            "linearise", "transition_exponents", "perturbation_growth_rate"]

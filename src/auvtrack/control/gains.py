@@ -1,7 +1,8 @@
-"""Backstepping gains (Sec. III-IV) as a frozen dataclass, its TOML loader and the flat packer.
+"""Backstepping gains (Sec. III-IV) as a frozen dataclass, its TOML loader and the named record.
 
-The packed layout (index constants ``G_*``) is what the numba kernel
-``auvtrack.simulation._kernels.backstepping.backstepping_control()`` reads.
+The law (``auvtrack.control.backstepping_law``) reads its gains by name from a
+``BacksteppingGainsRecord`` (a NamedTuple of floats numba compiles), built from the dataclass by
+field name (``gains_record()``).
 """
 
 from __future__ import annotations
@@ -11,30 +12,46 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
+from typing import NamedTuple
 
-from ..errors import ConfigError
 from ..config import TableReader, read_toml
+from ..errors import ConfigError
 
 __all__ = [
     "BacksteppingGains",
+    "BacksteppingGainsRecord",
     "load_gains",
-    "pack_gains",
+    "gains_record",
     "GAIN_LABELS",
-    "N_GAINS",
-    "G_K", "G_K1", "G_K2", "G_K3", "G_CZU1", "G_CZU3", "G_CZQ1", "G_CZQ3", "G_CZR1", "G_CZR3",
-    "G_CP", "G_CQ", "G_CR", "G_MIN_SURGE", "G_COS_THETA_MIN", "G_FIN_LIMIT", "G_WRAP_ANGLES",
+    "GAIN_KEYS",
 ]
 
-GAIN_LABELS: tuple[str, ...] = (
-    "k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3",
-    "c_p", "c_q", "c_r", "min_surge_m_s", "cos_theta_min", "fin_limit_rad", "wrap_angles",
-)
-(G_K, G_K1, G_K2, G_K3, G_CZU1, G_CZU3, G_CZQ1, G_CZQ3, G_CZR1, G_CZR3,
- G_CP, G_CQ, G_CR, G_MIN_SURGE, G_COS_THETA_MIN, G_FIN_LIMIT, G_WRAP_ANGLES) = range(len(GAIN_LABELS))
-N_GAINS = len(GAIN_LABELS)
 
-_GAIN_KEYS = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
+class BacksteppingGainsRecord(NamedTuple):
+    """The law's gains and limits by name, as the kernel reads them (SI, rad; ``wrap_angles`` 0 or 1)."""
+
+    k: float
+    k1: float
+    k2: float
+    k3: float
+    c_zu1: float
+    c_zu3: float
+    c_zq1: float
+    c_zq3: float
+    c_zr1: float
+    c_zr3: float
+    c_p: float
+    c_q: float
+    c_r: float
+    min_surge_m_s: float
+    cos_theta_min: float
+    fin_limit_rad: float
+    wrap_angles: float
+
+
+GAIN_LABELS: tuple[str, ...] = BacksteppingGainsRecord._fields
+
+GAIN_KEYS: tuple[str, ...] = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -89,7 +106,7 @@ class BacksteppingGains:
     source: str = "Repoulias & Papadopoulos, Sec. IV"
 
     def __post_init__(self):
-        for name in _GAIN_KEYS:
+        for name in GAIN_KEYS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:
                 raise ConfigError(f"gain {name} must be a finite number > 0 (the paper requires positive gains), "
@@ -108,16 +125,12 @@ class BacksteppingGains:
         return math.radians(self.fin_limit_deg)
 
 
-def pack_gains(gains: BacksteppingGains) -> np.ndarray:
-    """Flat read-only float64 vector in the ``GAIN_LABELS`` layout (for the numba kernel)."""
-    g = np.array([
-        gains.k, gains.k1, gains.k2, gains.k3, gains.c_zu1, gains.c_zu3, gains.c_zq1, gains.c_zq3,
-        gains.c_zr1, gains.c_zr3, gains.c_p, gains.c_q, gains.c_r, gains.min_surge_m_s,
-        math.cos(math.radians(90.0 - gains.pitch_margin_deg)), math.radians(gains.fin_limit_deg),
-        1.0 if gains.wrap_angles else 0.0,
-    ], dtype=np.float64)
-    g.flags.writeable = False
-    return g
+def gains_record(gains: BacksteppingGains) -> BacksteppingGainsRecord:
+    """The named record of the law's gains, filled by field name from the dataclass (and its derived limits)."""
+    derived = {"cos_theta_min": math.cos(math.radians(90.0 - gains.pitch_margin_deg)),
+               "fin_limit_rad": gains.fin_limit_rad, "wrap_angles": 1.0 if gains.wrap_angles else 0.0}
+    return BacksteppingGainsRecord(**{name: float(derived[name] if name in derived else getattr(gains, name))
+                                      for name in BacksteppingGainsRecord._fields})
 
 
 def load_gains(path: str | Path | None = None) -> BacksteppingGains:
@@ -135,7 +148,7 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
         data, where = read_toml(path), str(path)
     top = TableReader(data, where)
     tg = top.table("gains")
-    values = {name: tg.float(name, positive=True) for name in _GAIN_KEYS}
+    values = {name: tg.float(name, positive=True) for name in GAIN_KEYS}
     source = tg.str("source", "")
     tg.finish()
     tl = top.table("limits", None)

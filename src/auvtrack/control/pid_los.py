@@ -5,9 +5,9 @@ This is the kind of autopilot used by MSS (``remus100.m``) and PythonVehicleSimu
 (``depthHeadingAutopilot``), designed after T. I. Fossen, *Handbook of Marine Craft Hydrodynamics
 and Motion Control*, 2nd ed., Wiley 2021 (LOS guidance; PID pole placement
 Kp = m w_n^2 - k, Kd = 2 zeta w_n m - d, Ki = (w_n/10) Kp).  Nothing is copied from those
-projects; the equations are in ``auvtrack.simulation._kernels.pid_los``, and this module is
-their pure-numpy twin (``pid_los_law()``, tests: 1e-12) plus the frozen
-``PidLosController`` whose gains come from ``control/data/pid_los_gains.toml``.
+projects; the equations are written once in ``auvtrack.control.pid_los_law`` (compiled into the
+simulation loops); this module runs that source as Python (``pid_los_law()``) and defines the
+frozen ``PidLosController`` whose gains come from ``control/data/pid_los_gains.toml``.
 
 Why this baseline: it is what practitioners fly on torpedo AUVs, it uses the same reference
 (position, attitude, speed and their rates) as the backstepping law, and it needs only the
@@ -20,21 +20,17 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ..config import TableReader, read_toml
+from .pid_los_law import N_PID_STATES, PidLosGainsRecord, pid_los_control
 
-__all__ = ["PidLosGains", "load_pid_los_gains", "pack_pid_los_gains", "pid_los_law", "PidLosController",
-           "CONTROLLER_KIND_PID_LOS"]
-
-CONTROLLER_KIND_PID_LOS = 1
-"""Kernel kind (``simulation._kernels.loop.CONTROLLER_PID_LOS``)."""
-
-_N_STATES = 5
+__all__ = ["PidLosGains", "load_pid_los_gains", "pid_los_gains_record", "pid_los_law", "PidLosController"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -81,19 +77,12 @@ class PidLosGains:
             raise ConfigError(f"theta_max_deg must be < 85 deg (Euler kinematics), got {self.theta_max_deg!r}")
 
 
-def pack_pid_los_gains(g: PidLosGains) -> np.ndarray:
-    """Flat read-only float64 vector in the kernel's ``PID_GAIN_LABELS`` layout."""
-    a = np.array([
-        g.lookahead_horizontal_m, g.lookahead_vertical_m, g.ki_los_horizontal, g.ki_los_vertical,
-        g.los_integral_limit_m,
-        g.omega_heading_rad_s, g.zeta_heading, g.ki_ratio_heading,
-        g.omega_pitch_rad_s, g.zeta_pitch, g.ki_ratio_pitch,
-        math.radians(g.attitude_integral_limit_deg_s),
-        g.k_surge, g.ki_surge, g.k_along, g.along_limit_m, g.surge_integral_limit_m,
-        math.radians(g.theta_max_deg), g.min_surge_m_s,
-    ], dtype=np.float64)
-    a.flags.writeable = False
-    return a
+def pid_los_gains_record(g: PidLosGains) -> PidLosGainsRecord:
+    """The law's named gains record, filled by field name (angles converted from the ``_deg`` fields)."""
+    converted = {"attitude_integral_limit_rad_s": math.radians(g.attitude_integral_limit_deg_s),
+                 "theta_max_rad": math.radians(g.theta_max_deg)}
+    return PidLosGainsRecord(**{name: float(converted[name] if name in converted else getattr(g, name))
+                                for name in PidLosGainsRecord._fields})
 
 
 def load_pid_los_gains(path: str | Path | None = None) -> PidLosGains:
@@ -138,76 +127,20 @@ def load_pid_los_gains(path: str | Path | None = None) -> PidLosGains:
     return PidLosGains(**vals, source="; ".join(s for s in sources if s))
 
 
-def _wrap(a: float) -> float:
-    return a - 2.0 * math.pi * math.floor((a + math.pi) / (2.0 * math.pi))
-
-
-def _clip(a: float, lim: float) -> float:
-    return min(max(a, -lim), lim)
-
-
-def pid_los_law(x, ref, ref_dot, cparams, gains, cstate, dt):
-    """Numpy twin of ``pid_los_control`` (same equations, same order of operations).
-
-    Parameters
-    ----------
-    x, ref, ref_dot : (12,) array
-    cparams : PaperParams  the controller's own model
-    gains : (N_PID_GAINS,) array       ``pack_pid_los_gains()`` layout
-    cstate : (5,) array                integrator states (not modified)
-    dt : float [s]
+def pid_los_law(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: PidLosGainsRecord, cstate: Any,
+                dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The PID/LOS law (``pid_los_control``) run as Python; ``cstate`` is not modified.
 
     Returns
     -------
     tau : (4,) ndarray  unsaturated [T, delta_r, delta_s, delta_b] [N, rad, rad, rad]
     new_cstate : (5,) ndarray  integrator states after this step
     """
-    P = cparams
-    g = np.asarray(gains, dtype=float)
-    c = np.asarray(cstate, dtype=float)
-    (DH, DV, KIH, KIV, LOSLIM, WPSI, ZPSI, KIPSI, WTH, ZTH, KITH, ATTLIM,
-     KU, KIU, KS, SLIM, ULIM, THMAX, UMIN) = g
-    u = float(x[0])
-    # guidance: LOS in the horizontal and vertical planes of the path frame at p_R
-    xd, yd, zd = ref_dot[6], ref_dot[7], ref_dot[8]
-    pi_h = math.atan2(yd, xd)
-    gamma = math.atan2(-zd, math.sqrt(xd * xd + yd * yd))
-    dx, dy, dz = x[6] - ref[6], x[7] - ref[7], x[8] - ref[8]
-    ch, sh = math.cos(pi_h), math.sin(pi_h)
-    s_h = dx * ch + dy * sh
-    e_h = -dx * sh + dy * ch
-    cg, sg = math.cos(gamma), math.sin(gamma)
-    e_v = dz * cg + s_h * sg
-    s_3 = s_h * cg - dz * sg
-    chi_d = pi_h - math.atan((e_h + KIH * c[0]) / DH)
-    psi_d = chi_d + _wrap(ref[11] - pi_h)
-    theta_d = _clip(ref[10] + math.atan((e_v + KIV * c[1]) / DV), THMAX)
-    u_d = ref[0] - KS * _clip(s_3, SLIM)
-    r_d, q_d = ref_dot[11], ref_dot[10]
-    us = max(u, UMIN)
-    e_psi = _wrap(x[11] - psi_d)
-    e_th = x[10] - theta_d
-    e_u = u_d - u
-    # yaw autopilot: PID pole placement on (Iz - r5 N_rdot) r_dot = r4 N_r u r + r3 N_dr u^2 delta_r
-    m = P.Iz - P.r5_Nrdot
-    kp = m * WPSI * WPSI
-    kd = max(2.0 * ZPSI * WPSI * m + P.r4_Nr * us, 0.0)
-    ki = KIPSI * WPSI * kp
-    n_cmd = -P.r4_Nr * us * r_d - kp * e_psi - kd * (x[5] - r_d) - ki * c[2]
-    delta_r = n_cmd / (us * us * P.r3_Ndr)
-    # pitch autopilot: (Iy - r5 M_qdot) q_dot = r4 M_uq u q + z_CB B sin(theta) + r3 (M_ds - 2 M_db) u^2 delta_s
-    m = P.Iy - P.r5_Mqdot
-    kp = m * WTH * WTH + P.zB_B
-    kd = max(2.0 * ZTH * WTH * m + P.r4_Muq * us, 0.0)
-    ki = KITH * WTH * max(kp, 0.0)
-    m_cmd = -P.zB_B * math.sin(theta_d) - P.r4_Muq * us * q_d - kp * e_th - kd * (x[4] - q_d) - ki * c[3]
-    delta_s = m_cmd / (us * us * (P.r3_Mds - 2.0 * P.r3_Mdb))
-    # surge: drag feedforward + PI on the speed error
-    T = -P.r2_Xuu * u_d * abs(u_d) + (P.m - P.r3_Xudot) * (KU * e_u + KIU * c[4])
-    new = np.array([_clip(c[0] + dt * e_h, LOSLIM), _clip(c[1] + dt * e_v, LOSLIM),
-                    _clip(c[2] + dt * e_psi, ATTLIM), _clip(c[3] + dt * e_th, ATTLIM),
-                    _clip(c[4] + dt * e_u, ULIM)])
-    return np.array([T, delta_r, delta_s, -delta_s]), new
+    cs = np.array(cstate, dtype=np.float64)
+    tau = np.empty(4)
+    pid_los_control(np.asarray(x, dtype=float), np.asarray(ref, dtype=float), np.asarray(ref_dot, dtype=float),
+                    cparams, gains, cs, float(dt), tau)
+    return tau, cs
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -229,20 +162,19 @@ class PidLosController:
     gains: PidLosGains = field(default_factory=load_pid_los_gains)
     name: str = "pid-los"
     cparams: PaperParams = field(init=False, repr=False)
-    gains_packed: np.ndarray = field(init=False, repr=False)
+    gains_record: PidLosGainsRecord = field(init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "cparams", paper_params(self.vehicle, self.environment))
-        object.__setattr__(self, "gains_packed", pack_pid_los_gains(self.gains))
-        assert isinstance(self.cparams, PaperParams)
+        object.__setattr__(self, "gains_record", pid_los_gains_record(self.gains))
 
     def initial_state(self) -> np.ndarray:
         """Integrators at rest: (5,) zeros."""
-        return np.zeros(_N_STATES)
+        return np.zeros(N_PID_STATES)
 
-    def kernel_arguments(self):
-        """(kind, initial cstate (5,), cparams, gains, variant) for the simulator's loop kernels."""
-        return CONTROLLER_KIND_PID_LOS, self.initial_state(), self.cparams, self.gains_packed, 0
+    def kernel_arguments(self) -> tuple[np.ndarray, PaperParams, PidLosGainsRecord, int]:
+        """(initial cstate (5,), cparams, gains record, variant) for the simulator's loop kernels."""
+        return self.initial_state(), self.cparams, self.gains_record, 0
 
     def control(self, t, x, ref, ref_dot, state, *, dt: float, backend: str = "numba"):
         """Unsaturated command and the next controller state: ``(tau (4,), new_state (5,))``.
@@ -253,11 +185,11 @@ class PidLosController:
         ref = np.ascontiguousarray(ref, dtype=np.float64)
         ref_dot = np.ascontiguousarray(ref_dot, dtype=np.float64)
         if backend == "numpy":
-            return pid_los_law(x, ref, ref_dot, self.cparams, self.gains_packed, state, dt)
+            return pid_los_law(x, ref, ref_dot, self.cparams, self.gains_record, state, dt)
         if backend != "numba":
             raise ConfigError(f"unknown backend {backend!r}; choose 'numba' or 'numpy'")
-        from ..simulation._kernels.pid_los import pid_los_control
+        from .kernels import pid_los_kernel
         cs = np.array(state, dtype=np.float64)
         tau = np.empty(4)
-        pid_los_control(x, ref, ref_dot, self.cparams, self.gains_packed, cs, float(dt), tau)
+        pid_los_kernel(x, ref, ref_dot, self.cparams, self.gains_record, cs, float(dt), tau)
         return tau, cs

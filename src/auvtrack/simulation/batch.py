@@ -13,6 +13,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_params_array
+from ..records import record_array
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .memory import check_memory
 from .result import SimulationResult, Status
@@ -105,13 +106,13 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
         raise ConfigError("vehicles and environments must be one object or one per run")
     P = paper_params_array([paper_params(v, e) for v, e in zip(vehicles, environments)])
     args = [controller_kernel_arguments(c) for c in controllers]
-    kinds = {a[0] for a in args}
-    variants = {a[4] for a in args}
-    if len(variants) != 1 or len(kinds) != 1:
-        raise ConfigError("all controllers of one batch must be of the same kind and variant")
-    CS = np.ascontiguousarray([a[1] for a in args], dtype=np.float64)
-    C = np.ascontiguousarray([a[2] for a in args], dtype=np.float64)
-    G = np.ascontiguousarray([a[3] for a in args], dtype=np.float64)
+    laws = {type(a[2]) for a in args}
+    variants = {a[3] for a in args}
+    if len(variants) != 1 or len(laws) != 1:
+        raise ConfigError("all controllers of one batch must use the same law and variant")
+    CS = np.ascontiguousarray([a[0] for a in args], dtype=np.float64)
+    C = paper_params_array([a[1] for a in args])
+    G = record_array(laws.pop(), [a[2] for a in args])
     ridx = np.zeros(B, np.int64) if reference_index is None else np.asarray(reference_index, dtype=np.int64)
     if ridx.shape != (B,) or ridx.min() < 0 or ridx.max() >= len(references):
         raise ConfigError("reference_index must have one entry per run, each < len(references)")
@@ -124,7 +125,7 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
     ov = np.full((B, M), np.nan); ost = np.zeros((B, N_RUN_STATS))
     status = np.zeros(B, np.int64); last = np.zeros(B, np.int64)
     wall0 = time.perf_counter()
-    closed_loop_paper_batch(kinds.pop(), CS, X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
+    closed_loop_paper_batch(CS, X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
                             math.pi / 2 - pitch_margin_rad, min_surge_m_s, divergence_m, save_every,
                             ox, ou, oc, ov, ost, status, last)
     wall = time.perf_counter() - wall0

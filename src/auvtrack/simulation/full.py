@@ -140,9 +140,9 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
         if backend == "numba":
             from ._kernels.loop import N_RUN_STATS
             from ._kernels.loop_full import closed_loop_full
-            kind, cs, c, g, v = controller_kernel_arguments(controller)
+            cs, c, g, v = controller_kernel_arguments(controller)
             st = np.zeros(N_RUN_STATS)
-            code, last, mstat, stage = closed_loop_full(kind, cs, x0, ref, ref_dot, P, c, g, v, float(dt), n,
+            code, last, mstat, stage = closed_loop_full(cs, x0, ref, ref_dot, P, c, g, v, float(dt), n,
                                                         fin_limit, fin_rate, pitch_limit, min_surge_m_s,
                                                         divergence_m, floor, X, UI, u_cmd, V3, st)
             status = Status.from_code(code)

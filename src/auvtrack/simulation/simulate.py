@@ -155,8 +155,8 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     vehicle, environment
         Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
     controller
-        A controller such as ``auvtrack.control.BacksteppingController`` (``cparams``,
-        ``gains_packed``, ``variant_id`` for the kernels; numpy twin
+        A controller such as ``auvtrack.control.BacksteppingController`` (``kernel_arguments()``:
+        its state, ``cparams`` and named gains record for the kernels; Python backend
         ``control(t, x, ref, ref_dot, backend="numpy") -> (tau_cmd (4,), V3)``).
     reference
         A ``auvtrack.planning.Reference`` (anything with ``t``, ``state``, ``state_dot``, ``at``).
@@ -217,9 +217,9 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
         u_cmd = np.full((n + 1, 4), np.nan); V3 = np.full(n + 1, np.nan)
         if backend == "numba":
             from ._kernels.loop import N_RUN_STATS, closed_loop_paper
-            kind, cstate, cparams, gains, variant = controller_kernel_arguments(controller)
+            cstate, cparams, gains, variant = controller_kernel_arguments(controller)
             st = np.zeros(N_RUN_STATS)
-            code, last = closed_loop_paper(kind, cstate, x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
+            code, last = closed_loop_paper(cstate, x0, ref, ref_dot, P, cparams, gains, int(variant), float(dt), n,
                                            fin_limit, fin_rate, pitch_limit, min_surge_m_s, divergence_m,
                                            X, U, u_cmd, V3, st)
             status = Status.from_code(code)
@@ -282,17 +282,16 @@ def simulate(initial_state, *, duration: float, dt: float = 0.01, plant: str = "
     return result
 
 
-def controller_kernel_arguments(controller) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, int]:
-    """(kind, initial controller state, cparams, gains, variant) of a controller for the loop kernels.
+def controller_kernel_arguments(controller: Any) -> tuple[np.ndarray, Any, Any, int]:
+    """(initial controller state, cparams, gains record, variant) of a controller for the loop kernels.
 
-    A controller may define ``kernel_arguments()`` returning that tuple; otherwise it is taken as
-    the backstepping controller (``cparams``, ``gains_packed``, ``variant_id``, no state)."""
-    if hasattr(controller, "kernel_arguments"):
-        kind, cs, c, g, v = controller.kernel_arguments()
-    else:
-        kind, cs, c, g, v = 0, np.zeros(1), controller.cparams, controller.gains_packed, controller.variant_id
-    f = lambda a: np.array(a, dtype=np.float64, order="C")  # noqa: E731  (copies: the loop mutates cstate)
-    return int(kind), f(cs), f(c), f(g), int(v)
+    Every controller defines ``kernel_arguments()``; the loop picks the law from the type of the gains
+    record (``auvtrack.control.laws``), so the simulator needs no list of controller kinds."""
+    if not hasattr(controller, "kernel_arguments"):
+        raise ConfigError(f"controller {controller!r} has no kernel_arguments(); use a controller from "
+                          "auvtrack.control (BacksteppingController, PidLosController)")
+    cs, c, g, v = controller.kernel_arguments()
+    return np.ascontiguousarray(cs, dtype=np.float64), c, g, int(v)
 
 
 def _bad_plant(plant):

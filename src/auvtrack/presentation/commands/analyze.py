@@ -11,66 +11,11 @@ from __future__ import annotations
 import json
 
 import click
-import numpy as np
 
+from ...analysis.sweeps import analyse, gain_sweep_counts
 from .._options import backstepping_only, controller_option
 
-__all__ = ["command", "analyse"]
-
-
-def analyse(*, variants, reference: str, fractions, signs, seeds):
-    """Rows {variant, reference, error, max_real, eigenvalues, offset_norm} (pure computation)."""
-    from ...analysis.linearize import linearise
-    from ...analysis.trim import steady_helix, straight_line
-    from ...control import ParameterError, load_gains, pack_gains, perturb_vehicle, variant_code
-    from ...models.paper import paper_params
-    from ...vehicles import load_environment, load_vehicle
-
-    v = load_vehicle(); env = load_environment()
-    P = paper_params(v, env)
-    G = pack_gains(load_gains())
-    ref = steady_helix(P) if reference == "helix" else straight_line(P)
-    cases = []
-    for f in fractions:
-        if signs == "random":
-            cases += [(f, "random", s) for s in seeds]
-        else:
-            cases.append((abs(f), "minus" if f < 0 or signs == "minus" else "plus", None))
-    rows = []
-    for name in variants:
-        for f, sg, seed in cases:
-            C = paper_params(perturb_vehicle(v, ParameterError(hydro_fraction=f, signs=sg, seed=seed)), env)
-            r = linearise(ref, P, C, G, variant_code(name))
-            rows.append(dict(variant=name, reference=ref.name, error_fraction=f, signs=sg, seed=seed,
-                             max_real=r.max_real, stable=r.stable, residual=r.residual,
-                             steady_offset_norm=float(np.linalg.norm(r.offset)),
-                             eigenvalues=[[float(e.real), float(e.imag)] for e in r.eigenvalues]))
-    return rows
-
-
-def gain_sweep_counts(*, variants, reference: str, n: int, seed: int = 0):
-    """Linearised stability over n random gain sets (log-uniform 0.1x .. 10x the paper's), exact model."""
-    import dataclasses
-
-    from ...analysis.linearize import linearise
-    from ...analysis.trim import steady_helix, straight_line
-    from ...control import load_gains, pack_gains, variant_code
-    from ...control.gains import _GAIN_KEYS
-    from ...models.paper import paper_params
-    from ...vehicles import load_environment, load_vehicle
-
-    P = paper_params(load_vehicle(), load_environment())
-    ref = steady_helix(P) if reference == "helix" else straight_line(P)
-    base = load_gains()
-    rng = np.random.default_rng(seed)
-    sets = [dataclasses.replace(base, **{k: getattr(base, k) * 10 ** rng.uniform(-1, 1) for k in _GAIN_KEYS})
-            for _ in range(n)]
-    out = {}
-    for name in variants:
-        mr = [linearise(ref, P, P, pack_gains(g), variant_code(name), at_reference=True).max_real for g in sets]
-        out[name] = dict(n=n, stable=int(np.sum(np.array(mr) < 0)), min_max_real=float(np.min(mr)),
-                         max_max_real=float(np.max(mr)))
-    return out
+__all__ = ["command", "analyse", "gain_sweep_counts"]  # the computations live in analysis.sweeps
 
 
 @click.command("analyze")

@@ -12,12 +12,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .backstepping import backstepping_control
+from ...control.laws import control_step
 from .paper import rk4_step_paper
-from .pid_los import pid_los_control
 
-__all__ = ["closed_loop_paper", "closed_loop_paper_batch", "N_RUN_STATS", "control_dispatch",
-           "CONTROLLER_BACKSTEPPING", "CONTROLLER_PID_LOS",
+__all__ = ["closed_loop_paper", "closed_loop_paper_batch", "N_RUN_STATS",
            "STAT_MAX_POS_ERR", "STAT_RUDDER_SAT", "STAT_STERN_SAT"]
 
 ST_OK = 0
@@ -31,25 +29,6 @@ STAT_MAX_POS_ERR = 0   # max |eta1 - eta1_R| [m]
 STAT_RUDDER_SAT = 1    # steps with |delta_r_cmd| > limit
 STAT_STERN_SAT = 2     # steps with |delta_s_cmd| > limit
 N_RUN_STATS = 3
-
-
-# controller kinds understood by the loop (``kind`` argument)
-CONTROLLER_BACKSTEPPING = 0
-CONTROLLER_PID_LOS = 1      # baseline: PID autopilots + LOS guidance (_kernels/pid_los.py)
-
-
-@njit(cache=True)
-def control_dispatch(kind, x, ref, ref_dot, cparams, gains, variant, cstate, dt, out_tau):
-    """Evaluate controller ``kind`` at one sample; writes the unsaturated command, returns V3 (or NaN).
-
-    ``cstate`` is the controller's own state (e.g. integrators), updated in place once per step."""
-    if kind == CONTROLLER_BACKSTEPPING:
-        return backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau)
-    elif kind == CONTROLLER_PID_LOS:
-        return pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau)
-    for i in range(4):
-        out_tau[i] = np.nan
-    return np.nan
 
 
 @njit(cache=True)
@@ -80,7 +59,7 @@ def _apply_fins(cmd, prev, fin_limit, max_step, first, out):
 
 
 @njit(cache=True)
-def _closed_loop_core(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+def _closed_loop_core(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
                       fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
                       out_x, out_u, out_ucmd, out_V3, stats):
     k1 = np.empty(12); k2 = np.empty(12); k3 = np.empty(12); k4 = np.empty(12); xt = np.empty(12)
@@ -97,7 +76,7 @@ def _closed_loop_core(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant
             stats[STAT_MAX_POS_ERR] = e
         V3 = np.nan
         if status == ST_OK:
-            V3 = control_dispatch(kind, xa, ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
+            V3 = control_step(xa, ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
             for i in range(4):
                 if not math.isfinite(cmd[i]):
                     status = ST_SURGE if xa[0] < 10.0 * min_surge else ST_NONFINITE
@@ -128,32 +107,34 @@ def _closed_loop_core(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant
 
 
 @njit(cache=True)
-def closed_loop_paper(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+def closed_loop_paper(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
                       fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
                       out_x, out_u, out_ucmd, out_V3, stats):
-    """One closed-loop run of model (6) with controller ``kind``, every sample stored.
+    """One closed-loop run of model (6) with the law of ``gains`` (``control.laws``), every sample stored.
+
+    P, cparams : PaperParams of the plant and of the controller's own model; gains : the law's record.
 
     cstate : (n_cs,) controller state (copied in, updated in place).
     ref, ref_dot : (n_steps + 1, 12) reference and its time derivative on the grid t_k = k dt.
     out_x (n_steps+1, 12), out_u / out_ucmd (n_steps+1, 4), out_V3 (n_steps+1,), stats (N_RUN_STATS,).
     Returns (status, k_last): rows 0..k_last hold data; the run stopped at sample k_last.
     """
-    return _closed_loop_core(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+    return _closed_loop_core(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
                              fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, 1,
                              out_x, out_u, out_ucmd, out_V3, stats)
 
 
 @njit(cache=True, parallel=True)
-def closed_loop_paper_batch(kind, cstate, x0, ref, ref_dot, ref_index, P, cparams, gains, variant, dt, n_steps,
+def closed_loop_paper_batch(cstate, x0, ref, ref_dot, ref_index, P, cparams, gains, variant, dt, n_steps,
                             fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
                             out_x, out_u, out_ucmd, out_V3, out_stats, out_status, out_last):
     """B closed-loop runs in parallel (prange).  x0 (B,12); ref/ref_dot (R, n_steps+1, 12) with
-    ``ref_index (B,)`` choosing each run's reference; P, cparams (B, n_p); gains (B, n_g); cstate (B, n_cs);
+    ``ref_index (B,)`` choosing each run's reference; P, cparams, gains (B,) structured records; cstate (B, n_cs);
     outputs decimated by ``save_every``: out_x (B, M, 12) etc. with M = n_steps // save_every + 1."""
     B = x0.shape[0]
     for b in prange(B):
         r = ref_index[b]
-        st, last = _closed_loop_core(kind, cstate[b], x0[b], ref[r], ref_dot[r], P[b], cparams[b], gains[b], variant, dt,
+        st, last = _closed_loop_core(cstate[b], x0[b], ref[r], ref_dot[r], P[b], cparams[b], gains[b], variant, dt,
                                      n_steps, fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
                                      save_every, out_x[b], out_u[b], out_ucmd[b], out_V3[b], out_stats[b])
         out_status[b] = st

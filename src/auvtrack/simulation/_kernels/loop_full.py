@@ -27,7 +27,8 @@ import numpy as np
 from numba import njit
 
 from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
-from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check, control_dispatch
+from ...control.laws import control_step
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check
 
 __all__ = ["rk4_step_full_first_status", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]  # re-exported from models.npsauv
 
@@ -83,7 +84,7 @@ def open_loop_full(x0, ui, P, dt, n_steps, out_x):
 
 
 @njit(cache=True)
-def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
+def closed_loop_full(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
                      fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, prop_floor,
                      out_x, out_ui, out_ucmd, out_V3, stats):
     """Closed loop of the full plant.  out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant;
@@ -111,7 +112,7 @@ def closed_loop_full(kind, cstate, x0, ref, ref_dot, P, cparams, gains, variant,
             stats[0] = e
         V3 = np.nan
         if status == ST_OK:
-            V3 = control_dispatch(kind, xa[:12], ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
+            V3 = control_step(xa[:12], ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
             for i in range(4):
                 if not math.isfinite(cmd[i]):
                     status = ST_SURGE if xa[0] < 10.0 * min_surge else ST_NONFINITE
