@@ -17,7 +17,7 @@ from ..records import record_array
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .memory import check_memory
 from .result import SimulationResult, Status
-from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message,
+from ._common import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message,
                        check_initial_state, controller_kernel_arguments, sample_reference)
 
 __all__ = ["simulate_batch", "BatchResult"]

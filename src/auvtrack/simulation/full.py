@@ -34,7 +34,7 @@ from ..models.paper import INPUT_LABELS
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .guards import first_violation
 from .result import SimulationResult, Status
-from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _closed_loop_numpy, _grid, _status_message,
+from ._common import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _closed_loop_numpy, _grid, _status_message,
                        check_initial_state, controller_kernel_arguments, sample_reference)
 
 __all__ = ["simulate_full", "simulate_full_limited", "full_initial_state", "applied_paper_inputs",
