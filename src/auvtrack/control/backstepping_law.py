@@ -56,9 +56,9 @@ def _angle_error(a: Any, on: Any) -> Any:
 
 
 @register_jitable
-def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
-                     uR, vR, wR, pR, xR, yR, zR, phiR, thetaR, psiR,
-                     cp, g, variant):
+def virtual_controls(u: Any, v: Any, w: Any, p: Any, x: Any, y: Any, z: Any, phi: Any, theta: Any, psi: Any,
+                     uR: Any, vR: Any, wR: Any, pR: Any, xR: Any, yR: Any, zR: Any, phiR: Any, thetaR: Any, psiR: Any,
+                     cp: Any, g: Any, variant: Any) -> Any:
     """Virtual controls (18)-(23), (32)-(35); generic in float64 / complex128 scalars.
 
     Returns
@@ -106,7 +106,7 @@ def virtual_controls(u, v, w, p, x, y, z, phi, theta, psi,
 
 
 @register_jitable
-def design_model_rates(x, cp):
+def design_model_rates(x: Any, cp: Any) -> Any:
     """Controller-model derivatives needed by the alpha-dots: (6b), (6c), (6d), (2), (4)."""
     u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
     phi = x[9]; theta = x[10]; psi = x[11]
@@ -127,8 +127,8 @@ def design_model_rates(x, cp):
 
 
 @register_jitable
-def _alpha_dots(x, ref, ref_dot, udot, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot,
-                cp, g, variant):
+def _alpha_dots(x: Any, ref: Any, ref_dot: Any, udot: Any, vdot: Any, wdot: Any, pdot: Any, xdot: Any, ydot: Any, zdot: Any, phidot: Any, thetadot: Any, psidot: Any,
+                cp: Any, g: Any, variant: Any) -> Any:
     """Complex-step time derivatives (alpha_u_dot, alpha_q_dot, alpha_r_dot) along the given rates."""
     h = COMPLEX_STEP
     res = virtual_controls(
@@ -143,7 +143,7 @@ def _alpha_dots(x, ref, ref_dot, udot, vdot, wdot, pdot, xdot, ydot, zdot, phido
 
 
 @register_jitable
-def backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau):
+def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, out_tau: Any) -> Any:
     """Backstepping law (13)-(15) with (28), (47), (48); returns V3 of (45).
 
     Parameters

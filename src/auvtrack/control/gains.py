@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-
 from typing import NamedTuple
 
 from ..config import TableReader, read_toml
@@ -105,7 +104,7 @@ class BacksteppingGains:
     wrap_angles: bool = False
     source: str = "Repoulias & Papadopoulos, Sec. IV"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in GAIN_KEYS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:

@@ -46,7 +46,7 @@ class ParameterError:
     rigid_body_fraction: float = 0.0
     coefficients: tuple[str, ...] = PAPER_MODEL_COEFFICIENTS
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (np.isfinite(self.hydro_fraction) and 0.0 <= self.hydro_fraction < 1.0):
             raise ConfigError(f"hydro_fraction must be in [0, 1), got {self.hydro_fraction!r} (0.10 = 10 %)")
         if not (np.isfinite(self.rigid_body_fraction) and 0.0 <= self.rigid_body_fraction < 1.0):
@@ -64,7 +64,7 @@ class ParameterError:
         elif self.signs == "minus":
             s = -np.ones(n)
         else:
-            rng = np.random.default_rng([int(self.seed), stream])
+            rng = np.random.default_rng([int(self.seed or 0), stream])
             s = rng.choice([-1.0, 1.0], size=n)
         return 1.0 + frac * s
 

@@ -61,7 +61,7 @@ class PidLosGains:
     min_surge_m_s: float = 0.2
     source: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("lookahead_horizontal_m", "lookahead_vertical_m", "omega_heading_rad_s", "zeta_heading",
                      "omega_pitch_rad_s", "zeta_pitch", "min_surge_m_s", "theta_max_deg"):
             v = getattr(self, name)
@@ -176,7 +176,7 @@ class PidLosController:
         """(initial cstate (5,), cparams, gains record, variant) for the simulator's loop kernels."""
         return self.initial_state(), self.cparams, self.gains_record, 0
 
-    def control(self, t, x, ref, ref_dot, state, *, dt: float, backend: str = "numba"):
+    def control(self, t: Any, x: Any, ref: Any, ref_dot: Any, state: Any, *, dt: float, backend: str = "numba") -> Any:
         """Unsaturated command and the next controller state: ``(tau (4,), new_state (5,))``.
 
         ``state`` is not modified.  ``backend="numpy"`` uses ``pid_los_law()``.

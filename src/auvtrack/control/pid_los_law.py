@@ -34,7 +34,7 @@ after the command is formed, by forward Euler with step dt, and clipped to +/- t
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba.extending import register_jitable
@@ -82,7 +82,7 @@ def _clip(a: float, lim: float) -> float:
 
 
 @register_jitable
-def pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau):
+def pid_los_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cstate: Any, dt: Any, out_tau: Any) -> Any:
     """Baseline PID/LOS command at one sample (module docstring); returns NaN (no Lyapunov function).
 
     Parameters
