@@ -34,9 +34,15 @@ def _get(d: dict, path: str) -> float:
 
 def _run(tree: Path, name: str, args: list[str]) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree / "src"))
-    out = subprocess.run([sys.executable, str(tree / "benchmarks" / f"{name}.py"), *args], env=env, cwd=tree,
-                         capture_output=True, text=True, check=True).stdout
-    return json.loads(out[out.index("{"):])
+    out = subprocess.run(
+        [sys.executable, str(tree / "benchmarks" / f"{name}.py"), *args],
+        env=env,
+        cwd=tree,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    return json.loads(out[out.index("{") :])
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -50,7 +56,7 @@ def main(argv: list[str] | None = None) -> None:
     result: dict = {"old": str(old), "new": str(new), "rounds": a.rounds, "benchmarks": {}}
     for name in a.only:
         args, keys = BENCHMARKS[name]
-        for tree in (old, new):                     # warm-up: compile or load each tree's cache
+        for tree in (old, new):  # warm-up: compile or load each tree's cache
             _run(tree, name, args)
         samples: dict[str, dict[str, list[float]]] = {"old": {k: [] for k in keys}, "new": {k: [] for k in keys}}
         for _ in range(a.rounds):
@@ -59,10 +65,15 @@ def main(argv: list[str] | None = None) -> None:
                 for k in keys:
                     samples[label][k].append(_get(res, k))
         result["benchmarks"][name] = {
-            k: {"old_median": statistics.median(samples["old"][k]), "new_median": statistics.median(samples["new"][k]),
+            k: {
+                "old_median": statistics.median(samples["old"][k]),
+                "new_median": statistics.median(samples["new"][k]),
                 "ratio_new_over_old": statistics.median(samples["new"][k]) / statistics.median(samples["old"][k]),
-                "old": samples["old"][k], "new": samples["new"][k]}
-            for k in keys}
+                "old": samples["old"][k],
+                "new": samples["new"][k],
+            }
+            for k in keys
+        }
     print(json.dumps(result, indent=1))
 
 

@@ -73,8 +73,11 @@ def main(argv=None):
         single.append(n_single / (time.perf_counter() - t0))
 
     B, n_batch = 1000, 3000
-    x0 = np.tile(X0, (B, 1)); tb = np.tile(TAU, (B, 1)); Pb = paper_params_array([P] * B)
-    fin = np.empty((B, 12)); steps = np.empty(B, np.int64)
+    x0 = np.tile(X0, (B, 1))
+    tb = np.tile(TAU, (B, 1))
+    Pb = paper_params_array([P] * B)
+    fin = np.empty((B, 12))
+    steps = np.empty(B, np.int64)
     open_loop_paper_batch(x0, tb, Pb, dt, 10, fin, steps)
     batch = []
     for _ in range(args.repeats):
@@ -109,9 +112,13 @@ def main(argv=None):
         print(json.dumps(res))
     else:
         print(f"single vehicle : {res['single_steps_per_s']:>14,.0f} steps/s  ({res['single_vs_numpy']:,.0f}x numpy)")
-        print(f"batch of {B}  : {res['batch_steps_per_s']:>14,.0f} vehicle-steps/s  ({res['batch_vs_numpy']:,.0f}x numpy)")
+        print(
+            f"batch of {B}  : {res['batch_steps_per_s']:>14,.0f} vehicle-steps/s  ({res['batch_vs_numpy']:,.0f}x numpy)"
+        )
         print(f"plain numpy    : {res['numpy_steps_per_s']:>14,.0f} steps/s")
-        print(f"first call in a fresh process: import {import_s:.2f} s, first kernel call {first_call_s:.3f} s (cache load)")
+        print(
+            f"first call in a fresh process: import {import_s:.2f} s, first kernel call {first_call_s:.3f} s (cache load)"
+        )
         print(f"medians of {args.repeats}; {res['machine']}")
 
 

@@ -44,9 +44,11 @@ worst_runs = 3
 @pytest.fixture(scope="session")
 def tiny_campaign_spec():
     """``write(directory, runs=8, duration=10.0) -> Path``: a tiny campaign spec with mixed outcomes."""
+
     def write(directory: Path, runs: int = 8, duration: float = 10.0) -> Path:
         directory.mkdir(parents=True, exist_ok=True)
         path = directory / "tiny.toml"
         path.write_text(TINY_CAMPAIGN_SPEC.format(runs=runs, duration=duration), encoding="utf-8")
         return path
+
     return write

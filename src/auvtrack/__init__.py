@@ -20,9 +20,21 @@ from .errors import AuvtrackError, ConfigError, ControlError, PlanningError, Sim
 
 __all__ = [
     "__version__",
-    "AuvtrackError", "ConfigError", "ControlError", "PlanningError", "SimulationError",
-    "plan", "simulate", "simulate_batch",
-    "vehicles", "models", "planning", "control", "simulation", "analysis", "campaign",
+    "AuvtrackError",
+    "ConfigError",
+    "ControlError",
+    "PlanningError",
+    "SimulationError",
+    "plan",
+    "simulate",
+    "simulate_batch",
+    "vehicles",
+    "models",
+    "planning",
+    "control",
+    "simulation",
+    "analysis",
+    "campaign",
 ]
 
 _SUBPACKAGES = {"vehicles", "models", "planning", "control", "simulation", "analysis", "campaign", "presentation"}

@@ -29,7 +29,7 @@ def atomic_write(path, mode: str = "w", **kwargs):
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp, _file_mode())   # mkstemp creates 0600; give the usual umask-based mode
+        os.chmod(tmp, _file_mode())  # mkstemp creates 0600; give the usual umask-based mode
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

@@ -31,8 +31,10 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start}: {exc.object[exc.start:exc.start + 1]!r}); "
-                          "TOML files must be UTF-8, re-save it as UTF-8") from None
+        raise ConfigError(
+            f"{path}: not UTF-8 text (byte {exc.start}: {exc.object[exc.start : exc.start + 1]!r}); "
+            "TOML files must be UTF-8, re-save it as UTF-8"
+        ) from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
 
@@ -69,9 +71,17 @@ class TableReader:
             return default
         return self.data[key]
 
-    def float(self, key: str, default: Any = ..., *, positive: bool = False,
-              nonnegative: bool = False, lo: float | None = None, hi: float | None = None,
-              unit: str = "") -> float:
+    def float(
+        self,
+        key: str,
+        default: Any = ...,
+        *,
+        positive: bool = False,
+        nonnegative: bool = False,
+        lo: float | None = None,
+        hi: float | None = None,
+        unit: str = "",
+    ) -> float:
         """A finite real number, optionally range-checked."""
         self._used.add(key)
         if key not in self.data:
@@ -80,8 +90,9 @@ class TableReader:
             return default
         value = self.data[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{self.where}: key '{key}' must be a number"
-                              f"{' in ' + unit if unit else ''}, got {value!r}")
+            raise ConfigError(
+                f"{self.where}: key '{key}' must be a number{' in ' + unit if unit else ''}, got {value!r}"
+            )
         value = float(value)
         if not math.isfinite(value):
             raise ConfigError(f"{self.where}: key '{key}' must be finite, got {value!r}")
@@ -134,22 +145,27 @@ class TableReader:
             raise ConfigError(f"{self.where}: key '{key}' must be true or false, got {value!r}")
         return value
 
-    def vector(self, key: builtins.str, length: builtins.int, default: Any = ..., *, unit: builtins.str = "") -> tuple[builtins.float, ...]:
+    def vector(
+        self, key: builtins.str, length: builtins.int, default: Any = ..., *, unit: builtins.str = ""
+    ) -> tuple[builtins.float, ...]:
         self._used.add(key)
         if key not in self.data:
             if default is ...:
                 raise self._missing(key, f"a list of {length} numbers{' in ' + unit if unit else ''}")
             return default
         value = self.data[key]
-        if (not isinstance(value, list) or len(value) != length
-                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+        if (
+            not isinstance(value, list)
+            or len(value) != length
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
+        ):
             raise ConfigError(f"{self.where}: key '{key}' must be a list of {length} numbers, got {value!r}")
         out = tuple(float(v) for v in value)
         if not all(math.isfinite(v) for v in out):
             raise ConfigError(f"{self.where}: key '{key}' must be finite, got {value!r}")
         return out
 
-    def table(self, key: builtins.str, default: Any = ...) -> "TableReader":
+    def table(self, key: builtins.str, default: Any = ...) -> TableReader:
         self._used.add(key)
         if key not in self.data:
             if default is ...:
@@ -162,5 +178,4 @@ class TableReader:
         allowed = self._used | set(allowed_extra)
         unknown = sorted(set(self.data) - allowed)
         if unknown:
-            raise ConfigError(
-                f"{self.where}: unknown key '{unknown[0]}'; allowed: {', '.join(sorted(allowed))}")
+            raise ConfigError(f"{self.where}: unknown key '{unknown[0]}'; allowed: {', '.join(sorted(allowed))}")

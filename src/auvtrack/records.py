@@ -25,6 +25,7 @@ def record_array(record_type: Any, records: Iterable[Any]) -> np.ndarray:
     rows = [tuple(r) for r in records]
     for r in rows:
         if len(r) != len(record_type._fields):
-            raise ValueError(f"record of {len(r)} values given for {record_type.__name__} "
-                             f"with {len(record_type._fields)} fields")
+            raise ValueError(
+                f"record of {len(r)} values given for {record_type.__name__} with {len(record_type._fields)} fields"
+            )
     return np.array(rows, dtype=record_dtype(record_type))

@@ -9,7 +9,6 @@ import io
 import numpy as np
 import pytest
 
-
 PLOTS = ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes")
 PID_ORANGE = np.array([255, 127, 14])  # second controller's colour (the median line in the envelopes)
 
@@ -38,7 +37,8 @@ def test_campaign_report_renders_in_headless_chromium(campaign_report_path, open
         page.wait_for_function(
             f"document.querySelectorAll('.js-plotly-plot').length === {len(PLOTS)} && "
             + " && ".join(f"document.querySelector('#{p} svg.main-svg') !== null" for p in PLOTS),
-            timeout=20_000)
+            timeout=20_000,
+        )
         page.wait_for_timeout(300)
         counts = page.evaluate("""() => ({
             bars: document.querySelectorAll('#plot-status .barlayer .trace').length,
@@ -52,10 +52,10 @@ def test_campaign_report_renders_in_headless_chromium(campaign_report_path, open
         shots = {p: page.locator(f"#{p}").screenshot() for p in ("plot-status", "plot-envelopes")}
 
     assert errors == []
-    assert counts["bars"] >= 2                 # one stacked bar trace per status (ok and at least one failure)
-    assert counts["boxes"] >= 2 * 4            # two controllers in each of the error rows
-    assert counts["fills"] >= 2 * 2            # a 95 % band per controller, position and Euler rows
-    assert counts["lines"] >= 2 * 3            # medians (2 rows) and runs still flying, per controller
+    assert counts["bars"] >= 2  # one stacked bar trace per status (ok and at least one failure)
+    assert counts["boxes"] >= 2 * 4  # two controllers in each of the error rows
+    assert counts["fills"] >= 2 * 2  # a 95 % band per controller, position and Euler rows
+    assert counts["lines"] >= 2 * 3  # medians (2 rows) and runs still flying, per controller
     assert counts["points"] >= 2
     assert "pid-los" in controllers_text and "bs" in controllers_text
     assert "auvtrack campaign rerun" in worst_text

@@ -16,9 +16,8 @@ from auvtrack.errors import ConfigError
 from auvtrack.presentation import report
 from auvtrack.presentation.cli import main
 
-
-
 # ----------------------------------------------------------------------------- content (no browser)
+
 
 def test_report_is_self_contained(report_path):
     text = report_path.read_text(encoding="utf-8")
@@ -34,8 +33,8 @@ def test_report_has_every_variant_claims_and_provenance(report_path):
     for name in ("paper", "consistent-roll"):
         assert f"id='variant-{name}'" in text
         assert f"<a href='#variant-{name}'>" in text
-    claims = text[text.index("id='claims-table'"):]
-    claims = claims[:claims.index("</table>")]
+    claims = text[text.index("id='claims-table'") :]
+    claims = claims[: claims.index("</table>")]
     assert claims.count("<tr>") == 2 + 5  # two header rows; 3 shared claims + one per variant
     assert "✔ holds" in claims and "✘ fails" in claims and "not evaluated" in claims
     assert "paper-helix" in text and "settings.gains.k1" in text  # flattened provenance
@@ -94,6 +93,7 @@ def test_attitude_glyphs_are_body_axes(run_dir):
 
 # ----------------------------------------------------------------------------- bad input
 
+
 def _small_run(tmp_path, make_run):
     return make_run(tmp_path / "small", duration_s=4.0, dt=0.1)
 
@@ -127,11 +127,15 @@ def _drop_column(path: Path, column: str) -> None:
         (lambda d: (d / "paper" / "summary.json").unlink(), r"paper/summary\.json: missing"),
         (lambda d: _drop_column(d / "paper" / "timeseries.csv", "V3"), r"timeseries\.csv: missing column\(s\) V3;"),
         (lambda d: (d / "paper" / "timeseries.csv").write_text(""), r"timeseries\.csv: not a readable CSV"),
-        (lambda d: (d / "paper" / "timeseries.csv").write_text(",".join(report.TIMESERIES_COLUMNS) + "\n"),
-         r"timeseries\.csv: has 0 data row"),
+        (
+            lambda d: (d / "paper" / "timeseries.csv").write_text(",".join(report.TIMESERIES_COLUMNS) + "\n"),
+            r"timeseries\.csv: has 0 data row",
+        ),
         (lambda d: (d / "paper" / "summary.json").write_text("{not json"), r"summary\.json: not a readable JSON"),
-        (lambda d: (d / "paper" / "summary.json").write_text(json.dumps({"variant": "paper"})),
-         r"summary\.json: missing key\(s\) plant, status"),
+        (
+            lambda d: (d / "paper" / "summary.json").write_text(json.dumps({"variant": "paper"})),
+            r"summary\.json: missing key\(s\) plant, status",
+        ),
     ],
 )
 def test_bad_run_dir_is_one_line_exit_2_and_no_output(tmp_path, capsys, make_run, damage, expected):
@@ -189,24 +193,28 @@ def test_non_increasing_time_is_rejected(tmp_path, make_run):
 
 # ----------------------------------------------------------------------------- browser
 
+
 @pytest.mark.browser
 def test_report_renders_in_headless_chromium(report_path, open_in_chromium):
     from PIL import Image
+
     with open_in_chromium(report_path) as (page, errors):
         page.wait_for_function(
             "document.querySelectorAll('.js-plotly-plot').length === 4 && "
             "document.querySelectorAll('.js-plotly-plot .gl-container canvas').length >= 2",
-            timeout=20_000)
+            timeout=20_000,
+        )
         page.wait_for_timeout(500)  # let WebGL draw
-        n_lines = page.evaluate(
-            "document.querySelectorAll('#plottime-0 .scatterlayer .trace path.js-line').length")
+        n_lines = page.evaluate("document.querySelectorAll('#plottime-0 .scatterlayer .trace path.js-line').length")
         n_svgs = page.evaluate("document.querySelectorAll('#plottime-0 svg.main-svg').length")
         claims_text = page.inner_text("#claims-table")
         # "first 20 s" button: every row of the shared time axis follows
         page.locator("#plottime-0 .updatemenu-button").nth(1).click()
         page.wait_for_function("document.getElementById('plottime-0')._fullLayout.xaxis7.range[1] < 21")
-        ranges = page.evaluate("[1,2,3,4,5,6,7].map(k => document.getElementById('plottime-0')"
-                               "._fullLayout['xaxis' + (k > 1 ? k : '')].range)")
+        ranges = page.evaluate(
+            "[1,2,3,4,5,6,7].map(k => document.getElementById('plottime-0')"
+            "._fullLayout['xaxis' + (k > 1 ? k : '')].range)"
+        )
         shot_3d = page.locator("#plot3d-0").screenshot()
         shot_time = page.locator("#plottime-1").screenshot()
 
@@ -251,12 +259,20 @@ def test_claims_are_matched_by_id_and_show_their_rule(tmp_path, make_run):
     for k, name in enumerate(("paper", "consistent-roll")):
         path = run / name / "summary.json"
         summary = json.loads(path.read_text())
-        summary["claims"] = [{"id": "pos", "claim": f"wording {k}", "paper": "5 mm", "measured": f"{k} mm",
-                              "holds": k == 0, "rule": "max |e| <= 2 x 5 mm after 15 s"}]
+        summary["claims"] = [
+            {
+                "id": "pos",
+                "claim": f"wording {k}",
+                "paper": "5 mm",
+                "measured": f"{k} mm",
+                "holds": k == 0,
+                "rule": "max |e| <= 2 x 5 mm after 15 s",
+            }
+        ]
         path.write_text(json.dumps(summary))
     text = report.write_report(run).read_text(encoding="utf-8")
-    claims = text[text.index("id='claims-table'"):]
-    claims = claims[:claims.index("</table>")]
+    claims = text[text.index("id='claims-table'") :]
+    claims = claims[: claims.index("</table>")]
     assert claims.count("<tr>") == 3  # one claim row under the two header rows
     assert "0 mm" in claims and "1 mm" in claims
     assert "title='max |e| &lt;= 2 x 5 mm after 15 s'" in claims

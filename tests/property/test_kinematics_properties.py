@@ -11,7 +11,7 @@ from auvtrack.models import kinematics as K
 from auvtrack.models.kinematics import wrap_angle
 
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
-pitch = st.floats(-1.45, 1.45, allow_nan=False)   # |theta| < 83 deg (margin 5 deg = 1.4835 rad)
+pitch = st.floats(-1.45, 1.45, allow_nan=False)  # |theta| < 83 deg (margin 5 deg = 1.4835 rad)
 
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True)
 
@@ -27,7 +27,14 @@ def test_J1_is_a_rotation(phi, theta, psi):
 @SETTINGS
 @given(angle, pitch, angle)
 def test_J1_is_Rz_Ry_Rx(phi, theta, psi):
-    cz, sz, cy, sy, cx, sx = math.cos(psi), math.sin(psi), math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
+    cz, sz, cy, sy, cx, sx = (
+        math.cos(psi),
+        math.sin(psi),
+        math.cos(theta),
+        math.sin(theta),
+        math.cos(phi),
+        math.sin(phi),
+    )
     Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
@@ -83,7 +90,8 @@ def test_quaternion_rates_agree_with_euler_rates(phi, theta, psi):
 def test_quaternion_integration_stays_normalised():
     """Euler-integrated q drifts off |q| = 1 without feedback and stays on it with the gain."""
     omega = np.array([0.5, -0.3, 0.8])
-    q_plain = K.quaternion_from_euler((0.1, 0.2, 0.3)); q_fb = q_plain.copy()
+    q_plain = K.quaternion_from_euler((0.1, 0.2, 0.3))
+    q_fb = q_plain.copy()
     for _ in range(20000):
         q_plain = q_plain + 0.01 * K.quaternion_rates(q_plain, omega)
         q_fb = q_fb + 0.01 * K.quaternion_rates(q_fb, omega, gain=10.0)

@@ -42,7 +42,6 @@ import math
 
 import numpy as np
 
-
 __all__ = ["Dual", "printed_law", "model6_rhs", "closed_loop_rhs", "GAIN_ORDER", "PAPER_GAINS"]
 
 GAIN_ORDER = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
@@ -91,7 +90,7 @@ class Dual:
 
     def __pow__(self, n):
         assert isinstance(n, int)
-        return Dual(self.a ** n, n * self.a ** (n - 1) * self.b)
+        return Dual(self.a**n, n * self.a ** (n - 1) * self.b)
 
 
 def _sin(x):
@@ -128,9 +127,11 @@ def _der(x):
 def _J1(phi, th, psi):
     """Eq. (3): zyx rotation body -> NED (docs/errata.md section 2: the text's 'xyz' is the usual zyx)."""
     cf, sf, ct, st, cp, sp = _cos(phi), _sin(phi), _cos(th), _sin(th), _cos(psi), _sin(psi)
-    return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
-            (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
-            (-st, ct * sf, ct * cf))
+    return (
+        (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
+        (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
+        (-st, ct * sf, ct * cf),
+    )
 
 
 def _J2(phi, th):
@@ -162,14 +163,22 @@ def model6_rhs(x, tau, P):
     u, v, w, p, q, r, _, _, _, phi, th, psi = x
     T, dr, ds, db = tau
     m = P.m
-    udot = ((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v + T) / (m - P.r3_Xudot)
+    udot = ((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v + T) / (
+        m - P.r3_Xudot
+    )
     vdot = ((P.r3_Yr - m) * u * r + (P.r3_Ywp + m) * w * p + P.r2_Yv * u * v) / (m - P.r3_Yvdot)
     wdot = ((P.r3_Zq + m) * u * q + (P.r3_Zvp - m) * v * p + P.r2_Zw * u * w) / (m - P.r3_Zwdot)
     pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * u * p + P.zB_B * _cos(th) * _sin(phi)) / (P.Ix - P.r5_Kpdot)
-    qdot = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * u * q + P.r3_Muw * u * w
-            + u * u * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db) + P.zB_B * _sin(th)) / (P.Iy - P.r5_Mqdot)
-    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * u * v + P.r4_Nr * u * r
-            + u * u * P.r3_Ndr * dr) / (P.Iz - P.r5_Nrdot)
+    qdot = (
+        (P.r5_Mpr + P.Iz - P.Ix) * p * r
+        + P.r4_Muq * u * q
+        + P.r3_Muw * u * w
+        + u * u * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db)
+        + P.zB_B * _sin(th)
+    ) / (P.Iy - P.r5_Mqdot)
+    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * u * v + P.r4_Nr * u * r + u * u * P.r3_Ndr * dr) / (
+        P.Iz - P.r5_Nrdot
+    )
     eta1dot = _mv(_J1(phi, th, psi), (u, v, w))
     eta2dot = _mv(_J2(phi, th), (p, q, r))
     return (udot, vdot, wdot, pdot, qdot, rdot) + eta1dot + eta2dot
@@ -210,8 +219,21 @@ def _stage1(s, rf, P, G, mods):
     z_u = e[0] - alpha_u
     z_v = e[1] - alpha_v
     z_w = e[2] - alpha_w
-    return dict(e=e, pe=pe, z_p=z_p, alpha_p=alpha_p, alpha_q1=alpha_q1, alpha_r1=alpha_r1, alpha_u=alpha_u,
-                alpha_v=alpha_v, alpha_w=alpha_w, z_u=z_u, z_v=z_v, z_w=z_w, J1=J1)
+    return dict(
+        e=e,
+        pe=pe,
+        z_p=z_p,
+        alpha_p=alpha_p,
+        alpha_q1=alpha_q1,
+        alpha_r1=alpha_r1,
+        alpha_u=alpha_u,
+        alpha_v=alpha_v,
+        alpha_w=alpha_w,
+        z_u=z_u,
+        z_v=z_v,
+        z_w=z_w,
+        J1=J1,
+    )
 
 
 def _stage2(st, s, P, G, mods):
@@ -219,20 +241,20 @@ def _stage2(st, s, P, G, mods):
     c_q, c_r = G[11], G[12]
     a_v, a_w, _ = _coeffs(P)
     u = s[0]
-    alpha_q2 = -c_q * a_w * u * st["z_w"] * mods.get("alpha_q2_sign", 1.0)      # (32)
-    alpha_r2 = -c_r * a_v * u * st["z_v"] * mods.get("alpha_r2_sign", 1.0)      # (33)
-    alpha_q = st["alpha_q1"] + alpha_q2                                         # (35)
-    alpha_r = st["alpha_r1"] + alpha_r2                                         # (34)
+    alpha_q2 = -c_q * a_w * u * st["z_w"] * mods.get("alpha_q2_sign", 1.0)  # (32)
+    alpha_r2 = -c_r * a_v * u * st["z_v"] * mods.get("alpha_r2_sign", 1.0)  # (33)
+    alpha_q = st["alpha_q1"] + alpha_q2  # (35)
+    alpha_r = st["alpha_r1"] + alpha_r2  # (34)
     return alpha_q, alpha_r
 
 
 def _seeded(x, ref, ref_dot, P, udot):
     """State and reference as Duals whose tangent is the time derivative along model (6)."""
-    xd = model6_rhs(tuple(float(c) for c in x), (0.0, 0.0, 0.0, 0.0), P)   # inputs do not enter v,w,p,eta
+    xd = model6_rhs(tuple(float(c) for c in x), (0.0, 0.0, 0.0, 0.0), P)  # inputs do not enter v,w,p,eta
     tang = list(xd)
     tang[0] = udot
-    tang[4] = math.nan        # q_dot depends on delta_s: nothing may depend on q
-    tang[5] = math.nan        # r_dot depends on delta_r: nothing may depend on r
+    tang[4] = math.nan  # q_dot depends on delta_s: nothing may depend on q
+    tang[5] = math.nan  # r_dot depends on delta_r: nothing may depend on r
     s = [Dual(x[i], tang[i]) for i in range(12)]
     rf = [Dual(ref[i], ref_dot[i]) for i in range(12)]
     return s, rf
@@ -275,8 +297,16 @@ def printed_law(x, ref, ref_dot, P, gains, *, mods=None, return_parts=False):
     z_u, z_p, pe = _val(st["z_u"]), _val(st["z_p"]), _val(st["pe"])
 
     # ---- (28)
-    tau_u = (ref_dot[0] - c_zu1 * z_u - c_zu3 * z_u ** 3 + alpha_u_dot
-             - xe * cps * ct - ye * ct * sps + ze * st_ - z_p * a_p * pe)
+    tau_u = (
+        ref_dot[0]
+        - c_zu1 * z_u
+        - c_zu3 * z_u**3
+        + alpha_u_dot
+        - xe * cps * ct
+        - ye * ct * sps
+        + ze * st_
+        - z_p * a_p * pe
+    )
 
     # ---- alpha_q, alpha_r and their derivatives, now with u_dot = tau_u
     s, rf = _seeded(x, ref, ref_dot, P, tau_u)
@@ -290,27 +320,77 @@ def printed_law(x, ref, ref_dot, P, gains, *, mods=None, return_parts=False):
     z_r = (r - ref[5]) - _val(alpha_r)
 
     # ---- (47), (48)
-    tau_q = (ref_dot[4] + alpha_q_dot - mods.get("zw_cross_sign", 1.0) * a_w * u * z_w - the * cf
-             - pse * sf / ct - phe * sf * tt - c_zq1 * z_q - c_zq3 * z_q ** 3)
-    tau_r = (ref_dot[5] + alpha_r_dot - mods.get("zv_cross_sign", 1.0) * a_v * u * z_v - pse * cf / ct
-             + the * sf - phe * cf * tt - c_zr1 * z_r - c_zr3 * z_r ** 3)
+    tau_q = (
+        ref_dot[4]
+        + alpha_q_dot
+        - mods.get("zw_cross_sign", 1.0) * a_w * u * z_w
+        - the * cf
+        - pse * sf / ct
+        - phe * sf * tt
+        - c_zq1 * z_q
+        - c_zq3 * z_q**3
+    )
+    tau_r = (
+        ref_dot[5]
+        + alpha_r_dot
+        - mods.get("zv_cross_sign", 1.0) * a_v * u * z_v
+        - pse * cf / ct
+        + the * sf
+        - phe * cf * tt
+        - c_zr1 * z_r
+        - c_zr3 * z_r**3
+    )
 
     # ---- (13)-(15)
-    T = -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v) + (m - P.r3_Xudot) * tau_u
-    ds = (((P.Ix - P.r5_Mpr - P.Iz) * p * r - P.r4_Muq * u * q - P.r3_Muw * u * w - P.zB_B * st_)
-          + (P.Iy - P.r5_Mqdot) * tau_q) / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
-    dr = (((P.Iy - P.r5_Npq - P.Ix) * p * q - P.r3_Nv * u * v - P.r4_Nr * u * r)
-          + (P.Iz - P.r5_Nrdot) * tau_r) / (u * u * P.r3_Ndr)
+    T = (
+        -((P.r3_Xwq - m) * w * q + (P.r3_Xvr + m) * v * r + P.r2_Xuu * u * u + P.r2_Xvv * v * v)
+        + (m - P.r3_Xudot) * tau_u
+    )
+    ds = (
+        ((P.Ix - P.r5_Mpr - P.Iz) * p * r - P.r4_Muq * u * q - P.r3_Muw * u * w - P.zB_B * st_)
+        + (P.Iy - P.r5_Mqdot) * tau_q
+    ) / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
+    dr = (((P.Iy - P.r5_Npq - P.Ix) * p * q - P.r3_Nv * u * v - P.r4_Nr * u * r) + (P.Iz - P.r5_Nrdot) * tau_r) / (
+        u * u * P.r3_Ndr
+    )
     tau = np.array([T, dr, ds, -ds])
 
     # ---- (45)
-    V3 = 0.5 * (xe * xe + ye * ye + ze * ze + phe * phe + the * the + pse * pse
-                + z_p ** 2 + z_u ** 2 + z_v ** 2 + z_w ** 2 + z_q ** 2 + z_r ** 2)
+    V3 = 0.5 * (
+        xe * xe
+        + ye * ye
+        + ze * ze
+        + phe * phe
+        + the * the
+        + pse * pse
+        + z_p**2
+        + z_u**2
+        + z_v**2
+        + z_w**2
+        + z_q**2
+        + z_r**2
+    )
     if return_parts:
-        parts = dict(tau_u=tau_u, tau_q=tau_q, tau_r=tau_r, z_u=z_u, z_v=z_v, z_w=z_w, z_p=z_p, z_q=z_q, z_r=z_r,
-                     alpha_u=_val(st["alpha_u"]), alpha_q=_val(alpha_q), alpha_r=_val(alpha_r),
-                     alpha_u_dot=alpha_u_dot, alpha_q_dot=alpha_q_dot, alpha_r_dot=alpha_r_dot,
-                     a_v=a_v, a_w=a_w, a_p=a_p)
+        parts = dict(
+            tau_u=tau_u,
+            tau_q=tau_q,
+            tau_r=tau_r,
+            z_u=z_u,
+            z_v=z_v,
+            z_w=z_w,
+            z_p=z_p,
+            z_q=z_q,
+            z_r=z_r,
+            alpha_u=_val(st["alpha_u"]),
+            alpha_q=_val(alpha_q),
+            alpha_r=_val(alpha_r),
+            alpha_u_dot=alpha_u_dot,
+            alpha_q_dot=alpha_q_dot,
+            alpha_r_dot=alpha_r_dot,
+            a_v=a_v,
+            a_w=a_w,
+            a_p=a_p,
+        )
         return tau, V3, parts
     return tau, V3
 

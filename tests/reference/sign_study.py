@@ -23,10 +23,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-import _independent_printed_law as L  # noqa: E402
+import _independent_printed_law as L
 
 SIGN_KEYS = ("alpha_q2_sign", "alpha_r2_sign", "zw_cross_sign", "zv_cross_sign")
-LATERAL = [1, 3, 5, 7, 9, 11]     # v, p, r, y, phi, psi
+LATERAL = [1, 3, 5, 7, 9, 11]  # v, p, r, y, phi, psi
 
 
 def straight_level(u0: float = 1.43):
@@ -40,6 +40,7 @@ def straight_level(u0: float = 1.43):
 def _params():
     from auvtrack.models.paper import paper_params
     from auvtrack.vehicles import load_environment, load_vehicle
+
     return paper_params(load_vehicle("nps-auv-ii-paper"), load_environment("paper"))
 
 
@@ -70,8 +71,14 @@ def study(signs, u0: float = 1.43) -> dict:
     ev = np.linalg.eigvals(A)
     lat = np.linalg.eigvals(A[np.ix_(LATERAL, LATERAL)])
     lat = sorted(lat, key=lambda z: (-z.real, -z.imag))
-    return dict(signs=tuple(signs), max_real=float(ev.real.max()), lateral=lat[:3],
-                hess_min=float(hev.min()), hess_max=float(hev.max()), T_cond=float(np.linalg.cond(T)))
+    return dict(
+        signs=tuple(signs),
+        max_real=float(ev.real.max()),
+        lateral=lat[:3],
+        hess_min=float(hev.min()),
+        hess_max=float(hev.max()),
+        T_cond=float(np.linalg.cond(T)),
+    )
 
 
 def sign_choice_table() -> list[dict]:
@@ -80,6 +87,10 @@ def sign_choice_table() -> list[dict]:
 
 if __name__ == "__main__":
     for r in sign_choice_table():
-        print(r["signs"], f"{r['max_real']:+.4f}", [f"{z:.3f}" for z in r["lateral"]],
-              f"{r['hess_min']:+.4g} {r['hess_max']:+.4g}", f"cond T {r['T_cond']:.3g}")
-
+        print(
+            r["signs"],
+            f"{r['max_real']:+.4f}",
+            [f"{z:.3f}" for z in r["lateral"]],
+            f"{r['hess_min']:+.4g} {r['hess_max']:+.4g}",
+            f"cond T {r['T_cond']:.3g}",
+        )

@@ -17,9 +17,9 @@ import pytest
 from auvtrack.models.npsauv import (
     FULL_STATE_LABELS,
     NpsAuvModel,
+    npsauv_params,
     npsauv_rhs,
     npsauv_speed,
-    npsauv_params,
 )
 from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
 from auvtrack.vehicles import load_environment, load_vehicle
@@ -27,8 +27,25 @@ from auvtrack.vehicles import load_environment, load_vehicle
 CSV = Path(__file__).resolve().parents[1] / "data" / "mss_npsauv_reference.csv"
 RTOL, ATOL = 1e-9, 1e-12
 
-STATE_COLS = ["x_u", "x_v", "x_w", "x_p", "x_q", "x_r", "x_xpos", "x_ypos", "x_zpos", "x_phi", "x_theta",
-              "x_psi", "x_delta_r", "x_delta_s", "x_delta_bp", "x_delta_bs", "x_n_p"]
+STATE_COLS = [
+    "x_u",
+    "x_v",
+    "x_w",
+    "x_p",
+    "x_q",
+    "x_r",
+    "x_xpos",
+    "x_ypos",
+    "x_zpos",
+    "x_phi",
+    "x_theta",
+    "x_psi",
+    "x_delta_r",
+    "x_delta_s",
+    "x_delta_bp",
+    "x_delta_bs",
+    "x_n_p",
+]
 INPUT_COLS = ["ui_delta_r_cmd", "ui_delta_s_cmd", "ui_delta_bp_cmd", "ui_delta_bs_cmd", "ui_n_cmd"]
 XDOT_COLS = ["xdot_" + c[2:] for c in STATE_COLS]
 
@@ -51,8 +68,10 @@ def _assert_matches(got, ref, what):
     bad = err > np.maximum(RTOL * np.abs(ref), ATOL)
     if bad.any():
         k, j = np.argwhere(bad)[0]
-        pytest.fail(f"{what}: row {k}, {XDOT_COLS[j]}: got {got[k, j]!r}, npsauv.m {ref[k, j]!r} "
-                    f"({bad.sum()} entries out of tolerance)")
+        pytest.fail(
+            f"{what}: row {k}, {XDOT_COLS[j]}: got {got[k, j]!r}, npsauv.m {ref[k, j]!r} "
+            f"({bad.sum()} entries out of tolerance)"
+        )
 
 
 def test_reference_file_shape_and_coverage():

@@ -21,15 +21,15 @@ REPO = Path(__file__).resolve().parents[2]
 
 # name -> (printed string, significant digits printed)
 PRINTED = {
-    "phi": ("-6.71e-3", 3),      # (56d) rad
-    "theta": ("-0.211", 3),      # (56e) rad
-    "psi_dot": ("0.02", 1),      # (56f) psi = 0.02 t (+ offset, docs/errata.md section 3)
-    "u": ("1.431", 4),           # (56g) m/s
-    "v": ("-0.0448", 3),         # (56h) m/s
-    "w": ("0.436e-3", 3),        # (56i) m/s
-    "p": ("4.19e-3", 3),         # (56j) rad/s
-    "q": ("-0.131e-3", 3),       # (56k) rad/s
-    "r": ("0.0196", 3),          # (56l) rad/s
+    "phi": ("-6.71e-3", 3),  # (56d) rad
+    "theta": ("-0.211", 3),  # (56e) rad
+    "psi_dot": ("0.02", 1),  # (56f) psi = 0.02 t (+ offset, docs/errata.md section 3)
+    "u": ("1.431", 4),  # (56g) m/s
+    "v": ("-0.0448", 3),  # (56h) m/s
+    "w": ("0.436e-3", 3),  # (56i) m/s
+    "p": ("4.19e-3", 3),  # (56j) rad/s
+    "q": ("-0.131e-3", 3),  # (56k) rad/s
+    "r": ("0.0196", 3),  # (56l) rad/s
 }
 
 
@@ -83,8 +83,9 @@ def test_heading_offset_is_computed_not_copied(paper_ref):
     np.testing.assert_allclose(paper_ref.signal("psi"), math.pi / 2 + offset + 0.02 * paper_ref.t, atol=1e-12)
     assert paper_ref.report.heading_offset_rad == pytest.approx(offset, abs=1e-12)
     # closed forms of the sideslip-only construction for the other two angles
-    assert paper_ref.signal("phi")[0] == pytest.approx(math.atan2(-math.sin(gamma) * math.sin(beta),
-                                                                  math.cos(gamma)), abs=1e-14)
+    assert paper_ref.signal("phi")[0] == pytest.approx(
+        math.atan2(-math.sin(gamma) * math.sin(beta), math.cos(gamma)), abs=1e-14
+    )
     assert paper_ref.signal("theta")[0] == pytest.approx(math.asin(math.sin(gamma) * math.cos(beta)), abs=1e-14)
 
 
@@ -128,8 +129,11 @@ def test_consistent_helix(consistent_ref, paper_ref):
     veh = load_vehicle("nps-auv-ii-paper")
     L, rho = veh.rigid_body.length_m, 1000.0
     s = dict(zip(consistent_ref.state_labels, consistent_ref.state[0]))
-    f6d = (rho / 2 * L**5 * veh.hydro["Kqr"] * s["q"] * s["r"] + rho / 2 * L**4 * veh.hydro["Kp"] * s["u"] * s["p"]
-           + veh.rigid_body.z_cb_m * veh.rigid_body.buoyancy_N * math.cos(s["theta"]) * math.sin(s["phi"]))
+    f6d = (
+        rho / 2 * L**5 * veh.hydro["Kqr"] * s["q"] * s["r"]
+        + rho / 2 * L**4 * veh.hydro["Kp"] * s["u"] * s["p"]
+        + veh.rigid_body.z_cb_m * veh.rigid_body.buoyancy_N * math.cos(s["theta"]) * math.sin(s["phi"])
+    )
     assert abs(f6d) < 1e-9
     # psi rate is still the helix rate
     np.testing.assert_allclose(consistent_ref.state_dot[:, 11], 0.02, atol=1e-12)

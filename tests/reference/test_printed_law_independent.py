@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-import _independent_printed_law as L  # noqa: E402
+import _independent_printed_law as L
 
-from auvtrack.control import BacksteppingController, ParameterError, perturb_vehicle  # noqa: E402
-from auvtrack.models.paper import paper_params, paper_rhs  # noqa: E402
-from auvtrack.planning import builtin_scenario  # noqa: E402
-from auvtrack.vehicles import load_environment, load_vehicle  # noqa: E402
+from auvtrack.control import BacksteppingController, ParameterError, perturb_vehicle
+from auvtrack.models.paper import paper_params, paper_rhs
+from auvtrack.planning import builtin_scenario
+from auvtrack.vehicles import load_environment, load_vehicle
 
 RTOL = 1e-8
 # 1-sigma of the random state errors (u v w p q r x y z phi theta psi), around the paper's
@@ -38,7 +38,7 @@ def plant():
 
 @pytest.fixture(scope="module")
 def helix_ref():
-    return builtin_scenario("paper-helix").plan(duration=100.0, dt=0.5)   # paper vehicle, rho = 1000
+    return builtin_scenario("paper-helix").plan(duration=100.0, dt=0.5)  # paper vehicle, rho = 1000
 
 
 def straight_ref(u0=1.43, psi0=0.4, z0=10.0):
@@ -76,8 +76,9 @@ def test_model6_matches_package_model(plant):
     for _ in range(10):
         x = rng.normal(size=12) * 0.3 + np.r_[1.4, np.zeros(11)]
         tau = rng.normal(size=4) * [200.0, 0.2, 0.2, 0.2]
-        np.testing.assert_allclose(L.model6_rhs(tuple(x), tuple(tau), P), paper_rhs(0.0, x, tau, P),
-                                   rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(
+            L.model6_rhs(tuple(x), tuple(tau), P), paper_rhs(0.0, x, tau, P), rtol=1e-12, atol=1e-14
+        )
 
 
 def test_J2_inverse():
@@ -93,7 +94,7 @@ def test_alpha_dots_against_central_differences_along_the_flow(plant, helix_ref)
     for x, r, rd in _samples(helix_ref, 6, seed=7):
         tau, _, parts = L.printed_law(x, r, rd, P, L.PAPER_GAINS, return_parts=True)
         xd = np.array(L.model6_rhs(tuple(x), tuple(tau), P))
-        assert abs(xd[0] - parts["tau_u"]) < 1e-12 * max(1.0, abs(parts["tau_u"]))    # u_dot = tau_u after (13)
+        assert abs(xd[0] - parts["tau_u"]) < 1e-12 * max(1.0, abs(parts["tau_u"]))  # u_dot = tau_u after (13)
         ap = L.printed_law(x + h * xd, r + h * rd, rd, P, L.PAPER_GAINS, return_parts=True)[2]
         am = L.printed_law(x - h * xd, r - h * rd, rd, P, L.PAPER_GAINS, return_parts=True)[2]
         for name in ("alpha_u", "alpha_q", "alpha_r"):
@@ -110,8 +111,9 @@ def test_package_printed_law_agrees(plant, helix_ref, backend):
     for x, r, rd in _samples(helix_ref, 40, seed=2024):
         tau_ref, V_ref = L.printed_law(x, r, rd, P, L.PAPER_GAINS)
         tau_pkg, V_pkg = ctrl.control(0.0, x, r, rd, backend=backend)
-        worst = max(worst, _assert_close(tau_pkg, tau_ref, f"tau ({backend})"),
-                    _assert_close(V_pkg, V_ref, f"V3 ({backend})"))
+        worst = max(
+            worst, _assert_close(tau_pkg, tau_ref, f"tau ({backend})"), _assert_close(V_pkg, V_ref, f"V3 ({backend})")
+        )
     assert worst < RTOL
 
 
@@ -136,8 +138,10 @@ def closed_loop_jacobian(P, ref, rd, mods=None, h=1e-6):
     for j in range(12):
         e = np.zeros(12)
         e[j] = h
-        A[:, j] = (L.closed_loop_rhs(ref + e, ref, rd, P, P, L.PAPER_GAINS, mods=mods)
-                   - L.closed_loop_rhs(ref - e, ref, rd, P, P, L.PAPER_GAINS, mods=mods)) / (2 * h)
+        A[:, j] = (
+            L.closed_loop_rhs(ref + e, ref, rd, P, P, L.PAPER_GAINS, mods=mods)
+            - L.closed_loop_rhs(ref - e, ref, rd, P, P, L.PAPER_GAINS, mods=mods)
+        ) / (2 * h)
     return A
 
 
@@ -148,13 +152,13 @@ def lateral_determinant(P, u, gains=L.PAPER_GAINS):
     a_v = (P.r3_Yr - m) / (m - P.r3_Yvdot)
     d_v = P.r2_Yv / (m - P.r3_Yvdot)
     k, k1, c_zr1, c_r = gains[0], gains[1], gains[8], gains[12]
-    return -(k + k1) * (1.0 + c_r * c_zr1) * a_v * d_v * u ** 3
+    return -(k + k1) * (1.0 + c_r * c_zr1) * a_v * d_v * u**3
 
 
 def test_printed_law_linearisation_has_an_unstable_lateral_mode(plant):
     _, _, P = plant
     ref, rd = straight_ref(u0=1.43, psi0=0.0)
-    assert np.max(np.abs(L.closed_loop_rhs(ref, ref, rd, P, P, L.PAPER_GAINS) - rd)) < 1e-12   # exact trim
+    assert np.max(np.abs(L.closed_loop_rhs(ref, ref, rd, P, P, L.PAPER_GAINS) - rd)) < 1e-12  # exact trim
     A = closed_loop_jacobian(P, ref, rd)
     ev, V = np.linalg.eig(A)
     i = int(np.argmax(ev.real))

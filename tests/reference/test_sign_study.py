@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-import _independent_printed_law as L  # noqa: E402
-import sign_study as S  # noqa: E402
+import _independent_printed_law as L
+import sign_study as S
 
 
 @pytest.mark.parametrize("signs", list(itertools.product((1, -1), repeat=4)))
@@ -26,7 +26,7 @@ def test_v3_dot_hessian_indefinite_for_every_sign_choice(signs):
 def test_hessian_matches_v3_dot_measured_along_the_flow():
     P = S._params()
     ref, rd = S.straight_level()
-    mods = dict(zip(S.SIGN_KEYS, (1.0, 1.0, 1.0, -1.0)))          # the corrected law
+    mods = dict(zip(S.SIGN_KEYS, (1.0, 1.0, 1.0, -1.0)))  # the corrected law
     A = S._jac(lambda x: L.closed_loop_rhs(x, ref, rd, P, P, L.PAPER_GAINS, mods=mods), ref)
     T = S._jac(lambda x: S._zeta(x, ref, rd, P, mods), ref)
     H = T.T @ T @ A + A.T @ T.T @ T

@@ -17,7 +17,7 @@ import dataclasses
 import math
 import re
 import sys
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -25,13 +25,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _section_iv(variant: str, reference_mode: str = "paper", wrap: bool = False, plant: str = "paper"):
     from auvtrack.analysis.reproduction import run_section_iv, section_iv_reference
     from auvtrack.control import load_gains
+
     gains = dataclasses.replace(load_gains(), wrap_angles=wrap)
-    return run_section_iv(variant, plant=plant, reference=section_iv_reference(reference_mode),
-                          reference_mode=reference_mode, gains=gains)
+    return run_section_iv(
+        variant, plant=plant, reference=section_iv_reference(reference_mode), reference_mode=reference_mode, gains=gains
+    )
 
 
 def _g(v, d=3):
@@ -92,7 +94,7 @@ def section_iv() -> str:
         f"{_status(pw)}, {_g(pw['final_position_error_m'])} m. "
         "`corrected` is unchanged by the option (its errors stay far below pi). "
         "With `--reference consistent` the final Euler errors of `corrected` are "
-        + ", ".join(_sci(cc['final_euler_errors_deg'][k], 2) for k in ("phi", "theta", "psi"))
+        + ", ".join(_sci(cc["final_euler_errors_deg"][k], 2) for k in ("phi", "theta", "psi"))
         + " deg: the 0.085 deg roll error of the paper-mode run is the printed phi_R (56d), "
         "which is not a trim of (6).",
     ]
@@ -102,10 +104,14 @@ def section_iv() -> str:
 def claims() -> str:
     """The Sec. IV claims of `auvtrack reproduce` for `corrected` (claims.md)."""
     _, c = _section_iv("corrected")
-    lines = ["Source: `auvtrack reproduce`, `DIR/claims.md` (corrected variant). The rules are one-sided "
-             "(at most 1.2 x the paper's time, at most 2 x its size); \"better than claimed\" means below half "
-             "the paper's number.", "",
-             "| claim | paper | corrected, measured | verdict |", "|---|---|---|---|"]
+    lines = [
+        "Source: `auvtrack reproduce`, `DIR/claims.md` (corrected variant). The rules are one-sided "
+        '(at most 1.2 x the paper\'s time, at most 2 x its size); "better than claimed" means below half '
+        "the paper's number.",
+        "",
+        "| claim | paper | corrected, measured | verdict |",
+        "|---|---|---|---|",
+    ]
     for x in c["claims"]:
         lines.append(f"| {x['claim']} | {x['paper']} | {x['measured']} | {x['verdict']} |")
     return "\n".join(lines)
@@ -113,6 +119,7 @@ def claims() -> str:
 
 def _ablation_rows():
     from auvtrack.analysis.full_plant import ablation_table
+
     return ablation_table()
 
 
@@ -120,46 +127,66 @@ def full_plant() -> str:
     """`analysis.full_plant.ablation_table()`; its baseline row is `reproduce --plant full`."""
     rows = _ablation_rows()
     _, s = _section_iv("corrected", plant="full")
-    lines = [f"Source: `auvtrack.analysis.full_plant.ablation_table()`. `reproduce --plant full` (corrected): "
-             f"{_status(s)}, {_g(s['final_position_error_m'])} m, plant rho = {s['environment']['rho']:.0f} kg/m^3 "
-             "(`summary.json` `environment.rho`); it is the baseline row.", "",
-             "| case | status (cause) | t_end [s] | max / final pos. error [m] | rudder / stern cmd saturated "
-             "| max fin state [deg] | shaft range [rpm] |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"Source: `auvtrack.analysis.full_plant.ablation_table()`. `reproduce --plant full` (corrected): "
+        f"{_status(s)}, {_g(s['final_position_error_m'])} m, plant rho = {s['environment']['rho']:.0f} kg/m^3 "
+        "(`summary.json` `environment.rho`); it is the baseline row.",
+        "",
+        "| case | status (cause) | t_end [s] | max / final pos. error [m] | rudder / stern cmd saturated "
+        "| max fin state [deg] | shaft range [rpm] |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         st = r["status"] if r["status"] == "ok" else f"{r['status']} ({r['stop_cause'].replace('_', ' ')})"
         t = "300" if r["t_end_s"] == 300.0 else f"{r['t_end_s']:.2f}"
-        lines.append(f"| {r['case']} | {st} | {t} | {_g(r['max_position_error_m'])} / "
-                     f"{_g(r['final_position_error_m'])} | {_pct(r['rudder_saturated_fraction'])} / "
-                     f"{_pct(r['stern_saturated_fraction'])} | {r['max_fin_state_deg']:.0f} | "
-                     f"{r['shaft_min_rpm']:.0f} .. {r['shaft_max_rpm']:.0f} |")
+        lines.append(
+            f"| {r['case']} | {st} | {t} | {_g(r['max_position_error_m'])} / "
+            f"{_g(r['final_position_error_m'])} | {_pct(r['rudder_saturated_fraction'])} / "
+            f"{_pct(r['stern_saturated_fraction'])} | {r['max_fin_state_deg']:.0f} | "
+            f"{r['shaft_min_rpm']:.0f} .. {r['shaft_max_rpm']:.0f} |"
+        )
     return "\n".join(lines)
 
 
 def gain_sweep() -> str:
     """`auvtrack analyze --reference line --gain-sweep 300`."""
     from auvtrack.presentation.commands.analyze import gain_sweep_counts
+
     out = gain_sweep_counts(variants=["printed", "corrected"], reference="line", n=300)
-    return ("Source: `auvtrack analyze --reference line --gain-sweep 300` (300 gain sets, each of the 13 "
-            "gains x 10^U(-1, 1) independently, seed 0; straight level line, exact parameters): "
-            + "; ".join(f"`{k}` stable for {v['stable']} of {v['n']} (max Re {v['min_max_real']:+.3g} .. "
-                        f"{v['max_max_real']:+.3g} 1/s)" for k, v in out.items()) + ".")
+    return (
+        "Source: `auvtrack analyze --reference line --gain-sweep 300` (300 gain sets, each of the 13 "
+        "gains x 10^U(-1, 1) independently, seed 0; straight level line, exact parameters): "
+        + "; ".join(
+            f"`{k}` stable for {v['stable']} of {v['n']} (max Re {v['min_max_real']:+.3g} .. "
+            f"{v['max_max_real']:+.3g} 1/s)"
+            for k, v in out.items()
+        )
+        + "."
+    )
 
 
 def sign_choices() -> str:
     """Straight-level-line eigenvalues and the Hessian of V3' at zero error for every sign choice."""
     sys.path.insert(0, str(ROOT / "tests" / "reference"))
     from sign_study import sign_choice_table
+
     rows = sign_choice_table()
-    lines = ["Source: `python tests/reference/sign_study.py` (straight level line, u = 1.43 m/s, exact parameters, "
-             "paper gains; signs relative to the printed law; independent implementation of "
-             "`tests/reference`).", "",
-             "| (32) alpha_q2 | (33) alpha_r2 | (47) a_w u z_w | (48) a_v u z_v | max Re [1/s] | "
-             "lateral eigenvalues | eig of Hessian of V3' at 0: min / max |", "|---|---|---|---|---|---|---|"]
+    lines = [
+        "Source: `python tests/reference/sign_study.py` (straight level line, u = 1.43 m/s, exact parameters, "
+        "paper gains; signs relative to the printed law; independent implementation of "
+        "`tests/reference`).",
+        "",
+        "| (32) alpha_q2 | (33) alpha_r2 | (47) a_w u z_w | (48) a_v u z_v | max Re [1/s] | "
+        "lateral eigenvalues | eig of Hessian of V3' at 0: min / max |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         s = ["printed" if v > 0 else "reversed" for v in r["signs"]]
         lat = ", ".join(f"{z.real:+.3f}" + (f"{z.imag:+.3f}j" if abs(z.imag) > 1e-9 else "") for z in r["lateral"])
-        lines.append(f"| {s[0]} | {s[1]} | {s[2]} | {s[3]} | {r['max_real']:+.3f} | {lat} | "
-                     f"{r['hess_min']:+.3g} / {r['hess_max']:+.3g} |")
+        lines.append(
+            f"| {s[0]} | {s[1]} | {s[2]} | {s[3]} | {r['max_real']:+.3f} | {lat} | "
+            f"{r['hess_min']:+.3g} / {r['hess_max']:+.3g} |"
+        )
     return "\n".join(lines)
 
 
@@ -173,8 +200,9 @@ BLOCKS = {
 
 
 def block_pattern(name: str) -> re.Pattern:
-    return re.compile(rf"(<!-- numbers:{re.escape(name)}:start -->\n)(.*?)(<!-- numbers:{re.escape(name)}:end -->)",
-                      re.S)
+    return re.compile(
+        rf"(<!-- numbers:{re.escape(name)}:start -->\n)(.*?)(<!-- numbers:{re.escape(name)}:end -->)", re.S
+    )
 
 
 def quoted(name: str, path: str) -> str:

@@ -12,8 +12,15 @@ from pathlib import Path
 from auvtrack.analysis.reproduction import run_section_iv, section_iv_reference
 
 GOLDEN = Path(__file__).with_name("golden")
-KEYS = ("status", "t_end_s", "final_position_error_m", "max_position_error_m", "final_euler_error_deg",
-        "rudder_saturated_fraction", "stern_saturated_fraction")
+KEYS = (
+    "status",
+    "t_end_s",
+    "final_position_error_m",
+    "max_position_error_m",
+    "final_euler_error_deg",
+    "rudder_saturated_fraction",
+    "stern_saturated_fraction",
+)
 
 
 def golden_summaries() -> dict:

@@ -13,8 +13,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from auvtrack.control import load_gains
 from auvtrack.analysis.reproduction import run_section_iv, section_iv_reference
+from auvtrack.control import load_gains
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +25,7 @@ def ref():
 def test_printed_law_diverges_on_section_iv(ref):
     ts, s = run_section_iv("printed", reference=ref)
     assert s["wrap_angles"] is False
-    assert s["status"] == "ok" and s["t_end_s"] == 300.0      # as printed: no stop, but no convergence
+    assert s["status"] == "ok" and s["t_end_s"] == 300.0  # as printed: no stop, but no convergence
     assert s["max_position_error_m"] > 100.0 and s["final_position_error_m"] > 100.0
     # the unwrapped yaw error passes -180 deg (where a wrapped law would jump to +180 deg)
     psi_e = np.degrees(ts["psi"] - ts["psi_ref"])
@@ -53,5 +53,5 @@ def test_wrap_option_changes_printed_only_after_the_yaw_error_reaches_pi(ref):
     tw, sw = run_section_iv("printed", reference=ref, gains=dataclasses.replace(load_gains(), wrap_angles=True))
     assert sw["wrap_angles"] is True
     assert sw["status"] == "surge_too_low" and t_pi < sw["t_end_s"] < t_pi + 2.0
-    k = int(np.searchsorted(ts["t"], t_pi))              # identical up to the wrap
+    k = int(np.searchsorted(ts["t"], t_pi))  # identical up to the wrap
     np.testing.assert_array_equal(tw["x"][:k], ts["x"][:k])

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from regenerate import GOLDEN, golden_summaries  # noqa: E402
+from regenerate import GOLDEN, golden_summaries
 
 
 @pytest.fixture(scope="module")
@@ -31,6 +31,11 @@ def test_section_iv_matches_golden(now, golden, variant, rel, t_tol):
     assert a["status"] == g["status"]
     assert a["claims_holding"] == g["claims_holding"]
     assert a["t_end_s"] == pytest.approx(g["t_end_s"], abs=t_tol)
-    for key in ("final_position_error_m", "max_position_error_m", "final_euler_error_deg",
-                "rudder_saturated_fraction", "stern_saturated_fraction"):
+    for key in (
+        "final_position_error_m",
+        "max_position_error_m",
+        "final_euler_error_deg",
+        "rudder_saturated_fraction",
+        "stern_saturated_fraction",
+    ):
         assert a[key] == pytest.approx(g[key], rel=rel), key

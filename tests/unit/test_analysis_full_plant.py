@@ -19,9 +19,17 @@ import math
 import numpy as np
 import pytest
 
-from auvtrack.analysis.full_plant import (ABLATION_CASES, FullPlantCase, ablation_table, controller_for,
-                                          max_net_thrust_N, plant_environment, plant_vehicle, run_case,
-                                          stop_diagnosis)
+from auvtrack.analysis.full_plant import (
+    ABLATION_CASES,
+    FullPlantCase,
+    ablation_table,
+    controller_for,
+    max_net_thrust_N,
+    plant_environment,
+    plant_vehicle,
+    run_case,
+    stop_diagnosis,
+)
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
 from auvtrack.models.npsauv import STATUS_PROPELLER_DOMAIN, npsauv_params
 from auvtrack.simulation import simulate
@@ -37,10 +45,18 @@ def ref():
 
 @pytest.fixture(scope="module")
 def rows(ref):
-    names = ["baseline (reproduce --plant full)", "all model differences removed", "fin commands at 20 deg",
-             "fins 20 cmd + domain (option)", "option + shaft 1800 rpm", "option + shaft 2000 rpm",
-             "option, initial errors x 0.5", "model (6) + shaft 1500 rpm", "model (6) + shaft 1e7 rpm",
-             "printed: baseline"]
+    names = [
+        "baseline (reproduce --plant full)",
+        "all model differences removed",
+        "fin commands at 20 deg",
+        "fins 20 cmd + domain (option)",
+        "option + shaft 1800 rpm",
+        "option + shaft 2000 rpm",
+        "option, initial errors x 0.5",
+        "model (6) + shaft 1500 rpm",
+        "model (6) + shaft 1e7 rpm",
+        "printed: baseline",
+    ]
     return {r["case"]: r for r in ablation_table([CASES[n] for n in names], ref)}
 
 
@@ -48,9 +64,16 @@ def test_unlimited_interface_is_step_for_step_simulate_full(ref):
     case = CASES["baseline (reproduce --plant full)"]
     mine = run_case(case, ref, duration=60.0)
     x0 = np.asarray(ref.state[0]) + SECTION_IV_INITIAL_ERROR
-    theirs = simulate(x0, duration=60.0, plant="full", environment=plant_environment(case),
-                      controller=controller_for(case), reference=ref, fin_limit_rad=math.radians(30.0),
-                      raise_on_failure=False)
+    theirs = simulate(
+        x0,
+        duration=60.0,
+        plant="full",
+        environment=plant_environment(case),
+        controller=controller_for(case),
+        reference=ref,
+        fin_limit_rad=math.radians(30.0),
+        raise_on_failure=False,
+    )
     assert mine.status is theirs.status and mine.status.value == "nonfinite"
     np.testing.assert_array_equal(mine.x, theirs.x)
     np.testing.assert_array_equal(mine.u_cmd, theirs.u_cmd)
@@ -61,12 +84,12 @@ def test_baseline_stops_in_the_propeller_domain_after_fin_windup(ref, rows):
     d = stop_diagnosis(case, run_case(case, ref))
     assert d["model_status"] == "propeller_domain" and d["failed_stage"] in (2, 3, 4)
     assert 57.5 < d["t_s"] < 58.5
-    assert d["shaft_rpm"] == pytest.approx(-1500.0)                    # full reverse, at the limit
+    assert d["shaft_rpm"] == pytest.approx(-1500.0)  # full reverse, at the limit
     assert d["u_m_s"] < 0.633 and d["u_at_which_full_reverse_leaves_domain_m_s"] == pytest.approx(0.6318, abs=1e-4)
-    assert d["Ct"] == pytest.approx(-1.0, abs=1e-3)                    # at the edge at the last sample
-    assert d["t_s"] - d["shaft_reversed_since_s"] > 5.0                 # reversed for seconds, not a glitch
+    assert d["Ct"] == pytest.approx(-1.0, abs=1e-3)  # at the edge at the last sample
+    assert d["t_s"] - d["shaft_reversed_since_s"] > 5.0  # reversed for seconds, not a glitch
     assert abs(d["thrust_command_N"]) > 1e6 > 100 * d["max_net_thrust_N"]
-    assert min(abs(v) for v in d["fin_states_deg"]) > 100.0 + d["plant_fin_limit_deg"]   # windup
+    assert min(abs(v) for v in d["fin_states_deg"]) > 100.0 + d["plant_fin_limit_deg"]  # windup
     assert rows["printed: baseline"]["stop_cause"] == "propeller_domain"
     assert 36.5 < rows["printed: baseline"]["t_end_s"] < 37.5
 
@@ -86,7 +109,7 @@ def test_option_completes_and_tracks_with_enough_shaft_speed(rows):
     for name in ("fin commands at 20 deg", "fins 20 cmd + domain (option)"):
         r = rows[name]
         assert r["status"] == "ok" and r["t_end_s"] == 300.0 and r["max_position_error_m"] > 10.0
-        assert r["max_fin_state_deg"] == pytest.approx(20.0)              # no windup
+        assert r["max_fin_state_deg"] == pytest.approx(20.0)  # no windup
     assert rows["option + shaft 1800 rpm"]["final_position_error_m"] > 100.0
     for name in ("option + shaft 2000 rpm", "option, initial errors x 0.5"):
         r = rows[name]
@@ -104,16 +127,19 @@ def test_numpy_twin_of_the_limited_loop(ref):
 
 def test_first_failing_stage_is_reported_by_both_backends():
     from auvtrack.simulation._kernels.loop_full import rk4_step_full_first_status
+
     case = FullPlantCase("x")
     P = npsauv_params(plant_vehicle(case), plant_environment(case))
-    x = np.zeros(17); x[0] = 0.6319; x[16] = -1500.0      # prop = -2.9830: inside (limit 2.9833), but u falls
+    x = np.zeros(17)
+    x[0] = 0.6319
+    x[16] = -1500.0  # prop = -2.9830: inside (limit 2.9833), but u falls
     ui = np.array([0.0, 0.0, 0.0, 0.0, -1500.0])
     work = [np.empty(17) for _ in range(6)]
     s_nb = rk4_step_full_first_status(x, ui, P, 0.01, *work)
     _, s_np, stage_np = _rk4_first_status_numpy(x, ui, P, 0.01)
     assert s_nb == (s_np, stage_np) and s_np == STATUS_PROPELLER_DOMAIN and stage_np >= 2
     assert domain_prop_floor(P, 0.9) == pytest.approx(-0.9 * 2.98328, rel=1e-5)
-    assert max_net_thrust_N(P) == pytest.approx(192.1 * 1025.0 / 1000.0, abs=0.1)     # r2 Cd0 (0.012 n_max)^2
+    assert max_net_thrust_N(P) == pytest.approx(192.1 * 1025.0 / 1000.0, abs=0.1)  # r2 Cd0 (0.012 n_max)^2
 
 
 def test_case_changes_reach_the_plant():
@@ -125,6 +151,7 @@ def test_case_changes_reach_the_plant():
 
 def test_baseline_is_reproduce_plant_full_at_mss_density(ref, rows):
     from auvtrack.analysis.reproduction import run_section_iv
+
     ts, s = run_section_iv("corrected", plant="full", reference=ref)
     assert s["environment"]["rho"] == 1025.0 and s["environment"]["controller_rho"] == 1000.0
     b = rows["baseline (reproduce --plant full)"]

@@ -6,7 +6,7 @@ import pytest
 from auvtrack.analysis.linearize import comoving_rhs, linearise, transition_exponents
 from auvtrack.analysis.trim import printed_helix, steady_helix, straight_line
 from auvtrack.control import BacksteppingController
-from auvtrack.control.gains import load_gains, gains_record
+from auvtrack.control.gains import gains_record, load_gains
 from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import load_environment, load_vehicle
 
@@ -24,7 +24,8 @@ def test_steady_helix_is_a_trim_of_model_6_and_close_to_56():
     assert s[1] == pytest.approx(-0.0448, abs=5e-5)
     assert s[5] == pytest.approx(0.0196, abs=5e-5)
     # the state at t is the screw image of the state at 0: derivative matches finite differences
-    sp, _, _ = h.at(1e-4); sm, _, _ = h.at(-1e-4)
+    sp, _, _ = h.at(1e-4)
+    sm, _, _ = h.at(-1e-4)
     np.testing.assert_allclose((sp - sm) / 2e-4, sd, atol=1e-8)
 
 
@@ -41,13 +42,14 @@ def test_printed_law_has_an_unstable_lateral_eigenvalue():
     assert r.eigenvalues[0].real == pytest.approx(0.449, abs=2e-3) and abs(r.eigenvalues[0].imag) < 1e-9
     lat = [1, 3, 5, 7, 9, 11]
     lon = [0, 2, 4, 6, 8, 10]
-    assert np.max(np.abs(r.A[np.ix_(lon, lat)])) < 1e-9           # planes decouple on the straight line
-    assert np.max(np.linalg.eigvals(r.A[np.ix_(lon, lon)]).real) < -0.18   # longitudinal plane is stable
+    assert np.max(np.abs(r.A[np.ix_(lon, lat)])) < 1e-9  # planes decouple on the straight line
+    assert np.max(np.linalg.eigvals(r.A[np.ix_(lon, lon)]).real) < -0.18  # longitudinal plane is stable
     assert np.max(np.linalg.eigvals(r.A[np.ix_(lat, lat)]).real) > 0.4
 
 
 def test_corrected_law_is_locally_exponentially_stable_on_helix_with_errors():
     from auvtrack.control.perturb import ParameterError, perturb_vehicle
+
     v = load_vehicle()
     for err in (ParameterError(), ParameterError(signs="minus"), ParameterError(signs="random", seed=1)):
         C = paper_params(perturb_vehicle(v, err), load_environment())

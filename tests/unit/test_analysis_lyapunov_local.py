@@ -12,12 +12,19 @@ import math
 import numpy as np
 import pytest
 
-from auvtrack.analysis.lyapunov_local import (ERROR_SCALE, estimate_region, guard_level, local_lyapunov,
-                                              level_set_maximum, lyapunov_along_run, lyapunov_derivative,
-                                              sample_sublevel_set)
+from auvtrack.analysis.lyapunov_local import (
+    ERROR_SCALE,
+    estimate_region,
+    guard_level,
+    level_set_maximum,
+    local_lyapunov,
+    lyapunov_along_run,
+    lyapunov_derivative,
+    sample_sublevel_set,
+)
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section_iv
 from auvtrack.analysis.trim import steady_helix, straight_line
-from auvtrack.control import ParameterError, load_gains, gains_record, perturb_vehicle
+from auvtrack.control import ParameterError, gains_record, load_gains, perturb_vehicle
 from auvtrack.errors import ConfigError
 from auvtrack.models.paper import STATE_LABELS, paper_params
 from auvtrack.vehicles import load_environment, load_vehicle
@@ -29,8 +36,12 @@ C10 = paper_params(perturb_vehicle(VEH, ParameterError()), ENV)
 G = gains_record(load_gains())
 CORRECTED, PRINTED = 1, 0
 
-CASES = {("helix", "exact"): (steady_helix(P), P), ("helix", "+10%"): (steady_helix(P), C10),
-         ("line", "exact"): (straight_line(P), P), ("line", "+10%"): (straight_line(P), C10)}
+CASES = {
+    ("helix", "exact"): (steady_helix(P), P),
+    ("helix", "+10%"): (steady_helix(P), C10),
+    ("line", "exact"): (straight_line(P), P),
+    ("line", "+10%"): (straight_line(P), C10),
+}
 
 
 @pytest.fixture(scope="module")
@@ -62,10 +73,10 @@ def test_lyapunov_matrix_is_spd_and_solves_the_equation(key):
 def test_printed_law_has_no_positive_definite_lyapunov_solution(ref_name):
     ref = steady_helix(P) if ref_name == "helix" else straight_line(P)
     lf = local_lyapunov(ref, P, P, G, PRINTED)
-    assert lf.eigenvalues[0].real > 0.4                       # the unstable lateral mode
+    assert lf.eigenvalues[0].real > 0.4  # the unstable lateral mode
     np.testing.assert_allclose(lf.A_scaled.T @ lf.P_scaled + lf.P_scaled @ lf.A_scaled, -np.eye(12), atol=1e-9)
     assert not lf.positive_definite
-    assert np.linalg.eigvalsh(lf.P_scaled)[0] < -100.0        # inertia theorem: a negative eigenvalue
+    assert np.linalg.eigvalsh(lf.P_scaled)[0] < -100.0  # inertia theorem: a negative eigenvalue
     with pytest.raises(ConfigError, match="not positive definite"):
         estimate_region(lf, ref, P, P, G, PRINTED)
 
@@ -77,7 +88,7 @@ def test_reported_sublevel_set(estimates, key):
     # pinned numbers (docs/controller.md)
     assert reg.limited_by == "dV"
     assert 1.08 < reg.c_dV < 1.14
-    assert reg.c == pytest.approx(0.9 * reg.c_dV)   # the documented 10 % safety margin below c_dV
+    assert reg.c == pytest.approx(0.9 * reg.c_dV)  # the documented 10 % safety margin below c_dV
     assert 8.3 < reg.c_guard < 8.5
     assert 0.002 < reg.decay_rate <= lf.linear_decay_rate and reg.max_dV_on_set < 0
     # fresh samples inside the reported set (other seed than the estimate): V' < 0 everywhere
@@ -97,7 +108,7 @@ def test_reported_sublevel_set(estimates, key):
     # the guard level is exact: the nearest surge-guard point has V = c_guard (when it binds) or more
     Pinv = np.linalg.inv(lf.P)
     b = lf.steady_state[0] - 0.2
-    e_u = -b * Pinv[:, 0] / Pinv[0, 0]                        # minimiser of V on u = 0.2
+    e_u = -b * Pinv[:, 0] / Pinv[0, 0]  # minimiser of V on u = 0.2
     assert lf.value(e_u) >= guard_level(lf, G) * (1 - 1e-9)
     # the Sec. IV initial error is far outside (V about 200 x c)
     V0 = lf.value(ref.state0 + SECTION_IV_INITIAL_ERROR - lf.steady_state)

@@ -98,5 +98,5 @@ def test_lyapunov_bound_check():
     bad = check_lyapunov_bound(t, 4.0 * np.exp(0.05 * t))
     assert not bad.bound_observed
     bump = check_lyapunov_bound(t, 4.0 * np.exp(-0.2 * t) + 10.0 * np.exp(-((t - 20) ** 2)))
-    assert not bump.bound_observed   # V3 rose above V3(0)
+    assert not bump.bound_observed  # V3 rose above V3(0)
     assert not check_lyapunov_bound(t, np.exp(-t), completed=False).bound_observed

@@ -103,15 +103,28 @@ def test_injected_interrupt_then_resume_gives_the_uninterrupted_result(tmp_path)
     pd.testing.assert_frame_equal(_table(tmp_path / "cut"), _table(tmp_path / "full"), check_exact=True)
     assert _summary(tmp_path / "cut") == _summary(tmp_path / "full")
     assert len(json.loads((tmp_path / "cut" / "manifest.json").read_text())["sessions"]) == 2
-    again = run_campaign(spec, tmp_path / "cut", workers=0)     # nothing left: nothing run twice
+    again = run_campaign(spec, tmp_path / "cut", workers=0)  # nothing left: nothing run twice
     assert again.runs_simulated == 0 and len(_table(tmp_path / "cut")) == 2 * spec.runs
 
 
 def test_sigkill_mid_campaign_then_resume(tmp_path):
     spec, path = _spec(tmp_path, runs=60, duration=100.0)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "auvtrack", "campaign", str(path), "--out", str(out), "--workers", "0",
-           "--batch-size", "1", "-q", "--no-figures"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "auvtrack",
+        "campaign",
+        str(path),
+        "--out",
+        str(out),
+        "--workers",
+        "0",
+        "--batch-size",
+        "1",
+        "-q",
+        "--no-figures",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60
@@ -143,6 +156,7 @@ def test_changed_spec_in_same_directory_is_refused(tmp_path):
 
 def test_cli_run_rerun_and_one_line_errors(tmp_path):
     from auvtrack.presentation.cli import cli, main
+
     _, path = _spec(tmp_path, runs=3, duration=4.0)
     r = CliRunner().invoke(cli, ["campaign", str(path), "--out", str(tmp_path / "o"), "--workers", "0", "-q"])
     assert r.exit_code == 0, r.output
@@ -160,6 +174,7 @@ def test_cli_run_rerun_and_one_line_errors(tmp_path):
     d = tmp_path / "o" / "rerun" / "2-pid"
     ts = pd.read_csv(d / "timeseries.csv")
     from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
+
     assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 401
     rs = json.loads((d / "summary.json").read_text())
     row = df[(df.run_id == 2) & (df.controller == "pid")].iloc[0]

@@ -51,7 +51,7 @@ def summary(campaign_dir):
 
 def _table(text, table_id):
     start = text.index(f"<table id='{table_id}'>")
-    return text[start:text.index("</table>", start)]
+    return text[start : text.index("</table>", start)]
 
 
 def _row(table, attr, value):
@@ -65,6 +65,7 @@ def _cells(row):
 
 
 # ----------------------------------------------------------------------------- content
+
 
 def test_campaign_writes_a_self_contained_report_by_default(text):
     assert not re.search(r"<script[^>]+src\s*=\s*['\"]?https?:", text, flags=re.I)
@@ -140,14 +141,14 @@ def test_manifest_and_provenance(text, campaign_dir):
     assert pairs["package version"] == manifest["package_version"]
     assert pairs["master seed"] == "5" == str(manifest["master_seed"])
     assert pairs["started at"] == manifest["started_at"]
-    assert "campaign spec (TOML, as started)" in text and 'name = &quot;report-test&quot;' in text
+    assert "campaign spec (TOML, as started)" in text and "name = &quot;report-test&quot;" in text
 
 
 def test_envelope_is_median_and_central_95_percent_band_of_runs_still_flying():
     rng = np.random.default_rng(0)
     traces = rng.lognormal(size=(400, 5))
-    traces[:200, 3:] = np.nan   # half the runs stopped
-    traces[:, 4] = np.nan       # no run left: no warning, NaN envelope
+    traces[:200, 3:] = np.nan  # half the runs stopped
+    traces[:, 4] = np.nan  # no run left: no warning, NaN envelope
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         low, med, high, flying = campaign_report.envelope(traces)
@@ -167,6 +168,7 @@ def test_envelope_traces_cover_the_stored_trace_interval(campaign_dir):
 
 # ----------------------------------------------------------------------------- commands
 
+
 def test_report_command_detects_a_campaign_directory(campaign_dir, tmp_path, capsys):
     target = tmp_path / "elsewhere" / "c.html"
     code, out, err = _cli(["report", str(campaign_dir), "--out", str(target)], capsys)
@@ -179,8 +181,20 @@ def test_report_command_detects_a_campaign_directory(campaign_dir, tmp_path, cap
 
 def test_no_report_flag(tmp_path, capsys, tiny_campaign_spec):
     out = tmp_path / "c"
-    code, _, err = _cli(["campaign", str(tiny_campaign_spec(tmp_path, runs=2, duration=2.0)), "--out", str(out),
-                         "--workers", "0", "-q", "--no-figures", "--no-report"], capsys)
+    code, _, err = _cli(
+        [
+            "campaign",
+            str(tiny_campaign_spec(tmp_path, runs=2, duration=2.0)),
+            "--out",
+            str(out),
+            "--workers",
+            "0",
+            "-q",
+            "--no-figures",
+            "--no-report",
+        ],
+        capsys,
+    )
     assert code == 0, err
     assert (out / "summary.json").is_file() and not (out / "report.html").exists()
 
@@ -192,7 +206,8 @@ def test_unfinished_campaign_is_reported_from_its_result_files(campaign_dir, tmp
     page = campaign_report.write_campaign_report(d).read_text(encoding="utf-8")
     assert "The campaign has not finished" in page
     assert _table(page, "controllers-table") == _table(
-        (campaign_dir / "report.html").read_text(encoding="utf-8"), "controllers-table")
+        (campaign_dir / "report.html").read_text(encoding="utf-8"), "controllers-table"
+    )
 
 
 def _corrupt_first_batch(d):
@@ -206,13 +221,17 @@ def _corrupt_first_batch(d):
         (lambda d: (d / "manifest.json").unlink(), r"manifest\.json: missing"),
         (lambda d: (d / "manifest.json").write_text("{not json"), r"manifest\.json: not a readable campaign manifest"),
         (lambda d: (d / "manifest.json").write_text("[1, 2]"), r"manifest\.json: must hold a JSON object"),
-        (lambda d: (d / "manifest.json").write_text('{"spec_hash": "x"}'),
-         r"manifest\.json: missing key\(s\) spec_name"),
+        (
+            lambda d: (d / "manifest.json").write_text('{"spec_hash": "x"}'),
+            r"manifest\.json: missing key\(s\) spec_name",
+        ),
         (lambda d: shutil.rmtree(d / "results"), r"results: no result files"),
         (_corrupt_first_batch, r"results/batch-\d+-\d+\.parquet: not a readable Parquet file"),
         (lambda d: (d / "summary.json").write_text("{"), r"summary\.json: not a readable campaign summary"),
-        (lambda d: (d / "summary.json").write_text('{"controllers": {}}'),
-         r"summary\.json: missing or empty 'controllers'"),
+        (
+            lambda d: (d / "summary.json").write_text('{"controllers": {}}'),
+            r"summary\.json: missing or empty 'controllers'",
+        ),
     ],
 )
 def test_bad_campaign_dir_is_one_line_exit_2_and_no_file(campaign_dir, tmp_path, capsys, damage, expected):

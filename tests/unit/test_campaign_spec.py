@@ -45,25 +45,34 @@ def test_example_paper_campaign_loads(repo_root):
     assert s.initial_position_m == (0.3, 0.3, 0.2) and s.initial_euler_deg == (2.0, 2.0, 2.0)
 
 
-@pytest.mark.parametrize("old,new,match", [
-    ("runs = 10", "runs = -5", r"\[campaign\]: key 'runs' = -5 is below the minimum 1"),
-    ("runs = 10", "runs = 2.5", r"key 'runs' must be an integer"),
-    ("name = \"t\"", "name = \"t\"\nrunz = 3", r"unknown key 'runz' in|unknown key 'runz'; allowed"),
-    ("fraction = {uniform = [0.0, 0.2]}", "fraction = {uniform = [0.0, 1.5]}",
-     r"key 'fraction' = \[0.0, 1.5\] is outside the physically meaningful range \[0, 0.9\]"),
-    ("fraction = {uniform = [0.0, 0.2]}", "fraction = {normal = [0.1, 0.1]}", r"key 'fraction' must be \{uniform"),
-    ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = {uniform = [0.3, 0.0]}", r"lo <= hi"),
-    ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = 7.0", r"key 'speed_m_s' = \[7.0\] is outside"),
-    ("signs = \"random\"\n[sample.current]", "signs = \"sideways\"\n[sample.current]", r"key 'signs' = 'sideways'"),
-    ("kind = \"printed\"", "kind = \"lqr\"", r"key 'kind' = 'lqr' is not one of"),
-    ("kind = \"printed\"", "kind = \"backstepping\"", r"kind = \"backstepping\" was renamed: use kind = \"printed\""),
-    ("kind = \"printed\"", "kind = \"printed\"\nvariant = \"corrected\"", r"the key 'variant' is gone"),
-    ("duration_s = 10.0", "duration_s = 3601.0", r"key 'duration_s' = 3601.0 is above the maximum 3600"),
-    ("duration_s = 10.0", "duration_s = 10.005", r"not a whole number of steps"),
-    ("radius_m = {choice = [60.0, 70.0, 80.0]}", "radius_m = {uniform = [60.0, 80.0]}",
-     r"a uniform distribution is not allowed here"),
-    ("[sample.current]", "[sample.currents]\n[sample.current]", r"unknown key 'currents'"),
-])
+@pytest.mark.parametrize(
+    "old,new,match",
+    [
+        ("runs = 10", "runs = -5", r"\[campaign\]: key 'runs' = -5 is below the minimum 1"),
+        ("runs = 10", "runs = 2.5", r"key 'runs' must be an integer"),
+        ('name = "t"', 'name = "t"\nrunz = 3', r"unknown key 'runz' in|unknown key 'runz'; allowed"),
+        (
+            "fraction = {uniform = [0.0, 0.2]}",
+            "fraction = {uniform = [0.0, 1.5]}",
+            r"key 'fraction' = \[0.0, 1.5\] is outside the physically meaningful range \[0, 0.9\]",
+        ),
+        ("fraction = {uniform = [0.0, 0.2]}", "fraction = {normal = [0.1, 0.1]}", r"key 'fraction' must be \{uniform"),
+        ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = {uniform = [0.3, 0.0]}", r"lo <= hi"),
+        ("speed_m_s = {uniform = [0.0, 0.3]}", "speed_m_s = 7.0", r"key 'speed_m_s' = \[7.0\] is outside"),
+        ('signs = "random"\n[sample.current]', 'signs = "sideways"\n[sample.current]', r"key 'signs' = 'sideways'"),
+        ('kind = "printed"', 'kind = "lqr"', r"key 'kind' = 'lqr' is not one of"),
+        ('kind = "printed"', 'kind = "backstepping"', r"kind = \"backstepping\" was renamed: use kind = \"printed\""),
+        ('kind = "printed"', 'kind = "printed"\nvariant = "corrected"', r"the key 'variant' is gone"),
+        ("duration_s = 10.0", "duration_s = 3601.0", r"key 'duration_s' = 3601.0 is above the maximum 3600"),
+        ("duration_s = 10.0", "duration_s = 10.005", r"not a whole number of steps"),
+        (
+            "radius_m = {choice = [60.0, 70.0, 80.0]}",
+            "radius_m = {uniform = [60.0, 80.0]}",
+            r"a uniform distribution is not allowed here",
+        ),
+        ("[sample.current]", "[sample.currents]\n[sample.current]", r"unknown key 'currents'"),
+    ],
+)
 def test_bad_specs_are_typed_errors_naming_the_key(tmp_path, old, new, match):
     assert old in BASE
     with pytest.raises(ConfigError, match=match):
@@ -77,7 +86,7 @@ def test_unknown_key_lists_allowed(tmp_path):
 
 def test_hash_covers_values_and_overrides(tmp_path):
     a = _spec(BASE, tmp_path)
-    assert a.hash() == _spec(BASE + "\n# a comment\n", tmp_path).hash()     # values, not text
+    assert a.hash() == _spec(BASE + "\n# a comment\n", tmp_path).hash()  # values, not text
     assert a.hash() != _spec(BASE.replace("master_seed = 3", "master_seed = 4"), tmp_path).hash()
     b = a.with_overrides(runs=5)
     assert b.runs == 5 and b.hash() != a.hash() and b.hash() == a.with_overrides(runs=5).hash()
@@ -105,7 +114,7 @@ def test_sampling_is_a_pure_function_of_master_seed_and_index(tmp_path):
     for x in s:
         f = x.parameter_fraction
         assert 0.0 <= f <= 0.2
-        np.testing.assert_allclose(np.abs(x.hydro_factors - 1.0), f, rtol=1e-12)   # random sign, size f
+        np.testing.assert_allclose(np.abs(x.hydro_factors - 1.0), f, rtol=1e-12)  # random sign, size f
         np.testing.assert_allclose(np.abs(x.initial_error[6:9]), [0.3, 0.3, 0.2])
         assert np.linalg.norm(x.current_ned_m_s) <= 0.3 and x.current_ned_m_s[2] == 0.0
         assert x.trajectory_index in (0, 1, 2)

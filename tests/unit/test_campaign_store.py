@@ -74,11 +74,26 @@ def _one_error_line(err):
 
 # ----------------------------------------------------------------------------- lock
 
+
 def test_a_second_campaign_on_the_same_directory_exits_2_naming_the_holder(tmp_path, capsys):
-    path = _write(tmp_path, runs=2000, duration=100.0)    # the holder would run for many minutes
+    path = _write(tmp_path, runs=2000, duration=100.0)  # the holder would run for many minutes
     out = tmp_path / "d"
-    cmd = [sys.executable, "-m", "auvtrack", "campaign", str(path), "--out", str(out), "--workers", "0",
-           "--batch-size", "1", "-q", "--no-figures", "--no-report"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "auvtrack",
+        "campaign",
+        str(path),
+        "--out",
+        str(out),
+        "--workers",
+        "0",
+        "--batch-size",
+        "1",
+        "-q",
+        "--no-figures",
+        "--no-report",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60
@@ -87,9 +102,9 @@ def test_a_second_campaign_on_the_same_directory_exits_2_naming_the_holder(tmp_p
         assert (out / ".lock").read_text().strip() == str(proc.pid)
         t0 = time.monotonic()
         code, _, err = _cli(["campaign", path, "--out", out, "--workers", "0", "-q", "--no-figures"], capsys)
-        assert code == 2 and time.monotonic() - t0 < 30.0    # at once (spec loading only), not after the holder
+        assert code == 2 and time.monotonic() - t0 < 30.0  # at once (spec loading only), not after the holder
         assert f"in use by another campaign (PID {proc.pid})" in _one_error_line(err)
-        assert proc.poll() is None                         # the first campaign was not disturbed
+        assert proc.poll() is None  # the first campaign was not disturbed
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
@@ -102,6 +117,7 @@ def test_a_second_campaign_on_the_same_directory_exits_2_naming_the_holder(tmp_p
 
 # ----------------------------------------------------------------------------- failed starts
 
+
 def test_failed_starts_leave_nothing_behind_and_the_fixed_spec_runs(tmp_path, capsys, repo_root):
     bad_traj = tmp_path / "traj.toml"
     bad_traj.write_text("[scenario]\nname = 'x'\n[curve]\nkind = 'helix'\nradius_m = -3.0\n")
@@ -113,11 +129,11 @@ def test_failed_starts_leave_nothing_behind_and_the_fixed_spec_runs(tmp_path, ca
     bad_gains = tmp_path / "g.toml"
     bad_gains.write_text("this is not = = toml\n")
     path = _write(tmp_path, runs=2, duration=2.0, gains='gains = "g.toml"')
-    out.mkdir()                                             # an existing directory is kept, but holds no manifest
+    out.mkdir()  # an existing directory is kept, but holds no manifest
     code, _, err = _cli(["campaign", path, "--out", out, "--workers", "0", "-q", "--no-figures"], capsys)
     assert code == 2 and "g.toml" in _one_error_line(err)
     assert not (out / "manifest.json").exists() and not (out / "results").exists()
-    path = _write(tmp_path, runs=2, duration=2.0)           # the fixed spec is not "a changed spec"
+    path = _write(tmp_path, runs=2, duration=2.0)  # the fixed spec is not "a changed spec"
     code, _, err = _cli(["campaign", path, "--out", out, "--workers", "0", "-q", "--no-figures", "--no-report"], capsys)
     assert code == 0, err
     assert json.loads((out / "summary.json").read_text())["runs_done"] == 2
@@ -125,9 +141,11 @@ def test_failed_starts_leave_nothing_behind_and_the_fixed_spec_runs(tmp_path, ca
 
 def test_unreachable_or_malformed_scheduler_fails_fast_with_one_line(tmp_path, capsys):
     path = _write(tmp_path, runs=2, duration=2.0)
-    for addr, match in (("not-an-address", "is not a Dask scheduler address"),
-                        ("tcp://127.0.0.1:1", "cannot reach the Dask scheduler at tcp://127.0.0.1:1"),
-                        ("tls://127.0.0.1:1", "needs --security FILE")):
+    for addr, match in (
+        ("not-an-address", "is not a Dask scheduler address"),
+        ("tcp://127.0.0.1:1", "cannot reach the Dask scheduler at tcp://127.0.0.1:1"),
+        ("tls://127.0.0.1:1", "needs --security FILE"),
+    ):
         t0 = time.monotonic()
         code, _, err = _cli(["campaign", path, "--out", tmp_path / "s", "--scheduler", addr, "-q"], capsys)
         assert code == 2 and time.monotonic() - t0 < 8.0
@@ -144,7 +162,7 @@ def test_a_manifest_that_is_not_an_object_is_one_line(tmp_path, capsys):
     assert code == 2 and "not a campaign manifest" in _one_error_line(err)
     code, _, err = _cli(["campaign", "rerun", out, "0"], capsys)
     assert code == 2 and "not a campaign manifest" in _one_error_line(err)
-    assert json.loads((out / "manifest.json").read_text()) == [1, 2, 3]   # left as it was
+    assert json.loads((out / "manifest.json").read_text()) == [1, 2, 3]  # left as it was
 
 
 def test_duration_above_the_cap_is_refused_from_the_cli(tmp_path, capsys):
@@ -156,8 +174,9 @@ def test_duration_above_the_cap_is_refused_from_the_cli(tmp_path, capsys):
 
 # ----------------------------------------------------------------------------- memory
 
+
 def test_memory_is_refused_before_allocating_with_the_number_and_the_fix(tmp_path, capsys):
-    path = _write(tmp_path, runs=4, duration=3600.0, dt=1e-5)     # 3.6e8 steps: hundreds of GiB
+    path = _write(tmp_path, runs=4, duration=3600.0, dt=1e-5)  # 3.6e8 steps: hundreds of GiB
     code, _, err = _cli(["campaign", path, "--out", tmp_path / "big", "--workers", "0", "-q"], capsys)
     line = _one_error_line(err)
     assert code == 2 and "GiB of memory" in line and "longer dt_s" in line
@@ -175,6 +194,7 @@ def test_memory_estimate_bounds_what_a_campaign_allocates(tmp_path):
 
     from auvtrack.campaign import plan_references, simulate_runs
     from auvtrack.campaign._run import warm_up
+
     spec = load_campaign_spec(_write(tmp_path, runs=8, duration=20.0))
     warm_up()
     tracemalloc.start()
@@ -190,6 +210,7 @@ def test_memory_estimate_bounds_what_a_campaign_allocates(tmp_path):
 
 # ----------------------------------------------------------------------------- resume and report
 
+
 def test_truncated_batch_file_is_quarantined_and_resume_equals_a_clean_run(tmp_path, capsys):
     path = _write(tmp_path, runs=6)
     run_campaign(load_campaign_spec(path), tmp_path / "clean", workers=0, batch_size=4)
@@ -204,7 +225,8 @@ def test_truncated_batch_file_is_quarantined_and_resume_equals_a_clean_run(tmp_p
     assert (out / "quarantine" / victim.name).read_bytes() == data[: len(data) // 2]
     pd.testing.assert_frame_equal(_table(out), _table(tmp_path / "clean"), check_exact=True)
     a, b = (json.loads((d / "summary.json").read_text()) for d in (out, tmp_path / "clean"))
-    a.pop("started_at"); b.pop("started_at")
+    a.pop("started_at")
+    b.pop("started_at")
     assert a == b
 
 
@@ -221,11 +243,28 @@ def test_report_refuses_a_campaign_directory_with_duplicated_runs(tmp_path, caps
 
 # ----------------------------------------------------------------------------- controllers
 
+
 def test_controller_option_selects_by_the_one_vocabulary(tmp_path, capsys):
     path = _write(tmp_path, runs=2, duration=2.0)
     out = tmp_path / "c"
-    code, _, err = _cli(["campaign", path, "--out", out, "--workers", "0", "-q", "--no-figures", "--no-report",
-                         "--controller", "corrected", "--controller", "printed"], capsys)
+    code, _, err = _cli(
+        [
+            "campaign",
+            path,
+            "--out",
+            out,
+            "--workers",
+            "0",
+            "-q",
+            "--no-figures",
+            "--no-report",
+            "--controller",
+            "corrected",
+            "--controller",
+            "printed",
+        ],
+        capsys,
+    )
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
     assert list(s["controllers"]) == ["corrected", "printed"] and s["primary_controller"] == "corrected"
@@ -239,8 +278,10 @@ def test_controller_option_selects_by_the_one_vocabulary(tmp_path, capsys):
 
 # Dask's refused or closed comms leave sockets for the garbage collector (a ResourceWarning that the
 # suite's "error" filter would raise in whichever later test the collector runs): collect them here.
-_DASK_SOCKETS = [pytest.mark.filterwarnings("ignore::ResourceWarning"),
-                 pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")]
+_DASK_SOCKETS = [
+    pytest.mark.filterwarnings("ignore::ResourceWarning"),
+    pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning"),
+]
 
 
 def _apply(marks):
@@ -248,6 +289,7 @@ def _apply(marks):
         for m in marks:
             f = m(f)
         return f
+
     return deco
 
 
@@ -256,6 +298,7 @@ def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
     from distributed import Client
     from distributed.client import default_client
     from distributed.security import Security
+
     spec = load_campaign_spec(_write(tmp_path, runs=4, duration=2.0))
     seen = {}
 
@@ -266,8 +309,10 @@ def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
         addr = c.scheduler.address
         seen["address"] = addr
         seen["local_directory"] = c.run(lambda dask_worker: dask_worker.local_directory)
-        for kwargs in (dict(address=addr.replace("tls://", "tcp://")),                 # plain TCP
-                       dict(address=addr, security=Security.temporary())):            # another key
+        for kwargs in (
+            dict(address=addr.replace("tls://", "tcp://")),  # plain TCP
+            dict(address=addr, security=Security.temporary()),
+        ):  # another key
             t0 = time.monotonic()
             with pytest.raises((OSError, TimeoutError)):
                 Client(timeout="3s", **kwargs)
@@ -281,27 +326,46 @@ def test_a_plain_dask_client_cannot_use_a_running_campaign(tmp_path):
     out = tmp_path / "dask"
     run_campaign(spec, out, workers=1, batch_size=2, progress=probe)
     assert seen["address"].startswith("tls://127.0.0.1:") and not seen["address"].endswith(":8786")
-    assert len(seen["refused_in"]) == 2 and max(seen["refused_in"]) < 20    # refused, not hung
-    assert seen["http_status"] == 404                               # no HTTP routes without --dashboard
+    assert len(seen["refused_in"]) == 2 and max(seen["refused_in"]) < 20  # refused, not hung
+    assert seen["http_status"] == 404  # no HTTP routes without --dashboard
     assert all(str(d).startswith(str(out / ".dask")) for d in seen["local_directory"].values())
-    assert not (out / ".dask").exists()                             # removed at the end
+    assert not (out / ".dask").exists()  # removed at the end
     gc.collect()
 
 
 def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
     """-q: no progress and no Dask chatter (the old 'port 8787 in use' warning), even with a port taken."""
     import socket
+
     path = _write(tmp_path, runs=2, duration=2.0)
     s = socket.socket()
     try:
-        s.bind(("127.0.0.1", 8787)); s.listen()
+        s.bind(("127.0.0.1", 8787))
+        s.listen()
     except OSError:
-        pass                                                        # already taken: the case itself
+        pass  # already taken: the case itself
     try:
         env = dict(os.environ, PYTHONWARNINGS="default")
-        r = subprocess.run([sys.executable, "-m", "auvtrack", "campaign", str(path), "--out", str(tmp_path / "q"),
-                            "--workers", "1", "-q", "--no-figures", "--no-report"],
-                           capture_output=True, text=True, timeout=180, env=env)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "auvtrack",
+                "campaign",
+                str(path),
+                "--out",
+                str(tmp_path / "q"),
+                "--workers",
+                "1",
+                "-q",
+                "--no-figures",
+                "--no-report",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=180,
+            env=env,
+        )
     finally:
         s.close()
     assert r.returncode == 0, r.stderr
@@ -315,6 +379,7 @@ def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
 
     from distributed import LocalCluster
     from distributed.security import Security
+
     sec = Security.temporary()
     (tmp_path / "ca.pem").write_text(sec.tls_ca_file)
     (tmp_path / "client.pem").write_text(sec.tls_client_cert)
@@ -322,14 +387,37 @@ def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
     (tmp_path / "tls.toml").write_text('[tls]\nca_file = "ca.pem"\ncert = "client.pem"\nkey = "client-key.pem"\n')
     (tmp_path / "bad.toml").write_text('[tls]\nca_file = "nope.pem"\ncert = "client.pem"\n')
     path = _write(tmp_path, runs=3, duration=2.0)
-    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", protocol="tls", security=sec,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+    with LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        host="127.0.0.1",
+        protocol="tls",
+        security=sec,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as cluster:
         addr = cluster.scheduler_address
-        code, _, err = _cli(["campaign", path, "--out", tmp_path / "b", "--scheduler", addr, "--security",
-                             tmp_path / "bad.toml", "-q"], capsys)
+        code, _, err = _cli(
+            ["campaign", path, "--out", tmp_path / "b", "--scheduler", addr, "--security", tmp_path / "bad.toml", "-q"],
+            capsys,
+        )
         assert code == 2 and "'nope.pem': file not found" in _one_error_line(err)
-        code, _, err = _cli(["campaign", path, "--out", tmp_path / "e", "--scheduler", addr, "--security",
-                             tmp_path / "tls.toml", "-q", "--no-figures", "--no-report"], capsys)
+        code, _, err = _cli(
+            [
+                "campaign",
+                path,
+                "--out",
+                tmp_path / "e",
+                "--scheduler",
+                addr,
+                "--security",
+                tmp_path / "tls.toml",
+                "-q",
+                "--no-figures",
+                "--no-report",
+            ],
+            capsys,
+        )
         assert code == 0, err
     run_campaign(load_campaign_spec(path), tmp_path / "loop", workers=0)
     pd.testing.assert_frame_equal(_table(tmp_path / "e"), _table(tmp_path / "loop"), check_exact=True)

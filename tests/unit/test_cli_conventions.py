@@ -22,8 +22,9 @@ EXISTING = [n for n in SUBCOMMANDS if _module_exists(n)]
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True,
-                          timeout=60, check=False)
+    return subprocess.run(
+        [sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True, timeout=60, check=False
+    )
 
 
 def test_at_least_the_report_command_exists():
@@ -76,4 +77,5 @@ def test_python_m_auvtrack_bad_input_file(tmp_path):
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
         f"auvtrack: error: {tmp_path / 'missing'}: no such run directory; "
-        f"create one with `auvtrack reproduce --out {tmp_path / 'missing'}`"]
+        f"create one with `auvtrack reproduce --out {tmp_path / 'missing'}`"
+    ]

@@ -57,7 +57,7 @@ def test_full_plant_reproduces_the_mss_file(states_csv, tmp_path, capsys):
     assert "100 rows" in stdout
     got_h, got = _read(out)
     ref_h, ref = _read(REF)
-    assert got_h == ref_h                                  # same 40 columns, same order
+    assert got_h == ref_h  # same 40 columns, same order
     assert [r[:22] for r in got] == [r[:22] for r in ref]  # inputs copied verbatim
     g = np.array([[float(v) for v in r[22:]] for r in got])
     e = np.array([[float(v) for v in r[22:]] for r in ref])
@@ -67,7 +67,8 @@ def test_full_plant_reproduces_the_mss_file(states_csv, tmp_path, capsys):
 
 def test_output_values_round_trip_exactly(states_csv, tmp_path, capsys):
     """Appended floats are written with repr: reading them back gives the same float64."""
-    from auvtrack.models.npsauv import npsauv_rhs, npsauv_params
+    from auvtrack.models.npsauv import npsauv_params, npsauv_rhs
+
     out = tmp_path / "xdot.csv"
     assert _run(["model", "--plant", "full", "--states", str(states_csv), "--out", str(out)], capsys)[0] == 0
     _, rows = _read(out)
@@ -79,8 +80,14 @@ def test_output_values_round_trip_exactly(states_csv, tmp_path, capsys):
 
 def test_paper_plant(tmp_path, capsys):
     rng = np.random.default_rng(3)
-    X = np.column_stack([rng.uniform(0.5, 2, 5), rng.uniform(-0.2, 0.2, (5, 11)),
-                         rng.uniform(0, 300, 5), rng.uniform(-0.3, 0.3, (5, 3))])
+    X = np.column_stack(
+        [
+            rng.uniform(0.5, 2, 5),
+            rng.uniform(-0.2, 0.2, (5, 11)),
+            rng.uniform(0, 300, 5),
+            rng.uniform(-0.3, 0.3, (5, 3)),
+        ]
+    )
     src = _write(tmp_path / "p.csv", PAPER_IN_COLUMNS, [[repr(float(v)) for v in row] for row in X])
     out = tmp_path / "p_out.csv"
     code, _, err = _run(["model", "--plant", "paper", "--states", str(src), "--out", str(out)], capsys)
@@ -111,7 +118,7 @@ def _mutations(header, rows):
     yield "ragged", h, bad, "line 3: 20 fields, the header has 22"
     yield "no rows", h, [], "no data rows"
     bad = [list(r) for r in rows]
-    bad[0][0], bad[0][16] = "0.5", "-1500"           # reverse thrust outside the propeller model
+    bad[0][0], bad[0][16] = "0.5", "-1500"  # reverse thrust outside the propeller model
     yield "propeller domain", h, bad, "data row 1: full model: propeller thrust coefficient Ct"
 
 
@@ -128,7 +135,7 @@ def test_user_mistakes_exit_2_with_one_line_and_no_file(case, states_csv, tmp_pa
     assert message in lines[0], (desc, lines[0])
     assert str(src) in lines[0]
     assert not out.exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv", "states.csv"]   # no temporary left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv", "states.csv"]  # no temporary left
 
 
 def test_missing_file_and_bad_option(tmp_path, capsys):
@@ -159,28 +166,48 @@ def test_paper_model_reads_plans_csv_and_derives_delta_b(tmp_path, capsys):
     import pandas as pd
 
     from auvtrack.planning import builtin_scenario
+
     ref_csv = tmp_path / "ref.csv"
-    assert _run(["plan", "--builtin", "paper-helix", "--out", str(ref_csv), "--duration", "4", "--dt", "0.5",
-                 "--mode", "consistent"], capsys)[0] == 0
+    assert (
+        _run(
+            [
+                "plan",
+                "--builtin",
+                "paper-helix",
+                "--out",
+                str(ref_csv),
+                "--duration",
+                "4",
+                "--dt",
+                "0.5",
+                "--mode",
+                "consistent",
+            ],
+            capsys,
+        )[0]
+        == 0
+    )
     out = tmp_path / "xdot.csv"
     code, _, err = _run(["model", "--plant", "paper", "--states", str(ref_csv), "--out", str(out)], capsys)
     assert code == 0, err
     df = pd.read_csv(out)
-    ref = builtin_scenario("paper-helix").plan(duration=4.0, dt=0.5, mode="consistent")   # satisfies (6)
+    ref = builtin_scenario("paper-helix").plan(duration=4.0, dt=0.5, mode="consistent")  # satisfies (6)
     xdot = df[list(PAPER_OUT_COLUMNS)].to_numpy()
     np.testing.assert_allclose(xdot, ref.state_dot, atol=1e-8)
     # without delta_b: the same derivatives
     pd.read_csv(ref_csv).drop(columns=["delta_b"]).to_csv(tmp_path / "nob.csv", index=False)
     out2 = tmp_path / "xdot2.csv"
-    assert _run(["model", "--plant", "paper", "--states", str(tmp_path / "nob.csv"), "--out", str(out2)],
-                capsys)[0] == 0
+    assert (
+        _run(["model", "--plant", "paper", "--states", str(tmp_path / "nob.csv"), "--out", str(out2)], capsys)[0] == 0
+    )
     np.testing.assert_array_equal(pd.read_csv(out2)[list(PAPER_OUT_COLUMNS)].to_numpy(), xdot)
 
 
 def test_non_finite_model_output_exits_1_naming_the_row(tmp_path, capsys):
     src = tmp_path / "s.csv"
-    src.write_text(",".join(PAPER_IN_COLUMNS) + "\n" + ",".join(["1"] * 16) + "\n"
-                   + ",".join(["1e200"] + ["1"] * 15) + "\n")
+    src.write_text(
+        ",".join(PAPER_IN_COLUMNS) + "\n" + ",".join(["1"] * 16) + "\n" + ",".join(["1e200"] + ["1"] * 15) + "\n"
+    )
     out = tmp_path / "o.csv"
     code, _, err = _run(["model", "--plant", "paper", "--states", str(src), "--out", str(out)], capsys)
     assert code == 1 and "data row 2: non-finite" in err and not out.exists()

@@ -26,8 +26,16 @@ def test_reproduce_short_run_writes_files(tmp_path, capsys):
         assert df["t"].iloc[0] == 0.0
         np.testing.assert_allclose(df["delta_b"], -df["delta_s"])
         s = json.loads((d / "summary.json").read_text())
-        for key in ("variant", "plant", "status", "final_position_error_m", "final_euler_error_deg",
-                    "max_position_error_m", "rudder_saturated_fraction", "claims"):
+        for key in (
+            "variant",
+            "plant",
+            "status",
+            "final_position_error_m",
+            "final_euler_error_deg",
+            "max_position_error_m",
+            "rudder_saturated_fraction",
+            "claims",
+        ):
             assert key in s
         assert s["variant"] == v and s["plant"] == "paper"
         assert all(set(c) >= {"claim", "paper", "measured", "holds"} for c in s["claims"])

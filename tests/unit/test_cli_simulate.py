@@ -12,14 +12,26 @@ from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "auvtrack", "simulate", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "auvtrack", "simulate", *args], capture_output=True, text=True, cwd=cwd, timeout=600
+    )
 
 
 def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
     out = tmp_path / "run"
-    r = run(str(repo_root / "examples" / "line.toml"), "--out", str(out), "--duration", "20", "--no-figures",
-            "--json", "--initial-error", "section-iv", "--dt", "0.01")
+    r = run(
+        str(repo_root / "examples" / "line.toml"),
+        "--out",
+        str(out),
+        "--duration",
+        "20",
+        "--no-figures",
+        "--json",
+        "--initial-error",
+        "section-iv",
+        "--dt",
+        "0.01",
+    )
     assert r.returncode == 0, r.stderr
     summary = json.loads(r.stdout)
     assert summary["status"] == "ok" and summary["variant"] == "corrected"
@@ -33,18 +45,31 @@ def test_corrected_variant_tracks_the_example_line(tmp_path, repo_root):
 def test_failed_run_exits_1(tmp_path):
     # the printed law no longer stops on this scenario (it is as printed, Euler errors unwrapped: it runs the
     # 200 s far off the path); the full plant stops in the propeller model's domain (docs/controller.md §6)
-    r = run("--builtin", "paper-helix", "--out", str(tmp_path / "p"), "--plant", "full", "--no-figures",
-            "--no-report", "--initial-error", "section-iv")
+    r = run(
+        "--builtin",
+        "paper-helix",
+        "--out",
+        str(tmp_path / "p"),
+        "--plant",
+        "full",
+        "--no-figures",
+        "--no-report",
+        "--initial-error",
+        "section-iv",
+    )
     assert r.returncode == 1
     assert "nonfinite" in r.stdout and r.stderr.count("\n") == 1
 
 
-@pytest.mark.parametrize("args,pattern", [
-    (["nope.toml"], "file not found"),
-    ([], "give a scenario file or --builtin"),
-    (["--builtin", "paper-helix", "--dt", "0"], "--dt must be"),
-    (["--builtin", "no-such"], "no-such"),
-])
+@pytest.mark.parametrize(
+    "args,pattern",
+    [
+        (["nope.toml"], "file not found"),
+        ([], "give a scenario file or --builtin"),
+        (["--builtin", "paper-helix", "--dt", "0"], "--dt must be"),
+        (["--builtin", "no-such"], "no-such"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, args, pattern):
     out = tmp_path / "out"
     r = run(*args, "--out", str(out))
@@ -61,18 +86,27 @@ def test_unknown_key_in_scenario_is_named(tmp_path, repo_root):
     assert r.returncode == 2 and "direction_deg" in r.stderr and not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("limit,pattern", [("fin_limit_deg = 5.0", "exceeds the fin limit 5 deg"),
-                                           ("thrust_limit_N = 10.0", "exceeds the limit 10 N"),
-                                           ("min_surge_m_s = 1.5", "surge"),
-                                           ("pitch_margin_deg = 88.0", "90 deg")])
+@pytest.mark.parametrize(
+    "limit,pattern",
+    [
+        ("fin_limit_deg = 5.0", "exceeds the fin limit 5 deg"),
+        ("thrust_limit_N = 10.0", "exceeds the limit 10 N"),
+        ("min_surge_m_s = 1.5", "surge"),
+        ("pitch_margin_deg = 88.0", "90 deg"),
+    ],
+)
 def test_simulate_plans_with_every_limit_of_the_scenario(tmp_path, repo_root, limit, pattern):
     """A scenario that `plan` rejects is rejected by `simulate` too, with the same message, exit 2."""
     sc = tmp_path / "limited.toml"
     sc.write_text((repo_root / "examples" / "spline.toml").read_text().replace("dt_s = 0.05", f"dt_s = 0.05\n{limit}"))
-    p = subprocess.run([sys.executable, "-m", "auvtrack", "plan", str(sc), "--out", str(tmp_path / "ref.csv")],
-                       capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-m", "auvtrack", "plan", str(sc), "--out", str(tmp_path / "ref.csv")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert p.returncode == 2 and pattern in p.stderr, p.stderr
     r = run(str(sc), "--out", str(tmp_path / "out"), "--no-figures", "--no-report")
     assert r.returncode == 2, r.stdout
-    assert r.stderr == p.stderr                     # the same check, the same words
+    assert r.stderr == p.stderr  # the same check, the same words
     assert not (tmp_path / "out").exists()

@@ -32,16 +32,23 @@ class LineReference:
 
 def line_reference(duration, dt=0.01):
     t = np.arange(int(round(duration / dt)) + 1) * dt
-    s0 = np.zeros(12); s0[0] = U0; s0[11] = PSI0
+    s0 = np.zeros(12)
+    s0[0] = U0
+    s0[11] = PSI0
     sd = paper_rhs(0.0, s0, np.zeros(4), PaperModel().params)
-    sd[:6] = 0.0   # trim: nu constant (u_dot is cancelled by T)
-    state = np.tile(s0, (len(t), 1)); state[:, 6:9] += t[:, None] * sd[6:9]
+    sd[:6] = 0.0  # trim: nu constant (u_dot is cancelled by T)
+    state = np.tile(s0, (len(t), 1))
+    state[:, 6:9] += t[:, None] * sd[6:9]
     return LineReference(t, state, np.tile(sd, (len(t), 1)))
 
 
 def perturbed_start(ref):
     x0 = ref.state[0].copy()
-    x0[6:9] += [0.3, 0.3, 0.2]; x0[9:12] += math.radians(2.0); x0[0] += 0.1; x0[1] += 0.01; x0[2] += 1e-3
+    x0[6:9] += [0.3, 0.3, 0.2]
+    x0[9:12] += math.radians(2.0)
+    x0[0] += 0.1
+    x0[1] += 0.01
+    x0[2] += 1e-3
     return x0
 
 
@@ -63,9 +70,12 @@ def test_batch_of_n_equals_n_single_closed_loop_runs():
     ref = line_reference(30.0)
     rng = np.random.default_rng(11)
     B = 6
-    X0 = np.tile(perturbed_start(ref), (B, 1)); X0[:, 6:9] += rng.normal(scale=0.3, size=(B, 3))
-    cs = [BacksteppingController(variant="printed", vehicle=PaperModel().vehicle.with_hydro(Yv=-0.1 * (1 + 0.05 * b)))
-          for b in range(B)]
+    X0 = np.tile(perturbed_start(ref), (B, 1))
+    X0[:, 6:9] += rng.normal(scale=0.3, size=(B, 3))
+    cs = [
+        BacksteppingController(variant="printed", vehicle=PaperModel().vehicle.with_hydro(Yv=-0.1 * (1 + 0.05 * b)))
+        for b in range(B)
+    ]
     br = simulate_batch(X0, controllers=cs, references=[ref], duration=30.0, save_every=5)
     for b in range(B):
         r = simulate(X0[b], duration=30.0, controller=cs[b], reference=ref, raise_on_failure=False)
@@ -89,15 +99,17 @@ def test_zero_error_stays_on_an_exact_trim_reference(variant):
 def test_divergence_threshold_gives_a_status_not_an_exception():
     ref = line_reference(20.0)
     x0 = perturbed_start(ref)
-    r = simulate(x0, duration=20.0, controller=BacksteppingController(), reference=ref,
-                 divergence_m=0.1, raise_on_failure=False)
+    r = simulate(
+        x0, duration=20.0, controller=BacksteppingController(), reference=ref, divergence_m=0.1, raise_on_failure=False
+    )
     assert r.status is Status.DIVERGED and "exceeded 0.1 m" in r.message
     assert np.all(np.isfinite(r.x))
 
 
 def test_closed_loop_rejects_zero_surge_start():
     ref = line_reference(5.0)
-    x0 = ref.state[0].copy(); x0[0] = 0.0
+    x0 = ref.state[0].copy()
+    x0[0] = 0.0
     with pytest.raises(ConfigError, match=r"u = 0 m/s .*divide by u\^2"):
         simulate(x0, duration=5.0, controller=BacksteppingController(), reference=ref)
 

@@ -20,7 +20,7 @@ import auvtrack
 from auvtrack.presentation.cli import SUBCOMMANDS
 
 _SCRIPT = Path(sys.executable).with_name("auvtrack")
-if not _SCRIPT.exists():                                 # pragma: no cover - e.g. a non-venv run
+if not _SCRIPT.exists():  # pragma: no cover - e.g. a non-venv run
     _found = shutil.which("auvtrack")
     _SCRIPT = Path(_found) if _found else _SCRIPT
 
@@ -31,6 +31,7 @@ def _paths() -> str:
     src = Path(auvtrack.__file__).resolve().parents[1]
     import click
     import numpy
+
     deps = {str(Path(m.__file__).resolve().parents[1]) for m in (click, numpy)}
     return os.pathsep.join([str(src), *sorted(deps), *site.getsitepackages()])
 
@@ -38,8 +39,9 @@ def _paths() -> str:
 def _run(*args: str) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
     env["PYTHONPATH"] = _paths()
-    return subprocess.run([sys.executable, "-S", str(_SCRIPT), *args], capture_output=True, text=True,
-                          timeout=120, check=False, env=env)
+    return subprocess.run(
+        [sys.executable, "-S", str(_SCRIPT), *args], capture_output=True, text=True, timeout=120, check=False, env=env
+    )
 
 
 @pytest.mark.parametrize("flag", ["--help", "-h"])
@@ -56,7 +58,7 @@ def test_installed_script_no_arguments_prints_usage_and_exits_0():
     r = _run()
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("Usage: auvtrack") and "Commands:" in r.stdout
-    assert r.stdout.count("\n") > 5                       # the help as --help prints it, not one squashed line
+    assert r.stdout.count("\n") > 5  # the help as --help prints it, not one squashed line
     assert r.stderr == ""
 
 

@@ -21,14 +21,16 @@ def test_paper_gains_sec_iv():
     p = gains_record(g)
     assert p._fields == GAIN_LABELS and (p.k, p.c_r, p.wrap_angles) == (3.0, 0.05, 0.0)
     with pytest.raises(AttributeError):
-        p.k = 1.0                                  # records are immutable
+        p.k = 1.0  # records are immutable
     assert p.cos_theta_min == pytest.approx(math.cos(math.radians(85)))
 
 
 def test_gains_reject_unknown_keys_and_nonpositive(tmp_path):
     f = tmp_path / "g.toml"
-    f.write_text("[gains]\nk=3\nk1=3\nk2=2\nk3=2\nc_zu1=3\nc_zu3=1\nc_zq1=2\nc_zq3=1\nc_zr1=1\nc_zr3=1\n"
-                 "c_p=0.05\nc_q=0.1\nc_r=0.05\nlambda=1\n")
+    f.write_text(
+        "[gains]\nk=3\nk1=3\nk2=2\nk3=2\nc_zu1=3\nc_zu3=1\nc_zq1=2\nc_zq3=1\nc_zr1=1\nc_zr3=1\n"
+        "c_p=0.05\nc_q=0.1\nc_r=0.05\nlambda=1\n"
+    )
     with pytest.raises(ConfigError, match="unknown key 'lambda'"):
         load_gains(f)
     with pytest.raises(ConfigError, match="c_r must be a finite number > 0"):

@@ -16,15 +16,18 @@ P = paper_params(load_vehicle(), load_environment())
 @pytest.mark.parametrize("maker", [straight_line, steady_helix])
 def test_stays_on_consistent_reference_10s(variant, maker):
     ref = maker(P, duration=10.0)
-    res = simulate(ref.state[0], duration=10.0, dt=0.01, controller=BacksteppingController(variant=variant),
-                   reference=ref)
+    res = simulate(
+        ref.state[0], duration=10.0, dt=0.01, controller=BacksteppingController(variant=variant), reference=ref
+    )
     err = np.abs(res.x - res.reference).max()
     assert err < 1e-6
 
 
 def test_corrected_stays_on_consistent_planned_helix_60s():
     from auvtrack.analysis.reproduction import section_iv_reference
+
     ref = section_iv_reference("consistent", duration=60.0, dt=0.01)
-    res = simulate(ref.state[0], duration=60.0, dt=0.01, controller=BacksteppingController(variant="corrected"),
-                   reference=ref)
+    res = simulate(
+        ref.state[0], duration=60.0, dt=0.01, controller=BacksteppingController(variant="corrected"), reference=ref
+    )
     assert np.abs(res.x - res.reference).max() < 1e-6

@@ -13,8 +13,12 @@ import pytest
 
 from auvtrack.presentation.cli import main
 
-DOCTEST_MODULES = ["auvtrack.control.names", "auvtrack.simulation.guards", "auvtrack.simulation.memory",
-                   "auvtrack.presentation.result_plot"]
+DOCTEST_MODULES = [
+    "auvtrack.control.names",
+    "auvtrack.simulation.guards",
+    "auvtrack.simulation.memory",
+    "auvtrack.presentation.result_plot",
+]
 
 
 def _blocks(path):
@@ -30,10 +34,29 @@ def _documents(repo_root):
 def workdir(tmp_path_factory, tiny_campaign_spec):
     """The directories the examples read: a run in results/ and a campaign in runs/paper."""
     root = tmp_path_factory.mktemp("examples")
-    for argv in (["simulate", "--builtin", "paper-helix", "--duration", "5", "--out", str(root / "results"),
-                  "--no-figures", "-q"],
-                 ["campaign", str(tiny_campaign_spec(root, runs=2, duration=2.0)), "--out", str(root / "runs" / "paper"),
-                  "--workers", "0", "-q", "--no-figures"]):
+    for argv in (
+        [
+            "simulate",
+            "--builtin",
+            "paper-helix",
+            "--duration",
+            "5",
+            "--out",
+            str(root / "results"),
+            "--no-figures",
+            "-q",
+        ],
+        [
+            "campaign",
+            str(tiny_campaign_spec(root, runs=2, duration=2.0)),
+            "--out",
+            str(root / "runs" / "paper"),
+            "--workers",
+            "0",
+            "-q",
+            "--no-figures",
+        ],
+    ):
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 0, argv
@@ -50,7 +73,7 @@ def test_markdown_python_blocks_run(repo_root, workdir, monkeypatch):
     for doc in _documents(repo_root):
         ns: dict = {}
         for i, block in enumerate(_blocks(doc)):
-            exec(compile(block, f"{doc.name} python block {i + 1}", "exec"), ns)  # noqa: S102 (our own docs)
+            exec(compile(block, f"{doc.name} python block {i + 1}", "exec"), ns)
             ran += 1
     assert ran >= 4
 
@@ -59,10 +82,17 @@ def test_package_docstring_example_runs_and_plot_returns_the_figure():
     import matplotlib.figure
 
     import auvtrack
+
     code = textwrap.dedent(auvtrack.__doc__.split("::", 1)[1].split("\n\n", 2)[1])
     ns: dict = {}
-    exec(compile(code.replace("res.to_dataframe(); res.plot()", "frame = res.to_dataframe(); fig = res.plot()"),
-                 "auvtrack/__init__.py docstring", "exec"), ns)  # noqa: S102
+    exec(
+        compile(
+            code.replace("res.to_dataframe(); res.plot()", "frame = res.to_dataframe(); fig = res.plot()"),
+            "auvtrack/__init__.py docstring",
+            "exec",
+        ),
+        ns,
+    )
     assert ns["res"].ok
     assert isinstance(ns["fig"], matplotlib.figure.Figure) and len(ns["fig"].axes) == 6
     assert list(ns["frame"].columns[:2]) == ["time", "u"]

@@ -12,13 +12,28 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')")
+@pytest.mark.skipif(
+    importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')"
+)
 def test_mkdocs_build_strict(tmp_path):
     site = tmp_path / "site"
     result = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", str(REPO / "mkdocs.yml"),
-         "--site-dir", str(site)],
-        capture_output=True, text=True, timeout=120, check=False, cwd=REPO,
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "--config-file",
+            str(REPO / "mkdocs.yml"),
+            "--site-dir",
+            str(site),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+        cwd=REPO,
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert "WARNING" not in result.stderr
@@ -33,11 +48,29 @@ _ROLE = __import__("re").compile(r":(func|class|mod|data|meth|attr|exc|obj):`")
 _REMOTE = __import__("re").compile(r"<(script|link|img)\b[^>]*\b(src|href)=\"(https?:)?//", __import__("re").I)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')")
+@pytest.mark.skipif(
+    importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')"
+)
 def test_site_is_offline_renders_math_and_has_no_raw_roles(tmp_path):
     site = tmp_path / "site"
-    subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", str(REPO / "mkdocs.yml"),
-                    "--site-dir", str(site)], capture_output=True, text=True, timeout=120, check=True, cwd=REPO)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "--config-file",
+            str(REPO / "mkdocs.yml"),
+            "--site-dir",
+            str(site),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+        cwd=REPO,
+    )
     pages = list(site.rglob("*.html"))
     assert len(pages) > 10
     for page in pages:
@@ -48,6 +81,12 @@ def test_site_is_offline_renders_math_and_has_no_raw_roles(tmp_path):
     assert 'class="arithmatex"' in ctrl and "katex.min.js" in ctrl
     assert (site / "assets" / "katex" / "katex.min.js").is_file()
     api = (site / "api" / "index.html").read_text(encoding="utf-8")
-    for name in ("simulate_batch", "run_campaign", "PidLosController", "BacksteppingController", "run_section_iv",
-                 "wrap_angles"):
+    for name in (
+        "simulate_batch",
+        "run_campaign",
+        "PidLosController",
+        "BacksteppingController",
+        "run_section_iv",
+        "wrap_angles",
+    ):
         assert name in api, name

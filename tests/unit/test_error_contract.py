@@ -19,8 +19,9 @@ FAST = ["--builtin", "paper-helix", "--duration", "2", "--no-figures", "-q"]
 
 
 def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True,
-                          timeout=300, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True, timeout=300, cwd=cwd
+    )
 
 
 def assert_one_line_exit_2(r, *patterns):
@@ -60,19 +61,19 @@ def test_read_only_output_directory(tmp_path):
         probe.unlink()
     except PermissionError:
         writable = False
-    if not writable:                                  # an ordinary user: chmod is enough
+    if not writable:  # an ordinary user: chmod is enough
         r = run("simulate", *FAST, "--out", str(ro / "run"))
         assert_one_line_exit_2(r, str(ro / "run"), "Permission denied")
         assert list(ro.iterdir()) == []
         return
-    with tmpfs("ro,size=64k") as mnt:                 # root ignores modes: a read-only mount
+    with tmpfs("ro,size=64k") as mnt:  # root ignores modes: a read-only mount
         r = run("simulate", *FAST, "--out", str(mnt / "run"))
         assert_one_line_exit_2(r, "Read-only file system")
         assert list(mnt.iterdir()) == []
 
 
 def test_full_disk_leaves_nothing_partial():
-    with tmpfs("size=32k") as mnt:                    # report.html (~5 MB with plotly.js) does not fit
+    with tmpfs("size=32k") as mnt:  # report.html (~5 MB with plotly.js) does not fit
         out = mnt / "run"
         r = run("simulate", *FAST[:-1], "--out", str(out))
         assert_one_line_exit_2(r, "No space left on device")
@@ -102,12 +103,21 @@ def test_output_path_that_is_a_directory(tmp_path):
 
 def test_negative_seed(tmp_path):
     for cmd in ("simulate", "reproduce"):
-        r = run(cmd, "--out", str(tmp_path / cmd), "--seed", "-1", *(["--builtin", "paper-helix"] if cmd == "simulate" else []))
+        r = run(
+            cmd,
+            "--out",
+            str(tmp_path / cmd),
+            "--seed",
+            "-1",
+            *(["--builtin", "paper-helix"] if cmd == "simulate" else []),
+        )
         assert_one_line_exit_2(r, "--seed")
         assert not (tmp_path / cmd).exists()
 
 
-@pytest.mark.parametrize("cmd", [["simulate", "--builtin", "paper-helix"], ["reproduce"], ["plan", "--builtin", "paper-helix"]])
+@pytest.mark.parametrize(
+    "cmd", [["simulate", "--builtin", "paper-helix"], ["reproduce"], ["plan", "--builtin", "paper-helix"]]
+)
 def test_memory_is_refused_before_allocating(tmp_path, cmd):
     """--duration 1e9 asked numpy for ~150 GiB; now the estimate is refused with the number and the fix."""
     out = tmp_path / ("ref.csv" if cmd[0] == "plan" else "out")
@@ -122,19 +132,20 @@ def test_existing_out_is_refused_then_replaced_with_force(tmp_path):
     assert run("simulate", *FAST, "--out", str(out)).returncode == 0
     first = json.loads((out / MARKER).read_text())["files"]
     assert "corrected/summary.json" in first and "report.html" in first
-    (out / "notes.txt").write_text("mine")            # a user's own file
+    (out / "notes.txt").write_text("mine")  # a user's own file
     r = run("simulate", *FAST, "--out", str(out), "--controller", "printed")
     assert_one_line_exit_2(r, "not empty", "--force")
     assert (out / "corrected" / "summary.json").exists() and not (out / "printed").exists()
     r = run("simulate", *FAST, "--out", str(out), "--controller", "printed", "--force")
     assert r.returncode in (0, 1), r.stderr
-    assert not (out / "corrected").exists()           # the earlier run's files are gone ...
+    assert not (out / "corrected").exists()  # the earlier run's files are gone ...
     assert (out / "notes.txt").read_text() == "mine"  # ... the user's are not
     files = json.loads((out / MARKER).read_text())["files"]
     assert "printed/summary.json" in files and not any(f.startswith("corrected/") for f in files)
-    assert "notes.txt" not in files                   # the marker lists what auvtrack wrote, only
+    assert "notes.txt" not in files  # the marker lists what auvtrack wrote, only
     # and the report shows only what this run wrote
     from auvtrack.presentation.report import load_run
+
     assert [v.name for v in load_run(out)] == ["printed"]
 
 
@@ -156,9 +167,10 @@ def test_force_does_not_follow_a_symlinked_subdirectory(tmp_path):
     (elsewhere / "timeseries.csv").write_text("t\n")
     (out / "linked").symlink_to(elsewhere, target_is_directory=True)
     marker = json.loads((out / MARKER).read_text())
-    marker["files"].append("linked/summary.json")      # even if the marker names a file behind the link
+    marker["files"].append("linked/summary.json")  # even if the marker names a file behind the link
     (out / MARKER).write_text(json.dumps(marker))
     from auvtrack.presentation.report import load_run
+
     assert [v.name for v in load_run(out)] == ["corrected"]
     assert run("simulate", *FAST, "--out", str(out), "--force").returncode == 0
     assert (elsewhere / "summary.json").read_text() == "{}"

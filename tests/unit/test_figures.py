@@ -11,6 +11,7 @@ from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 def _close_figures():
     yield
     import matplotlib.pyplot as plt
+
     plt.close("all")
 
 
@@ -21,8 +22,10 @@ def _ts(n=501, spike=1e6):
     ts["x"] = ts["x_ref"] = 10 * np.cos(0.1 * t)
     ts["y"] = ts["y_ref"] = 10 * np.sin(0.1 * t)
     ts["z"] = ts["z_ref"] = 0.1 * t
-    ts["T"] = np.full(n, 100.0); ts["T"][0] = -8.7e4
-    ts["delta_r_cmd"] = np.full(n, 0.1); ts["delta_r_cmd"][:5] = spike
+    ts["T"] = np.full(n, 100.0)
+    ts["T"][0] = -8.7e4
+    ts["delta_r_cmd"] = np.full(n, 0.1)
+    ts["delta_r_cmd"][:5] = spike
     ts["delta_r"] = np.clip(ts["delta_r_cmd"], -0.5, 0.5)
     return ts
 
@@ -30,6 +33,7 @@ def _ts(n=501, spike=1e6):
 @pytest.mark.parametrize("scenario,paper", [("paper-helix", True), ("spline", False)])
 def test_titles_and_claim_marks(scenario, paper):
     from auvtrack.presentation.figures import reproduction_figures
+
     figs = reproduction_figures(_ts(), fin_limit_rad=np.radians(30), title="corrected law", scenario=scenario)
     for name, fig in figs.items():
         title = fig.axes[0].get_title() if name == "fig2" else fig._suptitle.get_text()
@@ -41,18 +45,20 @@ def test_titles_and_claim_marks(scenario, paper):
 
 def test_fin_commands_clipped_and_excursions_marked():
     from auvtrack.presentation.figures import reproduction_figures
+
     fig = reproduction_figures(_ts(), fin_limit_rad=np.radians(30), scenario="x")["fig3"]
-    ax = fig.axes[4]                                   # (e) rudder, whole run
+    ax = fig.axes[4]  # (e) rudder, whole run
     lo, hi = ax.get_ylim()
-    assert hi < 50.0 and lo > -50.0                     # not autoscaled to the 5.7e7 deg command
+    assert hi < 50.0 and lo > -50.0  # not autoscaled to the 5.7e7 deg command
     labels = ax.get_legend_handles_labels()[1]
     assert any("beyond" in t for t in labels) and any("limit" in t for t in labels)
-    tax = fig.axes[6]                                   # (g) thrust: range from t > 5 s, spike annotated
+    tax = fig.axes[6]  # (g) thrust: range from t > 5 s, spike annotated
     assert tax.get_ylim()[0] > -1e3 and any("off scale" in c.get_text() for c in tax.texts)
 
 
 def test_fig2_equal_scale():
     from auvtrack.presentation.figures import reproduction_figures
+
     ax = reproduction_figures(_ts(), fin_limit_rad=np.radians(30), scenario="x")["fig2"].axes[0]
     a = ax.get_box_aspect()
     np.testing.assert_allclose(a / a[0], np.array([20.0, 20.0, 5.0]) / 20.0, rtol=0.05)

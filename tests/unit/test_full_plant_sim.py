@@ -14,7 +14,7 @@ from auvtrack.simulation import Status, simulate
 from auvtrack.simulation.full import applied_paper_inputs, full_initial_state
 
 sys.path.insert(0, str(Path(__file__).parent))
-from test_closed_loop_sim import line_reference, perturbed_start  # noqa: E402
+from test_closed_loop_sim import line_reference, perturbed_start
 
 
 def test_open_loop_numba_matches_numpy_over_1000_steps():
@@ -42,7 +42,9 @@ def test_applied_thrust_inverts_the_shaft_speed_mapping():
     P = NpsAuvModel().params
     for T, u in [(150.0, 1.4), (190.0, 2.0), (20.0, 0.8)]:
         ui = paper_inputs_to_full_commands(T, 0.0, 0.0, 0.0, u, P)
-        x = np.zeros((1, 17)); x[0, 0] = u; x[0, 16] = ui[4]
+        x = np.zeros((1, 17))
+        x[0, 0] = u
+        x[0, 16] = ui[4]
         assert applied_paper_inputs(x, P)[0, 0] == pytest.approx(T, rel=1e-9)
     # beyond 1500 rpm the shaft saturates: r2 Cd0 (0.012 * 1500 * 2 pi / 60)^2 = 196.9 N at rho = 1025
     ui = paper_inputs_to_full_commands(900.0, 0.0, 0.0, 0.0, 2.0, P)
@@ -67,8 +69,15 @@ def test_propeller_domain_stop_is_named_in_the_message():
     x0 = full_initial_state(np.r_[0.5, np.zeros(11)], NpsAuvModel().params)
     x0[16] = -1500.0
     for backend in ("numba", "numpy"):
-        r = simulate(x0, duration=5.0, dt=0.01, inputs=[0.0, 0.0, 0.0, 0.0, -1500.0], plant="full",
-                     backend=backend, raise_on_failure=False)
+        r = simulate(
+            x0,
+            duration=5.0,
+            dt=0.01,
+            inputs=[0.0, 0.0, 0.0, 0.0, -1500.0],
+            plant="full",
+            backend=backend,
+            raise_on_failure=False,
+        )
         assert r.status is Status.NONFINITE
         assert "propeller model undefined" in r.message and np.all(np.isfinite(r.x))
 
@@ -76,9 +85,17 @@ def test_propeller_domain_stop_is_named_in_the_message():
 def test_prop_floor_is_validated():
     from auvtrack.models.kinematics import DEFAULT_PITCH_MARGIN_RAD
     from auvtrack.simulation.full import simulate_full
+
     ref = line_reference(1.0)
     for bad in (float("nan"), 0.5):
         with pytest.raises(ConfigError, match="prop_floor"):
-            simulate_full(perturbed_start(ref), duration=1.0, controller=BacksteppingController(), reference=ref,
-                          pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s=0.05, divergence_m=1000.0,
-                          prop_floor=bad)
+            simulate_full(
+                perturbed_start(ref),
+                duration=1.0,
+                controller=BacksteppingController(),
+                reference=ref,
+                pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD,
+                min_surge_m_s=0.05,
+                divergence_m=1000.0,
+                prop_floor=bad,
+            )

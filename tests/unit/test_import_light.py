@@ -10,9 +10,15 @@ import pytest
 
 HEAVY = ("matplotlib", "plotly", "dask")
 ALWAYS = ("auvtrack", "auvtrack.models", "auvtrack.vehicles")
-IF_PRESENT = ("auvtrack.planning", "auvtrack.simulation", "auvtrack.control",
-              "auvtrack.presentation.cli", "auvtrack.presentation.commands.report",
-              "auvtrack.presentation.report", "auvtrack.presentation.campaign_report")
+IF_PRESENT = (
+    "auvtrack.planning",
+    "auvtrack.simulation",
+    "auvtrack.control",
+    "auvtrack.presentation.cli",
+    "auvtrack.presentation.commands.report",
+    "auvtrack.presentation.report",
+    "auvtrack.presentation.campaign_report",
+)
 
 
 def _is_regular_package(name: str) -> bool:
@@ -28,8 +34,7 @@ MODULES = ALWAYS + tuple(m for m in IF_PRESENT if _is_regular_package(m))
 
 
 def _heavy_after_import(module: str) -> list[str]:
-    code = (f"import sys, {module}\n"
-            f"print(' '.join(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r}))))")
+    code = f"import sys, {module}\nprint(' '.join(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r}))))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 0, result.stderr
     return result.stdout.split()

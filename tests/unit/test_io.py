@@ -12,7 +12,8 @@ def test_atomic_write_creates_a_normal_file(tmp_path):
     p = tmp_path / "sub" / "out.txt"
     atomic_write_text(p, "hello\n")
     assert p.read_text() == "hello\n"
-    mask = os.umask(0); os.umask(mask)
+    mask = os.umask(0)
+    os.umask(mask)
     assert stat.S_IMODE(p.stat().st_mode) == 0o666 & ~mask
     assert [f.name for f in p.parent.iterdir()] == ["out.txt"]
 

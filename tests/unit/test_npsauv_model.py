@@ -17,13 +17,13 @@ from auvtrack.models.npsauv import (
     STATUS_PROPELLER_DOMAIN,
     NpsAuvModel,
     npsauv_mass_matrix,
-    npsauv_rhs,
     npsauv_params,
+    npsauv_rhs,
     paper_inputs_to_full_commands,
     shaft_speed_from_thrust,
 )
-from auvtrack.models.paper import STATE_LABELS
 from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
+from auvtrack.models.paper import STATE_LABELS
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
 from auvtrack.vehicles.coefficients import HYDRODYNAMIC_NAMES
 
@@ -63,8 +63,8 @@ def _random_states(rng, n, *, u_lo=0.3, u_hi=3.0):
     X[:, 6:9] = rng.uniform(-100, 100, (n, 3))
     X[:, 9:11] = rng.uniform(-1.0, 1.0, (n, 2))
     X[:, 11] = rng.uniform(-math.pi, math.pi, n)
-    X[:, 12:16] = rng.uniform(-0.5, 0.5, (n, 4))   # beyond the 20 deg limit: exercises the clip
-    X[:, 16] = rng.uniform(0.0, 1800.0, n)          # beyond 1500 rpm
+    X[:, 12:16] = rng.uniform(-0.5, 0.5, (n, 4))  # beyond the 20 deg limit: exercises the clip
+    X[:, 16] = rng.uniform(0.0, 1800.0, n)  # beyond 1500 rpm
     U = np.empty((n, 5))
     U[:, :4] = rng.uniform(-0.4, 0.4, (n, 4))
     U[:, 4] = rng.uniform(-200.0, 1600.0, n)
@@ -80,8 +80,8 @@ def test_labels():
 
 def test_mss_data_file_constants():
     rb = MSS.rigid_body
-    assert rb.mass_kg == pytest.approx(rb.weight_N / 9.81, rel=1e-15)       # npsauv.m: mass = W/g
-    assert rb.mass_kg == pytest.approx(5443.4, abs=0.05)                      # README: ~5443.4 kg
+    assert rb.mass_kg == pytest.approx(rb.weight_N / 9.81, rel=1e-15)  # npsauv.m: mass = W/g
+    assert rb.mass_kg == pytest.approx(5443.4, abs=0.05)  # README: ~5443.4 kg
     assert (rb.length_m, rb.weight_N, rb.buoyancy_N) == (5.3, 53400.0, 53400.0)
     assert (rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2) == (2038.0, 13587.0, 13587.0)
     assert (rb.Ixy_kg_m2, rb.Iyz_kg_m2, rb.Ixz_kg_m2) == (-13.58, -13.58, -13.58)
@@ -92,7 +92,12 @@ def test_mss_data_file_constants():
     assert MSS.actuators.fin_limit_rad == pytest.approx(math.radians(20.0), rel=1e-15)
     assert MSS.actuators.fin_time_constant_s == 0.1
     p, c = MSS.propulsion, MSS.crossflow
-    assert (p.advance_coefficient, p.thrust_coefficient, p.max_speed_rpm, p.time_constant_s) == (0.012, 0.008, 1500.0, 0.1)
+    assert (p.advance_coefficient, p.thrust_coefficient, p.max_speed_rpm, p.time_constant_s) == (
+        0.012,
+        0.008,
+        1500.0,
+        0.1,
+    )
     assert (c.Cdy, c.Cdz, c.height_m, c.breadth_m, c.n_strips) == (0.5, 0.6, 0.53, 0.53, 10)
 
 
@@ -109,9 +114,9 @@ def test_mass_matrix_structure():
     m = 53400.0 / 9.81
     assert M[0, 0] == pytest.approx(m - r3 * -7.6e-3, rel=1e-14)
     assert M[4, 4] == pytest.approx(13587.0 - r3 * 5.3**2 * -1.7e-2, rel=1e-14)
-    assert M[0, 4] == pytest.approx(m * 0.061, rel=1e-14)       # -m S(r_g): coupling surge-pitch
+    assert M[0, 4] == pytest.approx(m * 0.061, rel=1e-14)  # -m S(r_g): coupling surge-pitch
     assert M[1, 3] == pytest.approx(-m * 0.061 - r3 * 5.3 * 1.2e-4, rel=1e-14)
-    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-9)        # Ypdot = Kvdot etc.: symmetric here
+    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-9)  # Ypdot = Kvdot etc.: symmetric here
     assert np.linalg.eigvalsh(M).min() > 0
 
 
@@ -131,8 +136,7 @@ def test_numba_matches_numpy_on_random_states(variant, current):
 
 def test_numba_matches_numpy_off_axis_centre_of_gravity():
     """x_G, y_G != 0 and r_B != 0 exercise the terms that the NPS AUV II data leave at zero."""
-    rb = dataclasses.replace(MSS.rigid_body, r_g_m=[0.05, -0.02, 0.061], r_b_m=[0.01, 0.0, -0.01],
-                             buoyancy_N=53000.0)
+    rb = dataclasses.replace(MSS.rigid_body, r_g_m=[0.05, -0.02, 0.061], r_b_m=[0.01, 0.0, -0.01], buoyancy_N=53000.0)
     P = npsauv_params(dataclasses.replace(MSS, rigid_body=rb), ENV)
     rng = np.random.default_rng(7)
     X, U = _random_states(rng, 100)
@@ -205,7 +209,7 @@ def test_actuator_state_is_saturated_not_the_command():
     lim = math.radians(20.0)
     x_in, x_out = base.copy(), base.copy()
     x_in[12:16] = [lim, -lim, lim, -lim]
-    x_out[12:16] = [0.6, -0.6, 0.9, -0.9]      # beyond the limit: acts like the limit
+    x_out[12:16] = [0.6, -0.6, 0.9, -0.9]  # beyond the limit: acts like the limit
     x_in[16], x_out[16] = 1500.0, 2000.0
     ui = np.array([0.5, -0.5, 0.0, 0.0, 3000.0])  # commands beyond the limits are not clipped
     a, b = npsauv_rhs(0, x_in, ui, P), npsauv_rhs(0, x_out, ui, P)
@@ -218,8 +222,9 @@ def _bare_vehicle(**rigid):
     """All hydrodynamic coefficients zero, no cross-flow: only the rigid body remains."""
     rb = dataclasses.replace(MSS.rigid_body, **rigid)
     cf = CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10)
-    return dataclasses.replace(MSS.with_hydro(**{n: 0.0 for n in HYDRODYNAMIC_NAMES}).with_hydro(Xuu=-1e-300),
-                               rigid_body=rb, crossflow=cf)
+    return dataclasses.replace(
+        MSS.with_hydro(**{n: 0.0 for n in HYDRODYNAMIC_NAMES}).with_hydro(Xuu=-1e-300), rigid_body=rb, crossflow=cf
+    )
 
 
 def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
@@ -232,7 +237,7 @@ def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
     M = npsauv_mass_matrix(veh, ENV)
     rng = np.random.default_rng(1)
     X, U = _random_states(rng, 50)
-    X[:, 16] = 0.0                                  # no propeller
+    X[:, 16] = 0.0  # no propeller
     for variant, conserves in (("corrected", True), ("mss", False)):
         P = npsauv_params(veh, ENV, variant=variant)
         power = []
@@ -291,9 +296,11 @@ def test_moving_with_the_current_feels_no_hydrodynamic_force():
     P_0 = npsauv_params(MSS, ENV)
     phi, theta, psi = 0.2, -0.1, 1.0
     from auvtrack.models.kinematics import J1
+
     nu_c = J1((phi, theta, psi)).T @ Vc
     x = np.array([*nu_c, 0, 0, 0, 5, 6, 7, phi, theta, psi, 0.1, 0.05, 0.02, 0.02, 800.0])
-    x0 = x.copy(); x0[:3] = 0.0
+    x0 = x.copy()
+    x0[:3] = 0.0
     ui = np.array([0.0, 0.0, 0.0, 0.0, 800.0])
     a, b = npsauv_rhs(0, x, ui, P_c), npsauv_rhs(0, x0, ui, P_0)
     np.testing.assert_allclose(a[:6], b[:6], rtol=1e-12, atol=1e-14)
@@ -309,7 +316,9 @@ def test_horizontal_current_matches_the_npsauv_m_formula_for_level_flight():
     u_c, v_c = Vc * math.cos(beta - psi), Vc * math.sin(beta - psi)
     x = np.array([1.6, 0.1, 0.05, 0.0, 0.0, 0.07, 1, 2, 3, 0.0, 0.0, psi, 0.05, -0.03, 0.02, 0.02, 1200.0])
     ui = np.array([0.1, 0.0, 0.0, 0.0, 1000.0])
-    x_r = x.copy(); x_r[0] -= u_c; x_r[1] -= v_c
+    x_r = x.copy()
+    x_r[0] -= u_c
+    x_r[1] -= v_c
     expect = npsauv_rhs(0, x_r, ui, P_0)[:6] + np.array([v_c * x[5], -u_c * x[5], 0, 0, 0, 0])
     np.testing.assert_allclose(npsauv_rhs(0, x, ui, P_c)[:6], expect, rtol=1e-12, atol=1e-14)
 
@@ -318,7 +327,7 @@ def test_horizontal_current_matches_the_npsauv_m_formula_for_level_flight():
 def test_shaft_speed_closed_form_and_independent_of_u():
     P = npsauv_params()
     r2 = 0.5 * 1025.0 * 5.3**2
-    n_expect = math.sqrt(100.0 / (r2 * 0.00385 * 0.012**2)) * 60 / (2 * math.pi)   # T = r2 Cd0 k^2 n^2
+    n_expect = math.sqrt(100.0 / (r2 * 0.00385 * 0.012**2)) * 60 / (2 * math.pi)  # T = r2 Cd0 k^2 n^2
     assert n_expect == pytest.approx(1068.9, abs=0.1)
     for u in (0.5, 1.0, 2.5):
         assert shaft_speed_from_thrust(100.0, u, P) == pytest.approx(n_expect, rel=1e-9)
@@ -339,7 +348,8 @@ def test_shaft_speed_gives_the_net_force_T_in_the_full_model(T):
     u = 1.431
     x = np.array([u, 0.04, 0.0, 0.0, 0.0, 0.02, 0, 0, 10, 0.05, 0.02, 0.3, 0.03, 0.0, 0.0, 0.0, 0.0])
     cmd = paper_inputs_to_full_commands(T, 0.03, 0.0, 0.0, u, P)
-    x_T = x.copy(); x_T[16] = cmd[4]
+    x_T = x.copy()
+    x_T[16] = cmd[4]
     dtau = M @ (npsauv_rhs(0, x_T, cmd, P) - npsauv_rhs(0, x, cmd, P))[:6]
     np.testing.assert_allclose(dtau, [T, 0, 0, 0, 0, 0], rtol=1e-9, atol=1e-9 * abs(T))
 
@@ -367,4 +377,4 @@ def test_full_plant_top_speed_is_0p012_n_max():
         x[0] = u
         expect = Minv00 * r2 * 0.00385 * (u_max**2 - u**2)
         assert npsauv_rhs(0, x, ui, P)[0] == pytest.approx(expect, rel=1e-8)
-    assert expect < 0.0                                 # decelerates above the top speed
+    assert expect < 0.0  # decelerates above the top speed

@@ -19,7 +19,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from auvtrack.models.npsauv import npsauv_rhs, npsauv_params, shaft_speed_from_thrust
+from auvtrack.models.npsauv import npsauv_params, npsauv_rhs, shaft_speed_from_thrust
 from auvtrack.models.paper import paper_params, paper_rhs
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
 from auvtrack.vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
@@ -33,12 +33,33 @@ RHO, L, M_KG = 1000.0, 5.3, 5454.54
 IX, IY, IZ, B_N, Z_CB = 2038.0, 13587.0, 13587.0, 53400.0, -0.061
 R2, R3, R4, R5 = (0.5 * RHO * L**i for i in (2, 3, 4, 5))
 NOTES_COEFFICIENTS = dict(
-    Xudot=-7.6e-3, Xwq=-0.2, Xvr=0.02, Xvv=0.053, Xuu=-0.00385,
-    Yvdot=-0.055, Yr=0.03, Ywp=0.23, Yv=-0.1,
-    Zwdot=-0.24, Zq=-0.14, Zvp=-0.048, Zw=-0.3,
-    Kpdot=-1e-3, Kqr=0.017, Kp=-0.011,
-    Mqdot=-0.017, Mpr=5e-3, Muq=-0.068, Muw=0.1, Mds=-0.041, Mdb=3.5e-3,
-    Nrdot=-3.4e-3, Npq=-0.021, Nv=-7.4e-3, Nr=-0.016, Ndr=-0.013,
+    Xudot=-7.6e-3,
+    Xwq=-0.2,
+    Xvr=0.02,
+    Xvv=0.053,
+    Xuu=-0.00385,
+    Yvdot=-0.055,
+    Yr=0.03,
+    Ywp=0.23,
+    Yv=-0.1,
+    Zwdot=-0.24,
+    Zq=-0.14,
+    Zvp=-0.048,
+    Zw=-0.3,
+    Kpdot=-1e-3,
+    Kqr=0.017,
+    Kp=-0.011,
+    Mqdot=-0.017,
+    Mpr=5e-3,
+    Muq=-0.068,
+    Muw=0.1,
+    Mds=-0.041,
+    Mdb=3.5e-3,
+    Nrdot=-3.4e-3,
+    Npq=-0.021,
+    Nv=-7.4e-3,
+    Nr=-0.016,
+    Ndr=-0.013,
 )
 PP = paper_params(PAPER, ENV)
 
@@ -47,7 +68,7 @@ def test_paper_data_match_notes_and_mss():
     assert set(NOTES_COEFFICIENTS) == set(PAPER_MODEL_COEFFICIENTS)
     for name, value in NOTES_COEFFICIENTS.items():
         assert PAPER.hydro[name] == value, name
-        assert MSS.hydro[name] == value, name            # the same Healey & Lienard values
+        assert MSS.hydro[name] == value, name  # the same Healey & Lienard values
     rb = PAPER.rigid_body
     assert (rb.mass_kg, rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2, rb.length_m) == (M_KG, IX, IY, IZ, L)
     assert rb.z_cb_m == Z_CB and rb.buoyancy_N == B_N and ENV.density_kg_m3 == RHO
@@ -59,9 +80,12 @@ def _reduced_full_params(variant):
     hydro = {n: 0.0 for n in HYDRODYNAMIC_NAMES}
     hydro.update({n: PAPER.hydro[n] for n in PAPER_MODEL_COEFFICIENTS})
     veh = dataclasses.replace(
-        MSS, rigid_body=PAPER.rigid_body, hydro=hydro,
+        MSS,
+        rigid_body=PAPER.rigid_body,
+        hydro=hydro,
         crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10),
-        propulsion=dataclasses.replace(MSS.propulsion, max_speed_rpm=1e7))   # no shaft saturation
+        propulsion=dataclasses.replace(MSS.propulsion, max_speed_rpm=1e7),
+    )  # no shaft saturation
     return npsauv_params(veh, ENV, variant=variant)
 
 
@@ -91,7 +115,7 @@ def test_reduced_full_model_with_newton_euler_signs_is_model_6():
     for x, tau in zip(X, TAU):
         full = _full_from_paper(x, tau, P)
         np.testing.assert_allclose(full[:12], paper_rhs(0.0, x, tau, PP), rtol=1e-10, atol=1e-13)
-        np.testing.assert_array_equal(full[12:], 0.0)   # actuator states at their commands
+        np.testing.assert_array_equal(full[12:], 0.0)  # actuator states at their commands
 
 
 def test_reduced_full_model_with_npsauv_signs_differs_by_the_heave_and_pitch_terms():
@@ -123,24 +147,38 @@ def _f(x, tau, params=PP):
 
 def _d2(out, a, b, params=PP):
     """Mixed central difference d^2 x_dot[out] / (d x_a d x_b) (exact for bilinear terms)."""
+
     def shift(da, db):
-        x = X0.copy(); x[IDX[a]] += da; x[IDX[b]] += db
+        x = X0.copy()
+        x[IDX[a]] += da
+        x[IDX[b]] += db
         return _f(x, TAU0, params)[OUT[out]]
+
     return (shift(H, H) - shift(H, -H) - shift(-H, H) + shift(-H, -H)) / (4 * H * H)
 
 
 def _d1(out, name, *, state=True, x=X0, params=PP):
     if state:
-        xp, xm = x.copy(), x.copy(); xp[IDX[name]] += H; xm[IDX[name]] -= H
+        xp, xm = x.copy(), x.copy()
+        xp[IDX[name]] += H
+        xm[IDX[name]] -= H
         return (_f(xp, TAU0, params)[OUT[out]] - _f(xm, TAU0, params)[OUT[out]]) / (2 * H)
-    tp, tm = TAU0.copy(), TAU0.copy(); tp[TIN[name]] += H; tm[TIN[name]] -= H
+    tp, tm = TAU0.copy(), TAU0.copy()
+    tp[TIN[name]] += H
+    tm[TIN[name]] -= H
     return (_f(x, tp, params)[OUT[out]] - _f(x, tm, params)[OUT[out]]) / (2 * H)
 
 
 # Denominators with the dotted (added-mass) coefficients; the printed undotted symbols
 # would be the drag derivatives Yv = -0.1, Zw = -0.3, Kp = -0.011, Nr = -0.016.
-DEN = dict(u=M_KG - R3 * -7.6e-3, v=M_KG - R3 * -0.055, w=M_KG - R3 * -0.24,
-           p=IX - R5 * -1e-3, q=IY - R5 * -0.017, r=IZ - R5 * -3.4e-3)
+DEN = dict(
+    u=M_KG - R3 * -7.6e-3,
+    v=M_KG - R3 * -0.055,
+    w=M_KG - R3 * -0.24,
+    p=IX - R5 * -1e-3,
+    q=IY - R5 * -0.017,
+    r=IZ - R5 * -3.4e-3,
+)
 
 
 def test_dotted_added_mass_in_every_denominator():
@@ -148,7 +186,8 @@ def test_dotted_added_mass_in_every_denominator():
     assert _d1("u", "T", state=False) == pytest.approx(1.0 / DEN["u"], rel=1e-9)
     assert _d2("v", "u", "r") == pytest.approx((R3 * 0.03 - M_KG) / DEN["v"], rel=1e-7)
     assert _d2("w", "u", "q") == pytest.approx((R3 * -0.14 + M_KG) / DEN["w"], rel=1e-7)
-    x_level = X0.copy(); x_level[9:11] = 0.0
+    x_level = X0.copy()
+    x_level[9:11] = 0.0
     assert _d1("p", "phi", x=x_level) == pytest.approx(Z_CB * B_N / DEN["p"], rel=1e-6)
     assert _d1("q", "delta_s", state=False) == pytest.approx(R3 * u * u * -0.041 / DEN["q"], rel=1e-9)
     assert _d1("r", "delta_r", state=False) == pytest.approx(R3 * u * u * -0.013 / DEN["r"], rel=1e-9)
@@ -157,18 +196,18 @@ def test_dotted_added_mass_in_every_denominator():
 
 
 def test_6b_uses_Ywp_and_Yv():
-    assert _d2("v", "w", "p") == pytest.approx((R3 * 0.23 + M_KG) / DEN["v"], rel=1e-7)   # not "Y_vp"
+    assert _d2("v", "w", "p") == pytest.approx((R3 * 0.23 + M_KG) / DEN["v"], rel=1e-7)  # not "Y_vp"
     assert _d2("v", "v", "p") == pytest.approx(0.0, abs=1e-9)
-    assert _d2("v", "u", "v") == pytest.approx(R2 * -0.1 / DEN["v"], rel=1e-7)            # Y_uv -> Y_v
+    assert _d2("v", "u", "v") == pytest.approx(R2 * -0.1 / DEN["v"], rel=1e-7)  # Y_uv -> Y_v
 
 
 def test_6c_uses_Zw_and_Newton_Euler_signs():
-    assert _d2("w", "u", "w") == pytest.approx(R2 * -0.3 / DEN["w"], rel=1e-7)             # Z_uw -> Z_w
+    assert _d2("w", "u", "w") == pytest.approx(R2 * -0.3 / DEN["w"], rel=1e-7)  # Z_uw -> Z_w
     assert _d2("w", "v", "p") == pytest.approx((R3 * -0.048 - M_KG) / DEN["w"], rel=1e-7)  # -m v p
 
 
 def test_6d_has_the_rigid_body_term_Iy_minus_Iz():
-    iy = 14000.0                                   # only visible when Iy != Iz
+    iy = 14000.0  # only visible when Iy != Iz
     rb = dataclasses.replace(PAPER.rigid_body, Iy_kg_m2=iy)
     params = paper_params(dataclasses.replace(PAPER, rigid_body=rb), ENV)
     assert _d2("p", "q", "r", params) == pytest.approx((R5 * 0.017 + iy - IZ) / DEN["p"], rel=1e-7)
@@ -177,12 +216,13 @@ def test_6d_has_the_rigid_body_term_Iy_minus_Iz():
 
 def test_6e_uses_Muw_Mds_and_two_Mdb():
     u = X0[0]
-    assert _d2("q", "u", "w") == pytest.approx(R3 * 0.1 / DEN["q"], rel=1e-7)              # r3 Muw u w
-    assert _d2("q", "v", "w") == pytest.approx(0.0, abs=1e-9)                              # not M_vw v w
+    assert _d2("q", "u", "w") == pytest.approx(R3 * 0.1 / DEN["q"], rel=1e-7)  # r3 Muw u w
+    assert _d2("q", "v", "w") == pytest.approx(0.0, abs=1e-9)  # not M_vw v w
     assert _d1("q", "delta_b", state=False) == pytest.approx(2 * R3 * u * u * 3.5e-3 / DEN["q"], rel=1e-9)
     # delta_b = -delta_s: fin moment r3 u^2 (Mds - 2 Mdb) delta_s
     tp, tm = TAU0.copy(), TAU0.copy()
-    tp[2:4] += (H, -H); tm[2:4] -= (H, -H)
+    tp[2:4] += (H, -H)
+    tm[2:4] -= (H, -H)
     slope = (_f(X0, tp)[4] - _f(X0, tm)[4]) / (2 * H)
     assert slope == pytest.approx(R3 * u * u * (-0.041 - 2 * 3.5e-3) / DEN["q"], rel=1e-9)
     assert _d2("q", "p", "r") == pytest.approx((R5 * 5e-3 + IZ - IX) / DEN["q"], rel=1e-7)  # +(Iz - Ix) p r

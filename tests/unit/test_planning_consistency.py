@@ -11,8 +11,16 @@ from scipy.integrate import solve_ivp
 
 from auvtrack.errors import PlanningError
 from auvtrack.models.paper import STATE_LABELS, paper_params, paper_rhs
-from auvtrack.planning import (ConstantSpeed, Helix, Reference, Sinusoid, SpeedProfile, StraightLine,
-                               WaypointSpline, plan)
+from auvtrack.planning import (
+    ConstantSpeed,
+    Helix,
+    Reference,
+    Sinusoid,
+    SpeedProfile,
+    StraightLine,
+    WaypointSpline,
+    plan,
+)
 from auvtrack.vehicles import load_environment, load_vehicle
 
 KINDS = ("helix", "line", "sinusoid", "spline")
@@ -23,21 +31,35 @@ def random_curve(kind: str, seed: int):
     rng = np.random.default_rng(seed)
     if kind == "helix":
         radius = rng.uniform(40, 100)
-        return Helix(radius_m=radius, angular_rate_rad_s=rng.uniform(1.2, 1.8) / radius,
-                     z_rate_m_s=rng.uniform(-0.3, 0.3), start_phase_rad=rng.uniform(-math.pi, math.pi),
-                     sense=str(rng.choice(["starboard", "port"])), center_m=rng.uniform(-5, 5, 3)), None
+        return Helix(
+            radius_m=radius,
+            angular_rate_rad_s=rng.uniform(1.2, 1.8) / radius,
+            z_rate_m_s=rng.uniform(-0.3, 0.3),
+            start_phase_rad=rng.uniform(-math.pi, math.pi),
+            sense=str(rng.choice(["starboard", "port"])),
+            center_m=rng.uniform(-5, 5, 3),
+        ), None
     if kind == "line":
         d = np.r_[rng.normal(size=2), rng.uniform(-0.2, 0.2)]
         return StraightLine(start_m=rng.uniform(-5, 5, 3), direction=d), ConstantSpeed(speed_m_s=rng.uniform(1, 2))
     if kind == "sinusoid":
-        return Sinusoid(axial_speed_m_s=rng.uniform(1.2, 1.8), amplitude_m=rng.uniform(1, 3),
-                        period_s=rng.uniform(40, 60), plane=str(rng.choice(["horizontal", "vertical"])),
-                        start_m=rng.uniform(-5, 5, 3), direction=np.r_[rng.normal(size=2), 0.0],
-                        phase_rad=rng.uniform(-math.pi, math.pi)), None
+        return Sinusoid(
+            axial_speed_m_s=rng.uniform(1.2, 1.8),
+            amplitude_m=rng.uniform(1, 3),
+            period_s=rng.uniform(40, 60),
+            plane=str(rng.choice(["horizontal", "vertical"])),
+            start_m=rng.uniform(-5, 5, 3),
+            direction=np.r_[rng.normal(size=2), 0.0],
+            phase_rad=rng.uniform(-math.pi, math.pi),
+        ), None
     x = np.cumsum(rng.uniform(25, 40, size=5))
     wp = np.c_[x, rng.uniform(-4, 4, 5), rng.uniform(0, 3, 5)]
-    timing = SpeedProfile(initial_speed_m_s=rng.uniform(1.1, 1.4), change_times_s=(rng.uniform(2, 6),),
-                          speeds_m_s=(rng.uniform(1.5, 1.8),), max_acceleration_m_s2=0.05)
+    timing = SpeedProfile(
+        initial_speed_m_s=rng.uniform(1.1, 1.4),
+        change_times_s=(rng.uniform(2, 6),),
+        speeds_m_s=(rng.uniform(1.5, 1.8),),
+        max_acceleration_m_s2=0.05,
+    )
     return WaypointSpline(wp), timing
 
 
@@ -80,8 +102,15 @@ def test_feedforward_is_continuous_and_consistent_with_paper_rhs(consistent_plan
 def test_open_loop_simulation_stays_on_reference(consistent_plan, params):
     """Model (6) from the reference's initial state with the feedforward stays within 1e-6 m for 20 s."""
     _, ref = consistent_plan
-    sol = solve_ivp(lambda t, x: paper_rhs(t, x, ref.at(t)[2], params), (0.0, 20.0), ref.state[0],
-                    method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
+    sol = solve_ivp(
+        lambda t, x: paper_rhs(t, x, ref.at(t)[2], params),
+        (0.0, 20.0),
+        ref.state[0],
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        dense_output=True,
+    )
     assert sol.success
     tt = np.linspace(0.0, 20.0, 81)
     err_pos = np.max(np.linalg.norm(sol.sol(tt).T[:, 6:9] - ref.sample(tt)[0][:, 6:9], axis=1))
@@ -93,8 +122,14 @@ def test_open_loop_simulation_stays_on_reference(consistent_plan, params):
 def test_paper_mode_open_loop_drifts_for_the_helix(params):
     """Control of the test above: the paper construction is not an exact solution, so it does drift."""
     ref = plan(Helix(radius_m=70, angular_rate_rad_s=0.02, z_rate_m_s=0.3), duration=20.0, dt=0.1)
-    sol = solve_ivp(lambda t, x: paper_rhs(t, x, ref.at(t)[2], params), (0.0, 20.0), ref.state[0],
-                    method="DOP853", rtol=1e-10, atol=1e-12)
+    sol = solve_ivp(
+        lambda t, x: paper_rhs(t, x, ref.at(t)[2], params),
+        (0.0, 20.0),
+        ref.state[0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12,
+    )
     assert np.linalg.norm(sol.y[6:9, -1] - ref.state[-1, 6:9]) > 1e-3
 
 
@@ -117,11 +152,12 @@ def test_helix_flight_path_frame_is_the_frenet_frame():
 @pytest.mark.parametrize("mode", ["paper", "consistent"])
 def test_straight_line_no_nan(mode):
     """Zero curvature: no NaN, and angular rates vanish."""
-    ref = plan(StraightLine(direction=(1.0, -0.5, 0.1)), timing=ConstantSpeed(speed_m_s=1.5), mode=mode,
-               duration=10.0, dt=0.1)
+    ref = plan(
+        StraightLine(direction=(1.0, -0.5, 0.1)), timing=ConstantSpeed(speed_m_s=1.5), mode=mode, duration=10.0, dt=0.1
+    )
     assert np.all(np.isfinite(ref.state)) and np.all(np.isfinite(ref.feedforward))
     np.testing.assert_allclose(ref.state[:, 3:6], 0.0, atol=1e-14)
-    np.testing.assert_allclose(ref.state[:, 9], 0.0, atol=1e-14)   # no roll on a line
+    np.testing.assert_allclose(ref.state[:, 9], 0.0, atol=1e-14)  # no roll on a line
     assert ref.state[0, 10] == pytest.approx(-math.atan2(0.1, math.hypot(1, 0.5)), abs=1e-4)
 
 
@@ -134,7 +170,7 @@ def test_inflection_points_no_flip(mode, plane):
     assert np.all(np.isfinite(ref.state))
     d = curve.derivatives(ref.t)
     kappa = np.linalg.norm(np.cross(d[1], d[2]), axis=1) / np.linalg.norm(d[1], axis=1) ** 3
-    assert kappa.min() < 1e-6 * kappa.max()                   # inflection points are inside the horizon
+    assert kappa.min() < 1e-6 * kappa.max()  # inflection points are inside the horizon
     # smooth: no jumps between samples in the Euler angles or rates (a flip would be ~pi)
     assert np.max(np.abs(np.diff(ref.state[:, 9:12], axis=0))) < 0.01
     assert np.max(np.abs(np.diff(ref.state[:, 3:6], axis=0))) < 1e-3
@@ -143,8 +179,7 @@ def test_inflection_points_no_flip(mode, plane):
 
 
 def test_reference_interface():
-    ref = plan(Helix(radius_m=50, angular_rate_rad_s=0.03, sense="port"), duration=4.0, dt=0.5,
-               mode="consistent")
+    ref = plan(Helix(radius_m=50, angular_rate_rad_s=0.03, sense="port"), duration=4.0, dt=0.5, mode="consistent")
     assert isinstance(ref, Reference) and ref.mode == "consistent"
     assert ref.state.shape == (9, 12) and ref.state_dot.shape == (9, 12) and ref.feedforward.shape == (9, 4)
     assert ref.state_labels == STATE_LABELS
@@ -160,7 +195,7 @@ def test_reference_interface():
 
 
 def test_psi_is_unwrapped_over_several_turns():
-    ref = plan(Helix(radius_m=20, angular_rate_rad_s=0.07), duration=200.0, dt=0.5)   # > 2 turns
+    ref = plan(Helix(radius_m=20, angular_rate_rad_s=0.07), duration=200.0, dt=0.5)  # > 2 turns
     psi = ref.signal("psi")
     assert psi[-1] - psi[0] == pytest.approx(0.07 * 200.0, rel=1e-9)
     assert np.all(np.diff(psi) > 0)
@@ -211,4 +246,4 @@ def test_paper_mode_satisfies_4_6b_6c_on_non_trim_curves(kind):
     for eq in ("4", "6a", "6b", "6c", "6e", "6f"):
         assert res[eq] < 1e-8, (eq, res[eq])
     assert ref.report.state_dot_fd_error < 1e-7
-    assert max(np.ptp(ref.signal("v")), np.ptp(ref.signal("w"))) > 1e-4   # v or w really varies
+    assert max(np.ptp(ref.signal("v")), np.ptp(ref.signal("w"))) > 1e-4  # v or w really varies

@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from auvtrack.errors import ConfigError, PlanningError
-from auvtrack.planning import (ConstantSpeed, Helix, Sinusoid, SpeedProfile, StraightLine, TimedPath,
-                               WaypointSpline)
+from auvtrack.planning import ConstantSpeed, Helix, Sinusoid, SpeedProfile, StraightLine, TimedPath, WaypointSpline
 
 H = 1e-4
 
@@ -27,12 +26,23 @@ def _fd_check(fn, x, order_from=0, rtol=1e-6):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_helix_and_sinusoid_derivatives(seed):
     rng = np.random.default_rng(seed)
-    hx = Helix(radius_m=rng.uniform(20, 100), angular_rate_rad_s=rng.uniform(0.01, 0.05),
-               z_rate_m_s=rng.uniform(-0.3, 0.3), start_phase_rad=rng.uniform(-3, 3),
-               sense=str(rng.choice(["starboard", "port"])), center_m=rng.normal(size=3))
-    sn = Sinusoid(axial_speed_m_s=rng.uniform(1, 2), amplitude_m=rng.uniform(1, 5), period_s=rng.uniform(20, 60),
-                  plane=str(rng.choice(["horizontal", "vertical"])), start_m=rng.normal(size=3),
-                  direction=rng.normal(size=3) * [1, 1, 0.2], phase_rad=rng.uniform(-3, 3))
+    hx = Helix(
+        radius_m=rng.uniform(20, 100),
+        angular_rate_rad_s=rng.uniform(0.01, 0.05),
+        z_rate_m_s=rng.uniform(-0.3, 0.3),
+        start_phase_rad=rng.uniform(-3, 3),
+        sense=str(rng.choice(["starboard", "port"])),
+        center_m=rng.normal(size=3),
+    )
+    sn = Sinusoid(
+        axial_speed_m_s=rng.uniform(1, 2),
+        amplitude_m=rng.uniform(1, 5),
+        period_s=rng.uniform(20, 60),
+        plane=str(rng.choice(["horizontal", "vertical"])),
+        start_m=rng.normal(size=3),
+        direction=rng.normal(size=3) * [1, 1, 0.2],
+        phase_rad=rng.uniform(-3, 3),
+    )
     t = np.linspace(0, 50, 37)
     _fd_check(hx.derivatives, t)
     _fd_check(sn.derivatives, t)
@@ -43,7 +53,7 @@ def test_helix_56abc_and_sense():
     d = Helix(radius_m=70, angular_rate_rad_s=0.02, z_rate_m_s=0.3).derivatives(t)
     np.testing.assert_allclose(d[0], np.c_[70 * np.cos(0.02 * t), 70 * np.sin(0.02 * t), 0.3 * t], atol=1e-12)
     port = Helix(radius_m=70, angular_rate_rad_s=0.02, sense="port").derivatives(t)
-    assert np.all(np.cross(port[1], port[2])[:, 2] < 0)      # counter-clockwise seen from above (NED)
+    assert np.all(np.cross(port[1], port[2])[:, 2] < 0)  # counter-clockwise seen from above (NED)
     assert np.all(np.cross(d[1], d[2])[:, 2] > 0)
 
 
@@ -65,7 +75,7 @@ def test_spline_arc_length_and_derivatives(seed):
     sp = _spline(seed)
     s = np.linspace(0.5, sp.length_m - 0.5, 41)
     d = sp.path_derivatives(s)
-    np.testing.assert_allclose(np.linalg.norm(d[1], axis=1), 1.0, atol=1e-12)   # unit speed in s
+    np.testing.assert_allclose(np.linalg.norm(d[1], axis=1), 1.0, atol=1e-12)  # unit speed in s
     _fd_check(sp.path_derivatives, s, rtol=1e-5)
     # passes through the waypoints, in order, at increasing arc length
     lam = sp._knots
@@ -96,13 +106,14 @@ def test_spline_rejects_duplicates_and_bad_shapes():
 def test_constant_speed_and_speed_profile():
     cs = ConstantSpeed(speed_m_s=1.5, start_m=2.0)
     np.testing.assert_allclose(cs.arc_length(np.array([0.0, 2.0])), [[2, 5], [1.5, 1.5], [0, 0], [0, 0]])
-    sp = SpeedProfile(initial_speed_m_s=1.0, change_times_s=(5.0, 30.0), speeds_m_s=(2.0, 1.2),
-                      max_acceleration_m_s2=0.1)
+    sp = SpeedProfile(
+        initial_speed_m_s=1.0, change_times_s=(5.0, 30.0), speeds_m_s=(2.0, 1.2), max_acceleration_m_s2=0.1
+    )
     t = np.linspace(0, 60, 6001)
     d = sp.arc_length(t)
-    assert np.max(np.abs(d[2])) == pytest.approx(0.1, rel=1e-6)          # the bound is reached, not exceeded
+    assert np.max(np.abs(d[2])) == pytest.approx(0.1, rel=1e-6)  # the bound is reached, not exceeded
     assert d[1][0] == 1.0 and d[1][-1] == pytest.approx(1.2, abs=1e-15)
-    tm = np.linspace(0.31, 59.71, 97)   # avoid the ramp ends, where the 4th derivative jumps
+    tm = np.linspace(0.31, 59.71, 97)  # avoid the ramp ends, where the 4th derivative jumps
     dd, dp, dm = sp.arc_length(tm), sp.arc_length(tm + H), sp.arc_length(tm - H)
     for k in range(3):
         np.testing.assert_allclose((dp[k] - dm[k]) / (2 * H), dd[k + 1], atol=1e-7)
@@ -111,14 +122,14 @@ def test_constant_speed_and_speed_profile():
         a, b = sp.arc_length(np.array([te - 1e-9])), sp.arc_length(np.array([te + 1e-9]))
         np.testing.assert_allclose(a, b, atol=1e-6)
     with pytest.raises(ConfigError, match="before the previous change ends"):
-        SpeedProfile(initial_speed_m_s=1.0, change_times_s=(5.0, 6.0), speeds_m_s=(2.0, 1.0),
-                     max_acceleration_m_s2=0.1)
+        SpeedProfile(initial_speed_m_s=1.0, change_times_s=(5.0, 6.0), speeds_m_s=(2.0, 1.0), max_acceleration_m_s2=0.1)
 
 
 def test_timed_path_chain_rule_and_end():
     sp = _spline(4)
-    tp = TimedPath(sp, SpeedProfile(initial_speed_m_s=1.0, change_times_s=(2.0,), speeds_m_s=(1.6,),
-                                    max_acceleration_m_s2=0.08))
+    tp = TimedPath(
+        sp, SpeedProfile(initial_speed_m_s=1.0, change_times_s=(2.0,), speeds_m_s=(1.6,), max_acceleration_m_s2=0.08)
+    )
     t = np.linspace(0.2, 40, 53)
     _fd_check(tp.derivatives, t, rtol=1e-5)
     line = TimedPath(StraightLine(direction=(1, 2, 0.3), length_m=10.0), ConstantSpeed(speed_m_s=2.0))
@@ -128,11 +139,14 @@ def test_timed_path_chain_rule_and_end():
         line.derivatives(np.array([6.0]))
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"radius_m": -1, "angular_rate_rad_s": 0.1}, "radius_m"),
-    ({"radius_m": 10, "angular_rate_rad_s": 0.0}, "angular_rate"),
-    ({"radius_m": 10, "angular_rate_rad_s": 0.1, "sense": "left"}, "sense"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"radius_m": -1, "angular_rate_rad_s": 0.1}, "radius_m"),
+        ({"radius_m": 10, "angular_rate_rad_s": 0.0}, "angular_rate"),
+        ({"radius_m": 10, "angular_rate_rad_s": 0.1, "sense": "left"}, "sense"),
+    ],
+)
 def test_helix_bad_parameters(kwargs, match):
     with pytest.raises(ConfigError, match=match):
         Helix(**kwargs)

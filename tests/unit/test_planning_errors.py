@@ -10,13 +10,15 @@ from auvtrack.planning import ConstantSpeed, Helix, Sinusoid, StraightLine, Wayp
 
 
 def test_tight_helix_exceeds_fin_limit():
-    with pytest.raises(PlanningError, match=r"rudder delta_r = -?\d+\.\d+ deg .* at t = .* exceeds the fin limit 30 deg"):
+    with pytest.raises(
+        PlanningError, match=r"rudder delta_r = -?\d+\.\d+ deg .* at t = .* exceeds the fin limit 30 deg"
+    ):
         plan(Helix(radius_m=5.0, angular_rate_rad_s=0.4), duration=5.0, dt=0.1)
 
 
 def test_fin_limit_argument_is_used():
     hx = Helix(radius_m=70, angular_rate_rad_s=0.02, z_rate_m_s=0.3)
-    plan(hx, duration=2.0, dt=0.5)                                      # 4.1 deg of rudder: fine
+    plan(hx, duration=2.0, dt=0.5)  # 4.1 deg of rudder: fine
     with pytest.raises(PlanningError, match="fin limit 2 deg"):
         plan(hx, duration=2.0, dt=0.5, fin_limit_rad=np.radians(2.0))
 
@@ -34,8 +36,13 @@ def test_steep_line_too_close_to_90_deg():
 def test_pitch_margin_on_the_attitude():
     # flight path -80 deg is allowed by a 5 deg margin, but not by a 15 deg one
     with pytest.raises(PlanningError, match="within 15 deg"):
-        plan(StraightLine(direction=(np.cos(np.radians(80)), 0.0, np.sin(np.radians(80)))),
-             timing=ConstantSpeed(speed_m_s=1.5), duration=2.0, dt=0.5, pitch_margin_rad=np.radians(15))
+        plan(
+            StraightLine(direction=(np.cos(np.radians(80)), 0.0, np.sin(np.radians(80)))),
+            timing=ConstantSpeed(speed_m_s=1.5),
+            duration=2.0,
+            dt=0.5,
+            pitch_margin_rad=np.radians(15),
+        )
 
 
 def test_speed_too_low():
@@ -161,7 +168,7 @@ def test_argument_errors():
     with pytest.raises(ConfigError, match="derivatives"):
         plan(object(), duration=2.0, dt=0.5)
     with pytest.raises(TypeError):
-        plan(hx, 2.0, 0.5)                                   # keyword-only options
+        plan(hx, 2.0, 0.5)  # keyword-only options
 
 
 def test_errors_are_valueerrors():

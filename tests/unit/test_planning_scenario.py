@@ -10,9 +10,19 @@ import numpy as np
 import pytest
 
 from auvtrack.errors import ConfigError
-from auvtrack.planning import (CURVE_KINDS, ConstantSpeed, Helix, Sinusoid, SpeedProfile, StraightLine,
-                               WaypointSpline, builtin_scenario, builtin_scenarios, load_scenario,
-                               scenario_from_dict)
+from auvtrack.planning import (
+    CURVE_KINDS,
+    ConstantSpeed,
+    Helix,
+    Sinusoid,
+    SpeedProfile,
+    StraightLine,
+    WaypointSpline,
+    builtin_scenario,
+    builtin_scenarios,
+    load_scenario,
+    scenario_from_dict,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 # scenario files are the examples with a [curve] table (examples/ also holds other formats, e.g. campaigns)
@@ -49,10 +59,12 @@ def test_example_paper_helix_equals_builtin():
 
 
 def _base():
-    return {"scenario": {"name": "x"},
-            "curve": {"kind": "line", "direction": [1.0, 0.0, 0.0]},
-            "timing": {"kind": "constant-speed", "speed_m_s": 1.5},
-            "plan": {"duration_s": 10.0, "dt_s": 0.5}}
+    return {
+        "scenario": {"name": "x"},
+        "curve": {"kind": "line", "direction": [1.0, 0.0, 0.0]},
+        "timing": {"kind": "constant-speed", "speed_m_s": 1.5},
+        "plan": {"duration_s": 10.0, "dt_s": 0.5},
+    }
 
 
 def test_minimal_scenario_defaults():
@@ -62,8 +74,9 @@ def test_minimal_scenario_defaults():
     assert sc.pitch_margin_rad == pytest.approx(math.radians(5.0))
 
 
-@pytest.mark.parametrize("table, key", [("curve", "radius"), ("plan", "duraton_s"), ("timing", "speed"),
-                                        ("scenario", "title")])
+@pytest.mark.parametrize(
+    "table, key", [("curve", "radius"), ("plan", "duraton_s"), ("timing", "speed"), ("scenario", "title")]
+)
 def test_unknown_key_names_key_and_allowed(table, key):
     data = _base()
     data[table][key] = 1.0
@@ -89,14 +102,17 @@ def test_timing_required_and_forbidden():
         scenario_from_dict(data, "t.toml")
 
 
-@pytest.mark.parametrize("change, match", [
-    (("curve", "kind", "circle"), "'circle' is not one of"),
-    (("plan", "mode", "exact"), "'exact' is not one of"),
-    (("plan", "dt_s", -1.0), "'dt_s' must be > 0"),
-    (("timing", "speed_m_s", "fast"), "'speed_m_s' must be a number"),
-    (("plan", "fin_limit_deg", 120.0), "above the maximum 90"),
-    (("curve", "direction", [1.0, 0.0]), "list of 3 numbers"),
-])
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (("curve", "kind", "circle"), "'circle' is not one of"),
+        (("plan", "mode", "exact"), "'exact' is not one of"),
+        (("plan", "dt_s", -1.0), "'dt_s' must be > 0"),
+        (("timing", "speed_m_s", "fast"), "'speed_m_s' must be a number"),
+        (("plan", "fin_limit_deg", 120.0), "above the maximum 90"),
+        (("curve", "direction", [1.0, 0.0]), "list of 3 numbers"),
+    ],
+)
 def test_typed_value_errors(change, match):
     data = _base()
     table, key, value = change
@@ -108,8 +124,13 @@ def test_typed_value_errors(change, match):
 def test_speed_profile_and_spline_tables():
     data = _base()
     data["curve"] = {"kind": "spline", "waypoints_m": [[0, 0, 0], [30, 5, 1], [60, 0, 2]]}
-    data["timing"] = {"kind": "speed-profile", "initial_speed_m_s": 1.2, "change_times_s": [2.0],
-                      "speeds_m_s": [1.6], "max_acceleration_m_s2": 0.05}
+    data["timing"] = {
+        "kind": "speed-profile",
+        "initial_speed_m_s": 1.2,
+        "change_times_s": [2.0],
+        "speeds_m_s": [1.6],
+        "max_acceleration_m_s2": 0.05,
+    }
     sc = scenario_from_dict(data, "t.toml")
     assert isinstance(sc.timing, SpeedProfile) and sc.timing.speeds_m_s == (1.6,)
     np.testing.assert_array_equal(sc.curve.waypoints_m[1], [30, 5, 1])

@@ -43,8 +43,9 @@ def test_open_loop_reverse_thrust_stops_on_surge_guard(backend):
 
 def test_adaptive_integration_has_the_same_guards():
     for inputs, status in ((PITCH_LOOP, Status.SINGULAR_ATTITUDE), (REVERSE, Status.SURGE_TOO_LOW)):
-        sol = integrate_adaptive(X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u),
-                                 raise_on_failure=False, rtol=1e-8, atol=1e-9)
+        sol = integrate_adaptive(
+            X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u), raise_on_failure=False, rtol=1e-8, atol=1e-9
+        )
         assert sol.guard_status is status, sol.guard_message
         assert sol.t[-1] < 120.0
         # the adaptive stop time agrees with the fixed-step one to within a step
@@ -60,9 +61,11 @@ def test_a_valid_open_loop_run_is_still_ok():
 
 
 def test_first_violation_order_and_rows():
-    x = np.zeros((5, 12)); x[:, 0] = 1.0
+    x = np.zeros((5, 12))
+    x[:, 0] = 1.0
     assert first_violation(x, pitch_margin_rad=0.01, min_surge_m_s=0.0) == (4, Status.OK)
-    x[3, 10] = 1.57; x[3, 0] = -1.0            # both at row 3: singular attitude is checked first
+    x[3, 10] = 1.57
+    x[3, 0] = -1.0  # both at row 3: singular attitude is checked first
     assert first_violation(x, pitch_margin_rad=0.01, min_surge_m_s=0.0) == (3, Status.SINGULAR_ATTITUDE)
     x[2, 5] = np.nan
     assert first_violation(x, pitch_margin_rad=0.01, min_surge_m_s=0.0) == (2, Status.NONFINITE)

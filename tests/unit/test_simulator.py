@@ -12,7 +12,7 @@ from auvtrack.simulation import Status, integrate_adaptive, simulate
 from auvtrack.simulation._kernels.paper import open_loop_paper, open_loop_paper_batch
 
 X0 = np.array([1.0, 0.1, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2, -0.1, 0.0])
-TAU = np.array([600.0, 0.3, 0.2, -0.2])   # a turning, diving, rolling manoeuvre
+TAU = np.array([600.0, 0.3, 0.2, -0.2])  # a turning, diving, rolling manoeuvre
 
 
 def test_rk4_convergence_order_is_four():
@@ -30,7 +30,9 @@ def test_rk4_convergence_order_is_four():
 def test_numba_and_numpy_agree_over_1000_steps():
     rng = np.random.default_rng(7)
     t = np.arange(1000) * 0.01
-    inputs = np.column_stack([500 + 100 * np.sin(t), 0.2 * np.cos(0.5 * t), 0.1 * np.sin(0.3 * t), -0.1 * np.sin(0.3 * t)])
+    inputs = np.column_stack(
+        [500 + 100 * np.sin(t), 0.2 * np.cos(0.5 * t), 0.1 * np.sin(0.3 * t), -0.1 * np.sin(0.3 * t)]
+    )
     x0 = X0 + rng.normal(scale=0.01, size=12)
     a = simulate(x0, duration=10.0, dt=0.01, inputs=inputs, backend="numba")
     b = simulate(x0, duration=10.0, dt=0.01, inputs=inputs, backend="numpy")
@@ -45,7 +47,8 @@ def test_batch_of_n_equals_n_single_runs():
     x0 = np.tile(X0, (B, 1)) + rng.normal(scale=0.02, size=(B, 12))
     tau = np.tile(TAU, (B, 1)) * rng.uniform(0.5, 1.5, size=(B, 4))
     P = paper_params_array([PaperParams(*(np.array(P0) * f)) for f in rng.uniform(0.95, 1.05, size=(B, len(P0)))])
-    final = np.empty((B, 12)); steps = np.empty(B, np.int64)
+    final = np.empty((B, 12))
+    steps = np.empty(B, np.int64)
     open_loop_paper_batch(x0, tau, P, 0.01, n, final, steps)
     for b in range(B):
         out = np.empty((n + 1, 12))
@@ -76,16 +79,19 @@ def test_non_finite_run_stops_and_says_so():
     assert r.status is Status.NONFINITE and r.message
 
 
-@pytest.mark.parametrize("bad,pattern", [
-    (dict(initial_state=np.r_[np.nan, X0[1:]]), "non-finite u"),
-    (dict(initial_state=np.r_[X0[:10], math.radians(89.9), 0.0]), r"theta = 89\.900 deg"),
-    (dict(duration=-1.0), "duration"),
-    (dict(dt=0.0), "dt must be"),
-    (dict(duration=1.005, dt=0.01), "whole number of steps"),
-    (dict(inputs=[1.0, 2.0]), "inputs must be"),
-    (dict(backend="fortran"), "backend"),
-    (dict(plant="ship"), "unknown plant"),
-])
+@pytest.mark.parametrize(
+    "bad,pattern",
+    [
+        (dict(initial_state=np.r_[np.nan, X0[1:]]), "non-finite u"),
+        (dict(initial_state=np.r_[X0[:10], math.radians(89.9), 0.0]), r"theta = 89\.900 deg"),
+        (dict(duration=-1.0), "duration"),
+        (dict(dt=0.0), "dt must be"),
+        (dict(duration=1.005, dt=0.01), "whole number of steps"),
+        (dict(inputs=[1.0, 2.0]), "inputs must be"),
+        (dict(backend="fortran"), "backend"),
+        (dict(plant="ship"), "unknown plant"),
+    ],
+)
 def test_bad_input_gives_typed_actionable_errors(bad, pattern):
     kw = dict(initial_state=X0, duration=1.0, dt=0.01, inputs=TAU)
     kw.update(bad)
@@ -108,9 +114,11 @@ def test_vehicle_at_rest_in_the_water_drifts_with_the_current():
     """Relative-velocity hydrodynamics: nu = R^T V_c, no rotation, no inputs -> no force; eta1_dot = V_c."""
     from auvtrack.models.kinematics import J1
     from auvtrack.vehicles import load_environment
+
     env = load_environment("paper", current_ned_m_s=[0.3, -0.2, 0.05])
     m = PaperModel(environment=env)
-    x = np.zeros(12); x[11] = 0.7
+    x = np.zeros(12)
+    x[11] = 0.7
     x[:3] = J1(x[9:12]).T @ env.current_ned_m_s
     xdot = m.dynamics(0.0, x, np.zeros(4))
     np.testing.assert_allclose(xdot[:6], 0.0, atol=1e-15)
@@ -121,9 +129,10 @@ def test_vehicle_at_rest_in_the_water_drifts_with_the_current():
 
 def test_current_enters_the_compiled_kernel_like_the_numpy_twin():
     from auvtrack.vehicles import load_environment
+
     env = load_environment("paper", current_ned_m_s=[0.3, -0.2, 0.05])
     a = simulate(X0, duration=10.0, dt=0.01, inputs=TAU, environment=env)
     b = simulate(X0, duration=10.0, dt=0.01, inputs=TAU, environment=env, backend="numpy")
     c = simulate(X0, duration=10.0, dt=0.01, inputs=TAU)
     assert np.max(np.abs(a.x - b.x) / np.maximum(1.0, np.abs(b.x))) < 1e-12
-    assert np.max(np.abs(a.x[-1, 6:9] - c.x[-1, 6:9])) > 0.3   # the current moves the vehicle
+    assert np.max(np.abs(a.x[-1, 6:9] - c.x[-1, 6:9])) > 0.3  # the current moves the vehicle

@@ -11,11 +11,12 @@ def test_tutorial_python_blocks_run(repo_root, tmp_path, monkeypatch):
     assert len(blocks) >= 2
     (tmp_path / "examples").mkdir()
     (tmp_path / "examples" / "campaign-paper.toml").write_text(
-        (repo_root / "examples" / "campaign-paper.toml").read_text())
+        (repo_root / "examples" / "campaign-paper.toml").read_text()
+    )
     monkeypatch.chdir(tmp_path)
     ns: dict = {}
     for block in blocks:
-        exec(compile(block, "docs/tutorial.md", "exec"), ns)  # noqa: S102  (our own documentation)
+        exec(compile(block, "docs/tutorial.md", "exec"), ns)
     # claims the tutorial makes in its comments
     assert ns["reference"].state.shape == (12001, 12)
     assert ns["result"].ok

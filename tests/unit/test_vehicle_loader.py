@@ -44,10 +44,35 @@ def test_paper_vehicle_values_match_the_paper_and_notes():
     assert rb.z_cb_m == pytest.approx(-0.061)
     assert set(PAPER_MODEL_COEFFICIENTS) <= set(v.hydro)
     # docs/errata.md section 2 values
-    expected = dict(Xudot=-7.6e-3, Xwq=-0.2, Xvr=0.02, Xvv=0.053, Xuu=-0.00385, Yvdot=-0.055, Yr=0.03,
-                    Ywp=0.23, Yv=-0.1, Zwdot=-0.24, Zq=-0.14, Zvp=-0.048, Zw=-0.3, Kpdot=-1e-3, Kqr=0.017,
-                    Kp=-0.011, Mqdot=-0.017, Mpr=5e-3, Muq=-0.068, Muw=0.1, Mds=-0.041, Mdb=3.5e-3,
-                    Nrdot=-3.4e-3, Npq=-0.021, Nv=-7.4e-3, Nr=-0.016, Ndr=-0.013)
+    expected = dict(
+        Xudot=-7.6e-3,
+        Xwq=-0.2,
+        Xvr=0.02,
+        Xvv=0.053,
+        Xuu=-0.00385,
+        Yvdot=-0.055,
+        Yr=0.03,
+        Ywp=0.23,
+        Yv=-0.1,
+        Zwdot=-0.24,
+        Zq=-0.14,
+        Zvp=-0.048,
+        Zw=-0.3,
+        Kpdot=-1e-3,
+        Kqr=0.017,
+        Kp=-0.011,
+        Mqdot=-0.017,
+        Mpr=5e-3,
+        Muq=-0.068,
+        Muw=0.1,
+        Mds=-0.041,
+        Mdb=3.5e-3,
+        Nrdot=-3.4e-3,
+        Npq=-0.021,
+        Nv=-7.4e-3,
+        Nr=-0.016,
+        Ndr=-0.013,
+    )
     assert dict(v.hydro) == expected
     assert v.actuators.fin_limit_rad == pytest.approx(math.radians(30))
 
@@ -78,16 +103,19 @@ def test_minimal_file_loads(tmp_path):
     assert v.hydro["Xudot"] == -7.6e-3
 
 
-@pytest.mark.parametrize("old,new,pattern", [
-    ("Xudot = -7.6e-3", "Xudott = -7.6e-3", r"unknown key 'Xudott' in|unknown key 'Xudott'"),
-    ("mass_kg = 5454.54", "mass_kg = -5.0", r"mass_kg.*> 0"),
-    ("length_m = 5.3", "length_m = 0.0", r"length_m.*> 0"),
-    ("mass_kg = 5454.54", "mass_kg = \"heavy\"", r"mass_kg.*must be a number"),
-    ("mass_kg = 5454.54\n", "", r"missing key 'mass_kg'"),
-    ("r_b_m = [0.0, 0.0, -0.061]", "r_b_m = [0.0, -0.061]", r"r_b_m.*3 numbers"),
-    ("fin_limit_deg = 30.0", "fin_limit_deg = 120.0", r"fin_limit_deg.*maximum"),
-    ("[actuators]", "[actuator]", r"missing key 'actuators'|unknown key 'actuator'"),
-])
+@pytest.mark.parametrize(
+    "old,new,pattern",
+    [
+        ("Xudot = -7.6e-3", "Xudott = -7.6e-3", r"unknown key 'Xudott' in|unknown key 'Xudott'"),
+        ("mass_kg = 5454.54", "mass_kg = -5.0", r"mass_kg.*> 0"),
+        ("length_m = 5.3", "length_m = 0.0", r"length_m.*> 0"),
+        ("mass_kg = 5454.54", 'mass_kg = "heavy"', r"mass_kg.*must be a number"),
+        ("mass_kg = 5454.54\n", "", r"missing key 'mass_kg'"),
+        ("r_b_m = [0.0, 0.0, -0.061]", "r_b_m = [0.0, -0.061]", r"r_b_m.*3 numbers"),
+        ("fin_limit_deg = 30.0", "fin_limit_deg = 120.0", r"fin_limit_deg.*maximum"),
+        ("[actuators]", "[actuator]", r"missing key 'actuators'|unknown key 'actuator'"),
+    ],
+)
 def test_malformed_files_raise_config_error_naming_file_and_key(tmp_path, old, new, pattern):
     p = _write(tmp_path, PAPER_TOML.replace(old, new))
     with pytest.raises(ConfigError, match=pattern) as info:

@@ -14,8 +14,26 @@ from .metrics import saturation_fraction, settling_time, steady_value
 from .reproduction import SECTION_IV_INITIAL_ERROR, TIMESERIES_COLUMNS, run_section_iv, section_iv_reference
 from .trim import ScrewReference, steady_helix, straight_line
 
-__all__ = ["run_section_iv", "section_iv_reference", "SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS",
-           "compute_claims", "CLAIM_IDS", "linearise", "LinearisationResult", "check_lyapunov_bound",
-           "LyapunovCheck", "local_lyapunov", "LocalLyapunov", "settling_time", "saturation_fraction",
-           "steady_value", "steady_helix", "straight_line", "ScrewReference", "ablation_table",
-           "FullPlantCase", "ABLATION_CASES"]
+__all__ = [
+    "run_section_iv",
+    "section_iv_reference",
+    "SECTION_IV_INITIAL_ERROR",
+    "TIMESERIES_COLUMNS",
+    "compute_claims",
+    "CLAIM_IDS",
+    "linearise",
+    "LinearisationResult",
+    "check_lyapunov_bound",
+    "LyapunovCheck",
+    "local_lyapunov",
+    "LocalLyapunov",
+    "settling_time",
+    "saturation_fraction",
+    "steady_value",
+    "steady_helix",
+    "straight_line",
+    "ScrewReference",
+    "ablation_table",
+    "FullPlantCase",
+    "ABLATION_CASES",
+]

@@ -23,9 +23,16 @@ from .metrics import saturation_fraction, settling_time, steady_value
 __all__ = ["CLAIM_IDS", "compute_claims", "signal_settling"]
 
 CLAIM_IDS = (
-    "low_control_effort", "stern_bow_settle_5s", "rudder_limit_then_converges", "u_e_10s",
-    "v_e_w_e_20s", "angular_velocity_errors_20s", "position_errors_15s", "position_error_5mm",
-    "euler_errors_15s", "euler_error_0p3deg",
+    "low_control_effort",
+    "stern_bow_settle_5s",
+    "rudder_limit_then_converges",
+    "u_e_10s",
+    "v_e_w_e_20s",
+    "angular_velocity_errors_20s",
+    "position_errors_15s",
+    "position_error_5mm",
+    "euler_errors_15s",
+    "euler_error_0p3deg",
 )
 
 _ABOUT = 1.2
@@ -68,21 +75,31 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
     """
     t = np.asarray(ts["t"], dtype=float)
     done = status == "ok"
-    e = {k: np.asarray(ts[k], dtype=float) - np.asarray(ts[k + "_ref"], dtype=float)
-         for k in ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")}
+    e = {
+        k: np.asarray(ts[k], dtype=float) - np.asarray(ts[k + "_ref"], dtype=float)
+        for k in ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")
+    }
     for k in ("phi", "theta", "psi"):
         e[k] = (e[k] + math.pi) % (2 * math.pi) - math.pi
     out = []
 
     def add(cid, claim, paper, value, unit, rule, holds, measured=None, paper_value=None):
         ok = bool(done and holds)
-        better = (ok and paper_value is not None and value is not None and math.isfinite(value)
-                  and value < 0.5 * paper_value)
-        out.append(dict(id=cid, claim=claim, paper=paper,
-                        measured=measured if measured is not None else _fmt(value, unit),
-                        value=None if value is None or not math.isfinite(value) else float(value),
-                        rule=rule, holds=ok,
-                        verdict="better than claimed" if better else ("holds" if ok else "does not hold")))
+        better = (
+            ok and paper_value is not None and value is not None and math.isfinite(value) and value < 0.5 * paper_value
+        )
+        out.append(
+            dict(
+                id=cid,
+                claim=claim,
+                paper=paper,
+                measured=measured if measured is not None else _fmt(value, unit),
+                value=None if value is None or not math.isfinite(value) else float(value),
+                rule=rule,
+                holds=ok,
+                verdict="better than claimed" if better else ("holds" if ok else "does not hold"),
+            )
+        )
 
     lim = fin_limit_rad
     rud_frac = saturation_fraction(ts["delta_r_cmd"], lim)
@@ -90,57 +107,126 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
     T = np.asarray(ts["T"], dtype=float)
     T_ss = steady_value(t, T)
     T_peak_ratio = float(np.nanmax(np.abs(T)) / abs(T_ss)) if np.isfinite(T_ss) and T_ss != 0 else math.inf
-    add("low_control_effort", "low control effort", "qualitative (Sec. IV)", rud_frac, "",
+    add(
+        "low_control_effort",
+        "low control effort",
+        "qualitative (Sec. IV)",
+        rud_frac,
+        "",
         "stern never saturated, rudder saturated < 5 % of the samples, peak |T| <= 20 x its steady value",
         st_frac == 0.0 and rud_frac < 0.05 and T_peak_ratio <= 20.0,
         measured=f"rudder saturated {100 * rud_frac:.3g} % of samples, stern {100 * st_frac:.3g} %, "
-                 f"peak |T| = {np.nanmax(np.abs(T)):.4g} N = {T_peak_ratio:.3g} x steady T ({T_ss:.4g} N)")
+        f"peak |T| = {np.nanmax(np.abs(T)):.4g} N = {T_peak_ratio:.3g} x steady T ({T_ss:.4g} N)",
+    )
     ts_s = signal_settling(t, ts["delta_s"], abs_tol=math.radians(0.1), target=None)
     ts_b = signal_settling(t, ts["delta_b"], abs_tol=math.radians(0.1), target=None)
     v = max(ts_s, ts_b)
-    add("stern_bow_settle_5s", "stern and bow planes converge to their steady values", "after 5 s", v, "s",
+    add(
+        "stern_bow_settle_5s",
+        "stern and bow planes converge to their steady values",
+        "after 5 s",
+        v,
+        "s",
         f"settling time to the steady value (band 2 % of excursion, >= 0.1 deg) <= {_ABOUT} x 5 s",
-        v <= _ABOUT * 5.0, paper_value=5.0)
+        v <= _ABOUT * 5.0,
+        paper_value=5.0,
+    )
     cmd_r = np.asarray(ts["delta_r_cmd"], dtype=float)
     hit = np.nonzero(np.abs(cmd_r) > lim)[0]
     ts_r = signal_settling(t, ts["delta_r"], abs_tol=math.radians(0.1), target=None)
     reached = hit.size > 0
     converges = reached and math.isfinite(ts_r) and ts_r < t[-1] - 0.5 * (t[-1] - t[0])
-    add("rudder_limit_then_converges", "the rudder reaches its limit, then converges",
-        "Fig. 3(f): limit reached, then converges", ts_r, "s",
+    add(
+        "rudder_limit_then_converges",
+        "the rudder reaches its limit, then converges",
+        "Fig. 3(f): limit reached, then converges",
+        ts_r,
+        "s",
         "rudder command exceeds the fin limit at some sample and the applied rudder settles "
         "(band 2 % of excursion, >= 0.1 deg) in the first half of the run",
         converges,
-        measured=(f"limit reached at t = {t[hit[0]]:.3g} s, settles at {_fmt(ts_r, 's')}" if reached
-                  else f"limit never reached; settles at {_fmt(ts_r, 's')}"))
+        measured=(
+            f"limit reached at t = {t[hit[0]]:.3g} s, settles at {_fmt(ts_r, 's')}"
+            if reached
+            else f"limit never reached; settles at {_fmt(ts_r, 's')}"
+        ),
+    )
     v = signal_settling(t, e["u"], abs_tol=1e-4)
-    add("u_e_10s", "u_e converges", "about 10 s", v, "s",
-        f"settling time of u_e to 0 (band 2 % of peak, >= 1e-4 m/s) <= {_ABOUT} x 10 s", v <= _ABOUT * 10,
-        paper_value=10.0)
+    add(
+        "u_e_10s",
+        "u_e converges",
+        "about 10 s",
+        v,
+        "s",
+        f"settling time of u_e to 0 (band 2 % of peak, >= 1e-4 m/s) <= {_ABOUT} x 10 s",
+        v <= _ABOUT * 10,
+        paper_value=10.0,
+    )
     v = max(signal_settling(t, e["v"], abs_tol=1e-4), signal_settling(t, e["w"], abs_tol=1e-4))
-    add("v_e_w_e_20s", "v_e and w_e converge", "20 s", v, "s",
-        f"max settling time of v_e, w_e to 0 (band 2 % of peak, >= 1e-4 m/s) <= {_ABOUT} x 20 s", v <= _ABOUT * 20,
-        paper_value=20.0)
+    add(
+        "v_e_w_e_20s",
+        "v_e and w_e converge",
+        "20 s",
+        v,
+        "s",
+        f"max settling time of v_e, w_e to 0 (band 2 % of peak, >= 1e-4 m/s) <= {_ABOUT} x 20 s",
+        v <= _ABOUT * 20,
+        paper_value=20.0,
+    )
     v = max(signal_settling(t, e[k], abs_tol=1e-5) for k in ("p", "q", "r"))
-    add("angular_velocity_errors_20s", "angular velocity errors converge to zero", "after 20 s", v, "s",
+    add(
+        "angular_velocity_errors_20s",
+        "angular velocity errors converge to zero",
+        "after 20 s",
+        v,
+        "s",
         f"max settling time of p_e, q_e, r_e to 0 (band 2 % of peak, >= 1e-5 rad/s) <= {_ABOUT} x 20 s",
-        v <= _ABOUT * 20, paper_value=20.0)
+        v <= _ABOUT * 20,
+        paper_value=20.0,
+    )
     v = max(settling_time(t, e[k], band=5e-3) for k in ("x", "y", "z"))
-    add("position_errors_15s", "position errors converge into a small neighbourhood", "about 15 s", v, "s",
-        f"max settling time of x_e, y_e, z_e into +/- 5 mm <= {_ABOUT} x 15 s", v <= _ABOUT * 15,
-        paper_value=15.0)
+    add(
+        "position_errors_15s",
+        "position errors converge into a small neighbourhood",
+        "about 15 s",
+        v,
+        "s",
+        f"max settling time of x_e, y_e, z_e into +/- 5 mm <= {_ABOUT} x 15 s",
+        v <= _ABOUT * 15,
+        paper_value=15.0,
+    )
     tail = t >= t[-1] - 0.2 * (t[-1] - t[0])
     pos_ss = float(max(np.nanmax(np.abs(e[k][tail])) for k in ("x", "y", "z"))) if done else math.nan
-    add("position_error_5mm", "steady position errors", "of the order of 5 mm", 1e3 * pos_ss, "mm",
-        f"max |x_e|, |y_e|, |z_e| over the last 20 % of the run <= {_ORDER} x 5 mm", pos_ss <= _ORDER * 5e-3,
-        paper_value=5.0)
-    v = max(signal_settling(t, e[k], abs_tol=math.radians(0.05), rel=0.0, target=None)
-            for k in ("phi", "theta", "psi"))
-    add("euler_errors_15s", "Euler-angle errors converge to their steady values", "about 15 s", v, "s",
+    add(
+        "position_error_5mm",
+        "steady position errors",
+        "of the order of 5 mm",
+        1e3 * pos_ss,
+        "mm",
+        f"max |x_e|, |y_e|, |z_e| over the last 20 % of the run <= {_ORDER} x 5 mm",
+        pos_ss <= _ORDER * 5e-3,
+        paper_value=5.0,
+    )
+    v = max(signal_settling(t, e[k], abs_tol=math.radians(0.05), rel=0.0, target=None) for k in ("phi", "theta", "psi"))
+    add(
+        "euler_errors_15s",
+        "Euler-angle errors converge to their steady values",
+        "about 15 s",
+        v,
+        "s",
         f"max settling time of phi_e, theta_e, psi_e to their steady values (+/- 0.05 deg) <= {_ABOUT} x 15 s",
-        v <= _ABOUT * 15, paper_value=15.0)
+        v <= _ABOUT * 15,
+        paper_value=15.0,
+    )
     eul_ss = float(max(abs(steady_value(t, e[k])) for k in ("phi", "theta", "psi"))) if done else math.nan
-    add("euler_error_0p3deg", "steady Euler-angle errors", "of the order of 0.3 deg", math.degrees(eul_ss), "deg",
-        f"max |steady value| of phi_e, theta_e, psi_e <= {_ORDER} x 0.3 deg", eul_ss <= math.radians(_ORDER * 0.3),
-        paper_value=0.3)
+    add(
+        "euler_error_0p3deg",
+        "steady Euler-angle errors",
+        "of the order of 0.3 deg",
+        math.degrees(eul_ss),
+        "deg",
+        f"max |steady value| of phi_e, theta_e, psi_e <= {_ORDER} x 0.3 deg",
+        eul_ss <= math.radians(_ORDER * 0.3),
+        paper_value=0.3,
+    )
     return out

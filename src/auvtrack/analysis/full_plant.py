@@ -33,15 +33,26 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
-from ..models.npsauv import (STATUS_NONFINITE,
-                             STATUS_OK, STATUS_PROPELLER_DOMAIN, npsauv_params)
+from ..models.npsauv import STATUS_NONFINITE, STATUS_OK, STATUS_PROPELLER_DOMAIN, npsauv_params
 from ..vehicles import CrossFlow, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
 from .reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
 
-__all__ = ["FullPlantCase", "ABLATION_CASES", "REVERSE_MODES", "DOMAIN_MARGIN", "plant_vehicle",
-           "plant_environment", "controller_for", "prop_floor_for", "run_case", "case_metrics",
-           "stop_diagnosis", "ablation_table", "max_net_thrust_N"]
+__all__ = [
+    "FullPlantCase",
+    "ABLATION_CASES",
+    "REVERSE_MODES",
+    "DOMAIN_MARGIN",
+    "plant_vehicle",
+    "plant_environment",
+    "controller_for",
+    "prop_floor_for",
+    "run_case",
+    "case_metrics",
+    "stop_diagnosis",
+    "ablation_table",
+    "max_net_thrust_N",
+]
 
 REVERSE_MODES = ("unlimited", "none", "domain")
 DOMAIN_MARGIN = 0.9
@@ -114,12 +125,24 @@ class FullPlantCase:
 
 
 _C = FullPlantCase
-_FAST = 0.02         # s: fin and shaft lags 5 x shorter (shorter ones make the RK4 stages at dt = 0.01 s overshoot)
-_MODEL_FREE = dict(plant_variant="corrected", mass_matched=True, actuator_time_constant_s=_FAST,
-                   controller_from_mss=True, parameter_error=0.0, plant_density_kg_m3=1000.0)
+_FAST = 0.02  # s: fin and shaft lags 5 x shorter (shorter ones make the RK4 stages at dt = 0.01 s overshoot)
+_MODEL_FREE = dict(
+    plant_variant="corrected",
+    mass_matched=True,
+    actuator_time_constant_s=_FAST,
+    controller_from_mss=True,
+    parameter_error=0.0,
+    plant_density_kg_m3=1000.0,
+)
 _OPTION = dict(command_fin_limit_deg=20.0, reverse="domain")
-_PAPER_PLANT = dict(hydro="paper", plant_variant="corrected", actuator_time_constant_s=_FAST,
-                    plant_density_kg_m3=1000.0, plant_fin_limit_deg=30.0, reverse="domain")
+_PAPER_PLANT = dict(
+    hydro="paper",
+    plant_variant="corrected",
+    actuator_time_constant_s=_FAST,
+    plant_density_kg_m3=1000.0,
+    plant_fin_limit_deg=30.0,
+    reverse="domain",
+)
 
 ABLATION_CASES: tuple[FullPlantCase, ...] = (
     _C("baseline (reproduce --plant full)"),
@@ -166,8 +189,11 @@ def plant_vehicle(case: FullPlantCase):
         hydro = {n: 0.0 for n in HYDRODYNAMIC_NAMES}
         hydro.update({n: paper.hydro[n] for n in PAPER_MODEL_COEFFICIENTS})
         cf = veh.crossflow
-        veh = dataclasses.replace(veh, hydro=hydro, crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=cf.height_m,
-                                                                        breadth_m=cf.breadth_m, n_strips=cf.n_strips))
+        veh = dataclasses.replace(
+            veh,
+            hydro=hydro,
+            crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=cf.height_m, breadth_m=cf.breadth_m, n_strips=cf.n_strips),
+        )
         rb = paper.rigid_body
     if case.mass_matched:
         rb = dataclasses.replace(rb, mass_kg=load_vehicle("nps-auv-ii-paper").rigid_body.mass_kg)
@@ -193,31 +219,41 @@ def controller_for(case: FullPlantCase) -> BacksteppingController:
     else:
         veh, env = load_vehicle("nps-auv-ii-paper"), load_environment("paper")
     err = ParameterError(hydro_fraction=case.parameter_error)
-    return BacksteppingController(vehicle=perturb_vehicle(veh, err), environment=env, gains=load_gains(),
-                                  variant=case.variant)
+    return BacksteppingController(
+        vehicle=perturb_vehicle(veh, err), environment=env, gains=load_gains(), variant=case.variant
+    )
 
 
 def prop_floor_for(case: FullPlantCase, params) -> float:
     """``prop_floor`` of ``simulate_full_limited()`` for ``case.reverse``."""
     from ..simulation.full import domain_prop_floor
+
     if case.reverse == "domain":
         return domain_prop_floor(params, DOMAIN_MARGIN)
     return 0.0 if case.reverse == "none" else -math.inf
 
 
-def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt: float = 0.01,
-             backend: str = "numba"):
+def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt: float = 0.01, backend: str = "numba"):
     """Simulate ``case`` (default reference: the paper-mode Sec. IV helix); returns the SimulationResult."""
     from ..simulation.full import simulate_full_limited
+
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     veh, env = plant_vehicle(case), plant_environment(case)
     P = npsauv_params(veh, env, variant=case.plant_variant)
     x0 = np.asarray(ref.state[0], dtype=float) + case.initial_error_scale * SECTION_IV_INITIAL_ERROR
-    return simulate_full_limited(x0, duration=duration, dt=dt, vehicle=veh, environment=env,
-                                 controller=controller_for(case), reference=ref,
-                                 fin_limit_rad=math.radians(case.command_fin_limit_deg),
-                                 prop_floor=prop_floor_for(case, P), plant_variant=case.plant_variant,
-                                 backend=backend)
+    return simulate_full_limited(
+        x0,
+        duration=duration,
+        dt=dt,
+        vehicle=veh,
+        environment=env,
+        controller=controller_for(case),
+        reference=ref,
+        fin_limit_rad=math.radians(case.command_fin_limit_deg),
+        prop_floor=prop_floor_for(case, P),
+        plant_variant=case.plant_variant,
+        backend=backend,
+    )
 
 
 def max_net_thrust_N(params) -> float:
@@ -229,24 +265,37 @@ def max_net_thrust_N(params) -> float:
 
 def case_metrics(case: FullPlantCase, result) -> dict:
     """One table row: status, stop cause, time, position errors, saturation, actuator extremes."""
-    X = np.asarray(result.x); R = np.asarray(result.reference); Uc = np.asarray(result.u_cmd)
+    X = np.asarray(result.x)
+    R = np.asarray(result.reference)
+    Uc = np.asarray(result.u_cmd)
     e = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
     eul = np.degrees(np.abs((X[-1, 9:12] - R[-1, 9:12] + np.pi) % (2 * np.pi) - np.pi))
     lim = math.radians(case.command_fin_limit_deg)
     ok = np.all(np.isfinite(Uc), axis=1)
-    plant_fin = case.plant_fin_limit_deg if case.plant_fin_limit_deg is not None else math.degrees(
-        plant_vehicle(case).actuators.fin_limit_rad)
+    plant_fin = (
+        case.plant_fin_limit_deg
+        if case.plant_fin_limit_deg is not None
+        else math.degrees(plant_vehicle(case).actuators.fin_limit_rad)
+    )
     return dict(
-        case=case.name, variant=case.variant, status=result.status.value,
+        case=case.name,
+        variant=case.variant,
+        status=result.status.value,
         stop_cause=_MODEL_STATUS.get(int(result.stats.get("model_status", 0)), "?")
-        if result.status.value == "nonfinite" else result.status.value,
-        t_end_s=float(result.t[-1]), max_position_error_m=float(e.max()), final_position_error_m=float(e[-1]),
+        if result.status.value == "nonfinite"
+        else result.status.value,
+        t_end_s=float(result.t[-1]),
+        max_position_error_m=float(e.max()),
+        final_position_error_m=float(e[-1]),
         final_euler_error_deg=[float(v) for v in eul],
         rudder_saturated_fraction=float(np.mean(np.abs(Uc[ok, 1]) > lim)),
         stern_saturated_fraction=float(np.mean(np.abs(Uc[ok, 2]) > lim)),
-        max_fin_state_deg=float(np.degrees(np.abs(X[:, 12:16]).max())), plant_fin_limit_deg=float(plant_fin),
-        shaft_min_rpm=float(X[:, 16].min()), shaft_max_rpm=float(X[:, 16].max()),
-        min_surge_m_s=float(X[:, 0].min()), max_abs_thrust_command_N=float(np.abs(Uc[ok, 0]).max()),
+        max_fin_state_deg=float(np.degrees(np.abs(X[:, 12:16]).max())),
+        plant_fin_limit_deg=float(plant_fin),
+        shaft_min_rpm=float(X[:, 16].min()),
+        shaft_max_rpm=float(X[:, 16].max()),
+        min_surge_m_s=float(X[:, 0].min()),
+        max_abs_thrust_command_N=float(np.abs(Uc[ok, 0]).max()),
     )
 
 
@@ -257,7 +306,9 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
     the propeller model); ``shaft_reversed_since_s`` is the start of the last interval with n < 0.
     """
     P = npsauv_params(plant_vehicle(case), plant_environment(case), variant=case.plant_variant)
-    X = np.asarray(result.x); t = np.asarray(result.t); Uc = np.asarray(result.u_cmd)
+    X = np.asarray(result.x)
+    t = np.asarray(result.t)
+    Uc = np.asarray(result.u_cmd)
     x = X[-1]
     n = x[16] * 2.0 * math.pi / 60.0
     prop = P.k_adv * n / x[0]
@@ -266,17 +317,23 @@ def stop_diagnosis(case: FullPlantCase, result) -> dict:
         k -= 1
     rev = float(t[k]) if x[16] < 0.0 else math.nan
     return dict(
-        t_s=float(t[-1]), status=result.status.value,
+        t_s=float(t[-1]),
+        status=result.status.value,
         model_status=_MODEL_STATUS.get(int(result.stats.get("model_status", 0)), "?"),
         failed_stage=int(result.stats.get("failed_stage", 0)),
-        u_m_s=float(x[0]), shaft_rpm=float(x[16]), shaft_limit_rpm=float(P.n_max_rpm), prop=float(prop),
-        Ct=float(P.k_thrust * P.L ** 2 * abs(prop) * prop / 2.0),
-        prop_domain_limit=float(math.sqrt(2.0 / (P.k_thrust * P.L ** 2))),
+        u_m_s=float(x[0]),
+        shaft_rpm=float(x[16]),
+        shaft_limit_rpm=float(P.n_max_rpm),
+        prop=float(prop),
+        Ct=float(P.k_thrust * P.L**2 * abs(prop) * prop / 2.0),
+        prop_domain_limit=float(math.sqrt(2.0 / (P.k_thrust * P.L**2))),
         u_at_which_full_reverse_leaves_domain_m_s=float(
-            P.k_adv * P.n_max_rpm * 2.0 * math.pi / 60.0 / math.sqrt(2.0 / (P.k_thrust * P.L ** 2))),
+            P.k_adv * P.n_max_rpm * 2.0 * math.pi / 60.0 / math.sqrt(2.0 / (P.k_thrust * P.L**2))
+        ),
         shaft_reversed_since_s=rev,
         thrust_command_N=float(Uc[-1, 0]) if np.isfinite(Uc[-1, 0]) else math.nan,
-        fin_states_deg=[float(v) for v in np.degrees(x[12:16])], plant_fin_limit_deg=math.degrees(P.fin_max),
+        fin_states_deg=[float(v) for v in np.degrees(x[12:16])],
+        plant_fin_limit_deg=math.degrees(P.fin_max),
         max_net_thrust_N=max_net_thrust_N(P),
     )
 

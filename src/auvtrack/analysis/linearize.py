@@ -23,11 +23,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.paper import paper_rhs
 from ..control.kernels import backstepping_kernel as backstepping_control
+from ..models.paper import paper_rhs
 
-__all__ = ["closed_loop_rhs", "comoving_rhs", "find_steady_motion", "jacobian", "LinearisationResult",
-           "linearise", "transition_exponents", "perturbation_growth_rate"]
+__all__ = [
+    "closed_loop_rhs",
+    "comoving_rhs",
+    "find_steady_motion",
+    "jacobian",
+    "LinearisationResult",
+    "linearise",
+    "transition_exponents",
+    "perturbation_growth_rate",
+]
 
 
 def closed_loop_rhs(x, ref, ref_dot, plant_params, cparams, gains, variant, fin_limit_rad=None):
@@ -52,8 +60,10 @@ def jacobian(f, z, rel_step=1e-6):
     J = np.empty((n, n))
     for i in range(n):
         h = rel_step * max(1.0, abs(z[i]))
-        zp = z.copy(); zp[i] += h
-        zm = z.copy(); zm[i] -= h
+        zp = z.copy()
+        zp[i] += h
+        zm = z.copy()
+        zm[i] -= h
         J[:, i] = (f(zp) - f(zm)) / (2 * h)
     return J
 
@@ -67,7 +77,7 @@ def find_steady_motion(reference, plant_params, cparams, gains, variant):
     from scipy.optimize import root
 
     z0, _, _ = reference.at(0.0)
-    f = lambda z: comoving_rhs(z, reference, plant_params, cparams, gains, variant)  # noqa: E731
+    f = lambda z: comoving_rhs(z, reference, plant_params, cparams, gains, variant)
     sol = root(f, z0, jac=lambda z: jacobian(f, z), method="hybr", tol=1e-13)
     return sol.x, float(np.max(np.abs(f(sol.x))))
 
@@ -123,19 +133,20 @@ def linearise(reference, plant_params, cparams, gains, variant, *, at_reference:
     """
     ref0, _, _ = reference.at(0.0)
     if at_reference:
-        z, res = ref0.copy(), float(np.max(np.abs(comoving_rhs(ref0, reference, plant_params, cparams,
-                                                                gains, variant))))
+        z, res = (
+            ref0.copy(),
+            float(np.max(np.abs(comoving_rhs(ref0, reference, plant_params, cparams, gains, variant)))),
+        )
     else:
         z, res = find_steady_motion(reference, plant_params, cparams, gains, variant)
-    f = lambda s: comoving_rhs(s, reference, plant_params, cparams, gains, variant)  # noqa: E731
+    f = lambda s: comoving_rhs(s, reference, plant_params, cparams, gains, variant)
     A = jacobian(f, z)
     ev = np.linalg.eigvals(A)
     ev = ev[np.argsort(-ev.real)]
     return LinearisationResult(z, res, A, ev, z - ref0)
 
 
-def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e-9, vehicle=None,
-                         environment=None):
+def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e-9, vehicle=None, environment=None):
     """Floquet-type exponents from the simulated NED flow over ``horizon``, independent of ``linearise()``.
 
     Phi(tau) (central differences of the sampled closed loop, ``auvtrack.simulation.simulate()``,
@@ -151,18 +162,29 @@ def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e
     exponents : (12,) complex, log(eig M) / tau, sorted by decreasing real part [1/s]
     """
     from ..simulation import simulate
+
     ref = reference.with_grid(dt=dt, duration=horizon)
     ref0, _, _ = reference.at(0.0)
 
     def flow(x0):
-        res = simulate(x0, duration=horizon, dt=dt, controller=controller, reference=ref, vehicle=vehicle,
-                       environment=environment, fin_limit_rad=math.pi / 2, divergence_m=1e9,
-                       raise_on_failure=True)
+        res = simulate(
+            x0,
+            duration=horizon,
+            dt=dt,
+            controller=controller,
+            reference=ref,
+            vehicle=vehicle,
+            environment=environment,
+            fin_limit_rad=math.pi / 2,
+            divergence_m=1e9,
+            raise_on_failure=True,
+        )
         return res.x[-1]
 
     Phi = np.empty((12, 12))
     for i in range(12):
-        e = np.zeros(12); e[i] = eps
+        e = np.zeros(12)
+        e[i] = eps
         Phi[:, i] = (flow(ref0 + e) - flow(ref0 - e)) / (2 * eps)
     a = reference.omega * horizon
     Dg = np.eye(12)
@@ -172,8 +194,9 @@ def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e
     return lam[np.argsort(-lam.real)]
 
 
-def perturbation_growth_rate(reference, controller, *, vehicle=None, environment=None, duration=40.0,
-                             dt=0.01, eps=1e-8, direction=None):
+def perturbation_growth_rate(
+    reference, controller, *, vehicle=None, environment=None, duration=40.0, dt=0.01, eps=1e-8, direction=None
+):
     """Measured exponential growth rate [1/s] of a small perturbation of the reference orbit.
 
     Simulates from ref(0) + eps d (d: ``direction``, default the body-lateral position y) and fits
@@ -181,14 +204,24 @@ def perturbation_growth_rate(reference, controller, *, vehicle=None, environment
     of ``linearise()`` (a cross-check usable also when a full-period monodromy would overflow).
     """
     from ..simulation import simulate
+
     ref = reference.with_grid(dt=dt, duration=duration)
     ref0, _, _ = reference.at(0.0)
     d = np.zeros(12) if direction is None else np.asarray(direction, dtype=float)
     if direction is None:
         d[7] = 1.0
-    res = simulate(ref0 + eps * d, duration=duration, dt=dt, controller=controller, reference=ref,
-                   vehicle=vehicle, environment=environment, fin_limit_rad=math.pi / 2, divergence_m=1e9,
-                   raise_on_failure=True)
+    res = simulate(
+        ref0 + eps * d,
+        duration=duration,
+        dt=dt,
+        controller=controller,
+        reference=ref,
+        vehicle=vehicle,
+        environment=environment,
+        fin_limit_rad=math.pi / 2,
+        divergence_m=1e9,
+        raise_on_failure=True,
+    )
     err = np.linalg.norm(res.x - res.reference, axis=1)
     k = len(err) // 2
     slope = np.polyfit(res.t[k:], np.log(err[k:]), 1)[0]

@@ -50,11 +50,13 @@ def check_lyapunov_bound(t, V3, *, tail_fraction: float = 0.2, completed: bool =
     -------
     LyapunovCheck (xi_estimate [1/s] is +inf when V3 <= B throughout).
     """
-    t = np.asarray(t, dtype=float); V = np.asarray(V3, dtype=float)
+    t = np.asarray(t, dtype=float)
+    V = np.asarray(V3, dtype=float)
     ok = np.isfinite(V)
     if V.size == 0 or not ok[0]:
         return LyapunovCheck(math.nan, math.nan, math.nan, math.nan, math.nan, False, math.nan)
-    t = t[ok]; V = V[ok]
+    t = t[ok]
+    V = V[ok]
     V0 = float(V[0])
     tail = t >= t[-1] - tail_fraction * (t[-1] - t[0])
     B = float(V[tail].max())
@@ -67,5 +69,4 @@ def check_lyapunov_bound(t, V3, *, tail_fraction: float = 0.2, completed: bool =
     else:
         xi = float(np.min(-np.log(excess[mask] / V0) / (2 * (t[mask] - t[0]))))
     observed = bool(completed and np.all(ok) and B < V0 and xi > 0)
-    return LyapunovCheck(V0, float(V[-1]), float(V.max()), B, xi, observed,
-                         float(V.max() / V0) if V0 > 0 else math.inf)
+    return LyapunovCheck(V0, float(V[-1]), float(V.max()), B, xi, observed, float(V.max() / V0) if V0 > 0 else math.inf)

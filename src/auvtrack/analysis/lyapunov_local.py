@@ -49,15 +49,40 @@ import numpy as np
 from ..errors import ConfigError
 from .linearize import comoving_rhs, linearise
 
-__all__ = ["ERROR_SCALE", "LocalLyapunov", "RegionEstimate", "RunLyapunov", "local_lyapunov",
-           "lyapunov_solution", "lyapunov_derivative", "guard_level", "level_set_maximum", "estimate_region",
-           "sample_sublevel_set",
-           "comoving_errors", "lyapunov_along_run"]
+__all__ = [
+    "ERROR_SCALE",
+    "LocalLyapunov",
+    "RegionEstimate",
+    "RunLyapunov",
+    "local_lyapunov",
+    "lyapunov_solution",
+    "lyapunov_derivative",
+    "guard_level",
+    "level_set_maximum",
+    "estimate_region",
+    "sample_sublevel_set",
+    "comoving_errors",
+    "lyapunov_along_run",
+]
 
 #: Error scale D [m/s, m/s, m/s, rad/s, rad/s, rad/s, m, m, m, rad, rad, rad]: the Sec. IV initial-error
 #: magnitudes, and 2 deg/s for p, q, r (their Sec. IV error is 0).
-ERROR_SCALE = np.array([0.1, 0.01, 1e-3, math.radians(2), math.radians(2), math.radians(2),
-                        0.3, 0.3, 0.2, math.radians(2), math.radians(2), math.radians(2)])
+ERROR_SCALE = np.array(
+    [
+        0.1,
+        0.01,
+        1e-3,
+        math.radians(2),
+        math.radians(2),
+        math.radians(2),
+        0.3,
+        0.3,
+        0.2,
+        math.radians(2),
+        math.radians(2),
+        math.radians(2),
+    ]
+)
 
 
 def lyapunov_solution(A, Q=None):
@@ -245,7 +270,7 @@ def guard_level(lf: LocalLyapunov, gains) -> float:
     th_max = math.acos(float(gains[G_COS_THETA_MIN]))
     b_u = abs(z[0]) - float(gains[G_MIN_SURGE])
     b_th = th_max - abs(z[10])
-    return float(min(b_u ** 2 / Pinv[0, 0], b_th ** 2 / Pinv[10, 10]))
+    return float(min(b_u**2 / Pinv[0, 0], b_th**2 / Pinv[10, 10]))
 
 
 class _LevelSearch:
@@ -282,12 +307,25 @@ class _LevelSearch:
             if v > best[0]:
                 best[0], best[1] = v, w / np.linalg.norm(w)
             return -v if np.isfinite(v) else -1e3
+
         minimize(f, w0, method="L-BFGS-B", options=dict(maxiter=maxiter, eps=1e-6))
         return best[0], best[1]
 
 
-def level_set_maximum(lf: LocalLyapunov, c: float, reference, plant_params, cparams, gains, variant, *,
-                      seed: int, n_samples: int = 300, n_starts: int = 3, maxiter: int = 15):
+def level_set_maximum(
+    lf: LocalLyapunov,
+    c: float,
+    reference,
+    plant_params,
+    cparams,
+    gains,
+    variant,
+    *,
+    seed: int,
+    n_samples: int = 300,
+    n_starts: int = 3,
+    maxiter: int = 15,
+):
     """Largest V' found on the level set V = c: seeded samples, then local maximisation from the best.
 
     An independent check of a reported level (sampled; a larger maximum elsewhere may be missed).
@@ -310,9 +348,22 @@ def level_set_maximum(lf: LocalLyapunov, c: float, reference, plant_params, cpar
     return float(best * c), e_best
 
 
-def estimate_region(lf: LocalLyapunov, reference, plant_params, cparams, gains, variant, *, seed: int = 0,
-                    n_boundary: int = 500, n_starts: int = 2, maxiter: int = 15, bisections: int = 12,
-                    margin: float = 0.9, n_set_samples: int = 600) -> RegionEstimate:
+def estimate_region(
+    lf: LocalLyapunov,
+    reference,
+    plant_params,
+    cparams,
+    gains,
+    variant,
+    *,
+    seed: int = 0,
+    n_boundary: int = 500,
+    n_starts: int = 2,
+    maxiter: int = 15,
+    bisections: int = 12,
+    margin: float = 0.9,
+    n_set_samples: int = 600,
+) -> RegionEstimate:
     """Sampled largest sublevel set of V on which V' < 0 for the nonlinear loop (see the module docstring).
 
     1. c_guard (exact, ``guard_level()``): beyond it the law is undefined.
@@ -338,8 +389,10 @@ def estimate_region(lf: LocalLyapunov, reference, plant_params, cparams, gains, 
     RegionEstimate
     """
     if not lf.positive_definite:
-        raise ConfigError("V is not positive definite (A is not Hurwitz, max Re "
-                          f"{lf.eigenvalues[0].real:+.4g} 1/s): no sublevel set to estimate; use a stable variant")
+        raise ConfigError(
+            "V is not positive definite (A is not Hurwitz, max Re "
+            f"{lf.eigenvalues[0].real:+.4g} 1/s): no sublevel set to estimate; use a stable variant"
+        )
     if not 0.0 < margin <= 1.0:
         raise ConfigError(f"margin must be in (0, 1], got {margin!r}")
     rng = np.random.default_rng(seed)
@@ -367,17 +420,30 @@ def estimate_region(lf: LocalLyapunov, reference, plant_params, cparams, gains, 
     c_cross = min(c_guard, c_dV)
     limited_by = "dV" if c_dV < c_guard else "guard"
     c = margin * c_cross
-    E = sample_sublevel_set(lf, c, n_set_samples, seed=int(rng.integers(2 ** 31)))
+    E = sample_sublevel_set(lf, c, n_set_samples, seed=int(rng.integers(2**31)))
     wP, U = np.linalg.eigh(lf.P_scaled)
-    slow = U[:, -1] * lf.scale / math.sqrt(wP[-1])          # V(slow) = 1, slowest linear decay direction
+    slow = U[:, -1] * lf.scale / math.sqrt(wP[-1])  # V(slow) = 1, slowest linear decay direction
     lev = np.sqrt(c * np.array([0.01, 0.25, 0.5, 0.75, 1.0]))
     E = np.vstack([E, lev[:, None] * slow, -lev[:, None] * slow])
     vd = ls.dv(E)
     V = lf.values(E)
     finite = bool(np.all(np.isfinite(vd)))
     rate = min(float(np.min(-vd / V)), lf.linear_decay_rate) if finite else math.nan
-    return RegionEstimate(c_cross, c_guard, c_dV, c, margin, limited_by, rate,
-                          float(np.max(vd)) if finite else math.nan, worst, n_boundary, len(E), ls.n, seed)
+    return RegionEstimate(
+        c_cross,
+        c_guard,
+        c_dV,
+        c,
+        margin,
+        limited_by,
+        rate,
+        float(np.max(vd)) if finite else math.nan,
+        worst,
+        n_boundary,
+        len(E),
+        ls.n,
+        seed,
+    )
 
 
 def sample_sublevel_set(lf: LocalLyapunov, c: float, n: int, *, seed: int) -> np.ndarray:
@@ -440,8 +506,9 @@ class RunLyapunov:
     stays_in_set: bool
 
 
-def lyapunov_along_run(lf: LocalLyapunov, t, X, R, *, c: float, offset=None, rtol: float = 1e-9,
-                       atol: float = 1e-12) -> RunLyapunov:
+def lyapunov_along_run(
+    lf: LocalLyapunov, t, X, R, *, c: float, offset=None, rtol: float = 1e-9, atol: float = 1e-12
+) -> RunLyapunov:
     """Evaluate V on a run; when does it become monotone, when does it enter {V <= c}.
 
     Parameters
@@ -477,5 +544,5 @@ def lyapunov_along_run(lf: LocalLyapunov, t, X, R, *, c: float, offset=None, rto
     inside = V <= c
     enter = np.nonzero(inside)[0]
     enters = float(t[enter[0]]) if enter.size else math.nan
-    stays = bool(enter.size and np.all(inside[enter[0]:]))
+    stays = bool(enter.size and np.all(inside[enter[0] :]))
     return RunLyapunov(t, V, float(V[0]), float(V[-1]), mono, n_rises, enters, stays)

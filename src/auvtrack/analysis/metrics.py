@@ -14,7 +14,8 @@ __all__ = ["settling_time", "saturation_fraction", "steady_value", "first_time_a
 
 def steady_value(t, y, *, tail_fraction: float = 0.1) -> float:
     """Median of ``y`` over the last ``tail_fraction`` of the time span (the steady-state value)."""
-    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
     if t.size == 0:
         return math.nan
     t0 = t[-1] - tail_fraction * (t[-1] - t[0])
@@ -38,7 +39,8 @@ def settling_time(t, y, *, band: float, target: float | None = 0.0) -> float:
     float [s] : ``t[0]`` if ``y`` is always in the band; ``inf`` if the last sample is outside it
     (never settles) or ``y`` contains NaN.
     """
-    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
     if band <= 0 or not math.isfinite(band):
         raise ValueError(f"band must be a finite number > 0, got {band!r}")
     if t.size == 0 or not np.all(np.isfinite(y)):
@@ -64,6 +66,7 @@ def saturation_fraction(command, limit: float) -> float:
 
 def first_time_above(t, y, level: float) -> float:
     """First time with ``|y| > level``; ``nan`` if never."""
-    t = np.asarray(t, dtype=float); y = np.asarray(y, dtype=float)
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
     idx = np.nonzero(np.abs(y) > level)[0]
     return float(t[idx[0]]) if idx.size else math.nan

@@ -18,17 +18,21 @@ from ..vehicles import load_environment, load_vehicle
 from .claims import compute_claims
 from .lyapunov import check_lyapunov_bound
 
-__all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "section_iv_reference",
-           "run_section_iv"]
+__all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "section_iv_reference", "run_section_iv"]
 
 # Sec. IV magnitudes, in STATE_LABELS order: |u_e| 0.1 m/s, |v_e| 0.01, |w_e| 1e-3, p_e = q_e = r_e = 0,
 # |x_e| = |y_e| = 0.3 m, |z_e| = 0.2 m, |phi_e| = |theta_e| = |psi_e| = 2 deg.
-SECTION_IV_INITIAL_ERROR = np.array([0.1, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.3, 0.3, 0.2,
-                                     math.radians(2), math.radians(2), math.radians(2)])
+SECTION_IV_INITIAL_ERROR = np.array(
+    [0.1, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.3, 0.3, 0.2, math.radians(2), math.radians(2), math.radians(2)]
+)
 
 _CSV_STATES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
-TIMESERIES_COLUMNS = (("t",) + _CSV_STATES + tuple(f"{s}_ref" for s in _CSV_STATES)
-                      + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3"))
+TIMESERIES_COLUMNS = (
+    ("t",)
+    + _CSV_STATES
+    + tuple(f"{s}_ref" for s in _CSV_STATES)
+    + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3")
+)
 """Column order of ``timeseries.csv`` (the issue's layout: positions and angles first)."""
 
 
@@ -39,27 +43,50 @@ def initial_error(signs: str = "+") -> np.ndarray:
     elif len(signs) == 12 and set(signs) <= {"+", "-"}:
         s = np.array([1.0 if c == "+" else -1.0 for c in signs])
     else:
-        raise ConfigError(f"initial-error signs must be '+', '-' or 12 characters of +/- in the order "
-                          f"{', '.join(STATE_LABELS)}; got {signs!r}")
+        raise ConfigError(
+            f"initial-error signs must be '+', '-' or 12 characters of +/- in the order "
+            f"{', '.join(STATE_LABELS)}; got {signs!r}"
+        )
     return s * SECTION_IV_INITIAL_ERROR
 
 
-def section_iv_reference(mode: str = "paper", *, duration: float = 300.0, dt: float = 0.01, vehicle=None,
-                         environment=None):
+def section_iv_reference(
+    mode: str = "paper", *, duration: float = 300.0, dt: float = 0.01, vehicle=None, environment=None
+):
     """The helix (56a-c) planned by ``auvtrack.planning.plan()`` (``mode`` "paper" or "consistent")."""
     from ..planning import builtin_scenario, plan
+
     if mode not in ("paper", "consistent"):
         raise ConfigError(f"reference must be 'paper' or 'consistent', got {mode!r}")
     sc = builtin_scenario("paper-helix")
-    return plan(sc.curve, mode=mode, duration=duration, dt=dt, vehicle=vehicle or sc.vehicle,
-                environment=environment or sc.environment, fin_limit_rad=sc.fin_limit_rad)
+    return plan(
+        sc.curve,
+        mode=mode,
+        duration=duration,
+        dt=dt,
+        vehicle=vehicle or sc.vehicle,
+        environment=environment or sc.environment,
+        fin_limit_rad=sc.fin_limit_rad,
+    )
 
 
-def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=None, reference_mode: str = "paper",
-                   duration: float = 300.0, dt: float = 0.01, parameter_error: ParameterError | None = None,
-                   error_signs: str = "+", gains=None, fin_limit_deg: float | None = None,
-                   initial_error_vector=None, vehicle=None, environment=None,
-                   with_claims: bool = True) -> tuple[dict, dict]:
+def run_section_iv(
+    variant: str = "printed",
+    *,
+    plant: str = "paper",
+    reference=None,
+    reference_mode: str = "paper",
+    duration: float = 300.0,
+    dt: float = 0.01,
+    parameter_error: ParameterError | None = None,
+    error_signs: str = "+",
+    gains=None,
+    fin_limit_deg: float | None = None,
+    initial_error_vector=None,
+    vehicle=None,
+    environment=None,
+    with_claims: bool = True,
+) -> tuple[dict, dict]:
     """One Section IV run.
 
     Parameters
@@ -99,8 +126,7 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     fin = gains.fin_limit_rad if fin_limit_deg is None else math.radians(fin_limit_deg)
     perr = parameter_error or ParameterError()
     ref = reference if reference is not None else section_iv_reference(reference_mode, duration=duration, dt=dt)
-    ctrl = BacksteppingController(vehicle=perturb_vehicle(vehicle, perr), environment=env, gains=gains,
-                                  variant=variant)
+    ctrl = BacksteppingController(vehicle=perturb_vehicle(vehicle, perr), environment=env, gains=gains, variant=variant)
     ref0 = np.asarray(ref.state[0], dtype=float)
     e0 = initial_error(error_signs) if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
     if e0.shape != (12,) or not np.all(np.isfinite(e0)):
@@ -109,8 +135,18 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     wall = time.perf_counter()
     # each plant uses its own data by default: the full plant the MSS vehicle and rho = 1025
     plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
-    res = simulate(x0, duration=duration, dt=dt, plant=plant, vehicle=plant_vehicle, environment=plant_env,
-                   controller=ctrl, reference=ref, fin_limit_rad=fin, raise_on_failure=False)
+    res = simulate(
+        x0,
+        duration=duration,
+        dt=dt,
+        plant=plant,
+        vehicle=plant_vehicle,
+        environment=plant_env,
+        controller=ctrl,
+        reference=ref,
+        fin_limit_rad=fin,
+        raise_on_failure=False,
+    )
     wall = time.perf_counter() - wall
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)[:, :12]
@@ -121,8 +157,15 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
         ts[s] = X[:, i]
     for i, s in enumerate(STATE_LABELS):
         ts[f"{s}_ref"] = R[:, i]
-    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3],
-              delta_r_cmd=Uc[:, 1], delta_s_cmd=Uc[:, 2], V3=np.asarray(res.lyapunov))
+    ts.update(
+        T=U[:, 0],
+        delta_r=U[:, 1],
+        delta_s=U[:, 2],
+        delta_b=U[:, 3],
+        delta_r_cmd=Uc[:, 1],
+        delta_s_cmd=Uc[:, 2],
+        V3=np.asarray(res.lyapunov),
+    )
     status = res.status.value
     epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
     eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
@@ -131,29 +174,45 @@ def run_section_iv(variant: str = "printed", *, plant: str = "paper", reference=
     claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []
     lyap = check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok"))
     summary = dict(
-        variant=variant, controller=variant, plant=plant, reference=getattr(ref, "mode", reference_mode),
-        status=status, vehicle=res.metadata.get("vehicle"),
+        variant=variant,
+        controller=variant,
+        plant=plant,
+        reference=getattr(ref, "mode", reference_mode),
+        status=status,
+        vehicle=res.metadata.get("vehicle"),
         density_kg_m3=res.metadata.get("density_kg_m3"),
-        message=res.message, t_end_s=float(ts["t"][last]), duration_s=duration, dt_s=dt,
+        message=res.message,
+        t_end_s=float(ts["t"][last]),
+        duration_s=duration,
+        dt_s=dt,
         final_position_error_m=float(epos[last]),
-        final_euler_error_deg=float(np.linalg.norm(eeul[last])),          # |(phi_e, theta_e, psi_e)|, as campaigns
+        final_euler_error_deg=float(np.linalg.norm(eeul[last])),  # |(phi_e, theta_e, psi_e)|, as campaigns
         final_euler_errors_deg=dict(zip(("phi", "theta", "psi"), map(float, eeul[last]))),
         max_position_error_m=float(np.nanmax(epos)),
-        rudder_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 1]) > fin)),
-        stern_saturated_fraction=float(np.mean(np.abs(Uc[:last + 1, 2]) > fin)),
+        rudder_saturated_fraction=float(np.mean(np.abs(Uc[: last + 1, 1]) > fin)),
+        stern_saturated_fraction=float(np.mean(np.abs(Uc[: last + 1, 2]) > fin)),
         claims=claims,
         lyapunov=dict(lyap.as_dict(), equation="(53)-(55) with V3 of (45)"),
         initial_error=dict(zip(STATE_LABELS, map(float, e0))),
-        parameter_error=dict(hydro_fraction=perr.hydro_fraction, signs=perr.signs, seed=perr.seed,
-                             rigid_body_fraction=perr.rigid_body_fraction),
+        parameter_error=dict(
+            hydro_fraction=perr.hydro_fraction,
+            signs=perr.signs,
+            seed=perr.seed,
+            rigid_body_fraction=perr.rigid_body_fraction,
+        ),
         fin_limit_deg=math.degrees(fin),
         # the plant's water: model (6) the paper's rho = 1000, the full plant its MSS data (rho = 1025);
         # the controller's own model always uses ``env`` (default rho = 1000)
-        environment=dict(rho=float(res.metadata["density_kg_m3"]), name=str(res.metadata["environment"]),
-                         controller_rho=float(env.density_kg_m3)),
+        environment=dict(
+            rho=float(res.metadata["density_kg_m3"]),
+            name=str(res.metadata["environment"]),
+            controller_rho=float(env.density_kg_m3),
+        ),
         wrap_angles=bool(gains.wrap_angles),
-        gains={k: getattr(gains, k) for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3",
-                                              "c_zr1", "c_zr3", "c_p", "c_q", "c_r")},
+        gains={
+            k: getattr(gains, k)
+            for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
+        },
         wall_time_s=wall,
     )
     return ts, summary

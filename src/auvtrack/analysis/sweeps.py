@@ -24,7 +24,8 @@ __all__ = ["analyse", "gain_sweep_counts"]
 def analyse(*, variants: Any, reference: str, fractions: Any, signs: str, seeds: Any) -> list[dict[str, Any]]:
     """Rows {variant, reference, error, max_real, eigenvalues, offset_norm} (pure computation)."""
 
-    v = load_vehicle(); env = load_environment()
+    v = load_vehicle()
+    env = load_environment()
     P = paper_params(v, env)
     G = gains_record(load_gains())
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
@@ -39,10 +40,20 @@ def analyse(*, variants: Any, reference: str, fractions: Any, signs: str, seeds:
         for f, sg, seed in cases:
             C = paper_params(perturb_vehicle(v, ParameterError(hydro_fraction=f, signs=sg, seed=seed)), env)
             r = linearise(ref, P, C, G, variant_code(name))
-            rows.append(dict(variant=name, reference=ref.name, error_fraction=f, signs=sg, seed=seed,
-                             max_real=r.max_real, stable=r.stable, residual=r.residual,
-                             steady_offset_norm=float(np.linalg.norm(r.offset)),
-                             eigenvalues=[[float(e.real), float(e.imag)] for e in r.eigenvalues]))
+            rows.append(
+                dict(
+                    variant=name,
+                    reference=ref.name,
+                    error_fraction=f,
+                    signs=sg,
+                    seed=seed,
+                    max_real=r.max_real,
+                    stable=r.stable,
+                    residual=r.residual,
+                    steady_offset_norm=float(np.linalg.norm(r.offset)),
+                    eigenvalues=[[float(e.real), float(e.imag)] for e in r.eigenvalues],
+                )
+            )
     return rows
 
 
@@ -53,11 +64,14 @@ def gain_sweep_counts(*, variants: Any, reference: str, n: int, seed: int = 0) -
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
     base = load_gains()
     rng = np.random.default_rng(seed)
-    sets = [dataclasses.replace(base, **{k: getattr(base, k) * 10 ** rng.uniform(-1, 1) for k in GAIN_KEYS})
-            for _ in range(n)]
+    sets = [
+        dataclasses.replace(base, **{k: getattr(base, k) * 10 ** rng.uniform(-1, 1) for k in GAIN_KEYS})
+        for _ in range(n)
+    ]
     out = {}
     for name in variants:
         mr = [linearise(ref, P, P, gains_record(g), variant_code(name), at_reference=True).max_real for g in sets]
-        out[name] = dict(n=n, stable=int(np.sum(np.array(mr) < 0)), min_max_real=float(np.min(mr)),
-                         max_max_real=float(np.max(mr)))
+        out[name] = dict(
+            n=n, stable=int(np.sum(np.array(mr) < 0)), min_max_real=float(np.min(mr)), max_max_real=float(np.max(mr))
+        )
     return out

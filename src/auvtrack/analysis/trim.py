@@ -103,9 +103,10 @@ class ScrewReference:
         S, D = self._eval(t)
         return S[0], D[0], self.feedforward0.copy()
 
-    def with_grid(self, *, dt: float, duration: float) -> "ScrewReference":
-        return ScrewReference(self.state0, self.omega, self.center, self.velocity, self.feedforward0,
-                              dt, duration, self.name, self.mode)
+    def with_grid(self, *, dt: float, duration: float) -> ScrewReference:
+        return ScrewReference(
+            self.state0, self.omega, self.center, self.velocity, self.feedforward0, dt, duration, self.name, self.mode
+        )
 
     def generator(self, x) -> np.ndarray:
         """Velocity field xi(x) of the screw group at state x (positions and psi only), (12,)."""
@@ -129,8 +130,23 @@ def trim_inputs(x, params) -> np.ndarray:
     P = params
     u, v, w, p, q, r = (float(a) for a in x[:6])
     phi, theta, psi = (float(a) for a in x[9:12])
-    udot, _, _, _, qdot, rdot, ur = paper_body_rates(P, u, v, w, p, q, r, J1_rows(phi, theta, psi), math.cos(theta),
-                                                      math.sin(phi), math.sin(theta), 0.0, 0.0, 0.0, 0.0)
+    udot, _, _, _, qdot, rdot, ur = paper_body_rates(
+        P,
+        u,
+        v,
+        w,
+        p,
+        q,
+        r,
+        J1_rows(phi, theta, psi),
+        math.cos(theta),
+        math.sin(phi),
+        math.sin(theta),
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    )
     T = -(P.m - P.r3_Xudot) * udot
     ds = stern_from_moment(P, ur, -(P.Iy - P.r5_Mqdot) * qdot)
     dr = rudder_from_moment(P, ur, -(P.Iz - P.r5_Nrdot) * rdot)
@@ -141,12 +157,28 @@ def straight_line(params, *, speed_m_s: float = 1.431, dt: float = 0.01, duratio
     """Straight horizontal line along NED x at constant surge: an exact trim of (6)."""
     s0 = np.zeros(12)
     s0[0] = speed_m_s
-    return ScrewReference(s0, 0.0, np.zeros(2), np.array([speed_m_s, 0.0, 0.0]), trim_inputs(s0, params),
-                          dt, duration, "straight-line", "consistent")
+    return ScrewReference(
+        s0,
+        0.0,
+        np.zeros(2),
+        np.array([speed_m_s, 0.0, 0.0]),
+        trim_inputs(s0, params),
+        dt,
+        duration,
+        "straight-line",
+        "consistent",
+    )
 
 
-def steady_helix(params, *, radius_m: float = 70.0, omega_rad_s: float = 0.02, climb_m_s: float = 0.3,
-                 dt: float = 0.01, duration: float = 300.0) -> ScrewReference:
+def steady_helix(
+    params,
+    *,
+    radius_m: float = 70.0,
+    omega_rad_s: float = 0.02,
+    climb_m_s: float = 0.3,
+    dt: float = 0.01,
+    duration: float = 300.0,
+) -> ScrewReference:
     """The helix (56a-c), x = R cos(omega t), y = R sin(omega t), z = c t, as a consistent trim of (6).
 
     Solves for (u, v, w, phi, theta, psi0) such that J1(eta2) nu1 equals the helix tangent (2) and
@@ -176,8 +208,17 @@ def steady_helix(params, *, radius_m: float = 70.0, omega_rad_s: float = 0.02, c
     if ier != 1 or np.max(np.abs(residual(z))) > 1e-9:
         raise PlanningError(f"steady helix trim not found ({msg}); residual {np.max(np.abs(residual(z))):.3g}")
     s0 = state_of(z)
-    return ScrewReference(s0, omega_rad_s, np.zeros(2), np.array([0.0, 0.0, climb_m_s]),
-                          trim_inputs(s0, params), dt, duration, "steady-helix", "consistent")
+    return ScrewReference(
+        s0,
+        omega_rad_s,
+        np.zeros(2),
+        np.array([0.0, 0.0, climb_m_s]),
+        trim_inputs(s0, params),
+        dt,
+        duration,
+        "steady-helix",
+        "consistent",
+    )
 
 
 def printed_helix(params, *, dt: float = 0.01, duration: float = 300.0) -> ScrewReference:
@@ -194,5 +235,6 @@ def printed_helix(params, *, dt: float = 0.01, duration: float = 300.0) -> Screw
     psi0 = -math.atan2(vel[1], vel[0])
     s[11] = math.pi / 2 + psi0
     s[6] = 70.0
-    return ScrewReference(s, 0.02, np.zeros(2), np.array([0.0, 0.0, 0.3]), trim_inputs(s, params),
-                          dt, duration, "printed-helix", "paper")
+    return ScrewReference(
+        s, 0.02, np.zeros(2), np.array([0.0, 0.0, 0.3]), trim_inputs(s, params), dt, duration, "printed-helix", "paper"
+    )

@@ -10,7 +10,25 @@ from ._sampling import RunSample, run_seed, sample_run
 from ._spec import CampaignSpec, ControllerSpec, Distribution, load_campaign_spec, spec_from_dict, spec_from_manifest
 from ._store import CampaignStore
 
-__all__ = ["CampaignSpec", "ControllerSpec", "Distribution", "load_campaign_spec", "spec_from_dict", "spec_from_manifest",
-           "RunSample", "run_seed", "sample_run", "SampledReference", "plan_references", "build_run",
-           "simulate_runs", "rerun", "run_campaign", "finish_campaign", "CampaignOutcome", "Progress",
-           "default_batch_size", "CampaignStore"]
+__all__ = [
+    "CampaignSpec",
+    "ControllerSpec",
+    "Distribution",
+    "load_campaign_spec",
+    "spec_from_dict",
+    "spec_from_manifest",
+    "RunSample",
+    "run_seed",
+    "sample_run",
+    "SampledReference",
+    "plan_references",
+    "build_run",
+    "simulate_runs",
+    "rerun",
+    "run_campaign",
+    "finish_campaign",
+    "CampaignOutcome",
+    "Progress",
+    "default_batch_size",
+    "CampaignStore",
+]

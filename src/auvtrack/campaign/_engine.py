@@ -32,8 +32,17 @@ from ._spec import CampaignSpec
 from ._store import CampaignStore
 from ._summary import summarize, summary_markdown
 
-__all__ = ["run_campaign", "CampaignOutcome", "Progress", "default_batch_size", "finish_campaign",
-           "memory_estimate", "check_memory", "load_security", "DASK_DIR"]
+__all__ = [
+    "run_campaign",
+    "CampaignOutcome",
+    "Progress",
+    "default_batch_size",
+    "finish_campaign",
+    "memory_estimate",
+    "check_memory",
+    "load_security",
+    "DASK_DIR",
+]
 
 MAX_BATCH = 50
 
@@ -42,9 +51,9 @@ MAX_BATCH = 50
 class Progress:
     """Reported after every finished batch."""
 
-    runs_done: int        # sampled runs finished (this session and earlier ones)
+    runs_done: int  # sampled runs finished (this session and earlier ones)
     runs_total: int
-    failures: int         # runs of the primary controller that did not end ok (this session)
+    failures: int  # runs of the primary controller that did not end ok (this session)
     runs_this_session: int
     elapsed_s: float
 
@@ -52,10 +61,10 @@ class Progress:
 @dataclass(frozen=True, slots=True, kw_only=True)
 class CampaignOutcome:
     summary: dict[str, Any]
-    runs_simulated: int   # this session
-    runs_resumed: int     # found finished in DIR
+    runs_simulated: int  # this session
+    runs_resumed: int  # found finished in DIR
     wall_time_s: float
-    setup_time_s: float   # planning + cluster start + warm-up
+    setup_time_s: float  # planning + cluster start + warm-up
 
 
 def default_batch_size(n_runs: int, n_workers: int) -> int:
@@ -64,7 +73,7 @@ def default_batch_size(n_runs: int, n_workers: int) -> int:
 
 
 def _batches(indices: list[int], size: int) -> list[list[int]]:
-    return [indices[i:i + size] for i in range(0, len(indices), size)]
+    return [indices[i : i + size] for i in range(0, len(indices), size)]
 
 
 DASK_DIR = ".dask"
@@ -103,6 +112,7 @@ def available_memory() -> int | None:
         pass
     try:
         import os
+
         return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):
         return None
@@ -111,29 +121,41 @@ def available_memory() -> int | None:
 def check_memory(spec: CampaignSpec, *, processes: int, batch_size: int, available: int | None = None) -> int:
     """Refuse (ConfigError, with the numbers and the fix) a campaign that would not fit in memory."""
     from ._sampling import reference_grid
+
     need = memory_estimate(spec, processes=processes, batch_size=batch_size, n_references=len(reference_grid(spec)))
     have = available_memory() if available is None else available
     if have is not None and need > have:
-        gib = 1024 ** 3
+        gib = 1024**3
         raise ConfigError(
             f"this campaign needs about {need / gib:.1f} GiB of memory ({spec.n_steps + 1} steps of dt_s = "
             f"{spec.dt_s:g} s, {len(reference_grid(spec))} reference(s), {max(1, processes)} process(es) with "
             f"batches of {batch_size} runs) but {have / gib:.1f} GiB is available; use a longer dt_s, a shorter "
-            "duration, fewer trajectory choices, fewer --workers or a smaller --batch-size")
+            "duration, fewer trajectory choices, fewer --workers or a smaller --batch-size"
+        )
     return need
 
 
 def _parse_scheduler(address: str) -> tuple[str, str, int]:
     from urllib.parse import urlsplit
-    bad = ConfigError(f"--scheduler {address!r} is not a Dask scheduler address; expected tls://HOST:PORT "
-                      "(with --security FILE) or tcp://HOST:PORT")
+
+    bad = ConfigError(
+        f"--scheduler {address!r} is not a Dask scheduler address; expected tls://HOST:PORT "
+        "(with --security FILE) or tcp://HOST:PORT"
+    )
     try:
         u = urlsplit(address)
         port = u.port
     except ValueError:
         raise bad from None
-    if u.scheme not in ("tcp", "tls") or not u.hostname or port is None or not 0 < port < 65536 \
-            or u.path not in ("", "/") or u.query or u.fragment:
+    if (
+        u.scheme not in ("tcp", "tls")
+        or not u.hostname
+        or port is None
+        or not 0 < port < 65536
+        or u.path not in ("", "/")
+        or u.query
+        or u.fragment
+    ):
         raise bad
     return u.scheme, u.hostname, port
 
@@ -147,6 +169,7 @@ def load_security(path: str | Path):
     from distributed.security import Security
 
     from ..config import TableReader, read_toml
+
     path = Path(path)
     t = TableReader(read_toml(path), str(path)).table("tls")
     files = {}
@@ -154,19 +177,24 @@ def load_security(path: str | Path):
         v = t.str(key, None if key == "key" else ...)
         if v is None:
             continue
-        f = (path.resolve().parent / v)
+        f = path.resolve().parent / v
         if not f.is_file():
             raise ConfigError(f"{path} [tls]: key '{key}' = {v!r}: file not found")
         files[key] = str(f)
     t.finish()
-    return Security(tls_ca_file=files["ca_file"], tls_client_cert=files["cert"],
-                    tls_client_key=files.get("key"), require_encryption=True)
+    return Security(
+        tls_ca_file=files["ca_file"],
+        tls_client_cert=files["cert"],
+        tls_client_key=files.get("key"),
+        require_encryption=True,
+    )
 
 
 def _connect(scheduler: str, security_file: str | Path | None):
     import socket
 
     from dask.distributed import Client
+
     scheme, host, port = _parse_scheduler(scheduler)
     if scheme == "tls" and security_file is None:
         raise ConfigError(f"--scheduler {scheduler}: a tls:// scheduler needs --security FILE (docs/campaigns.md)")
@@ -176,13 +204,17 @@ def _connect(scheduler: str, security_file: str | Path | None):
     try:
         socket.create_connection((host, port), timeout=5.0).close()
     except OSError as exc:
-        raise ConfigError(f"cannot reach the Dask scheduler at {scheduler} ({exc.strerror or exc}); "
-                          "check the address and that the scheduler runs") from None
+        raise ConfigError(
+            f"cannot reach the Dask scheduler at {scheduler} ({exc.strerror or exc}); "
+            "check the address and that the scheduler runs"
+        ) from None
     try:
         return Client(scheduler, security=security, timeout="10s")
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise ConfigError(f"cannot connect to the Dask scheduler at {scheduler} ({type(exc).__name__}: {exc}); "
-                          "check the address and the --security file") from None
+        raise ConfigError(
+            f"cannot connect to the Dask scheduler at {scheduler} ({type(exc).__name__}: {exc}); "
+            "check the address and the --security file"
+        ) from None
 
 
 def _start_dask(workers: int, local_dir: Path, dashboard: bool):
@@ -194,18 +226,27 @@ def _start_dask(workers: int, local_dir: Path, dashboard: bool):
     import dask
     from dask.distributed import Client, LocalCluster
     from distributed.security import Security
+
     security = Security.temporary()
     cfg = {"distributed.worker.http.routes": [], "temporary-directory": str(local_dir)}
     if not dashboard:
         cfg["distributed.scheduler.http.routes"] = []
     with dask.config.set(cfg), warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               protocol="tls", security=security, scheduler_port=0,
-                               dashboard_address="127.0.0.1:0", worker_dashboard_address=None,
-                               silence_logs=logging.ERROR, local_directory=str(local_dir),
-                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                                    "OPENBLAS_NUM_THREADS": "1"})
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            protocol="tls",
+            security=security,
+            scheduler_port=0,
+            dashboard_address="127.0.0.1:0",
+            worker_dashboard_address=None,
+            silence_logs=logging.ERROR,
+            local_directory=str(local_dir),
+            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"},
+        )
         try:
             client = Client(cluster, security=security)
         except BaseException:
@@ -214,10 +255,18 @@ def _start_dask(workers: int, local_dir: Path, dashboard: bool):
     return cluster, client
 
 
-def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, scheduler: str | None = None,
-                 security: str | Path | None = None, dashboard: bool = False,
-                 batch_size: int | None = None, progress: Callable[[Progress], None] | None = None,
-                 notice: Callable[[str], None] | None = None) -> CampaignOutcome:
+def run_campaign(
+    spec: CampaignSpec,
+    out: str | Path,
+    *,
+    workers: int = 2,
+    scheduler: str | None = None,
+    security: str | Path | None = None,
+    dashboard: bool = False,
+    batch_size: int | None = None,
+    progress: Callable[[Progress], None] | None = None,
+    notice: Callable[[str], None] | None = None,
+) -> CampaignOutcome:
     """Run (or resume) a campaign into directory ``out``; returns the summary.
 
     Parameters
@@ -287,8 +336,15 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
             simulated += len(ids)
             failures += sum(1 for r in rows if r["controller"] == primary and r["status"] != "ok")
             if progress is not None:
-                progress(Progress(runs_done=len(done) + simulated, runs_total=spec.runs, failures=failures,
-                                  runs_this_session=simulated, elapsed_s=time.perf_counter() - t0))
+                progress(
+                    Progress(
+                        runs_done=len(done) + simulated,
+                        runs_total=spec.runs,
+                        failures=failures,
+                        runs_this_session=simulated,
+                        elapsed_s=time.perf_counter() - t0,
+                    )
+                )
 
         if not batches:
             manifest = store.open(spec, seeds)
@@ -296,7 +352,7 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
         else:
             references = plan_references(spec)
             for cs in spec.controllers:
-                load_controller_gains(cs)      # a bad gains file fails here, before anything is written
+                load_controller_gains(cs)  # a bad gains file fails here, before anything is written
             if scheduler is None and workers == 0:
                 warm_up()
                 setup = time.perf_counter() - t0
@@ -312,6 +368,7 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
                     cluster, client = None, _connect(scheduler, security)
                 try:
                     from dask.distributed import as_completed
+
                     if cluster is not None and dashboard:
                         say(f"Dask dashboard: {cluster.dashboard_link}")
                     client.run(warm_up)
@@ -331,18 +388,30 @@ def run_campaign(spec: CampaignSpec, out: str | Path, *, workers: int = 2, sched
                     if cluster is not None:
                         cluster.close()
         if progress is not None and not batches:
-            progress(Progress(runs_done=len(done), runs_total=spec.runs, failures=0, runs_this_session=0,
-                              elapsed_s=time.perf_counter() - t0))
+            progress(
+                Progress(
+                    runs_done=len(done),
+                    runs_total=spec.runs,
+                    failures=0,
+                    runs_this_session=0,
+                    elapsed_s=time.perf_counter() - t0,
+                )
+            )
         summary = finish_campaign(spec, store, manifest)
     except BaseException:
         if not started and created:
-            shutil.rmtree(out, ignore_errors=True)     # a failed start leaves nothing behind
+            shutil.rmtree(out, ignore_errors=True)  # a failed start leaves nothing behind
         raise
     finally:
         shutil.rmtree(local_dir, ignore_errors=True)
         store.unlock()
-    return CampaignOutcome(summary=summary, runs_simulated=simulated, runs_resumed=len(done),
-                           wall_time_s=time.perf_counter() - t0, setup_time_s=setup)
+    return CampaignOutcome(
+        summary=summary,
+        runs_simulated=simulated,
+        runs_resumed=len(done),
+        wall_time_s=time.perf_counter() - t0,
+        setup_time_s=setup,
+    )
 
 
 def finish_campaign(spec: CampaignSpec, store: CampaignStore, manifest: dict | None = None) -> dict[str, Any]:

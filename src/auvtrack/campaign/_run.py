@@ -18,8 +18,17 @@ from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle, load_envi
 from ._sampling import RunSample, reference_grid, sample_run
 from ._spec import CampaignSpec, ControllerSpec
 
-__all__ = ["SampledReference", "plan_references", "build_run", "load_controller_gains", "rerun", "simulate_runs", "run_metrics",
-           "STATUS_ERROR", "warm_up"]
+__all__ = [
+    "SampledReference",
+    "plan_references",
+    "build_run",
+    "load_controller_gains",
+    "rerun",
+    "simulate_runs",
+    "run_metrics",
+    "STATUS_ERROR",
+    "warm_up",
+]
 
 STATUS_ERROR = "error"
 """Status of a run whose set-up or simulation raised (the message says what); not a simulator status."""
@@ -40,7 +49,10 @@ class SampledReference:
 def plan_references(spec: CampaignSpec) -> list[SampledReference]:
     """Plan every distinct reference of the campaign once (``reference_grid`` order)."""
     from ..planning import builtin_scenario, load_scenario
-    scen = load_scenario(spec.trajectory_path) if spec.trajectory_path is not None else builtin_scenario(spec.trajectory)
+
+    scen = (
+        load_scenario(spec.trajectory_path) if spec.trajectory_path is not None else builtin_scenario(spec.trajectory)
+    )
     refs = []
     for overrides in reference_grid(spec):
         s = scen
@@ -49,12 +61,17 @@ def plan_references(spec: CampaignSpec) -> list[SampledReference]:
                 s = dataclasses.replace(scen, curve=dataclasses.replace(scen.curve, **overrides))
             except TypeError as exc:
                 fields = [f.name for f in dataclasses.fields(scen.curve)]
-                raise ConfigError(f"[sample.trajectory]: {exc}; the {type(scen.curve).__name__} curve has "
-                                  f"parameters {', '.join(fields)}") from None
+                raise ConfigError(
+                    f"[sample.trajectory]: {exc}; the {type(scen.curve).__name__} curve has "
+                    f"parameters {', '.join(fields)}"
+                ) from None
         r = s.plan(mode=spec.plan_mode, duration=spec.duration_s, dt=spec.dt_s)
         n = spec.n_steps + 1
-        refs.append(SampledReference(np.ascontiguousarray(r.t[:n]), np.ascontiguousarray(r.state[:n]),
-                                     np.ascontiguousarray(r.state_dot[:n])))
+        refs.append(
+            SampledReference(
+                np.ascontiguousarray(r.t[:n]), np.ascontiguousarray(r.state[:n]), np.ascontiguousarray(r.state_dot[:n])
+            )
+        )
     return refs
 
 
@@ -63,8 +80,13 @@ def _controller_vehicle(plant: Vehicle, sample: RunSample) -> Vehicle:
     if np.any(sample.rigid_factors != 1.0):
         rb = plant.rigid_body
         fr = sample.rigid_factors
-        rb = dataclasses.replace(rb, mass_kg=rb.mass_kg * fr[0], Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
-                                 Iy_kg_m2=rb.Iy_kg_m2 * fr[2], Iz_kg_m2=rb.Iz_kg_m2 * fr[3])
+        rb = dataclasses.replace(
+            rb,
+            mass_kg=rb.mass_kg * fr[0],
+            Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
+            Iy_kg_m2=rb.Iy_kg_m2 * fr[2],
+            Iz_kg_m2=rb.Iz_kg_m2 * fr[3],
+        )
         new = dataclasses.replace(new, rigid_body=rb)
     return dataclasses.replace(new, name=f"{plant.name} (controller model)")
 
@@ -73,8 +95,10 @@ def load_controller_gains(cs: ControllerSpec):
     """The gains object of controller ``cs`` (its file, or the built-in default)."""
     if cs.is_backstepping:
         from ..control.gains import load_gains
+
         return load_gains(cs.gains_path)
     from ..control.pid_los import load_pid_los_gains
+
     return load_pid_los_gains(cs.gains_path)
 
 
@@ -82,13 +106,23 @@ def _make_controller(cs: ControllerSpec, vehicle: Vehicle, environment: Environm
     gains = load_controller_gains(cs) if gains is None else gains
     if cs.is_backstepping:
         from ..control.backstepping import BacksteppingController
+
         return BacksteppingController(vehicle=vehicle, environment=environment, gains=gains, variant=cs.variant)
     from ..control.pid_los import PidLosController
+
     return PidLosController(vehicle=vehicle, environment=environment, gains=gains)
 
 
-def build_run(spec: CampaignSpec, index: int, references, controller: ControllerSpec, *,
-              plant: Vehicle | None = None, environment: Environment | None = None, gains=None):
+def build_run(
+    spec: CampaignSpec,
+    index: int,
+    references,
+    controller: ControllerSpec,
+    *,
+    plant: Vehicle | None = None,
+    environment: Environment | None = None,
+    gains=None,
+):
     """(sample, x0 (12,), plant vehicle, plant environment, controller) of run ``index``."""
     plant = plant or load_vehicle(spec.vehicle)
     env = environment or load_environment(spec.environment)
@@ -103,13 +137,24 @@ def _wrap(a):
     return a - 2.0 * np.pi * np.floor((a + np.pi) / (2.0 * np.pi))
 
 
-def run_metrics(spec: CampaignSpec, t, x, ref, *, status: str, max_position_error_m: float, rudder: float,
-                stern: float, end_time_s: float) -> dict[str, Any]:
+def run_metrics(
+    spec: CampaignSpec,
+    t,
+    x,
+    ref,
+    *,
+    status: str,
+    max_position_error_m: float,
+    rudder: float,
+    stern: float,
+    end_time_s: float,
+) -> dict[str, Any]:
     """Metrics of one run from its stored samples (every ``save_every`` steps) and kernel statistics."""
     keep = np.isfinite(x[:, 0])
     pos = np.linalg.norm(x[:, 6:9] - ref[:, 6:9], axis=1)
     eul = np.degrees(np.linalg.norm(_wrap(x[:, 9:12] - ref[:, 9:12]), axis=1))
-    pos = np.where(keep, pos, np.nan); eul = np.where(keep, eul, np.nan)
+    pos = np.where(keep, pos, np.nan)
+    eul = np.where(keep, eul, np.nan)
     j = int(np.flatnonzero(keep)[-1]) if keep.any() else 0
     settle = math.nan
     if status == "ok":
@@ -118,21 +163,36 @@ def run_metrics(spec: CampaignSpec, t, x, ref, *, status: str, max_position_erro
             settle = 0.0
         elif above[-1] + 1 < keep.sum():
             settle = float(t[above[-1] + 1])
-    out = dict(final_position_error_m=float(pos[j]), max_position_error_m=float(max_position_error_m),
-               final_euler_error_deg=float(eul[j]), max_euler_error_deg=float(np.nanmax(eul)) if keep.any() else math.nan,
-               settle_time_s=settle, rudder_saturated_fraction=float(rudder), stern_saturated_fraction=float(stern),
-               end_time_s=float(end_time_s), position_error_trace_m=pos.tolist(), euler_error_trace_deg=eul.tolist())
+    out = dict(
+        final_position_error_m=float(pos[j]),
+        max_position_error_m=float(max_position_error_m),
+        final_euler_error_deg=float(eul[j]),
+        max_euler_error_deg=float(np.nanmax(eul)) if keep.any() else math.nan,
+        settle_time_s=settle,
+        rudder_saturated_fraction=float(rudder),
+        stern_saturated_fraction=float(stern),
+        end_time_s=float(end_time_s),
+        position_error_trace_m=pos.tolist(),
+        euler_error_trace_deg=eul.tolist(),
+    )
     return out
 
 
 def _row(spec, sample: RunSample, cs: ControllerSpec, status: str, message: str, metrics: dict | None):
-    row: dict[str, Any] = dict(run_id=sample.index, controller=cs.name, seed=sample.seed, status=status,
-                               message=message, trajectory_index=sample.trajectory_index,
-                               parameter_fraction=sample.parameter_fraction)
+    row: dict[str, Any] = dict(
+        run_id=sample.index,
+        controller=cs.name,
+        seed=sample.seed,
+        status=status,
+        message=message,
+        trajectory_index=sample.trajectory_index,
+        parameter_fraction=sample.parameter_fraction,
+    )
     m = metrics or {}
     n_trace = spec.n_steps // spec.save_every + 1
-    extra = dict(parameter_error_rms=sample.parameter_error_rms,
-                 current_speed_m_s=float(np.linalg.norm(sample.current_ned_m_s)))
+    extra = dict(
+        parameter_error_rms=sample.parameter_error_rms, current_speed_m_s=float(np.linalg.norm(sample.current_ned_m_s))
+    )
     for key in spec.keep:
         if key in extra:
             row[key] = extra[key]
@@ -145,18 +205,36 @@ def _row(spec, sample: RunSample, cs: ControllerSpec, status: str, message: str,
 
 def _simulate(spec, items, references, cs: ControllerSpec):
     from ..simulation import simulate_batch
+
     x0 = np.array([it[1] for it in items])
-    br = simulate_batch(x0, controllers=[it[4] for it in items], references=references,
-                        reference_index=[it[0].trajectory_index for it in items], duration=spec.duration_s,
-                        dt=spec.dt_s, vehicles=[it[2] for it in items], environments=[it[3] for it in items],
-                        save_every=spec.save_every, fin_limit_rad=math.radians(spec.fin_limit_deg),
-                        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s), divergence_m=spec.divergence_m)
+    br = simulate_batch(
+        x0,
+        controllers=[it[4] for it in items],
+        references=references,
+        reference_index=[it[0].trajectory_index for it in items],
+        duration=spec.duration_s,
+        dt=spec.dt_s,
+        vehicles=[it[2] for it in items],
+        environments=[it[3] for it in items],
+        save_every=spec.save_every,
+        fin_limit_rad=math.radians(spec.fin_limit_deg),
+        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
+        divergence_m=spec.divergence_m,
+    )
     rows = []
     for b, it in enumerate(items):
         status = br.status[b].value
-        m = run_metrics(spec, br.t, br.x[b], br.reference[b], status=status,
-                        max_position_error_m=br.max_position_error_m[b], rudder=br.rudder_saturated_fraction[b],
-                        stern=br.stern_saturated_fraction[b], end_time_s=float(br.last_step[b]) * spec.dt_s)
+        m = run_metrics(
+            spec,
+            br.t,
+            br.x[b],
+            br.reference[b],
+            status=status,
+            max_position_error_m=br.max_position_error_m[b],
+            rudder=br.rudder_saturated_fraction[b],
+            stern=br.stern_saturated_fraction[b],
+            end_time_s=float(br.last_step[b]) * spec.dt_s,
+        )
         rows.append(_row(spec, it[0], cs, status, br.message[b], m))
     return rows
 
@@ -199,15 +277,20 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
 def warm_up() -> float:
     """Load the compiled loop kernels (numba cache) in this process; returns the time taken [s]."""
     import time
+
     t0 = time.perf_counter()
     from ..control.backstepping import BacksteppingController
     from ..control.pid_los import PidLosController
     from ..simulation import simulate_batch
-    x = np.zeros(12); x[0] = 1.5
-    sd = np.zeros(12); sd[6] = 1.5
+
+    x = np.zeros(12)
+    x[0] = 1.5
+    sd = np.zeros(12)
+    sd[6] = 1.5
     n = 3
-    ref = SampledReference(np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd),
-                           np.tile(sd, (n, 1)))
+    ref = SampledReference(
+        np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
+    )
     for c in (BacksteppingController(), PidLosController()):
         simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
     assert len(STATE_LABELS) == 12
@@ -222,6 +305,7 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
     compared with the stored row: the runs are bit-for-bit identical).
     """
     from ..simulation import simulate_batch
+
     names = [c.name for c in spec.controllers]
     if controller_name not in names:
         raise ConfigError(f"unknown controller {controller_name!r}; this campaign has {', '.join(names)}")
@@ -230,14 +314,31 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
     cs = spec.controllers[names.index(controller_name)]
     references = plan_references(spec) if references is None else references
     sample, x0, plant, env, ctrl = build_run(spec, index, references, cs)
-    br = simulate_batch(x0[None, :], controllers=[ctrl], references=references,
-                        reference_index=[sample.trajectory_index], duration=spec.duration_s, dt=spec.dt_s,
-                        vehicles=[plant], environments=[env], save_every=1,
-                        fin_limit_rad=math.radians(spec.fin_limit_deg),
-                        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s), divergence_m=spec.divergence_m)
+    br = simulate_batch(
+        x0[None, :],
+        controllers=[ctrl],
+        references=references,
+        reference_index=[sample.trajectory_index],
+        duration=spec.duration_s,
+        dt=spec.dt_s,
+        vehicles=[plant],
+        environments=[env],
+        save_every=1,
+        fin_limit_rad=math.radians(spec.fin_limit_deg),
+        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
+        divergence_m=spec.divergence_m,
+    )
     se = spec.save_every
     status = br.status[0].value
-    m = run_metrics(spec, br.t[::se], br.x[0, ::se], br.reference[0, ::se], status=status,
-                    max_position_error_m=br.max_position_error_m[0], rudder=br.rudder_saturated_fraction[0],
-                    stern=br.stern_saturated_fraction[0], end_time_s=float(br.last_step[0]) * spec.dt_s)
+    m = run_metrics(
+        spec,
+        br.t[::se],
+        br.x[0, ::se],
+        br.reference[0, ::se],
+        status=status,
+        max_position_error_m=br.max_position_error_m[0],
+        rudder=br.rudder_saturated_fraction[0],
+        stern=br.stern_saturated_fraction[0],
+        end_time_s=float(br.last_step[0]) * spec.dt_s,
+    )
     return br, sample, _row(spec, sample, cs, status, br.message[0], m)

@@ -16,8 +16,16 @@ import numpy as np
 
 from ._spec import CampaignSpec
 
-__all__ = ["run_seed", "RunSample", "sample_run", "reference_grid", "STREAM_PARAMETERS", "STREAM_INITIAL",
-           "STREAM_CURRENT", "STREAM_TRAJECTORY"]
+__all__ = [
+    "run_seed",
+    "RunSample",
+    "sample_run",
+    "reference_grid",
+    "STREAM_PARAMETERS",
+    "STREAM_INITIAL",
+    "STREAM_CURRENT",
+    "STREAM_TRAJECTORY",
+]
 
 STREAM_PARAMETERS, STREAM_INITIAL, STREAM_CURRENT, STREAM_TRAJECTORY = 0, 1, 2, 3
 
@@ -63,14 +71,14 @@ class RunSample:
 
 
 def _factors(rng, n: int, fraction: float, signs: str) -> np.ndarray:
-    draws = rng.random(n)   # always n draws, whatever the mode
+    draws = rng.random(n)  # always n draws, whatever the mode
     if signs == "plus":
         return np.full(n, 1.0 + fraction)
     if signs == "minus":
         return np.full(n, 1.0 - fraction)
     if signs == "random":
         return 1.0 + fraction * np.where(draws < 0.5, -1.0, 1.0)
-    return 1.0 + fraction * (2.0 * draws - 1.0)   # uniform in [1 - f, 1 + f]
+    return 1.0 + fraction * (2.0 * draws - 1.0)  # uniform in [1 - f, 1 + f]
 
 
 def reference_grid(spec: CampaignSpec) -> list[dict[str, float]]:
@@ -117,5 +125,13 @@ def sample_run(spec: CampaignSpec, index: int, n_coefficients: int) -> RunSample
         tidx = tidx * len(d.values) + k
     for a in (hydro, rigid, err, cur):
         a.flags.writeable = False
-    return RunSample(index=int(index), seed=seed, parameter_fraction=float(frac), hydro_factors=hydro,
-                     rigid_factors=rigid, initial_error=err, current_ned_m_s=cur, trajectory_index=tidx)
+    return RunSample(
+        index=int(index),
+        seed=seed,
+        parameter_fraction=float(frac),
+        hydro_factors=hydro,
+        rigid_factors=rigid,
+        initial_error=err,
+        current_ned_m_s=cur,
+        trajectory_index=tidx,
+    )

@@ -17,11 +17,23 @@ from pathlib import Path
 from typing import Any
 
 from .._version import __version__
-from ..errors import ConfigError
 from ..config import TableReader, read_toml
+from ..errors import ConfigError
 
-__all__ = ["Distribution", "ControllerSpec", "CampaignSpec", "load_campaign_spec", "spec_from_dict",
-           "spec_from_manifest", "CONTROLLER_KINDS", "MAX_DURATION_S", "PARAMETER_SIGN_MODES", "INITIAL_SIGN_MODES", "METRICS", "REQUIRED_METRICS"]
+__all__ = [
+    "Distribution",
+    "ControllerSpec",
+    "CampaignSpec",
+    "load_campaign_spec",
+    "spec_from_dict",
+    "spec_from_manifest",
+    "CONTROLLER_KINDS",
+    "MAX_DURATION_S",
+    "PARAMETER_SIGN_MODES",
+    "INITIAL_SIGN_MODES",
+    "METRICS",
+    "REQUIRED_METRICS",
+]
 
 from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
 
@@ -36,9 +48,18 @@ MAX_RUNS = 10_000_000
 MAX_REFERENCES = 16
 
 METRICS = (
-    "final_position_error_m", "max_position_error_m", "final_euler_error_deg", "max_euler_error_deg",
-    "settle_time_s", "rudder_saturated_fraction", "stern_saturated_fraction", "end_time_s",
-    "parameter_error_rms", "current_speed_m_s", "position_error_trace_m", "euler_error_trace_deg",
+    "final_position_error_m",
+    "max_position_error_m",
+    "final_euler_error_deg",
+    "max_euler_error_deg",
+    "settle_time_s",
+    "rudder_saturated_fraction",
+    "stern_saturated_fraction",
+    "end_time_s",
+    "parameter_error_rms",
+    "current_speed_m_s",
+    "position_error_trace_m",
+    "euler_error_trace_deg",
 )
 """Metrics a campaign can keep (``[metrics] keep``)."""
 REQUIRED_METRICS = ("final_position_error_m", "max_position_error_m", "final_euler_error_deg")
@@ -142,8 +163,13 @@ class CampaignSpec:
         """Stored-sample decimation used for the traces and the stored-sample metrics."""
         return max(1, int(round(self.envelope_dt_s / self.dt_s)))
 
-    def with_overrides(self, *, runs: int | None = None, duration_s: float | None = None,
-                       controllers: list[str] | tuple[str, ...] | None = None) -> "CampaignSpec":
+    def with_overrides(
+        self,
+        *,
+        runs: int | None = None,
+        duration_s: float | None = None,
+        controllers: list[str] | tuple[str, ...] | None = None,
+    ) -> CampaignSpec:
         """``--runs`` / ``--duration`` / ``--controller``: a new spec (the overrides are part of the hash).
 
         ``controllers`` (``--controller NAME``, repeatable) keeps only the named controllers, in the
@@ -161,23 +187,30 @@ class CampaignSpec:
                 elif n in CONTROLLER_NAMES:
                     chosen.append(ControllerSpec(name=n, kind=n))
                 else:
-                    raise ConfigError(f"--controller {n!r}: not a controller of this spec ({', '.join(by_name)}) "
-                                      f"nor one of {', '.join(CONTROLLER_NAMES)}")
+                    raise ConfigError(
+                        f"--controller {n!r}: not a controller of this spec ({', '.join(by_name)}) "
+                        f"nor one of {', '.join(CONTROLLER_NAMES)}"
+                    )
             if len(set(controllers)) != len(controllers):
                 raise ConfigError(f"--controller names must be unique, got {list(controllers)}")
-            changes["controllers"] = tuple(chosen); ov["controllers"] = list(controllers)
+            changes["controllers"] = tuple(chosen)
+            ov["controllers"] = list(controllers)
         if runs is not None:
             if isinstance(runs, bool) or not isinstance(runs, int) or not (1 <= runs <= MAX_RUNS):
                 raise ConfigError(f"--runs must be an integer in [1, {MAX_RUNS}], got {runs!r}")
-            changes["runs"] = runs; ov["runs"] = runs
+            changes["runs"] = runs
+            ov["runs"] = runs
         if duration_s is not None:
             if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
                 raise ConfigError(f"--duration must be a number of seconds > 0, got {duration_s!r}")
             if duration_s > MAX_DURATION_S:
-                raise ConfigError(f"--duration {duration_s:g} s is above the campaign maximum {MAX_DURATION_S:g} s "
-                                  "(docs/campaigns.md); split the horizon or use `auvtrack simulate`")
+                raise ConfigError(
+                    f"--duration {duration_s:g} s is above the campaign maximum {MAX_DURATION_S:g} s "
+                    "(docs/campaigns.md); split the horizon or use `auvtrack simulate`"
+                )
             _check_grid(float(duration_s), self.dt_s, self.envelope_dt_s, "--duration")
-            changes["duration_s"] = float(duration_s); ov["duration_s"] = float(duration_s)
+            changes["duration_s"] = float(duration_s)
+            ov["duration_s"] = float(duration_s)
         return dataclasses.replace(self, **changes, overrides=tuple(sorted(ov.items())))
 
     def canonical(self) -> dict[str, Any]:
@@ -213,27 +246,43 @@ def _check_grid(duration: float, dt: float, envelope_dt: float, key: str) -> Non
         raise ConfigError(f"{key} = {duration} s is not a whole number of steps of dt_s = {dt} s")
     se = max(1, round(envelope_dt / dt))
     if n % se:
-        raise ConfigError(f"{key} = {duration} s is not a whole number of envelope_dt_s = {envelope_dt} s "
-                          "samples; choose a duration that is")
+        raise ConfigError(
+            f"{key} = {duration} s is not a whole number of envelope_dt_s = {envelope_dt} s "
+            "samples; choose a duration that is"
+        )
 
 
-def _distribution(t: TableReader, key: str, default, *, lo: float, hi: float, unit: str,
-                  allow: tuple[str, ...] = ("fixed", "uniform", "choice")) -> Distribution:
+def _distribution(
+    t: TableReader,
+    key: str,
+    default,
+    *,
+    lo: float,
+    hi: float,
+    unit: str,
+    allow: tuple[str, ...] = ("fixed", "uniform", "choice"),
+) -> Distribution:
     """A number, ``{uniform = [lo, hi]}`` or ``{choice = [a, b, ...]}``; every value in [lo, hi]."""
     raw = t.raw(key, default)
     where = f"{t.where}: key '{key}'"
     if isinstance(raw, bool):
-        raise ConfigError(f"{where} must be a number [{unit}] or a table {{uniform = [lo, hi]}} / "
-                          f"{{choice = [...]}}, got {raw!r}")
+        raise ConfigError(
+            f"{where} must be a number [{unit}] or a table {{uniform = [lo, hi]}} / {{choice = [...]}}, got {raw!r}"
+        )
     if isinstance(raw, (int, float)):
         d = Distribution("fixed", (float(raw),))
     elif isinstance(raw, dict):
         if len(raw) != 1 or next(iter(raw)) not in ("uniform", "choice"):
-            raise ConfigError(f"{where} must be {{uniform = [lo, hi]}} or {{choice = [values]}}, "
-                              f"got keys {sorted(raw)}; allowed: choice, uniform")
+            raise ConfigError(
+                f"{where} must be {{uniform = [lo, hi]}} or {{choice = [values]}}, "
+                f"got keys {sorted(raw)}; allowed: choice, uniform"
+            )
         kind, vals = next(iter(raw.items()))
-        if (not isinstance(vals, list) or not vals
-                or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in vals)):
+        if (
+            not isinstance(vals, list)
+            or not vals
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in vals)
+        ):
             raise ConfigError(f"{where}.{kind} must be a list of numbers [{unit}], got {vals!r}")
         if kind == "uniform" and (len(vals) != 2 or not vals[0] <= vals[1]):
             raise ConfigError(f"{where}.uniform must be [lo, hi] with lo <= hi, got {vals!r}")
@@ -245,8 +294,9 @@ def _distribution(t: TableReader, key: str, default, *, lo: float, hi: float, un
     if not all(math.isfinite(v) for v in d.values):
         raise ConfigError(f"{where} must be finite, got {list(d.values)}")
     if d.lo < lo or d.hi > hi:
-        raise ConfigError(f"{where} = {list(d.values)} is outside the physically meaningful range "
-                          f"[{lo:g}, {hi:g}] {unit}")
+        raise ConfigError(
+            f"{where} = {list(d.values)} is outside the physically meaningful range [{lo:g}, {hi:g}] {unit}"
+        )
     return d
 
 
@@ -255,8 +305,9 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
     if any(x < 0 for x in v):
         raise ConfigError(f"{t.where}: key '{key}' gives magnitudes (signs come from 'signs'); got {list(v)}")
     if any(x > hi for x in v):
-        raise ConfigError(f"{t.where}: key '{key}' = {list(v)} exceeds {hi:g} {unit}, beyond a meaningful "
-                          "initial tracking error")
+        raise ConfigError(
+            f"{t.where}: key '{key}' = {list(v)} exceeds {hi:g} {unit}, beyond a meaningful initial tracking error"
+        )
     return v
 
 
@@ -277,11 +328,14 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     trajectory = ts.str("trajectory", "paper-helix")
     trajectory_path = None
     from ..planning import builtin_scenarios
+
     if trajectory not in builtin_scenarios():
         trajectory_path = (base_dir / trajectory).resolve()
         if not trajectory_path.is_file():
-            raise ConfigError(f"{ts.where}: key 'trajectory' = {trajectory!r} is neither a built-in scenario "
-                              f"({', '.join(builtin_scenarios())}) nor a scenario file")
+            raise ConfigError(
+                f"{ts.where}: key 'trajectory' = {trajectory!r} is neither a built-in scenario "
+                f"({', '.join(builtin_scenarios())}) nor a scenario file"
+            )
         digests["trajectory"] = hashlib.sha256(trajectory_path.read_bytes()).hexdigest()
     plan_mode = ts.str("plan_mode", None, choices=("paper", "consistent"))
     vehicle = ts.str("vehicle", "nps-auv-ii-paper")
@@ -302,11 +356,15 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
         t = TableReader(item, f"{where} [[controller]] #{i + 1}")
         raw_kind = t.raw("kind", None)
         if raw_kind == "backstepping":
-            raise ConfigError(f"{t.where}: kind = \"backstepping\" was renamed: use kind = \"printed\" (the law as "
-                              "printed) or kind = \"corrected\" (docs/campaigns.md); the 'variant' key is gone")
+            raise ConfigError(
+                f'{t.where}: kind = "backstepping" was renamed: use kind = "printed" (the law as '
+                "printed) or kind = \"corrected\" (docs/campaigns.md); the 'variant' key is gone"
+            )
         if "variant" in t.data:
-            raise ConfigError(f"{t.where}: the key 'variant' is gone: the kind names the law, kind = "
-                              f"{' or '.join(repr(n) for n in BACKSTEPPING_NAMES)}")
+            raise ConfigError(
+                f"{t.where}: the key 'variant' is gone: the kind names the law, kind = "
+                f"{' or '.join(repr(n) for n in BACKSTEPPING_NAMES)}"
+            )
         kind = t.str("kind", choices=CONTROLLER_KINDS)
         cname = t.str("name", kind)
         gains = t.str("gains", "default")
@@ -326,8 +384,9 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
 
     sample = top.table("sample", None)
     tp = sample.table("parameter_error", None)
-    parameter_fraction = _distribution(tp, "fraction", 0.10, lo=0.0, hi=0.9, unit="(relative)",
-                                       allow=("fixed", "uniform"))
+    parameter_fraction = _distribution(
+        tp, "fraction", 0.10, lo=0.0, hi=0.9, unit="(relative)", allow=("fixed", "uniform")
+    )
     parameter_signs = tp.str("signs", "random", choices=PARAMETER_SIGN_MODES)
     rigid_body_fraction = tp.float("rigid_body_fraction", 0.0, nonnegative=True, hi=0.5)
     tp.finish()
@@ -346,8 +405,9 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     ttr = sample.table("trajectory", None)
     traj_params = []
     for key in sorted(ttr.data):
-        traj_params.append((key, _distribution(ttr, key, ..., lo=-1e6, hi=1e6, unit="(curve units)",
-                                               allow=("fixed", "choice"))))
+        traj_params.append(
+            (key, _distribution(ttr, key, ..., lo=-1e6, hi=1e6, unit="(curve units)", allow=("fixed", "choice")))
+        )
     ttr.finish()
     sample.finish()
 
@@ -366,28 +426,55 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     top.finish()
 
     if envelope_dt_s < dt_s or abs(envelope_dt_s / dt_s - round(envelope_dt_s / dt_s)) > 1e-9:
-        raise ConfigError(f"{where} [metrics]: key 'envelope_dt_s' = {envelope_dt_s} must be a whole multiple "
-                          f"of dt_s = {dt_s}")
+        raise ConfigError(
+            f"{where} [metrics]: key 'envelope_dt_s' = {envelope_dt_s} must be a whole multiple of dt_s = {dt_s}"
+        )
     _check_grid(duration_s, dt_s, envelope_dt_s, f"{where} [scenario]: key 'duration_s'")
     n_refs = 1
     for _, d in traj_params:
         n_refs *= len(d.values)
     if n_refs > MAX_REFERENCES:
-        raise ConfigError(f"{where} [sample.trajectory]: {n_refs} distinct trajectories; at most "
-                          f"{MAX_REFERENCES} (each is planned once, ~1 s per 300 s reference)")
+        raise ConfigError(
+            f"{where} [sample.trajectory]: {n_refs} distinct trajectories; at most "
+            f"{MAX_REFERENCES} (each is planned once, ~1 s per 300 s reference)"
+        )
     return CampaignSpec(
-        name=name, description=description, runs=runs, master_seed=master_seed, trajectory=trajectory,
-        trajectory_path=trajectory_path, plan_mode=plan_mode, vehicle=vehicle, environment=environment,
-        plant=plant, duration_s=duration_s, dt_s=dt_s, fin_limit_deg=fin_limit_deg,
-        fin_rate_limit_deg_s=fin_rate, divergence_m=divergence_m, controllers=tuple(controllers),
-        parameter_fraction=parameter_fraction, parameter_signs=parameter_signs,
-        rigid_body_fraction=rigid_body_fraction, initial_position_m=initial_position_m,
-        initial_euler_deg=initial_euler_deg, initial_linear_velocity_m_s=initial_linear_velocity_m_s,
-        initial_angular_velocity_rad_s=initial_angular_velocity_rad_s, initial_signs=initial_signs,
-        initial_scale=initial_scale, current_speed_m_s=current_speed, current_direction_deg=current_dir,
-        trajectory_parameters=tuple(traj_params), keep=keep, settle_position_m=settle_position_m,
-        envelope_dt_s=envelope_dt_s, worst_runs=worst_runs, source_text=source_text,
-        file_digests=tuple(sorted(digests.items())), overrides=(), base_dir=str(base_dir),
+        name=name,
+        description=description,
+        runs=runs,
+        master_seed=master_seed,
+        trajectory=trajectory,
+        trajectory_path=trajectory_path,
+        plan_mode=plan_mode,
+        vehicle=vehicle,
+        environment=environment,
+        plant=plant,
+        duration_s=duration_s,
+        dt_s=dt_s,
+        fin_limit_deg=fin_limit_deg,
+        fin_rate_limit_deg_s=fin_rate,
+        divergence_m=divergence_m,
+        controllers=tuple(controllers),
+        parameter_fraction=parameter_fraction,
+        parameter_signs=parameter_signs,
+        rigid_body_fraction=rigid_body_fraction,
+        initial_position_m=initial_position_m,
+        initial_euler_deg=initial_euler_deg,
+        initial_linear_velocity_m_s=initial_linear_velocity_m_s,
+        initial_angular_velocity_rad_s=initial_angular_velocity_rad_s,
+        initial_signs=initial_signs,
+        initial_scale=initial_scale,
+        current_speed_m_s=current_speed,
+        current_direction_deg=current_dir,
+        trajectory_parameters=tuple(traj_params),
+        keep=keep,
+        settle_position_m=settle_position_m,
+        envelope_dt_s=envelope_dt_s,
+        worst_runs=worst_runs,
+        source_text=source_text,
+        file_digests=tuple(sorted(digests.items())),
+        overrides=(),
+        base_dir=str(base_dir),
     )
 
 
@@ -405,6 +492,7 @@ def load_campaign_spec(path: str | Path) -> CampaignSpec:
 def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
     """The spec a campaign directory was started with (its text, base directory and overrides)."""
     import tomllib
+
     if not isinstance(manifest, dict):
         raise ConfigError(f"{where}: not a campaign manifest (a JSON object), got a {type(manifest).__name__}")
     try:
@@ -414,11 +502,12 @@ def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
     except (KeyError, TypeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{where}: the manifest does not hold a readable spec ({exc})") from None
     spec = spec_from_dict(data, f"{where} (spec)", base_dir=base, source_text=manifest["spec_text"])
-    spec = spec.with_overrides(runs=ov.get("runs"), duration_s=ov.get("duration_s"),
-                               controllers=ov.get("controllers"))
+    spec = spec.with_overrides(runs=ov.get("runs"), duration_s=ov.get("duration_s"), controllers=ov.get("controllers"))
     if spec.hash() != manifest.get("spec_hash"):
-        raise ConfigError(f"{where}: the spec no longer hashes to the manifest's {str(manifest.get('spec_hash'))[:12]} "
-                          "(a scenario or gains file it names has changed); restore it to rerun")
+        raise ConfigError(
+            f"{where}: the spec no longer hashes to the manifest's {str(manifest.get('spec_hash'))[:12]} "
+            "(a scenario or gains file it names has changed); restore it to rerun"
+        )
     return spec
 
 

@@ -35,7 +35,7 @@ MAX_SEEDS_IN_MANIFEST = 100_000
 
 
 def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
 
 
 class CampaignStore:
@@ -58,14 +58,16 @@ class CampaignStore:
         ConfigError  another process holds the lock (its PID is named), or the directory cannot be created.
         """
         import fcntl
+
         if self._lock_fd is not None:
             return
         try:
             self.root.mkdir(parents=True, exist_ok=True)
             fd = os.open(self.root / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
-            raise ConfigError(f"{self.root}: cannot create the campaign directory or its lock file "
-                              f"({exc.strerror or exc})") from None
+            raise ConfigError(
+                f"{self.root}: cannot create the campaign directory or its lock file ({exc.strerror or exc})"
+            ) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -73,15 +75,17 @@ class CampaignStore:
                 holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "unknown"
             finally:
                 os.close(fd)
-            raise ConfigError(f"{self.root} is in use by another campaign (PID {holder}); wait for it to finish "
-                              "or use another --out directory") from None
+            raise ConfigError(
+                f"{self.root} is in use by another campaign (PID {holder}); wait for it to finish "
+                "or use another --out directory"
+            ) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._lock_fd = fd
 
     def unlock(self) -> None:
         if self._lock_fd is not None:
-            os.close(self._lock_fd)   # closing the descriptor releases the flock lock
+            os.close(self._lock_fd)  # closing the descriptor releases the flock lock
             self._lock_fd = None
 
     # ------------------------------------------------------------------ manifest
@@ -95,11 +99,14 @@ class CampaignStore:
         try:
             data = json.loads(self.manifest_path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
-            raise ConfigError(f"{self.manifest_path}: unreadable campaign manifest ({exc}); "
-                              "use a new --out directory") from None
+            raise ConfigError(
+                f"{self.manifest_path}: unreadable campaign manifest ({exc}); use a new --out directory"
+            ) from None
         if not isinstance(data, dict) or "spec_hash" not in data:
-            raise ConfigError(f"{self.manifest_path}: not a campaign manifest (expected a JSON object with "
-                              f"'spec_hash', got {type(data).__name__}); use a new --out directory")
+            raise ConfigError(
+                f"{self.manifest_path}: not a campaign manifest (expected a JSON object with "
+                f"'spec_hash', got {type(data).__name__}); use a new --out directory"
+            )
         return data
 
     def check(self, spec: CampaignSpec) -> dict[str, Any] | None:
@@ -108,18 +115,20 @@ class CampaignStore:
         old = self.read_manifest()
         if old is None:
             if self.results_dir.exists() and any(self.results_dir.glob("*.parquet")):
-                raise ConfigError(f"{self.root} holds result files but no manifest.json; "
-                                  "use an empty --out directory")
+                raise ConfigError(f"{self.root} holds result files but no manifest.json; use an empty --out directory")
             return None
         if old.get("spec_hash") != h:
             raise ConfigError(
                 f"{self.root} holds campaign '{old.get('spec_name')}' with spec hash "
                 f"{str(old.get('spec_hash'))[:12]}, but this spec (with its --runs/--duration/--controller "
                 f"overrides) hashes to {h[:12]}; a changed spec cannot resume there: use another --out directory "
-                "or the original spec and options")
+                "or the original spec and options"
+            )
         if old.get("package_version") != package_version():
-            raise ConfigError(f"{self.root} was started with auvtrack {old.get('package_version')}, this is "
-                              f"{package_version()}: results would not be comparable; use another --out")
+            raise ConfigError(
+                f"{self.root} was started with auvtrack {old.get('package_version')}, this is "
+                f"{package_version()}: results would not be comparable; use another --out"
+            )
         return old
 
     def open(self, spec: CampaignSpec, seeds: list[int]) -> dict[str, Any]:
@@ -131,13 +140,22 @@ class CampaignStore:
         old = self.check(spec)
         h = spec.hash()
         if old is None:
-            manifest = dict(format="auvtrack-campaign/1", spec_hash=h, spec_name=spec.name, spec=spec.canonical(),
-                            spec_text=spec.source_text, spec_dir=spec.base_dir,
-                            overrides=dict(spec.overrides), package_version=package_version(),
-                            master_seed=spec.master_seed, runs=spec.runs,
-                            seed_rule="seed_i = SeedSequence(master_seed, spawn_key=(i,)).generate_state(1, uint64)[0] >> 1",
-                            seeds=seeds if len(seeds) <= MAX_SEEDS_IN_MANIFEST else None,
-                            started_at=_now(), sessions=[_now()])
+            manifest = dict(
+                format="auvtrack-campaign/1",
+                spec_hash=h,
+                spec_name=spec.name,
+                spec=spec.canonical(),
+                spec_text=spec.source_text,
+                spec_dir=spec.base_dir,
+                overrides=dict(spec.overrides),
+                package_version=package_version(),
+                master_seed=spec.master_seed,
+                runs=spec.runs,
+                seed_rule="seed_i = SeedSequence(master_seed, spawn_key=(i,)).generate_state(1, uint64)[0] >> 1",
+                seeds=seeds if len(seeds) <= MAX_SEEDS_IN_MANIFEST else None,
+                started_at=_now(),
+                sessions=[_now()],
+            )
         else:
             manifest = dict(old)
             manifest["sessions"] = list(old.get("sessions", [])) + [_now()]
@@ -155,6 +173,7 @@ class CampaignStore:
         """The whole table of one batch file, or None if it cannot be read (truncated, corrupt)."""
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         try:
             table = pq.read_table(p)
             if "run_id" not in table.column_names or table.num_rows == 0:
@@ -187,11 +206,12 @@ class CampaignStore:
     def duplicated_run(self) -> int | None:
         """A run id stored in more than one result file (or twice for one controller), else None."""
         import pyarrow.parquet as pq
+
         seen: set[int] = set()
         for p in self.batch_files():
             try:
                 t = pq.read_table(p, columns=["run_id", "controller"])
-            except Exception:   # noqa: BLE001 -- unreadable files are reported by read_results
+            except Exception:
                 continue
             pairs = list(zip(t.column("run_id").to_pylist(), t.column("controller").to_pylist()))
             if len(set(pairs)) != len(pairs):
@@ -208,13 +228,17 @@ class CampaignStore:
         for p in self.batch_files():
             table = self._read_table(p)
             if table is None:
-                raise ConfigError(f"{p}: unreadable result file; resume the campaign (it moves the file to "
-                                  f"{self.root / QUARANTINE} and simulates its runs again)")
+                raise ConfigError(
+                    f"{p}: unreadable result file; resume the campaign (it moves the file to "
+                    f"{self.root / QUARANTINE} and simulates its runs again)"
+                )
             ids = set(table.column("run_id").to_pylist())
             dup = done & ids
             if dup:
-                raise ConfigError(f"{self.root}: run {min(dup)} appears in more than one result file; the "
-                                  "directory was modified by hand")
+                raise ConfigError(
+                    f"{self.root}: run {min(dup)} appears in more than one result file; the "
+                    "directory was modified by hand"
+                )
             done |= ids
         return done
 
@@ -222,6 +246,7 @@ class CampaignStore:
         """One Parquet file for a finished batch (atomic)."""
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         ids = [r["run_id"] for r in rows]
         path = self.results_dir / f"batch-{min(ids):07d}-{max(ids):07d}.parquet"
         if path.exists():
@@ -235,6 +260,7 @@ class CampaignStore:
     def read_results(self):
         """All rows as a pandas DataFrame sorted by (run_id, controller order of the files)."""
         import pandas as pd
+
         files = self.batch_files()
         if not files:
             raise ConfigError(f"{self.root}: no result files under {self.results_dir}")
@@ -242,8 +268,10 @@ class CampaignStore:
         for p in files:
             t = self._read_table(p)
             if t is None:
-                raise ConfigError(f"{p}: unreadable result file; resume the campaign with the same command "
-                                  f"(it moves the file to {self.root / QUARANTINE} and simulates its runs again)")
+                raise ConfigError(
+                    f"{p}: unreadable result file; resume the campaign with the same command "
+                    f"(it moves the file to {self.root / QUARANTINE} and simulates its runs again)"
+                )
             tables.append(t.to_pandas())
         df = pd.concat(tables, ignore_index=True)
         return df.sort_values(["run_id"], kind="stable").reset_index(drop=True)

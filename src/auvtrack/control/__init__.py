@@ -6,7 +6,21 @@ from .names import BACKSTEPPING_NAMES, CONTROLLER_NAMES, check_controller_name
 from .perturb import ParameterError, perturb_vehicle
 from .pid_los import PidLosController, PidLosGains, load_pid_los_gains
 
-__all__ = ["VARIANTS", "BacksteppingController", "backstepping_law", "variant_code",
-           "BacksteppingGains", "BacksteppingGainsRecord", "load_gains", "gains_record", "ParameterError", "perturb_vehicle",
-           "CONTROLLER_NAMES", "BACKSTEPPING_NAMES", "check_controller_name",
-           "PidLosController", "PidLosGains", "load_pid_los_gains"]
+__all__ = [
+    "VARIANTS",
+    "BacksteppingController",
+    "backstepping_law",
+    "variant_code",
+    "BacksteppingGains",
+    "BacksteppingGainsRecord",
+    "load_gains",
+    "gains_record",
+    "ParameterError",
+    "perturb_vehicle",
+    "CONTROLLER_NAMES",
+    "BACKSTEPPING_NAMES",
+    "check_controller_name",
+    "PidLosController",
+    "PidLosGains",
+    "load_pid_los_gains",
+]

@@ -47,8 +47,19 @@ __all__ = [
 VARIANTS: dict[str, int] = {"printed": 0, "corrected": 1}
 """Variant names -> kernel codes.  ``printed`` is the faithful law."""
 
-_VC_KEYS = ("alpha_u", "alpha_v", "alpha_w", "alpha_p", "alpha_q", "alpha_r", "z_p",
-            "alpha_q1", "alpha_r1", "alpha_q2", "alpha_r2")
+_VC_KEYS = (
+    "alpha_u",
+    "alpha_v",
+    "alpha_w",
+    "alpha_p",
+    "alpha_q",
+    "alpha_r",
+    "z_p",
+    "alpha_q1",
+    "alpha_r1",
+    "alpha_q2",
+    "alpha_r2",
+)
 
 
 def variant_code(variant: str | int) -> int:
@@ -61,8 +72,9 @@ def variant_code(variant: str | int) -> int:
     raise ConfigError(f"unknown controller variant {variant!r}; choose one of {', '.join(VARIANTS)}")
 
 
-def virtual_controls(x: Any, ref: Any, cparams: PaperParams, gains: BacksteppingGainsRecord,
-                     variant: int = 0) -> dict[str, Any]:
+def virtual_controls(
+    x: Any, ref: Any, cparams: PaperParams, gains: BacksteppingGainsRecord, variant: int = 0
+) -> dict[str, Any]:
     """Virtual controls and error variables, eqs. (18)-(23), (32)-(35) and Step 3 (float or complex).
 
     Returns
@@ -73,14 +85,41 @@ def virtual_controls(x: Any, ref: Any, cparams: PaperParams, gains: Backstepping
     """
     x = np.asarray(x)
     ref = np.asarray(ref)
-    out = _virtual_controls(x[0], x[1], x[2], x[3], x[6], x[7], x[8], x[9], x[10], x[11],
-                            ref[0], ref[1], ref[2], ref[3], ref[6], ref[7], ref[8], ref[9], ref[10], ref[11],
-                            cparams, gains, variant)
+    out = _virtual_controls(
+        x[0],
+        x[1],
+        x[2],
+        x[3],
+        x[6],
+        x[7],
+        x[8],
+        x[9],
+        x[10],
+        x[11],
+        ref[0],
+        ref[1],
+        ref[2],
+        ref[3],
+        ref[6],
+        ref[7],
+        ref[8],
+        ref[9],
+        ref[10],
+        ref[11],
+        cparams,
+        gains,
+        variant,
+    )
     vc: dict[str, Any] = dict(zip(_VC_KEYS, out[:11]))
     e = x - ref
     vc.update(eta1e=e[6:9], eta2e=np.array(out[11:14]), nu_e=e[0:6])
-    vc.update(z_u=e[0] - vc["alpha_u"], z_v=e[1] - vc["alpha_v"], z_w=e[2] - vc["alpha_w"],
-              z_q=e[4] - vc["alpha_q"], z_r=e[5] - vc["alpha_r"])
+    vc.update(
+        z_u=e[0] - vc["alpha_u"],
+        z_v=e[1] - vc["alpha_v"],
+        z_w=e[2] - vc["alpha_w"],
+        z_q=e[4] - vc["alpha_q"],
+        z_r=e[5] - vc["alpha_r"],
+    )
     return vc
 
 
@@ -99,8 +138,17 @@ def controller_model_rates(x: Any, cparams: PaperParams) -> np.ndarray:
     return out
 
 
-def alpha_dots(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: BacksteppingGainsRecord,
-               variant: int = 0, *, u_dot: float = 0.0, step: float = COMPLEX_STEP) -> dict[str, Any]:
+def alpha_dots(
+    x: Any,
+    ref: Any,
+    ref_dot: Any,
+    cparams: PaperParams,
+    gains: BacksteppingGainsRecord,
+    variant: int = 0,
+    *,
+    u_dot: float = 0.0,
+    step: float = COMPLEX_STEP,
+) -> dict[str, Any]:
     """Exact time derivatives of the virtual controls along the controller's model (complex step).
 
     ``d alpha / dt = Im alpha(x + i h x_dot, ref + i h ref_dot) / h``, h = 1e-30, with x_dot from
@@ -120,12 +168,19 @@ def alpha_dots(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: Back
 
 def lyapunov_v3(vc: dict[str, Any]) -> float:
     """V3 of eq. (45) from the dict of :func:`virtual_controls`."""
-    return float(0.5 * (np.sum(np.real(vc["eta1e"]) ** 2) + np.sum(np.real(vc["eta2e"]) ** 2)
-                        + sum(float(np.real(vc[k])) ** 2 for k in ("z_p", "z_u", "z_v", "z_w", "z_q", "z_r"))))
+    return float(
+        0.5
+        * (
+            np.sum(np.real(vc["eta1e"]) ** 2)
+            + np.sum(np.real(vc["eta2e"]) ** 2)
+            + sum(float(np.real(vc[k])) ** 2 for k in ("z_p", "z_u", "z_v", "z_w", "z_q", "z_r"))
+        )
+    )
 
 
-def backstepping_law(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: BacksteppingGainsRecord,
-                     variant: int = 0) -> tuple[np.ndarray, float]:
+def backstepping_law(
+    x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: BacksteppingGainsRecord, variant: int = 0
+) -> tuple[np.ndarray, float]:
     """The control law (13)-(15) with (28), (47), (48): the kernel's source run as Python.
 
     Returns
@@ -137,8 +192,15 @@ def backstepping_law(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains
         Eq. (45); NaN in the same cases.
     """
     tau = np.empty(4)
-    V3 = backstepping_control(np.asarray(x, dtype=float), np.asarray(ref, dtype=float),
-                              np.asarray(ref_dot, dtype=float), cparams, gains, variant, tau)
+    V3 = backstepping_control(
+        np.asarray(x, dtype=float),
+        np.asarray(ref, dtype=float),
+        np.asarray(ref_dot, dtype=float),
+        cparams,
+        gains,
+        variant,
+        tau,
+    )
     return tau, float(V3)
 
 
@@ -203,6 +265,7 @@ class BacksteppingController:
         ref_dot = np.ascontiguousarray(ref_dot, dtype=np.float64)
         if backend == "numba":
             from .kernels import backstepping_kernel
+
             tau = np.empty(4)
             V3 = backstepping_kernel(x, ref, ref_dot, self.cparams, self.gains_record, self.variant_id, tau)
         elif backend == "numpy":
@@ -213,8 +276,10 @@ class BacksteppingController:
             if not abs(x[0]) >= self.gains.min_surge_m_s:
                 raise ControlError(
                     f"surge speed u = {x[0]:.4g} m/s is below min_surge_m_s = {self.gains.min_surge_m_s} m/s: "
-                    "the law divides by u^2 in (14), (15); keep the vehicle moving or lower min_surge_m_s")
+                    "the law divides by u^2 in (14), (15); keep the vehicle moving or lower min_surge_m_s"
+                )
             raise ControlError(
                 f"pitch theta = {math.degrees(x[10]):.3f} deg is within {self.gains.pitch_margin_deg} deg of "
-                "+/-90 deg, where J2^-1 in (18) is singular")
+                "+/-90 deg, where J2^-1 in (18) is singular"
+            )
         return tau, float(V3)

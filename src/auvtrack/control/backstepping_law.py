@@ -38,8 +38,15 @@ from numba.extending import register_jitable
 from ..models.kinematics import J1_trig, J2_apply_trig, J2_inverse_apply_trig, wrap_angle
 from ..models.paper import rudder_from_moment, stern_from_moment
 
-__all__ = ["backstepping_control", "virtual_controls", "design_model_rates", "VARIANT_PRINTED", "VARIANT_CORRECTED",
-           "N_VARIANTS", "COMPLEX_STEP"]
+__all__ = [
+    "backstepping_control",
+    "virtual_controls",
+    "design_model_rates",
+    "VARIANT_PRINTED",
+    "VARIANT_CORRECTED",
+    "N_VARIANTS",
+    "COMPLEX_STEP",
+]
 
 VARIANT_PRINTED = 0
 VARIANT_CORRECTED = 1
@@ -56,9 +63,31 @@ def _angle_error(a: Any, on: Any) -> Any:
 
 
 @register_jitable
-def virtual_controls(u: Any, v: Any, w: Any, p: Any, x: Any, y: Any, z: Any, phi: Any, theta: Any, psi: Any,
-                     uR: Any, vR: Any, wR: Any, pR: Any, xR: Any, yR: Any, zR: Any, phiR: Any, thetaR: Any, psiR: Any,
-                     cp: Any, g: Any, variant: Any) -> Any:
+def virtual_controls(
+    u: Any,
+    v: Any,
+    w: Any,
+    p: Any,
+    x: Any,
+    y: Any,
+    z: Any,
+    phi: Any,
+    theta: Any,
+    psi: Any,
+    uR: Any,
+    vR: Any,
+    wR: Any,
+    pR: Any,
+    xR: Any,
+    yR: Any,
+    zR: Any,
+    phiR: Any,
+    thetaR: Any,
+    psiR: Any,
+    cp: Any,
+    g: Any,
+    variant: Any,
+) -> Any:
     """Virtual controls (18)-(23), (32)-(35); generic in float64 / complex128 scalars.
 
     Returns
@@ -71,12 +100,19 @@ def virtual_controls(u: Any, v: Any, w: Any, p: Any, x: Any, y: Any, z: Any, phi
         errors as the law uses them (wrapped only with the ``wrap_angles`` option).  ``variant`` is accepted for symmetry (the
         virtual controls are the same in every variant).
     """
-    sf = np.sin(phi); cf = np.cos(phi)
-    st = np.sin(theta); ct = np.cos(theta)
-    sp = np.sin(psi); cps = np.cos(psi)
-    ex = x - xR; ey = y - yR; ez = z - zR
+    sf = np.sin(phi)
+    cf = np.cos(phi)
+    st = np.sin(theta)
+    ct = np.cos(theta)
+    sp = np.sin(psi)
+    cps = np.cos(psi)
+    ex = x - xR
+    ey = y - yR
+    ez = z - zR
     wr = g.wrap_angles
-    ephi = _angle_error(phi - phiR, wr); eth = _angle_error(theta - thetaR, wr); epsi = _angle_error(psi - psiR, wr)
+    ephi = _angle_error(phi - phiR, wr)
+    eth = _angle_error(theta - thetaR, wr)
+    epsi = _angle_error(psi - psiR, wr)
     # (18): alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e
     k23 = g.k2 + g.k3
     j0, j1, j2 = J2_inverse_apply_trig(cf, sf, ct, st, ephi, eth, epsi)
@@ -99,46 +135,102 @@ def virtual_controls(u: Any, v: Any, w: Any, p: Any, x: Any, y: Any, z: Any, phi
     # (32), (33): a_w = (r3 Zq + m)/(m - r3 Zwdot), a_v = (r3 Yr - m)/(m - r3 Yvdot)
     a_w = (cp.r3_Zq + cp.m) / (cp.m - cp.r3_Zwdot)
     a_v = (cp.r3_Yr - cp.m) / (cp.m - cp.r3_Yvdot)
-    alpha_q2 = -g.c_q * a_w * u * z_w                                    # (32)
-    alpha_r2 = -g.c_r * a_v * u * z_v                                    # (33)
-    return (alpha_u, alpha_v, alpha_w, alpha_p, alpha_q1 + alpha_q2, alpha_r1 + alpha_r2, z_p,
-            alpha_q1, alpha_r1, alpha_q2, alpha_r2, ephi, eth, epsi)
+    alpha_q2 = -g.c_q * a_w * u * z_w  # (32)
+    alpha_r2 = -g.c_r * a_v * u * z_v  # (33)
+    return (
+        alpha_u,
+        alpha_v,
+        alpha_w,
+        alpha_p,
+        alpha_q1 + alpha_q2,
+        alpha_r1 + alpha_r2,
+        z_p,
+        alpha_q1,
+        alpha_r1,
+        alpha_q2,
+        alpha_r2,
+        ephi,
+        eth,
+        epsi,
+    )
 
 
 @register_jitable
 def design_model_rates(x: Any, cp: Any) -> Any:
     """Controller-model derivatives needed by the alpha-dots: (6b), (6c), (6d), (2), (4)."""
-    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
-    phi = x[9]; theta = x[10]; psi = x[11]
+    u = x[0]
+    v = x[1]
+    w = x[2]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    phi = x[9]
+    theta = x[10]
+    psi = x[11]
     m = cp.m
-    sf = math.sin(phi); cf = math.cos(phi)
-    st = math.sin(theta); ct = math.cos(theta)
-    sp = math.sin(psi); cps = math.cos(psi)
+    sf = math.sin(phi)
+    cf = math.cos(phi)
+    st = math.sin(theta)
+    ct = math.cos(theta)
+    sp = math.sin(psi)
+    cps = math.cos(psi)
     (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, cps, sp)
-    vdot = ((cp.r3_Yr - m) * u * r + (cp.r3_Ywp + m) * w * p + cp.r2_Yv * u * v) / (m - cp.r3_Yvdot)    # (6b)
-    wdot = ((cp.r3_Zq + m) * u * q + (cp.r3_Zvp - m) * v * p + cp.r2_Zw * u * w) / (m - cp.r3_Zwdot)    # (6c)
-    pdot = ((cp.r5_Kqr + cp.Iy - cp.Iz) * q * r + cp.r4_Kp * u * p
-            + cp.zB_B * ct * sf) / (cp.Ix - cp.r5_Kpdot)                                          # (6d)
-    xdot = R00 * u + R01 * v + R02 * w                                                           # (2)
+    vdot = ((cp.r3_Yr - m) * u * r + (cp.r3_Ywp + m) * w * p + cp.r2_Yv * u * v) / (m - cp.r3_Yvdot)  # (6b)
+    wdot = ((cp.r3_Zq + m) * u * q + (cp.r3_Zvp - m) * v * p + cp.r2_Zw * u * w) / (m - cp.r3_Zwdot)  # (6c)
+    pdot = ((cp.r5_Kqr + cp.Iy - cp.Iz) * q * r + cp.r4_Kp * u * p + cp.zB_B * ct * sf) / (cp.Ix - cp.r5_Kpdot)  # (6d)
+    xdot = R00 * u + R01 * v + R02 * w  # (2)
     ydot = R10 * u + R11 * v + R12 * w
     zdot = R20 * u + R21 * v + R22 * w
-    phidot, thetadot, psidot = J2_apply_trig(cf, sf, ct, st, p, q, r)                            # (4)
+    phidot, thetadot, psidot = J2_apply_trig(cf, sf, ct, st, p, q, r)  # (4)
     return vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot
 
 
 @register_jitable
-def _alpha_dots(x: Any, ref: Any, ref_dot: Any, udot: Any, vdot: Any, wdot: Any, pdot: Any, xdot: Any, ydot: Any, zdot: Any, phidot: Any, thetadot: Any, psidot: Any,
-                cp: Any, g: Any, variant: Any) -> Any:
+def _alpha_dots(
+    x: Any,
+    ref: Any,
+    ref_dot: Any,
+    udot: Any,
+    vdot: Any,
+    wdot: Any,
+    pdot: Any,
+    xdot: Any,
+    ydot: Any,
+    zdot: Any,
+    phidot: Any,
+    thetadot: Any,
+    psidot: Any,
+    cp: Any,
+    g: Any,
+    variant: Any,
+) -> Any:
     """Complex-step time derivatives (alpha_u_dot, alpha_q_dot, alpha_r_dot) along the given rates."""
     h = COMPLEX_STEP
     res = virtual_controls(
-        complex(x[0], h * udot), complex(x[1], h * vdot), complex(x[2], h * wdot), complex(x[3], h * pdot),
-        complex(x[6], h * xdot), complex(x[7], h * ydot), complex(x[8], h * zdot),
-        complex(x[9], h * phidot), complex(x[10], h * thetadot), complex(x[11], h * psidot),
-        complex(ref[0], h * ref_dot[0]), complex(ref[1], h * ref_dot[1]), complex(ref[2], h * ref_dot[2]),
-        complex(ref[3], h * ref_dot[3]), complex(ref[6], h * ref_dot[6]), complex(ref[7], h * ref_dot[7]),
-        complex(ref[8], h * ref_dot[8]), complex(ref[9], h * ref_dot[9]), complex(ref[10], h * ref_dot[10]),
-        complex(ref[11], h * ref_dot[11]), cp, g, variant)
+        complex(x[0], h * udot),
+        complex(x[1], h * vdot),
+        complex(x[2], h * wdot),
+        complex(x[3], h * pdot),
+        complex(x[6], h * xdot),
+        complex(x[7], h * ydot),
+        complex(x[8], h * zdot),
+        complex(x[9], h * phidot),
+        complex(x[10], h * thetadot),
+        complex(x[11], h * psidot),
+        complex(ref[0], h * ref_dot[0]),
+        complex(ref[1], h * ref_dot[1]),
+        complex(ref[2], h * ref_dot[2]),
+        complex(ref[3], h * ref_dot[3]),
+        complex(ref[6], h * ref_dot[6]),
+        complex(ref[7], h * ref_dot[7]),
+        complex(ref[8], h * ref_dot[8]),
+        complex(ref[9], h * ref_dot[9]),
+        complex(ref[10], h * ref_dot[10]),
+        complex(ref[11], h * ref_dot[11]),
+        cp,
+        g,
+        variant,
+    )
     return res[0].imag / h, res[4].imag / h, res[5].imag / h
 
 
@@ -168,64 +260,145 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
     """
     cp = cparams
     g = gains
-    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
-    phi = x[9]; theta = x[10]
+    u = x[0]
+    v = x[1]
+    w = x[2]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    phi = x[9]
+    theta = x[10]
     ct = math.cos(theta)
     if not (abs(u) >= g.min_surge_m_s) or not (abs(ct) >= g.cos_theta_min):
         for i in range(4):
             out_tau[i] = np.nan
         return np.nan
-    st = math.sin(theta); sf = math.sin(phi); cf = math.cos(phi)
+    st = math.sin(theta)
+    sf = math.sin(phi)
+    cf = math.cos(phi)
     tt = st / ct
     psi = x[11]
-    sp = math.sin(psi); cps = math.cos(psi)
+    sp = math.sin(psi)
+    cps = math.cos(psi)
     m = cp.m
 
     # virtual controls and error variables (18)-(23), (32)-(35)
     alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p, _, _, _, _, ephi, eth, epsi = virtual_controls(
-        u, v, w, p, x[6], x[7], x[8], phi, theta, psi,
-        ref[0], ref[1], ref[2], ref[3], ref[6], ref[7], ref[8], ref[9], ref[10], ref[11], cp, g, variant)
-    ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
+        u,
+        v,
+        w,
+        p,
+        x[6],
+        x[7],
+        x[8],
+        phi,
+        theta,
+        psi,
+        ref[0],
+        ref[1],
+        ref[2],
+        ref[3],
+        ref[6],
+        ref[7],
+        ref[8],
+        ref[9],
+        ref[10],
+        ref[11],
+        cp,
+        g,
+        variant,
+    )
+    ex = x[6] - ref[6]
+    ey = x[7] - ref[7]
+    ez = x[8] - ref[8]
     pe = p - ref[3]
-    z_u = (u - ref[0]) - alpha_u                                           # (23)
+    z_u = (u - ref[0]) - alpha_u  # (23)
     z_v = (v - ref[1]) - alpha_v
     z_w = (w - ref[2]) - alpha_w
-    z_q = (q - ref[4]) - alpha_q                                           # Step 3
+    z_q = (q - ref[4]) - alpha_q  # Step 3
     z_r = (r - ref[5]) - alpha_r
 
     # controller-model rates (6b)-(6d), (2), (4)
     vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot = design_model_rates(x, cp)
 
     # alpha_u_dot (alpha_u depends on eta1e, eta2, p_e only), then tau_u (28)
-    alpha_u_dot, _, _ = _alpha_dots(x, ref, ref_dot, 0.0, vdot, wdot, pdot, xdot, ydot, zdot,
-                                    phidot, thetadot, psidot, cp, g, variant)
-    a_p = cp.r4_Kp / (cp.Ix - cp.r5_Kpdot)                                     # r4 Kp / (Ix - r5 Kpdot)
-    tau_u = (ref_dot[0] - g.c_zu1 * z_u - g.c_zu3 * z_u * z_u * z_u + alpha_u_dot
-             - ex * cps * ct - ey * ct * sp + ez * st - z_p * a_p * pe)     # (28)
+    alpha_u_dot, _, _ = _alpha_dots(
+        x, ref, ref_dot, 0.0, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot, cp, g, variant
+    )
+    a_p = cp.r4_Kp / (cp.Ix - cp.r5_Kpdot)  # r4 Kp / (Ix - r5 Kpdot)
+    tau_u = (
+        ref_dot[0]
+        - g.c_zu1 * z_u
+        - g.c_zu3 * z_u * z_u * z_u
+        + alpha_u_dot
+        - ex * cps * ct
+        - ey * ct * sp
+        + ez * st
+        - z_p * a_p * pe
+    )  # (28)
 
     # alpha_q_dot, alpha_r_dot with u_dot = tau_u (16a)
-    _, alpha_q_dot, alpha_r_dot = _alpha_dots(x, ref, ref_dot, tau_u, vdot, wdot, pdot, xdot, ydot, zdot,
-                                              phidot, thetadot, psidot, cp, g, variant)
+    _, alpha_q_dot, alpha_r_dot = _alpha_dots(
+        x, ref, ref_dot, tau_u, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot, cp, g, variant
+    )
     a_w = (cp.r3_Zq + m) / (m - cp.r3_Zwdot)
     a_v = (cp.r3_Yr - m) / (m - cp.r3_Yvdot)
-    tau_q = (ref_dot[4] + alpha_q_dot - a_w * u * z_w - eth * cf - epsi * sf / ct - ephi * sf * tt
-             - g.c_zq1 * z_q - g.c_zq3 * z_q * z_q * z_q)               # (47)
-    s48 = 1.0 if variant == 1 else -1.0                                     # corrected: + a_v u z_v
-    tau_r = (ref_dot[5] + alpha_r_dot + s48 * a_v * u * z_v - epsi * cf / ct + eth * sf - ephi * cf * tt
-             - g.c_zr1 * z_r - g.c_zr3 * z_r * z_r * z_r)               # (48)
+    tau_q = (
+        ref_dot[4]
+        + alpha_q_dot
+        - a_w * u * z_w
+        - eth * cf
+        - epsi * sf / ct
+        - ephi * sf * tt
+        - g.c_zq1 * z_q
+        - g.c_zq3 * z_q * z_q * z_q
+    )  # (47)
+    s48 = 1.0 if variant == 1 else -1.0  # corrected: + a_v u z_v
+    tau_r = (
+        ref_dot[5]
+        + alpha_r_dot
+        + s48 * a_v * u * z_v
+        - epsi * cf / ct
+        + eth * sf
+        - ephi * cf * tt
+        - g.c_zr1 * z_r
+        - g.c_zr3 * z_r * z_r * z_r
+    )  # (48)
 
     # inputs (13)-(15)
-    T = (-((cp.r3_Xwq - m) * w * q + (cp.r3_Xvr + m) * v * r + cp.r2_Xuu * u * u + cp.r2_Xvv * v * v)
-         + (m - cp.r3_Xudot) * tau_u)                                           # (13)
-    delta_s = stern_from_moment(cp, u, (cp.Ix - cp.r5_Mpr - cp.Iz) * p * r - cp.r4_Muq * u * q
-                                - cp.r3_Muw * u * w - cp.zB_B * st + (cp.Iy - cp.r5_Mqdot) * tau_q)  # (14)
-    delta_r = rudder_from_moment(cp, u, (cp.Iy - cp.r5_Npq - cp.Ix) * p * q - cp.r3_Nv * u * v
-                                 - cp.r4_Nr * u * r + (cp.Iz - cp.r5_Nrdot) * tau_r)  # (15)
+    T = (
+        -((cp.r3_Xwq - m) * w * q + (cp.r3_Xvr + m) * v * r + cp.r2_Xuu * u * u + cp.r2_Xvv * v * v)
+        + (m - cp.r3_Xudot) * tau_u
+    )  # (13)
+    delta_s = stern_from_moment(
+        cp,
+        u,
+        (cp.Ix - cp.r5_Mpr - cp.Iz) * p * r
+        - cp.r4_Muq * u * q
+        - cp.r3_Muw * u * w
+        - cp.zB_B * st
+        + (cp.Iy - cp.r5_Mqdot) * tau_q,
+    )  # (14)
+    delta_r = rudder_from_moment(
+        cp, u, (cp.Iy - cp.r5_Npq - cp.Ix) * p * q - cp.r3_Nv * u * v - cp.r4_Nr * u * r + (cp.Iz - cp.r5_Nrdot) * tau_r
+    )  # (15)
     out_tau[0] = T
     out_tau[1] = delta_r
     out_tau[2] = delta_s
     out_tau[3] = -delta_s
 
     # V3 (45)
-    return 0.5 * (ex * ex + ey * ey + ez * ez + ephi * ephi + eth * eth + epsi * epsi
-                  + z_p * z_p + z_u * z_u + z_v * z_v + z_w * z_w + z_q * z_q + z_r * z_r)
+    return 0.5 * (
+        ex * ex
+        + ey * ey
+        + ez * ez
+        + ephi * ephi
+        + eth * eth
+        + epsi * epsi
+        + z_p * z_p
+        + z_u * z_u
+        + z_v * z_v
+        + z_w * z_w
+        + z_q * z_q
+        + z_r * z_r
+    )

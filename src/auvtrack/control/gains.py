@@ -50,7 +50,21 @@ class BacksteppingGainsRecord(NamedTuple):
 
 GAIN_LABELS: tuple[str, ...] = BacksteppingGainsRecord._fields
 
-GAIN_KEYS: tuple[str, ...] = ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
+GAIN_KEYS: tuple[str, ...] = (
+    "k",
+    "k1",
+    "k2",
+    "k3",
+    "c_zu1",
+    "c_zu3",
+    "c_zq1",
+    "c_zq3",
+    "c_zr1",
+    "c_zr3",
+    "c_p",
+    "c_q",
+    "c_r",
+)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -107,9 +121,15 @@ class BacksteppingGains:
     def __post_init__(self) -> None:
         for name in GAIN_KEYS:
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0.0:
-                raise ConfigError(f"gain {name} must be a finite number > 0 (the paper requires positive gains), "
-                                  f"got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value <= 0.0
+            ):
+                raise ConfigError(
+                    f"gain {name} must be a finite number > 0 (the paper requires positive gains), got {value!r}"
+                )
         if not (math.isfinite(self.min_surge_m_s) and self.min_surge_m_s > 0.0):
             raise ConfigError(f"min_surge_m_s must be > 0 m/s (the law divides by u^2), got {self.min_surge_m_s!r}")
         if not (0.0 < self.pitch_margin_deg < 90.0):
@@ -126,10 +146,17 @@ class BacksteppingGains:
 
 def gains_record(gains: BacksteppingGains) -> BacksteppingGainsRecord:
     """The named record of the law's gains, filled by field name from the dataclass (and its derived limits)."""
-    derived = {"cos_theta_min": math.cos(math.radians(90.0 - gains.pitch_margin_deg)),
-               "fin_limit_rad": gains.fin_limit_rad, "wrap_angles": 1.0 if gains.wrap_angles else 0.0}
-    return BacksteppingGainsRecord(**{name: float(derived[name] if name in derived else getattr(gains, name))
-                                      for name in BacksteppingGainsRecord._fields})
+    derived = {
+        "cos_theta_min": math.cos(math.radians(90.0 - gains.pitch_margin_deg)),
+        "fin_limit_rad": gains.fin_limit_rad,
+        "wrap_angles": 1.0 if gains.wrap_angles else 0.0,
+    }
+    return BacksteppingGainsRecord(
+        **{
+            name: float(derived[name] if name in derived else getattr(gains, name))
+            for name in BacksteppingGainsRecord._fields
+        }
+    )
 
 
 def load_gains(path: str | Path | None = None) -> BacksteppingGains:
@@ -163,4 +190,3 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     tw.finish()
     top.finish()
     return BacksteppingGains(**values, **limits, wrap_angles=wrap, source=source)
-

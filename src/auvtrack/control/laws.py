@@ -29,14 +29,16 @@ __all__ = ["LAWS", "register_law", "control_step"]
 
 
 @register_jitable
-def _backstepping_step(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any,
-                       dt: Any, out_tau: Any) -> Any:
+def _backstepping_step(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
     return backstepping_control(x, ref, ref_dot, cparams, gains, variant, out_tau)
 
 
 @register_jitable
-def _pid_los_step(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any,
-                  dt: Any, out_tau: Any) -> Any:
+def _pid_los_step(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
     return pid_los_control(x, ref, ref_dot, cparams, gains, cstate, dt, out_tau)
 
 
@@ -58,28 +60,31 @@ register_law(tuple(PidLosGainsRecord._fields), _pid_los_step)
 def _fields_of(t: Any) -> tuple[str, ...] | None:
     """Field names of a numba NamedTuple or Record type (None for anything else)."""
     if isinstance(t, types.BaseNamedTuple):
-        return tuple(getattr(t, "instance_class")._fields)
+        return tuple(t.instance_class._fields)
     if isinstance(t, types.Record):
         return tuple(t.dtype.names or ())
     return None
 
 
-def control_step(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any,
-                 out_tau: Any) -> Any:
+def control_step(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
     """Evaluate the law whose gains record ``gains`` is; writes the unsaturated command, returns V (or NaN)."""
     fields = tuple(gains._fields) if hasattr(gains, "_fields") else tuple(gains.dtype.names)
     return LAWS[fields](x, ref, ref_dot, cparams, gains, variant, cstate, dt, out_tau)
 
 
 @overload(control_step)
-def _control_step_overload(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any,
-                           dt: Any, out_tau: Any) -> Any:
+def _control_step_overload(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
     step = LAWS.get(_fields_of(gains) or ())
     if step is None:
         return None
 
-    def impl(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any,
-             out_tau: Any) -> Any:
+    def impl(
+        x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
+    ) -> Any:
         return step(x, ref, ref_dot, cparams, gains, variant, cstate, dt, out_tau)
 
     return impl

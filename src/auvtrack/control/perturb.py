@@ -90,7 +90,12 @@ def perturb_vehicle(vehicle: Vehicle, error: ParameterError | None = None) -> Ve
     if error.rigid_body_fraction:
         rb = vehicle.rigid_body
         fr = error.factors(4, 1)
-        rb = dataclasses.replace(rb, mass_kg=rb.mass_kg * fr[0], Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
-                                 Iy_kg_m2=rb.Iy_kg_m2 * fr[2], Iz_kg_m2=rb.Iz_kg_m2 * fr[3])
+        rb = dataclasses.replace(
+            rb,
+            mass_kg=rb.mass_kg * fr[0],
+            Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
+            Iy_kg_m2=rb.Iy_kg_m2 * fr[2],
+            Iz_kg_m2=rb.Iz_kg_m2 * fr[3],
+        )
         new = dataclasses.replace(new, rigid_body=rb)
     return dataclasses.replace(new, name=f"{vehicle.name} (controller model)")

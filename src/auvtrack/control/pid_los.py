@@ -62,14 +62,32 @@ class PidLosGains:
     source: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("lookahead_horizontal_m", "lookahead_vertical_m", "omega_heading_rad_s", "zeta_heading",
-                     "omega_pitch_rad_s", "zeta_pitch", "min_surge_m_s", "theta_max_deg"):
+        for name in (
+            "lookahead_horizontal_m",
+            "lookahead_vertical_m",
+            "omega_heading_rad_s",
+            "zeta_heading",
+            "omega_pitch_rad_s",
+            "zeta_pitch",
+            "min_surge_m_s",
+            "theta_max_deg",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ConfigError(f"PID/LOS gain {name} must be a finite number > 0, got {v!r}")
-        for name in ("ki_los_horizontal", "ki_los_vertical", "los_integral_limit_m", "k_along", "along_limit_m",
-                     "ki_ratio_heading", "ki_ratio_pitch", "attitude_integral_limit_deg_s", "k_surge", "ki_surge",
-                     "surge_integral_limit_m"):
+        for name in (
+            "ki_los_horizontal",
+            "ki_los_vertical",
+            "los_integral_limit_m",
+            "k_along",
+            "along_limit_m",
+            "ki_ratio_heading",
+            "ki_ratio_pitch",
+            "attitude_integral_limit_deg_s",
+            "k_surge",
+            "ki_surge",
+            "surge_integral_limit_m",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ConfigError(f"PID/LOS gain {name} must be a finite number >= 0, got {v!r}")
@@ -79,10 +97,16 @@ class PidLosGains:
 
 def pid_los_gains_record(g: PidLosGains) -> PidLosGainsRecord:
     """The law's named gains record, filled by field name (angles converted from the ``_deg`` fields)."""
-    converted = {"attitude_integral_limit_rad_s": math.radians(g.attitude_integral_limit_deg_s),
-                 "theta_max_rad": math.radians(g.theta_max_deg)}
-    return PidLosGainsRecord(**{name: float(converted[name] if name in converted else getattr(g, name))
-                                for name in PidLosGainsRecord._fields})
+    converted = {
+        "attitude_integral_limit_rad_s": math.radians(g.attitude_integral_limit_deg_s),
+        "theta_max_rad": math.radians(g.theta_max_deg),
+    }
+    return PidLosGainsRecord(
+        **{
+            name: float(converted[name] if name in converted else getattr(g, name))
+            for name in PidLosGainsRecord._fields
+        }
+    )
 
 
 def load_pid_los_gains(path: str | Path | None = None) -> PidLosGains:
@@ -118,17 +142,21 @@ def load_pid_los_gains(path: str | Path | None = None) -> PidLosGains:
         sources.append(t.str("source", ""))
         t.finish()
     ts = top.table("surge")
-    vals.update(k_surge=ts.float("k_surge", nonnegative=True), ki_surge=ts.float("ki_surge", nonnegative=True),
-                surge_integral_limit_m=ts.float("surge_integral_limit_m", nonnegative=True),
-                min_surge_m_s=ts.float("min_surge_m_s", positive=True, unit="m/s"))
+    vals.update(
+        k_surge=ts.float("k_surge", nonnegative=True),
+        ki_surge=ts.float("ki_surge", nonnegative=True),
+        surge_integral_limit_m=ts.float("surge_integral_limit_m", nonnegative=True),
+        min_surge_m_s=ts.float("min_surge_m_s", positive=True, unit="m/s"),
+    )
     sources.append(ts.str("source", ""))
     ts.finish()
     top.finish()
     return PidLosGains(**vals, source="; ".join(s for s in sources if s))
 
 
-def pid_los_law(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: PidLosGainsRecord, cstate: Any,
-                dt: float) -> tuple[np.ndarray, np.ndarray]:
+def pid_los_law(
+    x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: PidLosGainsRecord, cstate: Any, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The PID/LOS law (``pid_los_control``) run as Python; ``cstate`` is not modified.
 
     Returns
@@ -138,8 +166,16 @@ def pid_los_law(x: Any, ref: Any, ref_dot: Any, cparams: PaperParams, gains: Pid
     """
     cs = np.array(cstate, dtype=np.float64)
     tau = np.empty(4)
-    pid_los_control(np.asarray(x, dtype=float), np.asarray(ref, dtype=float), np.asarray(ref_dot, dtype=float),
-                    cparams, gains, cs, float(dt), tau)
+    pid_los_control(
+        np.asarray(x, dtype=float),
+        np.asarray(ref, dtype=float),
+        np.asarray(ref_dot, dtype=float),
+        cparams,
+        gains,
+        cs,
+        float(dt),
+        tau,
+    )
     return tau, cs
 
 
@@ -189,6 +225,7 @@ class PidLosController:
         if backend != "numba":
             raise ConfigError(f"unknown backend {backend!r}; choose 'numba' or 'numpy'")
         from .kernels import pid_los_kernel
+
         cs = np.array(state, dtype=np.float64)
         tau = np.empty(4)
         pid_los_kernel(x, ref, ref_dot, self.cparams, self.gains_record, cs, float(dt), tau)

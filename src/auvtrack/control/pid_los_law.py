@@ -71,8 +71,13 @@ class PidLosGainsRecord(NamedTuple):
 
 PID_GAIN_LABELS: tuple[str, ...] = PidLosGainsRecord._fields
 
-PID_STATE_LABELS = ("int_cross_track_m_s", "int_vertical_track_m_s", "int_heading_rad_s",
-                    "int_pitch_rad_s", "int_surge_m")
+PID_STATE_LABELS = (
+    "int_cross_track_m_s",
+    "int_vertical_track_m_s",
+    "int_heading_rad_s",
+    "int_pitch_rad_s",
+    "int_surge_m",
+)
 N_PID_STATES = len(PID_STATE_LABELS)
 
 
@@ -82,7 +87,9 @@ def _clip(a: float, lim: float) -> float:
 
 
 @register_jitable
-def pid_los_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cstate: Any, dt: Any, out_tau: Any) -> Any:
+def pid_los_control(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
     """Baseline PID/LOS command at one sample (module docstring); returns NaN (no Lyapunov function).
 
     Parameters
@@ -102,20 +109,28 @@ def pid_los_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cs
     g = gains
     u = x[0]
     # --- guidance: path frame at the reference point
-    xd = ref_dot[6]; yd = ref_dot[7]; zd = ref_dot[8]
+    xd = ref_dot[6]
+    yd = ref_dot[7]
+    zd = ref_dot[8]
     Uh = math.sqrt(xd * xd + yd * yd)
     pi_h = math.atan2(yd, xd)
     gamma = math.atan2(-zd, Uh)
-    dx = x[6] - ref[6]; dy = x[7] - ref[7]; dz = x[8] - ref[8]
-    ch = math.cos(pi_h); sh = math.sin(pi_h)
-    s_h = dx * ch + dy * sh                     # along-track (horizontal), + ahead of the reference
-    e_h = -dx * sh + dy * ch                    # cross-track, + to starboard of the path
-    cg = math.cos(gamma); sg = math.sin(gamma)
-    e_v = dz * cg + s_h * sg                    # vertical cross-track, + below the path
-    s_3 = s_h * cg - dz * sg                    # along-track along the 3-D tangent
+    dx = x[6] - ref[6]
+    dy = x[7] - ref[7]
+    dz = x[8] - ref[8]
+    ch = math.cos(pi_h)
+    sh = math.sin(pi_h)
+    s_h = dx * ch + dy * sh  # along-track (horizontal), + ahead of the reference
+    e_h = -dx * sh + dy * ch  # cross-track, + to starboard of the path
+    cg = math.cos(gamma)
+    sg = math.sin(gamma)
+    e_v = dz * cg + s_h * sg  # vertical cross-track, + below the path
+    s_3 = s_h * cg - dz * sg  # along-track along the 3-D tangent
     chi_d = pi_h - math.atan((e_h + g.ki_los_horizontal * cstate[0]) / g.lookahead_horizontal_m)
     psi_d = chi_d + wrap_angle(ref[11] - pi_h)
-    theta_d = _clip(ref[10] + math.atan((e_v + g.ki_los_vertical * cstate[1]) / g.lookahead_vertical_m), g.theta_max_rad)
+    theta_d = _clip(
+        ref[10] + math.atan((e_v + g.ki_los_vertical * cstate[1]) / g.lookahead_vertical_m), g.theta_max_rad
+    )
     u_d = ref[0] - g.k_along * _clip(s_3, g.along_limit_m)
     r_d = ref_dot[11]
     q_d = ref_dot[10]

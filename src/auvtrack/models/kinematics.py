@@ -6,9 +6,8 @@ but its J1 in eq. (3) is Fossen's usual zyx (roll-pitch-yaw) rotation, used here
 
 from __future__ import annotations
 
-from typing import Any
-
 import math
+from typing import Any
 
 import numpy as np
 from numba.extending import register_jitable
@@ -69,9 +68,11 @@ def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
     entries and compiled into the numba kernels (no allocation there).  eta1_dot = J1 nu1, eq. (2).
     ``cf, sf = cos, sin(phi)``, ``ct, st`` of theta, ``cp, sp`` of psi.
     """
-    return ((cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
-            (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
-            (-st, ct * sf, ct * cf))
+    return (
+        (cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st),
+        (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
+        (-st, ct * sf, ct * cf),
+    )
 
 
 @register_jitable
@@ -135,7 +136,8 @@ def check_pitch(theta: float, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> N
     if not math.isfinite(theta) or math.pi / 2 - abs(theta) < margin_rad:
         raise ControlError(
             f"pitch theta = {math.degrees(theta):.3f} deg is within {math.degrees(margin_rad):.3g} deg of +/-90 deg, "
-            "where the Euler-angle kinematics J2 (eq. (5)) are singular; keep |theta| smaller or use quaternions")
+            "where the Euler-angle kinematics J2 (eq. (5)) are singular; keep |theta| smaller or use quaternions"
+        )
 
 
 def J2(eta2: Any, margin_rad: float = DEFAULT_PITCH_MARGIN_RAD) -> np.ndarray:
@@ -165,12 +167,14 @@ def quaternion_from_euler(eta2: Any) -> np.ndarray:
     cf, sf = math.cos(phi / 2), math.sin(phi / 2)
     ct, st = math.cos(theta / 2), math.sin(theta / 2)
     cp, sp = math.cos(psi / 2), math.sin(psi / 2)
-    q = np.array([
-        cf * ct * cp + sf * st * sp,
-        sf * ct * cp - cf * st * sp,
-        cf * st * cp + sf * ct * sp,
-        cf * ct * sp - sf * st * cp,
-    ])
+    q = np.array(
+        [
+            cf * ct * cp + sf * st * sp,
+            sf * ct * cp - cf * st * sp,
+            cf * st * cp + sf * ct * sp,
+            cf * ct * sp - sf * st * cp,
+        ]
+    )
     return q if q[0] >= 0 else -q
 
 
@@ -178,11 +182,13 @@ def rotation_from_quaternion(q: Any) -> np.ndarray:
     """Rotation matrix R(q) (body to NED) of a unit quaternion [eta, eps1, eps2, eps3]."""
     q = normalize_quaternion(q)
     e0, e1, e2, e3 = q
-    return np.array([
-        [1 - 2 * (e2 * e2 + e3 * e3), 2 * (e1 * e2 - e3 * e0), 2 * (e1 * e3 + e2 * e0)],
-        [2 * (e1 * e2 + e3 * e0), 1 - 2 * (e1 * e1 + e3 * e3), 2 * (e2 * e3 - e1 * e0)],
-        [2 * (e1 * e3 - e2 * e0), 2 * (e2 * e3 + e1 * e0), 1 - 2 * (e1 * e1 + e2 * e2)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (e2 * e2 + e3 * e3), 2 * (e1 * e2 - e3 * e0), 2 * (e1 * e3 + e2 * e0)],
+            [2 * (e1 * e2 + e3 * e0), 1 - 2 * (e1 * e1 + e3 * e3), 2 * (e2 * e3 - e1 * e0)],
+            [2 * (e1 * e3 - e2 * e0), 2 * (e2 * e3 + e1 * e0), 1 - 2 * (e1 * e1 + e2 * e2)],
+        ]
+    )
 
 
 def euler_from_quaternion(q: Any) -> np.ndarray:
@@ -212,12 +218,14 @@ def quaternion_rates(q: Any, nu2: Any, *, gain: float = 0.0) -> np.ndarray:
     """
     q = np.asarray(q, dtype=float)
     e0, e1, e2, e3 = q
-    T = 0.5 * np.array([
-        [-e1, -e2, -e3],
-        [e0, -e3, e2],
-        [e3, e0, -e1],
-        [-e2, e1, e0],
-    ])
+    T = 0.5 * np.array(
+        [
+            [-e1, -e2, -e3],
+            [e0, -e3, e2],
+            [e3, e0, -e1],
+            [-e2, e1, e0],
+        ]
+    )
     qd = T @ np.asarray(nu2, dtype=float)
     if gain:
         qd = qd + 0.5 * gain * (1.0 - q @ q) * q

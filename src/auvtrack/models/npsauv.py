@@ -150,34 +150,58 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
         propeller model is undefined, ``out`` is all NaN; ``STATUS_NONFINITE`` (2): some
         derivative is NaN or inf.  (``npsauv_rhs()`` raises instead.)
     """
-    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
-    phi = x[9]; theta = x[10]; psi = x[11]
-    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
-    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    u = x[0]
+    v = x[1]
+    w = x[2]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    phi = x[9]
+    theta = x[10]
+    psi = x[11]
+    cf = math.cos(phi)
+    sf = math.sin(phi)
+    ct = math.cos(theta)
+    st = math.sin(theta)
     (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
-    Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z
+    Vx = P.Vc_x
+    Vy = P.Vc_y
+    Vz = P.Vc_z
     uc = R00 * Vx + R10 * Vy + R20 * Vz
     vc = R01 * Vx + R11 * Vy + R21 * Vz
     wc = R02 * Vx + R12 * Vy + R22 * Vz
-    u_r = u - uc; v_r = v - vc; w_r = w - wc
-    dnc0 = vc * r - wc * q; dnc1 = wc * p - uc * r; dnc2 = uc * q - vc * p
+    u_r = u - uc
+    v_r = v - vc
+    w_r = w - wc
+    dnc0 = vc * r - wc * q
+    dnc1 = wc * p - uc * r
+    dnc2 = uc * q - vc * p
 
     # (1) actuators
     fmax = P.fin_max
-    d_r = _clip(x[12], fmax); d_s = _clip(x[13], fmax)
-    d_bp = _clip(x[14], fmax); d_bs = _clip(x[15], fmax)
+    d_r = _clip(x[12], fmax)
+    d_s = _clip(x[13], fmax)
+    d_bp = _clip(x[14], fmax)
+    d_bs = _clip(x[15], fmax)
     n_a = _clip(x[16], P.n_max_rpm)
     Tf = P.T_fin
     n_p = n_a / 60.0 * 2.0 * math.pi
 
-    L = P.L; r2 = P.r2; r3 = P.r3; r4 = P.r4; r5 = P.r5
-    mass = P.mass; m = P.m_nd
-    xG = P.xG; yG = P.yG; zG = P.zG
+    L = P.L
+    r2 = P.r2
+    r3 = P.r3
+    r4 = P.r4
+    r5 = P.r5
+    mass = P.mass
+    m = P.m_nd
+    xG = P.xG
+    yG = P.yG
+    zG = P.zG
 
     # (2) propeller
     ue = u_r + PROP_EPS
     Ct1 = P.k_thrust * L * L / 2.0
-    if ue != ue:                      # NaN surge speed: nothing below is meaningful
+    if ue != ue:  # NaN surge speed: nothing below is meaningful
         for i in range(17):
             out[i] = math.nan
         return STATUS_NONFINITE
@@ -195,25 +219,43 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     eps = -1.0 + _sign(n_p) / _sign(ue) * (math.sqrt(Ct + 1.0) - 1.0) / (math.sqrt(Ct1 + 1.0) - 1.0 + PROP_EPS)
 
     # (3) control forces
-    tau1 = (r3 * (P.Xrdr * u_r * r * d_r + (P.Xqds * d_s + P.Xqdb * d_bp + P.Xqdb * d_bs) * u_r * q)
-            + r2 * (P.Xvdr * u_r * v_r * d_r + (P.Xwds * d_s + P.Xwdb * d_bs + P.Xwdb * d_bp) * u_r * w_r
-                    + (P.Xdsds * d_s * d_s + P.Xdrdr * d_r * d_r) * u_r * u_r)
-            + r3 * P.Xqdsn * u_r * q * d_s * eps
-            + r2 * (P.Xwdsn * u_r * w_r * d_s + P.Xdsdsn * u_r * u_r * d_s * d_s) * eps
-            + r2 * u_r * u_r * Xprop)
+    tau1 = (
+        r3 * (P.Xrdr * u_r * r * d_r + (P.Xqds * d_s + P.Xqdb * d_bp + P.Xqdb * d_bs) * u_r * q)
+        + r2
+        * (
+            P.Xvdr * u_r * v_r * d_r
+            + (P.Xwds * d_s + P.Xwdb * d_bs + P.Xwdb * d_bp) * u_r * w_r
+            + (P.Xdsds * d_s * d_s + P.Xdrdr * d_r * d_r) * u_r * u_r
+        )
+        + r3 * P.Xqdsn * u_r * q * d_s * eps
+        + r2 * (P.Xwdsn * u_r * w_r * d_s + P.Xdsdsn * u_r * u_r * d_s * d_s) * eps
+        + r2 * u_r * u_r * Xprop
+    )
     tau2 = r2 * P.Ydr * u_r * u_r * d_r
-    tau3 = (r2 * u_r * u_r * (P.Zds * d_s + P.Zdb * d_bs + P.Zdb * d_bp)
-            + r3 * P.Zqn * u_r * q * eps + r2 * (P.Zwn * u_r * w_r + P.Zdsn * u_r * u_r * d_s) * eps)
-    tau4 = (r4 * P.Kpn * u_r * p * eps + r3 * u_r * u_r * u_r * P.Kprop
-            + r3 * u_r * u_r * (P.Kdb * d_bp + P.Kdb * d_bs))
-    tau5 = (r4 * P.Mqn * u_r * q * eps + r3 * (P.Mwn * w_r * u_r + P.Mdsn * u_r * u_r * d_s) * eps
-            + r3 * u_r * u_r * (P.Mds * d_s + P.Mdb * d_bp + P.Mdb * d_bs))
+    tau3 = (
+        r2 * u_r * u_r * (P.Zds * d_s + P.Zdb * d_bs + P.Zdb * d_bp)
+        + r3 * P.Zqn * u_r * q * eps
+        + r2 * (P.Zwn * u_r * w_r + P.Zdsn * u_r * u_r * d_s) * eps
+    )
+    tau4 = r4 * P.Kpn * u_r * p * eps + r3 * u_r * u_r * u_r * P.Kprop + r3 * u_r * u_r * (P.Kdb * d_bp + P.Kdb * d_bs)
+    tau5 = (
+        r4 * P.Mqn * u_r * q * eps
+        + r3 * (P.Mwn * w_r * u_r + P.Mdsn * u_r * u_r * d_s) * eps
+        + r3 * u_r * u_r * (P.Mds * d_s + P.Mdb * d_bp + P.Mdb * d_bs)
+    )
     tau6 = r3 * u_r * u_r * P.Nprop + r3 * u_r * u_r * P.Ndr * d_r
 
     # (5) cross-flow drag
-    Cdy = P.Cdy; Cdz = P.Cdz; Hx = P.Hx; Bx = P.Bx; dx = P.dx_strip
+    Cdy = P.Cdy
+    Cdz = P.Cdz
+    Hx = P.Hx
+    Bx = P.Bx
+    dx = P.dx_strip
     s_cfm = P.s_cfm
-    Cy = 0.0; Cz = 0.0; Cm = 0.0; Cn = 0.0
+    Cy = 0.0
+    Cz = 0.0
+    Cm = 0.0
+    Cn = 0.0
     for k in range(int(P.n_strips) + 1):
         xL = -L / 2.0 + k * dx
         a = v_r + xL * r
@@ -228,8 +270,11 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     half_rho = P.rho / 2.0
 
     # (6) restoring
-    W = P.W; B = P.B
-    xB = P.xB; yB = P.yB; zB = P.zB
+    W = P.W
+    B = P.B
+    xB = P.xB
+    yB = P.yB
+    zB = P.zB
     g0 = (W - B) * st
     g1 = -(W - B) * ct * sf
     g2 = -(W - B) * ct * cf
@@ -238,38 +283,66 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     g5 = -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st
 
     # (4) hydrodynamic and rigid-body Coriolis terms
-    Ix = P.Ix; Iy = P.Iy; Iz = P.Iz
-    Ixy = P.Ixy; Iyz = P.Iyz; Ixz = P.Ixz
-    X_h = (r2 * (P.Xvv * v_r * v_r + P.Xww * w_r * w_r)
-           + r3 * ((m + P.Xvr) * v_r * r + (P.Xwq - m) * w_r * q + P.Xvp * v_r * p)
-           + r4 * ((m * xG / L + P.Xqq) * q * q + (m * xG / L + P.Xrr) * r * r - m * yG / L * p * q
-                   + (P.Xpr - m * zG / L) * p * r + P.Xpp * p * p))
-    Y_h = (r2 * (P.Yv * u_r * v_r + P.Yvw * v_r * w_r)
-           + r3 * (P.Yp * u_r * p + P.Yr * u_r * r + P.Yvq * v_r * q + P.Ywp * w_r * p
-                   + P.Ywr * w_r * r)
-           + r4 * (P.Ypq * p * q + P.Yqr * q * r)
-           - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r))
-    Z_h = (r2 * (P.Zw * w_r * u_r + P.Zvv * v_r * v_r)
-           + r3 * (P.Zq * u_r * q + P.Zvp * v_r * p + P.Zvr * v_r * r)
-           + r4 * (P.Zpp * p * p + P.Zpr * p * r + P.Zrr * r * r)
-           + P.s_heave * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q)))
-    K_h = (r3 * (P.Kv * u_r * v_r + P.Kvw * v_r * w_r)
-           + r4 * (P.Kp * u_r * p + P.Kr * u_r * r + P.Kvq * v_r * q + P.Kwp * w_r * p
-                   + P.Kwr * w_r * r)
-           + r5 * (P.Kpq * p * q + P.Kqr * q * r)
-           + (Iy - Iz) * q * r - Ixy * p * r - (r * r - q * q) * Iyz + Ixz * p * q
-           - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p)))
-    M_h = (r3 * (P.Muw * u_r * w_r + P.Mvv * v_r * v_r)
-           + r4 * (P.Muq * u_r * q + P.Mvp * v_r * p + P.Mvr * v_r * r)
-           + r5 * (P.Mpp * p * p + P.Mpr * p * r + P.Mrr * r * r)
-           - P.s_pitch * (Iz - Ix) * p * r + Ixy * q * r - Iyz * p * q - (p * p - r * r) * Ixz
-           + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r)))
-    N_h = (r3 * (P.Nv * u_r * v_r + P.Nvw * v_r * w_r)
-           + r4 * (P.Np * u_r * p + P.Nr * u_r * r + P.Nvq * v_r * q + P.Nwp * w_r * p
-                   + P.Nwr * w_r * r)
-           + r5 * (P.Npq * p * q + P.Nqr * q * r)
-           + (Ix - Iy) * p * q + (p * p - q * q) * Ixy + Iyz * p * r - Ixz * q * r
-           - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r)))
+    Ix = P.Ix
+    Iy = P.Iy
+    Iz = P.Iz
+    Ixy = P.Ixy
+    Iyz = P.Iyz
+    Ixz = P.Ixz
+    X_h = (
+        r2 * (P.Xvv * v_r * v_r + P.Xww * w_r * w_r)
+        + r3 * ((m + P.Xvr) * v_r * r + (P.Xwq - m) * w_r * q + P.Xvp * v_r * p)
+        + r4
+        * (
+            (m * xG / L + P.Xqq) * q * q
+            + (m * xG / L + P.Xrr) * r * r
+            - m * yG / L * p * q
+            + (P.Xpr - m * zG / L) * p * r
+            + P.Xpp * p * p
+        )
+    )
+    Y_h = (
+        r2 * (P.Yv * u_r * v_r + P.Yvw * v_r * w_r)
+        + r3 * (P.Yp * u_r * p + P.Yr * u_r * r + P.Yvq * v_r * q + P.Ywp * w_r * p + P.Ywr * w_r * r)
+        + r4 * (P.Ypq * p * q + P.Yqr * q * r)
+        - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r)
+    )
+    Z_h = (
+        r2 * (P.Zw * w_r * u_r + P.Zvv * v_r * v_r)
+        + r3 * (P.Zq * u_r * q + P.Zvp * v_r * p + P.Zvr * v_r * r)
+        + r4 * (P.Zpp * p * p + P.Zpr * p * r + P.Zrr * r * r)
+        + P.s_heave * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q))
+    )
+    K_h = (
+        r3 * (P.Kv * u_r * v_r + P.Kvw * v_r * w_r)
+        + r4 * (P.Kp * u_r * p + P.Kr * u_r * r + P.Kvq * v_r * q + P.Kwp * w_r * p + P.Kwr * w_r * r)
+        + r5 * (P.Kpq * p * q + P.Kqr * q * r)
+        + (Iy - Iz) * q * r
+        - Ixy * p * r
+        - (r * r - q * q) * Iyz
+        + Ixz * p * q
+        - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p))
+    )
+    M_h = (
+        r3 * (P.Muw * u_r * w_r + P.Mvv * v_r * v_r)
+        + r4 * (P.Muq * u_r * q + P.Mvp * v_r * p + P.Mvr * v_r * r)
+        + r5 * (P.Mpp * p * p + P.Mpr * p * r + P.Mrr * r * r)
+        - P.s_pitch * (Iz - Ix) * p * r
+        + Ixy * q * r
+        - Iyz * p * q
+        - (p * p - r * r) * Ixz
+        + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r))
+    )
+    N_h = (
+        r3 * (P.Nv * u_r * v_r + P.Nvw * v_r * w_r)
+        + r4 * (P.Np * u_r * p + P.Nr * u_r * r + P.Nvq * v_r * q + P.Nwp * w_r * p + P.Nwr * w_r * r)
+        + r5 * (P.Npq * p * q + P.Nqr * q * r)
+        + (Ix - Iy) * p * q
+        + (p * p - q * q) * Ixy
+        + Iyz * p * r
+        - Ixz * q * r
+        - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r))
+    )
 
     # (7) nu_dot = nu_c_dot + M^-1 tau
     t0 = tau1 + X_h + 0.0 - g0
@@ -354,14 +427,18 @@ def _propeller_domain_message(x: np.ndarray, P: NpsAuvParams) -> str:
     R = np.array(J1_rows(x[9], x[10], x[11]))
     u_r = float(x[0] - R[:, 0] @ np.array([P.Vc_x, P.Vc_y, P.Vc_z]))
     if u_r + PROP_EPS == 0.0:
-        return ("full model: u_r + 1e-10 = 0, the propeller advance ratio 0.012 n / u is undefined; "
-                "avoid this exact surge speed")
+        return (
+            "full model: u_r + 1e-10 = 0, the propeller advance ratio 0.012 n / u is undefined; "
+            "avoid this exact surge speed"
+        )
     n_p = _clip(x[16], P.n_max_rpm) / 60.0 * 2.0 * math.pi
     prop = P.k_adv * n_p / (u_r + PROP_EPS)
     Ct = P.k_thrust * P.L * P.L * abs(prop) * prop / 2.0
-    return (f"full model: propeller thrust coefficient Ct = {Ct:.6g} < -1 at n = {x[16]:.6g} rpm, u_r = {u_r:.6g} m/s "
-            "(reverse thrust; npsauv.m's eps = sqrt(Ct + 1) is complex); keep 0.012 n / u_r > "
-            f"{-math.sqrt(2.0 / (P.k_thrust * P.L * P.L)):.4g} (n in rad/s)")
+    return (
+        f"full model: propeller thrust coefficient Ct = {Ct:.6g} < -1 at n = {x[16]:.6g} rpm, u_r = {u_r:.6g} m/s "
+        "(reverse thrust; npsauv.m's eps = sqrt(Ct + 1) is complex); keep 0.012 n / u_r > "
+        f"{-math.sqrt(2.0 / (P.k_thrust * P.L * P.L)):.4g} (n in rad/s)"
+    )
 
 
 def npsauv_speed(x: Any) -> float:
@@ -376,7 +453,7 @@ def shaft_rpm_from_thrust(T: Any, u: Any, P: Any) -> Any:
     |prop| prop = T / (r2 Cd0 u^2), n = prop (u + 1e-10) / k_adv, clipped to +/- n_max; see
     ``shaft_speed_from_thrust()`` (the checked Python entry point) for the derivation.
     """
-    pp = T / (P.r2 * P.Cd0 * u * u)            # |prop| prop
+    pp = T / (P.r2 * P.Cd0 * u * u)  # |prop| prop
     prop = math.copysign(math.sqrt(abs(pp)), pp)
     rpm = prop * (u + PROP_EPS) / P.k_adv * 60.0 / (2.0 * math.pi)
     return min(max(rpm, -P.n_max_rpm), P.n_max_rpm)
@@ -419,13 +496,16 @@ def shaft_speed_from_thrust(T: float, u: float, params: NpsAuvParams) -> float:
     if not math.isfinite(T):
         raise ControlError(f"shaft_speed_from_thrust: thrust T = {T!r} N is not finite")
     if not (math.isfinite(u) and u > 0.0):
-        raise ControlError(f"shaft_speed_from_thrust: surge speed u = {u!r} m/s must be > 0; the npsauv.m "
-                           "propeller force r2 u^2 Cd0 |prop| prop with prop = 0.012 n / u needs forward motion")
+        raise ControlError(
+            f"shaft_speed_from_thrust: surge speed u = {u!r} m/s must be > 0; the npsauv.m "
+            "propeller force r2 u^2 Cd0 |prop| prop with prop = 0.012 n / u needs forward motion"
+        )
     return float(shaft_rpm_from_thrust(T, u, params))
 
 
-def paper_inputs_to_full_commands(T: float, delta_r: float, delta_s: float, delta_b: float, u: float,
-                                  params: NpsAuvParams) -> np.ndarray:
+def paper_inputs_to_full_commands(
+    T: float, delta_r: float, delta_s: float, delta_b: float, u: float, params: NpsAuvParams
+) -> np.ndarray:
     """Commands of the full plant from the inputs of model (6).
 
     ``[delta_r, delta_s, delta_b, delta_b, n]``: both bow planes get delta_b (the full model's

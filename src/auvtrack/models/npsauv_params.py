@@ -203,7 +203,7 @@ class NpsAuvParams(NamedTuple):
     Nprop: float
 
 
-assert NpsAuvParams._fields[-len(HYDRODYNAMIC_NAMES):] == HYDRODYNAMIC_NAMES
+assert NpsAuvParams._fields[-len(HYDRODYNAMIC_NAMES) :] == HYDRODYNAMIC_NAMES
 
 
 def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray:
@@ -242,8 +242,9 @@ def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray
     return MRB + MA
 
 
-def npsauv_params(vehicle: Vehicle | None = None, environment: Environment | None = None,
-                  *, variant: str = "mss") -> NpsAuvParams:
+def npsauv_params(
+    vehicle: Vehicle | None = None, environment: Environment | None = None, *, variant: str = "mss"
+) -> NpsAuvParams:
     """Named parameter record of the full model (``NpsAuvParams``), filled by field name.
 
     Parameters
@@ -273,25 +274,34 @@ def npsauv_params(vehicle: Vehicle | None = None, environment: Environment | Non
         raise ConfigError(f"unknown npsauv variant {variant!r}; allowed: {', '.join(VARIANTS)}")
     vehicle.require(HYDRODYNAMIC_NAMES, "full NPS AUV II (npsauv)")
     if vehicle.propulsion is None or vehicle.crossflow is None:
-        raise ConfigError(f"vehicle '{vehicle.name}' needs [propulsion] and [crossflow] tables for the "
-                          "full NPS AUV II model; use 'nps-auv-ii-mss' or add them to the TOML file")
+        raise ConfigError(
+            f"vehicle '{vehicle.name}' needs [propulsion] and [crossflow] tables for the "
+            "full NPS AUV II model; use 'nps-auv-ii-mss' or add them to the TOML file"
+        )
     act, prop, cf = vehicle.actuators, vehicle.propulsion, vehicle.crossflow
     if act.fin_time_constant_s <= 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': actuators.fin_time_constant_s = {act.fin_time_constant_s!r}; "
-                          "the full model has first-order fins and needs a time constant > 0 s (npsauv.m: 0.1 s)")
+        raise ConfigError(
+            f"vehicle '{vehicle.name}': actuators.fin_time_constant_s = {act.fin_time_constant_s!r}; "
+            "the full model has first-order fins and needs a time constant > 0 s (npsauv.m: 0.1 s)"
+        )
     if act.fin_rate_limit_rad_s != 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': actuators.fin_rate_limit_deg_s = "
-                          f"{math.degrees(act.fin_rate_limit_rad_s)!r}, but the full model (npsauv.m) has no fin "
-                          "rate limit; set it to 0")
+        raise ConfigError(
+            f"vehicle '{vehicle.name}': actuators.fin_rate_limit_deg_s = "
+            f"{math.degrees(act.fin_rate_limit_rad_s)!r}, but the full model (npsauv.m) has no fin "
+            "rate limit; set it to 0"
+        )
     Cd0 = -vehicle.hydro["Xuu"]
     if not Cd0 > 0.0:
-        raise ConfigError(f"vehicle '{vehicle.name}': Xuu = {vehicle.hydro['Xuu']!r} must be < 0 "
-                          "(Xuu = -Cd0, npsauv.m Cd0 = 0.00385)")
+        raise ConfigError(
+            f"vehicle '{vehicle.name}': Xuu = {vehicle.hydro['Xuu']!r} must be < 0 (Xuu = -Cd0, npsauv.m Cd0 = 0.00385)"
+        )
     M = npsauv_mass_matrix(vehicle, environment)
     cond = np.linalg.cond(M)
     if not (np.isfinite(cond) and cond < 1e10):
-        raise ConfigError(f"vehicle '{vehicle.name}': the mass matrix M_RB + M_A has condition number {cond:.3g} "
-                          "(limit 1e10); check the mass, inertia and added-mass coefficients")
+        raise ConfigError(
+            f"vehicle '{vehicle.name}': the mass matrix M_RB + M_A has condition number {cond:.3g} "
+            "(limit 1e10); check the mass, inertia and added-mass coefficients"
+        )
     Minv = np.linalg.inv(M)
     rb = vehicle.rigid_body
     rho, L = environment.density_kg_m3, rb.length_m
@@ -299,19 +309,47 @@ def npsauv_params(vehicle: Vehicle | None = None, environment: Environment | Non
     vc = environment.current_ned_m_s
     s_heave, s_pitch, s_cfm = _VARIANT_SIGNS[variant]
     values: dict[str, float] = {
-        "L": L, "rho": rho, "r2": r2, "r3": r3, "r4": r4, "r5": r5,
-        "mass": rb.mass_kg, "m_nd": rb.mass_kg / r3, "W": rb.weight_N, "B": rb.buoyancy_N,
-        "xG": rb.r_g_m[0], "yG": rb.r_g_m[1], "zG": rb.r_g_m[2],
-        "xB": rb.r_b_m[0], "yB": rb.r_b_m[1], "zB": rb.r_b_m[2],
-        "Ix": rb.Ix_kg_m2, "Iy": rb.Iy_kg_m2, "Iz": rb.Iz_kg_m2,
-        "Ixy": rb.Ixy_kg_m2, "Iyz": rb.Iyz_kg_m2, "Ixz": rb.Ixz_kg_m2,
-        "Cd0": Cd0, "k_adv": prop.advance_coefficient, "k_thrust": prop.thrust_coefficient,
-        "n_max_rpm": prop.max_speed_rpm, "T_prop": prop.time_constant_s,
-        "fin_max": act.fin_limit_rad, "T_fin": act.fin_time_constant_s,
-        "Cdy": cf.Cdy, "Cdz": cf.Cdz, "Hx": cf.height_m, "Bx": cf.breadth_m,
-        "n_strips": float(cf.n_strips), "dx_strip": L / cf.n_strips,
-        "Vc_x": vc[0], "Vc_y": vc[1], "Vc_z": vc[2],
-        "s_heave": s_heave, "s_pitch": s_pitch, "s_cfm": s_cfm,
+        "L": L,
+        "rho": rho,
+        "r2": r2,
+        "r3": r3,
+        "r4": r4,
+        "r5": r5,
+        "mass": rb.mass_kg,
+        "m_nd": rb.mass_kg / r3,
+        "W": rb.weight_N,
+        "B": rb.buoyancy_N,
+        "xG": rb.r_g_m[0],
+        "yG": rb.r_g_m[1],
+        "zG": rb.r_g_m[2],
+        "xB": rb.r_b_m[0],
+        "yB": rb.r_b_m[1],
+        "zB": rb.r_b_m[2],
+        "Ix": rb.Ix_kg_m2,
+        "Iy": rb.Iy_kg_m2,
+        "Iz": rb.Iz_kg_m2,
+        "Ixy": rb.Ixy_kg_m2,
+        "Iyz": rb.Iyz_kg_m2,
+        "Ixz": rb.Ixz_kg_m2,
+        "Cd0": Cd0,
+        "k_adv": prop.advance_coefficient,
+        "k_thrust": prop.thrust_coefficient,
+        "n_max_rpm": prop.max_speed_rpm,
+        "T_prop": prop.time_constant_s,
+        "fin_max": act.fin_limit_rad,
+        "T_fin": act.fin_time_constant_s,
+        "Cdy": cf.Cdy,
+        "Cdz": cf.Cdz,
+        "Hx": cf.height_m,
+        "Bx": cf.breadth_m,
+        "n_strips": float(cf.n_strips),
+        "dx_strip": L / cf.n_strips,
+        "Vc_x": vc[0],
+        "Vc_y": vc[1],
+        "Vc_z": vc[2],
+        "s_heave": s_heave,
+        "s_pitch": s_pitch,
+        "s_cfm": s_cfm,
     }
     values.update({f"Minv_{i}{j}": Minv[i, j] for i in range(6) for j in range(6)})
     values.update({name: vehicle.hydro[name] for name in HYDRODYNAMIC_NAMES})

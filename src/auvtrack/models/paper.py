@@ -27,10 +27,10 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ..errors import ConfigError
+from ..records import record_array
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ..vehicles.coefficients import PAPER_MODEL_COEFFICIENTS
 from .kinematics import J1_trig, J2_apply_trig
-from ..records import record_array
 
 __all__ = [
     "STATE_LABELS",
@@ -111,14 +111,22 @@ def paper_params(vehicle: Vehicle, environment: Environment) -> PaperParams:
     if np.any(rb.r_g_m != 0.0) and np.any(rb.r_g_m[:2] != 0.0):
         raise ConfigError("model (6) assumes the CG on the body z axis (x_G = y_G = 0)")
     if abs(rb.weight_N - rb.buoyancy_N) > 1e-9 * rb.weight_N:
-        raise ConfigError("model (6) assumes a neutrally buoyant vehicle (W = B); "
-                          f"got W = {rb.weight_N} N, B = {rb.buoyancy_N} N")
+        raise ConfigError(
+            f"model (6) assumes a neutrally buoyant vehicle (W = B); got W = {rb.weight_N} N, B = {rb.buoyancy_N} N"
+        )
     rho, L = environment.density_kg_m3, rb.length_m
     r = {f"r{i}": 0.5 * rho * L**i for i in (2, 3, 4, 5)}
     vc = environment.current_ned_m_s
-    direct = {"m": rb.mass_kg, "Ix": rb.Ix_kg_m2, "Iy": rb.Iy_kg_m2, "Iz": rb.Iz_kg_m2,
-              "zB_B": rb.z_cb_m * rb.buoyancy_N,
-              "Vc_x": float(vc[0]), "Vc_y": float(vc[1]), "Vc_z": float(vc[2])}
+    direct = {
+        "m": rb.mass_kg,
+        "Ix": rb.Ix_kg_m2,
+        "Iy": rb.Iy_kg_m2,
+        "Iz": rb.Iz_kg_m2,
+        "zB_B": rb.z_cb_m * rb.buoyancy_N,
+        "Vc_x": float(vc[0]),
+        "Vc_y": float(vc[1]),
+        "Vc_z": float(vc[2]),
+    }
     values: dict[str, float] = {}
     for name in PaperParams._fields:
         if name in direct:
@@ -149,13 +157,23 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     P : PaperParams (or a structured record with its fields)
     out : (12,) array, written
     """
-    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]  # noqa: E702
-    phi = x[9]; theta = x[10]; psi = x[11]  # noqa: E702
-    cf = math.cos(phi); sf = math.sin(phi)  # noqa: E702
-    ct = math.cos(theta); st = math.sin(theta)  # noqa: E702
+    u = x[0]
+    v = x[1]
+    w = x[2]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    phi = x[9]
+    theta = x[10]
+    psi = x[11]
+    cf = math.cos(phi)
+    sf = math.sin(phi)
+    ct = math.cos(theta)
+    st = math.sin(theta)
     R = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))  # eq. (3)
     out[0], out[1], out[2], out[3], out[4], out[5], _ = paper_body_rates(
-        P, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3])
+        P, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3]
+    )
     R0, R1, R2 = R
     # (2)
     out[6] = R0[0] * u + R0[1] * v + R0[2] * w
@@ -166,7 +184,23 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
 
 
 @register_jitable
-def paper_body_rates(P: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, R: Any, ct: Any, sf: Any, st: Any, T: Any, dr: Any, ds: Any, db: Any) -> Any:
+def paper_body_rates(
+    P: Any,
+    u: Any,
+    v: Any,
+    w: Any,
+    p: Any,
+    q: Any,
+    r: Any,
+    R: Any,
+    ct: Any,
+    sf: Any,
+    st: Any,
+    T: Any,
+    dr: Any,
+    ds: Any,
+    db: Any,
+) -> Any:
     """Body accelerations (6a)-(6f) and the relative surge speed: the one source of model (6).
 
     Generic: floats in the kernels, numpy arrays and the planner's dual numbers (arithmetic only).
@@ -184,36 +218,57 @@ def paper_body_rates(P: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, R: 
     (udot, vdot, wdot, pdot, qdot, rdot, u_r) [m/s^2, rad/s^2, m/s]
     """
     R0, R1, R2 = R
-    Vx = P.Vc_x; Vy = P.Vc_y; Vz = P.Vc_z  # noqa: E702
-    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:                      # nu_c = J1^T V_c
+    Vx = P.Vc_x
+    Vy = P.Vc_y
+    Vz = P.Vc_z
+    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:  # nu_c = J1^T V_c
         uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
         vc = R0[1] * Vx + R1[1] * Vy + R2[1] * Vz
         wc = R0[2] * Vx + R1[2] * Vy + R2[2] * Vz
     else:
-        uc = 0.0; vc = 0.0; wc = 0.0  # noqa: E702
-    ur = u - uc; vr = v - vc; wr = w - wc  # noqa: E702
-    oxc_x = q * wc - r * vc                                      # omega x nu_c
+        uc = 0.0
+        vc = 0.0
+        wc = 0.0
+    ur = u - uc
+    vr = v - vc
+    wr = w - wc
+    oxc_x = q * wc - r * vc  # omega x nu_c
     oxc_y = r * uc - p * wc
     oxc_z = p * vc - q * uc
     m = P.m
     # (6a)
-    udot = (-m * w * q + m * v * r + P.r3_Xwq * wr * q + P.r3_Xvr * vr * r
-            + P.r2_Xuu * ur * ur + P.r2_Xvv * vr * vr + T + P.r3_Xudot * oxc_x) / (m - P.r3_Xudot)
+    udot = (
+        -m * w * q
+        + m * v * r
+        + P.r3_Xwq * wr * q
+        + P.r3_Xvr * vr * r
+        + P.r2_Xuu * ur * ur
+        + P.r2_Xvv * vr * vr
+        + T
+        + P.r3_Xudot * oxc_x
+    ) / (m - P.r3_Xudot)
     # (6b)  (Y_vp -> Y_wp, Y_uv -> Y_v)
-    vdot = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p
-            + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (m - P.r3_Yvdot)
+    vdot = (-m * u * r + m * w * p + P.r3_Yr * ur * r + P.r3_Ywp * wr * p + P.r2_Yv * ur * vr + P.r3_Yvdot * oxc_y) / (
+        m - P.r3_Yvdot
+    )
     # (6c)  (Z_uw -> Z_w)
-    wdot = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p
-            + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (m - P.r3_Zwdot)
+    wdot = (m * u * q - m * v * p + P.r3_Zq * ur * q + P.r3_Zvp * vr * p + P.r2_Zw * ur * wr + P.r3_Zwdot * oxc_z) / (
+        m - P.r3_Zwdot
+    )
     # (6d)  (+ (Iy - Iz) q r, zero for NPS AUV II)
-    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p
-            + P.zB_B * ct * sf) / (P.Ix - P.r5_Kpdot)
+    pdot = ((P.r5_Kqr + P.Iy - P.Iz) * q * r + P.r4_Kp * ur * p + P.zB_B * ct * sf) / (P.Ix - P.r5_Kpdot)
     # (6e)  (M_vw -> M_uw; M_as, M_ab -> M_ds, M_db; two bow planes)
-    qdot = ((P.r5_Mpr + P.Iz - P.Ix) * p * r + P.r4_Muq * ur * q + P.r3_Muw * ur * wr
-            + ur * ur * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db) + P.zB_B * st) / (P.Iy - P.r5_Mqdot)
+    qdot = (
+        (P.r5_Mpr + P.Iz - P.Ix) * p * r
+        + P.r4_Muq * ur * q
+        + P.r3_Muw * ur * wr
+        + ur * ur * (P.r3_Mds * ds + 2.0 * P.r3_Mdb * db)
+        + P.zB_B * st
+    ) / (P.Iy - P.r5_Mqdot)
     # (6f)  (N_qp -> N_pq)
-    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r
-            + ur * ur * P.r3_Ndr * dr) / (P.Iz - P.r5_Nrdot)
+    rdot = ((P.r5_Npq + P.Ix - P.Iy) * p * q + P.r3_Nv * ur * vr + P.r4_Nr * ur * r + ur * ur * P.r3_Ndr * dr) / (
+        P.Iz - P.r5_Nrdot
+    )
     return udot, vdot, wdot, pdot, qdot, rdot, ur
 
 

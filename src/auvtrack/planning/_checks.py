@@ -33,14 +33,16 @@ def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) 
     if U[i] <= min_surge_m_s:
         raise PlanningError(
             f"the curve's speed |c'(t)| = {U[i]:.4g} m/s at {_where(tf[i], d[0, i])} is not above the minimum surge "
-            f"speed {min_surge_m_s:g} m/s; model (6) and the fin feedforward need u > 0: keep the vehicle moving")
+            f"speed {min_surge_m_s:g} m/s; model (6) and the fin feedforward need u > 0: keep the vehicle moving"
+        )
     gam = np.arctan2(-V[:, 2], np.hypot(V[:, 0], V[:, 1]))
     i = int(np.argmax(np.abs(gam)))
     if math.pi / 2 - abs(gam[i]) < pitch_margin_rad:
         raise PlanningError(
             f"the curve's flight-path angle reaches {math.degrees(gam[i]):.3f} deg at {_where(tf[i], d[0, i])}, "
             f"within {math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg where the Euler kinematics (5) are "
-            "singular; make the dive or climb shallower")
+            "singular; make the dive or climb shallower"
+        )
     # jerk continuity: a jump shows as a midpoint far from the mean of the ends
     J = d[3]
     jdef = np.linalg.norm(J[1::2] - 0.5 * (J[0:-1:2] + J[2::2]), axis=1)
@@ -49,7 +51,8 @@ def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) 
     if jscale > 0 and jdef[j] > 0.02 * jscale:
         raise PlanningError(
             f"the curve is not smooth enough: its jerk is discontinuous (or varies faster than dt) near {_where(tf[2 * j + 1], d[0, 2 * j + 1])}: "
-            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)")
+            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)"
+        )
     # derivative consistency (Simpson on each step) for position, velocity, acceleration.  The jerk of a
     # C^3 curve may have kinks (e.g. at the end of a speed ramp), where Simpson's rule is only O(dt^2)
     # accurate: hence the looser tolerance on the last check; a jump of c'' still fails it.
@@ -65,11 +68,14 @@ def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) 
                 f"the curve is not smooth enough or its derivatives are inconsistent: the change of the {names[k]} "
                 f"over [{tf[2 * j]:.6g}, {tf[2 * j + 2]:.6g}] s differs from the integral of the {names[k + 1]} "
                 f"by {defect[j]:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
-                "derivatives (position, velocity, acceleration, jerk)")
+                "derivatives (position, velocity, acceleration, jerk)"
+            )
     return d
 
 
-def _check_feasible(ref_t: Any, state: Any, ff: Any, fin_limit: Any, pitch_margin: Any, min_surge: Any, thrust_limit: Any) -> Any:
+def _check_feasible(
+    ref_t: Any, state: Any, ff: Any, fin_limit: Any, pitch_margin: Any, min_surge: Any, thrust_limit: Any
+) -> Any:
     pos = state[:, 6:9]
     bad = ~np.all(np.isfinite(state), axis=1) | ~np.all(np.isfinite(ff), axis=1)
     if np.any(bad):
@@ -78,24 +84,29 @@ def _check_feasible(ref_t: Any, state: Any, ff: Any, fin_limit: Any, pitch_margi
     u = state[:, 0]
     i = int(np.argmin(u))
     if u[i] <= min_surge:
-        raise PlanningError(f"surge speed u = {u[i]:.4g} m/s at {_where(ref_t[i], pos[i])} is not above the minimum "
-                            f"{min_surge:g} m/s (the paper assumes u != 0); fly faster or with less sideslip")
+        raise PlanningError(
+            f"surge speed u = {u[i]:.4g} m/s at {_where(ref_t[i], pos[i])} is not above the minimum "
+            f"{min_surge:g} m/s (the paper assumes u != 0); fly faster or with less sideslip"
+        )
     th = state[:, 10]
     i = int(np.argmax(np.abs(th)))
     if math.pi / 2 - abs(th[i]) < pitch_margin:
-        raise PlanningError(f"pitch theta = {math.degrees(th[i]):.3f} deg at {_where(ref_t[i], pos[i])} is within "
-                            f"{math.degrees(pitch_margin):.3g} deg of +/-90 deg (J2 (5) singular); make the curve shallower")
+        raise PlanningError(
+            f"pitch theta = {math.degrees(th[i]):.3f} deg at {_where(ref_t[i], pos[i])} is within "
+            f"{math.degrees(pitch_margin):.3g} deg of +/-90 deg (J2 (5) singular); make the curve shallower"
+        )
     for col, name, eq in ((1, "rudder delta_r", "(6f)"), (2, "stern plane delta_s", "(6e)")):
         i = int(np.argmax(np.abs(ff[:, col])))
         if abs(ff[i, col]) > fin_limit:
             raise PlanningError(
                 f"{name} = {math.degrees(ff[i, col]):.2f} deg needed by {eq} at {_where(ref_t[i], pos[i])} exceeds "
                 f"the fin limit {math.degrees(fin_limit):.3g} deg; reduce the curvature or the rate of change of "
-                "curvature there, change the speed, or raise fin_limit_rad")
+                "curvature there, change the speed, or raise fin_limit_rad"
+            )
     if thrust_limit is not None:
         i = int(np.argmax(np.abs(ff[:, 0])))
         if abs(ff[i, 0]) > thrust_limit:
-            raise PlanningError(f"thrust T = {ff[i, 0]:.4g} N needed by (6a) at {_where(ref_t[i], pos[i])} exceeds the "
-                                f"limit {thrust_limit:g} N; reduce the speed or the acceleration, or raise thrust_limit_N")
-
-
+            raise PlanningError(
+                f"thrust T = {ff[i, 0]:.4g} N needed by (6a) at {_where(ref_t[i], pos[i])} exceeds the "
+                f"limit {thrust_limit:g} N; reduce the speed or the acceleration, or raise thrust_limit_N"
+            )

@@ -99,8 +99,10 @@ class Helix:
         if not (math.isfinite(self.radius_m) and self.radius_m > 0):
             raise ConfigError(f"Helix: radius_m must be > 0 m, got {self.radius_m!r}")
         if not (math.isfinite(self.angular_rate_rad_s) and self.angular_rate_rad_s > 0):
-            raise ConfigError(f"Helix: angular_rate_rad_s must be > 0 rad/s, got {self.angular_rate_rad_s!r}"
-                              " (choose the turn direction with sense = 'starboard' or 'port')")
+            raise ConfigError(
+                f"Helix: angular_rate_rad_s must be > 0 rad/s, got {self.angular_rate_rad_s!r}"
+                " (choose the turn direction with sense = 'starboard' or 'port')"
+            )
         for name in ("z_rate_m_s", "start_phase_rad"):
             if not math.isfinite(getattr(self, name)):
                 raise ConfigError(f"Helix: {name} must be finite")
@@ -182,8 +184,8 @@ class Sinusoid:
     def normal(self) -> np.ndarray:
         """(3,) unit normal e_n of the oscillation (NED)."""
         e_a = np.array(self.direction)
-        e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])   # horizontal, starboard
-        return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)      # e_a x e_h: down-ish
+        e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])  # horizontal, starboard
+        return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)  # e_a x e_h: down-ish
 
     def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
@@ -262,13 +264,15 @@ class WaypointSpline:
     def __init__(self, waypoints_m: Any) -> None:
         P = np.array(waypoints_m, dtype=float)
         if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 3 or not np.all(np.isfinite(P)):
-            raise ConfigError(f"WaypointSpline: waypoints_m must be a (K, 3) array of finite numbers "
-                              f"with K >= 3, got shape {P.shape}")
+            raise ConfigError(
+                f"WaypointSpline: waypoints_m must be a (K, 3) array of finite numbers with K >= 3, got shape {P.shape}"
+            )
         chords = np.linalg.norm(np.diff(P, axis=0), axis=1)
         k = int(np.argmin(chords))
         if chords[k] < 1e-6:
-            raise PlanningError(f"WaypointSpline: waypoints {k} and {k + 1} coincide ({P[k].tolist()}); "
-                                "remove the duplicate")
+            raise PlanningError(
+                f"WaypointSpline: waypoints {k} and {k + 1} coincide ({P[k].tolist()}); remove the duplicate"
+            )
         lam = np.concatenate([[0.0], np.cumsum(chords)])
         bc = ([(2, np.zeros(3)), (3, np.zeros(3))], [(2, np.zeros(3)), (3, np.zeros(3))])
         self._spl = make_interp_spline(lam, P, k=5, bc_type=bc)
@@ -290,7 +294,8 @@ class WaypointSpline:
         if sp[i] < 1e-3:
             raise PlanningError(
                 f"WaypointSpline: the interpolating spline has a cusp near {self._spl(fine[i]).tolist()} "
-                f"(|dc/dlambda| = {sp[i]:.3g}); the waypoints turn back on themselves: spread them out")
+                f"(|dc/dlambda| = {sp[i]:.3g}); the waypoints turn back on themselves: spread them out"
+            )
 
     def __repr__(self) -> Any:
         return f"WaypointSpline(waypoints_m={self.waypoints_m.tolist()!r})"
@@ -325,9 +330,9 @@ class WaypointSpline:
         c1, c2, c3 = (d(lam) for d in self._d)
         n2 = np.einsum("ij,ij->i", c1, c1)
         n = np.sqrt(n2)
-        l1 = 1.0 / n                                    # lam'
-        g = np.einsum("ij,ij->i", c1, c2)               # c_l . c_ll
-        l2 = -g / (n2 * n2)                             # lam'' = -(c_l.c_ll) / |c_l|^4
+        l1 = 1.0 / n  # lam'
+        g = np.einsum("ij,ij->i", c1, c2)  # c_l . c_ll
+        l2 = -g / (n2 * n2)  # lam'' = -(c_l.c_ll) / |c_l|^4
         # lam''' = d/ds lam'' = lam' d/dlam [-(c_l.c_ll) |c_l|^-4]
         dg = np.einsum("ij,ij->i", c2, c2) + np.einsum("ij,ij->i", c1, c3)
         l3 = l1 * (-dg / (n2 * n2) + 4.0 * g * g / (n2 * n2 * n2))
@@ -365,7 +370,8 @@ class TimedPath:
             i = bad[0]
             raise PlanningError(
                 f"the timing law reaches arc length s = {s[i]:.6g} m at t = {t[i]:.6g} s, outside the path "
-                f"[0, {L:.6g}] m; shorten the duration (the path ends at s = {L:.6g} m) or slow down")
+                f"[0, {L:.6g}] m; shorten the duration (the path ends at s = {L:.6g} m) or slow down"
+            )
         P = self.path.path_derivatives(np.clip(s, 0.0, L))
         s1, s2, s3 = sd[1][:, None], sd[2][:, None], sd[3][:, None]
         out = np.empty_like(P)

@@ -25,9 +25,11 @@ def rotation(phi: Any, theta: Any, psi: Any) -> Any:
 
 def rotate_T(R: Any, a: Any) -> tuple[Any, Any, Any]:
     """R^T a (NED vector -> body components)."""
-    return (R[0][0] * a[0] + R[1][0] * a[1] + R[2][0] * a[2],
-            R[0][1] * a[0] + R[1][1] * a[1] + R[2][1] * a[2],
-            R[0][2] * a[0] + R[1][2] * a[1] + R[2][2] * a[2])
+    return (
+        R[0][0] * a[0] + R[1][0] * a[1] + R[2][0] * a[2],
+        R[0][1] * a[0] + R[1][1] * a[1] + R[2][1] * a[2],
+        R[0][2] * a[0] + R[1][2] * a[1] + R[2][2] * a[2],
+    )
 
 
 def euler_rates(phi: Any, theta: Any, om: Any) -> Any:
@@ -53,5 +55,6 @@ def model_rates(P: PaperParams, nu: Any, om: Any, R: Any, phi: Any, theta: Any) 
         ``(udot, vdot, wdot, pdot, qdot, rdot, u_r)`` of (6a)-(6f) at tau = 0
         [m/s^2, rad/s^2], and u_r [m/s], the surge speed relative to the water.
     """
-    return paper_body_rates(P, nu[0], nu[1], nu[2], om[0], om[1], om[2], R,
-                            D.cos(theta), D.sin(phi), D.sin(theta), 0.0, 0.0, 0.0, 0.0)
+    return paper_body_rates(
+        P, nu[0], nu[1], nu[2], om[0], om[1], om[2], R, D.cos(theta), D.sin(phi), D.sin(theta), 0.0, 0.0, 0.0, 0.0
+    )

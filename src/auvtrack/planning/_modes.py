@@ -23,8 +23,10 @@ def _curve_derivs(curve: Any, t: Any) -> np.ndarray:
     t = np.atleast_1d(np.asarray(t, dtype=float))
     d = np.asarray(curve.derivatives(t), dtype=float)
     if d.shape != (4, t.size, 3):
-        raise PlanningError(f"curve.derivatives(t) must return shape (4, {t.size}, 3) (position, velocity, "
-                            f"acceleration, jerk), got {d.shape}")
+        raise PlanningError(
+            f"curve.derivatives(t) must return shape (4, {t.size}, 3) (position, velocity, "
+            f"acceleration, jerk), got {d.shape}"
+        )
     return d
 
 
@@ -73,7 +75,7 @@ def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
     U, Udot, chi, gam, chid, gamd = _flight_path(V, A)
     sb = v / U
     cb = D.sqrt(1.0 - sb * sb)
-    u = D.sqrt(U * U - v * v - w * w)                   # |nu_1| = |c'| (Sec. III.A)
+    u = D.sqrt(U * U - v * v - w * w)  # |nu_1| = |c'| (Sec. III.A)
     cg, sg = D.cos(gam), D.sin(gam)
     w1, w2, w3 = _frame_omega(gam, chid, gamd)
     # nu_2 = Rz(beta) omega_F + (0, 0, -beta_dot), since R_B = R_F Rz(-beta)
@@ -94,8 +96,18 @@ def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
     vdot = F0 / (1.0 - (F1 - F0))
     r = r0 - k * vdot
     rates = model_rates(P, nu, (p, q, r), R, phi, theta)
-    return {"nu": nu, "om": (p, q, r), "phi": phi, "theta": theta, "dpsi": dpsi, "chi": chi,
-            "vdot": vdot, "wdot": rates[2], "rates": rates, "R": R}
+    return {
+        "nu": nu,
+        "om": (p, q, r),
+        "phi": phi,
+        "theta": theta,
+        "dpsi": dpsi,
+        "chi": chi,
+        "vdot": vdot,
+        "wdot": rates[2],
+        "rates": rates,
+        "R": R,
+    }
 
 
 # ----------------------------------------------------------------------------- consistent mode
@@ -113,8 +125,8 @@ def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
 
     def resid(q: Any, r: Any) -> Any:
         rates = model_rates(P, nu, (p, q, r), R, phi, theta)
-        kv = a[1] - (r * u - p * w)          # (R^T A - nu2 x nu1)_y
-        kw = a[2] - (p * v - q * u)          # (R^T A - nu2 x nu1)_z
+        kv = a[1] - (r * u - p * w)  # (R^T A - nu2 x nu1)_y
+        kw = a[2] - (p * v - q * u)  # (R^T A - nu2 x nu1)_z
         return kv - rates[1], kw - rates[2]
 
     b0, c0 = resid(0.0, 0.0)
@@ -140,8 +152,10 @@ def _paper_initial(P: Any, d0: Any) -> Any:
     sol = root(f, np.zeros(2), method="hybr", options={"xtol": 1e-15})
     res = f(sol.x)
     if not np.all(np.isfinite(res)) or np.max(np.abs(res)) > 1e-11:
-        raise PlanningError(f"no quasi-steady sway/heave state (6b), (6c) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
-                            f"{sol.message}); start the curve on a gentler segment")
+        raise PlanningError(
+            f"no quasi-steady sway/heave state (6b), (6c) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
+            f"{sol.message}); start the curve on a gentler segment"
+        )
     return sol.x
 
 
@@ -178,8 +192,8 @@ def _consistent_initial(P: Any, d0: Any) -> Any:
     sol = root(f, x0, method="hybr", options={"xtol": 1e-15})
     res = f(sol.x)
     if not np.all(np.isfinite(res)) or np.max(np.abs(res)) > 1e-11:
-        raise PlanningError(f"no quasi-steady attitude (6b)-(6d) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
-                            f"{sol.message}); start the curve on a gentler segment")
+        raise PlanningError(
+            f"no quasi-steady attitude (6b)-(6d) at t = 0 (residual {np.max(np.abs(res)):.3g}; "
+            f"{sol.message}); start the curve on a gentler segment"
+        )
     return np.array([sol.x[0], sol.x[1], chi + sol.x[2], sol.x[3]])
-
-

@@ -68,7 +68,9 @@ def _feedforward(P: Any, nu: Any, om: Any, R: Any, rates: Any, udot: Any, qdot: 
 class _Evaluator:
     """Continuous evaluation of a plan: times (M,) -> state, state_dot (M, 12), feedforward (M, 4)."""
 
-    def __init__(self, curve: Any, params: Any, mode: Any, solution: Any, t0: Any, t1: Any, chi_grid: Any=None) -> None:
+    def __init__(
+        self, curve: Any, params: Any, mode: Any, solution: Any, t0: Any, t1: Any, chi_grid: Any = None
+    ) -> None:
         self.curve, self.P, self.mode, self.sol = curve, params, mode, solution
         self.t0, self.t1 = t0, t1
         self.chi_grid = chi_grid  # (t, unwrapped chi) for the paper mode heading
@@ -108,6 +110,7 @@ class _Evaluator:
 
         def bc(x: Any) -> np.ndarray:
             return np.broadcast_to(np.asarray(x, dtype=float), (n,))
+
         state = np.stack([bc(x) for x in (*nu, *om, *_cols(d, 0), *eta2)], axis=1)
         state_dot = np.stack([bc(x) for x in (*nudot, *omdot, *V, *eta2dot)], axis=1)
         ff = _feedforward(P, nu, om, R, [bc(x) for x in rates], nudot[0], omdot[1], omdot[2])
@@ -122,8 +125,10 @@ def _integrate(rhs: Any, y0: Any, t1: Any, mode: Any) -> Any:
         raise PlanningError(f"{mode} planning ODE failed: {exc}") from None
     if sol.status != 0 or not np.all(np.isfinite(sol.y)):
         tf = sol.t[-1] if sol.t.size else 0.0
-        raise PlanningError(f"the {mode} planning ODE (unactuated sway/heave/roll dynamics) failed at t = {tf:.6g} s: "
-                            f"{sol.message}; the curve is not flyable there (too tight or too fast)")
+        raise PlanningError(
+            f"the {mode} planning ODE (unactuated sway/heave/roll dynamics) failed at t = {tf:.6g} s: "
+            f"{sol.message}; the curve is not flyable there (too tight or too fast)"
+        )
     return sol.sol
 
 
@@ -138,11 +143,20 @@ def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
     return float(np.max(np.abs(fd - state_dot[inner])))
 
 
-def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float,
-         vehicle: Vehicle | None = None, environment: Environment | None = None,
-         timing: TimingLaw | None = None, fin_limit_rad: float | None = None,
-         pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
-         thrust_limit_N: float | None = None) -> Reference:
+def plan(
+    curve: Curve | Path,
+    *,
+    mode: str = "paper",
+    duration: float,
+    dt: float,
+    vehicle: Vehicle | None = None,
+    environment: Environment | None = None,
+    timing: TimingLaw | None = None,
+    fin_limit_rad: float | None = None,
+    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+    min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
+    thrust_limit_N: float | None = None,
+) -> Reference:
     """Plan a 6-DOF reference for model (6) along a curve (Sec. III.A).
 
     Parameters
@@ -188,18 +202,23 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
             raise ConfigError(f"{name} must be a finite number > 0 s, got {val!r}")
     n = int(round(duration / dt))
     if n < 2 or abs(n * dt - duration) > 1e-9 * max(1.0, duration):
-        raise ConfigError(f"duration = {duration!r} s must be a multiple (>= 2) of dt = {dt!r} s; "
-                          f"e.g. duration = {max(2, n) * dt:g} s")
+        raise ConfigError(
+            f"duration = {duration!r} s must be a multiple (>= 2) of dt = {dt!r} s; "
+            f"e.g. duration = {max(2, n) * dt:g} s"
+        )
     if isinstance(curve, Path) and not hasattr(curve, "derivatives"):
         if timing is None:
-            raise ConfigError(f"{type(curve).__name__} is a path parametrised by arc length: give a timing law, "
-                              "e.g. timing=ConstantSpeed(speed_m_s=1.5)")
+            raise ConfigError(
+                f"{type(curve).__name__} is a path parametrised by arc length: give a timing law, "
+                "e.g. timing=ConstantSpeed(speed_m_s=1.5)"
+            )
         curve = TimedPath(curve, timing)
     elif timing is not None:
         raise ConfigError(f"{type(curve).__name__} has its own timing; timing= is only for arc-length paths")
     if not callable(getattr(curve, "derivatives", None)):
-        raise ConfigError(f"curve must have a derivatives(t) method returning (4, N, 3) or be a Path; "
-                          f"got {type(curve).__name__}")
+        raise ConfigError(
+            f"curve must have a derivatives(t) method returning (4, N, 3) or be a Path; got {type(curve).__name__}"
+        )
     vehicle = load_vehicle("nps-auv-ii-paper") if vehicle is None else vehicle
     environment = load_environment("paper") if environment is None else environment
     P = paper_params(vehicle, environment)
@@ -224,12 +243,14 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
             return np.array([k["vdot"][0], k["wdot"][0]])
     else:
         y0 = _consistent_initial(P, d0)
-        ic = ("quasi-steady at t = 0: attitude stationary relative to the flight-path frame and p_dot = 0 "
-              "(the trim state on trim curves)")
+        ic = (
+            "quasi-steady at t = 0: attitude stationary relative to the flight-path frame and p_dot = 0 "
+            "(the trim state on trim curves)"
+        )
 
         def rhs(tt: Any, y: Any) -> Any:
             d = _curve_derivs(curve, tt)
-            k = _consistent_kin(P, tuple(y[i:i + 1] for i in range(4)), _cols(d, 1), _cols(d, 2))
+            k = _consistent_kin(P, tuple(y[i : i + 1] for i in range(4)), _cols(d, 1), _cols(d, 2))
             return np.array([k["eta2dot"][0][0], k["eta2dot"][1][0], k["eta2dot"][2][0], k["rates"][3][0]])
 
     ydot0 = rhs(0.0, y0)
@@ -247,8 +268,16 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
     # residuals against the model's own implementation, paper_rhs
     f = np.array([paper_rhs(ti, si, ui, P) for ti, si, ui in zip(t, state, ff)])
     diff = np.abs(state_dot - f)
-    groups = {"2": slice(6, 9), "4": slice(9, 12), "6a": slice(0, 1), "6b": slice(1, 2), "6c": slice(2, 3),
-              "6d": slice(3, 4), "6e": slice(4, 5), "6f": slice(5, 6)}
+    groups = {
+        "2": slice(6, 9),
+        "4": slice(9, 12),
+        "6a": slice(0, 1),
+        "6b": slice(1, 2),
+        "6c": slice(2, 3),
+        "6d": slice(3, 4),
+        "6e": slice(4, 5),
+        "6f": slice(5, 6),
+    }
     residuals = {k: float(np.max(diff[:, sl])) for k, sl in groups.items()}
 
     def arg(a: Any, fn: Any) -> Any:
@@ -262,13 +291,29 @@ def plan(curve: Curve | Path, *, mode: str = "paper", duration: float, dt: float
     mp, tp = arg(math.pi / 2 - np.abs(state[:, 10]), np.argmin)
     V0 = dfine[1, 0]
     report = PlanReport(
-        mode=mode, duration_s=float(duration), dt_s=float(dt), n_samples=int(t.size), initial_condition=ic,
-        residuals=residuals, state_dot_fd_error=_fd_error(evaluate, t, state_dot),
-        max_abs_thrust_N=mT, t_max_abs_thrust_s=tT, thrust_limit_N=thrust_limit_N,
-        max_abs_delta_r_rad=mr, t_max_abs_delta_r_s=tr, max_abs_delta_s_rad=ms, t_max_abs_delta_s_s=ts,
-        fin_limit_rad=fin_limit, min_surge_m_s=mu, t_min_surge_s=tu, surge_limit_m_s=float(min_surge_m_s),
-        min_pitch_margin_rad=mp, t_min_pitch_margin_s=tp, pitch_margin_limit_rad=float(pitch_margin_rad),
+        mode=mode,
+        duration_s=float(duration),
+        dt_s=float(dt),
+        n_samples=int(t.size),
+        initial_condition=ic,
+        residuals=residuals,
+        state_dot_fd_error=_fd_error(evaluate, t, state_dot),
+        max_abs_thrust_N=mT,
+        t_max_abs_thrust_s=tT,
+        thrust_limit_N=thrust_limit_N,
+        max_abs_delta_r_rad=mr,
+        t_max_abs_delta_r_s=tr,
+        max_abs_delta_s_rad=ms,
+        t_max_abs_delta_s_s=ts,
+        fin_limit_rad=fin_limit,
+        min_surge_m_s=mu,
+        t_min_surge_s=tu,
+        surge_limit_m_s=float(min_surge_m_s),
+        min_pitch_margin_rad=mp,
+        t_min_pitch_margin_s=tp,
+        pitch_margin_limit_rad=float(pitch_margin_rad),
         heading_offset_rad=float((state[0, 11] - math.atan2(V0[1], V0[0]) + math.pi) % (2 * math.pi) - math.pi),
     )
-    return Reference(t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report,
-                     _evaluate=evaluate)
+    return Reference(
+        t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report, _evaluate=evaluate
+    )

@@ -130,8 +130,9 @@ class Reference:
         tol = 1e-9 * max(1.0, hi - lo)
         bad = (t < lo - tol) | (t > hi + tol) | ~np.isfinite(t)
         if np.any(bad):
-            raise PlanningError(f"t = {t[bad][0]!r} s is outside the planned horizon [{lo:g}, {hi:g}] s; "
-                                "plan a longer duration")
+            raise PlanningError(
+                f"t = {t[bad][0]!r} s is outside the planned horizon [{lo:g}, {hi:g}] s; plan a longer duration"
+            )
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """State (12,), state_dot (12,), feedforward (4,) at any time ``t`` [s] in the horizon."""
@@ -160,5 +161,3 @@ class Reference:
         if name in INPUT_LABELS:
             return self.feedforward[:, INPUT_LABELS.index(name)]
         raise KeyError(f"unknown signal {name!r}; known: {', '.join(STATE_LABELS + INPUT_LABELS)}")
-
-

@@ -24,8 +24,15 @@ from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
 from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "builtin_scenario", "builtin_scenarios",
-           "CURVE_KINDS", "TIMING_KINDS"]
+__all__ = [
+    "Scenario",
+    "load_scenario",
+    "scenario_from_dict",
+    "builtin_scenario",
+    "builtin_scenarios",
+    "CURVE_KINDS",
+    "TIMING_KINDS",
+]
 
 _DATA = "auvtrack.planning.data"
 _BUILTIN = {"paper-helix": "paper-helix.toml"}
@@ -71,22 +78,37 @@ class Scenario:
 
     def plan(self, *, mode: str | None = None, duration: float | None = None, dt: float | None = None) -> Reference:
         """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt."""
-        return plan(self.curve, mode=self.mode if mode is None else mode,
-                    duration=self.duration_s if duration is None else duration,
-                    dt=self.dt_s if dt is None else dt,
-                    vehicle=self.vehicle, environment=self.environment, timing=self.timing,
-                    fin_limit_rad=self.fin_limit_rad, pitch_margin_rad=self.pitch_margin_rad,
-                    min_surge_m_s=self.min_surge_m_s, thrust_limit_N=self.thrust_limit_N)
+        return plan(
+            self.curve,
+            mode=self.mode if mode is None else mode,
+            duration=self.duration_s if duration is None else duration,
+            dt=self.dt_s if dt is None else dt,
+            vehicle=self.vehicle,
+            environment=self.environment,
+            timing=self.timing,
+            fin_limit_rad=self.fin_limit_rad,
+            pitch_margin_rad=self.pitch_margin_rad,
+            min_surge_m_s=self.min_surge_m_s,
+            thrust_limit_N=self.thrust_limit_N,
+        )
 
 
 def _waypoints(t: TableReader, key: str) -> np.ndarray:
     raw = t.raw(key)
-    ok = (isinstance(raw, list) and len(raw) >= 3
-          and all(isinstance(r, list) and len(r) == 3
-                  and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in r) for r in raw))
+    ok = (
+        isinstance(raw, list)
+        and len(raw) >= 3
+        and all(
+            isinstance(r, list)
+            and len(r) == 3
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in r)
+            for r in raw
+        )
+    )
     if not ok:
-        raise ConfigError(f"{t.where}: key '{key}' must be a list of at least 3 points [x, y, z] in m (NED), "
-                          f"got {raw!r}")
+        raise ConfigError(
+            f"{t.where}: key '{key}' must be a list of at least 3 points [x, y, z] in m (NED), got {raw!r}"
+        )
     arr = np.array(raw, dtype=float)
     if not np.all(np.isfinite(arr)):
         raise ConfigError(f"{t.where}: key '{key}' must be finite")
@@ -103,23 +125,26 @@ def _curve(t: TableReader) -> Any:
     kind = t.str("kind", choices=CURVE_KINDS)
     c: Curve | Path
     if kind == "helix":
-        c = Helix(radius_m=t.float("radius_m", positive=True, unit="m"),
-                  angular_rate_rad_s=t.float("angular_rate_rad_s", positive=True, unit="rad/s"),
-                  z_rate_m_s=t.float("z_rate_m_s", 0.0, unit="m/s"),
-                  start_phase_rad=math.radians(t.float("start_phase_deg", 0.0, unit="deg")),
-                  sense=t.str("sense", "starboard", choices=("starboard", "port")),
-                  center_m=_v3(t, "center_m", (0.0, 0.0, 0.0), unit="m"))
+        c = Helix(
+            radius_m=t.float("radius_m", positive=True, unit="m"),
+            angular_rate_rad_s=t.float("angular_rate_rad_s", positive=True, unit="rad/s"),
+            z_rate_m_s=t.float("z_rate_m_s", 0.0, unit="m/s"),
+            start_phase_rad=math.radians(t.float("start_phase_deg", 0.0, unit="deg")),
+            sense=t.str("sense", "starboard", choices=("starboard", "port")),
+            center_m=_v3(t, "center_m", (0.0, 0.0, 0.0), unit="m"),
+        )
     elif kind == "line":
-        c = StraightLine(start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
-                         direction=_v3(t, "direction"))
+        c = StraightLine(start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"), direction=_v3(t, "direction"))
     elif kind == "sinusoid":
-        c = Sinusoid(axial_speed_m_s=t.float("axial_speed_m_s", positive=True, unit="m/s"),
-                     amplitude_m=t.float("amplitude_m", nonnegative=True, unit="m"),
-                     period_s=t.float("period_s", positive=True, unit="s"),
-                     plane=t.str("plane", "horizontal", choices=("horizontal", "vertical")),
-                     start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
-                     direction=_v3(t, "direction", (1.0, 0.0, 0.0)),
-                     phase_rad=math.radians(t.float("phase_deg", 0.0, unit="deg")))
+        c = Sinusoid(
+            axial_speed_m_s=t.float("axial_speed_m_s", positive=True, unit="m/s"),
+            amplitude_m=t.float("amplitude_m", nonnegative=True, unit="m"),
+            period_s=t.float("period_s", positive=True, unit="s"),
+            plane=t.str("plane", "horizontal", choices=("horizontal", "vertical")),
+            start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
+            direction=_v3(t, "direction", (1.0, 0.0, 0.0)),
+            phase_rad=math.radians(t.float("phase_deg", 0.0, unit="deg")),
+        )
     else:
         c = WaypointSpline(_waypoints(t, "waypoints_m"))
     t.finish()
@@ -130,18 +155,23 @@ def _timing(t: TableReader) -> Any:
     kind = t.str("kind", choices=TIMING_KINDS)
     law: TimingLaw
     if kind == "constant-speed":
-        law = ConstantSpeed(speed_m_s=t.float("speed_m_s", positive=True, unit="m/s"),
-                            start_m=t.float("start_m", 0.0, nonnegative=True, unit="m"))
+        law = ConstantSpeed(
+            speed_m_s=t.float("speed_m_s", positive=True, unit="m/s"),
+            start_m=t.float("start_m", 0.0, nonnegative=True, unit="m"),
+        )
     else:
         times = t.raw("change_times_s")
         speeds = t.raw("speeds_m_s")
         for key, val in (("change_times_s", times), ("speeds_m_s", speeds)):
             if not isinstance(val, list) or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in val):
                 raise ConfigError(f"{t.where}: key '{key}' must be a list of numbers, got {val!r}")
-        law = SpeedProfile(initial_speed_m_s=t.float("initial_speed_m_s", positive=True, unit="m/s"),
-                           change_times_s=tuple(times), speeds_m_s=tuple(speeds),
-                           max_acceleration_m_s2=t.float("max_acceleration_m_s2", positive=True, unit="m/s^2"),
-                           start_m=t.float("start_m", 0.0, nonnegative=True, unit="m"))
+        law = SpeedProfile(
+            initial_speed_m_s=t.float("initial_speed_m_s", positive=True, unit="m/s"),
+            change_times_s=tuple(times),
+            speeds_m_s=tuple(speeds),
+            max_acceleration_m_s2=t.float("max_acceleration_m_s2", positive=True, unit="m/s^2"),
+            start_m=t.float("start_m", 0.0, nonnegative=True, unit="m"),
+        )
     t.finish()
     return law
 
@@ -161,12 +191,16 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     timing = None
     if kind in _PATH_KINDS:
         if not top.has("timing"):
-            raise ConfigError(f"{where}: curve kind '{kind}' is parametrised by arc length and needs a [timing] "
-                              f"table (kind = one of {list(TIMING_KINDS)})")
+            raise ConfigError(
+                f"{where}: curve kind '{kind}' is parametrised by arc length and needs a [timing] "
+                f"table (kind = one of {list(TIMING_KINDS)})"
+            )
         timing = _timing(top.table("timing"))
     elif top.has("timing"):
-        raise ConfigError(f"{where}: curve kind '{kind}' has its own timing; remove the [timing] table "
-                          f"(it is only for {', '.join(_PATH_KINDS)})")
+        raise ConfigError(
+            f"{where}: curve kind '{kind}' has its own timing; remove the [timing] table "
+            f"(it is only for {', '.join(_PATH_KINDS)})"
+        )
     pt = top.table("plan")
     mode = pt.str("mode", "paper", choices=MODES)
     duration = pt.float("duration_s", positive=True, unit="s")
@@ -177,17 +211,27 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     vehicle = load_vehicle(vname)
     environment = load_environment(pt.str("environment", vehicle.default_environment))
     fin = pt.float("fin_limit_deg", None, positive=True, hi=90.0, unit="deg")
-    margin = pt.float("pitch_margin_deg", math.degrees(DEFAULT_PITCH_MARGIN_RAD), nonnegative=True, hi=89.0,
-                      unit="deg")
+    margin = pt.float("pitch_margin_deg", math.degrees(DEFAULT_PITCH_MARGIN_RAD), nonnegative=True, hi=89.0, unit="deg")
     min_surge = pt.float("min_surge_m_s", DEFAULT_PLAN_MIN_SURGE_M_S, nonnegative=True, unit="m/s")
     thrust = pt.float("thrust_limit_N", None, positive=True, unit="N")
     pt.finish()
     top.finish()
-    return Scenario(name=name, curve=curve, timing=timing, mode=mode, duration_s=duration, dt_s=dt,
-                    vehicle=vehicle, environment=environment,
-                    fin_limit_rad=None if fin is None else math.radians(fin),
-                    pitch_margin_rad=math.radians(margin), min_surge_m_s=min_surge, thrust_limit_N=thrust,
-                    description=description, source=source)
+    return Scenario(
+        name=name,
+        curve=curve,
+        timing=timing,
+        mode=mode,
+        duration_s=duration,
+        dt_s=dt,
+        vehicle=vehicle,
+        environment=environment,
+        fin_limit_rad=None if fin is None else math.radians(fin),
+        pitch_margin_rad=math.radians(margin),
+        min_surge_m_s=min_surge,
+        thrust_limit_N=thrust,
+        description=description,
+        source=source,
+    )
 
 
 def load_scenario(path: str | FsPath) -> Scenario:

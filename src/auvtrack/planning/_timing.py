@@ -105,10 +105,14 @@ class SpeedProfile:
         object.__setattr__(self, "change_times_s", tuple(float(x) for x in self.change_times_s))
         object.__setattr__(self, "speeds_m_s", tuple(float(x) for x in self.speeds_m_s))
         if len(self.change_times_s) != len(self.speeds_m_s):
-            raise ConfigError(f"SpeedProfile: {len(self.change_times_s)} change times but "
-                              f"{len(self.speeds_m_s)} speeds; give one speed per change time")
-        for name, val in (("initial_speed_m_s", self.initial_speed_m_s),
-                          ("max_acceleration_m_s2", self.max_acceleration_m_s2)):
+            raise ConfigError(
+                f"SpeedProfile: {len(self.change_times_s)} change times but "
+                f"{len(self.speeds_m_s)} speeds; give one speed per change time"
+            )
+        for name, val in (
+            ("initial_speed_m_s", self.initial_speed_m_s),
+            ("max_acceleration_m_s2", self.max_acceleration_m_s2),
+        ):
             if not (math.isfinite(val) and val > 0.0):
                 raise ConfigError(f"SpeedProfile: {name} must be > 0, got {val!r}")
         for i, v in enumerate(self.speeds_m_s):
@@ -120,7 +124,8 @@ class SpeedProfile:
                 raise ConfigError(
                     f"SpeedProfile: change {i} starts at t = {tc!r} s, before the previous change ends "
                     f"(t = {prev_end:.6g} s, ramps last 15/8 |dU| / a_max); space the changes or raise "
-                    "max_acceleration_m_s2")
+                    "max_acceleration_m_s2"
+                )
             prev_end = tc + self._duration(prev_speed, v)
             prev_speed = v
 
@@ -137,15 +142,18 @@ class SpeedProfile:
         out[1] = u_at
         for tc, u1 in zip(self.change_times_s, self.speeds_m_s):
             tau = self._duration(u_at, u1)
-            s_c = s_at + u_at * (tc - t_at)          # arc length when the ramp starts
+            s_c = s_at + u_at * (tc - t_at)  # arc length when the ramp starts
             du = u1 - u_at
             if tau > 0.0:
                 m = t >= tc
                 x = np.clip((t[m] - tc) / tau, 0.0, 1.0)
                 integ, sm, s1, s2 = _smoothstep(x)
                 inside = (t[m] - tc) <= tau
-                out[0, m] = np.where(inside, s_c + u_at * (t[m] - tc) + du * tau * integ,
-                                     s_c + u_at * tau + du * tau * 0.5 + u1 * (t[m] - tc - tau))
+                out[0, m] = np.where(
+                    inside,
+                    s_c + u_at * (t[m] - tc) + du * tau * integ,
+                    s_c + u_at * tau + du * tau * 0.5 + u1 * (t[m] - tc - tau),
+                )
                 out[1, m] = np.where(inside, u_at + du * sm, u1)
                 out[2, m] = np.where(inside, du * s1 / tau, 0.0)
                 out[3, m] = np.where(inside, du * s2 / tau**2, 0.0)

@@ -17,13 +17,21 @@ __all__ = ["controller_option", "quiet_option", "backstepping_only"]
 def controller_option(*, multiple: bool, default=None, what: str = "Controller"):
     """``--controller NAME`` (repeatable when ``multiple``), choices ``CONTROLLER_NAMES``."""
     if multiple:
-        help_ = (f"{what} to run; repeat for several (default: {', '.join(default or BACKSTEPPING_NAMES)}). "
-                 "printed = the paper's law as printed (unstable on every path, a straight level line included: linearised +0.45 1/s).")
+        help_ = (
+            f"{what} to run; repeat for several (default: {', '.join(default or BACKSTEPPING_NAMES)}). "
+            "printed = the paper's law as printed (unstable on every path, a straight level line included: linearised +0.45 1/s)."
+        )
     else:
         help_ = f"{what} (printed = the paper's law as printed; unstable on every path, a straight level line included: linearised +0.45 1/s)."
-    return click.option("--controller", "controllers" if multiple else "controller",
-                        type=click.Choice(CONTROLLER_NAMES), multiple=multiple,
-                        default=() if multiple else default, show_default=not multiple, help=help_)
+    return click.option(
+        "--controller",
+        "controllers" if multiple else "controller",
+        type=click.Choice(CONTROLLER_NAMES),
+        multiple=multiple,
+        default=() if multiple else default,
+        show_default=not multiple,
+        help=help_,
+    )
 
 
 def quiet_option():
@@ -32,9 +40,11 @@ def quiet_option():
 
 def backstepping_only(names, command: str) -> list[str]:
     """The names, refusing those this command cannot run yet (the PID/LOS baseline runs in campaigns)."""
-    names = list(dict.fromkeys(names))                 # repeated names run once
+    names = list(dict.fromkeys(names))  # repeated names run once
     other = [n for n in names if n not in BACKSTEPPING_NAMES]
     if other:
-        raise ConfigError(f"--controller {other[0]}: `auvtrack {command}` runs the backstepping laws "
-                          f"({', '.join(BACKSTEPPING_NAMES)}); the {other[0]} baseline runs in `auvtrack campaign`")
+        raise ConfigError(
+            f"--controller {other[0]}: `auvtrack {command}` runs the backstepping laws "
+            f"({', '.join(BACKSTEPPING_NAMES)}); the {other[0]} baseline runs in `auvtrack campaign`"
+        )
     return names

@@ -22,7 +22,14 @@ from pathlib import Path
 from .._io import atomic_write_text
 from ..errors import ConfigError
 
-__all__ = ["MARKER", "output_directory", "check_output_directory", "written_files", "check_not_an_input", "check_output_file"]
+__all__ = [
+    "MARKER",
+    "output_directory",
+    "check_output_directory",
+    "written_files",
+    "check_not_an_input",
+    "check_output_file",
+]
 
 MARKER = ".auvtrack-written.json"
 
@@ -95,8 +102,10 @@ def _safe_target(out: Path, rel: str) -> Path | None:
 def _clear(out: Path) -> None:
     files = written_files(out)
     if files is None:
-        raise ConfigError(f"{out}: not empty and not written by auvtrack (no {MARKER}); --force only clears "
-                          "auvtrack's own output: choose a new --out")
+        raise ConfigError(
+            f"{out}: not empty and not written by auvtrack (no {MARKER}); --force only clears "
+            "auvtrack's own output: choose a new --out"
+        )
     dirs = set()
     for rel in files:
         p = _safe_target(out, rel)
@@ -107,7 +116,7 @@ def _clear(out: Path) -> None:
             dirs.update(q for q in p.parents if out in q.parents)
     for d in sorted(dirs, key=lambda q: len(q.parts), reverse=True):
         with contextlib.suppress(OSError):
-            d.rmdir()                                  # only when empty: other files stay
+            d.rmdir()  # only when empty: other files stay
     (out / MARKER).unlink()
 
 
@@ -121,11 +130,15 @@ def check_output_directory(out, *, force: bool = False, inputs=()) -> bool:
     check_not_an_input(out, inputs)
     if out.is_dir() and any(out.iterdir()):
         if not force:
-            raise ConfigError(f"{out}: not empty (an earlier run?); choose a new --out, or pass --force to "
-                              "replace what auvtrack wrote there")
+            raise ConfigError(
+                f"{out}: not empty (an earlier run?); choose a new --out, or pass --force to "
+                "replace what auvtrack wrote there"
+            )
         if written_files(out) is None:
-            raise ConfigError(f"{out}: not empty and not written by auvtrack (no {MARKER}); --force only clears "
-                              "auvtrack's own output: choose a new --out")
+            raise ConfigError(
+                f"{out}: not empty and not written by auvtrack (no {MARKER}); --force only clears "
+                "auvtrack's own output: choose a new --out"
+            )
         return True
     return False
 

@@ -33,10 +33,12 @@ def _trace(df, col):
 def write_campaign_figures(directory: str | Path) -> list[Path]:
     """Write the figures of a finished (or partial) campaign into ``directory``; returns their paths."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from ..campaign import CampaignStore, spec_from_manifest
+
     directory = Path(directory)
     store = CampaignStore(directory)
     manifest = store.read_manifest()
@@ -55,7 +57,7 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
                 if tr.size == 0:
                     continue
                 t = np.arange(tr.shape[1]) * spec.save_every * spec.dt_s
-                with warnings.catch_warnings():   # columns where every run has stopped are all-NaN
+                with warnings.catch_warnings():  # columns where every run has stopped are all-NaN
                     warnings.simplefilter("ignore", RuntimeWarning)
                     lo, med, hi = np.nanpercentile(tr, [5, 50, 95], axis=0)
                     mx = np.nanmax(tr, axis=0)
@@ -70,10 +72,15 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         axes[-1, 0].set_xlabel("t [s] (runs that stopped leave the envelope)")
         fig.suptitle(f"Campaign {spec.name}: error envelopes over {df['run_id'].nunique()} runs")
         fig.tight_layout()
-        written.append(directory / "envelope.png"); _save(fig, written[-1]); plt.close(fig)
+        written.append(directory / "envelope.png")
+        _save(fig, written[-1])
+        plt.close(fig)
 
-    cols = [("final_position_error_m", "final position error [m]"), ("max_position_error_m", "peak position error [m]"),
-            ("final_euler_error_deg", "final Euler error [deg]")]
+    cols = [
+        ("final_position_error_m", "final position error [m]"),
+        ("max_position_error_m", "peak position error [m]"),
+        ("final_euler_error_deg", "final Euler error [deg]"),
+    ]
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
     for ax, (col, label) in zip(axes, cols):
         v_all = df[col].to_numpy(dtype=float)
@@ -81,7 +88,7 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         if len(v_all) == 0:
             continue
         lo, hi = v_all.min(), v_all.max()
-        if hi <= lo * 1.01:                     # (nearly) constant quantity: a visible bin around it
+        if hi <= lo * 1.01:  # (nearly) constant quantity: a visible bin around it
             lo, hi = lo / 1.5, hi * 1.5
             ax.set_title(f"all runs ~ {v_all.min():.3g}", fontsize=8)
         bins = np.logspace(np.log10(lo), np.log10(hi), 30)
@@ -92,13 +99,21 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
             # filled, translucent, plus an outline: one controller's bars never hide another's
             ax.hist(v, bins=bins, alpha=0.3, color=c)
             ax.hist(v, bins=bins, histtype="step", lw=1.4, ls=("-", "--", ":", "-.")[k % 4], color=c, label=n)
-        ax.set_xscale("log"); ax.set_xlabel(label); ax.set_ylabel("runs")
+        ax.set_xscale("log")
+        ax.set_xlabel(label)
+        ax.set_ylabel("runs")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
-    written.append(directory / "histograms.png"); _save(fig, written[-1]); plt.close(fig)
+    written.append(directory / "histograms.png")
+    _save(fig, written[-1])
+    plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6, 3.6))
-    x_all = df["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in df else df["parameter_fraction"].to_numpy(dtype=float)
+    x_all = (
+        df["parameter_error_rms"].to_numpy(dtype=float)
+        if "parameter_error_rms" in df
+        else df["parameter_fraction"].to_numpy(dtype=float)
+    )
     edges = np.unique(np.quantile(x_all, np.linspace(0, 1, 9))) if len(x_all) else np.array([0.0])
     if len(edges) < 2 or np.ptp(x_all) <= 1e-12 * max(1.0, float(np.max(np.abs(x_all)))):
         # the parameter error is not sampled (one value): success rate per controller as bars, not a lone point
@@ -109,20 +124,33 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         ax.set_xticks(range(len(names)), names)
         x0 = 100 * float(x_all[0]) if len(x_all) else float("nan")
         ax.set_xlabel(f"controller (parameter error not sampled: {x0:.3g} % in every run)")
-        ax.set_ylabel("success rate"); ax.set_ylim(0.0, 1.1); ax.grid(True, axis="y", alpha=0.3)
+        ax.set_ylabel("success rate")
+        ax.set_ylim(0.0, 1.1)
+        ax.grid(True, axis="y", alpha=0.3)
         fig.tight_layout()
-        written.append(directory / "success_vs_parameter_error.png"); _save(fig, written[-1]); plt.close(fig)
+        written.append(directory / "success_vs_parameter_error.png")
+        _save(fig, written[-1])
+        plt.close(fig)
         return written
     for k, n in enumerate(names):
         d = df[df["controller"] == n]
-        x = d["parameter_error_rms"].to_numpy(dtype=float) if "parameter_error_rms" in d else d["parameter_fraction"].to_numpy(dtype=float)
+        x = (
+            d["parameter_error_rms"].to_numpy(dtype=float)
+            if "parameter_error_rms" in d
+            else d["parameter_fraction"].to_numpy(dtype=float)
+        )
         ok = (d["status"] == "ok").to_numpy()
         idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
         centers = 0.5 * (edges[:-1] + edges[1:])
         rate = np.array([ok[idx == i].mean() if np.any(idx == i) else np.nan for i in range(len(centers))])
         ax.plot(100 * centers, rate, "o-", color=colors[k % len(colors)], label=n)
     ax.set_xlabel("RMS hydrodynamic-parameter error of the controller's model [%]")
-    ax.set_ylabel("success rate"); ax.set_ylim(-0.05, 1.05); ax.grid(True, alpha=0.3); ax.legend(fontsize=8)
+    ax.set_ylabel("success rate")
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
-    written.append(directory / "success_vs_parameter_error.png"); _save(fig, written[-1]); plt.close(fig)
+    written.append(directory / "success_vs_parameter_error.png")
+    _save(fig, written[-1])
+    plt.close(fig)
     return written

@@ -33,12 +33,26 @@ from ..errors import ConfigError
 from ._io import atomic_write_text
 from .report import _CSS, _e, _f32, _flatten, _is_number, _status_class
 
-__all__ = ["REQUIRED_COLUMNS", "ENVELOPE_PERCENTILES", "is_campaign_dir", "load_campaign", "envelope",
-           "render_campaign_report", "write_campaign_report"]
+__all__ = [
+    "REQUIRED_COLUMNS",
+    "ENVELOPE_PERCENTILES",
+    "is_campaign_dir",
+    "load_campaign",
+    "envelope",
+    "render_campaign_report",
+    "write_campaign_report",
+]
 
 #: Columns every result file must have.
-REQUIRED_COLUMNS = ("run_id", "controller", "seed", "status", "final_position_error_m",
-                    "max_position_error_m", "final_euler_error_deg")
+REQUIRED_COLUMNS = (
+    "run_id",
+    "controller",
+    "seed",
+    "status",
+    "final_position_error_m",
+    "max_position_error_m",
+    "final_euler_error_deg",
+)
 #: Percentiles of the envelope plots: lower band edge, median, upper band edge (central 95 %).
 ENVELOPE_PERCENTILES = (2.5, 50.0, 97.5)
 
@@ -53,9 +67,12 @@ _DISTRIBUTIONS = (  # column, label, log axis
     ("settle_time_s", "settle time [s] (ok runs that settled)", False),
 )
 _SUMMARY_METRICS = (
-    ("final_position_error_m", "final position error [m]"), ("max_position_error_m", "peak position error [m]"),
-    ("final_euler_error_deg", "final Euler error [deg]"), ("max_euler_error_deg", "peak Euler error [deg]"),
-    ("settle_time_s", "settle time [s]"), ("rudder_saturated_fraction", "rudder saturated fraction"),
+    ("final_position_error_m", "final position error [m]"),
+    ("max_position_error_m", "peak position error [m]"),
+    ("final_euler_error_deg", "final Euler error [deg]"),
+    ("max_euler_error_deg", "peak Euler error [deg]"),
+    ("settle_time_s", "settle time [s]"),
+    ("rudder_saturated_fraction", "rudder saturated fraction"),
     ("stern_saturated_fraction", "stern saturated fraction"),
 )
 _TRACES = (("position_error_trace_m", "position error [m]"), ("euler_error_trace_deg", "Euler error [deg]"))
@@ -63,6 +80,7 @@ _N_PARAMETER_BINS = 8
 
 
 # ----------------------------------------------------------------------------- loading
+
 
 def is_campaign_dir(path) -> bool:
     """True if ``path`` looks like a campaign directory (``manifest.json`` or ``results/*.parquet``)."""
@@ -86,11 +104,16 @@ def _read_results(results_dir: Path):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    files = sorted(p for p in results_dir.glob("batch-*.parquet") if not p.name.startswith(".")) \
-        if results_dir.is_dir() else []
+    files = (
+        sorted(p for p in results_dir.glob("batch-*.parquet") if not p.name.startswith("."))
+        if results_dir.is_dir()
+        else []
+    )
     if not files:
-        raise ConfigError(f"{results_dir}: no result files (batch-*.parquet); run or resume the campaign "
-                          "with `auvtrack campaign SPEC --out DIR`")
+        raise ConfigError(
+            f"{results_dir}: no result files (batch-*.parquet); run or resume the campaign "
+            "with `auvtrack campaign SPEC --out DIR`"
+        )
     frames = []
     for path in files:
         try:
@@ -99,8 +122,10 @@ def _read_results(results_dir: Path):
             raise ConfigError(f"{path}: not a readable Parquet file ({str(exc).splitlines()[0]})") from None
         missing = [c for c in REQUIRED_COLUMNS if c not in frame.columns]
         if missing:
-            raise ConfigError(f"{path}: missing column(s) {', '.join(missing)}; "
-                              f"a campaign result file needs {', '.join(REQUIRED_COLUMNS)}")
+            raise ConfigError(
+                f"{path}: missing column(s) {', '.join(missing)}; "
+                f"a campaign result file needs {', '.join(REQUIRED_COLUMNS)}"
+            )
         frames.append(frame)
     df = pd.concat(frames, ignore_index=True)
     return df.sort_values(["run_id"], kind="stable").reset_index(drop=True)
@@ -109,8 +134,10 @@ def _read_results(results_dir: Path):
 def _check_summary(path: Path, summary: dict) -> None:
     controllers = summary.get("controllers")
     if not isinstance(controllers, dict) or not controllers:
-        raise ConfigError(f"{path}: missing or empty 'controllers'; rewrite it by resuming the campaign "
-                          "(`auvtrack campaign SPEC --out DIR`)")
+        raise ConfigError(
+            f"{path}: missing or empty 'controllers'; rewrite it by resuming the campaign "
+            "(`auvtrack campaign SPEC --out DIR`)"
+        )
     keys = ("runs_total", "runs_ok", "runs_failed", "success_rate", "status_counts", "distributions", "worst_runs")
     for name, c in controllers.items():
         if not isinstance(c, dict) or any(k not in c for k in keys):
@@ -145,8 +172,10 @@ def load_campaign(campaign_dir):
         raise ConfigError(f"{root}: no such campaign directory; create one with `auvtrack campaign SPEC --out {root}`")
     manifest_path = root / _MANIFEST
     if not manifest_path.is_file():
-        raise ConfigError(f"{manifest_path}: missing; a campaign directory needs manifest.json and results/ "
-                          "(written by `auvtrack campaign`)")
+        raise ConfigError(
+            f"{manifest_path}: missing; a campaign directory needs manifest.json and results/ "
+            "(written by `auvtrack campaign`)"
+        )
     manifest = _read_json_object(manifest_path, "campaign manifest")
     missing = [k for k in ("spec_hash", "spec_name", "package_version", "master_seed") if k not in manifest]
     if missing:
@@ -158,6 +187,7 @@ def load_campaign(campaign_dir):
     else:
         from ..campaign import spec_from_manifest
         from ..campaign._summary import summarize
+
         spec = spec_from_manifest(manifest, str(manifest_path))
         summary = dict(summarize(spec, results, manifest=manifest), partial=True)
     _check_summary(summary_path, summary)
@@ -165,6 +195,7 @@ def load_campaign(campaign_dir):
 
 
 # ----------------------------------------------------------------------------- figures
+
 
 def _colour(k: int) -> str:
     return _PALETTE[k % len(_PALETTE)]
@@ -180,21 +211,42 @@ def _figure_status(summary: dict):
     import plotly.graph_objects as go
 
     names = list(summary["controllers"])
-    statuses = sorted({s for c in summary["controllers"].values() for s in c["status_counts"]},
-                      key=lambda s: (s != "ok", s))
+    statuses = sorted(
+        {s for c in summary["controllers"].values() for s in c["status_counts"]}, key=lambda s: (s != "ok", s)
+    )
     fig = go.Figure()
     for k, status in enumerate(statuses):
         counts = [int(summary["controllers"][n]["status_counts"].get(status, 0)) for n in names]
-        fig.add_trace(go.Bar(x=names, y=counts, name=status, marker_color=_status_colour(status, k),
-                             hovertemplate=f"%{{x}}: %{{y}} runs {html.escape(status)}<extra></extra>"))
+        fig.add_trace(
+            go.Bar(
+                x=names,
+                y=counts,
+                name=status,
+                marker_color=_status_colour(status, k),
+                hovertemplate=f"%{{x}}: %{{y}} runs {html.escape(status)}<extra></extra>",
+            )
+        )
     rates = [summary["controllers"][n]["success_rate"] for n in names]
     totals = [summary["controllers"][n]["runs_total"] for n in names]
-    fig.add_trace(go.Scatter(
-        x=names, y=totals, mode="text", showlegend=False, hoverinfo="skip",
-        text=["–" if r is None else f"{100 * r:.1f} % ok" for r in rates], textposition="top center"))
-    fig.update_layout(barmode="stack", title="Outcome of every run, per controller (same sampled runs)",
-                      yaxis_title="runs", height=380, margin=dict(l=60, r=20, t=50, b=40),
-                      yaxis=dict(range=[0, 1.15 * max(totals + [1])]))
+    fig.add_trace(
+        go.Scatter(
+            x=names,
+            y=totals,
+            mode="text",
+            showlegend=False,
+            hoverinfo="skip",
+            text=["–" if r is None else f"{100 * r:.1f} % ok" for r in rates],
+            textposition="top center",
+        )
+    )
+    fig.update_layout(
+        barmode="stack",
+        title="Outcome of every run, per controller (same sampled runs)",
+        yaxis_title="runs",
+        height=380,
+        margin=dict(l=60, r=20, t=50, b=40),
+        yaxis=dict(range=[0, 1.15 * max(totals + [1])]),
+    )
     return fig
 
 
@@ -211,12 +263,25 @@ def _figure_distributions(results, names):
             v = d[col].to_numpy(dtype=float)
             keep = np.isfinite(v) & ((v > 0) if log else True)
             text = [f"run {int(r)}, {s}" for r, s in zip(d["run_id"].to_numpy()[keep], d["status"].to_numpy()[keep])]
-            fig.add_trace(go.Box(
-                y=_f32(v[keep]), x=[name] * int(keep.sum()), name=name, text=text, marker_color=_colour(k),
-                boxpoints="all", jitter=0.4, pointpos=0, marker=dict(size=3, opacity=0.6), line=dict(width=1.5),
-                legendgroup=name, showlegend=row == 1,
-                hovertemplate=f"{label}: %{{y:.4g}}<br>%{{text}}<extra>{html.escape(name)}</extra>",
-            ), row=row, col=1)
+            fig.add_trace(
+                go.Box(
+                    y=_f32(v[keep]),
+                    x=[name] * int(keep.sum()),
+                    name=name,
+                    text=text,
+                    marker_color=_colour(k),
+                    boxpoints="all",
+                    jitter=0.4,
+                    pointpos=0,
+                    marker=dict(size=3, opacity=0.6),
+                    line=dict(width=1.5),
+                    legendgroup=name,
+                    showlegend=row == 1,
+                    hovertemplate=f"{label}: %{{y:.4g}}<br>%{{text}}<extra>{html.escape(name)}</extra>",
+                ),
+                row=row,
+                col=1,
+            )
         if log:
             fig.update_yaxes(type="log", exponentformat="power", row=row, col=1)
     # the same controller at the same place in every row, even where it has no values
@@ -253,15 +318,26 @@ def _figure_success_vs_parameter(results, names):
             centres = 0.5 * (edges[:-1] + edges[1:])
             count = [int(np.sum(idx == i)) for i in range(len(centres))]
             rate = [float(ok[idx == i].mean()) if count[i] else None for i in range(len(centres))]
-        fig.add_trace(go.Scatter(
-            x=100.0 * np.asarray(centres, dtype=float), y=rate, customdata=count, name=name,
-            mode="lines+markers" if len(centres) > 1 else "markers", line=dict(color=_colour(k)),
-            marker=dict(size=7 if len(centres) > 1 else 12, color=_colour(k)),
-            hovertemplate="parameter error %{x:.3g} %: success %{y:.0%} of %{customdata} runs"
-                          f"<extra>{html.escape(name)}</extra>"))
-    fig.update_layout(title="Success rate against the size of the parameter error (quantile bins)",
-                      xaxis_title=label, yaxis=dict(title="success rate", range=[-0.05, 1.05], tickformat=".0%"),
-                      height=380, margin=dict(l=60, r=20, t=50, b=50))
+        fig.add_trace(
+            go.Scatter(
+                x=100.0 * np.asarray(centres, dtype=float),
+                y=rate,
+                customdata=count,
+                name=name,
+                mode="lines+markers" if len(centres) > 1 else "markers",
+                line=dict(color=_colour(k)),
+                marker=dict(size=7 if len(centres) > 1 else 12, color=_colour(k)),
+                hovertemplate="parameter error %{x:.3g} %: success %{y:.0%} of %{customdata} runs"
+                f"<extra>{html.escape(name)}</extra>",
+            )
+        )
+    fig.update_layout(
+        title="Success rate against the size of the parameter error (quantile bins)",
+        xaxis_title=label,
+        yaxis=dict(title="success rate", range=[-0.05, 1.05], tickformat=".0%"),
+        height=380,
+        margin=dict(l=60, r=20, t=50, b=50),
+    )
     return fig
 
 
@@ -272,7 +348,7 @@ def _trace_matrix(series) -> np.ndarray:
     n = max(len(r) for r in rows)
     out = np.full((len(rows), n), np.nan)
     for i, r in enumerate(rows):
-        out[i, :len(r)] = r
+        out[i, : len(r)] = r
     return out
 
 
@@ -306,8 +382,14 @@ def _figure_envelopes(results, names, dt_trace_s: float):
     if not rows:
         return None
     titles = [f"{label}: median and central 95 % band" for _, label in rows] + ["runs still flying"]
-    fig = make_subplots(rows=len(rows) + 1, cols=1, shared_xaxes=True, vertical_spacing=0.05,
-                        subplot_titles=titles, row_heights=[1.0] * len(rows) + [0.5])
+    fig = make_subplots(
+        rows=len(rows) + 1,
+        cols=1,
+        shared_xaxes=True,
+        vertical_spacing=0.05,
+        subplot_titles=titles,
+        row_heights=[1.0] * len(rows) + [0.5],
+    )
     lo_p, _, hi_p = ENVELOPE_PERCENTILES
     for row, (col, label) in enumerate(rows, start=1):
         for k, name in enumerate(names):
@@ -317,23 +399,66 @@ def _figure_envelopes(results, names, dt_trace_s: float):
             t = np.arange(tr.shape[1]) * dt_trace_s
             low, med, high, flying = envelope(tr)
             colour = _colour(k)
-            fig.add_trace(go.Scatter(x=_f32(t), y=_f32(high), mode="lines", line=dict(width=0, color=colour),
-                                     legendgroup=name, showlegend=False, hoverinfo="skip"), row=row, col=1)
-            fig.add_trace(go.Scatter(
-                x=_f32(t), y=_f32(low), mode="lines", line=dict(width=0, color=colour), fill="tonexty",
-                fillcolor=_rgba(colour, 0.22), legendgroup=name, showlegend=False,
-                name=f"{name} {lo_p:g}-{hi_p:g} %", hoverinfo="skip"), row=row, col=1)
-            fig.add_trace(go.Scatter(
-                x=_f32(t), y=_f32(med), mode="lines", line=dict(width=2, color=colour), name=name,
-                legendgroup=name, showlegend=row == 1, customdata=np.stack([_f32(low), _f32(high)], axis=-1),
-                hovertemplate=f"median %{{y:.3g}} ({lo_p:g}-{hi_p:g} %: %{{customdata[0]:.3g}}"
-                              f"-%{{customdata[1]:.3g}})<extra>{html.escape(name)}</extra>"), row=row, col=1)
+            fig.add_trace(
+                go.Scatter(
+                    x=_f32(t),
+                    y=_f32(high),
+                    mode="lines",
+                    line=dict(width=0, color=colour),
+                    legendgroup=name,
+                    showlegend=False,
+                    hoverinfo="skip",
+                ),
+                row=row,
+                col=1,
+            )
+            fig.add_trace(
+                go.Scatter(
+                    x=_f32(t),
+                    y=_f32(low),
+                    mode="lines",
+                    line=dict(width=0, color=colour),
+                    fill="tonexty",
+                    fillcolor=_rgba(colour, 0.22),
+                    legendgroup=name,
+                    showlegend=False,
+                    name=f"{name} {lo_p:g}-{hi_p:g} %",
+                    hoverinfo="skip",
+                ),
+                row=row,
+                col=1,
+            )
+            fig.add_trace(
+                go.Scatter(
+                    x=_f32(t),
+                    y=_f32(med),
+                    mode="lines",
+                    line=dict(width=2, color=colour),
+                    name=name,
+                    legendgroup=name,
+                    showlegend=row == 1,
+                    customdata=np.stack([_f32(low), _f32(high)], axis=-1),
+                    hovertemplate=f"median %{{y:.3g}} ({lo_p:g}-{hi_p:g} %: %{{customdata[0]:.3g}}"
+                    f"-%{{customdata[1]:.3g}})<extra>{html.escape(name)}</extra>",
+                ),
+                row=row,
+                col=1,
+            )
             if row == 1:
-                fig.add_trace(go.Scatter(
-                    x=_f32(t), y=flying, mode="lines", line=dict(width=1.5, color=colour, shape="hv"), name=name,
-                    legendgroup=name, showlegend=False,
-                    hovertemplate=f"%{{y}} runs flying<extra>{html.escape(name)}</extra>"),
-                    row=len(rows) + 1, col=1)
+                fig.add_trace(
+                    go.Scatter(
+                        x=_f32(t),
+                        y=flying,
+                        mode="lines",
+                        line=dict(width=1.5, color=colour, shape="hv"),
+                        name=name,
+                        legendgroup=name,
+                        showlegend=False,
+                        hovertemplate=f"%{{y}} runs flying<extra>{html.escape(name)}</extra>",
+                    ),
+                    row=len(rows) + 1,
+                    col=1,
+                )
         fig.update_yaxes(type="log", exponentformat="power", title_text=label, row=row, col=1)
     fig.update_yaxes(title_text="runs", rangemode="tozero", row=len(rows) + 1, col=1)
     fig.update_xaxes(title_text="time t [s] (runs that stop leave the envelope)", row=len(rows) + 1, col=1)
@@ -342,41 +467,51 @@ def _figure_envelopes(results, names, dt_trace_s: float):
 
 
 def _rgba(hex_colour: str, alpha: float) -> str:
-    r, g, b = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
+    r, g, b = (int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
     return f"rgba({r},{g},{b},{alpha})"
 
 
 # ----------------------------------------------------------------------------- tables
+
 
 def _rate(rate) -> str:
     return "–" if not _is_number(rate) else f"{100 * rate:.1f} %"
 
 
 def _controllers_table(summary: dict) -> str:
-    head = ("<tr><th>controller</th><th>runs</th><th>ok</th><th>failed</th><th>success rate</th>"
-            "<th>statuses</th></tr>")
+    head = "<tr><th>controller</th><th>runs</th><th>ok</th><th>failed</th><th>success rate</th><th>statuses</th></tr>"
     body = []
     for name, c in summary["controllers"].items():
-        statuses = ", ".join(f"<span class='{_status_class(s)}'>{html.escape(str(s))}</span> {_e(n)}"
-                             for s, n in c["status_counts"].items())
-        body.append(f"<tr data-controller='{html.escape(name, quote=True)}'><th>{html.escape(name)}</th>"
-                    f"<td>{_e(c['runs_total'])}</td><td>{_e(c['runs_ok'])}</td><td>{_e(c['runs_failed'])}</td>"
-                    f"<td>{_rate(c['success_rate'])}</td><td>{statuses}</td></tr>")
+        statuses = ", ".join(
+            f"<span class='{_status_class(s)}'>{html.escape(str(s))}</span> {_e(n)}"
+            for s, n in c["status_counts"].items()
+        )
+        body.append(
+            f"<tr data-controller='{html.escape(name, quote=True)}'><th>{html.escape(name)}</th>"
+            f"<td>{_e(c['runs_total'])}</td><td>{_e(c['runs_ok'])}</td><td>{_e(c['runs_failed'])}</td>"
+            f"<td>{_rate(c['success_rate'])}</td><td>{statuses}</td></tr>"
+        )
     return f"<table id='controllers-table'>{head}{''.join(body)}</table>"
 
 
 def _stats_cell(stats) -> str:
     if not isinstance(stats, dict) or not stats.get("n"):
         return "<td class='na'>–</td>"
-    return (f"<td>{_e(stats['median'])} / {_e(stats['p95'])} / {_e(stats['max'])}"
-            f" <span class='muted'>(n = {_e(stats['n'])})</span></td>")
+    return (
+        f"<td>{_e(stats['median'])} / {_e(stats['p95'])} / {_e(stats['max'])}"
+        f" <span class='muted'>(n = {_e(stats['n'])})</span></td>"
+    )
 
 
 def _distributions_table(summary: dict) -> str:
     names = list(summary["controllers"])
-    head = "<tr><th rowspan=2>metric</th>" + "".join(
-        f"<th colspan=2>{html.escape(n)}</th>" for n in names) + "</tr><tr>" + "".join(
-        "<th>ok runs</th><th>all runs</th>" for _ in names) + "</tr>"
+    head = (
+        "<tr><th rowspan=2>metric</th>"
+        + "".join(f"<th colspan=2>{html.escape(n)}</th>" for n in names)
+        + "</tr><tr>"
+        + "".join("<th>ok runs</th><th>all runs</th>" for _ in names)
+        + "</tr>"
+    )
     body = []
     for key, label in _SUMMARY_METRICS:
         dists = [summary["controllers"][n]["distributions"].get(key) for n in names]
@@ -395,15 +530,20 @@ def _paired_table(summary: dict) -> str:
     for key, v in paired.items():
         a, _, b = key.partition("|")
         only = {k: n for d in v.get("only_ok", []) for k, n in d.items()}
-        rows.append(f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td><td>{_e(v.get('both_ok'))}</td>"
-                    f"<td>{_e(only.get(a))}</td><td>{_e(only.get(b))}</td></tr>")
-    return ("<h3>Paired outcomes (same runs)</h3><table id='paired-table'><tr><th>A</th><th>B</th>"
-            "<th>both ok</th><th>only A ok</th><th>only B ok</th></tr>" + "".join(rows) + "</table>")
+        rows.append(
+            f"<tr><td>{html.escape(a)}</td><td>{html.escape(b)}</td><td>{_e(v.get('both_ok'))}</td>"
+            f"<td>{_e(only.get(a))}</td><td>{_e(only.get(b))}</td></tr>"
+        )
+    return (
+        "<h3>Paired outcomes (same runs)</h3><table id='paired-table'><tr><th>A</th><th>B</th>"
+        "<th>both ok</th><th>only A ok</th><th>only B ok</th></tr>" + "".join(rows) + "</table>"
+    )
 
 
 def _rerun_command(campaign_dir: Path, run_id, controller: str) -> str:
-    return (f"auvtrack campaign rerun {shlex.quote(str(campaign_dir))} {int(run_id)} "
-            f"--controller {shlex.quote(controller)}")
+    return (
+        f"auvtrack campaign rerun {shlex.quote(str(campaign_dir))} {int(run_id)} --controller {shlex.quote(controller)}"
+    )
 
 
 def _worst_table(summary: dict, campaign_dir: Path) -> str:
@@ -416,18 +556,28 @@ def _worst_table(summary: dict, campaign_dir: Path) -> str:
                 f"<td class='{_status_class(w.get('status'))}'>{_e(w.get('status'))}</td>"
                 f"<td>{_e(w.get('max_position_error_m'))}</td><td>{_e(w.get('final_position_error_m'))}</td>"
                 f"<td class='muted'>{_e(w.get('message') or '')}</td>"
-                f"<td><code>{html.escape(_rerun_command(campaign_dir, w.get('run_id'), name))}</code></td></tr>")
+                f"<td><code>{html.escape(_rerun_command(campaign_dir, w.get('run_id'), name))}</code></td></tr>"
+            )
     if not body:
         return "<p class='muted'>No worst runs recorded ([metrics] worst_runs = 0).</p>"
-    return ("<table id='worst-table'><tr><th>controller</th><th>run</th><th>seed</th><th>status</th>"
-            "<th>peak position error [m]</th><th>final position error [m]</th><th>message</th>"
-            "<th>rerun (full resolution, reproduce format)</th></tr>" + "".join(body) + "</table>")
+    return (
+        "<table id='worst-table'><tr><th>controller</th><th>run</th><th>seed</th><th>status</th>"
+        "<th>peak position error [m]</th><th>final position error [m]</th><th>message</th>"
+        "<th>rerun (full resolution, reproduce format)</th></tr>" + "".join(body) + "</table>"
+    )
 
 
 _PROVENANCE = (
-    ("spec_name", "campaign"), ("spec_hash", "spec hash"), ("package_version", "package version"),
-    ("master_seed", "master seed"), ("runs", "runs"), ("started_at", "started at"), ("sessions", "sessions"),
-    ("overrides", "command-line overrides"), ("seed_rule", "seed of run i"), ("spec_dir", "spec directory"),
+    ("spec_name", "campaign"),
+    ("spec_hash", "spec hash"),
+    ("package_version", "package version"),
+    ("master_seed", "master seed"),
+    ("runs", "runs"),
+    ("started_at", "started at"),
+    ("sessions", "sessions"),
+    ("overrides", "command-line overrides"),
+    ("seed_rule", "seed of run i"),
+    ("spec_dir", "spec directory"),
 )
 
 
@@ -438,8 +588,11 @@ def _provenance_table(manifest: dict, summary: dict) -> str:
         rows.insert(1, ("description", spec["description"]))
     rows += [(f"scenario.{k}", v) for k, v in _flatten(summary.get("scenario") or {})]
     rows += [(f"sampling.{k}", v) for k, v in _flatten(summary.get("sampling") or {})]
-    table = "<table id='provenance-table'>" + "".join(
-        f"<tr><th>{html.escape(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows) + "</table>"
+    table = (
+        "<table id='provenance-table'>"
+        + "".join(f"<tr><th>{html.escape(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
+        + "</table>"
+    )
     text = manifest.get("spec_text")
     if isinstance(text, str) and text:
         table += f"<details><summary>campaign spec (TOML, as started)</summary><pre>{html.escape(text)}</pre></details>"
@@ -447,6 +600,7 @@ def _provenance_table(manifest: dict, summary: dict) -> str:
 
 
 # ----------------------------------------------------------------------------- HTML
+
 
 def _trace_interval_s(manifest: dict) -> float | None:
     spec = manifest.get("spec") if isinstance(manifest.get("spec"), dict) else {}
@@ -480,50 +634,69 @@ def render_campaign_report(manifest: dict, summary: dict, results, *, campaign_d
     config = {"displaylogo": False, "responsive": True}
 
     def div(fig, div_id):
-        return fig.to_html(full_html=False, include_plotlyjs=False, config=config, div_id=div_id,
-                           default_width="100%")
+        return fig.to_html(full_html=False, include_plotlyjs=False, config=config, div_id=div_id, default_width="100%")
 
     dt_trace = _trace_interval_s(manifest)
     env_fig = _figure_envelopes(results, names, dt_trace if dt_trace is not None else 1.0)
     if env_fig is None:
-        envelopes = ("<p class='muted'>The error traces are not stored in this campaign "
-                     "(add position_error_trace_m / euler_error_trace_deg to [metrics] keep).</p>")
+        envelopes = (
+            "<p class='muted'>The error traces are not stored in this campaign "
+            "(add position_error_trace_m / euler_error_trace_deg to [metrics] keep).</p>"
+        )
     else:
         note = "" if dt_trace is not None else " (trace interval not in the manifest: 1 s assumed)"
-        envelopes = (f"<p class='muted'>Median and {ENVELOPE_PERCENTILES[0]:g}–{ENVELOPE_PERCENTILES[2]:g} "
-                     f"percentile band over the runs still flying, per controller{note}. Runs that stop "
-                     "(diverged or otherwise failed) leave the envelope; the bottom row counts those left.</p>"
-                     + div(env_fig, "plot-envelopes"))
-    partial = ("<p class='status-bad'>The campaign has not finished: summary.json is not written yet; the "
-               "numbers below are computed from the result files stored so far.</p>" if summary.get("partial") else "")
+        envelopes = (
+            f"<p class='muted'>Median and {ENVELOPE_PERCENTILES[0]:g}–{ENVELOPE_PERCENTILES[2]:g} "
+            f"percentile band over the runs still flying, per controller{note}. Runs that stop "
+            "(diverged or otherwise failed) leave the envelope; the bottom row counts those left.</p>"
+            + div(env_fig, "plot-envelopes")
+        )
+    partial = (
+        "<p class='status-bad'>The campaign has not finished: summary.json is not written yet; the "
+        "numbers below are computed from the result files stored so far.</p>"
+        if summary.get("partial")
+        else ""
+    )
     runs_done, runs = summary.get("runs_done"), summary.get("runs")
     param_col, _ = _parameter_error(results)
     sections = [
-        ("overview", "Controllers",
-         f"{partial}<p>{_e(runs_done)} of {_e(runs)} sampled runs done; every controller flies the same "
-         f"sampled runs. Primary controller: {_e(summary.get('primary_controller'))}.</p>"
-         f"{_controllers_table(summary)}{div(_figure_status(summary), 'plot-status')}{_paired_table(summary)}"),
-        ("distributions", "Distributions",
-         "<p class='muted'>Median / 95th percentile / max (from summary.json). Runs that ended ok, and all "
-         "runs (failed runs stop at the divergence threshold).</p>"
-         f"{_distributions_table(summary)}"
-         "<p class='muted'>Box plots over all runs, every run shown as a point (hover for its id and status); "
-         "error axes are logarithmic (zeros are not shown).</p>"
-         f"{div(_figure_distributions(results, names), 'plot-distributions')}"),
-        ("parameter-error", "Success vs parameter error",
-         f"<p class='muted'>Runs binned by <code>{param_col}</code> into up to {_N_PARAMETER_BINS} quantile "
-         "bins; a fixed parameter error gives a single point.</p>"
-         f"{div(_figure_success_vs_parameter(results, names), 'plot-parameter')}"),
+        (
+            "overview",
+            "Controllers",
+            f"{partial}<p>{_e(runs_done)} of {_e(runs)} sampled runs done; every controller flies the same "
+            f"sampled runs. Primary controller: {_e(summary.get('primary_controller'))}.</p>"
+            f"{_controllers_table(summary)}{div(_figure_status(summary), 'plot-status')}{_paired_table(summary)}",
+        ),
+        (
+            "distributions",
+            "Distributions",
+            "<p class='muted'>Median / 95th percentile / max (from summary.json). Runs that ended ok, and all "
+            "runs (failed runs stop at the divergence threshold).</p>"
+            f"{_distributions_table(summary)}"
+            "<p class='muted'>Box plots over all runs, every run shown as a point (hover for its id and status); "
+            "error axes are logarithmic (zeros are not shown).</p>"
+            f"{div(_figure_distributions(results, names), 'plot-distributions')}",
+        ),
+        (
+            "parameter-error",
+            "Success vs parameter error",
+            f"<p class='muted'>Runs binned by <code>{param_col}</code> into up to {_N_PARAMETER_BINS} quantile "
+            "bins; a fixed parameter error gives a single point.</p>"
+            f"{div(_figure_success_vs_parameter(results, names), 'plot-parameter')}",
+        ),
         ("envelopes", "Error envelopes", envelopes),
-        ("worst", "Worst runs",
-         "<p class='muted'>By peak position error, per controller. The rerun command re-simulates one run "
-         "alone at full time resolution and writes it in the <code>auvtrack reproduce</code> format "
-         "(then <code>auvtrack report</code> it).</p>" + _worst_table(summary, campaign_dir)),
+        (
+            "worst",
+            "Worst runs",
+            "<p class='muted'>By peak position error, per controller. The rerun command re-simulates one run "
+            "alone at full time resolution and writes it in the <code>auvtrack reproduce</code> format "
+            "(then <code>auvtrack report</code> it).</p>" + _worst_table(summary, campaign_dir),
+        ),
         ("provenance", "Manifest and provenance", _provenance_table(manifest, summary)),
     ]
     nav = "<nav>" + "".join(f"<a href='#{sid}'>{html.escape(h)}</a>" for sid, h, _ in sections) + "</nav>"
     body = "".join(f"<section id='{sid}'><h2>{html.escape(h)}</h2>{content}</section>" for sid, h, content in sections)
-    generated = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    generated = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     return (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         "<meta name='viewport' content='width=device-width, initial-scale=1'>"

@@ -26,21 +26,44 @@ _FIRST = 20.0
 # The paper's Sec. IV claims drawn on the figures: settling time [s] (vertical line) and tolerance band
 # (shaded, in the plotted unit) per signal; "None" = no band.
 _CLAIMS = {
-    "delta_s": (5.0, None), "delta_b": (5.0, None),
-    "u_e": (10.0, None), "v_e": (20.0, None), "w_e": (20.0, None),
-    "p_e": (20.0, None), "q_e": (20.0, None), "r_e": (20.0, None),
-    "x_e": (15.0, 5e-3), "y_e": (15.0, 5e-3), "z_e": (15.0, 5e-3),
-    "phi_e": (15.0, 0.3), "theta_e": (15.0, 0.3), "psi_e": (15.0, 0.3),
+    "delta_s": (5.0, None),
+    "delta_b": (5.0, None),
+    "u_e": (10.0, None),
+    "v_e": (20.0, None),
+    "w_e": (20.0, None),
+    "p_e": (20.0, None),
+    "q_e": (20.0, None),
+    "r_e": (20.0, None),
+    "x_e": (15.0, 5e-3),
+    "y_e": (15.0, 5e-3),
+    "z_e": (15.0, 5e-3),
+    "phi_e": (15.0, 0.3),
+    "theta_e": (15.0, 0.3),
+    "psi_e": (15.0, 0.3),
 }
-_TEX = {"u": "u", "v": "v", "w": "w", "p": "p", "q": "q", "r": "r", "x": "x", "y": "y", "z": "z",
-        "phi": r"\phi", "theta": r"\theta", "psi": r"\psi"}
-_CLIP = 1.5          # commands drawn within +/- 1.5 x the fin limit; beyond it, marked at the edge
+_TEX = {
+    "u": "u",
+    "v": "v",
+    "w": "w",
+    "p": "p",
+    "q": "q",
+    "r": "r",
+    "x": "x",
+    "y": "y",
+    "z": "z",
+    "phi": r"\phi",
+    "theta": r"\theta",
+    "psi": r"\psi",
+}
+_CLIP = 1.5  # commands drawn within +/- 1.5 x the fin limit; beyond it, marked at the edge
 
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -65,8 +88,15 @@ def _fin_panel(ax, t, applied, cmd, lim):
     ax.plot(t, c, lw=0.7, ls="--", color="C3", label="command")
     out = np.abs(cmd) > _CLIP * lim
     if out.any():
-        ax.plot(t[out], c[out], ls="none", marker="|", ms=4, color="C3",
-                label=f"command beyond $\\pm${_CLIP * lim:g}$^\\circ$ (max {np.nanmax(np.abs(cmd)):.3g}$^\\circ$)")
+        ax.plot(
+            t[out],
+            c[out],
+            ls="none",
+            marker="|",
+            ms=4,
+            color="C3",
+            label=f"command beyond $\\pm${_CLIP * lim:g}$^\\circ$ (max {np.nanmax(np.abs(cmd)):.3g}$^\\circ$)",
+        )
     for sg in (-1, 1):
         ax.axhline(sg * lim, color="k", lw=0.7, ls="-.", label=f"limit $\\pm${lim:g}$^\\circ$" if sg > 0 else None)
     ax.set_ylim(-1.1 * _CLIP * lim, 1.1 * _CLIP * lim)
@@ -86,8 +116,13 @@ def _thrust_panel(ax, t, T, first: bool):
         k = int(np.nanargmax(np.abs(T)))
         if not (lo - pad <= T[k] <= hi + pad):
             y = lo - 0.5 * pad if T[k] < lo else hi + 0.5 * pad
-            ax.annotate(f"T({t[k]:.3g} s) = {T[k]:.4g} N (off scale)", xy=(t[k], y), fontsize=7,
-                        xytext=(t[k] + 0.05 * (t[-1] - t[0]), y), arrowprops=dict(arrowstyle="->", lw=0.6))
+            ax.annotate(
+                f"T({t[k]:.3g} s) = {T[k]:.4g} N (off scale)",
+                xy=(t[k], y),
+                fontsize=7,
+                xytext=(t[k] + 0.05 * (t[-1] - t[0]), y),
+                arrowprops=dict(arrowstyle="->", lw=0.6),
+            )
 
 
 def _grid_figure(t, rows, title, *, paper: bool, fin_limit_deg=None):
@@ -122,8 +157,9 @@ def _err(k, unit):
     return f"${_TEX[k]}_e$ [{unit}]"
 
 
-def reproduction_figures(ts, *, fin_limit_rad: float, title: str = "", scenario: str = "paper-helix",
-                         paper: bool | None = None) -> dict:
+def reproduction_figures(
+    ts, *, fin_limit_rad: float, title: str = "", scenario: str = "paper-helix", paper: bool | None = None
+) -> dict:
     """Figures ``fig2`` ... ``fig7`` (matplotlib Figure objects) from a timeseries table.
 
     Parameters
@@ -156,34 +192,68 @@ def reproduction_figures(ts, *, fin_limit_rad: float, title: str = "", scenario:
     ax.plot([col["x"][0]], [col["y"][0]], [col["z"][0]], "C0^", ms=6, label="AUV start")
     ok = np.isfinite(col["x"])
     span = [max(np.ptp(np.r_[col[k][ok], col[k + "_ref"]]), 1e-6) for k in ("x", "y", "z")]
-    ax.set_box_aspect(span)                      # equal scale on the three axes
-    ax.set_xlabel("$x$ (north) [m]"); ax.set_ylabel("$y$ (east) [m]"); ax.set_zlabel("$z$ (down) [m]")
+    ax.set_box_aspect(span)  # equal scale on the three axes
+    ax.set_xlabel("$x$ (north) [m]")
+    ax.set_ylabel("$y$ (east) [m]")
+    ax.set_zlabel("$z$ (down) [m]")
     ax.invert_zaxis()
     ax.legend(fontsize=8)
     ax.set_title(name(2, "actual and reference 3-D path"), fontsize=10)
     figs["fig2"] = fig
     lim = math.degrees(fin_limit_rad)
     deg = np.degrees
-    figs["fig3"] = _grid_figure(t, [
-        ("delta_s", r"stern plane $\delta_s$", deg(col["delta_s"]), r"$\delta_s$ [deg]", deg(col["delta_s_cmd"])),
-        ("delta_b", r"bow plane $\delta_b$", deg(col["delta_b"]), r"$\delta_b$ [deg]", -deg(col["delta_s_cmd"])),
-        ("delta_r", r"rudder $\delta_r$", deg(col["delta_r"]), r"$\delta_r$ [deg]", deg(col["delta_r_cmd"])),
-        ("T", "control force $T$", col["T"], "$T$ [N]", None),
-    ], name(3, "control inputs"), paper=paper, fin_limit_deg=lim)
-    figs["fig4"] = _grid_figure(t, [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "m/s"), None)
-                                    for k in "uvw"], name(4, "linear-velocity errors"), paper=paper)
-    figs["fig5"] = _grid_figure(t, [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "rad/s"), None)
-                                    for k in "pqr"], name(5, "angular-velocity errors"), paper=paper)
-    figs["fig6"] = _grid_figure(t, [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "m"), None)
-                                    for k in "xyz"], name(6, "position errors"), paper=paper)
-    figs["fig7"] = _grid_figure(t, [(f"{k}_e", f"${_TEX[k]}_e$", deg(_wrap(col[k] - col[k + "_ref"])),
-                                     _err(k, "deg") + " (wrapped)", None) for k in ("phi", "theta", "psi")],
-                                name(7, "Euler-angle errors"), paper=paper)
+    figs["fig3"] = _grid_figure(
+        t,
+        [
+            ("delta_s", r"stern plane $\delta_s$", deg(col["delta_s"]), r"$\delta_s$ [deg]", deg(col["delta_s_cmd"])),
+            ("delta_b", r"bow plane $\delta_b$", deg(col["delta_b"]), r"$\delta_b$ [deg]", -deg(col["delta_s_cmd"])),
+            ("delta_r", r"rudder $\delta_r$", deg(col["delta_r"]), r"$\delta_r$ [deg]", deg(col["delta_r_cmd"])),
+            ("T", "control force $T$", col["T"], "$T$ [N]", None),
+        ],
+        name(3, "control inputs"),
+        paper=paper,
+        fin_limit_deg=lim,
+    )
+    figs["fig4"] = _grid_figure(
+        t,
+        [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "m/s"), None) for k in "uvw"],
+        name(4, "linear-velocity errors"),
+        paper=paper,
+    )
+    figs["fig5"] = _grid_figure(
+        t,
+        [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "rad/s"), None) for k in "pqr"],
+        name(5, "angular-velocity errors"),
+        paper=paper,
+    )
+    figs["fig6"] = _grid_figure(
+        t,
+        [(f"{k}_e", f"${k}_e$", col[k] - col[k + "_ref"], _err(k, "m"), None) for k in "xyz"],
+        name(6, "position errors"),
+        paper=paper,
+    )
+    figs["fig7"] = _grid_figure(
+        t,
+        [
+            (f"{k}_e", f"${_TEX[k]}_e$", deg(_wrap(col[k] - col[k + "_ref"])), _err(k, "deg") + " (wrapped)", None)
+            for k in ("phi", "theta", "psi")
+        ],
+        name(7, "Euler-angle errors"),
+        paper=paper,
+    )
     return figs
 
 
-def write_reproduction_figures(ts, out_dir, *, fin_limit_rad: float, title: str = "", scenario: str = "paper-helix",
-                               paper: bool | None = None, dpi: int = 110) -> list[Path]:
+def write_reproduction_figures(
+    ts,
+    out_dir,
+    *,
+    fin_limit_rad: float,
+    title: str = "",
+    scenario: str = "paper-helix",
+    paper: bool | None = None,
+    dpi: int = 110,
+) -> list[Path]:
     """Write ``fig2.png`` ... ``fig7.png`` into ``out_dir`` atomically; returns the paths."""
     plt = _plt()
     out = []

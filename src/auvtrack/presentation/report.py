@@ -50,13 +50,21 @@ __all__ = [
 _STATE = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
 #: Columns ``timeseries.csv`` must have (more are allowed and ignored).
 TIMESERIES_COLUMNS = (
-    ("t",) + _STATE + tuple(f"{s}_ref" for s in _STATE)
+    ("t",)
+    + _STATE
+    + tuple(f"{s}_ref" for s in _STATE)
     + ("T", "delta_r", "delta_s", "delta_b", "delta_r_cmd", "delta_s_cmd", "V3")
 )
 #: Keys ``summary.json`` must have.
 SUMMARY_KEYS = (
-    "variant", "plant", "status", "final_position_error_m", "final_euler_error_deg",
-    "max_position_error_m", "rudder_saturated_fraction", "claims",
+    "variant",
+    "plant",
+    "status",
+    "final_position_error_m",
+    "final_euler_error_deg",
+    "max_position_error_m",
+    "rudder_saturated_fraction",
+    "claims",
 )
 #: Keys of each entry of ``summary["claims"]``.
 CLAIM_KEYS = ("claim", "paper", "measured", "holds")
@@ -108,6 +116,7 @@ class VariantRun:
 
 # ----------------------------------------------------------------------------- loading
 
+
 def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
@@ -130,12 +139,14 @@ def _read_timeseries(path: Path) -> dict:
     try:
         frame = pd.read_csv(path)
     except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]}); "
-                          "regenerate it with `auvtrack reproduce`") from None
+        raise ConfigError(
+            f"{path}: not a readable CSV file ({str(exc).splitlines()[0]}); regenerate it with `auvtrack reproduce`"
+        ) from None
     missing = [c for c in TIMESERIES_COLUMNS if c not in frame.columns]
     if missing:
-        raise ConfigError(f"{path}: missing column(s) {', '.join(missing)}; "
-                          f"a timeseries.csv needs {', '.join(TIMESERIES_COLUMNS)}")
+        raise ConfigError(
+            f"{path}: missing column(s) {', '.join(missing)}; a timeseries.csv needs {', '.join(TIMESERIES_COLUMNS)}"
+        )
     if len(frame) < 2:
         raise ConfigError(f"{path}: has {len(frame)} data row(s); at least 2 are needed")
     columns = {}
@@ -144,8 +155,7 @@ def _read_timeseries(path: Path) -> dict:
         bad = np.isnan(values) & frame[name].notna().to_numpy()
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
-            raise ConfigError(f"{path}: column {name!r} row {row + 1} is not a number "
-                              f"({frame[name].iloc[row]!r})")
+            raise ConfigError(f"{path}: column {name!r} row {row + 1} is not a number ({frame[name].iloc[row]!r})")
         columns[name] = values
     t = columns["t"]
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
@@ -162,8 +172,9 @@ def _read_summary(path: Path) -> dict:
         raise ConfigError(f"{path}: must hold a JSON object, not {type(summary).__name__}")
     missing = [k for k in SUMMARY_KEYS if k not in summary]
     if missing:
-        raise ConfigError(f"{path}: missing key(s) {', '.join(missing)}; "
-                          f"a summary.json needs {', '.join(SUMMARY_KEYS)}")
+        raise ConfigError(
+            f"{path}: missing key(s) {', '.join(missing)}; a summary.json needs {', '.join(SUMMARY_KEYS)}"
+        )
     claims = summary["claims"]
     if not isinstance(claims, list):
         raise ConfigError(f"{path}: 'claims' must be a list of objects with keys {', '.join(CLAIM_KEYS)}")
@@ -207,20 +218,26 @@ def load_run(run_dir) -> tuple[VariantRun, ...]:
     if (run_dir / "timeseries.csv").exists() or (run_dir / "summary.json").exists():
         return (_read_variant(run_dir),)
     from ._outdir import written_files
-    listed = written_files(run_dir)          # what the run that wrote the directory produced, when it says
+
+    listed = written_files(run_dir)  # what the run that wrote the directory produced, when it says
     candidates = sorted(
-        d for d in run_dir.iterdir()
-        if d.is_dir() and not d.is_symlink()  # a symlinked subdirectory is not followed
+        d
+        for d in run_dir.iterdir()
+        if d.is_dir()
+        and not d.is_symlink()  # a symlinked subdirectory is not followed
         and ((d / "timeseries.csv").exists() or (d / "summary.json").exists())
         and (listed is None or f"{d.name}/summary.json" in listed)
     )
     if not candidates:
-        raise ConfigError(f"{run_dir}: no variant directories with timeseries.csv and summary.json; "
-                          "create them with `auvtrack reproduce`")
+        raise ConfigError(
+            f"{run_dir}: no variant directories with timeseries.csv and summary.json; "
+            "create them with `auvtrack reproduce`"
+        )
     return tuple(_read_variant(d) for d in candidates)
 
 
 # ----------------------------------------------------------------------------- data preparation
+
 
 def decimate_minmax(t, y, max_points: int = DEFAULT_MAX_POINTS):
     """Reduce a series to at most ``max_points`` samples, keeping each bucket's min and max.
@@ -278,8 +295,8 @@ def _nice_interval(duration: float, n_target: int = 40) -> float:
     raw = max(duration / n_target, 1e-9)
     exponent = math.floor(math.log10(raw))
     for m in (1, 2, 5, 10):
-        if m * 10 ** exponent >= raw:
-            return m * 10 ** exponent
+        if m * 10**exponent >= raw:
+            return m * 10**exponent
     return 10 ** (exponent + 1)
 
 
@@ -304,17 +321,34 @@ def _figure_3d(run: VariantRun, *, max_points: int, glyph_interval_s: float | No
     idx = np.unique(np.r_[np.arange(0, len(t), stride), len(t) - 1])
     fig = go.Figure()
     # Displayed axes: East (y) horizontal, North (x) horizontal, depth z down (reversed axis).
-    for suffix, name, style in (("_ref", "reference", dict(color="#7f7f7f", width=4, dash="dash")),
-                                ("", "actual", dict(color="#ff7f0e", width=5))):
-        fig.add_trace(go.Scatter3d(
-            x=_f32(c["y" + suffix][idx]), y=_f32(c["x" + suffix][idx]), z=_f32(c["z" + suffix][idx]),
-            mode="lines", name=f"{name} path", line=style, customdata=_f32(t[idx]),
-            hovertemplate="t = %{customdata:.1f} s<br>N %{y:.2f} m, E %{x:.2f} m, depth %{z:.2f} m"
-                          f"<extra>{name}</extra>",
-        ))
-    fig.add_trace(go.Scatter3d(
-        x=[c["y"][0]], y=[c["x"][0]], z=[c["z"][0]], mode="markers", name="start",
-        marker=dict(size=5, color="#2ca02c"), hovertemplate="start<extra></extra>"))
+    for suffix, name, style in (
+        ("_ref", "reference", dict(color="#7f7f7f", width=4, dash="dash")),
+        ("", "actual", dict(color="#ff7f0e", width=5)),
+    ):
+        fig.add_trace(
+            go.Scatter3d(
+                x=_f32(c["y" + suffix][idx]),
+                y=_f32(c["x" + suffix][idx]),
+                z=_f32(c["z" + suffix][idx]),
+                mode="lines",
+                name=f"{name} path",
+                line=style,
+                customdata=_f32(t[idx]),
+                hovertemplate="t = %{customdata:.1f} s<br>N %{y:.2f} m, E %{x:.2f} m, depth %{z:.2f} m"
+                f"<extra>{name}</extra>",
+            )
+        )
+    fig.add_trace(
+        go.Scatter3d(
+            x=[c["y"][0]],
+            y=[c["x"][0]],
+            z=[c["z"][0]],
+            mode="markers",
+            name="start",
+            marker=dict(size=5, color="#2ca02c"),
+            hovertemplate="start<extra></extra>",
+        )
+    )
 
     duration = float(t[-1] - t[0])
     interval = glyph_interval_s if glyph_interval_s is not None else _nice_interval(duration)
@@ -334,19 +368,32 @@ def _figure_3d(run: VariantRun, *, max_points: int, glyph_interval_s: float | No
             tip = origin + length * axis
             seg = np.full((len(gi) * 3, 3), np.nan)
             seg[0::3], seg[1::3] = origin, tip
-            fig.add_trace(go.Scatter3d(
-                x=_f32(seg[:, 1]), y=_f32(seg[:, 0]), z=_f32(seg[:, 2]), mode="lines",
-                line=dict(color=_AXIS_COLOURS[label], width=4 if who == "actual" else 2),
-                name=f"{who} body {label}", legendgroup=f"glyph{suffix}", visible=visible,
-                hoverinfo="skip", connectgaps=False,
-            ))
+            fig.add_trace(
+                go.Scatter3d(
+                    x=_f32(seg[:, 1]),
+                    y=_f32(seg[:, 0]),
+                    z=_f32(seg[:, 2]),
+                    mode="lines",
+                    line=dict(color=_AXIS_COLOURS[label], width=4 if who == "actual" else 2),
+                    name=f"{who} body {label}",
+                    legendgroup=f"glyph{suffix}",
+                    visible=visible,
+                    hoverinfo="skip",
+                    connectgaps=False,
+                )
+            )
     fig.update_layout(
         title=f"Paths and attitude (body axes x fwd red, y stbd green, z down blue, every {interval:g} s)",
         scene=dict(
-            xaxis_title="East y [m]", yaxis_title="North x [m]", zaxis_title="Depth z [m]",
-            zaxis=dict(autorange="reversed"), aspectmode="data",
+            xaxis_title="East y [m]",
+            yaxis_title="North x [m]",
+            zaxis_title="Depth z [m]",
+            zaxis=dict(autorange="reversed"),
+            aspectmode="data",
         ),
-        height=620, margin=dict(l=0, r=0, t=50, b=0), legend=dict(x=0.0, y=1.0),
+        height=620,
+        margin=dict(l=0, r=0, t=50, b=0),
+        legend=dict(x=0.0, y=1.0),
     )
     return fig
 
@@ -361,50 +408,92 @@ def _figure_time(run: VariantRun, *, max_points: int):
     deg = math.degrees(1.0)
     fin_limit = run.fin_limit_deg
     thrust_limit = run.thrust_limit_N
-    fin_title = "fins [deg]" + ("" if fin_limit is not None else f" (limit not in summary; {DEFAULT_FIN_LIMIT_DEG:g} assumed)")
+    fin_title = "fins [deg]" + (
+        "" if fin_limit is not None else f" (limit not in summary; {DEFAULT_FIN_LIMIT_DEG:g} assumed)"
+    )
     fin_limit = DEFAULT_FIN_LIMIT_DEG if fin_limit is None else fin_limit
     rows = [
         ("position error [m]", [(f"{s}_e", err[s], 1.0) for s in ("x", "y", "z")]),
         ("Euler error [deg]", [(f"{s}_e", err[s], deg) for s in ("phi", "theta", "psi")]),
         ("linear velocity error [m/s]", [(f"{s}_e", err[s], 1.0) for s in ("u", "v", "w")]),
         ("angular velocity error [deg/s]", [(f"{s}_e", err[s], deg) for s in ("p", "q", "r")]),
-        (fin_title, [("delta_r", c["delta_r"], deg), ("delta_s", c["delta_s"], deg),
-                     ("delta_b", c["delta_b"], deg), ("delta_r_cmd", c["delta_r_cmd"], deg),
-                     ("delta_s_cmd", c["delta_s_cmd"], deg)]),
+        (
+            fin_title,
+            [
+                ("delta_r", c["delta_r"], deg),
+                ("delta_s", c["delta_s"], deg),
+                ("delta_b", c["delta_b"], deg),
+                ("delta_r_cmd", c["delta_r_cmd"], deg),
+                ("delta_s_cmd", c["delta_s_cmd"], deg),
+            ],
+        ),
         ("thrust T [N]", [("T", c["T"], 1.0)]),
         ("V3 (log)", [("V3", c["V3"], 1.0)]),
     ]
-    fig = make_subplots(rows=len(rows), cols=1, shared_xaxes=True, vertical_spacing=0.025,
-                        subplot_titles=[r[0] for r in rows])
+    fig = make_subplots(
+        rows=len(rows), cols=1, shared_xaxes=True, vertical_spacing=0.025, subplot_titles=[r[0] for r in rows]
+    )
     palette = ("#1f77b4", "#ff7f0e", "#2ca02c")
-    fin_colour = {"delta_r": palette[0], "delta_s": palette[1], "delta_b": palette[2],
-                  "delta_r_cmd": palette[0], "delta_s_cmd": palette[1]}
+    fin_colour = {
+        "delta_r": palette[0],
+        "delta_s": palette[1],
+        "delta_b": palette[2],
+        "delta_r_cmd": palette[0],
+        "delta_s_cmd": palette[1],
+    }
     for row, (_, traces) in enumerate(rows, start=1):
         for k, (name, values, scale) in enumerate(traces):
             keep = decimate_minmax(t, values, max_points)
             colour = fin_colour.get(name, palette[k % 3])
             dash = "dot" if name.endswith("_cmd") else None
-            fig.add_trace(go.Scatter(
-                x=_f32(t[keep]), y=_f32(values[keep] * scale), mode="lines", name=name,
-                line=dict(color=colour, width=1.3, dash=dash), legendgroup=f"row{row}",
-                legendgrouptitle_text=rows[row - 1][0] if k == 0 else None,
-                hovertemplate=f"{name} = %{{y:.4g}}<extra>t = %{{x:.2f}} s</extra>",
-            ), row=row, col=1)
+            fig.add_trace(
+                go.Scatter(
+                    x=_f32(t[keep]),
+                    y=_f32(values[keep] * scale),
+                    mode="lines",
+                    name=name,
+                    line=dict(color=colour, width=1.3, dash=dash),
+                    legendgroup=f"row{row}",
+                    legendgrouptitle_text=rows[row - 1][0] if k == 0 else None,
+                    hovertemplate=f"{name} = %{{y:.4g}}<extra>t = %{{x:.2f}} s</extra>",
+                ),
+                row=row,
+                col=1,
+            )
     for sign in (1, -1):
         fig.add_hline(y=sign * fin_limit, row=5, col=1, line=dict(color="#d62728", dash="dash", width=1))
         if thrust_limit is not None:
             fig.add_hline(y=sign * thrust_limit, row=6, col=1, line=dict(color="#d62728", dash="dash", width=1))
     fig.update_yaxes(type="log", exponentformat="power", row=len(rows), col=1)
     fig.update_xaxes(title_text="time t [s]", row=len(rows), col=1)
-    fig.update_layout(height=190 * len(rows), margin=dict(l=60, r=20, t=70, b=40),
-                      hovermode="x unified", legend=dict(groupclick="toggleitem", tracegroupgap=100))
+    fig.update_layout(
+        height=190 * len(rows),
+        margin=dict(l=60, r=20, t=70, b=40),
+        hovermode="x unified",
+        legend=dict(groupclick="toggleitem", tracegroupgap=100),
+    )
     if t[-1] - t[0] > 2 * _FIRST_SECONDS:  # the paper's figures also show the first 20 s
-        fig.update_layout(updatemenus=[dict(
-            type="buttons", direction="left", x=0.0, y=1.0, xanchor="left", yanchor="bottom", pad=dict(b=28),
-            buttons=[dict(label="whole run", method="relayout", args=[{"xaxis.autorange": True}]),
-                     dict(label=f"first {_FIRST_SECONDS:g} s", method="relayout",
-                          args=[{"xaxis.range": [float(t[0]), float(t[0]) + _FIRST_SECONDS]}])],
-        )])
+        fig.update_layout(
+            updatemenus=[
+                dict(
+                    type="buttons",
+                    direction="left",
+                    x=0.0,
+                    y=1.0,
+                    xanchor="left",
+                    yanchor="bottom",
+                    pad=dict(b=28),
+                    buttons=[
+                        dict(label="whole run", method="relayout", args=[{"xaxis.autorange": True}]),
+                        dict(
+                            label=f"first {_FIRST_SECONDS:g} s",
+                            method="relayout",
+                            args=[{"xaxis.range": [float(t[0]), float(t[0]) + _FIRST_SECONDS]}],
+                        ),
+                    ],
+                )
+            ]
+        )
     return fig
 
 
@@ -471,9 +560,13 @@ def _claims_table(runs) -> str:
                 first[key] = claim
     if not order:
         return "<p class='muted'>No claims recorded.</p>"
-    head = "<tr><th rowspan=2>claim</th><th rowspan=2>paper</th>" + "".join(
-        f"<th colspan=2>{html.escape(r.name)}</th>" for r in runs) + "</tr><tr>" + "".join(
-        "<th>measured</th><th>holds</th>" for _ in runs) + "</tr>"
+    head = (
+        "<tr><th rowspan=2>claim</th><th rowspan=2>paper</th>"
+        + "".join(f"<th colspan=2>{html.escape(r.name)}</th>" for r in runs)
+        + "</tr><tr>"
+        + "".join("<th>measured</th><th>holds</th>" for _ in runs)
+        + "</tr>"
+    )
     body = []
     for key in order:
         claim = first[key]
@@ -490,7 +583,8 @@ def _claims_table(runs) -> str:
 
 
 _METRICS = (
-    ("plant", "plant"), ("status", "status"),
+    ("plant", "plant"),
+    ("status", "status"),
     ("final_position_error_m", "final position error [m]"),
     ("final_euler_error_deg", "final Euler error [deg]"),
     ("max_position_error_m", "max position error [m]"),
@@ -530,16 +624,25 @@ def _settings_table(run: VariantRun) -> str:
     rows = [(k, v) for k, v in _flatten({k: v for k, v in run.summary.items() if k not in skip})]
     if not rows:
         return "<p class='muted'>summary.json records no settings or provenance.</p>"
-    return "<table class='settings'>" + "".join(
-        f"<tr><th>{html.escape(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows) + "</table>"
+    return (
+        "<table class='settings'>"
+        + "".join(f"<tr><th>{html.escape(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
+        + "</table>"
+    )
 
 
 def _anchor(name: str) -> str:
     return "variant-" + "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in name)
 
 
-def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None = None,
-                  max_points: int = DEFAULT_MAX_POINTS, glyph_interval_s: float | None = None) -> str:
+def render_report(
+    runs,
+    *,
+    title: str = "auvtrack report",
+    claims_md: str | None = None,
+    max_points: int = DEFAULT_MAX_POINTS,
+    glyph_interval_s: float | None = None,
+) -> str:
     """Build the report HTML (a string) from loaded variants.
 
     Parameters
@@ -569,10 +672,12 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
     for k, run in enumerate(runs):
         fig3d = _figure_3d(run, max_points=max_points, glyph_interval_s=glyph_interval_s)
         figt = _figure_time(run, max_points=max_points)
-        div3d = fig3d.to_html(full_html=False, include_plotlyjs=False, config=config,
-                              div_id=f"plot3d-{k}", default_width="100%")
-        divt = figt.to_html(full_html=False, include_plotlyjs=False, config=config,
-                            div_id=f"plottime-{k}", default_width="100%")
+        div3d = fig3d.to_html(
+            full_html=False, include_plotlyjs=False, config=config, div_id=f"plot3d-{k}", default_width="100%"
+        )
+        divt = figt.to_html(
+            full_html=False, include_plotlyjs=False, config=config, div_id=f"plottime-{k}", default_width="100%"
+        )
         s = run.summary
         sections.append(
             f"<section id='{_anchor(run.name)}' class='variant'>"
@@ -584,11 +689,15 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
             f"<div class='plot3d'>{div3d}</div><div class='plottime'>{divt}</div>"
             f"<h3>Settings and provenance</h3>{_settings_table(run)}</section>"
         )
-    nav = "<nav><a href='#overview'>Overview</a>" + "".join(
-        f"<a href='#{_anchor(r.name)}'>{html.escape(r.name)}</a>" for r in runs) + "</nav>"
-    claims_block = (f"<details><summary>claims.md</summary><pre>{html.escape(claims_md)}</pre></details>"
-                    if claims_md else "")
-    generated = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    nav = (
+        "<nav><a href='#overview'>Overview</a>"
+        + "".join(f"<a href='#{_anchor(r.name)}'>{html.escape(r.name)}</a>" for r in runs)
+        + "</nav>"
+    )
+    claims_block = (
+        f"<details><summary>claims.md</summary><pre>{html.escape(claims_md)}</pre></details>" if claims_md else ""
+    )
+    generated = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     return (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         "<meta name='viewport' content='width=device-width, initial-scale=1'>"
@@ -602,8 +711,9 @@ def render_report(runs, *, title: str = "auvtrack report", claims_md: str | None
     )
 
 
-def write_report(run_dir, *, out=None, max_points: int = DEFAULT_MAX_POINTS,
-                 glyph_interval_s: float | None = None) -> Path:
+def write_report(
+    run_dir, *, out=None, max_points: int = DEFAULT_MAX_POINTS, glyph_interval_s: float | None = None
+) -> Path:
     """Read a run directory and write its self-contained HTML report atomically.
 
     Parameters
@@ -636,8 +746,13 @@ def write_report(run_dir, *, out=None, max_points: int = DEFAULT_MAX_POINTS,
             claims_md = claims_path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise ConfigError(f"{claims_path}: not a readable UTF-8 text file ({exc})") from None
-    text = render_report(runs, title=f"auvtrack report: {run_dir.resolve().name}", claims_md=claims_md,
-                         max_points=max_points, glyph_interval_s=glyph_interval_s)
+    text = render_report(
+        runs,
+        title=f"auvtrack report: {run_dir.resolve().name}",
+        claims_md=claims_md,
+        max_points=max_points,
+        glyph_interval_s=glyph_interval_s,
+    )
     out = run_dir / "report.html" if out is None else Path(out)
     atomic_write_text(out, text)
     return out

@@ -13,14 +13,19 @@ import numpy as np
 
 __all__ = ["plot_result"]
 
-_PANELS = (("position [m]", ("x", "y", "z"), 1.0), ("attitude [deg]", ("phi", "theta", "psi"), 180.0 / np.pi),
-           ("linear velocity [m/s]", ("u", "v", "w"), 1.0), ("angular velocity [deg/s]", ("p", "q", "r"), 180.0 / np.pi))
+_PANELS = (
+    ("position [m]", ("x", "y", "z"), 1.0),
+    ("attitude [deg]", ("phi", "theta", "psi"), 180.0 / np.pi),
+    ("linear velocity [m/s]", ("u", "v", "w"), 1.0),
+    ("angular velocity [deg/s]", ("p", "q", "r"), 180.0 / np.pi),
+)
 
 
 def plot_result(result, *, title: str | None = None):
     """A 3 x 2 grid: position, attitude, velocities (with the reference, dashed, when there is one), thrust
     and fins (applied, and commanded when recorded).  Returns the matplotlib Figure (Agg backend)."""
     import matplotlib
+
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
 

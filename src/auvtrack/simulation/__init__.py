@@ -4,4 +4,12 @@ from .batch import BatchResult, simulate_batch
 from .result import SimulationResult, Status
 from .simulate import integrate_adaptive, sample_reference, simulate
 
-__all__ = ["simulate", "simulate_batch", "BatchResult", "integrate_adaptive", "sample_reference", "SimulationResult", "Status"]
+__all__ = [
+    "simulate",
+    "simulate_batch",
+    "BatchResult",
+    "integrate_adaptive",
+    "sample_reference",
+    "SimulationResult",
+    "Status",
+]

@@ -17,8 +17,13 @@ from ..models.paper import N_STATES, STATE_LABELS
 from .memory import check_memory
 from .result import Status
 
-__all__ = ["DEFAULT_MIN_SURGE_M_S", "DEFAULT_DIVERGENCE_M", "check_initial_state", "sample_reference",
-           "controller_kernel_arguments"]
+__all__ = [
+    "DEFAULT_MIN_SURGE_M_S",
+    "DEFAULT_DIVERGENCE_M",
+    "check_initial_state",
+    "sample_reference",
+    "controller_kernel_arguments",
+]
 
 DEFAULT_MIN_SURGE_M_S = 0.05
 """Closed loop stops with ``surge_too_low`` below this surge speed (the laws divide by u^2)."""
@@ -28,9 +33,9 @@ DEFAULT_DIVERGENCE_M = 1000.0
 _MESSAGES = {
     Status.DIVERGED: "position error {e:.3g} m exceeded {lim:.3g} m at t = {t:.3f} s",
     Status.SINGULAR_ATTITUDE: "|theta| = {th:.2f} deg came within {mg:.2f} deg of 90 deg at t = {t:.3f} s "
-                              "(Euler kinematics singular)",
+    "(Euler kinematics singular)",
     Status.SURGE_TOO_LOW: "surge speed u = {u:.4g} m/s at t = {t:.3f} s is too low for the control law, which "
-                          "divides by u^2 (simulator limit {us:.3g} m/s, or the controller's min_surge_m_s)",
+    "divides by u^2 (simulator limit {us:.3g} m/s, or the controller's min_surge_m_s)",
     Status.NONFINITE: "the state or the control became non-finite at t = {t:.3f} s; the run stops there",
 }
 
@@ -39,9 +44,15 @@ def _status_message(status: Status, t: float, x: np.ndarray, ref, limits) -> str
     if status is Status.OK:
         return ""
     e = float(np.linalg.norm(x[6:9] - ref[6:9])) if ref is not None else float("nan")
-    return _MESSAGES[status].format(t=t, e=e, lim=limits["divergence_m"], th=math.degrees(abs(x[10])),
-                                    mg=math.degrees(limits["pitch_margin_rad"]), u=x[0],
-                                    us=limits["min_surge_m_s"])
+    return _MESSAGES[status].format(
+        t=t,
+        e=e,
+        lim=limits["divergence_m"],
+        th=math.degrees(abs(x[10])),
+        mg=math.degrees(limits["pitch_margin_rad"]),
+        u=x[0],
+        us=limits["min_surge_m_s"],
+    )
 
 
 def check_initial_state(x0, *, closed_loop: bool, pitch_margin_rad: float, min_surge_m_s: float) -> np.ndarray:
@@ -53,12 +64,16 @@ def check_initial_state(x0, *, closed_loop: bool, pitch_margin_rad: float, min_s
     if bad:
         raise ConfigError(f"initial_state has non-finite {', '.join(bad)}; give finite numbers (SI, rad)")
     if math.pi / 2 - abs(x0[10]) < pitch_margin_rad:
-        raise ConfigError(f"initial theta = {math.degrees(x0[10]):.3f} deg is within "
-                          f"{math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg (Euler kinematics singular); "
-                          "start with a smaller pitch")
+        raise ConfigError(
+            f"initial theta = {math.degrees(x0[10]):.3f} deg is within "
+            f"{math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg (Euler kinematics singular); "
+            "start with a smaller pitch"
+        )
     if closed_loop and x0[0] < min_surge_m_s:
-        raise ConfigError(f"initial surge speed u = {x0[0]:.4g} m/s is below {min_surge_m_s} m/s: the "
-                          "tracking laws (13)-(15) divide by u^2; start the vehicle moving forward")
+        raise ConfigError(
+            f"initial surge speed u = {x0[0]:.4g} m/s is below {min_surge_m_s} m/s: the "
+            "tracking laws (13)-(15) divide by u^2; start the vehicle moving forward"
+        )
     return x0
 
 
@@ -67,15 +82,21 @@ def sample_reference(reference, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rt = np.asarray(reference.t)
     n = len(t)
     if len(rt) >= n and np.allclose(rt[:n], t, rtol=0.0, atol=1e-9):
-        return (np.ascontiguousarray(reference.state[:n], dtype=np.float64),
-                np.ascontiguousarray(reference.state_dot[:n], dtype=np.float64))
+        return (
+            np.ascontiguousarray(reference.state[:n], dtype=np.float64),
+            np.ascontiguousarray(reference.state_dot[:n], dtype=np.float64),
+        )
     if t[-1] > rt[-1] + 1e-9:
-        raise ConfigError(f"the reference ends at t = {rt[-1]:.6g} s, before the simulation end "
-                          f"{t[-1]:.6g} s; plan a longer reference or shorten the duration")
-    ref = np.empty((n, 12)); ref_dot = np.empty((n, 12))
+        raise ConfigError(
+            f"the reference ends at t = {rt[-1]:.6g} s, before the simulation end "
+            f"{t[-1]:.6g} s; plan a longer reference or shorten the duration"
+        )
+    ref = np.empty((n, 12))
+    ref_dot = np.empty((n, 12))
     for k, tk in enumerate(t):
         s, sd, _ = reference.at(float(tk))
-        ref[k] = s; ref_dot[k] = sd
+        ref[k] = s
+        ref_dot[k] = sd
     return ref, ref_dot
 
 
@@ -102,8 +123,10 @@ def _inputs_array(inputs, t: np.ndarray) -> np.ndarray:
         if arr.shape == (4,):
             arr = np.tile(arr, (n, 1))
     if arr.shape != (n, 4):
-        raise ConfigError(f"inputs must be (4,) constant [T, delta_r, delta_s, delta_b], ({n}, 4) per step, "
-                          f"or a callable t -> (4,); got shape {arr.shape}")
+        raise ConfigError(
+            f"inputs must be (4,) constant [T, delta_r, delta_s, delta_b], ({n}, 4) per step, "
+            f"or a callable t -> (4,); got shape {arr.shape}"
+        )
     if not np.all(np.isfinite(arr)):
         raise ConfigError("inputs contain NaN or inf")
     return np.ascontiguousarray(arr)
@@ -133,14 +156,34 @@ def controller_kernel_arguments(controller: Any) -> tuple[np.ndarray, Any, Any, 
     Every controller defines ``kernel_arguments()``; the loop picks the law from the type of the gains
     record (``auvtrack.control.laws``), so the simulator needs no list of controller kinds."""
     if not hasattr(controller, "kernel_arguments"):
-        raise ConfigError(f"controller {controller!r} has no kernel_arguments(); use a controller from "
-                          "auvtrack.control (BacksteppingController, PidLosController)")
+        raise ConfigError(
+            f"controller {controller!r} has no kernel_arguments(); use a controller from "
+            "auvtrack.control (BacksteppingController, PidLosController)"
+        )
     cs, c, g, v = controller.kernel_arguments()
     return np.ascontiguousarray(cs, dtype=np.float64), c, g, int(v)
 
 
-def _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_step, pitch_limit, min_surge, divergence_m,
-                       X, U, u_cmd, V3, stats, *, plant_inputs, plant_step):
+def _closed_loop_numpy(
+    x0,
+    ref,
+    ref_dot,
+    controller,
+    n,
+    fin_limit,
+    fin_step,
+    pitch_limit,
+    min_surge,
+    divergence_m,
+    X,
+    U,
+    u_cmd,
+    V3,
+    stats,
+    *,
+    plant_inputs,
+    plant_step,
+):
     """Pure-numpy twin of the closed-loop kernels ``_kernels.loop.closed_loop_paper`` and
     ``_kernels.loop_full.closed_loop_full`` (same order of operations): run-status checks, the
     controller (it sees ``x[:12]``), fin saturation to ``fin_limit`` and rate limit ``fin_step``
@@ -156,7 +199,9 @@ def _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_step, pit
     """
     x = x0.copy()
     prev = np.zeros(4)
-    max_e = 0.0; rud = 0; stern = 0
+    max_e = 0.0
+    rud = 0
+    stern = 0
     k = 0
     while True:
         status = Status.OK if np.all(np.isfinite(x)) else Status.NONFINITE
@@ -186,7 +231,9 @@ def _closed_loop_numpy(x0, ref, ref_dot, controller, n, fin_limit, fin_step, pit
                 rud += abs(cmd[1]) > fin_limit
                 stern += abs(cmd[2]) > fin_limit
                 ui = plant_inputs(tau, x)
-                U[k] = ui; u_cmd[k] = cmd; V3[k] = v3
+                U[k] = ui
+                u_cmd[k] = cmd
+                V3[k] = v3
         if status is not Status.OK or k == n:
             break
         x_next = plant_step(x, ui)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -15,10 +15,17 @@ from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_params_array
 from ..records import record_array
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ._common import (
+    DEFAULT_DIVERGENCE_M,
+    DEFAULT_MIN_SURGE_M_S,
+    _grid,
+    _status_message,
+    check_initial_state,
+    controller_kernel_arguments,
+    sample_reference,
+)
 from .memory import check_memory
 from .result import SimulationResult, Status
-from ._common import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message,
-                       check_initial_state, controller_kernel_arguments, sample_reference)
 
 __all__ = ["simulate_batch", "BatchResult"]
 
@@ -61,18 +68,39 @@ class BatchResult:
         """Run ``i`` as a ``SimulationResult`` (stored rows only)."""
         keep = np.isfinite(self.x[i, :, 0])
         n = int(keep.sum())
-        return SimulationResult(status=self.status[i], message=self.message[i], t=self.t[:n], x=self.x[i, :n],
-                                u=self.u[i, :n], u_cmd=self.u_cmd[i, :n], lyapunov=self.lyapunov[i, :n],
-                                reference=self.reference[i, :n], state_labels=STATE_LABELS,
-                                input_labels=INPUT_LABELS, stats={}, metadata=dict(self.metadata))
+        return SimulationResult(
+            status=self.status[i],
+            message=self.message[i],
+            t=self.t[:n],
+            x=self.x[i, :n],
+            u=self.u[i, :n],
+            u_cmd=self.u_cmd[i, :n],
+            lyapunov=self.lyapunov[i, :n],
+            reference=self.reference[i, :n],
+            state_labels=STATE_LABELS,
+            input_labels=INPUT_LABELS,
+            stats={},
+            metadata=dict(self.metadata),
+        )
 
 
-def simulate_batch(initial_states, *, controllers: Sequence, references: Sequence, duration: float,
-                   dt: float = 0.01, reference_index=None, vehicles: Sequence[Vehicle] | Vehicle | None = None,
-                   environments: Sequence[Environment] | Environment | None = None,
-                   save_every: int = 1, fin_limit_rad: float | None = None, fin_rate_limit_rad_s: float | None = None,
-                   pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD, min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
-                   divergence_m: float = DEFAULT_DIVERGENCE_M) -> BatchResult:
+def simulate_batch(
+    initial_states,
+    *,
+    controllers: Sequence,
+    references: Sequence,
+    duration: float,
+    dt: float = 0.01,
+    reference_index=None,
+    vehicles: Sequence[Vehicle] | Vehicle | None = None,
+    environments: Sequence[Environment] | Environment | None = None,
+    save_every: int = 1,
+    fin_limit_rad: float | None = None,
+    fin_rate_limit_rad_s: float | None = None,
+    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+    min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
+    divergence_m: float = DEFAULT_DIVERGENCE_M,
+) -> BatchResult:
     """Simulate B closed-loop runs of model (6) in parallel; each keeps its own status.
 
     Parameters
@@ -97,7 +125,7 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
     if not isinstance(save_every, int) or save_every < 1:
         raise ConfigError(f"save_every must be an integer >= 1, got {save_every!r}")
     t, n = _grid(duration, dt)
-    check_memory(duration=duration, dt=dt, channels=33, runs=B, decimate=save_every)   # x, u, u_cmd, V3, ref
+    check_memory(duration=duration, dt=dt, channels=33, runs=B, decimate=save_every)  # x, u, u_cmd, V3, ref
     if isinstance(vehicles, Vehicle) or vehicles is None:
         vehicles = [vehicles or load_vehicle("nps-auv-ii-paper")] * B
     if isinstance(environments, Environment) or environments is None:
@@ -117,17 +145,47 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
     if ridx.shape != (B,) or ridx.min() < 0 or ridx.max() >= len(references):
         raise ConfigError("reference_index must have one entry per run, each < len(references)")
     sampled = [sample_reference(r, t) for r in references]
-    R = np.ascontiguousarray([s[0] for s in sampled]); Rd = np.ascontiguousarray([s[1] for s in sampled])
+    R = np.ascontiguousarray([s[0] for s in sampled])
+    Rd = np.ascontiguousarray([s[1] for s in sampled])
     fin_limit = vehicles[0].actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
-    fin_rate = vehicles[0].actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
+    fin_rate = (
+        vehicles[0].actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
+    )
     M = n // save_every + 1
-    ox = np.full((B, M, 12), np.nan); ou = np.full((B, M, 4), np.nan); oc = np.full((B, M, 4), np.nan)
-    ov = np.full((B, M), np.nan); ost = np.zeros((B, N_RUN_STATS))
-    status = np.zeros(B, np.int64); last = np.zeros(B, np.int64)
+    ox = np.full((B, M, 12), np.nan)
+    ou = np.full((B, M, 4), np.nan)
+    oc = np.full((B, M, 4), np.nan)
+    ov = np.full((B, M), np.nan)
+    ost = np.zeros((B, N_RUN_STATS))
+    status = np.zeros(B, np.int64)
+    last = np.zeros(B, np.int64)
     wall0 = time.perf_counter()
-    closed_loop_paper_batch(CS, X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
-                            math.pi / 2 - pitch_margin_rad, min_surge_m_s, divergence_m, save_every,
-                            ox, ou, oc, ov, ost, status, last)
+    closed_loop_paper_batch(
+        CS,
+        X0,
+        R,
+        Rd,
+        ridx,
+        P,
+        C,
+        G,
+        variants.pop(),
+        float(dt),
+        n,
+        fin_limit,
+        fin_rate,
+        math.pi / 2 - pitch_margin_rad,
+        min_surge_m_s,
+        divergence_m,
+        save_every,
+        ox,
+        ou,
+        oc,
+        ov,
+        ost,
+        status,
+        last,
+    )
     wall = time.perf_counter() - wall0
     ts = t[::save_every][:M]
     limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
@@ -139,8 +197,18 @@ def simulate_batch(initial_states, *, controllers: Sequence, references: Sequenc
         messages.append(_status_message(statuses[b], float(t[last[b]]), xb, R[ridx[b], last[b]], limits))
     steps = np.maximum(last, 1).astype(float)
     return BatchResult(
-        status=statuses, message=tuple(messages), t=ts, x=ox, u=ou, u_cmd=oc, lyapunov=ov,
-        reference=R[ridx][:, ::save_every][:, :M], last_step=last, max_position_error_m=ost[:, 0],
-        rudder_saturated_fraction=ost[:, 1] / steps, stern_saturated_fraction=ost[:, 2] / steps,
-        stats=dict(wall_time_s=wall, runs=B, steps=n), metadata=dict(dt=float(dt), duration=float(duration),
-                                                                     save_every=save_every, fin_limit_rad=fin_limit))
+        status=statuses,
+        message=tuple(messages),
+        t=ts,
+        x=ox,
+        u=ou,
+        u_cmd=oc,
+        lyapunov=ov,
+        reference=R[ridx][:, ::save_every][:, :M],
+        last_step=last,
+        max_position_error_m=ost[:, 0],
+        rudder_saturated_fraction=ost[:, 1] / steps,
+        stern_saturated_fraction=ost[:, 2] / steps,
+        stats=dict(wall_time_s=wall, runs=B, steps=n),
+        metadata=dict(dt=float(dt), duration=float(duration), save_every=save_every, fin_limit_rad=fin_limit),
+    )

@@ -58,15 +58,18 @@ def first_violation(x: np.ndarray, *, pitch_margin_rad: float, min_surge_m_s: fl
     return k, Status.SURGE_TOO_LOW
 
 
-def open_loop_message(status: Status, t: float, x: np.ndarray, *, pitch_margin_rad: float,
-                      min_surge_m_s: float) -> str:
+def open_loop_message(status: Status, t: float, x: np.ndarray, *, pitch_margin_rad: float, min_surge_m_s: float) -> str:
     """What an open-loop guard saw, and when."""
     if status is Status.OK:
         return ""
     if status is Status.SINGULAR_ATTITUDE:
-        return (f"|theta| = {math.degrees(abs(x[10])):.2f} deg came within "
-                f"{math.degrees(pitch_margin_rad):.2f} deg of 90 deg at t = {t:.3f} s (Euler kinematics singular)")
+        return (
+            f"|theta| = {math.degrees(abs(x[10])):.2f} deg came within "
+            f"{math.degrees(pitch_margin_rad):.2f} deg of 90 deg at t = {t:.3f} s (Euler kinematics singular)"
+        )
     if status is Status.SURGE_TOO_LOW:
-        return (f"surge speed u = {x[0]:.4g} m/s at t = {t:.3f} s is below {min_surge_m_s:.3g} m/s, "
-                "outside model (6) (its u^2 drag and lift terms hold for forward motion only)")
+        return (
+            f"surge speed u = {x[0]:.4g} m/s at t = {t:.3f} s is below {min_surge_m_s:.3g} m/s, "
+            "outside model (6) (its u^2 drag and lift terms hold for forward motion only)"
+        )
     return f"the state became non-finite at t = {t:.3f} s; the run stops there"

@@ -19,8 +19,9 @@ RUN_CHANNELS = 128
 the written time series (~50 columns), rounded up."""
 
 
-def estimate_bytes(*, duration: float, dt: float, channels: int = RUN_CHANNELS, runs: int = 1,
-                   decimate: int = 1) -> int:
+def estimate_bytes(
+    *, duration: float, dt: float, channels: int = RUN_CHANNELS, runs: int = 1, decimate: int = 1
+) -> int:
     """Bytes of ``runs`` runs of ``duration / dt + 1`` samples (every ``decimate``-th kept) of ``channels`` floats."""
     samples = math.floor(duration / dt / max(1, decimate)) + 1
     return int(samples) * int(channels) * 8 * int(runs)
@@ -37,7 +38,7 @@ def available_bytes() -> int:
         pass
     try:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):       # pragma: no cover - exotic platforms
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - exotic platforms
         return 1 << 62
 
 
@@ -45,12 +46,13 @@ def _gib(b: float) -> str:
     return f"{b / 2**30:.3g} GiB"
 
 
-def check_memory(*, duration: float, dt: float, channels: int = RUN_CHANNELS, runs: int = 1,
-                 decimate: int = 1, fraction: float = 0.8) -> int:
+def check_memory(
+    *, duration: float, dt: float, channels: int = RUN_CHANNELS, runs: int = 1, decimate: int = 1, fraction: float = 0.8
+) -> int:
     """Raise ConfigError, naming the estimate and the fix, when the run needs more than ``fraction`` of the
     available memory; return the estimate in bytes otherwise."""
     if not (math.isfinite(duration) and math.isfinite(dt) and duration > 0 and dt > 0):
-        return 0                                     # the callers' own checks name the bad value
+        return 0  # the callers' own checks name the bad value
     need = estimate_bytes(duration=duration, dt=dt, channels=channels, runs=runs, decimate=decimate)
     have = available_bytes()
     if need > fraction * have:
@@ -58,5 +60,6 @@ def check_memory(*, duration: float, dt: float, channels: int = RUN_CHANNELS, ru
         raise ConfigError(
             f"a {duration:g} s run at dt = {dt:g} s holds {samples:.3g} samples x {channels} channels x 8 B"
             f"{f' x {runs} runs' if runs > 1 else ''} = {_gib(need)}, more than the {_gib(fraction * have)} "
-            f"this machine can give it; shorten --duration or use a longer --dt")
+            f"this machine can give it; shorten --duration or use a longer --dt"
+        )
     return need

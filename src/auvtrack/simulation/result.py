@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -25,12 +26,11 @@ class Status(enum.Enum):
         return _CODES[self]
 
     @classmethod
-    def from_code(cls, code: int) -> "Status":
+    def from_code(cls, code: int) -> Status:
         return _FROM_CODE[int(code)]
 
 
-_CODES = {Status.OK: 0, Status.DIVERGED: 1, Status.SINGULAR_ATTITUDE: 2,
-          Status.SURGE_TOO_LOW: 3, Status.NONFINITE: 4}
+_CODES = {Status.OK: 0, Status.DIVERGED: 1, Status.SINGULAR_ATTITUDE: 2, Status.SURGE_TOO_LOW: 3, Status.NONFINITE: 4}
 _FROM_CODE = {v: k for k, v in _CODES.items()}
 
 
@@ -137,6 +137,7 @@ class SimulationResult:
     def to_dataframe(self):
         """pandas DataFrame with columns ``time`` + labels (pandas imported lazily)."""
         import pandas as pd
+
         cols = {"time": self.t}
         for name in self.signal_names()[1:]:
             cols[name] = self.signal(name)
@@ -145,4 +146,5 @@ class SimulationResult:
     def plot(self, **options):
         """Plot the run and return the matplotlib Figure (``auvtrack.presentation.result_plot``, imported lazily)."""
         from ..presentation.result_plot import plot_result
+
         return plot_result(self, **options)

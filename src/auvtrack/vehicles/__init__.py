@@ -1,6 +1,5 @@
 """Vehicle parameters: shipped TOML data files loaded into frozen, typed objects."""
 
-from .coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
 from ._params import (
     Actuators,
     CrossFlow,
@@ -13,9 +12,19 @@ from ._params import (
     load_vehicle,
     vehicle_from_dict,
 )
+from .coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
 
 __all__ = [
-    "Actuators", "CrossFlow", "Environment", "Propulsion", "RigidBody", "Vehicle",
-    "builtin_vehicles", "load_environment", "load_vehicle", "vehicle_from_dict",
-    "KNOWN_COEFFICIENTS", "PAPER_MODEL_COEFFICIENTS",
+    "Actuators",
+    "CrossFlow",
+    "Environment",
+    "Propulsion",
+    "RigidBody",
+    "Vehicle",
+    "builtin_vehicles",
+    "load_environment",
+    "load_vehicle",
+    "vehicle_from_dict",
+    "KNOWN_COEFFICIENTS",
+    "PAPER_MODEL_COEFFICIENTS",
 ]

@@ -10,18 +10,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
+from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from .coefficients import KNOWN_COEFFICIENTS
-from ..config import TableReader, read_toml
 
 __all__ = [
     "RigidBody",
@@ -94,11 +94,13 @@ class RigidBody:
     @property
     def inertia_matrix(self) -> np.ndarray:
         """(3, 3) inertia about the body origin's axes [kg m^2], npsauv.m convention."""
-        return np.array([
-            [self.Ix_kg_m2, -self.Ixy_kg_m2, -self.Ixz_kg_m2],
-            [-self.Ixy_kg_m2, self.Iy_kg_m2, -self.Iyz_kg_m2],
-            [-self.Ixz_kg_m2, -self.Iyz_kg_m2, self.Iz_kg_m2],
-        ])
+        return np.array(
+            [
+                [self.Ix_kg_m2, -self.Ixy_kg_m2, -self.Ixz_kg_m2],
+                [-self.Ixy_kg_m2, self.Iy_kg_m2, -self.Iyz_kg_m2],
+                [-self.Ixz_kg_m2, -self.Iyz_kg_m2, self.Iz_kg_m2],
+            ]
+        )
 
     @property
     def z_cb_m(self) -> float:
@@ -117,7 +119,9 @@ class Actuators:
 
     def __post_init__(self) -> None:
         if not (0.0 < self.fin_limit_rad <= math.pi / 2):
-            raise ConfigError(f"actuators.fin_limit_deg must be in (0, 90] deg, got {math.degrees(self.fin_limit_rad)!r}")
+            raise ConfigError(
+                f"actuators.fin_limit_deg must be in (0, 90] deg, got {math.degrees(self.fin_limit_rad)!r}"
+            )
         if self.fin_rate_limit_rad_s < 0.0 or not math.isfinite(self.fin_rate_limit_rad_s):
             raise ConfigError("actuators.fin_rate_limit_deg_s must be >= 0 (0 = no limit)")
         if self.fin_time_constant_s < 0.0:
@@ -183,7 +187,9 @@ class Vehicle:
     def __post_init__(self) -> None:
         unknown = sorted(set(self.hydro) - KNOWN_COEFFICIENTS)
         if unknown:
-            raise ConfigError(f"unknown hydrodynamic coefficient '{unknown[0]}'; allowed: {', '.join(sorted(KNOWN_COEFFICIENTS))}")
+            raise ConfigError(
+                f"unknown hydrodynamic coefficient '{unknown[0]}'; allowed: {', '.join(sorted(KNOWN_COEFFICIENTS))}"
+            )
         for k, v in self.hydro.items():
             if not math.isfinite(v):
                 raise ConfigError(f"hydrodynamic coefficient '{k}' must be finite, got {v!r}")
@@ -193,9 +199,11 @@ class Vehicle:
         """Raise ``ConfigError`` unless every coefficient in ``names`` is present."""
         missing = [n for n in names if n not in self.hydro]
         if missing:
-            raise ConfigError(f"vehicle '{self.name}' lacks coefficient(s) {', '.join(missing)} needed by the {model} model")
+            raise ConfigError(
+                f"vehicle '{self.name}' lacks coefficient(s) {', '.join(missing)} needed by the {model} model"
+            )
 
-    def with_hydro(self, **changes: float) -> "Vehicle":
+    def with_hydro(self, **changes: float) -> Vehicle:
         """A copy with some hydrodynamic coefficients replaced."""
         new = dict(self.hydro)
         new.update(changes)
@@ -221,7 +229,9 @@ class Environment:
         if cur.shape != (3,) or not np.all(np.isfinite(cur)):
             raise ConfigError("environment current_ned_m_s must be 3 finite numbers [m/s]")
         if np.linalg.norm(cur) > 5.0:
-            raise ConfigError(f"environment current speed {np.linalg.norm(cur):.3g} m/s exceeds 5 m/s; check units (m/s, NED)")
+            raise ConfigError(
+                f"environment current speed {np.linalg.norm(cur):.3g} m/s exceeds 5 m/s; check units (m/s, NED)"
+            )
         object.__setattr__(self, "current_ned_m_s", cur)
 
 
@@ -231,7 +241,9 @@ def _resolve(name_or_path: str | Path, builtin: dict[str, str]) -> Path | resour
         return resources.files(_DATA).joinpath(builtin[key])
     path = Path(name_or_path)
     if path.suffix != ".toml" and not path.exists():
-        raise ConfigError(f"unknown vehicle '{key}'; built-in: {', '.join(sorted(builtin))}, or give a path to a .toml file")
+        raise ConfigError(
+            f"unknown vehicle '{key}'; built-in: {', '.join(sorted(builtin))}, or give a path to a .toml file"
+        )
     return path
 
 
@@ -272,7 +284,8 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
             continue
         if key not in KNOWN_COEFFICIENTS:
             raise ConfigError(
-                f"{ht.where}: unknown key '{key}'; allowed: source, units, {', '.join(sorted(KNOWN_COEFFICIENTS))}")
+                f"{ht.where}: unknown key '{key}'; allowed: source, units, {', '.join(sorted(KNOWN_COEFFICIENTS))}"
+            )
         hydro[key] = ht.float(key)
     ht.finish()
 
@@ -300,16 +313,27 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
     if top.has("crossflow"):
         ct = top.table("crossflow")
         crossflow = CrossFlow(
-            Cdy=ct.float("Cdy", nonnegative=True), Cdz=ct.float("Cdz", nonnegative=True),
+            Cdy=ct.float("Cdy", nonnegative=True),
+            Cdz=ct.float("Cdz", nonnegative=True),
             height_m=ct.float("height_m", positive=True, unit="m"),
             breadth_m=ct.float("breadth_m", positive=True, unit="m"),
-            n_strips=ct.int("n_strips", lo=1, hi=1000), source=ct.str("source"),
+            n_strips=ct.int("n_strips", lo=1, hi=1000),
+            source=ct.str("source"),
         )
         ct.finish()
     top.finish()
-    return Vehicle(name=name, rigid_body=rigid, hydro=hydro, actuators=actuators,
-                   propulsion=propulsion, crossflow=crossflow, default_environment=default_env,
-                   description=description, source=source, path=where)
+    return Vehicle(
+        name=name,
+        rigid_body=rigid,
+        hydro=hydro,
+        actuators=actuators,
+        propulsion=propulsion,
+        crossflow=crossflow,
+        default_environment=default_env,
+        description=description,
+        source=source,
+        path=where,
+    )
 
 
 def load_vehicle(name_or_path: str | Path = "nps-auv-ii-paper") -> Vehicle:
@@ -326,6 +350,7 @@ def load_vehicle(name_or_path: str | Path = "nps-auv-ii-paper") -> Vehicle:
         data = read_toml(src)
     else:
         import tomllib
+
         data = tomllib.loads(src.read_text(encoding="utf-8"))
     try:
         return vehicle_from_dict(data, where)
@@ -347,6 +372,7 @@ def load_environment(name: str = "paper", *, current_ned_m_s: Any = None) -> Env
     ``current_ned_m_s`` optionally overrides the constant current [m/s, NED].
     """
     import tomllib
+
     text = resources.files(_DATA).joinpath("environments.toml").read_text(encoding="utf-8")
     data = tomllib.loads(text)
     if name not in data:
@@ -356,7 +382,8 @@ def load_environment(name: str = "paper", *, current_ned_m_s: Any = None) -> Env
         density_kg_m3=t.float("density_kg_m3", positive=True),
         gravity_m_s2=t.float("gravity_m_s2", positive=True),
         current_ned_m_s=_readonly(t.vector("current_ned_m_s", 3)),
-        name=name, source=t.str("source"),
+        name=name,
+        source=t.str("source"),
     )
     t.finish()
     if current_ned_m_s is not None:

@@ -48,27 +48,70 @@ def command():
 
 @command.command("run")
 @click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", "out", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Campaign directory (created; an existing one of the same spec is resumed).")
-@click.option("--workers", type=int, default=2, show_default=True,
-              help="Dask worker processes on this machine (127.0.0.1, TLS); 0 = no Dask, plain loop.")
-@click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Use an existing Dask scheduler: tls://HOST:PORT with --security, or tcp://HOST:PORT (unauthenticated).")
-@click.option("--security", "security", default=None, type=click.Path(dir_okay=False, path_type=Path),
-              help="TLS security file (TOML, [tls] ca_file, cert, key) for a tls:// --scheduler.")
-@click.option("--dashboard", is_flag=True, help="Serve the Dask dashboard of the local cluster (127.0.0.1, random port).")
-@click.option("--controller", "controllers", multiple=True, metavar="NAME",
-              help="Run only this controller (repeatable; the first is the subject): a [[controller]] name of the "
-                   "spec, or printed, corrected, pid-los with default gains. Part of the spec hash.")
+@click.option(
+    "--out",
+    "out",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Campaign directory (created; an existing one of the same spec is resumed).",
+)
+@click.option(
+    "--workers",
+    type=int,
+    default=2,
+    show_default=True,
+    help="Dask worker processes on this machine (127.0.0.1, TLS); 0 = no Dask, plain loop.",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Use an existing Dask scheduler: tls://HOST:PORT with --security, or tcp://HOST:PORT (unauthenticated).",
+)
+@click.option(
+    "--security",
+    "security",
+    default=None,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="TLS security file (TOML, [tls] ca_file, cert, key) for a tls:// --scheduler.",
+)
+@click.option(
+    "--dashboard", is_flag=True, help="Serve the Dask dashboard of the local cluster (127.0.0.1, random port)."
+)
+@click.option(
+    "--controller",
+    "controllers",
+    multiple=True,
+    metavar="NAME",
+    help="Run only this controller (repeatable; the first is the subject): a [[controller]] name of the "
+    "spec, or printed, corrected, pid-los with default gains. Part of the spec hash.",
+)
 @click.option("--runs", type=int, default=None, help="Override the spec's run count (part of the spec hash).")
-@click.option("--duration", type=float, default=None,
-              help="Override the spec's duration [s], at most 3600 (part of the spec hash).")
+@click.option(
+    "--duration",
+    type=float,
+    default=None,
+    help="Override the spec's duration [s], at most 3600 (part of the spec hash).",
+)
 @click.option("--batch-size", type=int, default=None, help="Runs per task (results do not depend on it).")
 @click.option("--figures/--no-figures", default=True, show_default=True, help="Write the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html (interactive HTML report).")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors and warnings (no progress bar).")
-def run_command(spec, out, workers, scheduler, security, dashboard, controllers, runs, duration, batch_size, figures,
-                no_report, quiet):
+def run_command(
+    spec,
+    out,
+    workers,
+    scheduler,
+    security,
+    dashboard,
+    controllers,
+    runs,
+    duration,
+    batch_size,
+    figures,
+    no_report,
+    quiet,
+):
     """Run or resume a campaign.
 
     Exit codes: 0 the campaign finished (runs that diverge or fail are results, counted in the
@@ -81,6 +124,7 @@ def run_command(spec, out, workers, scheduler, security, dashboard, controllers,
       auvtrack campaign examples/campaign-paper.toml --out runs/paper
     """
     from ...campaign import load_campaign_spec, run_campaign
+
     s = load_campaign_spec(spec).with_overrides(runs=runs, duration_s=duration, controllers=list(controllers) or None)
     bar = None
 
@@ -90,8 +134,15 @@ def run_command(spec, out, workers, scheduler, security, dashboard, controllers,
             return
         if bar is None:
             from tqdm import tqdm
-            bar = tqdm(total=p.runs_total, initial=p.runs_done - p.runs_this_session, unit="run",
-                       desc=s.name, dynamic_ncols=True, file=click.get_text_stream("stderr"))
+
+            bar = tqdm(
+                total=p.runs_total,
+                initial=p.runs_done - p.runs_this_session,
+                unit="run",
+                desc=s.name,
+                dynamic_ncols=True,
+                file=click.get_text_stream("stderr"),
+            )
         bar.update(p.runs_done - bar.n)
         bar.set_postfix(failures=p.failures, refresh=False)
 
@@ -99,27 +150,41 @@ def run_command(spec, out, workers, scheduler, security, dashboard, controllers,
         click.echo(f"auvtrack: warning: {line}" if "moved to" in line else f"auvtrack: {line}", err=True)
 
     try:
-        outcome = run_campaign(s, out, workers=workers, scheduler=scheduler, security=security, dashboard=dashboard,
-                               batch_size=batch_size, progress=progress, notice=notice)
+        outcome = run_campaign(
+            s,
+            out,
+            workers=workers,
+            scheduler=scheduler,
+            security=security,
+            dashboard=dashboard,
+            batch_size=batch_size,
+            progress=progress,
+            notice=notice,
+        )
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
-        click.echo(f"auvtrack: interrupted; finished batches are kept in {out}; run the same command to resume",
-                   err=True)
+        click.echo(
+            f"auvtrack: interrupted; finished batches are kept in {out}; run the same command to resume", err=True
+        )
         raise
     if bar is not None:
         bar.close()
     if figures:
         from ..campaign_figures import write_campaign_figures
+
         write_campaign_figures(out)
     sm = outcome.summary
     if not quiet:
-        click.echo(f"{sm['runs_done']}/{sm['runs']} runs ({outcome.runs_resumed} resumed, {outcome.runs_simulated} "
-                   f"simulated in {outcome.wall_time_s:.1f} s); " + "; ".join(
-                       f"{n}: {c['runs_ok']} ok, {c['runs_failed']} failed" for n, c in sm["controllers"].items())
-                   + f"; summary in {Path(out) / 'summary.md'}")
+        click.echo(
+            f"{sm['runs_done']}/{sm['runs']} runs ({outcome.runs_resumed} resumed, {outcome.runs_simulated} "
+            f"simulated in {outcome.wall_time_s:.1f} s); "
+            + "; ".join(f"{n}: {c['runs_ok']} ok, {c['runs_failed']} failed" for n, c in sm["controllers"].items())
+            + f"; summary in {Path(out) / 'summary.md'}"
+        )
     if not no_report:
         from ..campaign_report import write_campaign_report
+
         path = write_campaign_report(out)
         if not quiet:
             click.echo(f"report: {path}")
@@ -128,6 +193,7 @@ def run_command(spec, out, workers, scheduler, security, dashboard, controllers,
 def rerun_timeseries_csv(br) -> str:
     """``timeseries.csv`` text (reproduce column order) of a 1-run BatchResult stored at every step."""
     from ...models.paper import STATE_LABELS
+
     keep = np.isfinite(br.x[0, :, 0])
     x, ref = br.x[0, keep], br.reference[0, keep]
     u, uc = br.u[0, keep], br.u_cmd[0, keep]
@@ -164,10 +230,19 @@ def _clean(o):
 @command.command("rerun")
 @click.argument("directory", type=click.Path(file_okay=False, path_type=Path))
 @click.argument("run_id", type=int)
-@click.option("--controller", default=None, metavar="NAME",
-              help="Which controller of the campaign (its name in the results; default: the campaign's first).")
-@click.option("--out", "out", default=None, type=click.Path(file_okay=False, path_type=Path),
-              help="Output directory (default DIR/rerun/RUN_ID-CONTROLLER).")
+@click.option(
+    "--controller",
+    default=None,
+    metavar="NAME",
+    help="Which controller of the campaign (its name in the results; default: the campaign's first).",
+)
+@click.option(
+    "--out",
+    "out",
+    default=None,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Output directory (default DIR/rerun/RUN_ID-CONTROLLER).",
+)
 def rerun_command(directory, run_id, controller, out):
     """Re-simulate one run of a campaign alone, at full time resolution.
 
@@ -180,10 +255,13 @@ def rerun_command(directory, run_id, controller, out):
     """
     from ...campaign import CampaignStore, rerun, spec_from_manifest
     from ...errors import ConfigError
+
     store = CampaignStore(directory)
     manifest = store.read_manifest()
     if manifest is None:
-        raise ConfigError(f"{directory}: no campaign here (no manifest.json); run `auvtrack campaign SPEC --out {directory}`")
+        raise ConfigError(
+            f"{directory}: no campaign here (no manifest.json); run `auvtrack campaign SPEC --out {directory}`"
+        )
     spec = spec_from_manifest(manifest, str(directory / "manifest.json"))
     name = controller or spec.controllers[0].name
     br, sample, row = rerun(spec, run_id, name)
@@ -196,26 +274,48 @@ def rerun_command(directory, run_id, controller, out):
     matches = None
     if stored is not None:
         keys = ("max_position_error_m", "final_position_error_m", "final_euler_error_deg")
-        matches = bool(stored["status"] == row["status"] and all(
-            (stored[k] == row[k]) or (math.isnan(stored[k]) and math.isnan(row[k])) for k in keys))
+        matches = bool(
+            stored["status"] == row["status"]
+            and all((stored[k] == row[k]) or (math.isnan(stored[k]) and math.isnan(row[k])) for k in keys)
+        )
     cs = spec.controllers[[c.name for c in spec.controllers].index(name)]
     summary = dict(
-        variant=name if not cs.is_backstepping else f"{name} ({cs.variant})", plant=spec.plant,
-        status=row["status"], message=row["message"],
-        final_position_error_m=row["final_position_error_m"], final_euler_error_deg=row["final_euler_error_deg"],
-        max_position_error_m=row["max_position_error_m"], max_euler_error_deg=row.get("max_euler_error_deg"),
+        variant=name if not cs.is_backstepping else f"{name} ({cs.variant})",
+        plant=spec.plant,
+        status=row["status"],
+        message=row["message"],
+        final_position_error_m=row["final_position_error_m"],
+        final_euler_error_deg=row["final_euler_error_deg"],
+        max_position_error_m=row["max_position_error_m"],
+        max_euler_error_deg=row.get("max_euler_error_deg"),
         rudder_saturated_fraction=row.get("rudder_saturated_fraction"),
-        stern_saturated_fraction=row.get("stern_saturated_fraction"), settle_time_s=row.get("settle_time_s"),
-        claims=[], reference=spec.trajectory, controller=dict(name=name, kind=cs.kind, variant=cs.variant),
-        campaign=dict(name=spec.name, spec_hash=spec.hash(), run_id=run_id, seed=sample.seed,
-                      parameter_fraction=sample.parameter_fraction, hydro_factors=sample.hydro_factors.tolist(),
-                      initial_error=sample.initial_error.tolist(), current_ned_m_s=sample.current_ned_m_s.tolist(),
-                      trajectory_index=sample.trajectory_index, matches_campaign_row=matches),
-        settings=dict(duration_s=spec.duration_s, dt_s=spec.dt_s, fin_limit_deg=spec.fin_limit_deg,
-                      divergence_m=spec.divergence_m), package_version=manifest.get("package_version"),
+        stern_saturated_fraction=row.get("stern_saturated_fraction"),
+        settle_time_s=row.get("settle_time_s"),
+        claims=[],
+        reference=spec.trajectory,
+        controller=dict(name=name, kind=cs.kind, variant=cs.variant),
+        campaign=dict(
+            name=spec.name,
+            spec_hash=spec.hash(),
+            run_id=run_id,
+            seed=sample.seed,
+            parameter_fraction=sample.parameter_fraction,
+            hydro_factors=sample.hydro_factors.tolist(),
+            initial_error=sample.initial_error.tolist(),
+            current_ned_m_s=sample.current_ned_m_s.tolist(),
+            trajectory_index=sample.trajectory_index,
+            matches_campaign_row=matches,
+        ),
+        settings=dict(
+            duration_s=spec.duration_s, dt_s=spec.dt_s, fin_limit_deg=spec.fin_limit_deg, divergence_m=spec.divergence_m
+        ),
+        package_version=manifest.get("package_version"),
     )
     out = out or directory / "rerun" / f"{run_id}-{name}"
     atomic_write_text(out / "timeseries.csv", rerun_timeseries_csv(br))
     atomic_write_text(out / "summary.json", json.dumps(_clean(summary), indent=1, allow_nan=False) + "\n")
-    click.echo(f"run {run_id} ({name}): {row['status']}, max position error {row['max_position_error_m']:.4g} m"
-               + ("" if matches is None else f"; matches the campaign row: {matches}") + f"; written to {out}")
+    click.echo(
+        f"run {run_id} ({name}): {row['status']}, max position error {row['max_position_error_m']:.4g} m"
+        + ("" if matches is None else f"; matches the campaign row: {matches}")
+        + f"; written to {out}"
+    )

@@ -30,13 +30,42 @@ import click
 from ...errors import AuvtrackError, ConfigError
 from .._io import atomic_write_text
 
-__all__ = ["command", "FULL_IN_COLUMNS", "FULL_OUT_COLUMNS", "PAPER_IN_COLUMNS", "PAPER_OUT_COLUMNS",
-           "read_table", "evaluate_rows"]
+__all__ = [
+    "command",
+    "FULL_IN_COLUMNS",
+    "FULL_OUT_COLUMNS",
+    "PAPER_IN_COLUMNS",
+    "PAPER_OUT_COLUMNS",
+    "read_table",
+    "evaluate_rows",
+]
 
-_FULL_STATE = ("u", "v", "w", "p", "q", "r", "xpos", "ypos", "zpos", "phi", "theta", "psi",
-               "delta_r", "delta_s", "delta_bp", "delta_bs", "n_p")
+_FULL_STATE = (
+    "u",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "xpos",
+    "ypos",
+    "zpos",
+    "phi",
+    "theta",
+    "psi",
+    "delta_r",
+    "delta_s",
+    "delta_bp",
+    "delta_bs",
+    "n_p",
+)
 FULL_IN_COLUMNS: tuple[str, ...] = tuple(f"x_{s}" for s in _FULL_STATE) + (
-    "ui_delta_r_cmd", "ui_delta_s_cmd", "ui_delta_bp_cmd", "ui_delta_bs_cmd", "ui_n_cmd")
+    "ui_delta_r_cmd",
+    "ui_delta_s_cmd",
+    "ui_delta_bp_cmd",
+    "ui_delta_bs_cmd",
+    "ui_n_cmd",
+)
 FULL_OUT_COLUMNS: tuple[str, ...] = tuple(f"xdot_{s}" for s in _FULL_STATE) + ("U",)
 
 _PAPER_STATE = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")
@@ -44,8 +73,14 @@ PAPER_IN_COLUMNS: tuple[str, ...] = _PAPER_STATE + ("T", "delta_r", "delta_s", "
 PAPER_OUT_COLUMNS: tuple[str, ...] = tuple(f"xdot_{s}" for s in _PAPER_STATE)
 
 
-def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...], *, extra: tuple[str, ...] = (),
-               derived: dict | None = None):
+def read_table(
+    path,
+    required: tuple[str, ...],
+    outputs: tuple[str, ...],
+    *,
+    extra: tuple[str, ...] = (),
+    derived: dict | None = None,
+):
     """Read a CSV of floats with exactly the columns ``required`` (any order).
 
     ``extra`` columns are allowed and copied (``t`` of ``auvtrack plan``'s CSV); a column of ``derived``
@@ -90,16 +125,19 @@ def read_table(path, required: tuple[str, ...], outputs: tuple[str, ...], *, ext
         seen.add(name)
     for name in header:
         if name in outputs:
-            raise ConfigError(f"{path}: column '{name}' is an output of this plant; remove the output columns "
-                              "(they are appended)")
+            raise ConfigError(
+                f"{path}: column '{name}' is an output of this plant; remove the output columns (they are appended)"
+            )
         if name not in required and name not in extra:
-            raise ConfigError(f"{path}: unknown column '{name or '<empty>'}'; allowed: "
-                              f"{', '.join((*required, *extra))}")
+            raise ConfigError(
+                f"{path}: unknown column '{name or '<empty>'}'; allowed: {', '.join((*required, *extra))}"
+            )
     derived = {k: v for k, v in (derived or {}).items() if k not in seen}
     missing = [c for c in required if c not in seen and c not in derived]
     if missing:
-        raise ConfigError(f"{path}: missing column '{missing[0]}' ({len(missing)} missing); "
-                          f"required: {', '.join(required)}")
+        raise ConfigError(
+            f"{path}: missing column '{missing[0]}' ({len(missing)} missing); required: {', '.join(required)}"
+        )
     present = [c for c in required if c not in derived]
     index = [header.index(c) for c in present]
     raw_rows, values = [], []
@@ -136,7 +174,8 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
     from ...vehicles import load_environment, load_vehicle
 
     if plant == "full":
-        from ...models.npsauv import npsauv_rhs, npsauv_speed, npsauv_params
+        from ...models.npsauv import npsauv_params, npsauv_rhs, npsauv_speed
+
         veh = load_vehicle(vehicle or "nps-auv-ii-mss")
         env = load_environment(environment or veh.default_environment)
         P = npsauv_params(veh, env, variant=variant)
@@ -146,12 +185,14 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
             return [*npsauv_rhs(0.0, x, ui, P).tolist(), npsauv_speed(x)]
     else:
         from ...models.paper import paper_params, paper_rhs
+
         veh = load_vehicle(vehicle or "nps-auv-ii-paper")
         env = load_environment(environment or veh.default_environment)
         P = paper_params(veh, env)
 
         def f(vals):
             return paper_rhs(0.0, np.array(vals[:12]), np.array(vals[12:]), P).tolist()
+
     out = []
     for k, vals in enumerate(values):
         try:
@@ -162,17 +203,39 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
 
 
 @click.command("model")
-@click.option("--plant", type=click.Choice(["full", "paper"]), required=True,
-              help="full: MSS npsauv.m (17 states, 5 commands); paper: model (6) (12 states, 4 inputs).")
-@click.option("--states", "states", required=True, type=click.Path(dir_okay=False),
-              help="Input CSV with the plant's state and input columns.")
+@click.option(
+    "--plant",
+    type=click.Choice(["full", "paper"]),
+    required=True,
+    help="full: MSS npsauv.m (17 states, 5 commands); paper: model (6) (12 states, 4 inputs).",
+)
+@click.option(
+    "--states",
+    "states",
+    required=True,
+    type=click.Path(dir_okay=False),
+    help="Input CSV with the plant's state and input columns.",
+)
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False), help="Output CSV file.")
-@click.option("--vehicle", default=None, metavar="NAME|PATH",
-              help="Vehicle (default nps-auv-ii-mss for full, nps-auv-ii-paper for paper).")
-@click.option("--environment", default=None, metavar="NAME",
-              help="Environment (default: the vehicle's, mss rho = 1025 or paper rho = 1000).")
-@click.option("--variant", type=click.Choice(["mss", "corrected"]), default="mss", show_default=True,
-              help="Full plant only: npsauv.m signs, or Newton-Euler heave/pitch and strip-moment signs.")
+@click.option(
+    "--vehicle",
+    default=None,
+    metavar="NAME|PATH",
+    help="Vehicle (default nps-auv-ii-mss for full, nps-auv-ii-paper for paper).",
+)
+@click.option(
+    "--environment",
+    default=None,
+    metavar="NAME",
+    help="Environment (default: the vehicle's, mss rho = 1025 or paper rho = 1000).",
+)
+@click.option(
+    "--variant",
+    type=click.Choice(["mss", "corrected"]),
+    default="mss",
+    show_default=True,
+    help="Full plant only: npsauv.m signs, or Newton-Euler heave/pitch and strip-moment signs.",
+)
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
 def command(plant, states, out, vehicle, environment, variant, force):
     """Evaluate x_dot = f(x, u) of a plant for every row of --states and write --out.
@@ -192,24 +255,29 @@ def command(plant, states, out, vehicle, environment, variant, force):
     """
     if plant == "paper" and variant != "mss":
         raise click.UsageError("--variant applies to --plant full only")
-    required, outputs = ((FULL_IN_COLUMNS, FULL_OUT_COLUMNS) if plant == "full"
-                         else (PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS))
+    required, outputs = (
+        (FULL_IN_COLUMNS, FULL_OUT_COLUMNS) if plant == "full" else (PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS)
+    )
     from .._outdir import check_output_file
+
     check_output_file(out, inputs=[states], force=force)
     extra, derived = ((), None) if plant == "full" else (("t",), {"delta_b": lambda r: -r["delta_s"]})
     header, raw_rows, values = read_table(states, required, outputs, extra=extra, derived=derived)
     import numpy as np
+
     try:
-        with np.errstate(over="ignore", invalid="ignore"):    # overflow is reported below, by row
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, by row
             results = evaluate_rows(plant, values, vehicle=vehicle, environment=environment, variant=variant)
     except AuvtrackError as exc:
         raise type(exc)(f"{states}: {exc}") from None
     for k, res in enumerate(results):
         bad = [name for name, v in zip(outputs, res) if not math.isfinite(v)]
-        if bad:   # the model is outside its domain there: a result, not a file to write
-            click.echo(f"auvtrack: error: {states} data row {k + 1}: non-finite {', '.join(bad)} "
-                       f"({res[outputs.index(bad[0])]!r}); the plant is outside its domain there; nothing written",
-                       err=True)
+        if bad:  # the model is outside its domain there: a result, not a file to write
+            click.echo(
+                f"auvtrack: error: {states} data row {k + 1}: non-finite {', '.join(bad)} "
+                f"({res[outputs.index(bad[0])]!r}); the plant is outside its domain there; nothing written",
+                err=True,
+            )
             raise click.exceptions.Exit(1)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")

@@ -18,8 +18,25 @@ from .._io import atomic_write_text
 
 __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
-CSV_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
-               "T", "delta_r", "delta_s", "delta_b")
+CSV_COLUMNS = (
+    "t",
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "u",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "T",
+    "delta_r",
+    "delta_s",
+    "delta_b",
+)
 """The names and order of ``timeseries.csv`` (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``)."""
 
 
@@ -44,8 +61,16 @@ def summary_text(name: str, report) -> str:
         f"  initial state: {r.initial_condition}",
         "  max residuals over the horizon:",
     ]
-    units = {"2": "m/s", "4": "rad/s", "6a": "m/s^2", "6b": "m/s^2", "6c": "m/s^2",
-             "6d": "rad/s^2", "6e": "rad/s^2", "6f": "rad/s^2"}
+    units = {
+        "2": "m/s",
+        "4": "rad/s",
+        "6a": "m/s^2",
+        "6b": "m/s^2",
+        "6c": "m/s^2",
+        "6d": "rad/s^2",
+        "6e": "rad/s^2",
+        "6f": "rad/s^2",
+    }
     for k, v in r.residuals.items():
         lines.append(f"    ({k:>2}) {v:10.3e} {units.get(k, '')}")
     lines += [
@@ -69,8 +94,9 @@ def summary_text(name: str, report) -> str:
 @click.argument("scenario_file", required=False, type=click.Path(dir_okay=False))
 @click.option("--builtin", "builtin", metavar="NAME", help="A built-in scenario instead of a file (paper-helix).")
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False), help="Output CSV file.")
-@click.option("--mode", type=click.Choice(["paper", "consistent"]), default=None,
-              help="Override the scenario's planning mode.")
+@click.option(
+    "--mode", type=click.Choice(["paper", "consistent"]), default=None, help="Override the scenario's planning mode."
+)
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
@@ -89,10 +115,14 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
         raise click.UsageError("give either SCENARIO_FILE or --builtin NAME (exactly one)")
     from ...simulation.memory import check_memory
     from .._outdir import check_output_file
+
     scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
     check_output_file(out, inputs=[scenario_file], force=force)
-    check_memory(duration=scenario.duration_s if duration is None else duration,
-                 dt=scenario.dt_s if dt is None else dt, channels=32)
+    check_memory(
+        duration=scenario.duration_s if duration is None else duration,
+        dt=scenario.dt_s if dt is None else dt,
+        channels=32,
+    )
     ref = scenario.plan(mode=mode, duration=duration, dt=dt)
     atomic_write_text(out, reference_csv(ref))
     if as_json:

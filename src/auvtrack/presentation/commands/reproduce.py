@@ -27,6 +27,7 @@ __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
 def timeseries_csv(ts) -> str:
     """CSV text of a run's time series in the documented column order (17 significant digits)."""
     from ...analysis.reproduction import TIMESERIES_COLUMNS
+
     table = np.column_stack([np.asarray(ts[c], dtype=float) for c in TIMESERIES_COLUMNS])
     buf = io.StringIO()
     buf.write(",".join(TIMESERIES_COLUMNS) + "\n")
@@ -57,14 +58,18 @@ def claims_markdown(summaries: list[dict]) -> str:
     """Markdown table: one row per claim, one measured/holds column per variant."""
     lines = ["# Section IV claims, measured", ""]
     for s in summaries:
-        lines.append(f"- **{s['variant']}** (plant {s['plant']}, reference {s['reference']}): status "
-                     f"`{s['status']}`, final position error {s['final_position_error_m']:.4g} m, "
-                     f"max {s['max_position_error_m']:.4g} m, rudder saturated "
-                     f"{100 * s['rudder_saturated_fraction']:.3g} % of steps, Lyapunov bound (53)-(55) "
-                     f"observed: {s['lyapunov']['bound_observed']}"
-                     + (f"; stopped: {s['message']}" if s.get("message") else ""))
-    lines += ["", "| claim | paper | " + " | ".join(s["variant"] for s in summaries) + " |",
-              "|---|---|" + "---|" * len(summaries)]
+        lines.append(
+            f"- **{s['variant']}** (plant {s['plant']}, reference {s['reference']}): status "
+            f"`{s['status']}`, final position error {s['final_position_error_m']:.4g} m, "
+            f"max {s['max_position_error_m']:.4g} m, rudder saturated "
+            f"{100 * s['rudder_saturated_fraction']:.3g} % of steps, Lyapunov bound (53)-(55) "
+            f"observed: {s['lyapunov']['bound_observed']}" + (f"; stopped: {s['message']}" if s.get("message") else "")
+        )
+    lines += [
+        "",
+        "| claim | paper | " + " | ".join(s["variant"] for s in summaries) + " |",
+        "|---|---|" + "---|" * len(summaries),
+    ]
     for i, c in enumerate(summaries[0]["claims"]):
         cells = []
         for s in summaries:
@@ -80,40 +85,91 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
     """Write one variant's directory (CSV, JSON, figures), every file atomically."""
     d = out / summary["variant"]
     from .._provenance import provenance
+
     summary.setdefault("provenance", provenance(summary))
     atomic_write_text(d / "timeseries.csv", timeseries_csv(ts))
     atomic_write_text(d / "summary.json", json.dumps(_clean(summary), indent=2, default=_json_default) + "\n")
     if figures:
         from ..figures import write_reproduction_figures
-        write_reproduction_figures(ts, d, fin_limit_rad=math.radians(summary["fin_limit_deg"]),
-                                   title=f"{summary['variant']} law, {summary['plant']} plant",
-                                   scenario=summary.get("scenario", "paper-helix"))
+
+        write_reproduction_figures(
+            ts,
+            d,
+            fin_limit_rad=math.radians(summary["fin_limit_deg"]),
+            title=f"{summary['variant']} law, {summary['plant']} plant",
+            scenario=summary.get("scenario", "paper-helix"),
+        )
 
 
 @click.command("reproduce")
-@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
-              help="Output directory (created).")
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Output directory (created).",
+)
 @controller_option(multiple=True)
-@click.option("--plant", type=click.Choice(["paper", "full"]), default="paper", show_default=True,
-              help="Model (6) or the full NPS AUV II model.")
-@click.option("--reference", "reference_mode", type=click.Choice(["paper", "consistent"]), default="paper",
-              show_default=True, help="Planner mode of the helix (56a-c).")
+@click.option(
+    "--plant",
+    type=click.Choice(["paper", "full"]),
+    default="paper",
+    show_default=True,
+    help="Model (6) or the full NPS AUV II model.",
+)
+@click.option(
+    "--reference",
+    "reference_mode",
+    type=click.Choice(["paper", "consistent"]),
+    default="paper",
+    show_default=True,
+    help="Planner mode of the helix (56a-c).",
+)
 @click.option("--duration", type=float, default=300.0, show_default=True, help="Run length [s].")
 @click.option("--dt", type=float, default=0.01, show_default=True, help="Controller/RK4 step [s].")
-@click.option("--parameter-error", type=float, default=10.0, show_default=True,
-              help="Controller's hydrodynamic-coefficient error [%].")
-@click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus",
-              show_default=True, help="Sign of the parameter errors (random: per coefficient, --seed).")
+@click.option(
+    "--parameter-error",
+    type=float,
+    default=10.0,
+    show_default=True,
+    help="Controller's hydrodynamic-coefficient error [%].",
+)
+@click.option(
+    "--parameter-signs",
+    type=click.Choice(["plus", "minus", "random"]),
+    default="plus",
+    show_default=True,
+    help="Sign of the parameter errors (random: per coefficient, --seed).",
+)
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs.")
-@click.option("--error-signs", default="+", show_default=True,
-              help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
+@click.option(
+    "--error-signs",
+    default="+",
+    show_default=True,
+    help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).",
+)
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
-def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, force, quiet, as_json):
+def command(
+    out_dir,
+    controllers,
+    plant,
+    reference_mode,
+    duration,
+    dt,
+    parameter_error,
+    parameter_signs,
+    seed,
+    error_signs,
+    no_figures,
+    no_report,
+    force,
+    quiet,
+    as_json,
+):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
@@ -132,14 +188,16 @@ def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter
     variants = backstepping_only(controllers, "reproduce") if controllers else list(VARIANTS)
     from ...simulation.memory import check_memory
     from .._outdir import check_output_directory, output_directory
+
     check_output_directory(out_dir, force=force)
-    check_memory(duration=duration, dt=dt)      # before the planner allocates anything
+    check_memory(duration=duration, dt=dt)  # before the planner allocates anything
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     summaries = []
     from tqdm import tqdm
 
     from ...analysis.reproduction import initial_error
-    initial_error(error_signs)   # validate before anything is shown or written
+
+    initial_error(error_signs)  # validate before anything is shown or written
     quiet = quiet or as_json
     tty = not quiet and sys.stderr.isatty()
     steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
@@ -147,19 +205,30 @@ def command(out_dir, controllers, plant, reference_mode, duration, dt, parameter
         for v in steps:
             steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
             steps.refresh()
-            ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
-                                         duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
+            ts, summary = run_section_iv(
+                v,
+                plant=plant,
+                reference=ref,
+                reference_mode=reference_mode,
+                duration=duration,
+                dt=dt,
+                parameter_error=perr,
+                error_signs=error_signs,
+            )
             write_variant(out_dir, ts, summary, figures=not no_figures)
             summaries.append(summary)
             if not quiet:
-                steps.write(f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                            f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
-                            file=sys.stdout)
+                steps.write(
+                    f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                    f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
+                    file=sys.stdout,
+                )
         atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
         if not quiet:
             click.echo(f"claims: {out_dir / 'claims.md'}")
         if not no_report:
             from ..report import write_report
+
             path = write_report(out_dir)
             if not quiet:
                 click.echo(f"report: {path}")

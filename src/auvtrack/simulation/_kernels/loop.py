@@ -15,8 +15,14 @@ from numba import njit, prange
 from ...control.laws import control_step
 from .paper import rk4_step_paper
 
-__all__ = ["closed_loop_paper", "closed_loop_paper_batch", "N_RUN_STATS",
-           "STAT_MAX_POS_ERR", "STAT_RUDDER_SAT", "STAT_STERN_SAT"]
+__all__ = [
+    "closed_loop_paper",
+    "closed_loop_paper_batch",
+    "N_RUN_STATS",
+    "STAT_MAX_POS_ERR",
+    "STAT_RUDDER_SAT",
+    "STAT_STERN_SAT",
+]
 
 ST_OK = 0
 ST_DIVERGED = 1
@@ -25,9 +31,9 @@ ST_SURGE = 3
 ST_NONFINITE = 4
 
 # per-run statistics accumulated on every step (also when only decimated samples are stored)
-STAT_MAX_POS_ERR = 0   # max |eta1 - eta1_R| [m]
-STAT_RUDDER_SAT = 1    # steps with |delta_r_cmd| > limit
-STAT_STERN_SAT = 2     # steps with |delta_s_cmd| > limit
+STAT_MAX_POS_ERR = 0  # max |eta1 - eta1_R| [m]
+STAT_RUDDER_SAT = 1  # steps with |delta_r_cmd| > limit
+STAT_STERN_SAT = 2  # steps with |delta_s_cmd| > limit
 N_RUN_STATS = 3
 
 
@@ -36,7 +42,9 @@ def _check(x, ref, pitch_limit, min_surge, diverge_m):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return ST_NONFINITE, 0.0
-    ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
+    ex = x[6] - ref[6]
+    ey = x[7] - ref[7]
+    ez = x[8] - ref[8]
     e = math.sqrt(ex * ex + ey * ey + ez * ez)
     if e > diverge_m:
         return ST_DIVERGED, e
@@ -59,12 +67,39 @@ def _apply_fins(cmd, prev, fin_limit, max_step, first, out):
 
 
 @njit(cache=True)
-def _closed_loop_core(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
-                      fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
-                      out_x, out_u, out_ucmd, out_V3, stats):
-    k1 = np.empty(12); k2 = np.empty(12); k3 = np.empty(12); k4 = np.empty(12); xt = np.empty(12)
-    xa = x0.copy(); xb = np.empty(12)
-    cmd = np.empty(4); tau = np.zeros(4); prev = np.zeros(4)
+def _closed_loop_core(
+    cstate,
+    x0,
+    ref,
+    ref_dot,
+    P,
+    cparams,
+    gains,
+    variant,
+    dt,
+    n_steps,
+    fin_limit,
+    fin_rate_limit,
+    pitch_limit,
+    min_surge,
+    diverge_m,
+    save_every,
+    out_x,
+    out_u,
+    out_ucmd,
+    out_V3,
+    stats,
+):
+    k1 = np.empty(12)
+    k2 = np.empty(12)
+    k3 = np.empty(12)
+    k4 = np.empty(12)
+    xt = np.empty(12)
+    xa = x0.copy()
+    xb = np.empty(12)
+    cmd = np.empty(4)
+    tau = np.zeros(4)
+    prev = np.zeros(4)
     max_step = fin_rate_limit * dt
     for i in range(stats.shape[0]):
         stats[i] = 0.0
@@ -107,9 +142,28 @@ def _closed_loop_core(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, 
 
 
 @njit(cache=True)
-def closed_loop_paper(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
-                      fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
-                      out_x, out_u, out_ucmd, out_V3, stats):
+def closed_loop_paper(
+    cstate,
+    x0,
+    ref,
+    ref_dot,
+    P,
+    cparams,
+    gains,
+    variant,
+    dt,
+    n_steps,
+    fin_limit,
+    fin_rate_limit,
+    pitch_limit,
+    min_surge,
+    diverge_m,
+    out_x,
+    out_u,
+    out_ucmd,
+    out_V3,
+    stats,
+):
     """One closed-loop run of model (6) with the law of ``gains`` (``control.laws``), every sample stored.
 
     P, cparams : PaperParams of the plant and of the controller's own model; gains : the law's record.
@@ -119,23 +173,86 @@ def closed_loop_paper(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, 
     out_x (n_steps+1, 12), out_u / out_ucmd (n_steps+1, 4), out_V3 (n_steps+1,), stats (N_RUN_STATS,).
     Returns (status, k_last): rows 0..k_last hold data; the run stopped at sample k_last.
     """
-    return _closed_loop_core(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
-                             fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, 1,
-                             out_x, out_u, out_ucmd, out_V3, stats)
+    return _closed_loop_core(
+        cstate,
+        x0,
+        ref,
+        ref_dot,
+        P,
+        cparams,
+        gains,
+        variant,
+        dt,
+        n_steps,
+        fin_limit,
+        fin_rate_limit,
+        pitch_limit,
+        min_surge,
+        diverge_m,
+        1,
+        out_x,
+        out_u,
+        out_ucmd,
+        out_V3,
+        stats,
+    )
 
 
 @njit(cache=True, parallel=True)
-def closed_loop_paper_batch(cstate, x0, ref, ref_dot, ref_index, P, cparams, gains, variant, dt, n_steps,
-                            fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, save_every,
-                            out_x, out_u, out_ucmd, out_V3, out_stats, out_status, out_last):
+def closed_loop_paper_batch(
+    cstate,
+    x0,
+    ref,
+    ref_dot,
+    ref_index,
+    P,
+    cparams,
+    gains,
+    variant,
+    dt,
+    n_steps,
+    fin_limit,
+    fin_rate_limit,
+    pitch_limit,
+    min_surge,
+    diverge_m,
+    save_every,
+    out_x,
+    out_u,
+    out_ucmd,
+    out_V3,
+    out_stats,
+    out_status,
+    out_last,
+):
     """B closed-loop runs in parallel (prange).  x0 (B,12); ref/ref_dot (R, n_steps+1, 12) with
     ``ref_index (B,)`` choosing each run's reference; P, cparams, gains (B,) structured records; cstate (B, n_cs);
     outputs decimated by ``save_every``: out_x (B, M, 12) etc. with M = n_steps // save_every + 1."""
     B = x0.shape[0]
     for b in prange(B):
         r = ref_index[b]
-        st, last = _closed_loop_core(cstate[b], x0[b], ref[r], ref_dot[r], P[b], cparams[b], gains[b], variant, dt,
-                                     n_steps, fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m,
-                                     save_every, out_x[b], out_u[b], out_ucmd[b], out_V3[b], out_stats[b])
+        st, last = _closed_loop_core(
+            cstate[b],
+            x0[b],
+            ref[r],
+            ref_dot[r],
+            P[b],
+            cparams[b],
+            gains[b],
+            variant,
+            dt,
+            n_steps,
+            fin_limit,
+            fin_rate_limit,
+            pitch_limit,
+            min_surge,
+            diverge_m,
+            save_every,
+            out_x[b],
+            out_u[b],
+            out_ucmd[b],
+            out_V3[b],
+            out_stats[b],
+        )
         out_status[b] = st
         out_last[b] = last

@@ -26,11 +26,16 @@ import math
 import numpy as np
 from numba import njit
 
-from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
 from ...control.laws import control_step
+from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
 from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check
 
-__all__ = ["rk4_step_full_first_status", "open_loop_full", "closed_loop_full", "shaft_rpm_from_thrust"]  # re-exported from models.npsauv
+__all__ = [
+    "rk4_step_full_first_status",
+    "open_loop_full",
+    "closed_loop_full",
+    "shaft_rpm_from_thrust",
+]  # re-exported from models.npsauv
 
 _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
@@ -71,7 +76,11 @@ def open_loop_full(x0, ui, P, dt, n_steps, out_x):
     Returns (steps done, model status, stage) with the status and RK4 stage of the step that
     failed as ``rk4_step_full_first_status`` ((0, 0) if none failed, also when the state itself
     became non-finite)."""
-    k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
+    k1 = np.empty(17)
+    k2 = np.empty(17)
+    k3 = np.empty(17)
+    k4 = np.empty(17)
+    xt = np.empty(17)
     out_x[0, :] = x0
     for k in range(n_steps):
         s, stage = rk4_step_full_first_status(out_x[k], ui[k], P, dt, k1, k2, k3, k4, xt, out_x[k + 1])
@@ -84,9 +93,29 @@ def open_loop_full(x0, ui, P, dt, n_steps, out_x):
 
 
 @njit(cache=True)
-def closed_loop_full(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n_steps,
-                     fin_limit, fin_rate_limit, pitch_limit, min_surge, diverge_m, prop_floor,
-                     out_x, out_ui, out_ucmd, out_V3, stats):
+def closed_loop_full(
+    cstate,
+    x0,
+    ref,
+    ref_dot,
+    P,
+    cparams,
+    gains,
+    variant,
+    dt,
+    n_steps,
+    fin_limit,
+    fin_rate_limit,
+    pitch_limit,
+    min_surge,
+    diverge_m,
+    prop_floor,
+    out_x,
+    out_ui,
+    out_ucmd,
+    out_V3,
+    stats,
+):
     """Closed loop of the full plant.  out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant;
     out_ucmd (n+1, 4) the controller's unsaturated [T, delta_r, delta_s, delta_b]; stats (N_RUN_STATS,).
     Fin commands are saturated to ``fin_limit``; ``prop_floor`` is the shaft floor of the module
@@ -95,9 +124,17 @@ def closed_loop_full(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n
     Returns (status, k_last, model_status, stage): ``model_status`` is the ``npsauv_rhs_into``
     status of the step that failed (0 if none; 1 propeller domain, 2 non-finite) and ``stage``
     its RK4 stage (1..4)."""
-    k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
-    xa = x0.copy(); xb = np.empty(17)
-    cmd = np.empty(4); tau = np.zeros(4); prev = np.zeros(4); ui = np.zeros(5)
+    k1 = np.empty(17)
+    k2 = np.empty(17)
+    k3 = np.empty(17)
+    k4 = np.empty(17)
+    xt = np.empty(17)
+    xa = x0.copy()
+    xb = np.empty(17)
+    cmd = np.empty(4)
+    tau = np.zeros(4)
+    prev = np.zeros(4)
+    ui = np.zeros(5)
     max_step = fin_rate_limit * dt
     rpm_per_rad_s = _RPM_PER_RAD_S
     for i in range(N_RUN_STATS):
@@ -122,7 +159,10 @@ def closed_loop_full(cstate, x0, ref, ref_dot, P, cparams, gains, variant, dt, n
                     stats[1] += 1.0
                 if abs(cmd[2]) > fin_limit:
                     stats[2] += 1.0
-                ui[0] = tau[1]; ui[1] = tau[2]; ui[2] = tau[3]; ui[3] = tau[3]
+                ui[0] = tau[1]
+                ui[1] = tau[2]
+                ui[2] = tau[3]
+                ui[3] = tau[3]
                 rpm = shaft_rpm_from_thrust(tau[0], xa[0], P)
                 if prop_floor > -math.inf:
                     rpm_min = prop_floor * xa[0] / P.k_adv * rpm_per_rad_s

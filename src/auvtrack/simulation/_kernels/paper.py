@@ -38,7 +38,11 @@ def open_loop_paper(x0, tau, P, dt, n_steps, out_x):
     Writes states into ``out_x (n_steps + 1, 12)``; returns the number of steps done
     (< n_steps when the state became non-finite; the non-finite row is not kept).
     """
-    k1 = np.empty(12); k2 = np.empty(12); k3 = np.empty(12); k4 = np.empty(12); xt = np.empty(12)
+    k1 = np.empty(12)
+    k2 = np.empty(12)
+    k3 = np.empty(12)
+    k4 = np.empty(12)
+    xt = np.empty(12)
     for i in range(12):
         out_x[0, i] = x0[i]
     for k in range(n_steps):
@@ -56,8 +60,13 @@ def open_loop_paper_batch(x0, tau, P, dt, n_steps, out_final, out_steps):
     Keeps only the final state (B,12) and steps done (B,) (the benchmark path)."""
     B = x0.shape[0]
     for b in prange(B):
-        k1 = np.empty(12); k2 = np.empty(12); k3 = np.empty(12); k4 = np.empty(12); xt = np.empty(12)
-        xa = x0[b].copy(); xb = np.empty(12)
+        k1 = np.empty(12)
+        k2 = np.empty(12)
+        k3 = np.empty(12)
+        k4 = np.empty(12)
+        xt = np.empty(12)
+        xa = x0[b].copy()
+        xb = np.empty(12)
         done = n_steps
         for k in range(n_steps):
             rk4_step_paper(xa, tau[b], P[b], dt, k1, k2, k3, k4, xt, xb)
