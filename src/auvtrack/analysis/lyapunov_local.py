@@ -260,15 +260,13 @@ class RegionEstimate:
 def guard_level(lf: LocalLyapunov, gains) -> float:
     """Largest c with {V <= c} inside the law's domain (surge and pitch guards), exact.
 
-    The guards are hyperplanes in e: u = min_surge (``G_MIN_SURGE``) and |theta| = arccos(``G_COS_THETA_MIN``);
-    min V on a^T e = b is b^2 / (a^T P^-1 a).
+    The guards are hyperplanes in e: u = min_surge (``gains.min_surge_m_s``) and
+    |theta| = arccos(``gains.cos_theta_min``); min V on a^T e = b is b^2 / (a^T P^-1 a).
     """
-    from ..control.gains import G_COS_THETA_MIN, G_MIN_SURGE
-
     Pinv = np.linalg.inv(lf.P)
     z = lf.steady_state
-    th_max = math.acos(float(gains[G_COS_THETA_MIN]))
-    b_u = abs(z[0]) - float(gains[G_MIN_SURGE])
+    th_max = math.acos(float(gains.cos_theta_min))
+    b_u = abs(z[0]) - float(gains.min_surge_m_s)
     b_th = th_max - abs(z[10])
     return float(min(b_u**2 / Pinv[0, 0], b_th**2 / Pinv[10, 10]))
 

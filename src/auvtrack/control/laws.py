@@ -60,7 +60,7 @@ register_law(tuple(PidLosGainsRecord._fields), _pid_los_step)
 def _fields_of(t: Any) -> tuple[str, ...] | None:
     """Field names of a numba NamedTuple or Record type (None for anything else)."""
     if isinstance(t, types.BaseNamedTuple):
-        return tuple(t.instance_class._fields)
+        return tuple(t.instance_class._fields)  # type: ignore[attr-defined]
     if isinstance(t, types.Record):
         return tuple(t.dtype.names or ())
     return None
