@@ -33,6 +33,7 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from ..models.npsauv import STATUS_NONFINITE, STATUS_OK, STATUS_PROPELLER_DOMAIN, npsauv_params
 from ..vehicles import CrossFlow, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
@@ -269,7 +270,7 @@ def case_metrics(case: FullPlantCase, result) -> dict:
     R = np.asarray(result.reference)
     Uc = np.asarray(result.u_cmd)
     e = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eul = np.degrees(np.abs((X[-1, 9:12] - R[-1, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    eul = np.degrees(np.abs(wrap_angle(X[-1, 9:12] - R[-1, 9:12])))
     lim = math.radians(case.command_fin_limit_deg)
     ok = np.all(np.isfinite(Uc), axis=1)
     plant_fin = (

@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from .linearize import comoving_rhs, linearise
 
 __all__ = [
@@ -468,7 +469,7 @@ def comoving_errors(t, X, R) -> np.ndarray:
     ex, ey = E[:, 6].copy(), E[:, 7].copy()
     E[:, 6] = ca * ex + sa * ey
     E[:, 7] = -sa * ex + ca * ey
-    E[:, 9:12] = -((-E[:, 9:12] + np.pi) % (2 * np.pi) - np.pi)
+    E[:, 9:12] = -wrap_angle(-E[:, 9:12])
     return E
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from .claims import compute_claims
@@ -168,7 +169,7 @@ def run_section_iv(
     )
     status = res.status.value
     epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
     finite = np.isfinite(epos)
     last = int(np.nonzero(finite)[0][-1]) if finite.any() else 0
     claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AuvtrackError, ConfigError
+from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle, load_environment, load_vehicle
 from ._sampling import RunSample, reference_grid, sample_run
@@ -133,10 +134,6 @@ def build_run(
     return sample, x0, plant, plant_env, ctrl
 
 
-def _wrap(a):
-    return a - 2.0 * np.pi * np.floor((a + np.pi) / (2.0 * np.pi))
-
-
 def run_metrics(
     spec: CampaignSpec,
     t,
@@ -152,7 +149,7 @@ def run_metrics(
     """Metrics of one run from its stored samples (every ``save_every`` steps) and kernel statistics."""
     keep = np.isfinite(x[:, 0])
     pos = np.linalg.norm(x[:, 6:9] - ref[:, 6:9], axis=1)
-    eul = np.degrees(np.linalg.norm(_wrap(x[:, 9:12] - ref[:, 9:12]), axis=1))
+    eul = np.degrees(np.linalg.norm(wrap_angle(x[:, 9:12] - ref[:, 9:12]), axis=1))
     pos = np.where(keep, pos, np.nan)
     eul = np.where(keep, eul, np.nan)
     j = int(np.flatnonzero(keep)[-1]) if keep.any() else 0

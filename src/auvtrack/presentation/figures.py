@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..models.kinematics import wrap_angle
 from ._io import atomic_write_bytes
 
 __all__ = ["reproduction_figures", "write_reproduction_figures"]
@@ -65,10 +66,6 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
 
 
 def _claim_marks(ax, key, *, paper: bool):
@@ -235,7 +232,7 @@ def reproduction_figures(
     figs["fig7"] = _grid_figure(
         t,
         [
-            (f"{k}_e", f"${_TEX[k]}_e$", deg(_wrap(col[k] - col[k + "_ref"])), _err(k, "deg") + " (wrapped)", None)
+            (f"{k}_e", f"${_TEX[k]}_e$", deg(wrap_angle(col[k] - col[k + "_ref"])), _err(k, "deg") + " (wrapped)", None)
             for k in ("phi", "theta", "psi")
         ],
         name(7, "Euler-angle errors"),

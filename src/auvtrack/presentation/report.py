@@ -34,6 +34,7 @@ import numpy as np
 
 from .._version import __version__
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from ._io import atomic_write_text
 
 __all__ = [
@@ -269,16 +270,12 @@ def decimate_minmax(t, y, max_points: int = DEFAULT_MAX_POINTS):
     return keep
 
 
-def _wrap(angle):
-    return (angle + np.pi) % (2.0 * np.pi) - np.pi
-
-
 def _errors(cols: dict) -> dict:
     """Tracking errors actual - reference (Euler angle errors wrapped to [-pi, pi))."""
     err = {}
     for s in _STATE:
         e = cols[s] - cols[f"{s}_ref"]
-        err[s] = _wrap(e) if s in _ANGLES else e
+        err[s] = wrap_angle(e) if s in _ANGLES else e
     return err
 
 

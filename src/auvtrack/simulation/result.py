@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from ..models.kinematics import wrap_angle
+
 __all__ = ["Status", "SimulationResult"]
 
 
@@ -131,7 +133,7 @@ class SimulationResult:
         if self.reference is None:
             raise ValueError("this result has no reference")
         e = self.x[:, :12] - self.reference
-        e[:, 11] = (e[:, 11] + np.pi) % (2 * np.pi) - np.pi
+        e[:, 11] = wrap_angle(e[:, 11])
         return e
 
     def to_dataframe(self):
