@@ -11,16 +11,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..models.kinematics import J1_rows, J2_apply
 from ..models.paper import PaperParams, paper_body_rates
 from . import _dual as D
 
-__all__ = ["rotation", "rotate_T", "euler_rates", "model_rates"]
-
-
-def rotation(phi: Any, theta: Any, psi: Any) -> Any:
-    """J1(eta2) = Rzyx, eq. (3), as a tuple of rows (body -> NED)."""
-    return J1_rows(phi, theta, psi)
+__all__ = ["rotate_T", "model_rates"]
 
 
 def rotate_T(R: Any, a: Any) -> tuple[Any, Any, Any]:
@@ -30,11 +24,6 @@ def rotate_T(R: Any, a: Any) -> tuple[Any, Any, Any]:
         R[0][1] * a[0] + R[1][1] * a[1] + R[2][1] * a[2],
         R[0][2] * a[0] + R[1][2] * a[1] + R[2][2] * a[2],
     )
-
-
-def euler_rates(phi: Any, theta: Any, om: Any) -> Any:
-    """eta2_dot = J2(eta2) nu2, eqs. (4), (5)."""
-    return J2_apply(phi, theta, om[0], om[1], om[2])
 
 
 def model_rates(P: PaperParams, nu: Any, om: Any, R: Any, phi: Any, theta: Any) -> Any:

@@ -12,8 +12,9 @@ import numpy as np
 from scipy.optimize import root
 
 from ..errors import PlanningError
+from ..models.kinematics import J1_rows, J2_apply
 from . import _dual as D
-from ._model import euler_rates, model_rates, rotate_T, rotation
+from ._model import model_rates, rotate_T
 
 __all__: list[str] = []
 
@@ -88,7 +89,7 @@ def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
     phi = D.atan2(-1.0 * sg * sb, cg)
     theta = D.asin(sg * cb)
     dpsi = D.atan2(-1.0 * sb, cg * cb)
-    R = rotation(phi, theta, chi + dpsi)
+    R = J1_rows(phi, theta, chi + dpsi)
     nu = (u, v, w)
     # (6b) with r = r0 - k vdot: vdot = F0 + (F1 - F0) vdot
     F0 = model_rates(P, nu, (p, q, r0), R, phi, theta)[1]
@@ -118,7 +119,7 @@ def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
     so three evaluations give the 2x2 system, solved by Cramer's rule.
     """
     phi, theta, psi, p = s
-    R = rotation(phi, theta, psi)
+    R = J1_rows(phi, theta, psi)
     nu = rotate_T(R, V)
     a = rotate_T(R, A)
     u, v, w = nu
@@ -138,7 +139,7 @@ def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
     r = (Mcq * b0 - Mbq * c0) / det
     om = (p, q, r)
     rates = model_rates(P, nu, om, R, phi, theta)
-    return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": euler_rates(phi, theta, om)}
+    return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": J2_apply(phi, theta, *om)}
 
 
 # ----------------------------------------------------------------------------- initial conditions
