@@ -9,8 +9,11 @@ from ._run import SampledReference, build_run, plan_references, rerun, simulate_
 from ._sampling import RunSample, run_seed, sample_run
 from ._spec import CampaignSpec, ControllerSpec, Distribution, load_campaign_spec, spec_from_dict, spec_from_manifest
 from ._store import CampaignStore
+from ._summary import summarize, summary_markdown
 
 __all__ = [
+    "summarize",
+    "summary_markdown",
     "CampaignSpec",
     "ControllerSpec",
     "Distribution",

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..control.perturb import scale_vehicle
 from ..errors import AuvtrackError, ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
@@ -77,19 +78,8 @@ def plan_references(spec: CampaignSpec) -> list[SampledReference]:
 
 
 def _controller_vehicle(plant: Vehicle, sample: RunSample) -> Vehicle:
-    new = plant.with_hydro(**{n: plant.hydro[n] * f for n, f in zip(PAPER_MODEL_COEFFICIENTS, sample.hydro_factors)})
-    if np.any(sample.rigid_factors != 1.0):
-        rb = plant.rigid_body
-        fr = sample.rigid_factors
-        rb = dataclasses.replace(
-            rb,
-            mass_kg=rb.mass_kg * fr[0],
-            Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
-            Iy_kg_m2=rb.Iy_kg_m2 * fr[2],
-            Iz_kg_m2=rb.Iz_kg_m2 * fr[3],
-        )
-        new = dataclasses.replace(new, rigid_body=rb)
-    return dataclasses.replace(new, name=f"{plant.name} (controller model)")
+    rigid = sample.rigid_factors if np.any(sample.rigid_factors != 1.0) else None
+    return scale_vehicle(plant, PAPER_MODEL_COEFFICIENTS, sample.hydro_factors, rigid)
 
 
 def load_controller_gains(cs: ControllerSpec):

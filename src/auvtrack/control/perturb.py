@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..errors import ConfigError
 from ..vehicles import PAPER_MODEL_COEFFICIENTS, Vehicle
 
-__all__ = ["ParameterError", "perturb_vehicle", "SIGN_MODES"]
+__all__ = ["scale_vehicle", "ParameterError", "perturb_vehicle", "SIGN_MODES"]
 
 SIGN_MODES = ("plus", "minus", "random")
 
@@ -86,10 +87,17 @@ def perturb_vehicle(vehicle: Vehicle, error: ParameterError | None = None) -> Ve
     error = ParameterError() if error is None else error
     vehicle.require(error.coefficients, "controller")
     f = error.factors(len(error.coefficients), 0)
-    new = vehicle.with_hydro(**{name: vehicle.hydro[name] * fi for name, fi in zip(error.coefficients, f)})
-    if error.rigid_body_fraction:
+    fr = error.factors(4, 1) if error.rigid_body_fraction else None
+    return scale_vehicle(vehicle, error.coefficients, f, fr)
+
+
+def scale_vehicle(vehicle: Vehicle, coefficients: Any, hydro_factors: Any, rigid_factors: Any = None) -> Vehicle:
+    """The controller's vehicle: each coefficient in ``coefficients`` times its factor, and optionally
+    mass, Ix, Iy, Iz times ``rigid_factors`` (4,).  Used by ``perturb_vehicle`` and the campaigns."""
+    new = vehicle.with_hydro(**{name: vehicle.hydro[name] * fi for name, fi in zip(coefficients, hydro_factors)})
+    if rigid_factors is not None:
         rb = vehicle.rigid_body
-        fr = error.factors(4, 1)
+        fr = rigid_factors
         rb = dataclasses.replace(
             rb,
             mass_kg=rb.mass_kg * fr[0],

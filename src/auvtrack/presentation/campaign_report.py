@@ -185,8 +185,7 @@ def load_campaign(campaign_dir):
     if summary_path.exists():
         summary = _read_json_object(summary_path, "campaign summary")
     else:
-        from ..campaign import spec_from_manifest
-        from ..campaign._summary import summarize
+        from ..campaign import spec_from_manifest, summarize
 
         spec = spec_from_manifest(manifest, str(manifest_path))
         summary = dict(summarize(spec, results, manifest=manifest), partial=True)
