@@ -49,7 +49,7 @@ def skew(a: Any) -> np.ndarray:
 _TWO_PI = 2.0 * math.pi
 
 
-@register_jitable
+@register_jitable(inline="always")
 def wrap_angle(a: Any) -> Any:
     """Angle wrapped to [-pi, pi): ``a - 2 pi n`` with n = floor((Re a + pi) / 2 pi).
 
@@ -60,7 +60,7 @@ def wrap_angle(a: Any) -> Any:
     return a - _TWO_PI * np.floor((np.real(a) + math.pi) / _TWO_PI)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
     """Body-to-NED rotation J1(eta2) = Rzyx(phi, theta, psi), eq. (3), from the angles' cosines and sines.
 
@@ -75,13 +75,13 @@ def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
     )
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J1_rows(phi: Any, theta: Any, psi: Any) -> Any:
     """J1(eta2) of eq. (3) as a tuple of rows (``J1_trig()`` of the angles)."""
     return J1_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi))
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J2_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, p: Any, q: Any, r: Any) -> Any:
     """eta2_dot = J2(eta2) nu2, eqs. (4), (5): the one source of J2, as (phi_dot, theta_dot, psi_dot).
 
@@ -93,19 +93,19 @@ def J2_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, p: Any, q: Any, r: Any) ->
     return p + sq_cr * st / ct, cf * q - sf * r, sq_cr / ct
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J2_apply(phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
     """eta2_dot = J2(eta2) nu2 (``J2_apply_trig()`` of the angles)."""
     return J2_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), p, q, r)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J2_inverse_apply_trig(cf: Any, sf: Any, ct: Any, st: Any, a: Any, b: Any, c: Any) -> Any:
     """nu2 = J2^-1(eta2) eta2_dot for eta2_dot = (a, b, c), inverse of eq. (5) (used in (18)); a tuple."""
     return a - st * c, cf * b + ct * sf * c, -sf * b + ct * cf * c
 
 
-@register_jitable
+@register_jitable(inline="always")
 def J2_inverse_apply(phi: Any, theta: Any, a: Any, b: Any, c: Any) -> Any:
     """nu2 = J2^-1(eta2) eta2_dot (``J2_inverse_apply_trig()`` of the angles)."""
     return J2_inverse_apply_trig(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), a, b, c)

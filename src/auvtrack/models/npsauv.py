@@ -114,12 +114,12 @@ CROSSFLOW_EPS = 1e-6
 """npsauv.m ``epsilon_drag``: added to the local cross-flow speed [m/s]."""
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _clip(a: Any, lim: Any) -> Any:
     return min(max(a, -lim), lim)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _sign(a: Any) -> Any:
     if a > 0.0:
         return 1.0
@@ -128,7 +128,7 @@ def _sign(a: Any) -> Any:
     return 0.0
 
 
-@register_jitable
+@register_jitable(inline="always")
 def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     """Full-model x_dot written into ``out`` (17,); returns a status code.  The one source of the model.
 
@@ -446,7 +446,7 @@ def npsauv_speed(x: Any) -> float:
     return math.sqrt(float(x[0]) ** 2 + float(x[1]) ** 2 + float(x[2]) ** 2)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def shaft_rpm_from_thrust(T: Any, u: Any, P: Any) -> Any:
     """Shaft speed [rpm] whose quasi-steady propeller force is the paper's net force T (u > 0 assumed).
 

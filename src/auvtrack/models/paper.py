@@ -142,7 +142,7 @@ def paper_params_array(records: Any) -> np.ndarray:
     return record_array(PaperParams, records)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     """x_dot of model (6) with kinematics (2)-(5) written into ``out`` (12,): the one source of (6).
 
@@ -183,7 +183,7 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
     out[9], out[10], out[11] = J2_apply_trig(cf, sf, ct, st, p, q, r)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def paper_body_rates(
     P: Any,
     u: Any,
@@ -295,7 +295,7 @@ def paper_rhs(t: float, x: Any, tau: Any, params: PaperParams) -> np.ndarray:
     return out
 
 
-@register_jitable
+@register_jitable(inline="always")
 def rudder_from_moment(P: Any, u: Any, N: Any) -> Any:
     """delta_r = N / (u^2 r3 N_dr): the rudder angle whose term u^2 r3_Ndr delta_r of (6f) is N [N m].
 
@@ -304,7 +304,7 @@ def rudder_from_moment(P: Any, u: Any, N: Any) -> Any:
     return N / (u * u * P.r3_Ndr)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def stern_from_moment(P: Any, u: Any, M: Any) -> Any:
     """delta_s with delta_b = -delta_s whose fin term u^2 (r3_Mds - 2 r3_Mdb) delta_s of (6e) is M [N m]."""
     return M / (u * u * (P.r3_Mds - 2.0 * P.r3_Mdb))
