@@ -128,7 +128,7 @@ def _sign(a: Any) -> Any:
     return 0.0
 
 
-@register_jitable(inline="always")
+@register_jitable  # not inlined: numba's IR inliner warns on its strip loop (pytest turns warnings into errors)
 def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     """Full-model x_dot written into ``out`` (17,); returns a status code.  The one source of the model.
 
