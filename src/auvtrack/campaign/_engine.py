@@ -269,6 +269,11 @@ def run_campaign(
 ) -> CampaignOutcome:
     """Run (or resume) a campaign into directory ``out``; returns the summary.
 
+    The directory is locked for the whole call (a second campaign on it is refused at once).
+    The manifest is written only once the references are planned, the gains loaded and the
+    scheduler connected: a campaign that fails to start leaves nothing that would block the
+    fixed spec (a directory it created is removed again).
+
     Parameters
     ----------
     spec : CampaignSpec
@@ -282,11 +287,6 @@ def run_campaign(
         an exception it raises (e.g. KeyboardInterrupt) stops the campaign, keeping what is stored.
     notice : callable, optional  called with one line for events the user should know of
         (a result file quarantined, the dashboard address).
-
-    The directory is locked for the whole call (a second campaign on it is refused at once).
-    The manifest is written only once the references are planned, the gains loaded and the
-    scheduler connected: a campaign that fails to start leaves nothing that would block the
-    fixed spec (a directory it created is removed again).
 
     Raises
     ------
