@@ -1,11 +1,11 @@
 """Backstepping trajectory-tracking law of Repoulias & Papadopoulos, Sec. III: Python API and controller.
 
-The law itself is written once, in :mod:`auvtrack.control.backstepping_law` (plain functions that
+The law itself is written once, in ``auvtrack.control.backstepping_law`` (plain functions that
 numba compiles into the simulation loops).  This module runs the same source as Python and
-exposes its intermediate quantities for analysis and tests (:func:`virtual_controls`,
-:func:`alpha_dots`, :func:`controller_model_rates`, :func:`backstepping_law`), and defines the
-frozen :class:`BacksteppingController` that binds the controller's own parameter set (see
-:mod:`auvtrack.control.perturb`) and gains (:mod:`auvtrack.control.gains`).  The truly
+exposes its intermediate quantities for analysis and tests (``virtual_controls()``,
+``alpha_dots()``, ``controller_model_rates()``, ``backstepping_law()``), and defines the
+frozen ``BacksteppingController`` that binds the controller's own parameter set (see
+``auvtrack.control.perturb``) and gains (``auvtrack.control.gains``).  The truly
 independent transcription of the printed law lives in ``tests/reference``.
 
 Equations: inputs (13)-(15), auxiliary controls (28), (47), (48), virtual controls (18)-(23),
@@ -152,11 +152,11 @@ def alpha_dots(
     """Exact time derivatives of the virtual controls along the controller's model (complex step).
 
     ``d alpha / dt = Im alpha(x + i h x_dot, ref + i h ref_dot) / h``, h = 1e-30, with x_dot from
-    :func:`controller_model_rates` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
+    ``controller_model_rates()`` and ``x_dot[0] = u_dot`` (the law uses u_dot = tau_u, (16a)).
 
     Returns
     -------
-    dict with the same keys as :func:`virtual_controls` (scalars and arrays), each the time derivative.
+    dict with the same keys as ``virtual_controls()`` (scalars and arrays), each the time derivative.
     """
     xd = controller_model_rates(x, cparams)
     xd[0] = u_dot
@@ -167,7 +167,7 @@ def alpha_dots(
 
 
 def lyapunov_v3(vc: dict[str, Any]) -> float:
-    """V3 of eq. (45) from the dict of :func:`virtual_controls`."""
+    """V3 of eq. (45) from the dict of ``virtual_controls()``."""
     return float(
         0.5
         * (

@@ -1,7 +1,7 @@
 """The control laws compiled on their own (``njit(cache=True)`` of the single sources), for tools and tests.
 
 The simulation loops do not use these: they compile the sources in through
-:func:`auvtrack.control.laws.control_step`.
+``auvtrack.control.laws.control_step()``.
 """
 
 from __future__ import annotations
