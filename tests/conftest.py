@@ -48,11 +48,13 @@ worst_runs = 3
 @pytest.fixture(scope="session")
 def tiny_campaign_spec():
     """``write(directory, runs=8, duration=10.0) -> Path``: a tiny campaign spec with mixed outcomes."""
+
     def write(directory: Path, runs: int = 8, duration: float = 10.0) -> Path:
         directory.mkdir(parents=True, exist_ok=True)
         path = directory / "tiny.toml"
         path.write_text(TINY_CAMPAIGN_SPEC.format(runs=runs, duration=duration), encoding="utf-8")
         return path
+
     return write
 
 
@@ -62,6 +64,7 @@ def _auvtrack_in_process(argv, cwd=None) -> subprocess.CompletedProcess:
     kernels and the imports between tests; the installed script itself runs as a subprocess in
     tests/unit/test_console_script.py."""
     from auvtrack.presentation.cli import main
+
     out, err = io.StringIO(), io.StringIO()
     old = os.getcwd()
     try:

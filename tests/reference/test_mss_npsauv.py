@@ -17,18 +17,35 @@ import pytest
 from auvtrack.models.npsauv import (
     FULL_STATE_LABELS,
     NpsAuvModel,
+    npsauv_params,
     npsauv_rhs,
     npsauv_speed,
-    pack_npsauv_params,
 )
-from auvtrack.simulation._kernels.full import npsauv_rhs_into
+from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
 from auvtrack.vehicles import load_environment, load_vehicle
 
 CSV = Path(__file__).resolve().parents[1] / "data" / "mss_npsauv_reference.csv"
 RTOL, ATOL = 1e-9, 1e-12
 
-STATE_COLS = ["x_u", "x_v", "x_w", "x_p", "x_q", "x_r", "x_xpos", "x_ypos", "x_zpos", "x_phi", "x_theta",
-              "x_psi", "x_delta_r", "x_delta_s", "x_delta_bp", "x_delta_bs", "x_n_p"]
+STATE_COLS = [
+    "x_u",
+    "x_v",
+    "x_w",
+    "x_p",
+    "x_q",
+    "x_r",
+    "x_xpos",
+    "x_ypos",
+    "x_zpos",
+    "x_phi",
+    "x_theta",
+    "x_psi",
+    "x_delta_r",
+    "x_delta_s",
+    "x_delta_bp",
+    "x_delta_bs",
+    "x_n_p",
+]
 INPUT_COLS = ["ui_delta_r_cmd", "ui_delta_s_cmd", "ui_delta_bp_cmd", "ui_delta_bs_cmd", "ui_n_cmd"]
 XDOT_COLS = ["xdot_" + c[2:] for c in STATE_COLS]
 
@@ -51,8 +68,10 @@ def _assert_matches(got, ref, what):
     bad = err > np.maximum(RTOL * np.abs(ref), ATOL)
     if bad.any():
         k, j = np.argwhere(bad)[0]
-        pytest.fail(f"{what}: row {k}, {XDOT_COLS[j]}: got {got[k, j]!r}, npsauv.m {ref[k, j]!r} "
-                    f"({bad.sum()} entries out of tolerance)")
+        pytest.fail(
+            f"{what}: row {k}, {XDOT_COLS[j]}: got {got[k, j]!r}, npsauv.m {ref[k, j]!r} "
+            f"({bad.sum()} entries out of tolerance)"
+        )
 
 
 def test_reference_file_shape_and_coverage():
@@ -65,13 +84,13 @@ def test_reference_file_shape_and_coverage():
 
 
 def test_numpy_twin_reproduces_npsauv_m():
-    P = pack_npsauv_params(load_vehicle("nps-auv-ii-mss"), load_environment("mss"))
+    P = npsauv_params(load_vehicle("nps-auv-ii-mss"), load_environment("mss"))
     got = np.array([npsauv_rhs(0.0, x, u, P) for x, u in zip(X, UI)])
     _assert_matches(got, XDOT, "numpy npsauv_rhs")
 
 
 def test_numba_kernel_reproduces_npsauv_m():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     out = np.empty(17)
     got = np.empty_like(XDOT)
     for k in range(len(X)):
@@ -94,7 +113,7 @@ def test_speed_output():
 
 def test_sign_variant_corrected_does_not_reproduce_npsauv_m():
     """The CSV decides the npsauv.m signs: flipping them (variant "corrected") misses by O(1) in w_dot, q_dot."""
-    P = pack_npsauv_params(variant="corrected")
+    P = npsauv_params(variant="corrected")
     got = np.array([npsauv_rhs(0.0, x, u, P) for x, u in zip(X, UI)])
     rel = np.abs(got - XDOT) / np.maximum(np.abs(XDOT), 1e-12)
     assert np.median(rel[:, 2]) > 1e-2 and np.median(rel[:, 4]) > 1e-2

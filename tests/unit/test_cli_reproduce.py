@@ -21,13 +21,21 @@ def test_reproduce_short_run_writes_files(tmp_path, capsys):
     assert code == 0, out.err
     for v in ("printed", "corrected"):
         d = tmp_path / v
-        df = pd.read_parquet(d / "timeseries.parquet")        # Parquet by default
+        df = pd.read_parquet(d / "timeseries.parquet")  # Parquet by default
         assert tuple(df.columns) == TIMESERIES_COLUMNS and not (d / "timeseries.csv").exists()
         assert df["t"].iloc[0] == 0.0
         np.testing.assert_allclose(df["delta_b"], -df["delta_s"])
         s = json.loads((d / "summary.json").read_text())
-        for key in ("variant", "plant", "status", "final_position_error_m", "final_euler_error_deg",
-                    "max_position_error_m", "rudder_saturated_fraction", "claims"):
+        for key in (
+            "variant",
+            "plant",
+            "status",
+            "final_position_error_m",
+            "final_euler_error_deg",
+            "max_position_error_m",
+            "rudder_saturated_fraction",
+            "claims",
+        ):
             assert key in s
         assert s["variant"] == v and s["plant"] == "paper"
         assert all(set(c) >= {"claim", "paper", "measured", "holds"} for c in s["claims"])

@@ -10,7 +10,6 @@ import pytest
 
 from auvtrack.errors import ConfigError, ControlError
 from auvtrack.models.npsauv import (
-    F_SCFM,
     FULL_INPUT_LABELS,
     FULL_STATE_LABELS,
     STATUS_NONFINITE,
@@ -18,15 +17,15 @@ from auvtrack.models.npsauv import (
     STATUS_PROPELLER_DOMAIN,
     NpsAuvModel,
     npsauv_mass_matrix,
+    npsauv_params,
     npsauv_rhs,
-    pack_npsauv_params,
     paper_inputs_to_full_commands,
     shaft_speed_from_thrust,
 )
+from auvtrack.models.npsauv import npsauv_rhs_kernel as npsauv_rhs_into
 from auvtrack.models.paper import STATE_LABELS
-from auvtrack.simulation._kernels.full import npsauv_rhs_into
 from auvtrack.vehicles import CrossFlow, load_environment, load_vehicle
-from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES
+from auvtrack.vehicles.coefficients import HYDRODYNAMIC_NAMES
 
 MSS = load_vehicle("nps-auv-ii-mss")
 ENV = load_environment("mss")
@@ -64,8 +63,8 @@ def _random_states(rng, n, *, u_lo=0.3, u_hi=3.0):
     X[:, 6:9] = rng.uniform(-100, 100, (n, 3))
     X[:, 9:11] = rng.uniform(-1.0, 1.0, (n, 2))
     X[:, 11] = rng.uniform(-math.pi, math.pi, n)
-    X[:, 12:16] = rng.uniform(-0.5, 0.5, (n, 4))   # beyond the 20 deg limit: exercises the clip
-    X[:, 16] = rng.uniform(0.0, 1800.0, n)          # beyond 1500 rpm
+    X[:, 12:16] = rng.uniform(-0.5, 0.5, (n, 4))  # beyond the 20 deg limit: exercises the clip
+    X[:, 16] = rng.uniform(0.0, 1800.0, n)  # beyond 1500 rpm
     U = np.empty((n, 5))
     U[:, :4] = rng.uniform(-0.4, 0.4, (n, 4))
     U[:, 4] = rng.uniform(-200.0, 1600.0, n)
@@ -81,8 +80,8 @@ def test_labels():
 
 def test_mss_data_file_constants():
     rb = MSS.rigid_body
-    assert rb.mass_kg == pytest.approx(rb.weight_N / 9.81, rel=1e-15)       # npsauv.m: mass = W/g
-    assert rb.mass_kg == pytest.approx(5443.4, abs=0.05)                      # README: ~5443.4 kg
+    assert rb.mass_kg == pytest.approx(rb.weight_N / 9.81, rel=1e-15)  # npsauv.m: mass = W/g
+    assert rb.mass_kg == pytest.approx(5443.4, abs=0.05)  # README: ~5443.4 kg
     assert (rb.length_m, rb.weight_N, rb.buoyancy_N) == (5.3, 53400.0, 53400.0)
     assert (rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2) == (2038.0, 13587.0, 13587.0)
     assert (rb.Ixy_kg_m2, rb.Iyz_kg_m2, rb.Ixz_kg_m2) == (-13.58, -13.58, -13.58)
@@ -93,7 +92,12 @@ def test_mss_data_file_constants():
     assert MSS.actuators.fin_limit_rad == pytest.approx(math.radians(20.0), rel=1e-15)
     assert MSS.actuators.fin_time_constant_s == 0.1
     p, c = MSS.propulsion, MSS.crossflow
-    assert (p.advance_coefficient, p.thrust_coefficient, p.max_speed_rpm, p.time_constant_s) == (0.012, 0.008, 1500.0, 0.1)
+    assert (p.advance_coefficient, p.thrust_coefficient, p.max_speed_rpm, p.time_constant_s) == (
+        0.012,
+        0.008,
+        1500.0,
+        0.1,
+    )
     assert (c.Cdy, c.Cdz, c.height_m, c.breadth_m, c.n_strips) == (0.5, 0.6, 0.53, 0.53, 10)
 
 
@@ -110,9 +114,9 @@ def test_mass_matrix_structure():
     m = 53400.0 / 9.81
     assert M[0, 0] == pytest.approx(m - r3 * -7.6e-3, rel=1e-14)
     assert M[4, 4] == pytest.approx(13587.0 - r3 * 5.3**2 * -1.7e-2, rel=1e-14)
-    assert M[0, 4] == pytest.approx(m * 0.061, rel=1e-14)       # -m S(r_g): coupling surge-pitch
+    assert M[0, 4] == pytest.approx(m * 0.061, rel=1e-14)  # -m S(r_g): coupling surge-pitch
     assert M[1, 3] == pytest.approx(-m * 0.061 - r3 * 5.3 * 1.2e-4, rel=1e-14)
-    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-9)        # Ypdot = Kvdot etc.: symmetric here
+    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-9)  # Ypdot = Kvdot etc.: symmetric here
     assert np.linalg.eigvalsh(M).min() > 0
 
 
@@ -121,7 +125,7 @@ def test_mass_matrix_structure():
 @pytest.mark.parametrize("current", [(0.0, 0.0, 0.0), (0.2, -0.15, 0.05)])
 def test_numba_matches_numpy_on_random_states(variant, current):
     rng = np.random.default_rng(20240603)
-    P = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=current), variant=variant)
+    P = npsauv_params(MSS, load_environment("mss", current_ned_m_s=current), variant=variant)
     X, U = _random_states(rng, 300, u_lo=0.5)  # u_r > 0.2 m/s: inside the propeller domain
     out = np.empty(17)
     for x, u in zip(X, U):
@@ -132,9 +136,8 @@ def test_numba_matches_numpy_on_random_states(variant, current):
 
 def test_numba_matches_numpy_off_axis_centre_of_gravity():
     """x_G, y_G != 0 and r_B != 0 exercise the terms that the NPS AUV II data leave at zero."""
-    rb = dataclasses.replace(MSS.rigid_body, r_g_m=[0.05, -0.02, 0.061], r_b_m=[0.01, 0.0, -0.01],
-                             buoyancy_N=53000.0)
-    P = pack_npsauv_params(dataclasses.replace(MSS, rigid_body=rb), ENV)
+    rb = dataclasses.replace(MSS.rigid_body, r_g_m=[0.05, -0.02, 0.061], r_b_m=[0.01, 0.0, -0.01], buoyancy_N=53000.0)
+    P = npsauv_params(dataclasses.replace(MSS, rigid_body=rb), ENV)
     rng = np.random.default_rng(7)
     X, U = _random_states(rng, 100)
     out = np.empty(17)
@@ -145,9 +148,11 @@ def test_numba_matches_numpy_off_axis_centre_of_gravity():
 
 
 def test_params_are_read_only():
-    P = pack_npsauv_params()
-    with pytest.raises(ValueError):
+    P = npsauv_params()
+    with pytest.raises(TypeError):
         P[0] = 1.0
+    with pytest.raises(AttributeError):
+        P.mass = 1.0
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -158,9 +163,9 @@ def test_nan_state_is_a_config_error(index):
     with pytest.raises(ConfigError, match=FULL_STATE_LABELS[index]):
         NpsAuvModel().dynamics(0.0, x, np.zeros(5))
     with pytest.raises(ConfigError, match="not finite"):
-        npsauv_rhs(0.0, x, np.zeros(5), pack_npsauv_params())
+        npsauv_rhs(0.0, x, np.zeros(5), npsauv_params())
     out = np.empty(17)
-    assert npsauv_rhs_into(x, np.zeros(5), pack_npsauv_params(), out) == STATUS_NONFINITE
+    assert npsauv_rhs_into(x, np.zeros(5), npsauv_params(), out) == STATUS_NONFINITE
 
 
 def test_inf_command_and_wrong_shape_are_config_errors():
@@ -177,7 +182,7 @@ def test_reverse_thrust_outside_the_propeller_model_is_not_a_silent_nan():
     with pytest.raises(ControlError, match=r"Ct = -1\.59"):
         NpsAuvModel().dynamics(0.0, x, np.zeros(5))
     out = np.zeros(17)
-    assert npsauv_rhs_into(x, np.zeros(5), pack_npsauv_params(), out) == STATUS_PROPELLER_DOMAIN
+    assert npsauv_rhs_into(x, np.zeros(5), npsauv_params(), out) == STATUS_PROPELLER_DOMAIN
     assert np.all(np.isnan(out))
     # just inside the domain (Ct = -0.99) the model is finite, and eps is real
     n_ok = -math.sqrt(0.99 / (0.008 * 5.3**2 / 2)) * 0.5 / 0.012 * 60 / (2 * math.pi)
@@ -187,24 +192,24 @@ def test_reverse_thrust_outside_the_propeller_model_is_not_a_silent_nan():
 
 def test_pack_rejects_unknown_variant_and_rate_limit():
     with pytest.raises(ConfigError, match="variant 'fossen'.*allowed: mss, corrected"):
-        pack_npsauv_params(variant="fossen")
+        npsauv_params(variant="fossen")
     act = dataclasses.replace(MSS.actuators, fin_rate_limit_rad_s=0.5)
     with pytest.raises(ConfigError, match="rate limit"):
-        pack_npsauv_params(dataclasses.replace(MSS, actuators=act), ENV)
+        npsauv_params(dataclasses.replace(MSS, actuators=act), ENV)
     with pytest.raises(ConfigError, match=r"\[propulsion\]"):
-        pack_npsauv_params(dataclasses.replace(MSS, propulsion=None), ENV)
+        npsauv_params(dataclasses.replace(MSS, propulsion=None), ENV)
     with pytest.raises(ConfigError, match="lacks coefficient"):
-        pack_npsauv_params(load_vehicle("nps-auv-ii-paper"), ENV)
+        npsauv_params(load_vehicle("nps-auv-ii-paper"), ENV)
 
 
 # ----------------------------------------------------------------------------- actuators
 def test_actuator_state_is_saturated_not_the_command():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     base = np.array([1.5, 0.05, 0.02, 0.01, 0.02, 0.03, 0, 0, 10, 0.1, 0.05, 0.3, 0, 0, 0, 0, 1000.0])
     lim = math.radians(20.0)
     x_in, x_out = base.copy(), base.copy()
     x_in[12:16] = [lim, -lim, lim, -lim]
-    x_out[12:16] = [0.6, -0.6, 0.9, -0.9]      # beyond the limit: acts like the limit
+    x_out[12:16] = [0.6, -0.6, 0.9, -0.9]  # beyond the limit: acts like the limit
     x_in[16], x_out[16] = 1500.0, 2000.0
     ui = np.array([0.5, -0.5, 0.0, 0.0, 3000.0])  # commands beyond the limits are not clipped
     a, b = npsauv_rhs(0, x_in, ui, P), npsauv_rhs(0, x_out, ui, P)
@@ -217,8 +222,9 @@ def _bare_vehicle(**rigid):
     """All hydrodynamic coefficients zero, no cross-flow: only the rigid body remains."""
     rb = dataclasses.replace(MSS.rigid_body, **rigid)
     cf = CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10)
-    return dataclasses.replace(MSS.with_hydro(**{n: 0.0 for n in HYDRODYNAMIC_NAMES}).with_hydro(Xuu=-1e-300),
-                               rigid_body=rb, crossflow=cf)
+    return dataclasses.replace(
+        MSS.with_hydro(**{n: 0.0 for n in HYDRODYNAMIC_NAMES}).with_hydro(Xuu=-1e-300), rigid_body=rb, crossflow=cf
+    )
 
 
 def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
@@ -231,9 +237,9 @@ def test_rigid_body_coriolis_does_no_work_only_in_the_corrected_variant():
     M = npsauv_mass_matrix(veh, ENV)
     rng = np.random.default_rng(1)
     X, U = _random_states(rng, 50)
-    X[:, 16] = 0.0                                  # no propeller
+    X[:, 16] = 0.0  # no propeller
     for variant, conserves in (("corrected", True), ("mss", False)):
-        P = pack_npsauv_params(veh, ENV, variant=variant)
+        P = npsauv_params(veh, ENV, variant=variant)
         power = []
         for x in X:
             nu = x[:6]
@@ -270,7 +276,7 @@ def test_crossflow_against_strip_theory(variant):
     off = dataclasses.replace(on, crossflow=CrossFlow(Cdy=0.0, Cdz=0.0, height_m=0.53, breadth_m=0.53, n_strips=10))
     on = dataclasses.replace(on, crossflow=MSS.crossflow)
     M = npsauv_mass_matrix(on, ENV)
-    P_on, P_off = pack_npsauv_params(on, ENV, variant=variant), pack_npsauv_params(off, ENV, variant=variant)
+    P_on, P_off = npsauv_params(on, ENV, variant=variant), npsauv_params(off, ENV, variant=variant)
     x = np.array([1.2, 0.2, 0.15, 0.0, 0.08, -0.05, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0, 0.0])
     tau_cf = M @ (npsauv_rhs(0, x, np.zeros(5), P_on) - npsauv_rhs(0, x, np.zeros(5), P_off))[:6]
     Fy, Fz, Mm, Nm = _strip_forces(0.2, 0.15, 0.08, -0.05, on)
@@ -280,19 +286,21 @@ def test_crossflow_against_strip_theory(variant):
         assert tau_cf[4] == pytest.approx(Mm, rel=1e-9)
     else:
         assert abs(tau_cf[4] - Mm) > 0.1 * abs(Mm)
-    assert P_on[F_SCFM] == (1.0 if variant == "mss" else -1.0)
+    assert P_on.s_cfm == (1.0 if variant == "mss" else -1.0)
 
 
 def test_moving_with_the_current_feels_no_hydrodynamic_force():
     """nu = nu_c, omega = 0: the relative velocity is zero, so nu_dot is the at-rest value; eta_dot = V_c."""
     Vc = np.array([0.5, -0.3, 0.1])
-    P_c = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=Vc))
-    P_0 = pack_npsauv_params(MSS, ENV)
+    P_c = npsauv_params(MSS, load_environment("mss", current_ned_m_s=Vc))
+    P_0 = npsauv_params(MSS, ENV)
     phi, theta, psi = 0.2, -0.1, 1.0
     from auvtrack.models.kinematics import J1
+
     nu_c = J1((phi, theta, psi)).T @ Vc
     x = np.array([*nu_c, 0, 0, 0, 5, 6, 7, phi, theta, psi, 0.1, 0.05, 0.02, 0.02, 800.0])
-    x0 = x.copy(); x0[:3] = 0.0
+    x0 = x.copy()
+    x0[:3] = 0.0
     ui = np.array([0.0, 0.0, 0.0, 0.0, 800.0])
     a, b = npsauv_rhs(0, x, ui, P_c), npsauv_rhs(0, x0, ui, P_0)
     np.testing.assert_allclose(a[:6], b[:6], rtol=1e-12, atol=1e-14)
@@ -303,21 +311,23 @@ def test_horizontal_current_matches_the_npsauv_m_formula_for_level_flight():
     """phi = theta = 0, p = q = 0: npsauv.m's nu_c = Vc[cos(beta - psi), sin(beta - psi), 0] and
     Dnu_c = [v_c r, -u_c r, 0] are exact, so x_dot = Dnu_c + f_0(nu_r) with f_0 the current-free model."""
     Vc, beta, psi = 0.6, 0.7, -0.4
-    P_c = pack_npsauv_params(MSS, load_environment("mss", current_ned_m_s=[Vc * math.cos(beta), Vc * math.sin(beta), 0]))
-    P_0 = pack_npsauv_params(MSS, ENV)
+    P_c = npsauv_params(MSS, load_environment("mss", current_ned_m_s=[Vc * math.cos(beta), Vc * math.sin(beta), 0]))
+    P_0 = npsauv_params(MSS, ENV)
     u_c, v_c = Vc * math.cos(beta - psi), Vc * math.sin(beta - psi)
     x = np.array([1.6, 0.1, 0.05, 0.0, 0.0, 0.07, 1, 2, 3, 0.0, 0.0, psi, 0.05, -0.03, 0.02, 0.02, 1200.0])
     ui = np.array([0.1, 0.0, 0.0, 0.0, 1000.0])
-    x_r = x.copy(); x_r[0] -= u_c; x_r[1] -= v_c
+    x_r = x.copy()
+    x_r[0] -= u_c
+    x_r[1] -= v_c
     expect = npsauv_rhs(0, x_r, ui, P_0)[:6] + np.array([v_c * x[5], -u_c * x[5], 0, 0, 0, 0])
     np.testing.assert_allclose(npsauv_rhs(0, x, ui, P_c)[:6], expect, rtol=1e-12, atol=1e-14)
 
 
 # ----------------------------------------------------------------------------- thrust mapping
 def test_shaft_speed_closed_form_and_independent_of_u():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     r2 = 0.5 * 1025.0 * 5.3**2
-    n_expect = math.sqrt(100.0 / (r2 * 0.00385 * 0.012**2)) * 60 / (2 * math.pi)   # T = r2 Cd0 k^2 n^2
+    n_expect = math.sqrt(100.0 / (r2 * 0.00385 * 0.012**2)) * 60 / (2 * math.pi)  # T = r2 Cd0 k^2 n^2
     assert n_expect == pytest.approx(1068.9, abs=0.1)
     for u in (0.5, 1.0, 2.5):
         assert shaft_speed_from_thrust(100.0, u, P) == pytest.approx(n_expect, rel=1e-9)
@@ -333,18 +343,19 @@ def test_shaft_speed_closed_form_and_independent_of_u():
 @pytest.mark.parametrize("T", [50.0, 120.0, -30.0])
 def test_shaft_speed_gives_the_net_force_T_in_the_full_model(T):
     """M (nu_dot(n(T)) - nu_dot(n = 0)) = [T, 0, 0, 0, 0, 0] when the eps terms vanish (delta_s = p = q = w = 0)."""
-    P = pack_npsauv_params()
+    P = npsauv_params()
     M = npsauv_mass_matrix(MSS, ENV)
     u = 1.431
     x = np.array([u, 0.04, 0.0, 0.0, 0.0, 0.02, 0, 0, 10, 0.05, 0.02, 0.3, 0.03, 0.0, 0.0, 0.0, 0.0])
     cmd = paper_inputs_to_full_commands(T, 0.03, 0.0, 0.0, u, P)
-    x_T = x.copy(); x_T[16] = cmd[4]
+    x_T = x.copy()
+    x_T[16] = cmd[4]
     dtau = M @ (npsauv_rhs(0, x_T, cmd, P) - npsauv_rhs(0, x, cmd, P))[:6]
     np.testing.assert_allclose(dtau, [T, 0, 0, 0, 0, 0], rtol=1e-9, atol=1e-9 * abs(T))
 
 
 def test_paper_inputs_to_full_commands_ties_both_bow_planes():
-    P = pack_npsauv_params()
+    P = npsauv_params()
     cmd = paper_inputs_to_full_commands(80.0, 0.1, -0.05, 0.05, 1.4, P)
     np.testing.assert_array_equal(cmd[:4], [0.1, -0.05, 0.05, 0.05])
     assert cmd[4] == shaft_speed_from_thrust(80.0, 1.4, P)
@@ -353,7 +364,7 @@ def test_paper_inputs_to_full_commands_ties_both_bow_planes():
 
 def test_full_plant_top_speed_is_0p012_n_max():
     """prop = 0.012 n / u = 1 makes X_prop = 0: thrust equals hull drag at u = 0.012 * 1500 rpm = 1.885 m/s."""
-    P = pack_npsauv_params()
+    P = npsauv_params()
     u_max = 0.012 * 1500.0 * 2 * math.pi / 60
     assert u_max == pytest.approx(1.885, abs=1e-3)
     x = np.array([u_max, 0, 0, 0, 0, 0, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0, 1500.0])
@@ -366,4 +377,4 @@ def test_full_plant_top_speed_is_0p012_n_max():
         x[0] = u
         expect = Minv00 * r2 * 0.00385 * (u_max**2 - u**2)
         assert npsauv_rhs(0, x, ui, P)[0] == pytest.approx(expect, rel=1e-8)
-    assert expect < 0.0                                 # decelerates above the top speed
+    assert expect < 0.0  # decelerates above the top speed

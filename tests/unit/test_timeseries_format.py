@@ -24,8 +24,8 @@ def _synthetic(n=257, seed=0):
     rng = np.random.default_rng(seed)
     ts = {c: rng.standard_normal(n) * 10.0 ** rng.integers(-300, 300, n) for c in TIMESERIES_COLUMNS}
     ts["t"] = np.cumsum(rng.uniform(1e-3, 1e-2, n))
-    ts["x"][:3] = (0.1, -0.0, 5e-324)            # 0.1 is not exact in binary; the smallest subnormal
-    ts["V3"][5] = np.nan                          # a run that stopped: non-finite V3 stays NaN
+    ts["x"][:3] = (0.1, -0.0, 5e-324)  # 0.1 is not exact in binary; the smallest subnormal
+    ts["V3"][5] = np.nan  # a run that stopped: non-finite V3 stays NaN
     return ts
 
 
@@ -35,7 +35,7 @@ def _bits(a):
 
 def test_parquet_reads_back_to_the_bit(tmp_path):
     ts = _synthetic()
-    path = write_timeseries(tmp_path, ts)                       # default format
+    path = write_timeseries(tmp_path, ts)  # default format
     assert path.name == "timeseries.parquet"
     assert tuple(pd.read_parquet(path).columns) == TIMESERIES_COLUMNS
     back = read_timeseries(path)
@@ -49,7 +49,7 @@ def test_csv_reads_back_to_the_printed_precision(tmp_path):
     path = write_timeseries(tmp_path, ts, "csv")
     assert path.name == "timeseries.csv"
     assert path.read_text().splitlines()[0] == ",".join(TIMESERIES_COLUMNS)
-    back = read_timeseries(tmp_path)                             # a directory is found by its file
+    back = read_timeseries(tmp_path)  # a directory is found by its file
     for c in TIMESERIES_COLUMNS:
         printed = np.array([float(f"{v:.17g}") for v in ts[c]])  # what 17 significant digits keep
         np.testing.assert_array_equal(back[c], printed, err_msg=c)
@@ -69,7 +69,7 @@ def test_writing_one_format_removes_the_other_and_two_files_are_refused(tmp_path
 
 def test_unreadable_parquet_is_a_config_error(tmp_path):
     path = write_timeseries(tmp_path, _synthetic(n=50))
-    path.write_bytes(path.read_bytes()[:200])                   # truncated
+    path.write_bytes(path.read_bytes()[:200])  # truncated
     with pytest.raises(ConfigError, match="not a readable Parquet file"):
         read_timeseries(path)
 
@@ -81,8 +81,21 @@ def runs(tmp_path_factory):
     out = {}
     for fmt in ("parquet", "csv"):
         d = base / fmt
-        args = ["simulate", "--builtin", "paper-helix", "--duration", "4", "--dt", "0.02", "--no-figures",
-                "--initial-error", "section-iv", "-q", "--out", str(d)]
+        args = [
+            "simulate",
+            "--builtin",
+            "paper-helix",
+            "--duration",
+            "4",
+            "--dt",
+            "0.02",
+            "--no-figures",
+            "--initial-error",
+            "section-iv",
+            "-q",
+            "--out",
+            str(d),
+        ]
         r = CliRunner().invoke(cli, args + ([] if fmt == "parquet" else ["--format", "csv"]))
         assert r.exit_code == 0, r.output
         out[fmt] = d
@@ -96,7 +109,7 @@ def test_simulate_writes_parquet_by_default_and_csv_on_request(runs):
     assert not (runs["csv"] / "corrected" / "timeseries.parquet").exists()
     a, b = read_timeseries(runs["parquet"] / "corrected"), read_timeseries(runs["csv"] / "corrected")
     assert len(a["t"]) == 201
-    for c in TIMESERIES_COLUMNS:             # the same run, two formats, the same float64 values
+    for c in TIMESERIES_COLUMNS:  # the same run, two formats, the same float64 values
         np.testing.assert_array_equal(a[c], b[c], err_msg=c)
     sizes = {f: (runs[f] / "corrected" / FILENAMES[f]).stat().st_size for f in runs}
     assert sizes["parquet"] < sizes["csv"] / 2, sizes
@@ -105,6 +118,7 @@ def test_simulate_writes_parquet_by_default_and_csv_on_request(runs):
 @pytest.mark.parametrize("fmt", ["parquet", "csv"])
 def test_report_reads_both_formats(runs, fmt, tmp_path):
     from auvtrack.presentation.report import load_run
+
     (variant,) = load_run(runs[fmt])
     assert variant.name == "corrected" and len(variant.t) == 201
     html = tmp_path / f"{fmt}.html"
@@ -114,9 +128,25 @@ def test_report_reads_both_formats(runs, fmt, tmp_path):
 
 
 def test_reproduce_and_rerun_take_format(tmp_path):
-    r = CliRunner().invoke(cli, ["reproduce", "--out", str(tmp_path / "r"), "--controller", "corrected",
-                                 "--duration", "1", "--dt", "0.05", "--no-figures", "--no-report", "-q",
-                                 "--format", "csv"])
+    r = CliRunner().invoke(
+        cli,
+        [
+            "reproduce",
+            "--out",
+            str(tmp_path / "r"),
+            "--controller",
+            "corrected",
+            "--duration",
+            "1",
+            "--dt",
+            "0.05",
+            "--no-figures",
+            "--no-report",
+            "-q",
+            "--format",
+            "csv",
+        ],
+    )
     assert r.exit_code == 0, r.output
     assert sorted(p.name for p in (tmp_path / "r" / "corrected").iterdir()) == ["summary.json", "timeseries.csv"]
     for name in ("reproduce", "simulate"):
@@ -129,15 +159,17 @@ def test_one_column_vocabulary_and_state_order(tmp_path):
     import auvtrack
     from auvtrack.control import BacksteppingController
     from auvtrack.presentation.commands.plan import CSV_COLUMNS
+
     ref = auvtrack.planning.builtin_scenario("paper-helix").plan(duration=1.0, dt=0.05)
-    res = auvtrack.simulate(ref.state[0], duration=1.0, dt=0.05, controller=BacksteppingController(),
-                            reference=ref)
+    res = auvtrack.simulate(ref.state[0], duration=1.0, dt=0.05, controller=BacksteppingController(), reference=ref)
     frame = res.to_dataframe()
-    states = list(TIMESERIES_COLUMNS[:13])                     # t + the 12 states
+    states = list(TIMESERIES_COLUMNS[:13])  # t + the 12 states
     assert list(frame.columns[:13]) == states == list(CSV_COLUMNS[:13])
     assert [c for c in frame.columns if c in TIMESERIES_COLUMNS] == list(TIMESERIES_COLUMNS)
-    r = CliRunner().invoke(cli, ["plan", "--builtin", "paper-helix", "--duration", "1", "--dt", "0.05",
-                                 "--out", str(tmp_path / "plan.csv")])
+    r = CliRunner().invoke(
+        cli,
+        ["plan", "--builtin", "paper-helix", "--duration", "1", "--dt", "0.05", "--out", str(tmp_path / "plan.csv")],
+    )
     assert r.exit_code == 0, r.output
     plan = pd.read_csv(tmp_path / "plan.csv")
     assert list(plan.columns) == list(CSV_COLUMNS)

@@ -23,9 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PlanningError
-from ..models.kinematics import J1, J2_inverse
-from ..models.paper import (P_IX, P_IY, P_IZ, P_M, P_MDB, P_MDS, P_MPR, P_MUQ, P_MUW, P_NDR, P_NPQ, P_NR,
-                            P_NV, P_XUU, P_XVR, P_XVV, P_XWQ, P_ZBB, paper_rhs)
+from ..models.kinematics import J1, J1_rows, J2_inverse
+from ..models.paper import paper_body_rates, paper_rhs, rudder_from_moment, stern_from_moment
 
 __all__ = ["ScrewReference", "straight_line", "steady_helix", "printed_helix", "trim_inputs"]
 
@@ -104,9 +103,10 @@ class ScrewReference:
         S, D = self._eval(t)
         return S[0], D[0], self.feedforward0.copy()
 
-    def with_grid(self, *, dt: float, duration: float) -> "ScrewReference":
-        return ScrewReference(self.state0, self.omega, self.center, self.velocity, self.feedforward0,
-                              dt, duration, self.name, self.mode)
+    def with_grid(self, *, dt: float, duration: float) -> ScrewReference:
+        return ScrewReference(
+            self.state0, self.omega, self.center, self.velocity, self.feedforward0, dt, duration, self.name, self.mode
+        )
 
     def generator(self, x) -> np.ndarray:
         """Velocity field xi(x) of the screw group at state x (positions and psi only), (12,)."""
@@ -122,15 +122,34 @@ class ScrewReference:
 
 
 def trim_inputs(x, params) -> np.ndarray:
-    """Inputs that make u_dot = q_dot = r_dot = 0 in (6a), (6e), (6f) at state x (delta_b = -delta_s)."""
+    """Inputs that make u_dot = q_dot = r_dot = 0 in (6a), (6e), (6f) at state x (delta_b = -delta_s).
+
+    Model (6) at zero input gives the accelerations to cancel; T, and the fin moments through
+    ``auvtrack.models.paper.stern_from_moment()`` and ``auvtrack.models.paper.rudder_from_moment()``.
+    """
     P = params
-    u, v, w, p, q, r = x[:6]
-    theta = x[10]
-    m = P[P_M]
-    T = -((P[P_XWQ] - m) * w * q + (P[P_XVR] + m) * v * r + P[P_XUU] * u * u + P[P_XVV] * v * v)
-    ds = -((P[P_MPR] + P[P_IZ] - P[P_IX]) * p * r + P[P_MUQ] * u * q + P[P_MUW] * u * w
-           + P[P_ZBB] * math.sin(theta)) / (u * u * (P[P_MDS] - 2 * P[P_MDB]))
-    dr = -((P[P_NPQ] + P[P_IX] - P[P_IY]) * p * q + P[P_NV] * u * v + P[P_NR] * u * r) / (u * u * P[P_NDR])
+    u, v, w, p, q, r = (float(a) for a in x[:6])
+    phi, theta, psi = (float(a) for a in x[9:12])
+    udot, _, _, _, qdot, rdot, ur = paper_body_rates(
+        P,
+        u,
+        v,
+        w,
+        p,
+        q,
+        r,
+        J1_rows(phi, theta, psi),
+        math.cos(theta),
+        math.sin(phi),
+        math.sin(theta),
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    )
+    T = -(P.m - P.r3_Xudot) * udot
+    ds = stern_from_moment(P, ur, -(P.Iy - P.r5_Mqdot) * qdot)
+    dr = rudder_from_moment(P, ur, -(P.Iz - P.r5_Nrdot) * rdot)
     return np.array([T, dr, ds, -ds])
 
 
@@ -138,12 +157,28 @@ def straight_line(params, *, speed_m_s: float = 1.431, dt: float = 0.01, duratio
     """Straight horizontal line along NED x at constant surge: an exact trim of (6)."""
     s0 = np.zeros(12)
     s0[0] = speed_m_s
-    return ScrewReference(s0, 0.0, np.zeros(2), np.array([speed_m_s, 0.0, 0.0]), trim_inputs(s0, params),
-                          dt, duration, "straight-line", "consistent")
+    return ScrewReference(
+        s0,
+        0.0,
+        np.zeros(2),
+        np.array([speed_m_s, 0.0, 0.0]),
+        trim_inputs(s0, params),
+        dt,
+        duration,
+        "straight-line",
+        "consistent",
+    )
 
 
-def steady_helix(params, *, radius_m: float = 70.0, omega_rad_s: float = 0.02, climb_m_s: float = 0.3,
-                 dt: float = 0.01, duration: float = 300.0) -> ScrewReference:
+def steady_helix(
+    params,
+    *,
+    radius_m: float = 70.0,
+    omega_rad_s: float = 0.02,
+    climb_m_s: float = 0.3,
+    dt: float = 0.01,
+    duration: float = 300.0,
+) -> ScrewReference:
     """The helix (56a-c), x = R cos(omega t), y = R sin(omega t), z = c t, as a consistent trim of (6).
 
     Solves for (u, v, w, phi, theta, psi0) such that J1(eta2) nu1 equals the helix tangent (2) and
@@ -173,8 +208,17 @@ def steady_helix(params, *, radius_m: float = 70.0, omega_rad_s: float = 0.02, c
     if ier != 1 or np.max(np.abs(residual(z))) > 1e-9:
         raise PlanningError(f"steady helix trim not found ({msg}); residual {np.max(np.abs(residual(z))):.3g}")
     s0 = state_of(z)
-    return ScrewReference(s0, omega_rad_s, np.zeros(2), np.array([0.0, 0.0, climb_m_s]),
-                          trim_inputs(s0, params), dt, duration, "steady-helix", "consistent")
+    return ScrewReference(
+        s0,
+        omega_rad_s,
+        np.zeros(2),
+        np.array([0.0, 0.0, climb_m_s]),
+        trim_inputs(s0, params),
+        dt,
+        duration,
+        "steady-helix",
+        "consistent",
+    )
 
 
 def printed_helix(params, *, dt: float = 0.01, duration: float = 300.0) -> ScrewReference:
@@ -191,5 +235,6 @@ def printed_helix(params, *, dt: float = 0.01, duration: float = 300.0) -> Screw
     psi0 = -math.atan2(vel[1], vel[0])
     s[11] = math.pi / 2 + psi0
     s[6] = 70.0
-    return ScrewReference(s, 0.02, np.zeros(2), np.array([0.0, 0.0, 0.3]), trim_inputs(s, params),
-                          dt, duration, "printed-helix", "paper")
+    return ScrewReference(
+        s, 0.02, np.zeros(2), np.array([0.0, 0.0, 0.3]), trim_inputs(s, params), dt, duration, "printed-helix", "paper"
+    )

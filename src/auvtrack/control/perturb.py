@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..errors import ConfigError
 from ..vehicles import PAPER_MODEL_COEFFICIENTS, Vehicle
 
-__all__ = ["ParameterError", "perturb_vehicle", "SIGN_MODES"]
+__all__ = ["scale_vehicle", "ParameterError", "perturb_vehicle", "SIGN_MODES"]
 
 SIGN_MODES = ("plus", "minus", "random")
 
@@ -46,7 +47,7 @@ class ParameterError:
     rigid_body_fraction: float = 0.0
     coefficients: tuple[str, ...] = PAPER_MODEL_COEFFICIENTS
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (np.isfinite(self.hydro_fraction) and 0.0 <= self.hydro_fraction < 1.0):
             raise ConfigError(f"hydro_fraction must be in [0, 1), got {self.hydro_fraction!r} (0.10 = 10 %)")
         if not (np.isfinite(self.rigid_body_fraction) and 0.0 <= self.rigid_body_fraction < 1.0):
@@ -64,7 +65,7 @@ class ParameterError:
         elif self.signs == "minus":
             s = -np.ones(n)
         else:
-            rng = np.random.default_rng([int(self.seed), stream])
+            rng = np.random.default_rng([int(self.seed or 0), stream])
             s = rng.choice([-1.0, 1.0], size=n)
         return 1.0 + frac * s
 
@@ -86,11 +87,23 @@ def perturb_vehicle(vehicle: Vehicle, error: ParameterError | None = None) -> Ve
     error = ParameterError() if error is None else error
     vehicle.require(error.coefficients, "controller")
     f = error.factors(len(error.coefficients), 0)
-    new = vehicle.with_hydro(**{name: vehicle.hydro[name] * fi for name, fi in zip(error.coefficients, f)})
-    if error.rigid_body_fraction:
+    fr = error.factors(4, 1) if error.rigid_body_fraction else None
+    return scale_vehicle(vehicle, error.coefficients, f, fr)
+
+
+def scale_vehicle(vehicle: Vehicle, coefficients: Any, hydro_factors: Any, rigid_factors: Any = None) -> Vehicle:
+    """The controller's vehicle: each coefficient in ``coefficients`` times its factor, and optionally
+    mass, Ix, Iy, Iz times ``rigid_factors`` (4,).  Used by ``perturb_vehicle`` and the campaigns."""
+    new = vehicle.with_hydro(**{name: vehicle.hydro[name] * fi for name, fi in zip(coefficients, hydro_factors)})
+    if rigid_factors is not None:
         rb = vehicle.rigid_body
-        fr = error.factors(4, 1)
-        rb = dataclasses.replace(rb, mass_kg=rb.mass_kg * fr[0], Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
-                                 Iy_kg_m2=rb.Iy_kg_m2 * fr[2], Iz_kg_m2=rb.Iz_kg_m2 * fr[3])
+        fr = rigid_factors
+        rb = dataclasses.replace(
+            rb,
+            mass_kg=rb.mass_kg * fr[0],
+            Ix_kg_m2=rb.Ix_kg_m2 * fr[1],
+            Iy_kg_m2=rb.Iy_kg_m2 * fr[2],
+            Iz_kg_m2=rb.Iz_kg_m2 * fr[3],
+        )
         new = dataclasses.replace(new, rigid_body=rb)
     return dataclasses.replace(new, name=f"{vehicle.name} (controller model)")

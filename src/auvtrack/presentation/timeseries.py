@@ -23,8 +23,18 @@ from ..analysis.reproduction import TIMESERIES_COLUMNS
 from ..errors import ConfigError
 from ._io import atomic_write, atomic_write_text
 
-__all__ = ["FORMATS", "DEFAULT_FORMAT", "FILENAMES", "TIMESERIES_COLUMNS", "timeseries_csv",
-           "write_timeseries", "find_timeseries", "has_timeseries", "read_timeseries", "format_option"]
+__all__ = [
+    "FORMATS",
+    "DEFAULT_FORMAT",
+    "FILENAMES",
+    "TIMESERIES_COLUMNS",
+    "timeseries_csv",
+    "write_timeseries",
+    "find_timeseries",
+    "has_timeseries",
+    "read_timeseries",
+    "format_option",
+]
 
 FORMATS = ("parquet", "csv")
 DEFAULT_FORMAT = "parquet"
@@ -35,9 +45,15 @@ FILENAMES = {"parquet": "timeseries.parquet", "csv": "timeseries.csv"}
 def format_option():
     """The ``--format parquet|csv`` click option of every command that writes a time series."""
     import click
-    return click.option("--format", "series_format", type=click.Choice(FORMATS), default=DEFAULT_FORMAT,
-                        show_default=True, help="File format of each run's time series "
-                        "(timeseries.parquet or timeseries.csv).")
+
+    return click.option(
+        "--format",
+        "series_format",
+        type=click.Choice(FORMATS),
+        default=DEFAULT_FORMAT,
+        show_default=True,
+        help="File format of each run's time series (timeseries.parquet or timeseries.csv).",
+    )
 
 
 def _table(ts) -> np.ndarray:
@@ -70,6 +86,7 @@ def write_timeseries(directory, ts, fmt: str = DEFAULT_FORMAT) -> Path:
     else:
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         table = _table(ts)
         arrow = pa.table({c: table[:, i] for i, c in enumerate(TIMESERIES_COLUMNS)})
         with atomic_write(path, "wb") as fh:
@@ -88,8 +105,9 @@ def find_timeseries(directory) -> Path | None:
     directory = Path(directory)
     found = [directory / n for n in FILENAMES.values() if (directory / n).exists()]
     if len(found) > 1:
-        raise ConfigError(f"{directory}: holds both {found[0].name} and {found[1].name}; remove the one "
-                          "this run did not write")
+        raise ConfigError(
+            f"{directory}: holds both {found[0].name} and {found[1].name}; remove the one this run did not write"
+        )
     return found[0] if found else None
 
 
@@ -101,19 +119,25 @@ def has_timeseries(directory) -> bool:
 
 def _read_frame(path: Path):
     import pandas as pd
+
     if path.suffix.lower() == ".parquet":
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         try:
             return pq.read_table(path).to_pandas()
         except (OSError, pa.ArrowException) as exc:
-            raise ConfigError(f"{path}: not a readable Parquet file ({str(exc).splitlines()[0]}); "
-                              "regenerate it with `auvtrack reproduce` or `auvtrack simulate`") from None
+            raise ConfigError(
+                f"{path}: not a readable Parquet file ({str(exc).splitlines()[0]}); "
+                "regenerate it with `auvtrack reproduce` or `auvtrack simulate`"
+            ) from None
     try:
         return pd.read_csv(path)
     except (pd.errors.EmptyDataError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: not a readable CSV file ({str(exc).splitlines()[0]}); "
-                          "regenerate it with `auvtrack reproduce` or `auvtrack simulate`") from None
+        raise ConfigError(
+            f"{path}: not a readable CSV file ({str(exc).splitlines()[0]}); "
+            "regenerate it with `auvtrack reproduce` or `auvtrack simulate`"
+        ) from None
 
 
 def read_timeseries(path) -> dict:
@@ -139,11 +163,13 @@ def read_timeseries(path) -> dict:
     if not path.is_file():
         raise ConfigError(f"{path}: missing; a run directory needs {' or '.join(FILENAMES.values())}")
     import pandas as pd
+
     frame = _read_frame(path)
     missing = [c for c in TIMESERIES_COLUMNS if c not in frame.columns]
     if missing:
-        raise ConfigError(f"{path}: missing column(s) {', '.join(missing)}; "
-                          f"a time series needs {', '.join(TIMESERIES_COLUMNS)}")
+        raise ConfigError(
+            f"{path}: missing column(s) {', '.join(missing)}; a time series needs {', '.join(TIMESERIES_COLUMNS)}"
+        )
     if len(frame) < 2:
         raise ConfigError(f"{path}: has {len(frame)} data row(s); at least 2 are needed")
     columns = {}
@@ -152,8 +178,7 @@ def read_timeseries(path) -> dict:
         bad = np.isnan(values) & frame[name].notna().to_numpy()
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
-            raise ConfigError(f"{path}: column {name!r} row {row + 1} is not a number "
-                              f"({frame[name].iloc[row]!r})")
+            raise ConfigError(f"{path}: column {name!r} row {row + 1} is not a number ({frame[name].iloc[row]!r})")
         columns[name] = values
     t = columns["t"]
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
+
+from ..models.kinematics import wrap_angle
 
 __all__ = ["Status", "SimulationResult"]
 
@@ -25,12 +28,11 @@ class Status(enum.Enum):
         return _CODES[self]
 
     @classmethod
-    def from_code(cls, code: int) -> "Status":
+    def from_code(cls, code: int) -> Status:
         return _FROM_CODE[int(code)]
 
 
-_CODES = {Status.OK: 0, Status.DIVERGED: 1, Status.SINGULAR_ATTITUDE: 2,
-          Status.SURGE_TOO_LOW: 3, Status.NONFINITE: 4}
+_CODES = {Status.OK: 0, Status.DIVERGED: 1, Status.SINGULAR_ATTITUDE: 2, Status.SURGE_TOO_LOW: 3, Status.NONFINITE: 4}
 _FROM_CODE = {v: k for k, v in _CODES.items()}
 
 
@@ -120,6 +122,7 @@ class SimulationResult:
     def _state_columns(self) -> list[str]:
         """State labels in the file order (``FILE_STATE_ORDER`` first, then any further states)."""
         from ..models.paper import FILE_STATE_ORDER
+
         first = [s for s in FILE_STATE_ORDER if s in self.state_labels]
         return first + [s for s in self.state_labels if s not in first]
 
@@ -141,7 +144,7 @@ class SimulationResult:
         if self.reference is None:
             raise ValueError("this result has no reference")
         e = self.x[:, :12] - self.reference
-        e[:, 11] = (e[:, 11] + np.pi) % (2 * np.pi) - np.pi
+        e[:, 11] = wrap_angle(e[:, 11])
         return e
 
     def to_dataframe(self):
@@ -152,9 +155,11 @@ class SimulationResult:
         time series file (``auvtrack.analysis.reproduction.TIMESERIES_COLUMNS``) and of ``auvtrack plan``'s CSV.
         """
         import pandas as pd
+
         return pd.DataFrame({name: self.signal(name) for name in self.signal_names()})
 
     def plot(self, **options):
         """Plot the run and return the matplotlib Figure (``auvtrack.presentation.result_plot``, imported lazily)."""
         from ..presentation.result_plot import plot_result
+
         return plot_result(self, **options)
