@@ -266,6 +266,9 @@ def remus100_rhs(x: np.ndarray, ui: np.ndarray, p: Remus100Params, Vc: float, be
     g = restoring_forces(W, W, R, np.array([p.x_g, p.y_g, p.z_g]), np.array([p.x_b, p.y_b, p.z_b]))
     tau = _control_forces(delta_r, delta_s, n_rps, U, nu_r, p)
     rhs = tau + _hydro_forces(nu, nu_r, MRB, MA, W, p) - g
+    if not np.all(np.isfinite(rhs)):   # outside the domain (u + v^2 < 0): NaN, checked by callers
+        xdot[:] = math.nan
+        return U
     nu_dot = np.linalg.solve(MRB + MA, rhs)
 
     xdot[0] = nu[5] * v_c + nu_dot[0]
