@@ -10,7 +10,11 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auvtrack.models.remus100 import remus100_coriolis, remus100_mass_matrices, remus100_params
+from auvtrack.models.remus100 import (
+    remus100_coriolis,
+    remus100_mass_matrices,
+    remus100_params,
+)
 from auvtrack.vehicles.fossen_matrix import load_fossen_matrix_vehicle
 
 PARAMS = remus100_params(load_fossen_matrix_vehicle())

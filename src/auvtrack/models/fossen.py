@@ -23,28 +23,28 @@ from numba.extending import register_jitable
 __all__ = [
     "CYLINDER_CD",
     "CYLINDER_REYNOLDS",
+    "INVERSE_KINEMATIC_VISCOSITY_S_M2",
     "KAPPA_ASPECT_RATIO",
     "KAPPA_SUBCRITICAL",
     "KAPPA_SUPERCRITICAL",
     "REYNOLDS_CRITICAL",
-    "INVERSE_KINEMATIC_VISCOSITY_S_M2",
-    "smtrx",
-    "gravity_wgs84",
-    "spheroid_mass",
-    "spheroid_inertia",
-    "rigid_body_mass_co",
-    "rigid_body_coriolis_co",
-    "imlay_factors",
-    "imlay_added_mass",
     "coriolis_from_mass",
-    "linear_damping_submerged",
+    "cross_flow_drag",
+    "cylinder_drag_2d",
+    "gravity_wgs84",
+    "imlay_added_mass",
+    "imlay_factors",
+    "interp_clamped",
     "lift_drag_coefficients",
     "lift_drag_force",
-    "interp_clamped",
-    "cylinder_drag_2d",
-    "cross_flow_drag",
+    "linear_damping_submerged",
     "restoring_forces",
+    "rigid_body_coriolis_co",
+    "rigid_body_mass_co",
     "rzyx",
+    "smtrx",
+    "spheroid_inertia",
+    "spheroid_mass",
     "tzyx",
 ]
 
@@ -120,7 +120,8 @@ def _congruence_h(A: np.ndarray, r: np.ndarray) -> np.ndarray:
     """H(r)^T A H(r) with H(r) = [[I, S(r)^T], [0, I]] (MSS Hmtrx.m)."""
     H = np.eye(6)
     H[0:3, 3:6] = smtrx(r).T
-    return H.T @ A @ H
+    out: np.ndarray = H.T @ A @ H
+    return out
 
 
 @register_jitable
@@ -269,13 +270,13 @@ def interp_clamped(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
     """Piecewise-linear interpolation of the table (xp ascending, fp), clamped outside [xp0, xp-1]."""
     n = xp.shape[0]
     if x <= xp[0]:
-        return fp[0]
+        return float(fp[0])
     if x >= xp[n - 1]:
-        return fp[n - 1]
+        return float(fp[n - 1])
     j = 0
     while xp[j + 1] < x:
         j += 1
-    return fp[j] + (x - xp[j]) * ((fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]))
+    return float(fp[j] + (x - xp[j]) * ((fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])))
 
 
 @register_jitable

@@ -63,16 +63,16 @@ from .fossen import (
 )
 
 __all__ = [
-    "REMUS_STATE_LABELS",
     "REMUS_INPUT_LABELS",
+    "REMUS_STATE_LABELS",
     "Remus100Params",
-    "remus100_params",
-    "remus100_mass_matrices",
     "remus100_coriolis",
-    "remus100_propeller",
-    "remus100_rhs",
     "remus100_dynamics",
     "remus100_dynamics_njit",
+    "remus100_mass_matrices",
+    "remus100_params",
+    "remus100_propeller",
+    "remus100_rhs",
     "remus100_rhs_batch",
 ]
 
@@ -167,7 +167,8 @@ def remus100_coriolis(p: Remus100Params, MA: np.ndarray, nu: np.ndarray, nu_r: n
     for i, j in ((4, 2), (4, 0), (5, 0), (5, 1)):
         CA[i, j] = 0.0
         CA[j, i] = 0.0
-    return CRB + CA
+    C: np.ndarray = CRB + CA
+    return C
 
 
 @register_jitable
@@ -219,7 +220,7 @@ def _control_forces(delta_r: float, delta_s: float, n_rps: float, U: float, nu_r
 def _hydro_forces(nu: np.ndarray, nu_r: np.ndarray, MRB: np.ndarray, MA: np.ndarray,
                   W: float, p: Remus100Params) -> np.ndarray:
     """tau_liftdrag + tau_crossflow - C nu_r - D nu_r (model steps 4 to 6)."""
-    a, b = _spheroid_axes(p)
+    _, b = _spheroid_axes(p)
     S = p.planform_fraction * p.length * p.diameter
     CD_0 = p.hull_drag_coefficient * math.pi * b ** 2 / S
     alpha = math.atan2(nu_r[2], nu_r[0])
@@ -235,7 +236,8 @@ def _hydro_forces(nu: np.ndarray, nu_r: np.ndarray, MRB: np.ndarray, MA: np.ndar
     Cd_2D = cylinder_drag_2d(p.length, p.diameter, nu_r[1], nu_r[2])
     tau_crossflow = cross_flow_drag(p.rho_cross_flow, p.length, p.diameter, Cd_2D, nu_r,
                                     int(p.cross_flow_strips))
-    return tau_liftdrag + tau_crossflow - C @ nu_r - D @ nu_r
+    tau: np.ndarray = tau_liftdrag + tau_crossflow - C @ nu_r - D @ nu_r
+    return tau
 
 
 @register_jitable

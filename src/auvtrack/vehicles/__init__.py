@@ -1,6 +1,7 @@
 """Vehicle parameters: shipped TOML data files loaded into frozen, typed objects."""
 
 from ._coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
+from .fossen_matrix import FossenMatrixVehicle, load_fossen_matrix_vehicle
 from ._params import (
     Actuators,
     CrossFlow,
@@ -18,4 +19,5 @@ __all__ = [
     "Actuators", "CrossFlow", "Environment", "Propulsion", "RigidBody", "Vehicle",
     "builtin_vehicles", "load_environment", "load_vehicle", "vehicle_from_dict",
     "KNOWN_COEFFICIENTS", "PAPER_MODEL_COEFFICIENTS",
+    "FossenMatrixVehicle", "load_fossen_matrix_vehicle",
 ]
