@@ -198,3 +198,13 @@ def test_restoring_forces_neutral_buoyancy_hand_values():
     g = restoring_forces(W, W, rzyx(phi, theta, 1.0), np.array([0.0, 0.0, zg]), np.zeros(3))
     np.testing.assert_allclose(g, [0, 0, 0, zg * W * math.cos(theta) * math.sin(phi), zg * W * math.sin(theta), 0],
                                atol=1e-14)
+
+
+def test_small_dense_linear_algebra_matches_numpy():
+    rng = np.random.default_rng(3)
+    A, B, x = rng.normal(size=(6, 6)), rng.normal(size=(6, 4)), rng.normal(size=6)
+    np.testing.assert_allclose(fossen.matmul(A, B), A @ B, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(fossen.matvec(A, x), A @ x, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(fossen.solve_linear(A, x), np.linalg.solve(A, x), rtol=1e-11)
+    P = np.array([[0.0, 2.0], [3.0, 1.0]])                    # needs a row swap
+    np.testing.assert_allclose(fossen.solve_linear(P, np.array([4.0, 5.0])), [1.0, 2.0], rtol=1e-15)

@@ -38,11 +38,14 @@ __all__ = [
     "lift_drag_coefficients",
     "lift_drag_force",
     "linear_damping_submerged",
+    "matmul",
+    "matvec",
     "restoring_forces",
     "rigid_body_coriolis_co",
     "rigid_body_mass_co",
     "rzyx",
     "smtrx",
+    "solve_linear",
     "spheroid_inertia",
     "spheroid_mass",
     "tzyx",
@@ -88,6 +91,62 @@ def smtrx(a: np.ndarray) -> np.ndarray:
 
 
 @register_jitable
+def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Matrix product A B by explicit loops (small matrices: no BLAS call overhead when compiled)."""
+    n, k = A.shape
+    m = B.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for j in range(m):
+            acc = 0.0
+            for s in range(k):
+                acc += A[i, s] * B[s, j]
+            out[i, j] = acc
+    return out
+
+
+@register_jitable
+def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Matrix-vector product A x by explicit loops."""
+    n, k = A.shape
+    out = np.zeros(n)
+    for i in range(n):
+        acc = 0.0
+        for s in range(k):
+            acc += A[i, s] * x[s]
+        out[i] = acc
+    return out
+
+
+@register_jitable
+def solve_linear(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A x = b by Gaussian elimination with partial pivoting (small dense systems)."""
+    n = b.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > abs(M[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(n):
+                M[c, j], M[piv, j] = M[piv, j], M[c, j]
+            x[c], x[piv] = x[piv], x[c]
+        for r in range(c + 1, n):
+            f = M[r, c] / M[c, c]
+            for j in range(c, n):
+                M[r, j] -= f * M[c, j]
+            x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for j in range(c + 1, n):
+            acc -= M[c, j] * x[j]
+        x[c] = acc / M[c, c]
+    return x
+
+
+@register_jitable
 def gravity_wgs84(mu: float) -> float:
     """Acceleration of gravity [m/s^2] at geodetic latitude mu [rad], WGS-84 (Somigliana) formula.
 
@@ -120,8 +179,7 @@ def _congruence_h(A: np.ndarray, r: np.ndarray) -> np.ndarray:
     """H(r)^T A H(r) with H(r) = [[I, S(r)^T], [0, I]] (MSS Hmtrx.m)."""
     H = np.eye(6)
     H[0:3, 3:6] = smtrx(r).T
-    out: np.ndarray = H.T @ A @ H
-    return out
+    return matmul(matmul(H.T.copy(), A), H)
 
 
 @register_jitable
@@ -204,7 +262,7 @@ def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     With M symmetrised, [a1; a2] = M nu:  C = [[0, -S(a1)], [-S(a1), -S(a2)]].  Skew-symmetric.
     """
     Ms = 0.5 * (M + M.T)
-    a = Ms @ nu
+    a = matvec(Ms, nu)
     S1 = smtrx(a[0:3])
     C = np.zeros((6, 6))
     C[0:3, 3:6] = -S1

@@ -53,10 +53,12 @@ from .fossen import (
     imlay_added_mass,
     lift_drag_force,
     linear_damping_submerged,
+    matvec,
     restoring_forces,
     rigid_body_coriolis_co,
     rigid_body_mass_co,
     rzyx,
+    solve_linear,
     spheroid_inertia,
     spheroid_mass,
     tzyx,
@@ -236,7 +238,7 @@ def _hydro_forces(nu: np.ndarray, nu_r: np.ndarray, MRB: np.ndarray, MA: np.ndar
     Cd_2D = cylinder_drag_2d(p.length, p.diameter, nu_r[1], nu_r[2])
     tau_crossflow = cross_flow_drag(p.rho_cross_flow, p.length, p.diameter, Cd_2D, nu_r,
                                     int(p.cross_flow_strips))
-    tau: np.ndarray = tau_liftdrag + tau_crossflow - C @ nu_r - D @ nu_r
+    tau: np.ndarray = tau_liftdrag + tau_crossflow - matvec(C, nu_r) - matvec(D, nu_r)
     return tau
 
 
@@ -271,14 +273,14 @@ def remus100_rhs(x: np.ndarray, ui: np.ndarray, p: Remus100Params, Vc: float, be
     if not np.all(np.isfinite(rhs)):   # outside the domain (u + v^2 < 0): NaN, checked by callers
         xdot[:] = math.nan
         return U
-    nu_dot = np.linalg.solve(MRB + MA, rhs)
+    nu_dot = solve_linear(MRB + MA, rhs)
 
     xdot[0] = nu[5] * v_c + nu_dot[0]
     xdot[1] = -nu[5] * u_c + nu_dot[1]
     for i in range(2, 6):
         xdot[i] = nu_dot[i]
-    pos_dot = R @ nu[0:3]
-    ang_dot = tzyx(phi, theta) @ nu[3:6]
+    pos_dot = matvec(R, nu[0:3])
+    ang_dot = matvec(tzyx(phi, theta), nu[3:6])
     for i in range(3):
         xdot[6 + i] = pos_dot[i]
         xdot[9 + i] = ang_dot[i]
