@@ -10,6 +10,7 @@ nav:
   - Home: index.md
   - Tutorial: tutorial.md
   - Models: models.md
+  - Vehicles: vehicles.md
   - Planning: planning.md
   - Controller: controller.md
   - Errata of the paper: errata.md
