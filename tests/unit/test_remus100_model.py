@@ -13,6 +13,7 @@ from auvtrack.models.fossen import gravity_wgs84
 from auvtrack.models.remus100 import (
     remus100_dynamics,
     remus100_dynamics_njit,
+    remus100_generalized_force,
     remus100_mass_matrices,
     remus100_params,
     remus100_propeller,
@@ -50,6 +51,39 @@ def test_batch_equals_single_calls():
         xd, u = remus100_dynamics_njit(X[k], UI[k], P, CUR[k, 0], CUR[k, 1], CUR[k, 2])
         np.testing.assert_array_equal(XD[k], xd)
         assert U[k] == u
+
+
+def test_generalized_force_is_what_the_mass_matrix_accelerates():
+    X, UI, CUR = _samples(40, 9)
+    MRB, MA = remus100_mass_matrices(P)
+    for k in range(40):
+        xdot, _ = remus100_dynamics(X[k], UI[k], P, *CUR[k])
+        F = remus100_generalized_force(X[k], UI[k], P, *CUR[k], MRB, MA)
+        Vc, beta, psi, r = CUR[k, 0], CUR[k, 1], X[k, 11], X[k, 5]
+        nu_c_dot = np.array([r * Vc * math.sin(beta - psi), -r * Vc * math.cos(beta - psi), 0, 0, 0, 0])
+        np.testing.assert_allclose((MRB + MA) @ (xdot[:6] - nu_c_dot), F, rtol=1e-11, atol=1e-11 * np.max(np.abs(F)))
+
+
+def test_without_dissipation_the_remaining_forces_conserve_energy():
+    """Power balance of the assembled model once drag, damping, thrust and fins are switched off.
+
+    What remains is lift (normal to the flow), Coriolis (skew) and the restoring forces, which derive
+    from V = W z_g (1 - cos(phi) cos(theta)): nu . F = -dV/dt, with dV/dt from the model's own
+    Euler-angle rates.
+    """
+    lossless = P._replace(rho_cross_flow=0.0, hull_drag_coefficient=0.0, oswald_efficiency=1e300,
+                          time_constant_surge=1e300, time_constant_sway=1e300, time_constant_yaw=1e300,
+                          damping_ratio_roll=0.0, damping_ratio_pitch=0.0)
+    MRB, MA = remus100_mass_matrices(lossless)
+    W = MRB[0, 0] * gravity_wgs84(lossless.latitude_rad)
+    X, _, _ = _samples(60, 10)
+    for x in X:
+        F = remus100_generalized_force(x, np.zeros(3), lossless, 0.0, 0.0, 0.0, MRB, MA)
+        xdot, _ = remus100_dynamics(x, np.zeros(3), lossless)
+        phi, theta = x[9], x[10]
+        dV = W * lossless.z_g * (math.sin(phi) * math.cos(theta) * xdot[9] + math.cos(phi) * math.sin(theta) * xdot[10])
+        assert x[:6] @ F == pytest.approx(-dV, abs=1e-11 * (1 + np.max(np.abs(F))))
+        assert abs(dV) > 1e-6 or abs(x[9]) + abs(x[10]) < 1e-3       # not vacuous
 
 
 def test_commands_saturate_at_20_deg_and_1525_rpm():

@@ -71,6 +71,7 @@ __all__ = [
     "remus100_coriolis",
     "remus100_dynamics",
     "remus100_dynamics_njit",
+    "remus100_generalized_force",
     "remus100_mass_matrices",
     "remus100_params",
     "remus100_propeller",
@@ -243,44 +244,57 @@ def _hydro_forces(nu: np.ndarray, nu_r: np.ndarray, MRB: np.ndarray, MA: np.ndar
 
 
 @register_jitable
+def remus100_generalized_force(x: np.ndarray, ui: np.ndarray, p: Remus100Params, Vc: float,
+                               betaVc: float, w_c: float, MRB: np.ndarray, MA: np.ndarray) -> np.ndarray:
+    """Generalized force F (6,) of the REMUS 100, with M (nu_dot - nu_c_dot) = F, M = M_RB + M_A.
+
+    F = tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g(eta) (model steps 1 to 8);
+    ``MRB``, ``MA`` from :func:`remus100_mass_matrices`. NaN outside the domain (u + v^2 < 0).
+    """
+    nu = x[0:6].copy()
+    psi = x[11]
+    delta_r = min(max(ui[0], -p.max_fin_rad), p.max_fin_rad)
+    delta_s = min(max(ui[1], -p.max_fin_rad), p.max_fin_rad)
+    n_rps = min(max(ui[2], -p.max_rpm), p.max_rpm) / 60.0
+    nu_r = nu.copy()
+    nu_r[0] -= Vc * math.cos(betaVc - psi)
+    nu_r[1] -= Vc * math.sin(betaVc - psi)
+    nu_r[2] -= w_c
+    U = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
+    W = MRB[0, 0] * gravity_wgs84(p.latitude_rad)
+    R = rzyx(x[9], x[10], psi)
+    g = restoring_forces(W, W, R, np.array([p.x_g, p.y_g, p.z_g]), np.array([p.x_b, p.y_b, p.z_b]))
+    tau = _control_forces(delta_r, delta_s, n_rps, U, nu_r, p)
+    F: np.ndarray = tau + _hydro_forces(nu, nu_r, MRB, MA, W, p) - g
+    return F
+
+
+@register_jitable
 def remus100_rhs(x: np.ndarray, ui: np.ndarray, p: Remus100Params, Vc: float, betaVc: float,
                  w_c: float, xdot: np.ndarray) -> float:
     """Write the state derivative of the REMUS 100 into ``xdot`` (12,) and return the speed U.
 
     The whole model (steps 1 to 9 of the module docstring); no checks (hot path).
     """
-    nu = x[0:6].copy()
     phi = x[9]
     theta = x[10]
     psi = x[11]
-    delta_r = min(max(ui[0], -p.max_fin_rad), p.max_fin_rad)
-    delta_s = min(max(ui[1], -p.max_fin_rad), p.max_fin_rad)
-    n_rps = min(max(ui[2], -p.max_rpm), p.max_rpm) / 60.0
-    u_c = Vc * math.cos(betaVc - psi)
-    v_c = Vc * math.sin(betaVc - psi)
-    nu_r = nu.copy()
-    nu_r[0] -= u_c
-    nu_r[1] -= v_c
-    nu_r[2] -= w_c
-    U = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
-
+    U = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
     MRB, MA = remus100_mass_matrices(p)
-    W = MRB[0, 0] * gravity_wgs84(p.latitude_rad)
-    R = rzyx(phi, theta, psi)
-    g = restoring_forces(W, W, R, np.array([p.x_g, p.y_g, p.z_g]), np.array([p.x_b, p.y_b, p.z_b]))
-    tau = _control_forces(delta_r, delta_s, n_rps, U, nu_r, p)
-    rhs = tau + _hydro_forces(nu, nu_r, MRB, MA, W, p) - g
-    if not np.all(np.isfinite(rhs)):   # outside the domain (u + v^2 < 0): NaN, checked by callers
+    F = remus100_generalized_force(x, ui, p, Vc, betaVc, w_c, MRB, MA)
+    if not np.all(np.isfinite(F)):   # outside the domain (u + v^2 < 0): NaN, checked by callers
         xdot[:] = math.nan
         return U
-    nu_dot = solve_linear(MRB + MA, rhs)
+    nu_dot = solve_linear(MRB + MA, F)
 
-    xdot[0] = nu[5] * v_c + nu_dot[0]
-    xdot[1] = -nu[5] * u_c + nu_dot[1]
+    u_c = Vc * math.cos(betaVc - psi)
+    v_c = Vc * math.sin(betaVc - psi)
+    xdot[0] = x[5] * v_c + nu_dot[0]
+    xdot[1] = -x[5] * u_c + nu_dot[1]
     for i in range(2, 6):
         xdot[i] = nu_dot[i]
-    pos_dot = matvec(R, nu[0:3])
-    ang_dot = matvec(tzyx(phi, theta), nu[3:6])
+    pos_dot = matvec(rzyx(phi, theta, psi), x[0:3])
+    ang_dot = matvec(tzyx(phi, theta), x[3:6])
     for i in range(3):
         xdot[6 + i] = pos_dot[i]
         xdot[9 + i] = ang_dot[i]
