@@ -11,6 +11,7 @@ nav:
   - Home: index.md
   - Tutorial: tutorial.md
   - Models: models.md
+  - Vehicles: vehicles.md
   - Planning: planning.md
   - Controller: controller.md
   - Errata of the paper: errata.md

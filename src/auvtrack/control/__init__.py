@@ -1,5 +1,6 @@
 """Controllers: the backstepping tracking law of Sec. III (its gains and parameter set) and the PID/LOS baseline."""
 
+from ..kernel_cache import refresh_kernel_cache
 from .backstepping import VARIANTS, BacksteppingController, backstepping_law, variant_code
 from .gains import BacksteppingGains, BacksteppingGainsRecord, gains_record, load_gains
 from .names import BACKSTEPPING_NAMES, CONTROLLER_NAMES, check_controller_name
@@ -24,3 +25,5 @@ __all__ = [
     "PidLosGains",
     "load_pid_los_gains",
 ]
+
+refresh_kernel_cache()  # kernels compile lazily: this runs before any is loaded from the numba cache

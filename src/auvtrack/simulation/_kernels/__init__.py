@@ -1,56 +1,15 @@
-"""All numba kernels of auvtrack (``@njit(cache=True)``, no fastmath), one module per family.
+"""All loop kernels of auvtrack (``@njit(cache=True)``, no fastmath), one module per family.
 
-Each kernel has a pure-numpy twin elsewhere (models/, control/) selected with
-``backend="numpy"``; tests check the two agree to 1e-12.
-
-Cache coherence: numba keys a cached kernel on its *own* source file only, so a kernel in
-``loop.py`` would keep a stale copy of a model or law compiled in from ``models/`` or
-``control/`` (``register_jitable`` sources) after that file changed.  On import this package
-therefore fingerprints every kernel source (``simulation/_kernels``, ``models``, ``control``) and,
-when the fingerprint differs from the one stored beside the cache, drops the cached kernels
-(``__pycache__/*.nbi|*.nbc`` of those packages) so that they are recompiled.  Read-only installs
-are left alone.
+The models and laws they compile in are ``register_jitable`` functions in ``models/`` and
+``control/``.  Cache coherence (a kernel here keeps a stale copy of a model or law after that file
+changed) is handled by the package's one mechanism, :func:`auvtrack.kernel_cache.refresh_kernel_cache`,
+run on import.
 """
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
+from ...kernel_cache import refresh_kernel_cache
 
 __all__: list[str] = []
 
-
-def _kernel_source_dirs() -> list[Path]:
-    here = Path(__file__).parent
-    package = here.parent.parent
-    return [here, package / "models", package / "control"]
-
-
-def _refresh_cache() -> None:
-    here = Path(__file__).parent
-    dirs = _kernel_source_dirs()
-    digest = hashlib.sha256()
-    for d in dirs:
-        for src in sorted(d.glob("*.py")):
-            digest.update(f"{d.name}/{src.name}".encode())
-            digest.update(src.read_bytes())
-    cache = here / "__pycache__"
-    stamp = cache / "kernels.sha256"
-    fingerprint = digest.hexdigest()
-    try:
-        if stamp.exists() and stamp.read_text() == fingerprint:
-            return
-        for d in dirs:
-            pyc = d / "__pycache__"
-            if pyc.is_dir():
-                for f in list(pyc.glob("*.nbi")) + list(pyc.glob("*.nbc")):
-                    f.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        tmp = stamp.with_suffix(".tmp")
-        tmp.write_text(fingerprint)
-        tmp.replace(stamp)
-    except OSError:
-        pass  # read-only install: numba then keeps its own per-file invalidation
-
-
-_refresh_cache()
+refresh_kernel_cache()
