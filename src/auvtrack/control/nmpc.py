@@ -1,0 +1,423 @@
+"""Nonlinear model predictive control (controller ``nmpc``, issue #14 item 3; docs/nmpc.md).
+
+Multiple shooting on the controller's own model (6) with servo states (:mod:`.nmpc_model`), solved
+by real-time iteration (Diehl, Bock, Schloeder et al., J. Process Control 12(4), 2002): per control
+step one Gauss-Newton QP, linearised at the shifted previous solution, condensed onto the inputs
+(Bock & Plitt 1984) and solved by an active-set QP solver (qpOASES through CasADi).
+
+Optimal control problem at time t_k, nodes j = 0..N, h = control period::
+
+    min  sum_{j=1..N} |W_eta (eta_j - eta_ref(t_k + j h))|^2 + sum_{j=0..N-1} |W_du (u_j - u_{j-1})|^2
+    s.t. x_0 = x(t_k),  x_{j+1} = F(x_j, u_j, d)            (RK4 of the augmented model, multiple shooting)
+         |delta_cmd| <= delta_max, |delta_b cmd| = |delta_s cmd| <= delta_max, n_min <= n_cmd <= n_max
+         |delta_cmd,j - delta_cmd,j-1| <= rate h             (u_{-1}: the command applied last step)
+
+W = diag(1 / tolerance) (Bryson's rule, ``control/data/nmpc.toml``).  ``d`` is the disturbance
+estimate of :func:`update_disturbance` (offset-free MPC).  CasADi is imported lazily (extra ``nmpc``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError, ControlError
+from ..models.npsauv import FULL_PARAM_LABELS, pack_npsauv_params
+from ..models.paper import PAPER_PARAM_LABELS, pack_paper_params
+from ..vehicles import Environment, Vehicle
+from ..vehicles._toml import TableReader, read_toml
+from .nmpc_model import (N_D, N_U, N_X, ActuatorModel, augmented_rhs_symbolic, npsauv_rhs_symbolic,
+                         shaft_rad_s)
+
+__all__ = ["NmpcSettings", "load_nmpc_settings", "NmpcController", "NmpcMemory", "PredictionModel",
+           "full_prediction_model", "paper_prediction_model", "import_casadi"]
+
+
+@dataclass(frozen=True, slots=True)
+class NmpcSettings:
+    """Options of the NMPC (``control/data/nmpc.toml`` holds the defaults and their sources)."""
+
+    control_period_s: float
+    fine_steps: int
+    coarse_steps: int
+    coarse_step_periods: int
+    max_rk4_step_s: float
+    fin_limit_deg: float
+    fin_rate_limit_deg_s: float
+    shaft_min_fraction: float
+    position_tolerance_m: float
+    attitude_tolerance_deg: float
+    fin_rate_tolerance_deg_s: float
+    shaft_rate_tolerance_rpm_s: float
+    disturbance_time_constant_s: float
+    qp_solver: str
+    cold_start_iterations: int
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.fin_limit_deg <= 90.0):
+            raise ConfigError(f"nmpc fin_limit_deg must be in (0, 90], got {self.fin_limit_deg!r}")
+        if not (-1.0 <= self.shaft_min_fraction < 1.0):
+            raise ConfigError(f"nmpc shaft_min_fraction must be in [-1, 1), got {self.shaft_min_fraction!r}")
+        if self.qp_solver not in ("qpoases", "qrqp", "osqp", "daqp"):
+            raise ConfigError(f"nmpc qp_solver must be qpoases, qrqp, osqp or daqp, got {self.qp_solver!r}")
+
+
+def load_nmpc_settings(path: str | Path | None = None) -> NmpcSettings:
+    """Read NMPC settings (default ``control/data/nmpc.toml``); unknown keys are rejected."""
+    if path is None:
+        with resources.as_file(resources.files("auvtrack.control.data").joinpath("nmpc.toml")) as p:
+            data, where = read_toml(p), "nmpc.toml"
+    else:
+        data, where = read_toml(path), str(path)
+    top = TableReader(data, where)
+    out: dict[str, Any] = {}
+    t = top.table("sampling")
+    out.update(control_period_s=t.float("control_period_s", positive=True, hi=1.0, unit="s"),
+               fine_steps=t.int("fine_steps", lo=1, hi=200), coarse_steps=t.int("coarse_steps", lo=0, hi=200),
+               coarse_step_periods=t.int("coarse_step_periods", lo=1, hi=100),
+               max_rk4_step_s=t.float("max_rk4_step_s", positive=True, unit="s"))
+    t.str("source", ""); t.finish()
+    t = top.table("limits")
+    out.update(fin_limit_deg=t.float("fin_limit_deg", positive=True, unit="deg"),
+               fin_rate_limit_deg_s=t.float("fin_rate_limit_deg_s", positive=True, unit="deg/s"),
+               shaft_min_fraction=t.float("shaft_min_fraction", lo=-1.0, hi=0.999))
+    t.str("source", ""); t.finish()
+    t = top.table("tolerances")
+    out.update(position_tolerance_m=t.float("position_m", positive=True, unit="m"),
+               attitude_tolerance_deg=t.float("attitude_deg", positive=True, unit="deg"),
+               fin_rate_tolerance_deg_s=t.float("fin_rate_deg_s", positive=True, unit="deg/s"),
+               shaft_rate_tolerance_rpm_s=t.float("shaft_rate_rpm_s", positive=True, unit="rpm/s"))
+    t.str("source", ""); t.finish()
+    t = top.table("estimator")
+    out.update(disturbance_time_constant_s=t.float("disturbance_time_constant_s", positive=True, unit="s"))
+    t.str("source", ""); t.finish()
+    t = top.table("solver")
+    out.update(qp_solver=t.str("qp_solver", choices=("qpoases", "qrqp", "osqp", "daqp")),
+               cold_start_iterations=t.int("cold_start_iterations", lo=1, hi=100))
+    t.str("source", ""); t.finish()
+    top.finish()
+    return NmpcSettings(**out)
+
+
+def import_casadi() -> Any:
+    """CasADi, or a ConfigError saying how to install it (``pip install 'auvtrack[nmpc]'``)."""
+    try:
+        import casadi
+    except ImportError as exc:
+        raise ConfigError("controller 'nmpc' needs CasADi (>= 3.6): pip install 'auvtrack[nmpc]'") from exc
+    return casadi
+
+
+@dataclass(frozen=True, slots=True)
+class PredictionModel:
+    """What the NMPC predicts with: ``rhs(ca, x, u, d)`` with u = [n_rel, delta_r, delta_s] and d the
+    acceleration disturbance (6,), and the maps from the full plant's 17 states."""
+
+    name: str
+    n_x: int
+    params: dict[str, float]
+    n_max_rpm: float
+    advance_coefficient: float
+    actuators: ActuatorModel | None
+
+    def rhs(self, ca: Any, x: Any, u: Any, d: Any) -> Any:
+        if self.name == "paper":
+            assert self.actuators is not None
+            return augmented_rhs_symbolic(ca, x, u, d, self.params, self.actuators)
+        ui = ca.vertcat(u[1], u[2], -u[2], -u[2], u[0] * self.n_max_rpm)
+        f = npsauv_rhs_symbolic(ca, x, ui, self.params)
+        return ca.vertcat(f[:N_D] + d, f[N_D:])
+
+    def measured_state(self, x17: np.ndarray) -> np.ndarray:
+        """Model state from the plant's 17 states (servo and shaft feedback included)."""
+        if self.name == "paper":
+            return np.concatenate([x17[:12], [x17[12], x17[13], x17[16] / self.n_max_rpm]])
+        return x17.copy()
+
+    def inputs_from_state(self, x: np.ndarray) -> np.ndarray:
+        """[n_rel, delta_r, delta_s] held by the servos in model state ``x`` (the command at rest)."""
+        n_rel = x[14] if self.name == "paper" else x[16] / self.n_max_rpm
+        return np.array([n_rel, x[12], x[13]])
+
+
+def full_prediction_model(vehicle: Vehicle, environment: Environment, variant: str = "mss") -> PredictionModel:
+    """The full NPS AUV II (npsauv.m, 17 states) with ``vehicle``'s (e.g. perturbed) coefficients."""
+    P = dict(zip(FULL_PARAM_LABELS, map(float, pack_npsauv_params(vehicle, environment, variant=variant))))
+    prop = vehicle.propulsion
+    assert prop is not None            # pack_npsauv_params checked it
+    return PredictionModel("full", 17, P, float(prop.max_speed_rpm), float(prop.advance_coefficient), None)
+
+
+def paper_prediction_model(vehicle: Vehicle, environment: Environment,
+                           actuator_vehicle: Vehicle | None) -> PredictionModel:
+    """Model (6) with first-order servos and the npsauv.m propeller (:mod:`.nmpc_model`, 15 states);
+    servo and propeller data from ``actuator_vehicle`` (``nps-auv-ii-mss``)."""
+    if actuator_vehicle is None or actuator_vehicle.propulsion is None or \
+            actuator_vehicle.actuators.fin_time_constant_s <= 0.0:
+        raise ConfigError("nmpc with model (6) needs an actuator_vehicle with [propulsion] and a fin time constant "
+                          "> 0 for the servo model; use load_vehicle('nps-auv-ii-mss')")
+    prop = actuator_vehicle.propulsion
+    P = dict(zip(PAPER_PARAM_LABELS, map(float, pack_paper_params(vehicle, environment))))
+    r2 = 0.5 * environment.density_kg_m3 * vehicle.rigid_body.length_m ** 2
+    act = ActuatorModel(fin_time_constant_s=actuator_vehicle.actuators.fin_time_constant_s,
+                        shaft_time_constant_s=float(prop.time_constant_s),
+                        shaft_max_rad_s=shaft_rad_s(float(prop.max_speed_rpm)),
+                        thrust_per_rad2_s2=r2 * (-vehicle.hydro["Xuu"]) * prop.advance_coefficient ** 2)
+    return PredictionModel("paper", N_X, P, float(prop.max_speed_rpm), float(prop.advance_coefficient), act)
+
+
+@dataclass(frozen=True, slots=True)
+class NmpcMemory:
+    """What the NMPC carries from one step to the next: the shifted solution, the last command, ``d``."""
+
+    X: np.ndarray          # (N+1, n_x) shooting nodes (warm start, already shifted)
+    U: np.ndarray          # (N, N_U) inputs (warm start, already shifted)
+    u_prev: np.ndarray     # (N_U,) command applied during the last period
+    x_prev: np.ndarray     # (n_x,) measured state at the last step (NaN at the start)
+    d: np.ndarray          # (N_D,) acceleration disturbance estimate
+    steps: int = 0
+
+
+class NmpcController:
+    """Real-time-iteration NMPC on model (6) with servos; see the module docstring.
+
+    The horizon has ``fine_steps`` intervals of one control period h, then ``coarse_steps``
+    intervals of ``coarse_step_periods`` h (move blocking: one input per interval).  Node j sits
+    at t_k + :attr:`node_offsets`\\ [j] h.  Costs are integrals over time (each node weighted by
+    its interval length), so the weights do not depend on the grid.
+
+    Parameters
+    ----------
+    vehicle, environment
+        The controller's own model (6) data (e.g. the perturbed paper vehicle, rho = 1000).
+    actuator_vehicle
+        Vehicle with ``[actuators]`` (fin time constant) and ``[propulsion]`` (advance coefficient,
+        shaft limit and time constant): the servo and propeller data, ``nps-auv-ii-mss``.
+    settings
+        Default :func:`load_nmpc_settings`.
+    jit
+        Compile the CasADi functions to C (needs a C compiler; a few seconds at construction).
+    """
+
+    name = "nmpc"
+
+    def __init__(self, vehicle: Vehicle, environment: Environment, *, prediction_model: str = "full",
+                 actuator_vehicle: Vehicle | None = None, plant_variant: str = "mss",
+                 settings: NmpcSettings | None = None, jit: bool = False) -> None:
+        ca = import_casadi()
+        self.settings = s = settings or load_nmpc_settings()
+        if prediction_model == "full":
+            self.model = full_prediction_model(vehicle, environment, plant_variant)
+        elif prediction_model == "paper":
+            self.model = paper_prediction_model(vehicle, environment, actuator_vehicle)
+        else:
+            raise ConfigError(f"nmpc prediction_model must be 'full' (npsauv.m) or 'paper' (model (6)), "
+                              f"got {prediction_model!r}")
+        self.n_x = self.model.n_x
+        self.n_max_rpm = self.model.n_max_rpm
+        self.h = h = s.control_period_s
+        periods = np.array([1] * s.fine_steps + [s.coarse_step_periods] * s.coarse_steps)
+        self.N = len(periods)
+        self.node_offsets = np.concatenate([[0], np.cumsum(periods)]).astype(np.int64)
+        self.interval_s = periods * h
+        fin = math.radians(s.fin_limit_deg)
+        self.lbu = np.array([s.shaft_min_fraction, -fin, -fin])
+        self.ubu = np.array([1.0, fin, fin])
+        fin_rate = math.radians(s.fin_rate_limit_deg_s)
+        self.rate = np.array([np.inf, fin_rate * h, fin_rate * h])            # per control period
+        w_eta = np.array([1.0 / s.position_tolerance_m] * 3 + [1.0 / math.radians(s.attitude_tolerance_deg)] * 3)
+        w_rate = np.array([self.n_max_rpm / s.shaft_rate_tolerance_rpm_s] + [1.0 / math.radians(s.fin_rate_tolerance_deg_s)] * 2)
+        # integral cost: sum_j T_j |W e_j|^2 and sum_j T_j |W_rate du_j / T_j|^2, normalised by h
+        self._w_nodes = w_eta[None, :] * np.sqrt(self.interval_s / h)[:, None]                 # (N, 6)
+        self._w_moves = w_rate[None, :] / np.sqrt(self.interval_s * h)[:, None]
+        self.gain_d = min(1.0, h / s.disturbance_time_constant_s)
+        self._build(ca, jit)
+
+    # -- CasADi functions ---------------------------------------------------------------------
+    def _rk4(self, ca: Any, x: Any, u: Any, d: Any, T: float) -> Any:
+        m = max(1, math.ceil(T / self.settings.max_rk4_step_s - 1e-9))
+        dt = T / m
+        for _ in range(m):
+            k1 = self.rhs(x, u, d)
+            k2 = self.rhs(x + 0.5 * dt * k1, u, d)
+            k3 = self.rhs(x + 0.5 * dt * k2, u, d)
+            k4 = self.rhs(x + dt * k3, u, d)
+            x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return x
+
+    def _build(self, ca: Any, jit: bool) -> None:
+        opts: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
+        x, u, d = ca.SX.sym("x", self.n_x), ca.SX.sym("u", N_U), ca.SX.sym("d", N_D)
+        self.rhs = ca.Function("rhs", [x, u, d], [self.model.rhs(ca, x, u, d)])
+        self._lin: list[tuple[Any, int]] = []         # (map of [F, dF/dx, dF/du], number of intervals)
+        self._F: dict[float, Any] = {}
+        for T in sorted(set(self.interval_s.tolist())):
+            xT = self._rk4(ca, x, u, d, T)
+            self._F[T] = ca.Function("F", [x, u, d], [xT], opts)
+        for T, cnt in _runs(self.interval_s):
+            xT = self._rk4(ca, x, u, d, T)
+            lin = ca.Function("F_lin", [x, u, d], [xT, ca.jacobian(xT, x), ca.jacobian(xT, u)], opts)
+            self._lin.append((lin.map(cnt), cnt))
+        self.F = self._F[self.h] if self.h in self._F else ca.Function("F", [x, u, d], [self._rk4(ca, x, u, d, self.h)], opts)
+        n = N_U * self.N
+        self._fin_rows = np.array([N_U * j + i for j in range(self.N) for i in (1, 2)])
+        self._D = np.eye(n) - np.eye(n, k=-N_U)      # (D z)_j = u_j - u_{j-1} (u_{-1} added separately)
+        self._Dfin = self._D[self._fin_rows]
+        self._rate_fin = (np.tile(self.rate, self.N) * np.repeat(self.interval_s / self.h, N_U))[self._fin_rows]
+        self._qp = ca.conic("nmpc_qp", self.settings.qp_solver,
+                            {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity.dense(len(self._fin_rows), n)},
+                            _qp_options(self.settings.qp_solver))
+
+    def predict(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Prediction model over one control period: RK4 of the augmented model (n_x,)."""
+        return np.asarray(self.F(x, u, d)).ravel()
+
+    # -- one step -----------------------------------------------------------------------------
+    def initial_memory(self, x_meas: np.ndarray, refs: np.ndarray, ff_fins: np.ndarray) -> NmpcMemory:
+        """Cold start: inputs from the reference (shaft at the propeller balance n = u_ref / k, fins
+        at the feedforward ``ff_fins (N+1, 2)``), nodes by forward simulation of the model."""
+        N = self.N
+        U = np.empty((N, N_U))
+        U[:, 0] = refs[:N, 0] / self.model.advance_coefficient / shaft_rad_s(self.n_max_rpm)
+        U[:, 1:] = ff_fins[:N]
+        U = np.clip(U, self.lbu, self.ubu)
+        X = np.empty((N + 1, self.n_x))
+        X[0] = x_meas
+        d = np.zeros(N_D)
+        for j in range(N):
+            X[j + 1] = np.asarray(self._F[float(self.interval_s[j])](X[j], U[j], d)).ravel()
+        u_prev = self.model.inputs_from_state(x_meas)
+        return NmpcMemory(X=X, U=U, u_prev=u_prev, x_prev=np.full(self.n_x, np.nan), d=d)
+
+    def update_disturbance(self, x_meas: np.ndarray, memory: NmpcMemory) -> np.ndarray:
+        """d_k = d_{k-1} + (h / tau_d) e / h with e the velocity part of x(t_k) - F(x(t_{k-1}), u_{k-1}, d_{k-1})."""
+        if not np.all(np.isfinite(memory.x_prev)):
+            return memory.d
+        pred = self.predict(memory.x_prev, memory.u_prev, memory.d)
+        return memory.d + self.gain_d * (x_meas[:N_D] - pred[:N_D]) / self.h
+
+    def solve(self, x_meas: np.ndarray, refs: np.ndarray, memory: NmpcMemory,
+              iterations: int = 1) -> tuple[np.ndarray, NmpcMemory, dict[str, float]]:
+        """One control step: ``iterations`` Gauss-Newton QPs (1 = real-time iteration).
+
+        x_meas (self.n_x,), refs (N+1, 12) reference states at the nodes t_k + node_offsets h.  Returns the
+        command ``[n_rel, delta_r, delta_s]``, the shifted memory for the next step, and info
+        (``qp_ok`` 1/0, ``step_norm``).
+        """
+        d = self.update_disturbance(x_meas, memory)
+        X, U = memory.X.copy(), memory.U.copy()
+        info: dict[str, float] = {}
+        for _ in range(iterations):
+            X, U, info = self._gauss_newton(x_meas, refs, X, U, d, memory.u_prev)
+        if not np.all(np.isfinite(U[0])):
+            raise ControlError("nmpc: the QP returned a non-finite command")
+        u0 = np.clip(np.clip(U[0], self.lbu, self.ubu), memory.u_prev - self.rate, memory.u_prev + self.rate)
+        Xs, Us = self._shift(X, U, d)
+        nxt = replace(memory, X=Xs, U=Us, u_prev=u0, x_prev=x_meas.copy(), d=d, steps=memory.steps + 1)
+        return u0, nxt, info
+
+    def _shift(self, X: np.ndarray, U: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Warm start for t_{k+1}: the solution read at the node times shifted by one control period
+        (states linear between nodes, inputs held per interval); beyond the horizon the last
+        input is held and the state integrated."""
+        tn = self.node_offsets.astype(float)
+        x_end = np.asarray(self._F[float(self.interval_s[-1])](X[-1], U[-1], d)).ravel()
+        Xe = np.vstack([X, x_end])
+        te = np.concatenate([tn, [tn[-1] + self.interval_s[-1] / self.h]])
+        tq = tn + 1.0
+        Xs = np.column_stack([np.interp(tq, te, Xe[:, i]) for i in range(self.n_x)])
+        idx = np.minimum(np.searchsorted(tn, tq[:-1], side="right") - 1, self.N - 1)
+        return Xs, U[idx].copy()
+
+    def _gauss_newton(self, x_meas: np.ndarray, refs: np.ndarray, X: np.ndarray, U: np.ndarray, d: np.ndarray,
+                      u_prev: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+        """One condensed Gauss-Newton QP at (X, U); returns the new nodes, inputs and QP info."""
+        N, nz = self.N, N_U * self.N
+        A, B, gaps = self._linearise(X, U, d)
+        # x_j = X_j + s_j + G_j (z - U): condensing of the linearised shooting constraints
+        s = np.zeros((N + 1, self.n_x)); G = np.zeros((N + 1, self.n_x, nz))
+        s[0] = x_meas - X[0]
+        for j in range(N):
+            s[j + 1] = A[j] @ s[j] + gaps[j]
+            G[j + 1] = A[j] @ G[j]
+            G[j + 1][:, N_U * j:N_U * (j + 1)] += B[j]
+        zbar = U.ravel()
+        c = (X[1:] + s[1:])[:, 6:12] - refs[1:, 6:12] - np.einsum("jak,k->ja", G[1:, 6:12], zbar)
+        Gw = (G[1:, 6:12] * self._w_nodes[:, :, None]).reshape(6 * N, nz)
+        cw = (c * self._w_nodes).ravel()
+        wdu = self._w_moves.ravel()
+        Dw = self._D * wdu[:, None]
+        e0 = np.zeros(nz); e0[:N_U] = u_prev
+        H = Gw.T @ Gw + Dw.T @ Dw
+        g = Gw.T @ cw - Dw.T @ (wdu * e0)
+        e0f = e0[self._fin_rows]
+        sol = self._qp(h=H, g=g, a=self._Dfin, lba=e0f - self._rate_fin, uba=e0f + self._rate_fin,
+                       lbx=np.tile(self.lbu, N), ubx=np.tile(self.ubu, N), x0=zbar)   # symmetric fins: bow inside too
+        z = np.asarray(sol["x"]).ravel()
+        ok = bool(self._qp.stats()["success"])
+        Xn = X + s + np.einsum("jak,k->ja", G, z - zbar)
+        return Xn, z.reshape(N, N_U), dict(qp_ok=float(ok), step_norm=float(np.max(np.abs(z - zbar))))
+
+    def _linearise(self, X: np.ndarray, U: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A_j (N, self.n_x, self.n_x), B_j (N, self.n_x, N_U) and the shooting defects F(X_j, U_j) - X_{j+1} (N, self.n_x)."""
+        As, Bs, Fs = [], [], []
+        j = 0
+        for fmap, cnt in self._lin:
+            Fk, A, B = (np.asarray(a) for a in fmap(X[j:j + cnt].T, U[j:j + cnt].T, d))
+            Fs.append(Fk.T)
+            As.append(A.reshape(self.n_x, cnt, self.n_x).transpose(1, 0, 2))
+            Bs.append(B.reshape(self.n_x, cnt, N_U).transpose(1, 0, 2))
+            j += cnt
+        return np.concatenate(As), np.concatenate(Bs), np.concatenate(Fs) - X[1:]
+
+    # -- plant interface (full NPS AUV II state and commands) ------------------------------------
+    def measured_state(self, x17: np.ndarray) -> np.ndarray:
+        """NMPC state (self.n_x,) from the full plant's 17 states (rigid body, rudder, stern plane, shaft rpm)."""
+        return self.model.measured_state(np.asarray(x17, dtype=float))
+
+    def plant_commands(self, u: np.ndarray) -> np.ndarray:
+        """Full-plant commands ``[delta_r, delta_s, delta_bp, delta_bs, n_rpm]`` of an NMPC input
+        ``[n_rel, delta_r, delta_s]``; both bow planes get -delta_s (the paper's delta_b = -delta_s)."""
+        return np.array([u[1], u[2], -u[2], -u[2], u[0] * self.n_max_rpm])
+
+    def start(self, x17: np.ndarray, refs: np.ndarray, feedforward: np.ndarray) -> NmpcMemory:
+        """Memory for the first step: :meth:`initial_memory` refined by ``cold_start_iterations``
+        Gauss-Newton iterations (no previous solution to shift).  refs (N+1, 12), feedforward (N+1, 4)."""
+        xm = self.measured_state(x17)
+        mem = self.initial_memory(xm, refs, feedforward[:, 1:3])
+        X, U = mem.X, mem.U
+        for _ in range(self.settings.cold_start_iterations):
+            X, U, _ = self._gauss_newton(xm, refs, X, U, mem.d, mem.u_prev)
+        return replace(mem, X=X, U=U)
+
+    def control(self, x17: np.ndarray, refs: np.ndarray,
+                memory: NmpcMemory) -> tuple[np.ndarray, NmpcMemory, dict[str, float]]:
+        """One real-time iteration from the plant state: (plant commands (5,), next memory, info)."""
+        u, memory, info = self.solve(self.measured_state(x17), refs, memory)
+        return self.plant_commands(u), memory, info
+
+
+def _qp_options(name: str) -> dict[str, Any]:
+    if name == "qpoases":
+        return {"printLevel": "none", "error_on_fail": False}
+    if name == "osqp":
+        return {"osqp": {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7, "polish": True}, "error_on_fail": False}
+    if name == "qrqp":
+        return {"print_iter": False, "print_header": False, "error_on_fail": False}
+    return {"error_on_fail": False}
+
+
+def _runs(values: np.ndarray) -> list[tuple[float, int]]:
+    """Consecutive runs of equal values: [(value, count), ...]."""
+    out: list[tuple[float, int]] = []
+    for v in values.tolist():
+        if out and out[-1][0] == v:
+            out[-1] = (v, out[-1][1] + 1)
+        else:
+            out.append((v, 1))
+    return out

@@ -1,0 +1,147 @@
+"""Full NPS AUV II plant under a Python-level sampled controller (e.g. ``nmpc``), zero-order hold.
+
+The plant is the same RK4 kernel as :func:`auvtrack.simulation.full.simulate_full` (open-loop
+kernel ``_kernels.loop_full.open_loop_full``, step ``dt``), run between control instants
+t_k = k h with the controller's command held; h is a whole number of plant steps.  The
+controller sees the plant's 17 states (rigid body, fin and shaft states: servo and shaft speed
+feedback) and returns the five plant commands.  Every controller call is timed
+(``time.perf_counter``) and the times are in ``stats["solve_time_s"]``.
+
+A sampled controller has ``start(x17, refs, feedforward) -> memory`` and
+``control(x17, refs, memory) -> (commands (5,), memory, info)``, where ``refs (N+1, 12)`` and
+``feedforward (N+1, 4)`` are the reference at the controller's nodes t_k + o_j h
+(``controller.node_offsets``, integers o_0 = 0 < o_1 < ... < o_N).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from .._version import __version__
+from ..errors import ConfigError, ControlError, SimulationError
+from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
+from ..models.npsauv import FULL_STATE_LABELS, NpsAuvModel
+from ..models.paper import INPUT_LABELS
+from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .full import applied_paper_inputs, full_initial_state
+from .result import SimulationResult, Status
+from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message, check_initial_state,
+                       sample_reference)
+
+__all__ = ["simulate_full_sampled"]
+
+
+def _control_grid_reference(reference: Any, n_control: int, horizon: int, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Reference state and feedforward at t = j h, j = 0..n_control + horizon."""
+    tc = np.arange(n_control + horizon + 1) * h
+    if tc[-1] > float(reference.t[-1]) + 1e-9:
+        raise ConfigError(f"the reference ends at t = {float(reference.t[-1]):.6g} s; the controller looks "
+                          f"{horizon * h:.6g} s ahead of the run's end, so plan at least {tc[-1]:.6g} s")
+    state, _, ff = reference.sample(tc)
+    return np.ascontiguousarray(state), np.ascontiguousarray(ff)
+
+
+def _run_status(x: np.ndarray, ref: np.ndarray, pitch_limit: float, min_surge: float, divergence_m: float) -> Status:
+    if not np.all(np.isfinite(x)):
+        return Status.NONFINITE
+    if float(np.linalg.norm(x[6:9] - ref[6:9])) > divergence_m:
+        return Status.DIVERGED
+    if abs(x[10]) > pitch_limit:
+        return Status.SINGULAR_ATTITUDE
+    if x[0] < min_surge:
+        return Status.SURGE_TOO_LOW
+    return Status.OK
+
+
+def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, controller: Any, reference: Any,
+                          dt: float = 0.01, control_period_s: float = 0.1, vehicle: Vehicle | None = None,
+                          environment: Environment | None = None, plant_variant: str = "mss",
+                          pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+                          min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
+                          divergence_m: float = DEFAULT_DIVERGENCE_M,
+                          raise_on_failure: bool = True) -> SimulationResult:
+    """Closed loop of the full plant with a sampled controller (module docstring).
+
+    ``initial_state`` (12,) (actuator states from :func:`~auvtrack.simulation.full.full_initial_state`)
+    or (17,).  The result's ``u`` is the applied [T, delta_r, delta_s, delta_b], ``u_cmd`` the
+    commanded ``[T_cmd, delta_r, delta_s, delta_b]`` is not defined for a shaft command, so
+    ``stats["commands"]`` holds the (n_control, 5) plant commands and ``stats["solve_time_s"]``
+    the (n_control,) controller times [s].
+    """
+    from ._kernels.loop_full import open_loop_full
+    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
+    environment = environment or load_environment(vehicle.default_environment)
+    P = NpsAuvModel(vehicle, environment, plant_variant).params
+    t, n = _grid(duration, dt)
+    sub = int(round(control_period_s / dt))
+    if sub < 1 or abs(sub * dt - control_period_s) > 1e-9 or n % sub:
+        raise ConfigError(f"control period {control_period_s} s must be a whole number of plant steps dt = {dt} s "
+                          f"and divide the duration {duration} s")
+    x0 = np.array(initial_state, dtype=np.float64)
+    if x0.shape == (12,):
+        x0 = full_initial_state(check_initial_state(x0, closed_loop=True, pitch_margin_rad=pitch_margin_rad,
+                                                    min_surge_m_s=min_surge_m_s), P)
+    elif x0.shape != (17,) or not np.all(np.isfinite(x0)):
+        raise ConfigError(f"initial_state must be 12 or 17 finite numbers {FULL_STATE_LABELS}, got {x0!r}")
+    n_control = n // sub
+    offsets = np.asarray(controller.node_offsets)
+    refs_c, ff_c = _control_grid_reference(reference, n_control, int(offsets[-1]), control_period_s)
+    ref_plant, _ = sample_reference(reference, t)
+    pitch_limit = math.pi / 2 - pitch_margin_rad
+    X = np.full((n + 1, 17), np.nan); X[0] = x0
+    commands = np.full((n_control, 5), np.nan)
+    solve_time = np.full(n_control, np.nan)
+    qp_fail = 0
+    status, last, model_status = Status.OK, 0, 0
+    wall0 = time.perf_counter()
+    memory = None
+    for k in range(n_control):
+        i = k * sub
+        status = _run_status(X[i], ref_plant[i], pitch_limit, min_surge_m_s, divergence_m)
+        if status is not Status.OK:
+            break
+        window = k + offsets
+        t0 = time.perf_counter()
+        try:
+            if memory is None:
+                memory = controller.start(X[i], refs_c[window], ff_c[window])
+            ui, memory, info = controller.control(X[i], refs_c[window], memory)
+        except ControlError:
+            status = Status.NONFINITE
+            break
+        solve_time[k] = time.perf_counter() - t0
+        qp_fail += int(info.get("qp_ok", 1.0) == 0.0)
+        commands[k] = ui
+        done, model_status, _ = open_loop_full(X[i], np.ascontiguousarray(np.tile(ui, (sub, 1))), P, float(dt), sub,
+                                               X[i:i + sub + 1])
+        last = i + int(done)
+        if done < sub:
+            status = Status.NONFINITE
+            break
+    else:
+        status = _run_status(X[n], ref_plant[n], pitch_limit, min_surge_m_s, divergence_m)
+        last = n
+    wall = time.perf_counter() - wall0
+    keep = slice(0, last + 1)
+    Xk = X[keep]
+    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
+    msg = _status_message(status, float(t[last]), Xk[-1], ref_plant[last], limits)
+    epos = np.linalg.norm(Xk[:, 6:9] - ref_plant[keep, 6:9], axis=1)
+    done_k = int(np.sum(np.isfinite(solve_time)))
+    stats: dict[str, Any] = dict(steps=int(last), wall_time_s=wall, control_steps=done_k,
+                                 max_position_error_m=float(np.nanmax(epos)), model_status=int(model_status),
+                                 qp_failures=qp_fail, commands=commands[:done_k], solve_time_s=solve_time[:done_k])
+    result = SimulationResult(
+        status=status, message=msg, t=t[keep], x=Xk, u=applied_paper_inputs(Xk, P), u_cmd=None, lyapunov=None,
+        reference=ref_plant[keep], state_labels=FULL_STATE_LABELS, input_labels=INPUT_LABELS, stats=stats,
+        metadata=dict(plant="full", plant_variant=plant_variant, vehicle=vehicle.name, environment=environment.name,
+                      density_kg_m3=environment.density_kg_m3, dt=float(dt), duration=float(duration),
+                      control_period_s=float(control_period_s), controller=getattr(controller, "name", "sampled"),
+                      version=__version__))
+    if raise_on_failure and not result.ok:
+        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
+    return result
