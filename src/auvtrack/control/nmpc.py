@@ -19,6 +19,7 @@ estimate of :func:`update_disturbance` (offset-free MPC).  CasADi is imported la
 from __future__ import annotations
 
 import math
+import tempfile
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
@@ -251,19 +252,20 @@ class NmpcController:
         return x
 
     def _build(self, ca: Any, jit: bool) -> None:
-        opts: dict[str, Any] = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}} if jit else {}
+        opts: dict[str, Any] = {}
+        if jit:
+            opts = {"jit": True, "compiler": "shell", "jit_cleanup": True, "jit_temp_suffix": True,
+                    "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()}}
         x, u, d = ca.SX.sym("x", self.n_x), ca.SX.sym("u", N_U), ca.SX.sym("d", N_D)
-        self.rhs = ca.Function("rhs", [x, u, d], [self.model.rhs(ca, x, u, d)])
-        self._lin: list[tuple[Any, int]] = []         # (map of [F, dF/dx, dF/du], number of intervals)
-        self._F: dict[float, Any] = {}
-        for T in sorted(set(self.interval_s.tolist())):
-            xT = self._rk4(ca, x, u, d, T)
-            self._F[T] = ca.Function("F", [x, u, d], [xT], opts)
-        for T, cnt in _runs(self.interval_s):
-            xT = self._rk4(ca, x, u, d, T)
-            lin = ca.Function("F_lin", [x, u, d], [xT, ca.jacobian(xT, x), ca.jacobian(xT, u)], opts)
-            self._lin.append((lin.map(cnt), cnt))
-        self.F = self._F[self.h] if self.h in self._F else ca.Function("F", [x, u, d], [self._rk4(ca, x, u, d, self.h)], opts)
+        f = self.model.rhs(ca, x, u, d)
+        self.rhs = ca.Function("rhs", [x, u, d], [f])
+        f_jac = ca.Function("f_jac", [x, u, d], [f, ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, u))],
+                            opts)
+        # (f, df/dx, df/du over the intervals of one length, length, count)
+        self._lin = [(_BufferedMap(f_jac.map(cnt), cnt, self.n_x), T, cnt) for T, cnt in _runs(self.interval_s)]
+        self._F = {T: ca.Function("F", [x, u, d], [self._rk4(ca, x, u, d, T)])
+                   for T in sorted(set(self.interval_s.tolist()) | {self.h})}
+        self.F = self._F[self.h]
         n = N_U * self.N
         self._fin_rows = np.array([N_U * j + i for j in range(self.N) for i in (1, 2)])
         self._D = np.eye(n) - np.eye(n, k=-N_U)      # (D z)_j = u_j - u_{j-1} (u_{-1} added separately)
@@ -275,7 +277,7 @@ class NmpcController:
 
     def predict(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
         """Prediction model over one control period: RK4 of the augmented model (n_x,)."""
-        return np.asarray(self.F(x, u, d)).ravel()
+        return self.F(x, u, d).full().ravel()
 
     # -- one step -----------------------------------------------------------------------------
     def initial_memory(self, x_meas: np.ndarray, refs: np.ndarray, ff_fins: np.ndarray) -> NmpcMemory:
@@ -290,7 +292,7 @@ class NmpcController:
         X[0] = x_meas
         d = np.zeros(N_D)
         for j in range(N):
-            X[j + 1] = np.asarray(self._F[float(self.interval_s[j])](X[j], U[j], d)).ravel()
+            X[j + 1] = self._F[float(self.interval_s[j])](X[j], U[j], d).full().ravel()
         u_prev = self.model.inputs_from_state(x_meas)
         return NmpcMemory(X=X, U=U, u_prev=u_prev, x_prev=np.full(self.n_x, np.nan), d=d)
 
@@ -326,7 +328,7 @@ class NmpcController:
         (states linear between nodes, inputs held per interval); beyond the horizon the last
         input is held and the state integrated."""
         tn = self.node_offsets.astype(float)
-        x_end = np.asarray(self._F[float(self.interval_s[-1])](X[-1], U[-1], d)).ravel()
+        x_end = self._F[float(self.interval_s[-1])](X[-1], U[-1], d).full().ravel()
         Xe = np.vstack([X, x_end])
         te = np.concatenate([tn, [tn[-1] + self.interval_s[-1] / self.h]])
         tq = tn + 1.0
@@ -344,10 +346,10 @@ class NmpcController:
         s[0] = x_meas - X[0]
         for j in range(N):
             s[j + 1] = A[j] @ s[j] + gaps[j]
-            G[j + 1] = A[j] @ G[j]
-            G[j + 1][:, N_U * j:N_U * (j + 1)] += B[j]
+            G[j + 1, :, :N_U * j] = A[j] @ G[j, :, :N_U * j]      # columns >= N_U j are still zero
+            G[j + 1, :, N_U * j:N_U * (j + 1)] = B[j]
         zbar = U.ravel()
-        c = (X[1:] + s[1:])[:, 6:12] - refs[1:, 6:12] - np.einsum("jak,k->ja", G[1:, 6:12], zbar)
+        c = (X[1:] + s[1:])[:, 6:12] - refs[1:, 6:12] - G[1:, 6:12] @ zbar
         Gw = (G[1:, 6:12] * self._w_nodes[:, :, None]).reshape(6 * N, nz)
         cw = (c * self._w_nodes).ravel()
         wdu = self._w_moves.ravel()
@@ -360,20 +362,45 @@ class NmpcController:
                        lbx=np.tile(self.lbu, N), ubx=np.tile(self.ubu, N), x0=zbar)   # symmetric fins: bow inside too
         z = np.asarray(sol["x"]).ravel()
         ok = bool(self._qp.stats()["success"])
-        Xn = X + s + np.einsum("jak,k->ja", G, z - zbar)
+        Xn = X + s + G @ (z - zbar)
         return Xn, z.reshape(N, N_U), dict(qp_ok=float(ok), step_norm=float(np.max(np.abs(z - zbar))))
 
     def _linearise(self, X: np.ndarray, U: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A_j (N, self.n_x, self.n_x), B_j (N, self.n_x, N_U) and the shooting defects F(X_j, U_j) - X_{j+1} (N, self.n_x)."""
+        """A_j (N, n_x, n_x), B_j (N, n_x, N_U) and the shooting defects F(X_j, U_j) - X_{j+1} (N, n_x)."""
         As, Bs, Fs = [], [], []
         j = 0
-        for fmap, cnt in self._lin:
-            Fk, A, B = (np.asarray(a) for a in fmap(X[j:j + cnt].T, U[j:j + cnt].T, d))
-            Fs.append(Fk.T)
-            As.append(A.reshape(self.n_x, cnt, self.n_x).transpose(1, 0, 2))
-            Bs.append(B.reshape(self.n_x, cnt, N_U).transpose(1, 0, 2))
+        for fmap, T, cnt in self._lin:
+            xT, A, B = self._rk4_sensitivities(fmap, X[j:j + cnt], U[j:j + cnt], d, T)
+            Fs.append(xT); As.append(A); Bs.append(B)
             j += cnt
         return np.concatenate(As), np.concatenate(Bs), np.concatenate(Fs) - X[1:]
+
+    def _rk4_sensitivities(self, fmap: _BufferedMap, X: np.ndarray, U: np.ndarray, d: np.ndarray,
+                           T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """RK4 over T (as :meth:`_rk4`) of ``len(X)`` intervals at once, with its exact derivatives
+        dF/dx (cnt, n_x, n_x) and dF/du (cnt, n_x, N_U) by the chain rule through the stages."""
+        cnt, n = X.shape
+        m = max(1, math.ceil(T / self.settings.max_rk4_step_s - 1e-9))
+        dt = T / m
+        Uc, dc = np.ascontiguousarray(U), np.ascontiguousarray(np.tile(d, (cnt, 1)))
+        x = X.copy()
+        Sx = np.broadcast_to(np.eye(n), (cnt, n, n)).copy()
+        Su = np.zeros((cnt, n, N_U))
+        for _ in range(m):
+            ax, aSx, aSu = np.zeros_like(x), np.zeros_like(Sx), np.zeros_like(Su)
+            k = kx = ku = None
+            for c, wgt in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
+                if k is None:
+                    xs, Sxs, Sus = x, Sx, Su
+                else:
+                    xs, Sxs, Sus = x + c * dt * k, Sx + c * dt * kx, Su + c * dt * ku
+                fo, Jx, Ju = fmap(np.ascontiguousarray(xs), Uc, dc)
+                k, kx, ku = fo.copy(), Jx @ Sxs, Jx @ Sus + Ju
+                ax += wgt * k; aSx += wgt * kx; aSu += wgt * ku
+            x = x + dt / 6.0 * ax
+            Sx = Sx + dt / 6.0 * aSx
+            Su = Su + dt / 6.0 * aSu
+        return x, Sx, Su
 
     # -- plant interface (full NPS AUV II state and commands) ------------------------------------
     def measured_state(self, x17: np.ndarray) -> np.ndarray:
@@ -410,6 +437,30 @@ def _qp_options(name: str) -> dict[str, Any]:
     if name == "qrqp":
         return {"print_iter": False, "print_header": False, "error_on_fail": False}
     return {"error_on_fail": False}
+
+
+class _BufferedMap:
+    """A mapped CasADi function [f, df/dx, df/du] evaluated in place on numpy buffers (no DM copies).
+
+    Arguments (cnt, n) C-contiguous = CasADi's column-major (n, cnt); outputs returned as
+    f (cnt, n), df/dx (cnt, n, n), df/du (cnt, n, N_U), views of reused buffers."""
+
+    def __init__(self, fn: Any, cnt: int, n: int) -> None:
+        self._buf, self._eval = fn.buffer()
+        self._cnt, self._n = cnt, n
+        self._out = (np.empty((cnt, n)), np.empty(cnt * n * n), np.empty(cnt * n * N_U))
+        for i, a in enumerate(self._out):
+            self._buf.set_res(i, memoryview(a))
+        self._args: tuple[np.ndarray, ...] = ()
+
+    def __call__(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        self._args = (x, u, d)                       # keep the argument buffers alive during the call
+        for i, a in enumerate(self._args):
+            self._buf.set_arg(i, memoryview(a))
+        self._eval()
+        cnt, n = self._cnt, self._n
+        f, jx, ju = self._out
+        return f, jx.reshape(cnt, n, n).transpose(0, 2, 1), ju.reshape(cnt, N_U, n).transpose(0, 2, 1)
 
 
 def _runs(values: np.ndarray) -> list[tuple[float, int]]:
