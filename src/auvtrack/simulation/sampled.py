@@ -4,8 +4,10 @@ The plant is the same RK4 kernel as :func:`auvtrack.simulation.full.simulate_ful
 kernel ``_kernels.loop_full.open_loop_full``, step ``dt``), run between control instants
 t_k = k h with the controller's command held; h is a whole number of plant steps.  The
 controller sees the plant's 17 states (rigid body, fin and shaft states: servo and shaft speed
-feedback) and returns the five plant commands.  Every controller call is timed
-(``time.perf_counter``) and the times are in ``stats["solve_time_s"]``.
+feedback) and returns the five plant commands.  Every controller call is timed:
+wall clock (``time.perf_counter``) in ``stats["solve_time_s"]``, CPU time of the process
+(``time.process_time``, what the call costs without waiting for a busy machine) in
+``stats["solve_cpu_time_s"]``.
 
 A sampled controller has ``start(x17, refs, feedforward) -> memory`` and
 ``control(x17, refs, memory) -> (commands (5,), memory, info)``, where ``refs (N+1, 12)`` and
@@ -95,6 +97,7 @@ def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, control
     X = np.full((n + 1, 17), np.nan); X[0] = x0
     commands = np.full((n_control, 5), np.nan)
     solve_time = np.full(n_control, np.nan)
+    solve_cpu = np.full(n_control, np.nan)
     qp_fail = 0
     status, last, model_status = Status.OK, 0, 0
     wall0 = time.perf_counter()
@@ -105,6 +108,7 @@ def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, control
         if status is not Status.OK:
             break
         window = k + offsets
+        c0 = time.process_time()
         t0 = time.perf_counter()
         try:
             if memory is None:
@@ -114,6 +118,7 @@ def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, control
             status = Status.NONFINITE
             break
         solve_time[k] = time.perf_counter() - t0
+        solve_cpu[k] = time.process_time() - c0
         qp_fail += int(info.get("qp_ok", 1.0) == 0.0)
         commands[k] = ui
         done, model_status, _ = open_loop_full(X[i], np.ascontiguousarray(np.tile(ui, (sub, 1))), P, float(dt), sub,
@@ -134,7 +139,8 @@ def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, control
     done_k = int(np.sum(np.isfinite(solve_time)))
     stats: dict[str, Any] = dict(steps=int(last), wall_time_s=wall, control_steps=done_k,
                                  max_position_error_m=float(np.nanmax(epos)), model_status=int(model_status),
-                                 qp_failures=qp_fail, commands=commands[:done_k], solve_time_s=solve_time[:done_k])
+                                 qp_failures=qp_fail, commands=commands[:done_k], solve_time_s=solve_time[:done_k],
+                                 solve_cpu_time_s=solve_cpu[:done_k])
     result = SimulationResult(
         status=status, message=msg, t=t[keep], x=Xk, u=applied_paper_inputs(Xk, P), u_cmd=None, lyapunov=None,
         reference=ref_plant[keep], state_labels=FULL_STATE_LABELS, input_labels=INPUT_LABELS, stats=stats,

@@ -1,0 +1,107 @@
+"""Section IV on the full NPS AUV II under the NMPC controller (issue #14 item 3; docs/nmpc.md).
+
+Same experiment as :func:`auvtrack.analysis.reproduction.run_section_iv` with ``plant="full"``:
+the helix (56a-c), the Sec. IV initial errors, +10 % errors on the controller's coefficients; the
+controller is :class:`auvtrack.control.nmpc.NmpcController` sampled every 0.1 s with zero-order
+hold (:func:`auvtrack.simulation.sampled.simulate_full_sampled`).  The controller's prediction
+model is the full npsauv.m model with every hydrodynamic coefficient +10 % (default) or model (6)
+of the perturbed paper vehicle with servos.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..control import ParameterError, perturb_vehicle
+from ..control.nmpc import NmpcController, NmpcSettings, load_nmpc_settings
+from ..errors import ConfigError
+from ..models.paper import STATE_LABELS
+from ..vehicles import load_environment, load_vehicle
+from ..vehicles._coefficients import HYDRODYNAMIC_NAMES
+from .reproduction import initial_error, section_iv_reference
+
+__all__ = ["nmpc_controller", "run_section_iv_nmpc", "step_time_summary"]
+
+
+def nmpc_controller(*, prediction_model: str = "full", hydro_fraction: float = 0.10,
+                    settings: NmpcSettings | None = None, jit: bool = True) -> NmpcController:
+    """The NMPC of the Sec. IV experiment: the controller's model has every hydrodynamic
+    coefficient times (1 + hydro_fraction) (all 94 npsauv.m coefficients for ``"full"``, the
+    27 of (6) for ``"paper"``)."""
+    if prediction_model == "full":
+        vehicle = perturb_vehicle(load_vehicle("nps-auv-ii-mss"),
+                                  ParameterError(hydro_fraction=hydro_fraction, coefficients=HYDRODYNAMIC_NAMES))
+        return NmpcController(vehicle, load_environment("mss"), prediction_model="full", settings=settings, jit=jit)
+    if prediction_model == "paper":
+        vehicle = perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError(hydro_fraction=hydro_fraction))
+        return NmpcController(vehicle, load_environment("paper"), prediction_model="paper",
+                              actuator_vehicle=load_vehicle("nps-auv-ii-mss"), settings=settings, jit=jit)
+    raise ConfigError(f"prediction_model must be 'full' or 'paper', got {prediction_model!r}")
+
+
+def step_time_summary(times_s: np.ndarray) -> dict[str, float]:
+    """Median, 99th percentile and maximum of per-step times [s] (the first, cold-start step apart)."""
+    t = np.asarray(times_s, dtype=float)
+    steady = t[1:] if t.size > 1 else t
+    return dict(median=float(np.median(steady)), p99=float(np.percentile(steady, 99)), max=float(np.max(steady)),
+                first=float(t[0]), steps=int(t.size))
+
+
+def run_section_iv_nmpc(*, duration: float = 300.0, dt: float = 0.01, error_signs: str = "+",
+                        reference_mode: str = "paper", controller: NmpcController | None = None,
+                        prediction_model: str = "full", hydro_fraction: float = 0.10,
+                        jit: bool = True) -> tuple[dict[str, Any], dict[str, Any]]:
+    """One Sec. IV run of ``nmpc`` on the full plant: (time series, JSON-ready summary).
+
+    The summary has the keys of ``run_section_iv`` that apply (status, final and maximum errors),
+    ``max_abs_shaft_cmd_rpm``, ``max_abs_fin_cmd_deg``, ``max_fin_cmd_rate_deg_s``,
+    ``time_per_step_s`` (wall clock, ``{median, p99, max, first, steps}``),
+    ``cpu_time_per_step_s`` (process CPU time, same keys) and ``real_time_factor``
+    (simulated time / wall time of the closed loop).  ``hydro_fraction`` is recorded as the
+    controller's parameter error; it builds the controller unless ``controller`` is given.
+    """
+    from ..simulation.sampled import simulate_full_sampled
+    ctrl = controller or nmpc_controller(prediction_model=prediction_model, hydro_fraction=hydro_fraction,
+                                         jit=jit, settings=load_nmpc_settings())
+    horizon_s = float(ctrl.node_offsets[-1]) * ctrl.h
+    ref = section_iv_reference(reference_mode, duration=duration + horizon_s + 1.0, dt=dt)
+    e0 = initial_error(error_signs)
+    x0 = np.asarray(ref.state[0], dtype=float) + e0
+    wall = time.perf_counter()
+    res = simulate_full_sampled(x0, duration=duration, dt=dt, control_period_s=ctrl.h, controller=ctrl,
+                                reference=ref, raise_on_failure=False)
+    wall = time.perf_counter() - wall
+    X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]
+    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
+    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    cmd = np.asarray(res.stats["commands"])
+    ts: dict[str, Any] = {"t": np.asarray(res.t)}
+    for i, s in enumerate(STATE_LABELS):
+        ts[s] = X[:, i]
+        ts[f"{s}_ref"] = R[:, i]
+    U = np.asarray(res.u)
+    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3], n_rpm=np.asarray(res.x)[:, 16])
+    prev = np.vstack([[0.0, 0.0], cmd[:-1, :2]]) if len(cmd) else np.zeros((0, 2))
+    summary = dict(
+        controller="nmpc", prediction_model=ctrl.model.name, plant="full", reference=reference_mode,
+        status=res.status.value, message=res.message, t_end_s=float(ts["t"][-1]), duration_s=duration, dt_s=dt,
+        control_period_s=ctrl.h, horizon_s=horizon_s,
+        final_position_error_m=float(epos[-1]), final_euler_error_deg=float(np.linalg.norm(eeul[-1])),
+        final_euler_errors_deg=dict(zip(("phi", "theta", "psi"), map(float, eeul[-1]))),
+        max_position_error_m=float(np.max(epos)),
+        max_abs_shaft_cmd_rpm=float(np.max(np.abs(cmd[:, 4]))) if len(cmd) else float("nan"),
+        max_abs_fin_cmd_deg=float(np.degrees(np.max(np.abs(cmd[:, :4])))) if len(cmd) else float("nan"),
+        max_fin_cmd_rate_deg_s=float(np.degrees(np.max(np.abs(cmd[:, :2] - prev))) / ctrl.h) if len(cmd) else float("nan"),
+        time_per_step_s=step_time_summary(res.stats["solve_time_s"]),
+        cpu_time_per_step_s=step_time_summary(res.stats["solve_cpu_time_s"]),
+        real_time_factor=float(ts["t"][-1] / wall), wall_time_s=wall, qp_failures=int(res.stats["qp_failures"]),
+        initial_error=dict(zip(STATE_LABELS, map(float, e0))),
+        parameter_error=dict(hydro_fraction=hydro_fraction, signs="plus",
+                             coefficients="all npsauv.m" if ctrl.model.name == "full" else "model (6)"),
+        fin_limit_deg=ctrl.settings.fin_limit_deg, fin_rate_limit_deg_s=ctrl.settings.fin_rate_limit_deg_s,
+        shaft_limit_rpm=ctrl.n_max_rpm,
+    )
+    return ts, summary
