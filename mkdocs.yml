@@ -12,6 +12,7 @@ nav:
   - Models: models.md
   - Planning: planning.md
   - Controller: controller.md
+  - Nonlinear MPC: nmpc.md
   - Errata of the paper: errata.md
   - Independent check of the printed law: printed-law-independent-check.md
   - Campaigns: campaigns.md

@@ -14,15 +14,15 @@ from auvtrack.errors import ConfigError
 
 ca = pytest.importorskip("casadi", reason="controller 'nmpc' needs CasADi (pip install 'auvtrack[nmpc]')")
 
-from auvtrack.analysis.nmpc_run import nmpc_controller, run_section_iv_nmpc  # noqa: E402
-from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR  # noqa: E402
-from auvtrack.control import ParameterError, perturb_vehicle  # noqa: E402
-from auvtrack.control.nmpc import load_nmpc_settings  # noqa: E402
-from auvtrack.control.nmpc_model import npsauv_rhs_symbolic, paper_rhs_symbolic  # noqa: E402
-from auvtrack.models.npsauv import FULL_PARAM_LABELS, npsauv_rhs, pack_npsauv_params  # noqa: E402
-from auvtrack.models.paper import PAPER_PARAM_LABELS, pack_paper_params, paper_rhs  # noqa: E402
-from auvtrack.vehicles import load_environment, load_vehicle  # noqa: E402
-from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES  # noqa: E402
+from auvtrack.analysis.nmpc_run import nmpc_controller, run_section_iv_nmpc
+from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR
+from auvtrack.control import ParameterError, perturb_vehicle
+from auvtrack.control.nmpc import load_nmpc_settings
+from auvtrack.control.nmpc_model import npsauv_rhs_symbolic, paper_rhs_symbolic
+from auvtrack.models.npsauv import FULL_PARAM_LABELS, npsauv_rhs, pack_npsauv_params
+from auvtrack.models.paper import PAPER_PARAM_LABELS, pack_paper_params, paper_rhs
+from auvtrack.vehicles import load_environment, load_vehicle
+from auvtrack.vehicles._coefficients import HYDRODYNAMIC_NAMES
 
 
 def _random_state(rng: np.random.Generator) -> np.ndarray:
@@ -130,7 +130,7 @@ def test_settings_reject_unknown_keys_and_solvers(tmp_path) -> None:
     text = (load_nmpc_settings.__module__ and
             __import__("importlib.resources", fromlist=["files"]).files("auvtrack.control.data")
             .joinpath("nmpc.toml").read_text())
-    path.write_text(text.replace('qp_solver = "qpoases"', 'qp_solver = "magic"'))
+    path.write_text(text.replace('qp_solver = "daqp"', 'qp_solver = "magic"'))
     with pytest.raises(ConfigError, match="qp_solver"):
         load_nmpc_settings(path)
     path.write_text(text + "\n[extra]\nkey = 1\n")
@@ -153,6 +153,6 @@ except ConfigError as exc:
     assert "pip install" in str(exc), exc
     print("ok")
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().endswith("ok")

@@ -3,7 +3,10 @@
 Multiple shooting on the controller's own model (6) with servo states (:mod:`.nmpc_model`), solved
 by real-time iteration (Diehl, Bock, Schloeder et al., J. Process Control 12(4), 2002): per control
 step one Gauss-Newton QP, linearised at the shifted previous solution, condensed onto the inputs
-(Bock & Plitt 1984) and solved by an active-set QP solver (qpOASES through CasADi).
+(Bock & Plitt 1984) and solved by a dense dual active-set QP solver (DAQP, Arnstroem, Bemporad &
+Axehill, IEEE TAC 67(8), 2022, through CasADi's ``conic``).  The prediction model is the full
+npsauv.m model (default) or model (6) with servos (:mod:`.nmpc_model`), with the controller's own
+coefficients.
 
 Optimal control problem at time t_k, nodes j = 0..N, h = control period::
 
@@ -32,11 +35,26 @@ from ..models.npsauv import FULL_PARAM_LABELS, pack_npsauv_params
 from ..models.paper import PAPER_PARAM_LABELS, pack_paper_params
 from ..vehicles import Environment, Vehicle
 from ..vehicles._toml import TableReader, read_toml
-from .nmpc_model import (N_D, N_U, N_X, ActuatorModel, augmented_rhs_symbolic, npsauv_rhs_symbolic,
-                         shaft_rad_s)
+from .nmpc_model import (
+    N_D,
+    N_U,
+    N_X,
+    ActuatorModel,
+    augmented_rhs_symbolic,
+    npsauv_rhs_symbolic,
+    shaft_rad_s,
+)
 
-__all__ = ["NmpcSettings", "load_nmpc_settings", "NmpcController", "NmpcMemory", "PredictionModel",
-           "full_prediction_model", "paper_prediction_model", "import_casadi"]
+__all__ = [
+    "NmpcController",
+    "NmpcMemory",
+    "NmpcSettings",
+    "PredictionModel",
+    "full_prediction_model",
+    "import_casadi",
+    "load_nmpc_settings",
+    "paper_prediction_model",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,7 +203,7 @@ class NmpcMemory:
 
 
 class NmpcController:
-    """Real-time-iteration NMPC on model (6) with servos; see the module docstring.
+    """Real-time-iteration NMPC; see the module docstring.
 
     The horizon has ``fine_steps`` intervals of one control period h, then ``coarse_steps``
     intervals of ``coarse_step_periods`` h (move blocking: one input per interval).  Node j sits
@@ -195,10 +213,15 @@ class NmpcController:
     Parameters
     ----------
     vehicle, environment
-        The controller's own model (6) data (e.g. the perturbed paper vehicle, rho = 1000).
+        The controller's own model data: the (perturbed) MSS vehicle for ``prediction_model="full"``,
+        the (perturbed) paper vehicle and rho = 1000 for ``"paper"``.
+    prediction_model : {"full", "paper"}
+        npsauv.m (17 states) or model (6) with servos and the npsauv.m propeller (15 states).
     actuator_vehicle
-        Vehicle with ``[actuators]`` (fin time constant) and ``[propulsion]`` (advance coefficient,
-        shaft limit and time constant): the servo and propeller data, ``nps-auv-ii-mss``.
+        ``"paper"`` only: vehicle with ``[actuators]`` (fin time constant) and ``[propulsion]``
+        (advance coefficient, shaft limit and time constant), ``nps-auv-ii-mss``.
+    plant_variant
+        ``"full"`` only: npsauv.m sign variant of the prediction model (``models.npsauv.VARIANTS``).
     settings
         Default :func:`load_nmpc_settings`.
     jit
@@ -277,7 +300,8 @@ class NmpcController:
 
     def predict(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
         """Prediction model over one control period: RK4 of the augmented model (n_x,)."""
-        return self.F(x, u, d).full().ravel()
+        out: np.ndarray = self.F(x, u, d).full().ravel()
+        return out
 
     # -- one step -----------------------------------------------------------------------------
     def initial_memory(self, x_meas: np.ndarray, refs: np.ndarray, ff_fins: np.ndarray) -> NmpcMemory:
@@ -301,7 +325,8 @@ class NmpcController:
         if not np.all(np.isfinite(memory.x_prev)):
             return memory.d
         pred = self.predict(memory.x_prev, memory.u_prev, memory.d)
-        return memory.d + self.gain_d * (x_meas[:N_D] - pred[:N_D]) / self.h
+        d: np.ndarray = memory.d + self.gain_d * (x_meas[:N_D] - pred[:N_D]) / self.h
+        return d
 
     def solve(self, x_meas: np.ndarray, refs: np.ndarray, memory: NmpcMemory,
               iterations: int = 1) -> tuple[np.ndarray, NmpcMemory, dict[str, float]]:
@@ -388,12 +413,9 @@ class NmpcController:
         Su = np.zeros((cnt, n, N_U))
         for _ in range(m):
             ax, aSx, aSu = np.zeros_like(x), np.zeros_like(Sx), np.zeros_like(Su)
-            k = kx = ku = None
+            k, kx, ku = np.zeros_like(x), np.zeros_like(Sx), np.zeros_like(Su)   # stage 1 has c = 0
             for c, wgt in ((0.0, 1.0), (0.5, 2.0), (0.5, 2.0), (1.0, 1.0)):
-                if k is None:
-                    xs, Sxs, Sus = x, Sx, Su
-                else:
-                    xs, Sxs, Sus = x + c * dt * k, Sx + c * dt * kx, Su + c * dt * ku
+                xs, Sxs, Sus = x + c * dt * k, Sx + c * dt * kx, Su + c * dt * ku
                 fo, Jx, Ju = fmap(np.ascontiguousarray(xs), Uc, dc)
                 k, kx, ku = fo.copy(), Jx @ Sxs, Jx @ Sus + Ju
                 ax += wgt * k; aSx += wgt * kx; aSu += wgt * ku
@@ -450,13 +472,13 @@ class _BufferedMap:
         self._cnt, self._n = cnt, n
         self._out = (np.empty((cnt, n)), np.empty(cnt * n * n), np.empty(cnt * n * N_U))
         for i, a in enumerate(self._out):
-            self._buf.set_res(i, memoryview(a))
+            self._buf.set_res(i, memoryview(a))   # type: ignore[arg-type]
         self._args: tuple[np.ndarray, ...] = ()
 
     def __call__(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         self._args = (x, u, d)                       # keep the argument buffers alive during the call
         for i, a in enumerate(self._args):
-            self._buf.set_arg(i, memoryview(a))
+            self._buf.set_arg(i, memoryview(a))   # type: ignore[arg-type]
         self._eval()
         cnt, n = self._cnt, self._n
         f, jx, ju = self._out

@@ -24,8 +24,17 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
-__all__ = ["NMPC_STATE_LABELS", "NMPC_INPUT_LABELS", "N_X", "N_U", "N_D", "ActuatorModel",
-           "paper_rhs_symbolic", "augmented_rhs_symbolic", "thrust_from_shaft"]
+__all__ = [
+    "NMPC_INPUT_LABELS",
+    "NMPC_STATE_LABELS",
+    "N_D",
+    "N_U",
+    "N_X",
+    "ActuatorModel",
+    "augmented_rhs_symbolic",
+    "paper_rhs_symbolic",
+    "thrust_from_shaft",
+]
 
 NMPC_STATE_LABELS: tuple[str, ...] = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi",
                                       "delta_r", "delta_s", "n_rel")
@@ -148,23 +157,7 @@ def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: dict[str, float]) -> Any:
     tau5 = (r4 * h["Mqn"] * u_r * q * eps + r3 * (h["Mwn"] * w_r * u_r + h["Mdsn"] * u_r * u_r * d_s) * eps
             + r3 * u_r * u_r * (h["Mds"] * d_s + h["Mdb"] * d_bp + h["Mdb"] * d_bs))
     tau6 = r3 * u_r * u_r * h["Nprop"] + r3 * u_r * u_r * h["Ndr"] * d_r
-    Cy = Cz = Cm = Cn = 0.0                                                               # (5) strip theory
-    for k in range(int(P["n_strips"]) + 1):
-        xL = -L / 2.0 + k * P["dx_strip"]
-        a = v_r + xL * r
-        b = w_r - xL * q
-        c = P["dx_strip"] * (P["Cdy"] * P["Hx"] * a * a + P["Cdz"] * P["Bx"] * b * b) / (ca.sqrt(a * a + b * b) + 1e-6)
-        Cy += c * a
-        Cz += c * b
-        Cm += c * (P["s_cfm"] * w_r + xL * q) * xL
-        Cn += c * a * xL
-    half_rho = P["rho"] / 2.0
-    W, B = P["W"], P["B"]
-    xB, yB, zB = P["xB"], P["yB"], P["zB"]
-    g = [(W - B) * st, -(W - B) * ct * sf, -(W - B) * ct * cf,                              # (6)
-         -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf,
-         (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf,
-         -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st]
+    (Cy, Cz, Cm, Cn), g = _crossflow_and_restoring(ca, P, v_r, w_r, q, r, cf, sf, ct, st)  # (5), (6)
     Ix, Iy, Iz, Ixy, Iyz, Ixz = P["Ix"], P["Iy"], P["Iz"], P["Ixy"], P["Iyz"], P["Ixz"]
     X_h = (r2 * (h["Xvv"] * v_r * v_r + h["Xww"] * w_r * w_r)                                # (4)
            + r3 * ((m + h["Xvr"]) * v_r * r + (h["Xwq"] - m) * w_r * q + h["Xvp"] * v_r * p)
@@ -193,14 +186,39 @@ def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: dict[str, float]) -> Any:
            + r5 * (h["Npq"] * p * q + h["Nqr"] * q * r)
            + (Ix - Iy) * p * q + (p * p - q * q) * Ixy + Iyz * p * r - Ixz * q * r
            - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r)))
-    tau = ca.vertcat(tau1 + X_h - g[0], tau2 + Y_h - half_rho * Cy - g[1], tau3 + Z_h - half_rho * Cz - g[2],
-                     tau4 + K_h - g[3], tau5 + M_h - half_rho * Cm - g[4], tau6 + N_h - half_rho * Cn - g[5])
+    tau = ca.vertcat(tau1 + X_h - g[0], tau2 + Y_h - Cy - g[1], tau3 + Z_h - Cz - g[2],
+                     tau4 + K_h - g[3], tau5 + M_h - Cm - g[4], tau6 + N_h - Cn - g[5])
     Minv = ca.DM([[P[f"Minv{i}{j}"] for j in range(6)] for i in range(6)])
     nu_dot = Minv @ tau                                                                   # (7)
     dnc = ca.vertcat(vc * r - wc * q, wc * p - uc * r, uc * q - vc * p)
     tt = st / ct
     eta_dot = ca.vertcat(R @ ca.vertcat(u, v, w), p + sf * tt * q + cf * tt * r, cf * q - sf * r, sf / ct * q + cf / ct * r)
     return ca.vertcat(nu_dot[:3] + dnc, nu_dot[3:], eta_dot, act_dot)
+
+
+def _crossflow_and_restoring(ca: Any, P: dict[str, float], v_r: Any, w_r: Any, q: Any, r: Any, cf: Any, sf: Any,
+                             ct: Any, st: Any) -> tuple[list[Any], list[Any]]:
+    """Items (5) and (6) of ``models.npsauv``: strip-theory cross-flow terms (-rho/2 C_y, C_z, C_m, C_n
+    as forces on Y, Z, M, N) and the restoring forces g(eta) (6,)."""
+    L = P["L"]
+    Cy = Cz = Cm = Cn = 0.0
+    for k in range(int(P["n_strips"]) + 1):
+        xL = -L / 2.0 + k * P["dx_strip"]
+        a = v_r + xL * r
+        b = w_r - xL * q
+        c = P["dx_strip"] * (P["Cdy"] * P["Hx"] * a * a + P["Cdz"] * P["Bx"] * b * b) / (ca.sqrt(a * a + b * b) + 1e-6)
+        Cy += c * a
+        Cz += c * b
+        Cm += c * (P["s_cfm"] * w_r + xL * q) * xL
+        Cn += c * a * xL
+    half_rho = P["rho"] / 2.0
+    W, B, xG, yG, zG = P["W"], P["B"], P["xG"], P["yG"], P["zG"]
+    xB, yB, zB = P["xB"], P["yB"], P["zB"]
+    g = [(W - B) * st, -(W - B) * ct * sf, -(W - B) * ct * cf,
+         -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf,
+         (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf,
+         -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st]
+    return [half_rho * Cy, half_rho * Cz, half_rho * Cm, half_rho * Cn], g
 
 
 def _rzyx(ca: Any, phi: Any, theta: Any, psi: Any) -> Any:

@@ -31,8 +31,14 @@ from ..models.paper import INPUT_LABELS
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .full import applied_paper_inputs, full_initial_state
 from .result import SimulationResult, Status
-from .simulate import (DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, _grid, _status_message, check_initial_state,
-                       sample_reference)
+from .simulate import (
+    DEFAULT_DIVERGENCE_M,
+    DEFAULT_MIN_SURGE_M_S,
+    _grid,
+    _status_message,
+    check_initial_state,
+    sample_reference,
+)
 
 __all__ = ["simulate_full_sampled"]
 
@@ -59,52 +65,20 @@ def _run_status(x: np.ndarray, ref: np.ndarray, pitch_limit: float, min_surge: f
     return Status.OK
 
 
-def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, controller: Any, reference: Any,
-                          dt: float = 0.01, control_period_s: float = 0.1, vehicle: Vehicle | None = None,
-                          environment: Environment | None = None, plant_variant: str = "mss",
-                          pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
-                          min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
-                          divergence_m: float = DEFAULT_DIVERGENCE_M,
-                          raise_on_failure: bool = True) -> SimulationResult:
-    """Closed loop of the full plant with a sampled controller (module docstring).
-
-    ``initial_state`` (12,) (actuator states from :func:`~auvtrack.simulation.full.full_initial_state`)
-    or (17,).  The result's ``u`` is the applied [T, delta_r, delta_s, delta_b], ``u_cmd`` the
-    commanded ``[T_cmd, delta_r, delta_s, delta_b]`` is not defined for a shaft command, so
-    ``stats["commands"]`` holds the (n_control, 5) plant commands and ``stats["solve_time_s"]``
-    the (n_control,) controller times [s].
-    """
+def _loop(controller: Any, X: np.ndarray, refs_c: np.ndarray, ff_c: np.ndarray, ref_plant: np.ndarray,
+          offsets: np.ndarray, P: np.ndarray, dt: float, sub: int, n_control: int, pitch_limit: float,
+          min_surge: float, divergence_m: float) -> tuple[Status, int, dict[str, Any]]:
+    """The sampled closed loop; fills X (n+1, 17) and returns (status, last plant step, stats)."""
     from ._kernels.loop_full import open_loop_full
-    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
-    environment = environment or load_environment(vehicle.default_environment)
-    P = NpsAuvModel(vehicle, environment, plant_variant).params
-    t, n = _grid(duration, dt)
-    sub = int(round(control_period_s / dt))
-    if sub < 1 or abs(sub * dt - control_period_s) > 1e-9 or n % sub:
-        raise ConfigError(f"control period {control_period_s} s must be a whole number of plant steps dt = {dt} s "
-                          f"and divide the duration {duration} s")
-    x0 = np.array(initial_state, dtype=np.float64)
-    if x0.shape == (12,):
-        x0 = full_initial_state(check_initial_state(x0, closed_loop=True, pitch_margin_rad=pitch_margin_rad,
-                                                    min_surge_m_s=min_surge_m_s), P)
-    elif x0.shape != (17,) or not np.all(np.isfinite(x0)):
-        raise ConfigError(f"initial_state must be 12 or 17 finite numbers {FULL_STATE_LABELS}, got {x0!r}")
-    n_control = n // sub
-    offsets = np.asarray(controller.node_offsets)
-    refs_c, ff_c = _control_grid_reference(reference, n_control, int(offsets[-1]), control_period_s)
-    ref_plant, _ = sample_reference(reference, t)
-    pitch_limit = math.pi / 2 - pitch_margin_rad
-    X = np.full((n + 1, 17), np.nan); X[0] = x0
     commands = np.full((n_control, 5), np.nan)
     solve_time = np.full(n_control, np.nan)
     solve_cpu = np.full(n_control, np.nan)
     qp_fail = 0
-    status, last, model_status = Status.OK, 0, 0
-    wall0 = time.perf_counter()
+    status, last, model_status, k = Status.OK, 0, 0, 0
     memory = None
     for k in range(n_control):
         i = k * sub
-        status = _run_status(X[i], ref_plant[i], pitch_limit, min_surge_m_s, divergence_m)
+        status = _run_status(X[i], ref_plant[i], pitch_limit, min_surge, divergence_m)
         if status is not Status.OK:
             break
         window = k + offsets
@@ -128,19 +102,61 @@ def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, control
             status = Status.NONFINITE
             break
     else:
-        status = _run_status(X[n], ref_plant[n], pitch_limit, min_surge_m_s, divergence_m)
+        n = n_control * sub
+        status = _run_status(X[n], ref_plant[n], pitch_limit, min_surge, divergence_m)
         last = n
+    done_k = int(np.sum(np.isfinite(solve_time)))
+    return status, last, dict(control_steps=done_k, model_status=int(model_status), qp_failures=qp_fail,
+                              commands=commands[:done_k], solve_time_s=solve_time[:done_k],
+                              solve_cpu_time_s=solve_cpu[:done_k])
+
+
+def simulate_full_sampled(initial_state: np.ndarray, *, duration: float, controller: Any, reference: Any,
+                          dt: float = 0.01, control_period_s: float = 0.1, vehicle: Vehicle | None = None,
+                          environment: Environment | None = None, plant_variant: str = "mss",
+                          pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+                          min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
+                          divergence_m: float = DEFAULT_DIVERGENCE_M,
+                          raise_on_failure: bool = True) -> SimulationResult:
+    """Closed loop of the full plant with a sampled controller (module docstring).
+
+    ``initial_state`` (12,) (actuator states from :func:`~auvtrack.simulation.full.full_initial_state`)
+    or (17,).  The result's ``u`` is the applied [T, delta_r, delta_s, delta_b], ``u_cmd`` the
+    commanded ``[T_cmd, delta_r, delta_s, delta_b]`` is not defined for a shaft command, so
+    ``stats["commands"]`` holds the (n_control, 5) plant commands and ``stats["solve_time_s"]``
+    the (n_control,) controller times [s].
+    """
+    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
+    environment = environment or load_environment(vehicle.default_environment)
+    P = NpsAuvModel(vehicle, environment, plant_variant).params
+    t, n = _grid(duration, dt)
+    sub = int(round(control_period_s / dt))
+    if sub < 1 or abs(sub * dt - control_period_s) > 1e-9 or n % sub:
+        raise ConfigError(f"control period {control_period_s} s must be a whole number of plant steps dt = {dt} s "
+                          f"and divide the duration {duration} s")
+    x0 = np.array(initial_state, dtype=np.float64)
+    if x0.shape == (12,):
+        x0 = full_initial_state(check_initial_state(x0, closed_loop=True, pitch_margin_rad=pitch_margin_rad,
+                                                    min_surge_m_s=min_surge_m_s), P)
+    elif x0.shape != (17,) or not np.all(np.isfinite(x0)):
+        raise ConfigError(f"initial_state must be 12 or 17 finite numbers {FULL_STATE_LABELS}, got {x0!r}")
+    n_control = n // sub
+    offsets = np.asarray(controller.node_offsets)
+    refs_c, ff_c = _control_grid_reference(reference, n_control, int(offsets[-1]), control_period_s)
+    ref_plant, _ = sample_reference(reference, t)
+    pitch_limit = math.pi / 2 - pitch_margin_rad
+    X = np.full((n + 1, 17), np.nan); X[0] = x0
+    wall0 = time.perf_counter()
+    status, last, loop_stats = _loop(controller, X, refs_c, ff_c, ref_plant, offsets, P, dt, sub, n_control,
+                                     pitch_limit, min_surge_m_s, divergence_m)
     wall = time.perf_counter() - wall0
     keep = slice(0, last + 1)
     Xk = X[keep]
     limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
     msg = _status_message(status, float(t[last]), Xk[-1], ref_plant[last], limits)
     epos = np.linalg.norm(Xk[:, 6:9] - ref_plant[keep, 6:9], axis=1)
-    done_k = int(np.sum(np.isfinite(solve_time)))
-    stats: dict[str, Any] = dict(steps=int(last), wall_time_s=wall, control_steps=done_k,
-                                 max_position_error_m=float(np.nanmax(epos)), model_status=int(model_status),
-                                 qp_failures=qp_fail, commands=commands[:done_k], solve_time_s=solve_time[:done_k],
-                                 solve_cpu_time_s=solve_cpu[:done_k])
+    stats: dict[str, Any] = dict(steps=int(last), wall_time_s=wall, max_position_error_m=float(np.nanmax(epos)),
+                                 **loop_stats)
     result = SimulationResult(
         status=status, message=msg, t=t[keep], x=Xk, u=applied_paper_inputs(Xk, P), u_cmd=None, lyapunov=None,
         reference=ref_plant[keep], state_labels=FULL_STATE_LABELS, input_labels=INPUT_LABELS, stats=stats,
