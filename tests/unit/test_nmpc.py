@@ -156,3 +156,17 @@ except ConfigError as exc:
     out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().endswith("ok")
+
+
+@pytest.mark.slow
+def test_section_iv_300_s_on_the_full_plant_meets_the_issue_target() -> None:
+    """Issue #14 target: nmpc tracks the Sec. IV helix on the full NPS AUV II (1500 rpm, 20 deg fins with
+    0.1 s servos, +10 % coefficient errors, Sec. IV initial errors) to a final position error <= 0.02 m.
+    About 40 s on a quiet 2-core machine with the compiled Jacobian (3.5 min at load 13)."""
+    import shutil
+    _, s = run_section_iv_nmpc(duration=300.0, jit=shutil.which("gcc") is not None)
+    assert s["status"] == "ok", s["message"]
+    assert s["final_position_error_m"] <= 0.02
+    assert s["max_abs_shaft_cmd_rpm"] <= 1500.0 + 1e-9
+    assert s["max_abs_fin_cmd_deg"] <= 20.0 + 1e-9
+    assert s["qp_failures"] == 0

@@ -282,8 +282,12 @@ class NmpcController:
         x, u, d = ca.SX.sym("x", self.n_x), ca.SX.sym("u", N_U), ca.SX.sym("d", N_D)
         f = self.model.rhs(ca, x, u, d)
         self.rhs = ca.Function("rhs", [x, u, d], [f])
-        f_jac = ca.Function("f_jac", [x, u, d], [f, ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, u))],
-                            opts)
+        try:
+            f_jac = ca.Function("f_jac", [x, u, d],
+                                [f, ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, u))], opts)
+        except RuntimeError as exc:          # CasADi's JIT could not run the C compiler
+            raise ConfigError(f"nmpc: compiling the model Jacobian failed ({str(exc).splitlines()[-1][:120]}); "
+                              "install a C compiler (gcc) or pass jit=False") from exc
         # (f, df/dx, df/du over the intervals of one length, length, count)
         self._lin = [(_BufferedMap(f_jac.map(cnt), cnt, self.n_x), T, cnt) for T, cnt in _runs(self.interval_s)]
         self._F = {T: ca.Function("F", [x, u, d], [self._rk4(ca, x, u, d, T)])
