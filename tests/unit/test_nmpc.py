@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from dataclasses import replace
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -17,7 +19,7 @@ ca = pytest.importorskip("casadi", reason="controller 'nmpc' needs CasADi (pip i
 from auvtrack.analysis.nmpc_run import nmpc_controller, run_section_iv_nmpc
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR
 from auvtrack.control import ParameterError, perturb_vehicle
-from auvtrack.control.nmpc import load_nmpc_settings
+from auvtrack.control.nmpc import NmpcMemory, load_nmpc_settings
 from auvtrack.control.nmpc_model import npsauv_rhs_symbolic, paper_rhs_symbolic
 from auvtrack.models.npsauv import FULL_PARAM_LABELS, npsauv_rhs, pack_npsauv_params
 from auvtrack.models.paper import PAPER_PARAM_LABELS, pack_paper_params, paper_rhs
@@ -127,9 +129,7 @@ def test_short_closed_loop_reduces_the_initial_position_error_tenfold(short_run:
 
 def test_settings_reject_unknown_keys_and_solvers(tmp_path) -> None:
     path = tmp_path / "nmpc.toml"
-    text = (load_nmpc_settings.__module__ and
-            __import__("importlib.resources", fromlist=["files"]).files("auvtrack.control.data")
-            .joinpath("nmpc.toml").read_text())
+    text = resources.files("auvtrack.control.data").joinpath("nmpc.toml").read_text()
     path.write_text(text.replace('qp_solver = "daqp"', 'qp_solver = "magic"'))
     with pytest.raises(ConfigError, match="qp_solver"):
         load_nmpc_settings(path)
@@ -170,3 +170,37 @@ def test_section_iv_300_s_on_the_full_plant_meets_the_issue_target() -> None:
     assert s["max_abs_shaft_cmd_rpm"] <= 1500.0 + 1e-9
     assert s["max_abs_fin_cmd_deg"] <= 20.0 + 1e-9
     assert s["qp_failures"] == 0
+
+
+def test_warm_start_shift_moves_the_fine_nodes_by_one_period() -> None:
+    """On the fine grid (one control period per interval) the shifted guess is the old solution one
+    node later; the last node is interpolated on the first coarse interval."""
+    ctrl = nmpc_controller(prediction_model="paper", jit=False)
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(ctrl.N + 1, ctrl.n_x))
+    U = rng.normal(size=(ctrl.N, 3))
+    Xs, Us = ctrl._shift(X, U, np.zeros(6))
+    f = ctrl.settings.fine_steps
+    np.testing.assert_array_equal(Xs[:f], X[1:f + 1])
+    np.testing.assert_array_equal(Us[:f], U[1:f + 1])
+    w = 1.0 / ctrl.settings.coarse_step_periods            # 0.1 s into the first 1 s interval
+    np.testing.assert_allclose(Xs[f], (1 - w) * X[f] + w * X[f + 1], rtol=1e-13, atol=1e-13)
+
+
+def test_disturbance_estimate_converges_to_a_constant_acceleration_offset() -> None:
+    """Offset-free MPC: if the plant is the prediction model plus a constant acceleration d*, the
+    estimate d_k converges to d* geometrically (gain h / tau_d per step)."""
+    ctrl = nmpc_controller(prediction_model="paper", jit=False)
+    d_true = np.array([0.01, -0.005, 0.002, 0.001, -0.002, 0.003])
+    x = np.zeros(15); x[0] = 1.4; x[13] = 0.05; x[14] = 0.75
+    u = ctrl.model.inputs_from_state(x)
+    mem = NmpcMemory(X=np.zeros((ctrl.N + 1, 15)), U=np.zeros((ctrl.N, 3)), u_prev=u, x_prev=np.full(15, np.nan),
+                     d=np.zeros(6))
+    steps = 100
+    for _ in range(steps):
+        x_next = ctrl.predict(x, u, d_true)
+        mem = replace(mem, x_prev=x)
+        mem = replace(mem, d=ctrl.update_disturbance(x_next, mem))
+        x = x_next
+    # the error shrinks by (1 - gain) per step up to the coupling through the 0.1 s RK4 step
+    assert np.max(np.abs(mem.d - d_true)) < 5 * (1 - ctrl.gain_d) ** steps * np.max(np.abs(d_true)) + 1e-9
