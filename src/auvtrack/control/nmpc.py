@@ -1,22 +1,23 @@
 """Nonlinear model predictive control (controller ``nmpc``, issue #14 item 3; docs/nmpc.md).
 
-Multiple shooting on the controller's own model (6) with servo states (:mod:`.nmpc_model`), solved
-by real-time iteration (Diehl, Bock, Schloeder et al., J. Process Control 12(4), 2002): per control
-step one Gauss-Newton QP, linearised at the shifted previous solution, condensed onto the inputs
-(Bock & Plitt 1984) and solved by a dense dual active-set QP solver (DAQP, Arnstroem, Bemporad &
-Axehill, IEEE TAC 67(8), 2022, through CasADi's ``conic``).  The prediction model is the full
-npsauv.m model (default) or model (6) with servos (:mod:`.nmpc_model`), with the controller's own
-coefficients.
+Multiple shooting on the controller's own model, solved by real-time iteration (Diehl, Bock,
+Schloeder et al., J. Process Control 12(4), 2002): per control step one Gauss-Newton QP,
+linearised at the shifted previous solution, condensed onto the inputs (Bock & Plitt 1984) and
+solved by a dense dual active-set QP solver (DAQP, Arnstroem, Bemporad & Axehill, IEEE TAC 67(8),
+2022, through CasADi's ``conic``).  The prediction model is the full npsauv.m model (default) or
+model (6) with servos (:mod:`.nmpc_model`), with the controller's own coefficients.
 
-Optimal control problem at time t_k, nodes j = 0..N, h = control period::
+Optimal control problem at time t_k, nodes j = 0..N at t_k + o_j h (h = control period, intervals
+T_j = (o_{j+1} - o_j) h: ``fine_steps`` of h, then ``coarse_steps`` of ``coarse_step_periods`` h)::
 
-    min  sum_{j=1..N} |W_eta (eta_j - eta_ref(t_k + j h))|^2 + sum_{j=0..N-1} |W_du (u_j - u_{j-1})|^2
-    s.t. x_0 = x(t_k),  x_{j+1} = F(x_j, u_j, d)            (RK4 of the augmented model, multiple shooting)
-         |delta_cmd| <= delta_max, |delta_b cmd| = |delta_s cmd| <= delta_max, n_min <= n_cmd <= n_max
-         |delta_cmd,j - delta_cmd,j-1| <= rate h             (u_{-1}: the command applied last step)
+    min  sum_j T_j / h |W_eta (eta_{j+1} - eta_ref)|^2 + sum_j T_j / h |W_rate (u_j - u_{j-1}) / T_j|^2
+    s.t. x_0 = x(t_k),  x_{j+1} = F_j(x_j, u_j, d)          (RK4 over T_j, multiple shooting)
+         n_min <= n_cmd <= n_max, |delta_r cmd|, |delta_s cmd| <= delta_max (bow planes: -delta_s)
+         |delta_cmd,j - delta_cmd,j-1| <= rate T_j          (u_{-1}: the command applied last step)
 
-W = diag(1 / tolerance) (Bryson's rule, ``control/data/nmpc.toml``).  ``d`` is the disturbance
-estimate of :func:`update_disturbance` (offset-free MPC).  CasADi is imported lazily (extra ``nmpc``).
+eta = (x, y, z, phi, theta, psi); W = diag(1 / tolerance) (Bryson's rule, ``control/data/nmpc.toml``).
+``d`` is the acceleration disturbance estimate of :meth:`NmpcController.update_disturbance`
+(offset-free MPC).  CasADi is imported lazily (extra ``nmpc``).
 """
 
 from __future__ import annotations
@@ -225,7 +226,8 @@ class NmpcController:
     settings
         Default :func:`load_nmpc_settings`.
     jit
-        Compile the CasADi functions to C (needs a C compiler; a few seconds at construction).
+        Compile the model Jacobian to C with CasADi's JIT (needs gcc; a few seconds at construction);
+        otherwise CasADi's virtual machine evaluates it (about 3 times slower per step).
     """
 
     name = "nmpc"
