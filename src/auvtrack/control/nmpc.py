@@ -324,7 +324,9 @@ class NmpcController:
         sol = self._qp(h=H, g=g, a=self._Dfin, lba=e0f - self._rate_fin, uba=e0f + self._rate_fin,
                        lbx=np.tile(self.lbu, N), ubx=np.tile(self.ubu, N), x0=zbar)   # symmetric fins: bow inside too
         z = np.asarray(sol["x"]).ravel()
-        ok = bool(self._qp.stats()["success"])
+        ok = bool(self._qp.stats()["success"]) and bool(np.all(np.isfinite(z)))
+        if not ok:          # keep the warm start (feasible: it only holds commands within the limits)
+            z = zbar.copy()
         Xn = X + s + G @ (z - zbar)
         return Xn, z.reshape(N, N_U), dict(qp_ok=float(ok), step_norm=float(np.max(np.abs(z - zbar))))
 
