@@ -4,9 +4,9 @@ numba keys a cached ``@njit(cache=True)`` kernel on its *own* source file only, 
 module (``simulation/_kernels/loop.py``, ``models/remus100.py``, ...) would keep a stale machine-code copy
 of a model or law compiled in from another module after that module changed.  This is the package's one
 mechanism against that: :func:`refresh_kernel_cache` fingerprints every kernel source directory
-(:data:`KERNEL_SOURCE_DIRS`: ``models``, ``control``, ``simulation/_kernels``) and, when the fingerprint
-differs from the one stored beside the cache, drops the cached kernels (``__pycache__/*.nbi|*.nbc``) of
-those directories so that they are recompiled.  It runs once per process, on import of
+(:data:`KERNEL_SOURCE_DIRS`: ``models``, ``control``, ``simulation``, with their subpackages) and, when
+the fingerprint differs from the one stored beside the cache, drops the cached kernels
+(``__pycache__/*.nbi|*.nbc``) under those directories so that they are recompiled.  It runs once per process, on import of
 ``auvtrack.models``, ``auvtrack.control`` and ``auvtrack.simulation._kernels`` (whichever comes first),
 i.e. before any kernel is called.  Read-only installs are left alone (numba then keeps its own
 per-file invalidation).
@@ -26,7 +26,7 @@ _PACKAGE = Path(__file__).parent
 KERNEL_SOURCE_DIRS: tuple[Path, ...] = (
     _PACKAGE / "models",
     _PACKAGE / "control",
-    _PACKAGE / "simulation" / "_kernels",
+    _PACKAGE / "simulation",
 )
 _STAMP = _PACKAGE / "simulation" / "_kernels" / "__pycache__" / "kernels.sha256"
 _refreshed = False
@@ -35,8 +35,8 @@ _refreshed = False
 def _fingerprint(source_dirs: Sequence[Path]) -> str:
     digest = hashlib.sha256()
     for d in source_dirs:
-        for src in sorted(d.glob("*.py")):
-            digest.update(f"{d.name}/{src.name}".encode())
+        for src in sorted(d.rglob("*.py")):
+            digest.update(f"{d.name}/{src.relative_to(d).as_posix()}".encode())
             digest.update(src.read_bytes())
     return digest.hexdigest()
 
@@ -52,10 +52,8 @@ def drop_stale_kernels(source_dirs: Sequence[Path], stamp: Path) -> bool:
         if stamp.exists() and stamp.read_text() == fingerprint:
             return False
         for d in source_dirs:
-            pyc = d / "__pycache__"
-            if pyc.is_dir():
-                for f in [*pyc.glob("*.nbi"), *pyc.glob("*.nbc")]:
-                    f.unlink(missing_ok=True)
+            for f in [*d.rglob("__pycache__/*.nbi"), *d.rglob("__pycache__/*.nbc")]:
+                f.unlink(missing_ok=True)
         stamp.parent.mkdir(parents=True, exist_ok=True)
         tmp = stamp.with_suffix(".tmp")
         tmp.write_text(fingerprint)

@@ -39,12 +39,19 @@ def test_cache_dropped_only_when_a_source_changes(tmp_path: Path):
     (tmp_path / "unrelated.py").write_text("z = 1\n")
     plant()
     assert not drop_stale_kernels(dirs, stamp)  # a file outside the sources does not invalidate
+    sub = helpers / "sub"
+    (sub / "__pycache__").mkdir(parents=True)
+    nested = sub / "__pycache__" / "deep.k-1.py311.nbi"
+    (sub / "deep.py").write_text("w = 1\n")
+    nested.write_text("cached")
+    assert drop_stale_kernels(dirs, stamp)  # a source in a subpackage counts, and its cache goes too
+    assert not nested.exists() and not files[0].exists()
 
 
 def test_package_kernel_sources_cover_every_njit_module():
-    """Every src module that defines an @njit kernel lives in one of the fingerprinted directories."""
+    """Every src module that defines an @njit kernel lives under one of the fingerprinted directories."""
     package = Path(kernel_cache.__file__).parent
     dirs = {d.resolve() for d in kernel_cache.KERNEL_SOURCE_DIRS}
     with_kernels = [p for p in package.rglob("*.py") if "@njit" in p.read_text() and p.name != "kernel_cache.py"]
     assert with_kernels
-    assert [p for p in with_kernels if p.parent.resolve() not in dirs] == []
+    assert [p for p in with_kernels if not any(d in p.resolve().parents for d in dirs)] == []
