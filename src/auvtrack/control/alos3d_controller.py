@@ -30,7 +30,7 @@ from .autopilots.pid_pitch import pid_pitch, pid_pitch_gains, pitch_integral_ste
 from .guidance.alos3d import Alos3dGuidanceParams, alos3d_guidance
 from .guidance.los_observer import los_observer
 
-__all__ = ["Alos3dParams", "Alos3dState", "Alos3dConfig", "load_alos3d_config", "initial_alos3d_state",
+__all__ = ["Alos3dParams", "Alos3dState", "Alos3dConfig", "load_alos3d_config", "alos3d_config_from_dict", "initial_alos3d_state",
            "alos3d_step", "ALOS3D_OUTPUT_LABELS"]
 
 ALOS3D_OUTPUT_LABELS = ("y_e", "z_e", "alpha_c_hat", "beta_c_hat", "waypoint_index")
@@ -143,9 +143,12 @@ def load_alos3d_config(path: str | Path | None = None) -> Alos3dConfig:
     if path is None:
         ref = resources.files("auvtrack.control.data").joinpath("alos3d_remus100.toml")
         with resources.as_file(ref) as p:
-            data, where = read_toml(p), "alos3d_remus100.toml"
-    else:
-        data, where = read_toml(path), str(path)
+            return alos3d_config_from_dict(read_toml(p), "alos3d_remus100.toml")
+    return alos3d_config_from_dict(read_toml(path), str(path))
+
+
+def alos3d_config_from_dict(data: object, where: str) -> Alos3dConfig:
+    """Strictly parse the tables ``[guidance]``, ``[heading]``, ``[pitch]``, ``[actuators]`` of ``data``."""
     top = TableReader(data, where)
     vals: dict[str, float] = {}
     sources = []
