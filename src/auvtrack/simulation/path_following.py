@@ -29,11 +29,14 @@ from ..errors import SimulationError
 from ..models import remus100 as _plant
 from ..models._numba_cache import drop_stale_cache
 from ..models.remus100 import Remus100Params, remus100_rhs
+from . import _mss_quaternion as _quat
+from ._mss_quaternion import (euler_from_quaternion_jit, quaternion_exp_step, quaternion_from_euler_mss,
+                              rotate_by_quaternion)
 
 __all__ = ["MssCurrentParams", "mss_current_step", "PathFollowingRun", "run_alos3d_remus",
            "path_error_metrics", "PATH_FOLLOWING_LOG_LABELS"]
 
-drop_stale_cache(__file__, [_ctl.__file__, _guid.__file__, _plant.__file__])
+drop_stale_cache(__file__, [_ctl.__file__, _guid.__file__, _plant.__file__, _quat.__file__])
 
 PATH_FOLLOWING_LOG_LABELS = ("y_e", "z_e", "alpha_c_hat", "beta_c_hat", "waypoint_index", "Vc", "betaVc")
 
@@ -72,17 +75,47 @@ def mss_current_step(Vc: float, betaVc: float, t: float, c: MssCurrentParams, h:
     return Vc + c.speed_noise * n_V, betaVc + c.direction_noise * n_beta
 
 
+@register_jitable
+def _rk4_step(x: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float, betaVc: float, wc: float,
+              h: float) -> np.ndarray:
+    """Classical RK4 over one step, command and current held (SIMremus100.m, Euler-angle option)."""
+    k1, k2, k3, k4 = np.empty(12), np.empty(12), np.empty(12), np.empty(12)
+    remus100_rhs(x, ui, pp, Vc, betaVc, wc, k1)
+    remus100_rhs(x + 0.5 * h * k1, ui, pp, Vc, betaVc, wc, k2)
+    remus100_rhs(x + 0.5 * h * k2, ui, pp, Vc, betaVc, wc, k3)
+    remus100_rhs(x + h * k3, ui, pp, Vc, betaVc, wc, k4)
+    return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+@register_jitable
+def _quaternion_step(x: np.ndarray, q: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float,
+                     betaVc: float, wc: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """SIMremus100.m's quaternion option: forward Euler for nu, backward Euler for the position with
+    the old attitude, exact quaternion update with the new angular velocity (:mod:`._mss_quaternion`)."""
+    xdot = np.empty(12)
+    remus100_rhs(x, ui, pp, Vc, betaVc, wc, xdot)
+    xn = x.copy()
+    xn[0:6] = x[0:6] + h * xdot[0:6]
+    xn[6:9] = x[6:9] + h * rotate_by_quaternion(q, xn[0:3])
+    qn = quaternion_exp_step(q, xn[3:6], h)
+    xn[9], xn[10], xn[11] = euler_from_quaternion_jit(qn)
+    return xn, qn
+
+
 @njit(cache=True)
 def _loop(x0: np.ndarray, points: np.ndarray, s0: Alos3dState, cp: Alos3dParams, pp: Remus100Params,
-          cur: MssCurrentParams, h: float, noise: np.ndarray, X: np.ndarray, U: np.ndarray,
+          cur: MssCurrentParams, h: float, noise: np.ndarray, quaternion: bool, X: np.ndarray, U: np.ndarray,
           LOG: np.ndarray) -> int:
     """Fill X (N, 12), U (N, 3), LOG (N, 7); return the number of valid samples (N unless non-finite)."""
     n = X.shape[0]
     x = x0.copy()
+    q = np.empty(4)
+    if quaternion:
+        quaternion_from_euler_mss(x0[9], x0[10], x0[11], q)
+        x[9], x[10], x[11] = euler_from_quaternion_jit(q)
     s = s0
     Vc, betaVc = cur.speed, cur.direction
     ui = np.empty(3)
-    k1, k2, k3, k4, xs = np.empty(12), np.empty(12), np.empty(12), np.empty(12), np.empty(12)
     for i in range(n):
         if not np.all(np.isfinite(x)):
             return i
@@ -93,14 +126,10 @@ def _loop(x0: np.ndarray, points: np.ndarray, s0: Alos3dState, cp: Alos3dParams,
         U[i] = ui
         LOG[i, 0], LOG[i, 1], LOG[i, 2], LOG[i, 3], LOG[i, 4] = out[0], out[1], out[2], out[3], out[4]
         LOG[i, 5], LOG[i, 6] = Vc, betaVc
-        remus100_rhs(x, ui, pp, Vc, betaVc, cur.vertical, k1)
-        xs[:] = x + 0.5 * h * k1
-        remus100_rhs(xs, ui, pp, Vc, betaVc, cur.vertical, k2)
-        xs[:] = x + 0.5 * h * k2
-        remus100_rhs(xs, ui, pp, Vc, betaVc, cur.vertical, k3)
-        xs[:] = x + h * k3
-        remus100_rhs(xs, ui, pp, Vc, betaVc, cur.vertical, k4)
-        x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if quaternion:
+            x, q = _quaternion_step(x, q, ui, pp, Vc, betaVc, cur.vertical, h)
+        else:
+            x = _rk4_step(x, ui, pp, Vc, betaVc, cur.vertical, h)
     return n
 
 
@@ -123,11 +152,14 @@ class PathFollowingRun:
 
 def run_alos3d_remus(*, initial_state: np.ndarray, waypoints: np.ndarray, controller: Alos3dParams,
                      initial_shaft_rpm: float, plant: Remus100Params, current: MssCurrentParams, time_step: float,
-                     duration: float, seed: int | None = None, noise: np.ndarray | None = None) -> PathFollowingRun:
+                     duration: float, seed: int | None = None, noise: np.ndarray | None = None,
+                     kinematics: str = "euler") -> PathFollowingRun:
     """Fly the waypoint path with ``alos3d`` on the REMUS 100 (see the module docstring).
 
     ``waypoints`` must come from :func:`auvtrack.control.guidance.check_waypoints`. Exactly one of
     ``seed`` (numpy ``default_rng(seed).standard_normal((N, 2))``) and ``noise`` (N, 2) is given.
+    ``kinematics``: ``"euler"`` (RK4 on the 12 Euler-angle states, MSS's Euler option) or
+    ``"quaternion"`` (MSS's default unit-quaternion scheme, :func:`_quaternion_step`).
 
     Raises
     ------
@@ -135,6 +167,8 @@ def run_alos3d_remus(*, initial_state: np.ndarray, waypoints: np.ndarray, contro
         The state became non-finite (the message gives the time).
     """
     n = int(round(duration / time_step)) + 1
+    if kinematics not in ("euler", "quaternion"):
+        raise SimulationError(f"kinematics must be 'euler' or 'quaternion', got {kinematics!r}")
     if (seed is None) == (noise is None):
         raise SimulationError("give exactly one of seed and noise for the current's random walk")
     if noise is None:
@@ -145,7 +179,8 @@ def run_alos3d_remus(*, initial_state: np.ndarray, waypoints: np.ndarray, contro
     x0 = np.ascontiguousarray(initial_state, dtype=np.float64)
     s0 = initial_alos3d_state(float(x0[11]), float(initial_shaft_rpm))
     X, U, LOG = np.zeros((n, 12)), np.zeros((n, 3)), np.zeros((n, len(PATH_FOLLOWING_LOG_LABELS)))
-    done = _loop(x0, waypoints, s0, controller, plant, current, float(time_step), noise, X, U, LOG)
+    done = _loop(x0, waypoints, s0, controller, plant, current, float(time_step), noise,
+                 kinematics == "quaternion", X, U, LOG)
     if done < n:
         raise SimulationError(f"the state became non-finite at t = {done * time_step:.2f} s")
     return PathFollowingRun(t=np.arange(n) * time_step, x=X, u=U, log=LOG, waypoints=np.asarray(waypoints),
