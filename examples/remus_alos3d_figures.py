@@ -13,17 +13,16 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from auvtrack.simulation.path_following import path_error_metrics  # noqa: E402
-from auvtrack.simulation.path_following_scenario import (load_path_following_scenario,  # noqa: E402
+from auvtrack.simulation.path_following import path_error_metrics
+from auvtrack.simulation.path_following_scenario import (load_path_following_scenario,
                                                          run_path_following_scenario)
 
 ROOT = Path(__file__).resolve().parents[1]

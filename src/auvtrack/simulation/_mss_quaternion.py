@@ -54,7 +54,11 @@ def euler_from_quaternion_jit(q: np.ndarray) -> tuple[float, float, float]:
 @register_jitable
 def rotate_by_quaternion(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """R(q) v: BODY vector ``v`` (3,) expressed in NED."""
-    return _rotation(q) @ v
+    R = _rotation(q)
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = R[i, 0] * v[0] + R[i, 1] * v[1] + R[i, 2] * v[2]
+    return out
 
 
 @register_jitable

@@ -107,7 +107,7 @@ def _loop(x0: np.ndarray, points: np.ndarray, s0: Alos3dState, cp: Alos3dParams,
           cur: MssCurrentParams, h: float, noise: np.ndarray, quaternion: bool, X: np.ndarray, U: np.ndarray,
           LOG: np.ndarray) -> int:
     """Fill X (N, 12), U (N, 3), LOG (N, 7); return the number of valid samples (N unless non-finite)."""
-    n = X.shape[0]
+    n = int(X.shape[0])
     x = x0.copy()
     q = np.empty(4)
     if quaternion:
