@@ -15,6 +15,7 @@ nav:
   - Errata of the paper: errata.md
   - Independent check of the printed law: printed-law-independent-check.md
   - Campaigns: campaigns.md
+  - Baselines (ALOS): baselines.md
   - Command line: cli.md
   - HTML report: report.md
   - API reference: api.md

@@ -17,6 +17,7 @@ Two comparisons:
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -46,3 +47,76 @@ def _octave_metrics(kinematics: str) -> dict[str, float]:
 @pytest.fixture(scope="module")
 def scenario():
     return load_path_following_scenario(ROOT / "examples" / "remus-alos3d.toml")
+
+
+N_SEEDS = 8
+"""Independent-noise runs averaged: over 12 seeds the RMS of y_e after the first waypoint scatters by
+7 % (one standard deviation; the z_e RMS by 0.15 %), so one seed may fall outside 10 % of the single
+Octave run by chance; the mean of 8 seeds has a standard error of about 2.5 %, a quarter of the
+tolerance."""
+
+
+@pytest.fixture(scope="module")
+def seeded(scenario):
+    return [run_path_following_scenario(dataclasses.replace(scenario, seed=s)) for s in range(1, N_SEEDS + 1)]
+
+
+@pytest.fixture(scope="module")
+def replay(scenario):
+    noise = np.loadtxt(DATA / "octave_randn_state1_draws.csv.gz", delimiter=",")
+    return run_path_following_scenario(scenario, noise=noise, kinematics="quaternion")
+
+
+def _metrics(run) -> dict[str, float]:
+    return path_error_metrics(run.signal("y_e"), run.signal("z_e"), run.signal("waypoint_index"))
+
+
+def test_path_error_rms_after_the_first_waypoint_within_10_percent_of_mss(seeded) -> None:
+    """The issue's target, with independent noise (numpy seeds 1..8 against Octave's randn state 1)."""
+    mss = _octave_metrics("quaternion")
+    ours = [_metrics(r) for r in seeded]
+    assert np.mean([m["rms_y_e_m"] for m in ours]) == pytest.approx(mss["rms_y_e_m"], rel=0.10)
+    assert np.mean([m["rms_z_e_m"] for m in ours]) == pytest.approx(mss["rms_z_e_m"], rel=0.10)
+    # z_e hardly depends on the horizontal current's noise: every single run is within 10 %
+    for m in ours:
+        assert m["rms_z_e_m"] == pytest.approx(mss["rms_z_e_m"], rel=0.10)
+        assert m["max_abs_z_e_m"] == pytest.approx(mss["max_abs_z_e_m"], rel=0.10)
+        assert m["max_abs_y_e_m"] == pytest.approx(mss["max_abs_y_e_m"], rel=0.10)
+
+
+def test_all_waypoints_reached_at_the_mss_times(seeded) -> None:
+    """Switch times within 1 s (about 2 m of travel) of MSS's despite the different current noise."""
+    mss = _octave_metrics("quaternion")
+    expected = [mss["first_switch_time_s"]] + [mss[f"switch_time_wp{j}_s"] for j in range(3, 8)]
+    for run in seeded:
+        k = run.signal("waypoint_index")
+        times = [float(run.t[np.argmax(k >= j)]) for j in range(1, 7)]
+        assert times == pytest.approx(expected, abs=1.0)
+
+
+def test_replay_with_octaves_draws_is_the_mss_run(replay) -> None:
+    """Same current noise, same (quaternion) integration scheme: the runs coincide.
+
+    Measured (2026-12-15): positions within 1.2e-6 m over 1400 s, RMS of y_e within 1e-7 relative.
+    Differences come from the draws rounded to 6 digits (current differs by <= 1.2e-7 per step) and
+    floating-point order; the tolerances below leave a factor of about 100.
+    """
+    ref = _csv("mss_remus100_alos3d_demo.csv")
+    idx = np.rint(ref["t"] / 0.05).astype(int)
+    assert np.array_equal(replay.t[idx], ref["t"])
+    assert np.array_equal(replay.signal("waypoint_index")[idx], ref["waypoint_index"])
+    for j, name in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(replay.x[idx, 6 + j], ref[name], rtol=0, atol=1e-4)
+    for j, name in enumerate(("u", "v", "w")):
+        np.testing.assert_allclose(replay.x[idx, j], ref[name], rtol=0, atol=1e-5)
+    for j, name in enumerate(("phi", "theta", "psi")):
+        np.testing.assert_allclose(replay.x[idx, 9 + j], ref[name], rtol=0, atol=1e-6)
+    for name in ("y_e", "z_e"):
+        np.testing.assert_allclose(replay.signal(name)[idx], ref[name], rtol=0, atol=1e-4)
+    for name in ("alpha_c_hat", "beta_c_hat"):
+        np.testing.assert_allclose(replay.signal(name)[idx], ref[name], rtol=0, atol=1e-6)
+    for j, name in enumerate(("delta_r", "delta_s", "n_rpm")):
+        np.testing.assert_allclose(replay.u[idx, j], ref[name], rtol=0, atol=1e-5)
+    ours, mss = _metrics(replay), _octave_metrics("quaternion")
+    for key in ("rms_y_e_m", "max_abs_y_e_m", "rms_z_e_m", "max_abs_z_e_m"):
+        assert ours[key] == pytest.approx(mss[key], rel=1e-5)
