@@ -6,13 +6,14 @@ Runs examples/remus-alos3d.toml with ``alos3d`` (the file's integration scheme a
 with Euler-angle RK4), and once more with the Octave run's own random draws (tests/data/octave_randn_state1_draws.csv.gz) on the same
 integration scheme as that Octave run, then draws MSS-style figures (3-D path, North-East and
 Down-East, y_e and z_e against time, crab-angle estimates) with the MSS/Octave data of
-tests/data/mss_remus100_alos3d_demo*.csv, and prints the table of RMS/max path errors.
+tests/data/mss_remus100_alos3d_demo.csv, and prints the table of RMS/max path errors.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 from pathlib import Path
 
 import matplotlib
@@ -61,20 +62,28 @@ def main() -> None:
         runs[f"auvtrack (numpy seed {sc.seed}, euler RK4)"] = run_path_following_scenario(sc, kinematics="euler")
     draws = DATA / "octave_randn_state1_draws.csv.gz"
     mss = {}
-    for kin, name in (("euler", "mss_remus100_alos3d_demo.csv"), ("quaternion", "mss_remus100_alos3d_demo_quaternion.csv")):
-        d = load_mss(name)
-        if d is not None:
-            mss[kin] = d
-            if draws.exists():
-                noise = np.loadtxt(draws, delimiter=",")
-                runs[f"auvtrack (Octave's draws, {kin})"] = run_path_following_scenario(sc, noise=noise, kinematics=kin)
+    d = load_mss("mss_remus100_alos3d_demo.csv")      # MSS's default scheme: unit quaternions
+    if d is not None:
+        mss["quaternion"] = d
+        noise = np.loadtxt(draws, delimiter=",")
+        for kin in ("quaternion", "euler"):
+            runs[f"auvtrack (Octave's draws, {kin})"] = run_path_following_scenario(sc, noise=noise, kinematics=kin)
     print("| run | RMS y_e [m] | max abs y_e [m] | RMS z_e [m] | max abs z_e [m] |")
     print("|---|---|---|---|---|")
     for label, r in runs.items():
         m = path_error_metrics(r.signal("y_e"), r.signal("z_e"), r.signal("waypoint_index"))
         print(f"| {label} | {m['rms_y_e_m']:.4f} | {m['max_abs_y_e_m']:.3f} | {m['rms_z_e_m']:.4f} | {m['max_abs_z_e_m']:.3f} |")
+    rms = np.array([[path_error_metrics(r.signal("y_e"), r.signal("z_e"), r.signal("waypoint_index"))[k]
+                     for k in ("rms_y_e_m", "rms_z_e_m")]
+                    for r in (run_path_following_scenario(dataclasses.replace(sc, seed=s)) for s in range(1, 9))])
+    print(f"| auvtrack, numpy seeds 1-8, {sc.kinematics}: mean (std) | {rms[:, 0].mean():.4f} ({rms[:, 0].std(ddof=1):.4f})"
+          f" | | {rms[:, 1].mean():.4f} ({rms[:, 1].std(ddof=1):.4f}) | |")
+    m = load_mss("mss_remus100_alos3d_demo_metrics.csv")
+    if m is not None:
+        print(f"| MSS in Octave, randn state 1, quaternion | {m['rms_y_e_m'][0]:.4f} | {m['max_abs_y_e_m'][0]:.3f} |"
+              f" {m['rms_z_e_m'][0]:.4f} | {m['max_abs_z_e_m'][0]:.3f} |")
     ours = runs[main_label]
-    ref_kin = "euler" if "euler" in mss else ("quaternion" if mss else None)
+    ref_kin = "quaternion" if mss else None
     ref = mss.get(ref_kin) if ref_kin else None
     W = sc.path.points
     # 3-D path
