@@ -121,3 +121,25 @@ def test_quaternion_step_matches_a_constant_rate_rotation() -> None:
     expected = np.array([q2[0] * dq[0] - q2[3] * dq[3], q2[1] * dq[0] + q2[2] * dq[3],
                          q2[2] * dq[0] - q2[1] * dq[3], q2[3] * dq[0] + q2[0] * dq[3]])   # q2 (x) dq
     assert q == pytest.approx(expected, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_compiled_step_equals_the_python_step() -> None:
+    """The one source runs uncompiled (tests above) and compiled (the simulation loop): same numbers."""
+    import numba
+    step = numba.njit(lambda x, pts, s, p, h: alos3d_step(x, pts, s, p, h))
+    p = load_alos3d_config().kernel_params()
+    sc = load_path_following_scenario(EXAMPLE)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        x = np.concatenate([rng.normal(1.5, 0.3, 1), rng.normal(0, 0.1, 5), rng.uniform(-100, 1000, 2),
+                            rng.uniform(0, 100, 1), rng.normal(0, 0.2, 3)])
+        s = initial_alos3d_state(float(rng.uniform(-3, 3)), 1100.0)._replace(
+            waypoint_index=int(rng.integers(0, 7)), alpha_hat=float(rng.normal(0, 0.1)),
+            beta_hat=float(rng.normal(0, 0.1)), heading_integral=float(rng.normal(0, 1)),
+            pitch_integral=float(rng.normal(0, 1)))
+        c1, s1, o1 = step(x, sc.path.points, s, p, 0.05)
+        c2, s2, o2 = alos3d_step(x, sc.path.points, s, p, 0.05)
+        assert c1 == pytest.approx(c2, rel=1e-12, abs=1e-14)
+        assert tuple(s1) == pytest.approx(tuple(s2), rel=1e-12, abs=1e-14)
+        assert o1 == pytest.approx(o2, rel=1e-12, abs=1e-14)
