@@ -23,28 +23,31 @@ from numba.extending import register_jitable
 __all__ = [
     "CYLINDER_CD",
     "CYLINDER_REYNOLDS",
+    "INVERSE_KINEMATIC_VISCOSITY_S_M2",
     "KAPPA_ASPECT_RATIO",
     "KAPPA_SUBCRITICAL",
     "KAPPA_SUPERCRITICAL",
     "REYNOLDS_CRITICAL",
-    "INVERSE_KINEMATIC_VISCOSITY_S_M2",
-    "smtrx",
-    "gravity_wgs84",
-    "spheroid_mass",
-    "spheroid_inertia",
-    "rigid_body_mass_co",
-    "rigid_body_coriolis_co",
-    "imlay_factors",
-    "imlay_added_mass",
     "coriolis_from_mass",
-    "linear_damping_submerged",
+    "cross_flow_drag",
+    "cylinder_drag_2d",
+    "gravity_wgs84",
+    "imlay_added_mass",
+    "imlay_factors",
+    "interp_clamped",
     "lift_drag_coefficients",
     "lift_drag_force",
-    "interp_clamped",
-    "cylinder_drag_2d",
-    "cross_flow_drag",
+    "linear_damping_submerged",
+    "matmul",
+    "matvec",
     "restoring_forces",
+    "rigid_body_coriolis_co",
+    "rigid_body_mass_co",
     "rzyx",
+    "smtrx",
+    "solve_linear",
+    "spheroid_inertia",
+    "spheroid_mass",
     "tzyx",
 ]
 
@@ -88,6 +91,62 @@ def smtrx(a: np.ndarray) -> np.ndarray:
 
 
 @register_jitable
+def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Matrix product A B by explicit loops (small matrices: no BLAS call overhead when compiled)."""
+    n, k = A.shape
+    m = B.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for j in range(m):
+            acc = 0.0
+            for s in range(k):
+                acc += A[i, s] * B[s, j]
+            out[i, j] = acc
+    return out
+
+
+@register_jitable
+def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Matrix-vector product A x by explicit loops."""
+    n, k = A.shape
+    out = np.zeros(n)
+    for i in range(n):
+        acc = 0.0
+        for s in range(k):
+            acc += A[i, s] * x[s]
+        out[i] = acc
+    return out
+
+
+@register_jitable
+def solve_linear(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A x = b by Gaussian elimination with partial pivoting (small dense systems)."""
+    n = b.shape[0]
+    M = A.copy()
+    x = b.copy()
+    for c in range(n):
+        piv = c
+        for r in range(c + 1, n):
+            if abs(M[r, c]) > abs(M[piv, c]):
+                piv = r
+        if piv != c:
+            for j in range(n):
+                M[c, j], M[piv, j] = M[piv, j], M[c, j]
+            x[c], x[piv] = x[piv], x[c]
+        for r in range(c + 1, n):
+            f = M[r, c] / M[c, c]
+            for j in range(c, n):
+                M[r, j] -= f * M[c, j]
+            x[r] -= f * x[c]
+    for c in range(n - 1, -1, -1):
+        acc = x[c]
+        for j in range(c + 1, n):
+            acc -= M[c, j] * x[j]
+        x[c] = acc / M[c, c]
+    return x
+
+
+@register_jitable
 def gravity_wgs84(mu: float) -> float:
     """Acceleration of gravity [m/s^2] at geodetic latitude mu [rad], WGS-84 (Somigliana) formula.
 
@@ -120,7 +179,7 @@ def _congruence_h(A: np.ndarray, r: np.ndarray) -> np.ndarray:
     """H(r)^T A H(r) with H(r) = [[I, S(r)^T], [0, I]] (MSS Hmtrx.m)."""
     H = np.eye(6)
     H[0:3, 3:6] = smtrx(r).T
-    return H.T @ A @ H
+    return matmul(matmul(H.T.copy(), A), H)
 
 
 @register_jitable
@@ -203,7 +262,7 @@ def coriolis_from_mass(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
     With M symmetrised, [a1; a2] = M nu:  C = [[0, -S(a1)], [-S(a1), -S(a2)]].  Skew-symmetric.
     """
     Ms = 0.5 * (M + M.T)
-    a = Ms @ nu
+    a = matvec(Ms, nu)
     S1 = smtrx(a[0:3])
     C = np.zeros((6, 6))
     C[0:3, 3:6] = -S1
@@ -269,13 +328,13 @@ def interp_clamped(x: float, xp: np.ndarray, fp: np.ndarray) -> float:
     """Piecewise-linear interpolation of the table (xp ascending, fp), clamped outside [xp0, xp-1]."""
     n = xp.shape[0]
     if x <= xp[0]:
-        return fp[0]
+        return float(fp[0])
     if x >= xp[n - 1]:
-        return fp[n - 1]
+        return float(fp[n - 1])
     j = 0
     while xp[j + 1] < x:
         j += 1
-    return fp[j] + (x - xp[j]) * ((fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]))
+    return float(fp[j] + (x - xp[j]) * ((fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])))
 
 
 @register_jitable
