@@ -143,3 +143,14 @@ def test_compiled_step_equals_the_python_step() -> None:
         assert c1 == pytest.approx(c2, rel=1e-12, abs=1e-14)
         assert tuple(s1) == pytest.approx(tuple(s2), rel=1e-12, abs=1e-14)
         assert o1 == pytest.approx(o2, rel=1e-12, abs=1e-14)
+
+
+def test_example_gains_are_the_shipped_gains(tmp_path: Path) -> None:
+    """The example spells the gains out; they must stay those of control/data/alos3d_remus100.toml."""
+    inline = load_path_following_scenario(EXAMPLE).controller
+    assert inline == load_alos3d_config()
+    text = EXAMPLE.read_text()
+    by_name = tmp_path / "by-name.toml"
+    by_name.write_text(text[:text.index("[controller.guidance]")].replace('kind = "alos3d"',
+                                                                          'kind = "alos3d"\nparameters = "alos3d_remus100"'))
+    assert load_path_following_scenario(by_name).controller == inline

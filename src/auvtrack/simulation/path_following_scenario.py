@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control.alos3d_controller import Alos3dConfig, load_alos3d_config
+from ..control.alos3d_controller import Alos3dConfig, alos3d_config_from_dict, load_alos3d_config
 from ..control.guidance import WaypointPath, check_waypoints
 from ..errors import ConfigError
 from ..models.remus100 import remus100_params
@@ -78,6 +78,20 @@ def _current(t: TableReader) -> tuple[MssCurrentParams, int]:
     return c, seed
 
 
+def _controller(tc: TableReader, path: Path) -> Alos3dConfig:
+    """``[controller]``: kind, then either ``parameters`` (a shipped name or a path relative to the
+    scenario) or the parameter tables inline (``[controller.guidance]``, ``.heading``, ``.pitch``,
+    ``.actuators``, the format of ``control/data/alos3d_remus100.toml``)."""
+    tc.str("kind", choices=("alos3d",))
+    if tc.has("parameters"):
+        ref = tc.str("parameters")
+        tc.finish()
+        return load_alos3d_config(None if ref == "alos3d_remus100" else path.parent / ref)
+    tables = {k: tc.raw(k) for k in ("guidance", "heading", "pitch", "actuators")}
+    tc.finish()
+    return alos3d_config_from_dict(tables, f"{path} [controller]")
+
+
 def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
     """Read a path-following scenario TOML file; every problem is a :class:`ConfigError`."""
     top = TableReader(read_toml(path), str(path))
@@ -95,11 +109,7 @@ def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
         raise ConfigError(f"{tp.where}: waypoints_m must be a list of [x, y, z] number triples in m")
     tp.str("source", "")
     tp.finish()
-    tc = top.table("controller")
-    tc.str("kind", choices=("alos3d",))
-    ref = tc.str("parameters")
-    tc.finish()
-    config = load_alos3d_config(None if ref == "alos3d_remus100" else Path(path).parent / ref)
+    config = _controller(top.table("controller"), Path(path))
     points = check_waypoints(np.array(raw, dtype=float), config.switch_radius_m)
     x0, shaft = _initial_state(top.table("initial_state"), points.points)
     current, seed = _current(top.table("current"))
