@@ -127,8 +127,9 @@ def alos_projection(estimate: float, tau: float, limit: float, margin: float) ->
 
     ``tau`` unchanged unless ``|theta_hat| > limit`` and ``theta_hat tau > 0``; then scaled by
     ``1 - c`` with ``c = min(1, (theta_hat^2 - M^2) / (M_hat^2 - M^2))``, ``M_hat = M + margin``
-    (Fossen & Aguiar 2024, projection of the adaptive law; the standard smooth projection of
-    Krstic, Kanellakopoulos & Kokotovic 1995, Appendix E).  MSS ``ALOS3D.m`` writes the numerator as
+    (the standard smooth projection of Krstic, Kanellakopoulos & Kokotovic 1995, Appendix E, as the
+    projection of the ALOS adaptive law; the paper's own statement was not checked here).
+    MSS ``ALOS3D.m`` writes the numerator as
     ``M_hat^2 - M^2`` so its c is always 1 (a hard stop); the two differ only for
     ``limit < |theta_hat| < limit + margin`` (docs/baselines.md).
     """
