@@ -120,3 +120,21 @@ def test_replay_with_octaves_draws_is_the_mss_run(replay) -> None:
     ours, mss = _metrics(replay), _octave_metrics("quaternion")
     for key in ("rms_y_e_m", "max_abs_y_e_m", "rms_z_e_m", "max_abs_z_e_m"):
         assert ours[key] == pytest.approx(mss[key], rel=1e-5)
+
+
+def test_replay_of_the_first_300_s_with_euler_angles_and_rk4_is_the_mss_run(scenario) -> None:
+    """MSS's other kinematics option (RK4 on the Euler angles), first 300 s (Octave is slow).
+
+    Measured: positions within 3.5e-9 m, Euler angles within 2.2e-10 rad; tolerances leave ~1000.
+    """
+    short = dataclasses.replace(scenario, duration=300.0)
+    noise = np.loadtxt(DATA / "octave_randn_state1_draws.csv.gz", delimiter=",")[:6001]
+    run = run_path_following_scenario(short, noise=noise, kinematics="euler")
+    ref = _csv("mss_remus100_alos3d_demo_euler_300s.csv")
+    idx = np.rint(ref["t"] / 0.05).astype(int)
+    assert idx[-1] == run.t.size - 1
+    assert np.array_equal(run.signal("waypoint_index")[idx], ref["waypoint_index"])
+    for j, name in enumerate(("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi")):
+        np.testing.assert_allclose(run.x[idx, j], ref[name], rtol=0, atol=1e-6, err_msg=name)
+    for name in ("y_e", "z_e", "alpha_c_hat", "beta_c_hat"):
+        np.testing.assert_allclose(run.signal(name)[idx], ref[name], rtol=0, atol=1e-6, err_msg=name)
