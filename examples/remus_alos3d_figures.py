@@ -23,8 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auvtrack.simulation.path_following import path_error_metrics
-from auvtrack.simulation.path_following_scenario import (load_path_following_scenario,
-                                                         run_path_following_scenario)
+from auvtrack.simulation.path_following_scenario import load_path_following_scenario, run_path_following_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"

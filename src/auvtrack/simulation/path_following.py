@@ -22,21 +22,24 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from ..control import alos3d_controller as _ctl
 from ..control.alos3d_controller import Alos3dParams, Alos3dState, alos3d_step, initial_alos3d_state
-from ..control.guidance import alos3d as _guid
 from ..errors import SimulationError
-from ..models import remus100 as _plant
-from ..models._numba_cache import drop_stale_cache
 from ..models.remus100 import Remus100Params, remus100_rhs
-from . import _mss_quaternion as _quat
-from ._mss_quaternion import (euler_from_quaternion_jit, quaternion_exp_step, quaternion_from_euler_mss,
-                              rotate_by_quaternion)
+from ._mss_quaternion import (
+    euler_from_quaternion_jit,
+    quaternion_exp_step,
+    quaternion_from_euler_mss,
+    rotate_by_quaternion,
+)
 
-__all__ = ["MssCurrentParams", "mss_current_step", "PathFollowingRun", "run_alos3d_remus",
-           "path_error_metrics", "PATH_FOLLOWING_LOG_LABELS"]
-
-drop_stale_cache(__file__, [_ctl.__file__, _guid.__file__, _plant.__file__, _quat.__file__])
+__all__ = [
+    "MssCurrentParams",
+    "mss_current_step",
+    "PathFollowingRun",
+    "run_alos3d_remus",
+    "path_error_metrics",
+    "PATH_FOLLOWING_LOG_LABELS",
+]
 
 PATH_FOLLOWING_LOG_LABELS = ("y_e", "z_e", "alpha_c_hat", "beta_c_hat", "waypoint_index", "Vc", "betaVc")
 
@@ -44,22 +47,23 @@ PATH_FOLLOWING_LOG_LABELS = ("y_e", "z_e", "alpha_c_hat", "beta_c_hat", "waypoin
 class MssCurrentParams(NamedTuple):
     """The ocean current of SIMremus100.m, method 4 (SI, rad), built by name from the scenario."""
 
-    speed: float                  # Vc before speed_change_time [m/s]
-    direction: float              # betaVc before direction_change_time [rad]
-    vertical: float               # w_c [m/s]
-    speed_change_time: float      # [s]
-    speed_final: float            # [m/s]
-    speed_filter: float           # w_V of the first-order approach [rad/s]
+    speed: float  # Vc before speed_change_time [m/s]
+    direction: float  # betaVc before direction_change_time [rad]
+    vertical: float  # w_c [m/s]
+    speed_change_time: float  # [s]
+    speed_final: float  # [m/s]
+    speed_filter: float  # w_V of the first-order approach [rad/s]
     direction_change_time: float  # [s]
-    direction_final: float        # [rad]
-    direction_filter: float       # w_beta [rad/s]
-    direction_noise: float        # sigma_beta [rad per step]
-    speed_noise: float            # sigma_V [m/s per step]
+    direction_final: float  # [rad]
+    direction_filter: float  # w_beta [rad/s]
+    direction_noise: float  # sigma_beta [rad per step]
+    speed_noise: float  # sigma_V [m/s per step]
 
 
 @register_jitable
-def mss_current_step(Vc: float, betaVc: float, t: float, c: MssCurrentParams, h: float,
-                     n_beta: float, n_V: float) -> tuple[float, float]:
+def mss_current_step(
+    Vc: float, betaVc: float, t: float, c: MssCurrentParams, h: float, n_beta: float, n_V: float
+) -> tuple[float, float]:
     """Current at sample t (SIMremus100.m, method 4): the set values until the change times, then a
     first-order approach ``exp(-h w) x + (1 - exp(-h w)) x_final``; plus the per-step draws."""
     if t > c.speed_change_time:
@@ -76,8 +80,9 @@ def mss_current_step(Vc: float, betaVc: float, t: float, c: MssCurrentParams, h:
 
 
 @register_jitable
-def _rk4_step(x: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float, betaVc: float, wc: float,
-              h: float) -> np.ndarray:
+def _rk4_step(
+    x: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float, betaVc: float, wc: float, h: float
+) -> np.ndarray:
     """Classical RK4 over one step, command and current held (SIMremus100.m, Euler-angle option)."""
     k1, k2, k3, k4 = np.empty(12), np.empty(12), np.empty(12), np.empty(12)
     remus100_rhs(x, ui, pp, Vc, betaVc, wc, k1)
@@ -88,8 +93,9 @@ def _rk4_step(x: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float, beta
 
 
 @register_jitable
-def _quaternion_step(x: np.ndarray, q: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float,
-                     betaVc: float, wc: float, h: float) -> tuple[np.ndarray, np.ndarray]:
+def _quaternion_step(
+    x: np.ndarray, q: np.ndarray, ui: np.ndarray, pp: Remus100Params, Vc: float, betaVc: float, wc: float, h: float
+) -> tuple[np.ndarray, np.ndarray]:
     """SIMremus100.m's quaternion option: forward Euler for nu, backward Euler for the position with
     the old attitude, exact quaternion update with the new angular velocity (:mod:`._mss_quaternion`)."""
     xdot = np.empty(12)
@@ -103,9 +109,20 @@ def _quaternion_step(x: np.ndarray, q: np.ndarray, ui: np.ndarray, pp: Remus100P
 
 
 @njit(cache=True)
-def _loop(x0: np.ndarray, points: np.ndarray, s0: Alos3dState, cp: Alos3dParams, pp: Remus100Params,
-          cur: MssCurrentParams, h: float, noise: np.ndarray, quaternion: bool, X: np.ndarray, U: np.ndarray,
-          LOG: np.ndarray) -> int:
+def _loop(
+    x0: np.ndarray,
+    points: np.ndarray,
+    s0: Alos3dState,
+    cp: Alos3dParams,
+    pp: Remus100Params,
+    cur: MssCurrentParams,
+    h: float,
+    noise: np.ndarray,
+    quaternion: bool,
+    X: np.ndarray,
+    U: np.ndarray,
+    LOG: np.ndarray,
+) -> int:
     """Fill X (N, 12), U (N, 3), LOG (N, 7); return the number of valid samples (N unless non-finite)."""
     n = int(X.shape[0])
     x = x0.copy()
@@ -150,10 +167,20 @@ class PathFollowingRun:
         return self.log[:, PATH_FOLLOWING_LOG_LABELS.index(name)]
 
 
-def run_alos3d_remus(*, initial_state: np.ndarray, waypoints: np.ndarray, controller: Alos3dParams,
-                     initial_shaft_rpm: float, plant: Remus100Params, current: MssCurrentParams, time_step: float,
-                     duration: float, seed: int | None = None, noise: np.ndarray | None = None,
-                     kinematics: str = "euler") -> PathFollowingRun:
+def run_alos3d_remus(
+    *,
+    initial_state: np.ndarray,
+    waypoints: np.ndarray,
+    controller: Alos3dParams,
+    initial_shaft_rpm: float,
+    plant: Remus100Params,
+    current: MssCurrentParams,
+    time_step: float,
+    duration: float,
+    seed: int | None = None,
+    noise: np.ndarray | None = None,
+    kinematics: str = "euler",
+) -> PathFollowingRun:
     """Fly the waypoint path with ``alos3d`` on the REMUS 100 (see the module docstring).
 
     ``waypoints`` must come from :func:`auvtrack.control.guidance.check_waypoints`. Exactly one of
@@ -179,12 +206,12 @@ def run_alos3d_remus(*, initial_state: np.ndarray, waypoints: np.ndarray, contro
     x0 = np.ascontiguousarray(initial_state, dtype=np.float64)
     s0 = initial_alos3d_state(float(x0[11]), float(initial_shaft_rpm))
     X, U, LOG = np.zeros((n, 12)), np.zeros((n, 3)), np.zeros((n, len(PATH_FOLLOWING_LOG_LABELS)))
-    done = _loop(x0, waypoints, s0, controller, plant, current, float(time_step), noise,
-                 kinematics == "quaternion", X, U, LOG)
+    done = _loop(
+        x0, waypoints, s0, controller, plant, current, float(time_step), noise, kinematics == "quaternion", X, U, LOG
+    )
     if done < n:
         raise SimulationError(f"the state became non-finite at t = {done * time_step:.2f} s")
-    return PathFollowingRun(t=np.arange(n) * time_step, x=X, u=U, log=LOG, waypoints=np.asarray(waypoints),
-                            seed=seed)
+    return PathFollowingRun(t=np.arange(n) * time_step, x=X, u=U, log=LOG, waypoints=np.asarray(waypoints), seed=seed)
 
 
 def path_error_metrics(y_e: np.ndarray, z_e: np.ndarray, waypoint_index: np.ndarray) -> dict[str, float]:
@@ -196,7 +223,12 @@ def path_error_metrics(y_e: np.ndarray, z_e: np.ndarray, waypoint_index: np.ndar
     sl = slice(int(after[0]), None)
     ye, ze = np.asarray(y_e)[sl], np.asarray(z_e)[sl]
     d = np.hypot(ye, ze)
-    return {"rms_y_e_m": float(np.sqrt(np.mean(ye ** 2))), "max_abs_y_e_m": float(np.max(np.abs(ye))),
-            "rms_z_e_m": float(np.sqrt(np.mean(ze ** 2))), "max_abs_z_e_m": float(np.max(np.abs(ze))),
-            "rms_path_error_m": float(np.sqrt(np.mean(d ** 2))), "max_path_error_m": float(np.max(d)),
-            "first_switch_time_index": float(after[0])}
+    return {
+        "rms_y_e_m": float(np.sqrt(np.mean(ye**2))),
+        "max_abs_y_e_m": float(np.max(np.abs(ye))),
+        "rms_z_e_m": float(np.sqrt(np.mean(ze**2))),
+        "max_abs_z_e_m": float(np.max(np.abs(ze))),
+        "rms_path_error_m": float(np.sqrt(np.mean(d**2))),
+        "max_path_error_m": float(np.max(d)),
+        "first_switch_time_index": float(after[0]),
+    }

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import TableReader, read_toml
 from ..control.alos3d_controller import Alos3dConfig, alos3d_config_from_dict, load_alos3d_config
 from ..control.guidance import WaypointPath, check_waypoints
 from ..errors import ConfigError
 from ..models.remus100 import remus100_params
-from ..vehicles._toml import TableReader, read_toml
 from ..vehicles.fossen_matrix import FossenMatrixVehicle, load_fossen_matrix_vehicle
 from .path_following import MssCurrentParams, PathFollowingRun, run_alos3d_remus
 
@@ -33,7 +33,7 @@ class PathFollowingScenario:
     source: str
     vehicle: FossenMatrixVehicle
     path: WaypointPath
-    initial_state: np.ndarray          # (12,) Euler-angle state
+    initial_state: np.ndarray  # (12,) Euler-angle state
     initial_shaft_rpm: float
     current: MssCurrentParams
     seed: int
@@ -63,15 +63,18 @@ def _initial_state(t: TableReader, points: np.ndarray) -> tuple[np.ndarray, floa
 
 def _current(t: TableReader) -> tuple[MssCurrentParams, int]:
     c = MssCurrentParams(
-        speed=t.float("speed_m_s", nonnegative=True), direction=math.radians(t.float("direction_deg")),
-        vertical=t.float("vertical_m_s"), speed_change_time=t.float("speed_change_time_s", nonnegative=True),
+        speed=t.float("speed_m_s", nonnegative=True),
+        direction=math.radians(t.float("direction_deg")),
+        vertical=t.float("vertical_m_s"),
+        speed_change_time=t.float("speed_change_time_s", nonnegative=True),
         speed_final=t.float("speed_final_m_s", nonnegative=True),
         speed_filter=t.float("speed_filter_rad_s", positive=True),
         direction_change_time=t.float("direction_change_time_s", nonnegative=True),
         direction_final=math.radians(t.float("direction_final_deg")),
         direction_filter=t.float("direction_filter_rad_s", positive=True),
         direction_noise=t.float("direction_noise_rad", nonnegative=True),
-        speed_noise=t.float("speed_noise_m_s", nonnegative=True))
+        speed_noise=t.float("speed_noise_m_s", nonnegative=True),
+    )
     seed = t.int("seed", lo=0)
     t.str("source", "")
     t.finish()
@@ -103,9 +106,10 @@ def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
     sc.finish()
     tp = top.table("path")
     raw = tp.raw("waypoints_m")
-    if not isinstance(raw, list) or not all(isinstance(w, list) and len(w) == 3 and
-                                            all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in w)
-                                            for w in raw):
+    if not isinstance(raw, list) or not all(
+        isinstance(w, list) and len(w) == 3 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in w)
+        for w in raw
+    ):
         raise ConfigError(f"{tp.where}: waypoints_m must be a list of [x, y, z] number triples in m")
     tp.str("source", "")
     tp.finish()
@@ -120,16 +124,37 @@ def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
     top.finish()
     if duration < dt:
         raise ConfigError(f"{path}: duration_s ({duration}) must be at least dt_s ({dt})")
-    return PathFollowingScenario(name=name, description=description, source=source, vehicle=vehicle, path=points,
-                                 initial_state=x0, initial_shaft_rpm=shaft, current=current, seed=seed,
-                                 time_step=dt, duration=duration, kinematics=kinematics, controller=config)
+    return PathFollowingScenario(
+        name=name,
+        description=description,
+        source=source,
+        vehicle=vehicle,
+        path=points,
+        initial_state=x0,
+        initial_shaft_rpm=shaft,
+        current=current,
+        seed=seed,
+        time_step=dt,
+        duration=duration,
+        kinematics=kinematics,
+        controller=config,
+    )
 
 
-def run_path_following_scenario(s: PathFollowingScenario, *, noise: np.ndarray | None = None,
-                                kinematics: str | None = None) -> PathFollowingRun:
+def run_path_following_scenario(
+    s: PathFollowingScenario, *, noise: np.ndarray | None = None, kinematics: str | None = None
+) -> PathFollowingRun:
     """Run a loaded scenario (``noise`` replaces the seeded random walk, ``kinematics`` the file's choice)."""
-    return run_alos3d_remus(initial_state=s.initial_state, waypoints=s.path.points,
-                            controller=s.controller.kernel_params(), initial_shaft_rpm=s.initial_shaft_rpm,
-                            plant=remus100_params(s.vehicle), current=s.current, time_step=s.time_step,
-                            duration=s.duration, seed=None if noise is not None else s.seed, noise=noise,
-                            kinematics=kinematics or s.kinematics)
+    return run_alos3d_remus(
+        initial_state=s.initial_state,
+        waypoints=s.path.points,
+        controller=s.controller.kernel_params(),
+        initial_shaft_rpm=s.initial_shaft_rpm,
+        plant=remus100_params(s.vehicle),
+        current=s.current,
+        time_step=s.time_step,
+        duration=s.duration,
+        seed=None if noise is not None else s.seed,
+        noise=noise,
+        kinematics=kinematics or s.kinematics,
+    )

@@ -3,7 +3,7 @@
 Fossen (2021), *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., eq. (16.479),
 as described by MSS ``GNC/integralSMCheading.m`` (commit 736a3d1); nothing is copied.
 
-Nomoto model ``T r_dot + r = K delta``.  With ``e_psi = ssa(psi - psi_d)``, ``e_r = r - r_d`` and the
+Nomoto model ``T r_dot + r = K delta``.  With ``e_psi = wrap_angle(psi - psi_d)``, ``e_r = r - r_d`` and the
 integral state ``z = integral(e_psi)``::
 
     r_r_dot = a_d - 2 lambda e_r - lambda^2 e_psi
@@ -19,20 +19,32 @@ from __future__ import annotations
 
 from numba.extending import register_jitable
 
-from .._angles import ssa
+from ...models.kinematics import wrap_angle
 
 __all__ = ["ismc_heading"]
 
 
 @register_jitable
-def ismc_heading(psi: float, r: float, psi_d: float, r_d: float, a_d: float, integral: float,
-                 k_d: float, k_sigma: float, lam: float, phi_b: float, k_nomoto: float, t_nomoto: float,
-                 h: float) -> tuple[float, float]:
+def ismc_heading(
+    psi: float,
+    r: float,
+    psi_d: float,
+    r_d: float,
+    a_d: float,
+    integral: float,
+    k_d: float,
+    k_sigma: float,
+    lam: float,
+    phi_b: float,
+    k_nomoto: float,
+    t_nomoto: float,
+    h: float,
+) -> tuple[float, float]:
     """Rudder command (unsaturated) [rad] and the next integral state [rad s] (Fossen 2021, eq. (16.479)).
 
     Angles in rad, rates in rad/s, ``a_d`` in rad/s^2, ``k_nomoto`` in 1/s, ``t_nomoto`` and ``h`` in s.
     """
-    e_psi = ssa(psi - psi_d)
+    e_psi = wrap_angle(psi - psi_d)
     e_r = r - r_d
     r_r_dot = a_d - 2.0 * lam * e_r - lam * lam * e_psi
     r_r = r_d - 2.0 * lam * e_psi - lam * lam * integral

@@ -5,7 +5,7 @@ Motion Control*, 2nd ed. (PID pole placement: ``Kp = m w_n^2``, ``Kd = 2 zeta w_
 ``Ki = Kp w_n / 10``), with the structure and numbers of MSS ``CRAFT/AUV/SIMremus100.m``
 (commit 736a3d1, control method 4); nothing is copied.
 
-    delta_s = -Kp ssa(theta - theta_d) - Kd q - Ki z_theta,   z_theta[k+1] = z_theta[k] + h ssa(theta - theta_d)
+    delta_s = -Kp wrap_angle(theta - theta_d) - Kd q - Ki z_theta,   z_theta[k+1] = z_theta[k] + h wrap_angle(theta - theta_d)
 
 (derivative action on the measured pitch rate q, not on q - q_d, as in MSS).
 """
@@ -14,14 +14,15 @@ from __future__ import annotations
 
 from numba.extending import register_jitable
 
-from .._angles import ssa
+from ...models.kinematics import wrap_angle
 
 __all__ = ["pid_pitch_gains", "pid_pitch", "pitch_integral_step"]
 
 
 @register_jitable
-def pid_pitch_gains(inertia: float, natural_frequency: float, damping_ratio: float,
-                    integral_ratio: float) -> tuple[float, float, float]:
+def pid_pitch_gains(
+    inertia: float, natural_frequency: float, damping_ratio: float, integral_ratio: float
+) -> tuple[float, float, float]:
     """``(Kp, Kd, Ki)`` = ``(m w^2, 2 zeta w m, integral_ratio w Kp)`` for the pitch inertia m [kg m^2]."""
     kp = inertia * natural_frequency * natural_frequency
     kd = inertia * 2.0 * damping_ratio * natural_frequency
@@ -30,11 +31,13 @@ def pid_pitch_gains(inertia: float, natural_frequency: float, damping_ratio: flo
 
 @register_jitable
 def pid_pitch(theta: float, q: float, theta_d: float, integral: float, kp: float, kd: float, ki: float) -> float:
-    """Unsaturated stern-plane command [rad]: ``-Kp ssa(theta - theta_d) - Kd q - Ki z_theta``."""
-    return -kp * ssa(theta - theta_d) - kd * q - ki * integral
+    """Unsaturated stern-plane command [rad]: ``-Kp wrap_angle(theta - theta_d) - Kd q - Ki z_theta``."""
+    e_theta: float = wrap_angle(theta - theta_d)
+    return -kp * e_theta - kd * q - ki * integral
 
 
 @register_jitable
 def pitch_integral_step(integral: float, theta: float, theta_d: float, h: float) -> float:
-    """Forward-Euler step of the pitch integral state ``z_theta + h ssa(theta - theta_d)`` [rad s]."""
-    return integral + h * ssa(theta - theta_d)
+    """Forward-Euler step of the pitch integral state ``z_theta + h wrap_angle(theta - theta_d)`` [rad s]."""
+    e_theta: float = wrap_angle(theta - theta_d)
+    return integral + h * e_theta

@@ -33,8 +33,17 @@ from numba.extending import register_jitable
 
 from ...errors import ConfigError
 
-__all__ = ["Alos3dGuidanceParams", "WaypointPath", "check_waypoints", "segment_end", "path_angles",
-           "path_errors", "alos_projection", "alos_adaptation", "alos3d_guidance"]
+__all__ = [
+    "Alos3dGuidanceParams",
+    "WaypointPath",
+    "check_waypoints",
+    "segment_end",
+    "path_angles",
+    "path_errors",
+    "alos_projection",
+    "alos_adaptation",
+    "alos3d_guidance",
+]
 
 CONTINUATION_DISTANCE_M = 1.0e10
 """After the last waypoint the path continues along the last bearing, at the last depth, to a point
@@ -44,13 +53,13 @@ this far away (the same convention as MSS ``ALOS3D.m``)."""
 class Alos3dGuidanceParams(NamedTuple):
     """Guidance parameters (SI, rad) in the order numba sees them; built by name from the TOML."""
 
-    lookahead_horizontal_m: float    # Delta_h
-    lookahead_vertical_m: float      # Delta_v
+    lookahead_horizontal_m: float  # Delta_h
+    lookahead_vertical_m: float  # Delta_v
     adaptation_gain_horizontal: float  # gamma_h [1/(m s)]
     adaptation_gain_vertical: float  # gamma_v
-    estimate_limit_rad: float        # M_theta: |alpha_hat|, |beta_hat| kept near <= M_theta
-    projection_margin_rad: float     # epsilon: projection band M_theta .. M_theta + epsilon
-    switch_radius_m: float           # R_switch: next waypoint becomes active inside this sphere
+    estimate_limit_rad: float  # M_theta: |alpha_hat|, |beta_hat| kept near <= M_theta
+    projection_margin_rad: float  # epsilon: projection band M_theta .. M_theta + epsilon
+    switch_radius_m: float  # R_switch: next waypoint becomes active inside this sphere
 
 
 class WaypointPath(NamedTuple):
@@ -72,8 +81,9 @@ def check_waypoints(points: np.ndarray, switch_radius_m: float) -> WaypointPath:
     if np.any(np.hypot(np.diff(p[:, 0]), np.diff(p[:, 1])) == 0.0):
         raise ConfigError("consecutive waypoints must differ horizontally (the azimuth of a vertical leg is undefined)")
     if np.min(legs) <= switch_radius_m:
-        raise ConfigError(f"every leg must be longer than switch_radius_m = {switch_radius_m} m; "
-                          f"the shortest is {np.min(legs):.3g} m")
+        raise ConfigError(
+            f"every leg must be longer than switch_radius_m = {switch_radius_m} m; the shortest is {np.min(legs):.3g} m"
+        )
     p = np.ascontiguousarray(p)
     p.flags.writeable = False
     return WaypointPath(points=p)
@@ -90,8 +100,11 @@ def segment_end(points: np.ndarray, k: int) -> tuple[float, float, float]:
     if k < n - 1:
         return points[k + 1, 0], points[k + 1, 1], points[k + 1, 2]
     bearing = math.atan2(points[n - 1, 1] - points[n - 2, 1], points[n - 1, 0] - points[n - 2, 0])
-    return (points[n - 1, 0] + CONTINUATION_DISTANCE_M * math.cos(bearing),
-            points[n - 1, 1] + CONTINUATION_DISTANCE_M * math.sin(bearing), points[n - 1, 2])
+    return (
+        points[n - 1, 0] + CONTINUATION_DISTANCE_M * math.cos(bearing),
+        points[n - 1, 1] + CONTINUATION_DISTANCE_M * math.sin(bearing),
+        points[n - 1, 2],
+    )
 
 
 @register_jitable
@@ -106,8 +119,9 @@ def path_angles(xk: float, yk: float, zk: float, xn: float, yn: float, zn: float
 
 
 @register_jitable
-def path_errors(x: float, y: float, z: float, xk: float, yk: float, zk: float,
-                pi_h: float, pi_v: float) -> tuple[float, float, float]:
+def path_errors(
+    x: float, y: float, z: float, xk: float, yk: float, zk: float, pi_h: float, pi_v: float
+) -> tuple[float, float, float]:
     """Along-, cross- and vertical-track errors ``(x_e, y_e, z_e) = Ry(pi_v)^T Rz(pi_h)^T (p - p_k)`` [m].
 
     Fossen & Aguiar (2024), path-tangential frame (rotation pi_h about z, then pi_v about
@@ -116,7 +130,7 @@ def path_errors(x: float, y: float, z: float, xk: float, yk: float, zk: float,
     dx, dy, dz = x - xk, y - yk, z - zk
     ch, sh = math.cos(pi_h), math.sin(pi_h)
     cv, sv = math.cos(pi_v), math.sin(pi_v)
-    a = ch * dx + sh * dy           # along-track in the horizontal plane
+    a = ch * dx + sh * dy  # along-track in the horizontal plane
     y_e = -sh * dx + ch * dy
     return cv * a - sv * dz, y_e, sv * a + cv * dz
 
@@ -141,8 +155,9 @@ def alos_projection(estimate: float, tau: float, limit: float, margin: float) ->
 
 
 @register_jitable
-def alos_adaptation(estimate: float, error: float, gain: float, lookahead: float,
-                    limit: float, margin: float, h: float) -> float:
+def alos_adaptation(
+    estimate: float, error: float, gain: float, lookahead: float, limit: float, margin: float, h: float
+) -> float:
     """One forward-Euler step of the crab-angle adaptation (Fossen & Aguiar 2024, adaptive law).
 
     ``estimate + h gain Delta / sqrt(Delta^2 + e^2) Proj(estimate, e)``.
@@ -152,9 +167,17 @@ def alos_adaptation(estimate: float, error: float, gain: float, lookahead: float
 
 
 @register_jitable
-def alos3d_guidance(x: float, y: float, z: float, points: np.ndarray, k: int, alpha_hat: float,
-                    beta_hat: float, p: Alos3dGuidanceParams,
-                    h: float) -> tuple[float, float, float, float, int, float, float]:
+def alos3d_guidance(
+    x: float,
+    y: float,
+    z: float,
+    points: np.ndarray,
+    k: int,
+    alpha_hat: float,
+    beta_hat: float,
+    p: Alos3dGuidanceParams,
+    h: float,
+) -> tuple[float, float, float, float, int, float, float]:
     """One step of 3-D ALOS guidance with waypoint switching.
 
     Errors and path angles use the segment active at entry; the guidance laws of
@@ -177,8 +200,22 @@ def alos3d_guidance(x: float, y: float, z: float, points: np.ndarray, k: int, al
     k_next = k + 1 if (d < p.switch_radius_m and k < points.shape[0] - 1) else k
     psi_ref = pi_h - beta_hat - math.atan(y_e / p.lookahead_horizontal_m)
     theta_ref = pi_v + alpha_hat + math.atan(z_e / p.lookahead_vertical_m)
-    alpha_next = alos_adaptation(alpha_hat, z_e, p.adaptation_gain_vertical, p.lookahead_vertical_m,
-                                 p.estimate_limit_rad, p.projection_margin_rad, h)
-    beta_next = alos_adaptation(beta_hat, y_e, p.adaptation_gain_horizontal, p.lookahead_horizontal_m,
-                                p.estimate_limit_rad, p.projection_margin_rad, h)
+    alpha_next = alos_adaptation(
+        alpha_hat,
+        z_e,
+        p.adaptation_gain_vertical,
+        p.lookahead_vertical_m,
+        p.estimate_limit_rad,
+        p.projection_margin_rad,
+        h,
+    )
+    beta_next = alos_adaptation(
+        beta_hat,
+        y_e,
+        p.adaptation_gain_horizontal,
+        p.lookahead_horizontal_m,
+        p.estimate_limit_rad,
+        p.projection_margin_rad,
+        h,
+    )
     return psi_ref, theta_ref, y_e, z_e, k_next, alpha_next, beta_next

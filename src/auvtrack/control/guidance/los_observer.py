@@ -6,7 +6,7 @@ discretisation of a filtered differentiator).  Nothing is copied.
 
 Observer (forward Euler at step h)::
 
-    angle[k+1] = angle[k] + h (rate[k] + K_f ssa(command[k] - angle[k]))
+    angle[k+1] = angle[k] + h (rate[k] + K_f wrap_angle(command[k] - angle[k]))
 
 Rate from the filtered differentiator ``rate = T_f s / (T_f s + 1) angle`` with internal state
 ``xi = angle - rate``, discretised exactly::
@@ -24,7 +24,7 @@ import math
 
 from numba.extending import register_jitable
 
-from .._angles import ssa
+from ...models.kinematics import wrap_angle
 
 __all__ = ["los_observer_time_constant", "los_observer"]
 
@@ -43,7 +43,7 @@ def los_observer(angle: float, rate: float, command: float, h: float, gain: floa
     ``h`` the step [s], ``gain`` = K_f [1/s].
     """
     xi = angle - rate
-    angle_next = angle + h * (rate + gain * ssa(command - angle))
+    angle_next = angle + h * (rate + gain * wrap_angle(command - angle))
     phi = math.exp(-h / los_observer_time_constant(gain))
     xi_next = phi * xi + (1.0 - phi) * angle
     return angle_next, angle_next - xi_next
