@@ -136,7 +136,11 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
     if closed:
         ref, ref_dot = sample_reference(reference, t)
         UI = np.full((n + 1, 5), np.nan); u_cmd = np.full((n + 1, 4), np.nan); V3 = np.full(n + 1, np.nan)
-        if backend == "numba":
+        if getattr(controller, "actuator_commands", False):      # the law commands the actuators itself
+            from .full_constrained import run_constrained
+            status, last = run_constrained(controller, x0, ref, ref_dot, P, dt, n, pitch_limit, min_surge_m_s,
+                                           divergence_m, X, UI, u_cmd, stats, backend)
+        elif backend == "numba":
             from ._kernels.loop import N_RUN_STATS
             from ._kernels.loop_full import closed_loop_full
             kind, cs, c, g, v = controller_kernel_arguments(controller)
@@ -187,6 +191,10 @@ def simulate_full(initial_state, *, duration, dt=0.01, vehicle: Vehicle | None =
     if stats["model_status"] == STATUS_PROPELLER_DOMAIN:
         msg += _PROPELLER_DOMAIN_NOTE
     stats.update(steps=int(last), wall_time_s=wall)
+    if closed:      # the largest commands sent to the plant (after every limit of the law and the loop)
+        sent = UI[:last + 1]
+        stats.update(max_abs_shaft_cmd_rpm=float(np.nanmax(np.abs(sent[:, 4]), initial=0.0)),
+                     max_abs_fin_cmd_deg=float(np.degrees(np.nanmax(np.abs(sent[:, :4]), initial=0.0))))
     option = {} if prop_floor is None else dict(prop_floor=floor, shaft_limit_rpm=vehicle.propulsion.max_speed_rpm)
     result = SimulationResult(
         status=status, message=msg, t=t[keep], x=Xk, u=U, u_cmd=None if u_cmd is None else u_cmd[keep],

@@ -21,7 +21,8 @@ __all__: list[str] = []
 def _refresh_cache() -> None:
     here = Path(__file__).parent
     digest = hashlib.sha256()
-    for src in sorted(here.glob("*.py")):
+    # the control laws' single-source kernels are compiled into loops here: fingerprint them too
+    for src in sorted(here.glob("*.py")) + sorted((here.parent.parent / "control").glob("*_kernel.py")):
         digest.update(src.name.encode())
         digest.update(src.read_bytes())
     cache = here / "__pycache__"

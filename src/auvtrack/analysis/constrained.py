@@ -1,0 +1,91 @@
+"""Section IV on the full NPS AUV II plant with the actuator-aware law ``constrained``.
+
+:func:`run_constrained_section_iv` is the computation behind the issue #13 targets (one run, its
+summary metrics); :func:`ablation` and :func:`sampled_region` are the evidence of
+docs/controller.md section 10.  Pure computations, no I/O.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..control import ParameterError, perturb_vehicle
+from ..control.constrained import ABLATION_STAGES, ConstrainedController
+from ..errors import ConfigError
+from ..vehicles import load_environment, load_vehicle
+from .reproduction import SECTION_IV_INITIAL_ERROR, initial_error, section_iv_reference
+
+__all__ = ["current_ned", "run_constrained_section_iv", "ablation", "sampled_region"]
+
+
+def current_ned(speed_m_s: float, direction_deg: float) -> np.ndarray:
+    """Constant NED current [m/s] of the given speed flowing towards ``direction_deg`` (campaign convention)."""
+    if not (math.isfinite(speed_m_s) and speed_m_s >= 0.0 and math.isfinite(direction_deg)):
+        raise ConfigError(f"current speed must be >= 0 m/s and the direction finite, got {speed_m_s!r}, {direction_deg!r}")
+    a = math.radians(direction_deg)
+    return np.array([speed_m_s * math.cos(a), speed_m_s * math.sin(a), 0.0])
+
+
+def run_constrained_section_iv(*, stage: str = "full", current_speed_m_s: float = 0.0,
+                               current_direction_deg: float = 0.0, initial_error_vector=None,
+                               duration: float = 300.0, dt: float = 0.01, reference=None,
+                               backend: str = "numba") -> dict:
+    """Sec. IV (paper-mode helix, initial errors all +, +10 % controller errors) on the full plant
+    ``nps-auv-ii-mss`` (npsauv.m, 1500 rpm, 20 deg fins, 0.1 s servos) with a constant current the
+    controller is not told.  Returns the result and its summary metrics."""
+    from ..simulation.full import simulate_full
+    ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
+    plant = load_vehicle("nps-auv-ii-mss")
+    env = load_environment(plant.default_environment)
+    plant_env = dataclasses.replace(env, current_ned_m_s=current_ned(current_speed_m_s, current_direction_deg))
+    ctrl = ConstrainedController(vehicle=perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError()),
+                                 environment=load_environment("paper"), plant_vehicle=plant, plant_environment=env,
+                                 stage=stage)
+    e0 = initial_error("+") if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
+    x0 = np.asarray(ref.state[0], dtype=float) + e0
+    res = simulate_full(x0, duration=duration, dt=dt, vehicle=plant, environment=plant_env, controller=ctrl,
+                        reference=ref, pitch_margin_rad=math.radians(5.0), min_surge_m_s=0.2, divergence_m=1000.0,
+                        backend=backend, raise_on_failure=False)
+    X = np.asarray(res.x)[:, :12]
+    R = np.asarray(res.reference)[:, :12]
+    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
+    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    return dict(result=res, status=res.status.value, t_end_s=float(res.t[-1]),
+                final_position_error_m=float(epos[-1]), max_position_error_m=float(np.max(epos)),
+                final_euler_error_deg=float(np.linalg.norm(eeul[-1])),
+                final_euler_errors_deg=tuple(float(a) for a in eeul[-1]),
+                max_abs_shaft_cmd_rpm=res.stats["max_abs_shaft_cmd_rpm"],
+                max_abs_fin_cmd_deg=res.stats["max_abs_fin_cmd_deg"])
+
+
+def ablation(*, current_speed_m_s: float = 0.0, current_direction_deg: float = 0.0, duration: float = 300.0) -> list[dict]:
+    """One row per ingredient stage of :data:`ABLATION_STAGES` (metrics without the result object)."""
+    rows = []
+    for stage in ABLATION_STAGES:
+        r = run_constrained_section_iv(stage=stage, current_speed_m_s=current_speed_m_s,
+                                       current_direction_deg=current_direction_deg, duration=duration)
+        rows.append(dict({k: v for k, v in r.items() if k != "result"}, stage=stage))
+    return rows
+
+
+def sampled_region(scales, n_per_scale: int, *, seed: int = 0, duration: float = 300.0,
+                   success_m: float = 0.1) -> list[dict]:
+    """Sampled region of attraction with every limit active: initial errors = scale x the Sec. IV
+    magnitudes with seeded random signs; success = status ok and final position error <= success_m."""
+    rng = np.random.default_rng(seed)
+    ref = section_iv_reference("paper", duration=duration)
+    rows = []
+    for scale in scales:
+        ok = 0
+        finals = []
+        for _ in range(n_per_scale):
+            e0 = float(scale) * rng.choice([-1.0, 1.0], size=12) * SECTION_IV_INITIAL_ERROR
+            r = run_constrained_section_iv(initial_error_vector=e0, duration=duration, reference=ref)
+            good = r["status"] == "ok" and r["final_position_error_m"] <= success_m
+            ok += int(good)
+            finals.append(r["final_position_error_m"])
+        rows.append(dict(scale=float(scale), runs=n_per_scale, successes=ok, worst_final_m=float(np.max(finals))))
+    return rows

@@ -1,0 +1,174 @@
+"""The actuator-aware tracking law ``constrained``: gains by rule, parameter records, controller.
+
+The equations are in :mod:`auvtrack.control.constrained_kernel` (single source, compiled by the
+full-plant loop ``simulation/_kernels/loop_constrained.py``); this module turns vehicles and the
+gains file ``control/data/constrained_gains.toml`` into the NamedTuple records the kernel reads,
+always by field name.  Design and results: docs/controller.md section 10.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..models.npsauv import FULL_PARAM_LABELS, pack_npsauv_params
+from ..models.paper import PAPER_PARAM_LABELS, pack_paper_params
+from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles._toml import TableReader, read_toml
+from .constrained_kernel import ConstrainedGains, ConstrainedState, DesignModel, Propeller, initial_state
+
+__all__ = ["ConstrainedRule", "load_constrained_rule", "design_model", "propeller_record", "gains_from_rule",
+           "ConstrainedController", "ABLATION_STAGES"]
+
+ABLATION_STAGES = {
+    "allocation": dict(use_filter_limits=0.0, use_compensation=0.0, use_integral=0.0),
+    "allocation+filter": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=0.0),
+    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0),
+}
+"""Ingredients switched on: propeller/fin allocation only (linear command filters as differentiators),
+plus magnitude/rate-limited command filters with compensating signals, plus integral action."""
+
+_PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
+_LIMIT_KEYS = ("surge_min_m_s", "surge_max_fraction", "thrust_margin", "rate_max_deg_s", "fin_rate_fraction",
+               "shaft_rate_fraction", "propeller_domain_margin", "min_surge_m_s", "pitch_margin_deg")
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ConstrainedRule:
+    """The gains file: separation factor N, integrator bound, kept paper gains and limits."""
+
+    separation: float
+    integral_velocity_limit_m_s: float
+    paper: dict[str, float]
+    limits: dict[str, float]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.separation) and self.separation > 1.0):
+            raise ConfigError(f"separation must be > 1 (each loop slower than the one inside), got {self.separation!r}")
+        m = self.limits["propeller_domain_margin"]
+        if not 0.0 < m < 1.0:
+            raise ConfigError(f"propeller_domain_margin must be in (0, 1), got {m!r}")
+        for k in ("surge_max_fraction", "thrust_margin", "fin_rate_fraction", "shaft_rate_fraction"):
+            if not 0.0 < self.limits[k] <= 1.0:
+                raise ConfigError(f"{k} must be in (0, 1], got {self.limits[k]!r}")
+
+
+def load_constrained_rule(path: str | Path | None = None) -> ConstrainedRule:
+    """Read ``constrained_gains.toml`` (default: the shipped file); unknown keys are rejected."""
+    if path is None:
+        ref = resources.files("auvtrack.control.data").joinpath("constrained_gains.toml")
+        with resources.as_file(ref) as p:
+            data, where = read_toml(p), "constrained_gains.toml"
+    else:
+        data, where = read_toml(path), str(path)
+    top = TableReader(data, where)
+    tr = top.table("rule")
+    sep = tr.float("separation", positive=True)
+    ivl = tr.float("integral_velocity_limit_m_s", positive=True, unit="m/s")
+    tr.str("source", "")
+    tr.finish()
+    tp = top.table("paper")
+    paper = {k: tp.float(k, positive=True) for k in _PAPER_KEYS}
+    tp.str("source", "")
+    tp.finish()
+    tl = top.table("limits")
+    limits = {k: tl.float(k, positive=True) for k in _LIMIT_KEYS}
+    tl.str("source", "")
+    tl.finish()
+    top.finish()
+    return ConstrainedRule(separation=sep, integral_velocity_limit_m_s=ivl, paper=paper, limits=limits)
+
+
+def design_model(vehicle: Vehicle, environment: Environment) -> DesignModel:
+    """The controller's model (6) as a :class:`DesignModel` (fields by name from ``pack_paper_params``)."""
+    cp = pack_paper_params(vehicle, environment)
+    values = dict(zip(PAPER_PARAM_LABELS, (float(a) for a in cp)))
+    return DesignModel(**{f: values[f] for f in DesignModel._fields})
+
+
+def propeller_record(plant_vehicle: Vehicle, plant_environment: Environment, rule: ConstrainedRule) -> Propeller:
+    """The plant's propeller and actuator ranges (``pack_npsauv_params`` by name) with the rule's rates."""
+    P = pack_npsauv_params(plant_vehicle, plant_environment)
+    v = dict(zip(FULL_PARAM_LABELS, (float(a) for a in P)))
+    lim = rule.limits
+    domain = math.sqrt(2.0 / (v["k_thrust"] * v["L"] ** 2))          # |prop| where Ct = -1
+    return Propeller(r2=v["r2"], Cd0=v["Cd0"], k_adv=v["k_adv"], n_max_rpm=v["n_max_rpm"],
+                     prop_floor=-lim["propeller_domain_margin"] * domain,
+                     shaft_rate_rpm_s=lim["shaft_rate_fraction"] * v["n_max_rpm"] / v["T_prop"],
+                     fin_max_rad=v["fin_max"], fin_rate_rad_s=lim["fin_rate_fraction"] * v["fin_max"] / v["T_fin"])
+
+
+def gains_from_rule(rule: ConstrainedRule, servo_time_constant_s: float, top_speed_m_s: float,
+                    **switches: float) -> ConstrainedGains:
+    """Gains by bandwidth separation (docs/controller.md section 10): w_s = 1 / T, N = separation."""
+    if not servo_time_constant_s > 0.0:
+        raise ConfigError(f"the actuator time constant must be > 0 s, got {servo_time_constant_s!r}")
+    w_s = 1.0 / servo_time_constant_s
+    N = rule.separation
+    c = w_s / N
+    k = w_s / N**3
+    ki = k * k / 4.0
+    lim = rule.limits
+    values = dict(k_x=k, k_yz=k, ki_x=ki, ki_yz=ki, sigma_max=rule.integral_velocity_limit_m_s / ki,
+                  k23=w_s / N**2, c_zu1=c, c_zq1=c, c_zr1=c, **rule.paper, w_u=w_s, w_qr=w_s,
+                  u_min=lim["surge_min_m_s"], u_max=lim["surge_max_fraction"] * top_speed_m_s,
+                  thrust_margin=lim["thrust_margin"], qr_max=math.radians(lim["rate_max_deg_s"]),
+                  min_surge=lim["min_surge_m_s"], cos_theta_min=math.cos(math.radians(90.0 - lim["pitch_margin_deg"])),
+                  **ABLATION_STAGES["full"])
+    unknown = set(switches) - set(ABLATION_STAGES["full"])
+    if unknown:
+        raise ConfigError(f"unknown switches {sorted(unknown)}; allowed: {sorted(ABLATION_STAGES['full'])}")
+    values.update(switches)
+    return ConstrainedGains(**values)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ConstrainedController:
+    """The constrained law bound to its model, the plant's actuators and its gains.
+
+    Parameters
+    ----------
+    vehicle, environment : the controller's own model (6) (e.g. ``perturb_vehicle``: +10 %).
+    plant_vehicle, plant_environment : the vehicle whose propeller and actuator ranges the law
+        allocates to (default ``nps-auv-ii-mss`` and its environment; the *current* of that
+        environment is not used).
+    stage : key of :data:`ABLATION_STAGES` (default ``"full"``).
+    """
+
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
+    environment: Environment = field(default_factory=lambda: load_environment("paper"))
+    plant_vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
+    plant_environment: Environment | None = None
+    rule: ConstrainedRule = field(default_factory=load_constrained_rule)
+    stage: str = "full"
+    model: DesignModel = field(init=False, repr=False)
+    propeller: Propeller = field(init=False, repr=False)
+    gains: ConstrainedGains = field(init=False, repr=False)
+
+    actuator_commands = True
+    """The law returns the plant's five actuator commands itself (``simulation.full``)."""
+
+    def __post_init__(self) -> None:
+        if self.stage not in ABLATION_STAGES:
+            raise ConfigError(f"unknown stage {self.stage!r}; choose one of {', '.join(ABLATION_STAGES)}")
+        penv = self.plant_environment or load_environment(self.plant_vehicle.default_environment)
+        pr = propeller_record(self.plant_vehicle, penv, self.rule)
+        act = self.plant_vehicle.actuators
+        top_speed = pr.k_adv * pr.n_max_rpm * 2.0 * math.pi / 60.0       # T(n_max) = hull drag r2 Cd0 u^2
+        object.__setattr__(self, "model", design_model(self.vehicle, self.environment))
+        object.__setattr__(self, "propeller", pr)
+        object.__setattr__(self, "gains", gains_from_rule(self.rule, act.fin_time_constant_s, top_speed,
+                                                          **ABLATION_STAGES[self.stage]))
+
+    @property
+    def fin_limit_rad(self) -> float:
+        return self.propeller.fin_max_rad
+
+    def initial_state(self, x17: np.ndarray) -> ConstrainedState:
+        """Controller state at the start: filters at the measured u, q, r; last shaft command = shaft state."""
+        return initial_state(float(x17[0]), float(x17[4]), float(x17[5]), float(x17[16]))

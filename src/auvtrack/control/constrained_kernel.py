@@ -1,0 +1,361 @@
+"""Kernel of the actuator-aware tracking law ``constrained`` (single source, numba-compilable).
+
+Every function here is a plain Python function decorated with ``register_jitable``: it runs as
+ordinary (uncompiled) Python/NumPy code in tests and compiles when called from an
+``@njit(cache=True)`` loop (``simulation/_kernels/loop_constrained.py``).  Parameters arrive as
+``typing.NamedTuple`` records of floats (:class:`DesignModel`, :class:`Propeller`,
+:class:`ConstrainedGains`), the controller state as :class:`ConstrainedState`; the Python
+side (:mod:`auvtrack.control.constrained`) builds them by field name.
+
+The law is the ``corrected`` backstepping law (docs/controller.md sections 1 and 5) turned into a
+command-filtered backstepping design (Farrell, Polycarpou, Sharma, Dong, IEEE TAC 54(6), 2009):
+
+* (21') position virtual control with per-axis gains and integral action in body axes,
+  alpha_1 = -K J1^T eta1e - K_I sigma, sigma' = J1^T (eta1e - xi_1);
+* (18) attitude virtual control, (19a)-(20), (23), (32)-(35) as in the corrected law;
+* command filters (second order, magnitude and rate limited) on u_R + alpha_u, q_R + alpha_q,
+  r_R + alpha_r give the commanded values x_c and their exact derivatives x_c' (replacing the
+  complex-step alpha-dots of the unconstrained law);
+* (28), (47), (48) with x_c' and with the coupling terms written with the *compensated* errors;
+* inputs (13)-(15) inverted through the controller's model, then allocated to the actuators
+  within their ranges: shaft speed from the propeller model (:func:`shaft_rpm_for_thrust`),
+  inside the shaft limit, the propeller model's reverse-thrust domain and the shaft rate; fins
+  inside the servo's range and rate;
+* compensating signals xi (Farrell's eq. (13)): xi' = -c xi + (achieved - demanded), so the
+  integrator and the outer coupling act on the part of the error the actuators can remove.
+
+The derivation and the gain rule are in docs/controller.md section 10.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from numba.extending import register_jitable
+
+__all__ = ["DesignModel", "Propeller", "ConstrainedGains", "ConstrainedState", "STATE_SIZE",
+           "propeller_thrust", "shaft_rpm_for_thrust", "shaft_rpm_range", "command_filter",
+           "initial_state", "constrained_control"]
+
+_TWO_PI = 2.0 * math.pi
+_RPM_PER_RAD_S = 60.0 / _TWO_PI
+
+
+class DesignModel(NamedTuple):
+    """The controller's model (6), dimensional (``models.paper.PAPER_PARAM_LABELS`` names)."""
+
+    m: float
+    Ix: float
+    Iy: float
+    Iz: float
+    zB_B: float
+    Xa: float
+    Xwq: float
+    Xvr: float
+    Xuu: float
+    Xvv: float
+    Ya: float
+    Yr: float
+    Ywp: float
+    Yv: float
+    Za: float
+    Zq: float
+    Zvp: float
+    Zw: float
+    Ka: float
+    Kqr: float
+    Kp: float
+    Ma: float
+    Mpr: float
+    Muq: float
+    Muw: float
+    Mds: float
+    Mdb: float
+    Na: float
+    Npq: float
+    Nv: float
+    Nr: float
+    Ndr: float
+
+
+class Propeller(NamedTuple):
+    """The plant's quasi-steady propeller (``models.npsauv``) and the shaft/fin ranges.
+
+    r2 = rho L^2 / 2 [kg/m], Cd0 = -Xuu [-], k_adv = 0.012 [m/rad], n_max_rpm [rpm],
+    prop_floor [-] (lowest advance ratio 0.012 n / u allowed, inside the model's domain),
+    shaft_rate_rpm_s [rpm/s], fin_max_rad [rad], fin_rate_rad_s [rad/s].
+    """
+
+    r2: float
+    Cd0: float
+    k_adv: float
+    n_max_rpm: float
+    prop_floor: float
+    shaft_rate_rpm_s: float
+    fin_max_rad: float
+    fin_rate_rad_s: float
+
+
+class ConstrainedGains(NamedTuple):
+    """Gains of the constrained law (docs/controller.md section 10 for the rule)."""
+
+    k_x: float          # along-body-x position gain [1/s]
+    k_yz: float         # body y, z position gain [1/s]
+    ki_x: float         # integral gains [1/s^2]
+    ki_yz: float
+    sigma_max: float    # position integrator bound [m s]
+    k23: float          # k2 + k3 of (18) [1/s]
+    c_zu1: float
+    c_zu3: float
+    c_zq1: float
+    c_zq3: float
+    c_zr1: float
+    c_zr3: float
+    c_p: float
+    c_q: float
+    c_r: float
+    w_u: float          # command-filter natural frequencies [rad/s] (damping 1)
+    w_qr: float
+    u_min: float        # surge command range [m/s]
+    u_max: float
+    thrust_margin: float   # fraction of the thrust range given to the surge command filter's rate
+    qr_max: float       # |q_c|, |r_c| bound [rad/s]
+    min_surge: float    # guard [m/s]
+    cos_theta_min: float
+    use_filter_limits: float   # 1: magnitude/rate limits in the command filters (ablation switch)
+    use_compensation: float    # 1: compensating signals xi (ablation switch)
+    use_integral: float        # 1: integral action (ablation switch)
+
+
+class ConstrainedState(NamedTuple):
+    """Controller state: integrator, compensators, command filters, last commands."""
+
+    sx: float
+    sy: float
+    sz: float
+    xi_x: float     # xi_1, body-x component [m]
+    xi_u: float     # surge compensator [m/s]
+    uc: float
+    uc_d: float
+    qc: float
+    qc_d: float
+    rc: float
+    rc_d: float
+    n_prev: float
+    dr_prev: float
+    ds_prev: float
+    started: float
+
+
+STATE_SIZE = len(ConstrainedState._fields)
+
+
+@register_jitable
+def _clip(a: float, lo: float, hi: float) -> float:
+    return min(max(a, lo), hi)
+
+
+@register_jitable
+def _wrap(a: float) -> float:
+    return a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
+
+
+@register_jitable
+def propeller_thrust(n_rpm: float, u: float, pr: Propeller) -> float:
+    """Net propulsion force of the plant's propeller [N] (``models.npsauv`` items 2-3, the
+    thrust part of r2 u^2 Cd0 (|prop| prop - 1)): T = r2 Cd0 u^2 |prop| prop, prop = k n / u."""
+    prop = pr.k_adv * n_rpm / _RPM_PER_RAD_S / (u + 1e-10)
+    return pr.r2 * pr.Cd0 * u * u * abs(prop) * prop
+
+
+@register_jitable
+def shaft_rpm_range(u: float, n_prev: float, dt: float, pr: Propeller) -> tuple[float, float]:
+    """Admissible shaft command [rpm]: inside +/- n_max, prop = k n / u >= prop_floor (reverse
+    thrust inside the propeller model's domain) and within shaft_rate * dt of the last command."""
+    lo = max(-pr.n_max_rpm, pr.prop_floor * u / pr.k_adv * _RPM_PER_RAD_S)
+    hi = pr.n_max_rpm
+    step = pr.shaft_rate_rpm_s * dt
+    lo = max(lo, n_prev - step)
+    hi = min(hi, n_prev + step)
+    if lo > hi:           # only if the floor rose above the rate window: the floor wins
+        hi = lo
+    return lo, hi
+
+
+@register_jitable
+def shaft_rpm_for_thrust(T: float, u: float, pr: Propeller) -> float:
+    """Unlimited inverse of :func:`propeller_thrust` at advance speed u > 0 [rpm]:
+    |prop| prop = T / (r2 Cd0 u^2), n = prop (u + 1e-10) / k."""
+    pp = T / (pr.r2 * pr.Cd0 * u * u)
+    prop = math.copysign(math.sqrt(abs(pp)), pp)
+    return prop * (u + 1e-10) / pr.k_adv * _RPM_PER_RAD_S
+
+
+@register_jitable
+def command_filter(xc: float, xc_d: float, target: float, lo: float, hi: float, rate_lo: float,
+                   rate_hi: float, w: float, dt: float, limited: bool) -> tuple[float, float]:
+    """One step of Farrell's second-order command filter (damping 1, natural frequency w):
+    x_c'' = 2 w (S_R(w/2 (S_M(target) - x_c)) - x_c'), S_M magnitude and S_R rate saturation.
+    Semi-implicit Euler (velocity first), stable for w dt < 1."""
+    tgt = _clip(target, lo, hi) if limited else target
+    v = 0.5 * w * (tgt - xc)
+    if limited:
+        v = _clip(v, rate_lo, rate_hi)
+    xc_d_new = xc_d + dt * 2.0 * w * (v - xc_d)
+    return xc + dt * xc_d_new, xc_d_new
+
+
+@register_jitable
+def initial_state(u: float, q: float, r: float, n_rpm: float) -> ConstrainedState:
+    """State before the first sample: filters at the measured rates, shaft at ``n_rpm``."""
+    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
+
+
+@register_jitable
+def body_position_error(x, ref) -> tuple[float, float, float]:
+    """J1^T(eta2) eta1e: the position error in body axes, J1 of (3)."""
+    sf = math.sin(x[9]); cf = math.cos(x[9]); st = math.sin(x[10]); ct = math.cos(x[10])
+    sp = math.sin(x[11]); cps = math.cos(x[11])
+    ex = x[6] - ref[6]; ey = x[7] - ref[7]; ez = x[8] - ref[8]
+    return (cps * ct * ex + sp * ct * ey - st * ez,
+            (-sp * cf + cps * st * sf) * ex + (cps * cf + sf * st * sp) * ey + ct * sf * ez,
+            (sp * sf + cps * cf * st) * ex + (-cps * sf + st * sp * cf) * ey + ct * cf * ez)
+
+
+@register_jitable
+def attitude_error(x, ref) -> tuple[float, float, float]:
+    """Euler-angle errors eta2e of (8), wrapped to (-pi, pi]."""
+    return _wrap(x[9] - ref[9]), _wrap(x[10] - ref[10]), _wrap(x[11] - ref[11])
+
+
+@register_jitable
+def _virtual_controls(x, ref, s: ConstrainedState, md: DesignModel,
+                      g: ConstrainedGains) -> tuple[float, float, float, float, float, float, float, float]:
+    """Virtual controls of the corrected law with (21'): returns the filter targets
+    (u_R + alpha_u, q_R + alpha_q, r_R + alpha_r), z_p (19a), p_e, z_v, z_w (23) and the
+    compensated body-x position error (eta1e - xi_1)_x."""
+    phi = x[9]; theta = x[10]; psi = x[11]
+    sf = math.sin(phi); cf = math.cos(phi); st = math.sin(theta); ct = math.cos(theta)
+    ephi, eth, epsi = attitude_error(x, ref)
+    bx, by, bz = body_position_error(x, ref)
+    # (18) attitude virtual controls
+    alpha_p = -g.k23 * (ephi - st * epsi)
+    alpha_q1 = -g.k23 * (cf * eth + ct * sf * epsi)
+    alpha_r1 = -g.k23 * (-sf * eth + ct * cf * epsi)
+    # (21') per-axis gains and integral action
+    ki = g.use_integral
+    alpha_u_eta1 = -g.k_x * bx - ki * g.ki_x * s.sx
+    alpha_v = -g.k_yz * by - ki * g.ki_yz * s.sy
+    alpha_w = -g.k_yz * bz - ki * g.ki_yz * s.sz
+    pe = x[3] - ref[3]
+    z_p = pe - alpha_p                                                     # (19a)
+    alpha_u = math.tanh(pe) * g.c_p * z_p + alpha_u_eta1                   # (20), (22)
+    z_v = (x[1] - ref[1]) - alpha_v                                        # (23)
+    z_w = (x[2] - ref[2]) - alpha_w
+    a_w = (md.Zq + md.m) / (md.m - md.Za)
+    a_v = (md.Yr - md.m) / (md.m - md.Ya)
+    alpha_q = alpha_q1 - g.c_q * a_w * x[0] * z_w                          # (32), (35)
+    alpha_r = alpha_r1 - g.c_r * a_v * x[0] * z_v                          # (33), (34)
+    return (ref[0] + alpha_u, ref[4] + alpha_q, ref[5] + alpha_r, z_p, pe, z_v, z_w,
+            bx - g.use_compensation * s.xi_x)
+
+
+@register_jitable
+def _demands(x, ref, s: ConstrainedState, md: DesignModel, g: ConstrainedGains, z_p: float, pe: float,
+             z_v: float, z_w: float, cbx: float) -> tuple[float, float, float]:
+    """(28), (47), (48) with the filtered commands and their derivatives, then the inputs
+    (13)-(15) of the controller's model: unlimited demands (T, delta_r, delta_s)."""
+    u = x[0]; v = x[1]; w = x[2]; p = x[3]; q = x[4]; r = x[5]
+    phi = x[9]; theta = x[10]
+    sf = math.sin(phi); cf = math.cos(phi); st = math.sin(theta); ct = math.cos(theta)
+    tt = st / ct
+    ephi, eth, epsi = attitude_error(x, ref)
+    m = md.m
+    z_u = u - s.uc
+    z_q = q - s.qc
+    z_r = r - s.rc
+    a_p = md.Kp / (md.Ix - md.Ka)
+    a_w = (md.Zq + m) / (m - md.Za)
+    a_v = (md.Yr - m) / (m - md.Ya)
+    tau_u = s.uc_d - g.c_zu1 * z_u - g.c_zu3 * z_u * z_u * z_u - cbx - z_p * a_p * pe            # (28)
+    tau_q = (s.qc_d - a_w * u * z_w - eth * cf - epsi * sf / ct - ephi * sf * tt
+             - g.c_zq1 * z_q - g.c_zq3 * z_q * z_q * z_q)                                       # (47)
+    tau_r = (s.rc_d + a_v * u * z_v - epsi * cf / ct + eth * sf - ephi * cf * tt
+             - g.c_zr1 * z_r - g.c_zr3 * z_r * z_r * z_r)                                       # (48), corrected
+    T = (-((md.Xwq - m) * w * q + (md.Xvr + m) * v * r + md.Xuu * u * u + md.Xvv * v * v)
+         + (m - md.Xa) * tau_u)                                                                 # (13)
+    delta_s = (((md.Ix - md.Mpr - md.Iz) * p * r - md.Muq * u * q - md.Muw * u * w - md.zB_B * st
+                + (md.Iy - md.Ma) * tau_q) / (u * u * (md.Mds - 2.0 * md.Mdb)))                  # (14)
+    delta_r = (((md.Iy - md.Npq - md.Ix) * p * q - md.Nv * u * v - md.Nr * u * r
+                + (md.Iz - md.Na) * tau_r) / (u * u * md.Ndr))                                  # (15)
+    return T, delta_r, delta_s
+
+
+@register_jitable
+def _surge_rate_range(x, T_lo: float, T_hi: float, md: DesignModel, g: ConstrainedGains) -> tuple[float, float]:
+    """Surge accelerations the thrust range allows in the controller's model, from (13):
+    u' = (T - f_T(x)) / (m - Xa), scaled by ``thrust_margin``."""
+    u = x[0]; v = x[1]; w = x[2]; q = x[4]; r = x[5]
+    m = md.m
+    f_T = -((md.Xwq - m) * w * q + (md.Xvr + m) * v * r + md.Xuu * u * u + md.Xvv * v * v)
+    a_lo = g.thrust_margin * (T_lo - f_T) / (m - md.Xa)
+    a_hi = g.thrust_margin * (T_hi - f_T) / (m - md.Xa)
+    return min(a_lo, 0.0), max(a_hi, 0.0)
+
+
+@register_jitable
+def _decay(xi: float, c: float, forcing: float, dt: float) -> float:
+    """Exact zero-order-hold step of xi' = -c xi + forcing (c > 0)."""
+    e = math.exp(-c * dt)
+    return e * xi + (1.0 - e) / c * forcing
+
+
+@register_jitable
+def constrained_control(x, ref, ref_dot, s: ConstrainedState, md: DesignModel, pr: Propeller,
+                        g: ConstrainedGains, dt: float):
+    """One sample of the constrained law.
+
+    Parameters: x (12,) rigid-body state, ref (12,) reference, ref_dot (12,) (unused: the
+    command filters supply the derivatives), s the controller state, dt the sample period [s].
+
+    Returns (ok, commands, demands, new_state): commands = (delta_r, delta_s, delta_bp, delta_bs,
+    n_rpm) for the full plant, all inside the actuator ranges; demands = the unlimited
+    (T, delta_r, delta_s, delta_b) of (13)-(15).  ok is False (and everything NaN) when
+    u < min_surge or |cos theta| < cos_theta_min.
+    """
+    u = x[0]
+    nan = math.nan
+    if not (u >= g.min_surge) or not (abs(math.cos(x[10])) >= g.cos_theta_min):
+        return False, (nan, nan, nan, nan, nan), (nan, nan, nan, nan), s
+    u0, q0, r0, z_p, pe, z_v, z_w, cbx = _virtual_controls(x, ref, s, md, g)
+    T0, dr0, ds0 = _demands(x, ref, s, md, g, z_p, pe, z_v, z_w, cbx)
+    # allocation: shaft through the propeller model, fins inside range and rate
+    n_lo, n_hi = shaft_rpm_range(u, s.n_prev, dt, pr)
+    n = _clip(shaft_rpm_for_thrust(T0, u, pr), n_lo, n_hi)
+    T_a = propeller_thrust(n, u, pr)
+    fm = pr.fin_max_rad
+    step = pr.fin_rate_rad_s * dt
+    dr = _clip(dr0, max(-fm, s.dr_prev - step), min(fm, s.dr_prev + step))
+    ds = _clip(ds0, max(-fm, s.ds_prev - step), min(fm, s.ds_prev + step))
+    # compensating signals (Farrell eq. (13)): surge, then the body-x position error
+    d_u = (T_a - T0) / (md.m - md.Xa)
+    xi_u = _decay(s.xi_u, g.c_zu1, d_u, dt)
+    xi_x = _decay(s.xi_x, g.k_x, (s.uc - u0) + s.xi_u, dt)
+    # integrator of the compensated position error (body axes), bounded
+    sm = g.sigma_max
+    _, by, bz = body_position_error(x, ref)
+    sx = _clip(s.sx + dt * cbx, -sm, sm)
+    sy = _clip(s.sy + dt * by, -sm, sm)
+    sz = _clip(s.sz + dt * bz, -sm, sm)
+    # command filters
+    T_lo = propeller_thrust(max(-pr.n_max_rpm, pr.prop_floor * u / pr.k_adv * _RPM_PER_RAD_S), u, pr)
+    T_hi = propeller_thrust(pr.n_max_rpm, u, pr)
+    a_lo, a_hi = _surge_rate_range(x, T_lo, T_hi, md, g)
+    lim = g.use_filter_limits > 0.5
+    uc, uc_d = command_filter(s.uc, s.uc_d, u0, g.u_min, g.u_max, a_lo, a_hi, g.w_u, dt, lim)
+    big = 1e300
+    qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
+    rc, rc_d = command_filter(s.rc, s.rc_d, r0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
+    new = ConstrainedState(sx, sy, sz, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
+    return True, (dr, ds, -ds, -ds, n), (T0, dr0, ds0, -ds0), new

@@ -1,0 +1,64 @@
+"""Closed loop of the full NPS AUV II plant with the actuator-aware law ``constrained``.
+
+The law (``control/constrained_kernel.py``, single-source ``register_jitable`` functions) returns
+the five actuator commands itself (fins and shaft speed, already inside their ranges), so this
+loop only samples it (zero-order hold), steps the plant (RK4, ``loop_full``) and checks the run
+status.  Its uncompiled twin is the same loop body run as Python (``simulation.full``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ...control.constrained_kernel import constrained_control
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _check
+from .loop_full import rk4_step_full_first_status
+
+__all__ = ["closed_loop_full_constrained"]
+
+
+@njit(cache=True)
+def closed_loop_full_constrained(x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, pitch_limit, min_surge,
+                                 diverge_m, out_x, out_ui, out_ucmd, stats):
+    """out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant; out_ucmd (n+1, 4) the law's
+    unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage)
+    as ``loop_full.closed_loop_full``; stats[0] max position error, stats[1:3] unused (0)."""
+    k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
+    xa = x0.copy(); xb = np.empty(17)
+    ui = np.zeros(5)
+    s = s0
+    for i in range(N_RUN_STATS):
+        stats[i] = 0.0
+    model_status = 0
+    stage = 0
+    k = 0
+    while True:
+        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
+        if e > stats[0]:
+            stats[0] = e
+        if status == ST_OK:
+            ok, cmd, dem, s = constrained_control(xa[:12], ref[k], ref_dot[k], s, md, pr, g, dt)
+            if not ok:
+                status = ST_SURGE
+            else:
+                for i in range(5):
+                    ui[i] = cmd[i]
+                    if not math.isfinite(cmd[i]):
+                        status = ST_NONFINITE
+                for i in range(4):
+                    out_ucmd[k, i] = dem[i]
+        out_x[k, :] = xa
+        if status == ST_OK:
+            out_ui[k, :] = ui
+        if status != ST_OK or k == n_steps:
+            break
+        model_status, stage = rk4_step_full_first_status(xa, ui, P, dt, k1, k2, k3, k4, xt, xb)
+        if model_status != 0:
+            status = ST_NONFINITE
+            break
+        xa, xb = xb, xa
+        k += 1
+    return status, k, model_status, stage
