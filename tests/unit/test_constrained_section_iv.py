@@ -1,0 +1,54 @@
+"""Issue #13 targets for ``constrained`` on the full NPS AUV II (MSS plant, 1500 rpm, 20 deg fins,
+0.1 s servos, +10 % controller errors, Sec. IV initial errors).  The thresholds are the issue's;
+the two targets the law does not meet are strict xfails with the measured value in the reason
+(docs/controller.md section 10), so they turn into failures if they start to hold unnoticed."""
+
+import numpy as np
+import pytest
+
+from auvtrack.analysis.constrained import run_constrained_section_iv
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def still_water():
+    return run_constrained_section_iv()
+
+
+@pytest.fixture(scope="module")
+def with_current():
+    return run_constrained_section_iv(current_speed_m_s=0.2, current_direction_deg=45.0)
+
+
+def _commands_inside_the_actuator_ranges(run):
+    res = run["result"]
+    assert run["max_abs_shaft_cmd_rpm"] <= 1500.0 + 1e-9
+    assert run["max_abs_fin_cmd_deg"] <= 20.0 + 1e-9
+    # the same from the applied actuator states (the plant never saw a command outside its range)
+    assert np.all(np.abs(res.x[:, 12:16]) <= np.radians(20.0) + 1e-12)
+    assert np.all(np.abs(res.x[:, 16]) <= 1500.0 + 1e-9)
+
+
+def test_section_iv_full_plant_runs_300_s_and_tracks_to_2_cm(still_water):
+    r = still_water
+    assert r["status"] == "ok" and r["t_end_s"] == pytest.approx(300.0)
+    assert r["final_position_error_m"] <= 0.02
+    _commands_inside_the_actuator_ranges(r)
+
+
+@pytest.mark.xfail(strict=True, reason="measured 1.37 deg (0.85, 0.61, 0.88): the full plant's trim attitude on "
+                                      "the paper-mode helix differs from (6)'s; underactuated, position error 1 mm")
+def test_section_iv_full_plant_final_euler_error_within_half_a_degree(still_water):
+    assert still_water["final_euler_error_deg"] <= 0.5
+
+
+def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current):
+    assert with_current["status"] == "ok"
+    _commands_inside_the_actuator_ranges(with_current)
+
+
+@pytest.mark.xfail(strict=True, reason="measured 1.81 m: the body-frame integrator cannot follow the current's "
+                                      "rotation in body axes along the helix (docs/controller.md section 10)")
+def test_with_current_final_position_error_within_5_cm(with_current):
+    assert with_current["final_position_error_m"] <= 0.05
