@@ -52,3 +52,12 @@ def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current)
                                       "rotation in body axes along the helix (docs/controller.md section 10)")
 def test_with_current_final_position_error_within_5_cm(with_current):
     assert with_current["final_position_error_m"] <= 0.05
+
+
+def test_linearised_loop_on_the_helix_is_exponentially_stable():
+    """Limits inactive at the steady motion: every Floquet exponent of the sampled-data loop has
+    negative real part (analysis/constrained_linear.py); the fixed point is a fixed point."""
+    from auvtrack.analysis.constrained_linear import steady_helix_exponents
+    lam, residual, final = steady_helix_exponents(duration=600.0)
+    assert residual < 1e-6 and final < 0.01
+    assert lam.size == 31 and np.max(lam.real) < 0.0

@@ -13,12 +13,12 @@ import math
 import numpy as np
 
 from ..control import ParameterError, perturb_vehicle
-from ..control.constrained import ABLATION_STAGES, ConstrainedController
+from ..control.constrained import ABLATION_STAGES, ConstrainedController, ConstrainedRule, load_constrained_rule
 from ..errors import ConfigError
 from ..vehicles import load_environment, load_vehicle
 from .reproduction import SECTION_IV_INITIAL_ERROR, initial_error, section_iv_reference
 
-__all__ = ["current_ned", "run_constrained_section_iv", "ablation", "sampled_region"]
+__all__ = ["current_ned", "section_iv_controller", "run_constrained_section_iv", "ablation", "sampled_region"]
 
 
 def current_ned(speed_m_s: float, direction_deg: float) -> np.ndarray:
@@ -29,21 +29,31 @@ def current_ned(speed_m_s: float, direction_deg: float) -> np.ndarray:
     return np.array([speed_m_s * math.cos(a), speed_m_s * math.sin(a), 0.0])
 
 
+def section_iv_controller(*, stage: str = "full", rule: ConstrainedRule | None = None):
+    """(controller, plant parameter vector) of the Sec. IV full-plant runs: the law on the paper vehicle
+    with +10 % errors, allocating to ``nps-auv-ii-mss`` in its own environment (no current)."""
+    from ..models.npsauv import pack_npsauv_params
+    plant = load_vehicle("nps-auv-ii-mss")
+    env = load_environment(plant.default_environment)
+    ctrl = ConstrainedController(vehicle=perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError()),
+                                 environment=load_environment("paper"), plant_vehicle=plant, plant_environment=env,
+                                 stage=stage, rule=rule or load_constrained_rule())
+    return ctrl, pack_npsauv_params(plant, env)
+
+
 def run_constrained_section_iv(*, stage: str = "full", current_speed_m_s: float = 0.0,
                                current_direction_deg: float = 0.0, initial_error_vector=None,
                                duration: float = 300.0, dt: float = 0.01, reference=None,
-                               backend: str = "numba") -> dict:
+                               backend: str = "numba", rule: ConstrainedRule | None = None) -> dict:
     """Sec. IV (paper-mode helix, initial errors all +, +10 % controller errors) on the full plant
     ``nps-auv-ii-mss`` (npsauv.m, 1500 rpm, 20 deg fins, 0.1 s servos) with a constant current the
     controller is not told.  Returns the result and its summary metrics."""
     from ..simulation.full import simulate_full
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
-    plant = load_vehicle("nps-auv-ii-mss")
+    ctrl, _ = section_iv_controller(stage=stage, rule=rule)
+    plant = ctrl.plant_vehicle
     env = load_environment(plant.default_environment)
     plant_env = dataclasses.replace(env, current_ned_m_s=current_ned(current_speed_m_s, current_direction_deg))
-    ctrl = ConstrainedController(vehicle=perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError()),
-                                 environment=load_environment("paper"), plant_vehicle=plant, plant_environment=env,
-                                 stage=stage)
     e0 = initial_error("+") if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
     res = simulate_full(x0, duration=duration, dt=dt, vehicle=plant, environment=plant_env, controller=ctrl,

@@ -23,9 +23,10 @@ def run_constrained(controller, x0, ref, ref_dot, P, dt, n, pitch_limit, min_sur
     loop = closed_loop_full_constrained if backend == "numba" else closed_loop_full_constrained.py_func
     st = np.zeros(N_RUN_STATS)
     s0 = controller.initial_state(x0)
-    code, last, mstat, stage = loop(x0, ref, ref_dot, np.asarray(P), controller.model, controller.propeller,
+    code, last, mstat, stage, s_end = loop(x0, ref, ref_dot, np.asarray(P), controller.model, controller.propeller,
                                     controller.gains, s0, float(dt), int(n), float(pitch_limit), float(min_surge),
                                     float(divergence_m), X, UI, u_cmd, st)
     stats.update(max_position_error_m=float(st[0]), rudder_saturated_steps=0, stern_saturated_steps=0,
-                 model_status=int(mstat), failed_stage=int(stage))
+                 model_status=int(mstat), failed_stage=int(stage),
+                 controller_state={k: float(v) for k, v in s_end._asdict().items()})
     return Status.from_code(int(code)), int(last)

@@ -24,8 +24,9 @@ __all__ = ["closed_loop_full_constrained"]
 def closed_loop_full_constrained(x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, pitch_limit, min_surge,
                                  diverge_m, out_x, out_ui, out_ucmd, stats):
     """out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant; out_ucmd (n+1, 4) the law's
-    unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage)
-    as ``loop_full.closed_loop_full``; stats[0] max position error, stats[1:3] unused (0)."""
+    unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage,
+    controller state after the last sample) with the first four as ``loop_full.closed_loop_full``;
+    stats[0] max position error, stats[1:3] unused (0)."""
     k1 = np.empty(17); k2 = np.empty(17); k3 = np.empty(17); k4 = np.empty(17); xt = np.empty(17)
     xa = x0.copy(); xb = np.empty(17)
     ui = np.zeros(5)
@@ -61,4 +62,4 @@ def closed_loop_full_constrained(x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps
             break
         xa, xb = xb, xa
         k += 1
-    return status, k, model_status, stage
+    return status, k, model_status, stage, s
