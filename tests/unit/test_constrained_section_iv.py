@@ -1,6 +1,6 @@
 """Issue #13 targets for ``constrained`` on the full NPS AUV II (MSS plant, 1500 rpm, 20 deg fins,
 0.1 s servos, +10 % controller errors, Sec. IV initial errors).  The thresholds are the issue's;
-the two targets the law does not meet are strict xfails with the measured value in the reason
+the target the law does not meet is a strict xfail with the measured value in the reason
 (docs/controller.md section 10), so they turn into failures if they start to hold unnoticed."""
 
 import numpy as np
@@ -48,8 +48,6 @@ def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current)
     _commands_inside_the_actuator_ranges(with_current)
 
 
-@pytest.mark.xfail(strict=True, reason="measured 1.81 m: the body-frame integrator cannot follow the current's "
-                                      "rotation in body axes along the helix (docs/controller.md section 10)")
 def test_with_current_final_position_error_within_5_cm(with_current):
     assert with_current["final_position_error_m"] <= 0.05
 
@@ -60,4 +58,4 @@ def test_linearised_loop_on_the_helix_is_exponentially_stable():
     from auvtrack.analysis.constrained_linear import steady_helix_exponents
     lam, residual, final = steady_helix_exponents(duration=600.0)
     assert residual < 1e-6 and final < 0.01
-    assert lam.size == 31 and np.max(lam.real) < 0.0
+    assert lam.size == 33 and np.max(lam.real) < 0.0

@@ -7,6 +7,8 @@ body rates; its integrator and filters live in body axes).  In co-moving coordin
 
     z = (nu, Rz(psi_R)^T (eta1 - eta1_R), phi, theta, psi - psi_R, actuator states, controller state)
 
+(the NED crab-angle integrator (s_n, s_e) is rotated by Rz(psi_R)^T like the position error)
+
 one sample of the loop (law, zero-order hold, RK4 step of ``npsauv``) is a map z_{k+1} = F(z_k) that does
 not depend on k.  Its Jacobian at the steady motion has eigenvalues mu; log(mu) / dt are the Floquet
 exponents of the periodic closed loop (the discrete counterpart of ``analysis.linearize``).  The Jacobian
@@ -33,7 +35,10 @@ def comoving(x17: np.ndarray, s: ConstrainedState, ref: np.ndarray) -> np.ndarra
     e = x17[6:9] - ref[6:9]
     ep = [c * e[0] + sn * e[1], -sn * e[0] + c * e[1], e[2]]
     dpsi = (x17[11] - ref[11] + math.pi) % (2.0 * math.pi) - math.pi
-    return np.r_[x17[:6], ep, x17[9], x17[10], dpsi, x17[12:17], [getattr(s, f) for f in _CS_FIELDS]]
+    cs = [getattr(s, f) for f in _CS_FIELDS]
+    i, j = _CS_FIELDS.index("s_n"), _CS_FIELDS.index("s_e")          # NED vector: rotate like eta1e
+    cs[i], cs[j] = c * s.s_n + sn * s.s_e, -sn * s.s_n + c * s.s_e
+    return np.r_[x17[:6], ep, x17[9], x17[10], dpsi, x17[12:17], cs]
 
 
 def absolute(z: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, ConstrainedState]:
@@ -47,6 +52,8 @@ def absolute(z: np.ndarray, ref: np.ndarray) -> tuple[np.ndarray, ConstrainedSta
     x[9], x[10], x[11] = z[9], z[10], ref[11] + z[11]
     x[12:17] = z[12:17]
     vals = dict(zip(_CS_FIELDS, (float(a) for a in z[17:])), started=1.0)
+    a, b = vals["s_n"], vals["s_e"]
+    vals["s_n"], vals["s_e"] = c * a - sn * b, sn * a + c * b
     return x, ConstrainedState(**vals)
 
 
@@ -85,7 +92,8 @@ def floquet_exponents(z_star, k: int, ref, ref_dot, P, controller, dt: float,
     return lam[np.argsort(-lam.real)], residual
 
 
-def steady_helix_exponents(*, duration: float = 600.0, dt: float = 0.01, settle_samples: int = 200):
+def steady_helix_exponents(*, duration: float = 600.0, dt: float = 0.01, settle_samples: int = 200,
+                           stage: str = "full"):
     """Exponents of ``constrained`` at its steady motion on the Sec. IV helix (full plant, +10 %
     controller errors, no current): the state a ``duration`` run converges to, refined by
     ``settle_samples`` iterations of F.  Returns (exponents, residual, final position error of the run)."""
@@ -93,11 +101,11 @@ def steady_helix_exponents(*, duration: float = 600.0, dt: float = 0.01, settle_
     from .constrained import run_constrained_section_iv, section_iv_controller
     from .reproduction import section_iv_reference
     ref = section_iv_reference("paper", duration=duration + 1.0, dt=dt)
-    run = run_constrained_section_iv(duration=duration, dt=dt, reference=ref)
+    run = run_constrained_section_iv(duration=duration, dt=dt, reference=ref, stage=stage)
     res = run["result"]
     k = len(res.t) - 1
     R, Rd = sample_reference(ref, np.arange(k + 2) * dt)
-    ctrl, P = section_iv_controller()
+    ctrl, P = section_iv_controller(stage=stage)
     z = comoving(np.asarray(res.x[-1]), ConstrainedState(**res.stats["controller_state"]), R[k])
     for _ in range(settle_samples):
         z = sample_map(z, k, R, Rd, P, ctrl, dt)

@@ -123,6 +123,8 @@ class ConstrainedGains(NamedTuple):
     qr_max: float       # |q_c|, |r_c| bound [rad/s]
     min_surge: float    # guard [m/s]
     cos_theta_min: float
+    att_max: float             # bound of the attitude-reference offsets [rad]
+    use_los: float             # 1: LOS attitude references with crab-angle integrators (switch)
     use_filter_limits: float   # 1: magnitude/rate limits in the command filters (ablation switch)
     use_compensation: float    # 1: compensating signals xi (ablation switch)
     use_integral: float        # 1: integral action (ablation switch)
@@ -134,6 +136,8 @@ class ConstrainedState(NamedTuple):
     sx: float
     sy: float
     sz: float
+    s_n: float      # crab-angle integrator, NED north component [rad]
+    s_e: float      # crab-angle integrator, NED east component [rad]
     xi_x: float     # xi_1, body-x component [m]
     xi_u: float     # surge compensator [m/s]
     uc: float
@@ -209,7 +213,7 @@ def command_filter(xc: float, xc_d: float, target: float, lo: float, hi: float, 
 @register_jitable
 def initial_state(u: float, q: float, r: float, n_rpm: float) -> ConstrainedState:
     """State before the first sample: filters at the measured rates, shaft at ``n_rpm``."""
-    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
+    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
 
 
 @register_jitable
@@ -224,9 +228,29 @@ def body_position_error(x, ref) -> tuple[float, float, float]:
 
 
 @register_jitable
-def attitude_error(x, ref) -> tuple[float, float, float]:
-    """Euler-angle errors eta2e of (8), wrapped to (-pi, pi]."""
-    return _wrap(x[9] - ref[9]), _wrap(x[10] - ref[10]), _wrap(x[11] - ref[11])
+def crab_angle(psi: float, s: ConstrainedState) -> float:
+    """Heading-reference offset of the NED crab-angle integrator: -sin(psi) s_n + cos(psi) s_e."""
+    return -math.sin(psi) * s.s_n + math.cos(psi) * s.s_e
+
+
+@register_jitable
+def attitude_error(x, ref, s: ConstrainedState, g: ConstrainedGains) -> tuple[float, float, float]:
+    """Euler-angle errors (8), wrapped to (-pi, pi], relative to the attitude reference; with
+    ``use_los`` the pitch and heading references are shifted by line-of-sight terms and
+    integrators: theta_d = theta_R + atan(b_z / Delta) + k_yz^2 / (4 u) sigma_z (the body-z position
+    integrator moves from alpha_w into the pitch reference),
+    psi_d = psi_R - atan(b_y / Delta) + s_psi (b = J1^T eta1e), Delta = u / k_yz (the LOS pole
+    u / Delta is the position bandwidth).  The crab angle s_psi = -sin(psi) s_n + cos(psi) s_e is the
+    body-y projection of an integrator held in NED axes: the internal model of a constant NED current,
+    whose crab angle rotates with the heading along a helix."""
+    ephi = _wrap(x[9] - ref[9])
+    if g.use_los > 0.5:
+        _, by, bz = body_position_error(x, ref)
+        d = x[0] / g.k_yz
+        s_th = g.use_integral * g.k_yz * g.k_yz / (4.0 * x[0]) * s.sz
+        return (ephi, _wrap(x[10] - ref[10] - math.atan(bz / d) - s_th),
+                _wrap(x[11] - ref[11] + math.atan(by / d) - crab_angle(x[11], s)))
+    return ephi, _wrap(x[10] - ref[10]), _wrap(x[11] - ref[11])
 
 
 @register_jitable
@@ -237,7 +261,7 @@ def _virtual_controls(x, ref, s: ConstrainedState, md: DesignModel,
     compensated body-x position error (eta1e - xi_1)_x."""
     phi = x[9]; theta = x[10]; psi = x[11]
     sf = math.sin(phi); cf = math.cos(phi); st = math.sin(theta); ct = math.cos(theta)
-    ephi, eth, epsi = attitude_error(x, ref)
+    ephi, eth, epsi = attitude_error(x, ref, s, g)
     bx, by, bz = body_position_error(x, ref)
     # (18) attitude virtual controls
     alpha_p = -g.k23 * (ephi - st * epsi)
@@ -247,7 +271,7 @@ def _virtual_controls(x, ref, s: ConstrainedState, md: DesignModel,
     ki = g.use_integral
     alpha_u_eta1 = -g.k_x * bx - ki * g.ki_x * s.sx
     alpha_v = -g.k_yz * by - ki * g.ki_yz * s.sy
-    alpha_w = -g.k_yz * bz - ki * g.ki_yz * s.sz
+    alpha_w = -g.k_yz * bz - ki * (1.0 - g.use_los) * g.ki_yz * s.sz      # LOS: in the pitch reference
     pe = x[3] - ref[3]
     z_p = pe - alpha_p                                                     # (19a)
     alpha_u = math.tanh(pe) * g.c_p * z_p + alpha_u_eta1                   # (20), (22)
@@ -270,7 +294,7 @@ def _demands(x, ref, s: ConstrainedState, md: DesignModel, g: ConstrainedGains, 
     phi = x[9]; theta = x[10]
     sf = math.sin(phi); cf = math.cos(phi); st = math.sin(theta); ct = math.cos(theta)
     tt = st / ct
-    ephi, eth, epsi = attitude_error(x, ref)
+    ephi, eth, epsi = attitude_error(x, ref, s, g)
     m = md.m
     z_u = u - s.uc
     z_q = q - s.qc
@@ -357,5 +381,10 @@ def constrained_control(x, ref, ref_dot, s: ConstrainedState, md: DesignModel, p
     big = 1e300
     qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
     rc, rc_d = command_filter(s.rc, s.rc_d, r0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
-    new = ConstrainedState(sx, sy, sz, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
+    am = g.att_max
+    kl = g.use_los * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)     # critically damped: s^2 + k s + u kl
+    sps = math.sin(x[11]); cps = math.cos(x[11])
+    s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)       # s_psi' = -kl b_y projected on (-sin, cos)
+    s_e = _clip(s.s_e - dt * kl * by * cps, -am, am)
+    new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
     return True, (dr, ds, -ds, -ds, n), (T0, dr0, ds0, -ds0), new
