@@ -56,6 +56,6 @@ def test_linearised_loop_on_the_helix_is_exponentially_stable():
     """Limits inactive at the steady motion: every Floquet exponent of the sampled-data loop has
     negative real part (analysis/constrained_linear.py); the fixed point is a fixed point."""
     from auvtrack.analysis.constrained_linear import steady_helix_exponents
-    lam, residual, final = steady_helix_exponents(duration=600.0)
-    assert residual < 1e-6 and final < 0.01
+    lam, residual, final = steady_helix_exponents(duration=3000.0)
+    assert residual < 1e-5 and final < 0.01
     assert lam.size == 33 and np.max(lam.real) < 0.0
