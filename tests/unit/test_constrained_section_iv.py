@@ -1,6 +1,6 @@
 """Issue #13 targets for ``constrained`` on the full NPS AUV II (MSS plant, 1500 rpm, 20 deg fins,
 0.1 s servos, +10 % controller errors, Sec. IV initial errors).  The thresholds are the issue's;
-the target the law does not meet is a strict xfail with the measured value in the reason
+the targets the law does not meet are strict xfails with the measured value in the reason
 (docs/controller.md section 10), so they turn into failures if they start to hold unnoticed."""
 
 import numpy as np
@@ -19,6 +19,11 @@ def still_water():
 @pytest.fixture(scope="module")
 def with_current():
     return run_constrained_section_iv(current_speed_m_s=0.2, current_direction_deg=45.0)
+
+
+@pytest.fixture(scope="module")
+def with_current_los():
+    return run_constrained_section_iv(current_speed_m_s=0.2, current_direction_deg=45.0, stage="los")
 
 
 def _commands_inside_the_actuator_ranges(run):
@@ -48,14 +53,36 @@ def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current)
     _commands_inside_the_actuator_ranges(with_current)
 
 
+@pytest.mark.xfail(strict=True, reason="measured 1.81 m: the body-frame integrator cannot follow the current's "
+                                      "rotation in body axes along the helix (docs/controller.md section 10)")
 def test_with_current_final_position_error_within_5_cm(with_current):
     assert with_current["final_position_error_m"] <= 0.05
+
+
+def test_los_stage_meets_the_current_target(with_current_los):
+    r = with_current_los
+    assert r["status"] == "ok" and r["final_position_error_m"] <= 0.05
+    _commands_inside_the_actuator_ranges(r)
 
 
 def test_linearised_loop_on_the_helix_is_exponentially_stable():
     """Limits inactive at the steady motion: every Floquet exponent of the sampled-data loop has
     negative real part (analysis/constrained_linear.py); the fixed point is a fixed point."""
     from auvtrack.analysis.constrained_linear import steady_helix_exponents
-    lam, residual, final = steady_helix_exponents(duration=3000.0)
+    lam, residual, final = steady_helix_exponents(duration=600.0)
+    assert residual < 1e-6 and final < 0.01
+    # the switched-off crab-angle integrator is a constant NED vector: seen from the co-moving frame it
+    # turns at the helix's heading rate psi_R', exponents exactly +/- i psi_R'
+    from auvtrack.analysis.reproduction import section_iv_reference
+    r_R = abs(section_iv_reference("paper", duration=1.0).state_dot[0][11])     # psi_R rate
+    inert = np.abs(lam.real) < 1e-9
+    assert lam.size == 33 and inert.sum() == 2
+    np.testing.assert_allclose(np.abs(lam[inert].imag), r_R, rtol=1e-6)
+    assert np.max(lam[~inert].real) < 0.0
+
+
+def test_linearised_loop_of_the_los_stage_is_exponentially_stable():
+    from auvtrack.analysis.constrained_linear import steady_helix_exponents
+    lam, residual, final = steady_helix_exponents(duration=3000.0, stage="los")
     assert residual < 1e-5 and final < 0.01
     assert lam.size == 33 and np.max(lam.real) < 0.0

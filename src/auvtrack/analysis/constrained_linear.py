@@ -92,7 +92,7 @@ def floquet_exponents(z_star, k: int, ref, ref_dot, P, controller, dt: float,
     return lam[np.argsort(-lam.real)], residual
 
 
-def steady_helix_exponents(*, duration: float = 3000.0, dt: float = 0.01, settle_samples: int = 200,
+def steady_helix_exponents(*, duration: float = 600.0, dt: float = 0.01, settle_samples: int = 200,
                            stage: str = "full"):
     """Exponents of ``constrained`` at its steady motion on the Sec. IV helix (full plant, +10 %
     controller errors, no current): the state a ``duration`` run converges to, refined by

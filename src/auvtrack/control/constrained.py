@@ -28,12 +28,13 @@ __all__ = ["ConstrainedRule", "load_constrained_rule", "design_model", "propelle
 ABLATION_STAGES = {
     "allocation": dict(use_filter_limits=0.0, use_compensation=0.0, use_integral=0.0, use_los=0.0),
     "allocation+filter": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=0.0, use_los=0.0),
-    "integral": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=0.0),
-    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0),
+    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=0.0),
+    "los": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0),
 }
 """Ingredients switched on: propeller/fin allocation only (linear command filters as differentiators),
-plus magnitude/rate-limited command filters with compensating signals, plus body-frame integral action,
-plus line-of-sight attitude references with the NED crab-angle integrator (``full`` = the law)."""
+plus magnitude/rate-limited command filters with compensating signals, plus body-frame integral action
+(``full``: the law ``constrained``); ``los`` adds line-of-sight attitude references with the NED
+crab-angle integrator (meets the current target, small sampled region: docs/controller.md section 10)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = ("surge_min_m_s", "surge_max_fraction", "thrust_margin", "rate_max_deg_s", "fin_rate_fraction",
@@ -123,7 +124,7 @@ def gains_from_rule(rule: ConstrainedRule, servo_time_constant_s: float, top_spe
                   att_max=math.radians(20.0),
                   min_surge=lim["min_surge_m_s"], cos_theta_min=math.cos(math.radians(90.0 - lim["pitch_margin_deg"])),
                   **ABLATION_STAGES["full"])
-    unknown = set(switches) - set(ABLATION_STAGES["full"])
+    unknown = set(switches) - set(ABLATION_STAGES["full"])  # every stage has the same switch names
     if unknown:
         raise ConfigError(f"unknown switches {sorted(unknown)}; allowed: {sorted(ABLATION_STAGES['full'])}")
     values.update(switches)
