@@ -18,7 +18,7 @@ from ..errors import ConfigError
 from ..vehicles import load_environment, load_vehicle
 from .reproduction import SECTION_IV_INITIAL_ERROR, initial_error, section_iv_reference
 
-__all__ = ["current_ned", "section_iv_controller", "run_constrained_section_iv", "ablation", "sampled_region"]
+__all__ = ["current_ned", "section_iv_controller", "run_constrained_section_iv", "constrained_reproduction", "ablation", "sampled_region"]
 
 
 def current_ned(speed_m_s: float, direction_deg: float) -> np.ndarray:
@@ -99,3 +99,50 @@ def sampled_region(scales, n_per_scale: int, *, seed: int = 0, duration: float =
             finals.append(r["final_position_error_m"])
         rows.append(dict(scale=float(scale), runs=n_per_scale, successes=ok, worst_final_m=float(np.max(finals))))
     return rows
+
+
+def constrained_reproduction(*, current_speed_m_s: float = 0.0, current_direction_deg: float = 0.0,
+                             stage: str = "full", duration: float = 300.0, dt: float = 0.01, reference=None,
+                             error_signs: str = "+") -> tuple[dict, dict]:
+    """(timeseries, summary) of :func:`run_constrained_section_iv` in the layout of
+    ``reproduction.run_section_iv`` (``auvtrack reproduce --controller constrained``).
+
+    ``delta_r_cmd``, ``delta_s_cmd`` hold the law's *unlimited* demands of (14), (15) (as the unsaturated
+    commands of the other variants); what the plant received is in ``max_abs_shaft_cmd_rpm`` and
+    ``max_abs_fin_cmd_deg``.  The law has no V3: that column is NaN and the Lyapunov check is void."""
+    from ..models.paper import STATE_LABELS
+    from .claims import compute_claims
+    from .lyapunov import check_lyapunov_bound
+    from .reproduction import TIMESERIES_COLUMNS
+    ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
+    run = run_constrained_section_iv(stage=stage, current_speed_m_s=current_speed_m_s,
+                                     current_direction_deg=current_direction_deg,
+                                     initial_error_vector=initial_error(error_signs), duration=duration, dt=dt,
+                                     reference=ref)
+    res = run["result"]
+    X, R, U, Uc = (np.asarray(a) for a in (res.x[:, :12], res.reference[:, :12], res.u, res.u_cmd))
+    ts = {"t": np.asarray(res.t)}
+    ts.update({s: X[:, i] for i, s in enumerate(STATE_LABELS)})
+    ts.update({f"{s}_ref": R[:, i] for i, s in enumerate(STATE_LABELS)})
+    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3], delta_r_cmd=Uc[:, 1],
+              delta_s_cmd=Uc[:, 2], V3=np.full(len(res.t), np.nan))
+    assert set(ts) == set(TIMESERIES_COLUMNS)
+    fin = float(run["result"].metadata["fin_limit_rad"])
+    status = run["status"]
+    summary = dict(
+        variant="constrained", stage=stage, plant="full", reference=getattr(ref, "mode", "paper"), status=status,
+        message=res.message, t_end_s=run["t_end_s"], duration_s=duration, dt_s=dt,
+        final_position_error_m=run["final_position_error_m"], final_euler_error_deg=run["final_euler_error_deg"],
+        final_euler_errors_deg=dict(zip(("phi", "theta", "psi"), run["final_euler_errors_deg"])),
+        max_position_error_m=run["max_position_error_m"],
+        rudder_saturated_fraction=float(np.mean(np.abs(Uc[:, 1]) > fin)),     # demand beyond the range
+        stern_saturated_fraction=float(np.mean(np.abs(Uc[:, 2]) > fin)),
+        max_abs_shaft_cmd_rpm=run["max_abs_shaft_cmd_rpm"], max_abs_fin_cmd_deg=run["max_abs_fin_cmd_deg"],
+        current=dict(speed_m_s=current_speed_m_s, direction_deg=current_direction_deg),
+        claims=compute_claims(ts, fin_limit_rad=fin, status=status),
+        lyapunov=dict(check_lyapunov_bound(ts["t"], ts["V3"], completed=(status == "ok")).as_dict(),
+                      equation="none: the constrained law has no V3"),
+        initial_error=dict(zip(STATE_LABELS, map(float, initial_error(error_signs)))),
+        parameter_error=dict(hydro_fraction=0.10, signs="plus", seed=None, rigid_body_fraction=0.0),
+        fin_limit_deg=math.degrees(fin), wall_time_s=float(res.stats["wall_time_s"]))
+    return ts, summary

@@ -18,6 +18,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from ...errors import ConfigError
 from .._io import atomic_write_text
 
 __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
@@ -86,6 +87,15 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
                                    title=f"{summary['variant']} law, {summary['plant']} plant")
 
 
+def _check_constrained_options(plant, variant, speed, direction):
+    if plant != "full":
+        raise ConfigError("--controller constrained allocates to the full plant's actuators; add --plant full")
+    if variant is not None:
+        raise ConfigError("--variant selects a backstepping variant; leave it out with --controller constrained")
+    if not (math.isfinite(speed) and 0.0 <= speed <= 2.0 and math.isfinite(direction)):
+        raise ConfigError(f"--current-speed must be in [0, 2] m/s and the direction finite, got {speed}, {direction}")
+
+
 @click.command("reproduce")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path),
               help="Output directory (created).")
@@ -104,12 +114,18 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True) -> None:
 @click.option("--seed", type=int, default=None, help="Seed of the random parameter-error signs.")
 @click.option("--error-signs", default="+", show_default=True,
               help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).")
+@click.option("--controller", type=click.Choice(["backstepping", "constrained"]), default="backstepping",
+              show_default=True, help="constrained: the actuator-aware law (full plant only; docs/controller.md §10).")
+@click.option("--current-speed", type=float, default=0.0, show_default=True,
+              help="Constant current [m/s] (with --controller constrained; the controller is not told).")
+@click.option("--current-direction-deg", type=float, default=0.0, show_default=True,
+              help="Direction the current flows towards [deg from north].")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("--json", "as_json", is_flag=True, help="Print the variants' summaries (without time series) as JSON.")
 def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_error, parameter_signs, seed,
-            error_signs, no_figures, no_report, quiet, as_json):
+            error_signs, controller, current_speed, current_direction_deg, no_figures, no_report, quiet, as_json):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
     Writes DIR/VARIANT/{timeseries.csv, summary.json, fig2.png..fig7.png}, DIR/claims.md and
@@ -126,6 +142,11 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     variants = [variant] if variant else list(VARIANTS)
+    if controller == "constrained":
+        _check_constrained_options(plant, variant, current_speed, current_direction_deg)
+        variants = ["constrained"]
+    elif current_speed != 0.0:
+        raise ConfigError("--current-speed is implemented for --controller constrained only")
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     summaries = []
     from tqdm import tqdm
@@ -137,8 +158,14 @@ def command(out_dir, variant, plant, reference_mode, duration, dt, parameter_err
                  file=sys.stderr, leave=False)
     for v in steps:
         steps.set_postfix_str(v)
-        ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
-                                     duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
+        if v == "constrained":
+            from ...analysis.constrained import constrained_reproduction
+            ts, summary = constrained_reproduction(current_speed_m_s=current_speed,
+                                                   current_direction_deg=current_direction_deg, duration=duration,
+                                                   dt=dt, reference=ref, error_signs=error_signs)
+        else:
+            ts, summary = run_section_iv(v, plant=plant, reference=ref, reference_mode=reference_mode,
+                                         duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs)
         write_variant(out_dir, ts, summary, figures=not no_figures)
         summaries.append(summary)
         if not quiet:
