@@ -23,6 +23,8 @@ command-filtered backstepping design (Farrell, Polycarpou, Sharma, Dong, IEEE TA
   inside the servo's range and rate;
 * compensating signals xi (Farrell's eq. (13)): xi' = -c xi + (achieved - demanded), so the
   integrator and the outer coupling act on the part of the error the actuators can remove.
+* option ``use_los`` (stage ``los``): line-of-sight pitch and heading references, the heading one
+  with a crab-angle integrator held in NED axes (internal model of a constant current).
 
 The derivation and the gain rule are in docs/controller.md section 10.
 """
