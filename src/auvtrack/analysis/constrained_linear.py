@@ -12,7 +12,7 @@ body rates; its integrator and filters live in body axes).  In co-moving coordin
 one sample of the loop (law, zero-order hold, RK4 step of ``npsauv``) is a map z_{k+1} = F(z_k) that does
 not depend on k.  Its Jacobian at the steady motion has eigenvalues mu; log(mu) / dt are the Floquet
 exponents of the periodic closed loop (the discrete counterpart of ``analysis.linearize``).  The Jacobian
-is a central difference (step 1e-7 relative); the steady motion is the state a long run converges to.
+is a central difference (``analysis.linearize.jacobian``, step 1e-7 relative); the steady motion is the state a long run converges to.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import numpy as np
 
 from ..control.constrained_kernel import ConstrainedState, constrained_control
 from ..simulation._kernels.loop_full import rk4_step_full_first_status
+from .linearize import jacobian
 
 __all__ = ["comoving", "absolute", "sample_map", "floquet_exponents", "steady_helix_exponents"]
 
@@ -77,13 +78,7 @@ def floquet_exponents(z_star, k: int, ref, ref_dot, P, controller, dt: float,
     """(exponents log(mu)/dt sorted by real part, descending; fixed-point residual |F(z*) - z*|_inf)."""
     z_star = np.asarray(z_star, dtype=float)
     n = z_star.size
-    J = np.empty((n, n))
-    for i in range(n):
-        h = rel_step * max(1.0, abs(z_star[i]))
-        zp = z_star.copy(); zp[i] += h
-        zm = z_star.copy(); zm[i] -= h
-        J[:, i] = (sample_map(zp, k, ref, ref_dot, P, controller, dt)
-                   - sample_map(zm, k, ref, ref_dot, P, controller, dt)) / (2.0 * h)
+    J = jacobian(lambda z: sample_map(z, k, ref, ref_dot, P, controller, dt), z_star, rel_step=rel_step)
     residual = float(np.max(np.abs(sample_map(z_star, k, ref, ref_dot, P, controller, dt) - z_star)))
     mu = np.linalg.eigvals(J).astype(complex)
     lam = np.full(n, -np.inf + 0j)          # mu = 0: states replaced every sample (last commands)
