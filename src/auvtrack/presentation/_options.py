@@ -14,19 +14,23 @@ from ..errors import ConfigError
 __all__ = ["controller_option", "quiet_option", "backstepping_only"]
 
 
-def controller_option(*, multiple: bool, default=None, what: str = "Controller"):
-    """``--controller NAME`` (repeatable when ``multiple``), choices ``CONTROLLER_NAMES``."""
+def controller_option(*, multiple: bool, default=None, what: str = "Controller", extra: tuple[str, ...] = ()):
+    """``--controller NAME`` (repeatable when ``multiple``), choices ``CONTROLLER_NAMES`` plus a command's ``extra``."""
     if multiple:
         help_ = (
             f"{what} to run; repeat for several (default: {', '.join(default or BACKSTEPPING_NAMES)}). "
             "printed = the paper's law as printed (unstable on every path, a straight level line included: linearised +0.45 1/s)."
         )
+        if "constrained" in extra:
+            help_ += (
+                " constrained: the actuator-aware law (full plant only, runs alone; docs/controller.md section 10)."
+            )
     else:
         help_ = f"{what} (printed = the paper's law as printed; unstable on every path, a straight level line included: linearised +0.45 1/s)."
     return click.option(
         "--controller",
         "controllers" if multiple else "controller",
-        type=click.Choice(CONTROLLER_NAMES),
+        type=click.Choice(CONTROLLER_NAMES + extra),
         multiple=multiple,
         default=() if multiple else default,
         show_default=not multiple,
