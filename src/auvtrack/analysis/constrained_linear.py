@@ -68,7 +68,7 @@ def sample_map(z, k: int, ref, ref_dot, P, controller, dt: float) -> np.ndarray:
         raise ArithmeticError("the law is not defined at this state (surge or pitch guard)")
     ui = np.array(cmd, dtype=float)
     k1, k2, k3, k4, xt, out = (np.empty(17) for _ in range(6))
-    status, _ = rk4_step_full_first_status(x, ui, np.asarray(P), dt, k1, k2, k3, k4, xt, out)
+    status, _ = rk4_step_full_first_status(x, ui, P, dt, k1, k2, k3, k4, xt, out)
     if status != 0:
         raise ArithmeticError(f"plant step failed (model status {status})")
     return comoving(out, s2, ref[k + 1])
