@@ -37,7 +37,7 @@ from typing import Any, NamedTuple
 from numba.extending import register_jitable
 
 from ..models.kinematics import J1_rows, wrap_angle
-from ..models.paper import PaperParams
+from ..models.paper import PaperParams, rudder_from_moment, stern_from_moment
 
 __all__ = [
     "Propeller",
@@ -324,16 +324,20 @@ def _demands(
         -((md.r3_Xwq - m) * w * q + (md.r3_Xvr + m) * v * r + md.r2_Xuu * u * u + md.r2_Xvv * v * v)
         + (m - md.r3_Xudot) * tau_u
     )  # (13)
-    delta_s = (
+    delta_s = stern_from_moment(
+        md,
+        u,
         (md.Ix - md.r5_Mpr - md.Iz) * p * r
         - md.r4_Muq * u * q
         - md.r3_Muw * u * w
         - md.zB_B * st
-        + (md.Iy - md.r5_Mqdot) * tau_q
-    ) / (u * u * (md.r3_Mds - 2.0 * md.r3_Mdb))  # (14)
-    delta_r = (
-        (md.Iy - md.r5_Npq - md.Ix) * p * q - md.r3_Nv * u * v - md.r4_Nr * u * r + (md.Iz - md.r5_Nrdot) * tau_r
-    ) / (u * u * md.r3_Ndr)  # (15)
+        + (md.Iy - md.r5_Mqdot) * tau_q,
+    )  # (14)
+    delta_r = rudder_from_moment(
+        md,
+        u,
+        (md.Iy - md.r5_Npq - md.Ix) * p * q - md.r3_Nv * u * v - md.r4_Nr * u * r + (md.Iz - md.r5_Nrdot) * tau_r,
+    )  # (15)
     return T, delta_r, delta_s
 
 
