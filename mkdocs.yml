@@ -11,11 +11,14 @@ nav:
   - Home: index.md
   - Tutorial: tutorial.md
   - Models: models.md
+  - Vehicles: vehicles.md
   - Planning: planning.md
   - Controller: controller.md
+  - Nonlinear MPC: nmpc.md
   - Errata of the paper: errata.md
   - Independent check of the printed law: printed-law-independent-check.md
   - Campaigns: campaigns.md
+  - Baselines (ALOS): baselines.md
   - Command line: cli.md
   - HTML report: report.md
   - API reference: api.md

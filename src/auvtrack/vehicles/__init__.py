@@ -13,6 +13,7 @@ from ._params import (
     vehicle_from_dict,
 )
 from .coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
+from .fossen_matrix import FossenMatrixVehicle, load_fossen_matrix_vehicle
 
 __all__ = [
     "Actuators",
@@ -27,4 +28,6 @@ __all__ = [
     "vehicle_from_dict",
     "KNOWN_COEFFICIENTS",
     "PAPER_MODEL_COEFFICIENTS",
+    "FossenMatrixVehicle",
+    "load_fossen_matrix_vehicle",
 ]

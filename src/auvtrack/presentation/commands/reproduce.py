@@ -17,6 +17,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from ...errors import ConfigError
 from .._io import atomic_write_text
 from .._options import backstepping_only, controller_option, quiet_option
 from ..timeseries import DEFAULT_FORMAT, format_option, timeseries_csv, write_timeseries
@@ -90,6 +91,15 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True, series_format
         )
 
 
+def _check_constrained_options(plant, names, speed, direction):
+    if plant != "full":
+        raise ConfigError("--controller constrained allocates to the full plant's actuators; add --plant full")
+    if names != ["constrained"]:
+        raise ConfigError("--controller constrained runs on its own; leave out the other --controller names")
+    if not (math.isfinite(speed) and 0.0 <= speed <= 2.0 and math.isfinite(direction)):
+        raise ConfigError(f"--current-speed must be in [0, 2] m/s and the direction finite, got {speed}, {direction}")
+
+
 @click.command("reproduce")
 @click.option(
     "--out",
@@ -98,7 +108,7 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True, series_format
     type=click.Path(file_okay=False, path_type=Path),
     help="Output directory (created).",
 )
-@controller_option(multiple=True)
+@controller_option(multiple=True, extra=("constrained",))
 @click.option(
     "--plant",
     type=click.Choice(["paper", "full"]),
@@ -138,6 +148,20 @@ def write_variant(out: Path, ts, summary, *, figures: bool = True, series_format
     help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).",
 )
 @format_option()
+@click.option(
+    "--current-speed",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Constant current [m/s] (with --controller constrained; the controller is not told).",
+)
+@click.option(
+    "--current-direction-deg",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Direction the current flows towards [deg from north].",
+)
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
@@ -155,6 +179,8 @@ def command(
     seed,
     error_signs,
     series_format,
+    current_speed,
+    current_direction_deg,
     no_figures,
     no_report,
     force,
@@ -177,7 +203,14 @@ def command(
     from ...control import VARIANTS, ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    variants = backstepping_only(controllers, "reproduce") if controllers else list(VARIANTS)
+    names = list(dict.fromkeys(controllers))
+    if "constrained" in names:
+        _check_constrained_options(plant, names, current_speed, current_direction_deg)
+        variants = ["constrained"]
+    else:
+        if current_speed != 0.0:
+            raise ConfigError("--current-speed is implemented for --controller constrained only")
+        variants = backstepping_only(names, "reproduce") if names else list(VARIANTS)
     from ...simulation.memory import check_memory
     from .._outdir import check_output_directory, output_directory
 
@@ -197,16 +230,28 @@ def command(
         for v in steps:
             steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
             steps.refresh()
-            ts, summary = run_section_iv(
-                v,
-                plant=plant,
-                reference=ref,
-                reference_mode=reference_mode,
-                duration=duration,
-                dt=dt,
-                parameter_error=perr,
-                error_signs=error_signs,
-            )
+            if v == "constrained":
+                from ...analysis.constrained import constrained_reproduction
+
+                ts, summary = constrained_reproduction(
+                    current_speed_m_s=current_speed,
+                    current_direction_deg=current_direction_deg,
+                    duration=duration,
+                    dt=dt,
+                    reference=ref,
+                    error_signs=error_signs,
+                )
+            else:
+                ts, summary = run_section_iv(
+                    v,
+                    plant=plant,
+                    reference=ref,
+                    reference_mode=reference_mode,
+                    duration=duration,
+                    dt=dt,
+                    parameter_error=perr,
+                    error_signs=error_signs,
+                )
             write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
             summaries.append(summary)
             if not quiet:
