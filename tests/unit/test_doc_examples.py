@@ -7,7 +7,9 @@ from __future__ import annotations
 import doctest
 import importlib
 import re
+import shutil
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +36,8 @@ def _documents(repo_root):
 def workdir(tmp_path_factory, tiny_campaign_spec):
     """The directories the examples read: a run in results/ and a campaign in runs/paper."""
     root = tmp_path_factory.mktemp("examples")
+    # the examples name scenario files as a user in the repository root does (examples/*.toml)
+    shutil.copytree(Path(__file__).resolve().parents[2] / "examples", root / "examples")
     for argv in (
         [
             "simulate",
