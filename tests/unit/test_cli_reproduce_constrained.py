@@ -8,6 +8,7 @@ import pytest
 
 from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
 from auvtrack.presentation.cli import main
+from auvtrack.presentation.timeseries import find_timeseries
 
 
 def run(argv, capsys):
@@ -40,7 +41,9 @@ def test_constrained_reproduce_writes_the_contract_keys(tmp_path, capsys):
     )
     assert code == 0, out.err
     d = tmp_path / "constrained"
-    df = pd.read_csv(d / "timeseries.csv")
+    path = find_timeseries(d)
+    assert path is not None and path.name == "timeseries.parquet"  # the default format
+    df = pd.read_parquet(path)
     assert tuple(df.columns) == TIMESERIES_COLUMNS
     s = json.loads((d / "summary.json").read_text())
     assert s["variant"] == "constrained" and s["plant"] == "full" and s["status"] == "ok"
