@@ -33,7 +33,7 @@ from auvtrack.vehicles import load_environment, load_vehicle
 def _run(ref, ctrl, duration, dt, backend):
     x0 = ref.state[0] + initial_error("+")
     t0 = time.perf_counter()
-    res = simulate(x0, duration=duration, dt=dt, controller=ctrl, reference=ref, backend=backend, raise_on_failure=True)
+    res = simulate(x0, duration=duration, dt=dt, controller=ctrl, reference=ref, backend=backend)
     wall = time.perf_counter() - t0
     return (len(res.t) - 1) / wall, wall
 

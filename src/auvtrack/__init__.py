@@ -28,6 +28,10 @@ __all__ = [
     "plan",
     "simulate",
     "simulate_batch",
+    "Plant",
+    "Actuators",
+    "Guards",
+    "Output",
     "vehicles",
     "models",
     "planning",
@@ -38,7 +42,15 @@ __all__ = [
 ]
 
 _SUBPACKAGES = {"vehicles", "models", "planning", "control", "simulation", "analysis", "campaign", "presentation"}
-_FUNCTIONS = {"plan": "planning", "simulate": "simulation", "simulate_batch": "simulation"}
+_FUNCTIONS = {
+    "plan": "planning",
+    "simulate": "simulation",
+    "simulate_batch": "simulation",
+    "Plant": "simulation",
+    "Actuators": "simulation",
+    "Guards": "simulation",
+    "Output": "simulation",
+}
 
 
 def __getattr__(name: str):

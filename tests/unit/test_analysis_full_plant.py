@@ -32,7 +32,7 @@ from auvtrack.analysis.full_plant import (
 )
 from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
 from auvtrack.models.npsauv import STATUS_PROPELLER_DOMAIN, npsauv_params
-from auvtrack.simulation import simulate
+from auvtrack.simulation import Actuators, Output, simulate
 from auvtrack.simulation.full import _rk4_first_status_numpy, domain_prop_floor
 
 CASES = {c.name: c for c in ABLATION_CASES}
@@ -71,8 +71,8 @@ def test_unlimited_interface_is_step_for_step_simulate_full(ref):
         environment=plant_environment(case),
         controller=controller_for(case),
         reference=ref,
-        fin_limit_rad=math.radians(30.0),
-        raise_on_failure=False,
+        actuators=Actuators(fin_limit_rad=math.radians(30.0)),
+        output=Output(raise_on_failure=False),
     )
     assert mine.status is theirs.status and mine.status.value == "nonfinite"
     np.testing.assert_array_equal(mine.x, theirs.x)

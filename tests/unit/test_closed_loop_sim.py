@@ -13,7 +13,7 @@ import pytest
 from auvtrack.control.backstepping import BacksteppingController
 from auvtrack.errors import ConfigError
 from auvtrack.models import PaperModel, paper_rhs
-from auvtrack.simulation import Status, simulate, simulate_batch
+from auvtrack.simulation import Guards, Output, Status, simulate, simulate_batch
 
 U0, PSI0 = 1.5, 0.3
 
@@ -58,8 +58,8 @@ def test_compiled_loop_matches_numpy_twin(variant):
     ref = line_reference(10.0)
     c = BacksteppingController(variant=variant)
     x0 = perturbed_start(ref)
-    a = simulate(x0, duration=10.0, controller=c, reference=ref, raise_on_failure=False)
-    b = simulate(x0, duration=10.0, controller=c, reference=ref, raise_on_failure=False, backend="numpy")
+    a = simulate(x0, duration=10.0, controller=c, reference=ref, output=Output(raise_on_failure=False))
+    b = simulate(x0, duration=10.0, controller=c, reference=ref, output=Output(raise_on_failure=False), backend="numpy")
     assert a.status == b.status and len(a.t) == len(b.t)
     assert np.max(np.abs(a.x - b.x) / np.maximum(1.0, np.abs(b.x))) < 1e-12
     np.testing.assert_allclose(a.u, b.u, rtol=1e-10, atol=1e-9)
@@ -76,9 +76,9 @@ def test_batch_of_n_equals_n_single_closed_loop_runs():
         BacksteppingController(variant="printed", vehicle=PaperModel().vehicle.with_hydro(Yv=-0.1 * (1 + 0.05 * b)))
         for b in range(B)
     ]
-    br = simulate_batch(X0, controllers=cs, references=[ref], duration=30.0, save_every=5)
+    br = simulate_batch(X0, controllers=cs, references=[ref], duration=30.0, output=Output(raise_on_failure=False, save_every=5))
     for b in range(B):
-        r = simulate(X0[b], duration=30.0, controller=cs[b], reference=ref, raise_on_failure=False)
+        r = simulate(X0[b], duration=30.0, controller=cs[b], reference=ref, output=Output(raise_on_failure=False))
         assert br.status[b] == r.status
         n = len(r.t[::5])
         np.testing.assert_array_equal(br.x[b, :n], r.x[::5])
@@ -100,7 +100,7 @@ def test_divergence_threshold_gives_a_status_not_an_exception():
     ref = line_reference(20.0)
     x0 = perturbed_start(ref)
     r = simulate(
-        x0, duration=20.0, controller=BacksteppingController(), reference=ref, divergence_m=0.1, raise_on_failure=False
+        x0, duration=20.0, controller=BacksteppingController(), reference=ref, guards=Guards(divergence_m=0.1), output=Output(raise_on_failure=False)
     )
     assert r.status is Status.DIVERGED and "exceeded 0.1 m" in r.message
     assert np.all(np.isfinite(r.x))

@@ -10,7 +10,7 @@ import pytest
 from auvtrack.control.backstepping import BacksteppingController
 from auvtrack.errors import ConfigError
 from auvtrack.models.npsauv import NpsAuvModel, paper_inputs_to_full_commands
-from auvtrack.simulation import Status, simulate
+from auvtrack.simulation import Actuators, Output, Status, simulate
 from auvtrack.simulation.full import applied_paper_inputs, full_initial_state
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -32,8 +32,8 @@ def test_closed_loop_numba_matches_numpy():
     ref = line_reference(5.0)
     c = BacksteppingController(variant="printed")
     x0 = perturbed_start(ref)
-    a = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", raise_on_failure=False)
-    b = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", raise_on_failure=False, backend="numpy")
+    a = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", output=Output(raise_on_failure=False))
+    b = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", output=Output(raise_on_failure=False), backend="numpy")
     assert a.status == b.status == Status.OK
     assert np.max(np.abs(a.x - b.x) / np.maximum(1.0, np.abs(b.x))) < 1e-10
 
@@ -76,26 +76,17 @@ def test_propeller_domain_stop_is_named_in_the_message():
             inputs=[0.0, 0.0, 0.0, 0.0, -1500.0],
             plant="full",
             backend=backend,
-            raise_on_failure=False,
+            output=Output(raise_on_failure=False),
         )
         assert r.status is Status.NONFINITE
         assert "propeller model undefined" in r.message and np.all(np.isfinite(r.x))
 
 
 def test_prop_floor_is_validated():
-    from auvtrack.models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-    from auvtrack.simulation.full import simulate_full
-
-    ref = line_reference(1.0)
     for bad in (float("nan"), 0.5):
         with pytest.raises(ConfigError, match="prop_floor"):
-            simulate_full(
-                perturbed_start(ref),
-                duration=1.0,
-                controller=BacksteppingController(),
-                reference=ref,
-                pitch_margin_rad=DEFAULT_PITCH_MARGIN_RAD,
-                min_surge_m_s=0.05,
-                divergence_m=1000.0,
-                prop_floor=bad,
-            )
+            Actuators(prop_floor=bad)
+    # the floor acts on a closed loop's shaft command: full-plant open-loop inputs reject it
+    x0 = full_initial_state(np.r_[1.5, np.zeros(11)], NpsAuvModel().params)
+    with pytest.raises(ConfigError, match=r"Actuators\(prop_floor\).*open-loop"):
+        simulate(x0, duration=1.0, inputs=[0, 0, 0, 0, 1000.0], plant="full", actuators=Actuators(prop_floor=0.0))

@@ -13,7 +13,7 @@ import pytest
 
 from auvtrack.errors import SimulationError
 from auvtrack.models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from auvtrack.simulation import Status, integrate_adaptive, simulate
+from auvtrack.simulation import Output, Status, integrate_adaptive, simulate
 from auvtrack.simulation.guards import first_violation
 
 X0 = np.r_[1.0, np.zeros(11)]
@@ -23,7 +23,7 @@ REVERSE = [-200.0, 0.0, 0.0, 0.0]
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_open_loop_pitch_loop_stops_on_singular_attitude(backend):
-    r = simulate(X0, duration=120.0, dt=0.01, inputs=PITCH_LOOP, backend=backend, raise_on_failure=False)
+    r = simulate(X0, duration=120.0, dt=0.01, inputs=PITCH_LOOP, backend=backend, output=Output(raise_on_failure=False))
     assert r.status is Status.SINGULAR_ATTITUDE
     # it stops at the first sample past the limit, and says when
     limit = math.pi / 2 - DEFAULT_PITCH_MARGIN_RAD
@@ -35,7 +35,7 @@ def test_open_loop_pitch_loop_stops_on_singular_attitude(backend):
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])
 def test_open_loop_reverse_thrust_stops_on_surge_guard(backend):
-    r = simulate(X0, duration=120.0, dt=0.01, inputs=REVERSE, backend=backend, raise_on_failure=False)
+    r = simulate(X0, duration=120.0, dt=0.01, inputs=REVERSE, backend=backend, output=Output(raise_on_failure=False))
     assert r.status is Status.SURGE_TOO_LOW
     assert r.x[-1, 0] < 0 <= r.x[-2, 0]
     assert "model (6)" in r.message and f"t = {r.t[-1]:.3f} s" in r.message
@@ -44,12 +44,12 @@ def test_open_loop_reverse_thrust_stops_on_surge_guard(backend):
 def test_adaptive_integration_has_the_same_guards():
     for inputs, status in ((PITCH_LOOP, Status.SINGULAR_ATTITUDE), (REVERSE, Status.SURGE_TOO_LOW)):
         sol = integrate_adaptive(
-            X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u), raise_on_failure=False, rtol=1e-8, atol=1e-9
+            X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u), output=Output(raise_on_failure=False), rtol=1e-8, atol=1e-9
         )
         assert sol.guard_status is status, sol.guard_message
         assert sol.t[-1] < 120.0
         # the adaptive stop time agrees with the fixed-step one to within a step
-        r = simulate(X0, duration=120.0, dt=0.01, inputs=inputs, raise_on_failure=False)
+        r = simulate(X0, duration=120.0, dt=0.01, inputs=inputs, output=Output(raise_on_failure=False))
         assert abs(sol.t[-1] - r.t[-1]) <= 0.011, (sol.t[-1], r.t[-1])
         with pytest.raises(SimulationError, match=status.value):
             integrate_adaptive(X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u), rtol=1e-8, atol=1e-9)

@@ -8,7 +8,7 @@ import pytest
 from auvtrack.errors import ConfigError, SimulationError
 from auvtrack.models import PaperModel
 from auvtrack.models.paper import PaperParams, paper_params_array
-from auvtrack.simulation import Status, integrate_adaptive, simulate
+from auvtrack.simulation import Actuators, Output, Status, integrate_adaptive, simulate
 from auvtrack.simulation._kernels.paper import open_loop_paper, open_loop_paper_batch
 
 X0 = np.array([1.0, 0.1, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.2, -0.1, 0.0])
@@ -58,12 +58,12 @@ def test_batch_of_n_equals_n_single_runs():
 
 
 def test_fin_saturation_is_applied_in_open_loop():
-    r = simulate(X0, duration=1.0, dt=0.1, inputs=[0.0, 1.0, -1.0, 0.0], fin_limit_rad=math.radians(30))
+    r = simulate(X0, duration=1.0, dt=0.1, inputs=[0.0, 1.0, -1.0, 0.0], actuators=Actuators(fin_limit_rad=math.radians(30)))
     assert np.allclose(r.signal("delta_r"), math.radians(30)) and np.allclose(r.signal("delta_s"), -math.radians(30))
 
 
 def test_fin_rate_limit():
-    r = simulate(X0, duration=1.0, dt=0.1, inputs=[0.0, 0.5, 0.0, 0.0], fin_rate_limit_rad_s=0.1)
+    r = simulate(X0, duration=1.0, dt=0.1, inputs=[0.0, 0.5, 0.0, 0.0], actuators=Actuators(fin_rate_limit_rad_s=0.1))
     d = np.diff(r.signal("delta_r")[:-1])
     assert np.all(d <= 0.1 * 0.1 + 1e-15)
 
@@ -75,7 +75,7 @@ def test_non_finite_run_stops_and_says_so():
     res = info.value.partial_result
     assert res.status is Status.NONFINITE and not res.ok
     assert np.all(np.isfinite(res.x))
-    r = simulate(X0, duration=50.0, dt=0.5, inputs=[1e308, 0.0, 0.0, 0.0], raise_on_failure=False)
+    r = simulate(X0, duration=50.0, dt=0.5, inputs=[1e308, 0.0, 0.0, 0.0], output=Output(raise_on_failure=False))
     assert r.status is Status.NONFINITE and r.message
 
 

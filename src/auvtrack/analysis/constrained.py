@@ -71,7 +71,7 @@ def run_constrained_section_iv(
     """Sec. IV (paper-mode helix, initial errors all +, +10 % controller errors) on the full plant
     ``nps-auv-ii-mss`` (npsauv.m, 1500 rpm, 20 deg fins, 0.1 s servos) with a constant current the
     controller is not told.  Returns the result and its summary metrics."""
-    from ..simulation.full import simulate_full
+    from ..simulation import Guards, Output, simulate
 
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     ctrl, _ = section_iv_controller(stage=stage, rule=rule)
@@ -80,19 +80,18 @@ def run_constrained_section_iv(
     plant_env = dataclasses.replace(env, current_ned_m_s=current_ned(current_speed_m_s, current_direction_deg))
     e0 = initial_error("+") if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
-    res = simulate_full(
+    res = simulate(
         x0,
         duration=duration,
         dt=dt,
+        plant="full",
         vehicle=plant,
         environment=plant_env,
         controller=ctrl,
         reference=ref,
-        pitch_margin_rad=math.radians(5.0),
-        min_surge_m_s=0.2,
-        divergence_m=1000.0,
+        guards=Guards(pitch_margin_rad=math.radians(5.0), min_surge_m_s=0.2, divergence_m=1000.0),
+        output=Output(raise_on_failure=False),
         backend=backend,
-        raise_on_failure=False,
     )
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)[:, :12]

@@ -7,8 +7,9 @@ vehicle; ``ablation_table()`` runs them and returns one row of metrics per case.
 ``stop_diagnosis()`` describes the sample at which a run stopped.  Pure computations (no I/O);
 the findings are in ``docs/controller.md`` section 6.
 
-Every case runs through ``auvtrack.simulation.full.simulate_full_limited()``, which with
-``reverse="unlimited"`` is step-for-step ``simulate(..., plant="full")``; both report the model
+Every case runs through ``auvtrack.simulation.simulate(..., plant="full")`` with the case's
+``Actuators(fin_limit_rad=..., prop_floor=...)``; with ``reverse="unlimited"`` (``prop_floor=-inf``) it
+is step-for-step the run without the option; both report the model
 status of the RK4 stage that stopped the run (propeller domain vs non-finite).
 
 Options of the controller-to-plant interface studied here (none is a default anywhere):
@@ -226,7 +227,7 @@ def controller_for(case: FullPlantCase) -> BacksteppingController:
 
 
 def prop_floor_for(case: FullPlantCase, params) -> float:
-    """``prop_floor`` of ``simulate_full_limited()`` for ``case.reverse``."""
+    """``Actuators.prop_floor`` of the case's run for ``case.reverse``."""
     from ..simulation.full import domain_prop_floor
 
     if case.reverse == "domain":
@@ -235,24 +236,29 @@ def prop_floor_for(case: FullPlantCase, params) -> float:
 
 
 def run_case(case: FullPlantCase, reference=None, *, duration: float = 300.0, dt: float = 0.01, backend: str = "numba"):
-    """Simulate ``case`` (default reference: the paper-mode Sec. IV helix); returns the SimulationResult."""
-    from ..simulation.full import simulate_full_limited
+    """Simulate ``case`` (default reference: the paper-mode Sec. IV helix); returns the SimulationResult.
+
+    The closed loop of the full plant with the case's fin limit (default: the *plant vehicle's*, 20 deg
+    for ``nps-auv-ii-mss``) and shaft floor, the vehicle's fin rate limit, the default run-status
+    limits, and ``raise_on_failure=False`` (the status says how the run ended); the metadata records
+    ``prop_floor`` and ``shaft_limit_rpm``."""
+    from ..simulation import Actuators, Output, Plant, simulate
 
     ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
     veh, env = plant_vehicle(case), plant_environment(case)
     P = npsauv_params(veh, env, variant=case.plant_variant)
     x0 = np.asarray(ref.state[0], dtype=float) + case.initial_error_scale * SECTION_IV_INITIAL_ERROR
-    return simulate_full_limited(
+    return simulate(
         x0,
         duration=duration,
         dt=dt,
+        plant=Plant(name="full", variant=case.plant_variant),
         vehicle=veh,
         environment=env,
         controller=controller_for(case),
         reference=ref,
-        fin_limit_rad=math.radians(case.command_fin_limit_deg),
-        prop_floor=prop_floor_for(case, P),
-        plant_variant=case.plant_variant,
+        actuators=Actuators(fin_limit_rad=math.radians(case.command_fin_limit_deg), prop_floor=prop_floor_for(case, P)),
+        output=Output(raise_on_failure=False),
         backend=backend,
     )
 

@@ -161,7 +161,7 @@ def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e
     -------
     exponents : (12,) complex, log(eig M) / tau, sorted by decreasing real part [1/s]
     """
-    from ..simulation import simulate
+    from ..simulation import Actuators, Guards, simulate
 
     ref = reference.with_grid(dt=dt, duration=horizon)
     ref0, _, _ = reference.at(0.0)
@@ -175,9 +175,8 @@ def transition_exponents(reference, controller, *, horizon=20.0, dt=0.01, eps=1e
             reference=ref,
             vehicle=vehicle,
             environment=environment,
-            fin_limit_rad=math.pi / 2,
-            divergence_m=1e9,
-            raise_on_failure=True,
+            actuators=Actuators(fin_limit_rad=math.pi / 2),
+            guards=Guards(divergence_m=1e9),
         )
         return res.x[-1]
 
@@ -203,7 +202,7 @@ def perturbation_growth_rate(
     log |x(t) - ref(t)| over the second half of ``duration``.  Compare with the largest real part
     of ``linearise()`` (a cross-check usable also when a full-period monodromy would overflow).
     """
-    from ..simulation import simulate
+    from ..simulation import Actuators, Guards, simulate
 
     ref = reference.with_grid(dt=dt, duration=duration)
     ref0, _, _ = reference.at(0.0)
@@ -218,9 +217,8 @@ def perturbation_growth_rate(
         reference=ref,
         vehicle=vehicle,
         environment=environment,
-        fin_limit_rad=math.pi / 2,
-        divergence_m=1e9,
-        raise_on_failure=True,
+        actuators=Actuators(fin_limit_rad=math.pi / 2),
+        guards=Guards(divergence_m=1e9),
     )
     err = np.linalg.norm(res.x - res.reference, axis=1)
     k = len(err) // 2

@@ -3,7 +3,8 @@
 Same experiment as :func:`auvtrack.analysis.reproduction.run_section_iv` with ``plant="full"``:
 the helix (56a-c), the Sec. IV initial errors, +10 % errors on the controller's coefficients; the
 controller is :class:`auvtrack.control.nmpc.NmpcController` sampled every 0.1 s with zero-order
-hold (:func:`auvtrack.simulation.sampled.simulate_full_sampled`).  The controller's prediction
+hold (:func:`auvtrack.simulation.simulate` with ``plant="full"``: the ``sampled`` loop of
+:mod:`auvtrack.simulation.sampled`).  The controller's prediction
 model is the full npsauv.m model with every hydrodynamic coefficient +10 % (default) or model (6)
 of the perturbed paper vehicle with servos.
 """
@@ -88,7 +89,7 @@ def run_section_iv_nmpc(
     (simulated time / wall time of the closed loop).  ``hydro_fraction`` is recorded as the
     controller's parameter error; it builds the controller unless ``controller`` is given.
     """
-    from ..simulation.sampled import simulate_full_sampled
+    from ..simulation import Output, simulate
 
     ctrl = controller or nmpc_controller(
         prediction_model=prediction_model, hydro_fraction=hydro_fraction, jit=jit, settings=load_nmpc_settings()
@@ -98,8 +99,8 @@ def run_section_iv_nmpc(
     e0 = initial_error(error_signs)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
     wall = time.perf_counter()
-    res = simulate_full_sampled(
-        x0, duration=duration, dt=dt, control_period_s=ctrl.h, controller=ctrl, reference=ref, raise_on_failure=False
+    res = simulate(
+        x0, duration=duration, dt=dt, plant="full", controller=ctrl, reference=ref, output=Output(raise_on_failure=False)
     )
     wall = time.perf_counter() - wall
     X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]

@@ -120,7 +120,7 @@ def run_section_iv(
     -------
     (timeseries, summary) : dict column -> (N,) array, JSON-ready dict
     """
-    from ..simulation import simulate
+    from ..simulation import Actuators, Output, simulate
 
     vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
     env = environment or load_environment("paper")
@@ -146,8 +146,8 @@ def run_section_iv(
         environment=plant_env,
         controller=ctrl,
         reference=ref,
-        fin_limit_rad=fin,
-        raise_on_failure=False,
+        actuators=Actuators(fin_limit_rad=fin),
+        output=Output(raise_on_failure=False),
     )
     wall = time.perf_counter() - wall
     X = np.asarray(res.x)[:, :12]

@@ -191,7 +191,7 @@ def _row(spec, sample: RunSample, cs: ControllerSpec, status: str, message: str,
 
 
 def _simulate(spec, items, references, cs: ControllerSpec):
-    from ..simulation import simulate_batch
+    from ..simulation import Actuators, Guards, Output, simulate_batch
 
     x0 = np.array([it[1] for it in items])
     br = simulate_batch(
@@ -203,10 +203,11 @@ def _simulate(spec, items, references, cs: ControllerSpec):
         dt=spec.dt_s,
         vehicles=[it[2] for it in items],
         environments=[it[3] for it in items],
-        save_every=spec.save_every,
-        fin_limit_rad=math.radians(spec.fin_limit_deg),
-        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
-        divergence_m=spec.divergence_m,
+        actuators=Actuators(
+            fin_limit_rad=math.radians(spec.fin_limit_deg), fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s)
+        ),
+        guards=Guards(divergence_m=spec.divergence_m),
+        output=Output(raise_on_failure=False, save_every=spec.save_every),
     )
     rows = []
     for b, it in enumerate(items):
@@ -268,7 +269,7 @@ def warm_up() -> float:
     t0 = time.perf_counter()
     from ..control.backstepping import BacksteppingController
     from ..control.pid_los import PidLosController
-    from ..simulation import simulate_batch
+    from ..simulation import Output, simulate_batch
 
     x = np.zeros(12)
     x[0] = 1.5
@@ -279,7 +280,7 @@ def warm_up() -> float:
         np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
     )
     for c in (BacksteppingController(), PidLosController()):
-        simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
+        simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01, output=Output(raise_on_failure=False))
     assert len(STATE_LABELS) == 12
     return time.perf_counter() - t0
 
@@ -291,7 +292,7 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
     recomputed from the full-resolution result exactly as the campaign computes it (so it can be
     compared with the stored row: the runs are bit-for-bit identical).
     """
-    from ..simulation import simulate_batch
+    from ..simulation import Actuators, Guards, Output, simulate_batch
 
     names = [c.name for c in spec.controllers]
     if controller_name not in names:
@@ -310,10 +311,11 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
         dt=spec.dt_s,
         vehicles=[plant],
         environments=[env],
-        save_every=1,
-        fin_limit_rad=math.radians(spec.fin_limit_deg),
-        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
-        divergence_m=spec.divergence_m,
+        actuators=Actuators(
+            fin_limit_rad=math.radians(spec.fin_limit_deg), fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s)
+        ),
+        guards=Guards(divergence_m=spec.divergence_m),
+        output=Output(raise_on_failure=False, save_every=1),
     )
     se = spec.save_every
     status = br.status[0].value

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -227,6 +227,9 @@ class BacksteppingController:
     cparams: PaperParams = field(init=False, repr=False)
     gains_record: BacksteppingGainsRecord = field(init=False, repr=False)
     variant_id: int = field(init=False)
+
+    loop_kind: ClassVar[str] = "law"
+    """Closed-loop kind of ``simulation.plants``: the law is compiled into the RK4 loop (``kernel_arguments()``)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "variant_id", variant_code(self.variant))

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -189,8 +190,8 @@ class ConstrainedController:
     propeller: Propeller = field(init=False, repr=False)
     gains: ConstrainedGains = field(init=False, repr=False)
 
-    actuator_commands = True
-    """The law returns the plant's five actuator commands itself (``simulation.full``)."""
+    loop_kind: ClassVar[str] = "constrained"
+    """Closed-loop kind of ``simulation.plants``: the law returns the plant's five actuator commands itself."""
 
     def __post_init__(self) -> None:
         if self.stage not in ABLATION_STAGES:

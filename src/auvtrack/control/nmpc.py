@@ -171,6 +171,8 @@ class NmpcController:
     """
 
     name = "nmpc"
+    loop_kind = "sampled"
+    """Closed-loop kind of ``simulation.plants``: sampled every ``h`` seconds (``start()``/``control()``)."""
 
     def __init__(
         self,

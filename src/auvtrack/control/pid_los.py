@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -199,6 +199,9 @@ class PidLosController:
     name: str = "pid-los"
     cparams: PaperParams = field(init=False, repr=False)
     gains_record: PidLosGainsRecord = field(init=False, repr=False)
+
+    loop_kind: ClassVar[str] = "law"
+    """Closed-loop kind of ``simulation.plants``: the law is compiled into the RK4 loop (``kernel_arguments()``)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "cparams", paper_params(self.vehicle, self.environment))

@@ -1,8 +1,9 @@
-"""Pieces shared by every simulation path (paper plant, full plant, batch): defaults, run-status
-messages, initial-state and reference checks, the time grid, and the Python closed loop.
+"""Pieces shared by every simulation path (paper plant, full plant, batch): run-status messages,
+initial-state and reference checks, the time grid, the Python closed loop, and the one function that
+turns a loop's arrays into a ``SimulationResult`` (:func:`finish_run`, with :func:`result_metadata`).
 
-``simulate.py`` (the entry point), ``full.py`` and ``batch.py`` import from here, so that no two of
-them import each other.
+``simulate.py`` (the entry point), the plant modules (``paper_plant.py``, ``npsauv_plant.py``) and
+``batch.py`` import from here, so that no two of them import each other.
 """
 
 from __future__ import annotations
@@ -12,10 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError, ControlError
-from ..models.paper import N_STATES, STATE_LABELS
+from .._version import __version__
+from ..errors import ConfigError, ControlError, SimulationError
+from ..models.paper import INPUT_LABELS, N_STATES, STATE_LABELS
 from .memory import check_memory
-from .result import Status
+from .options import DEFAULT_DIVERGENCE_M, DEFAULT_MIN_SURGE_M_S, Output
+from .plants import LoopRun, RunSetup
+from .result import SimulationResult, Status
 
 __all__ = [
     "DEFAULT_MIN_SURGE_M_S",
@@ -23,12 +27,9 @@ __all__ = [
     "check_initial_state",
     "sample_reference",
     "controller_kernel_arguments",
+    "result_metadata",
+    "finish_run",
 ]
-
-DEFAULT_MIN_SURGE_M_S = 0.05
-"""Closed loop stops with ``surge_too_low`` below this surge speed (the laws divide by u^2)."""
-DEFAULT_DIVERGENCE_M = 1000.0
-"""Closed loop stops with ``diverged`` when the position error exceeds this [m]."""
 
 _MESSAGES = {
     Status.DIVERGED: "position error {e:.3g} m exceeded {lim:.3g} m at t = {t:.3f} s",
@@ -164,6 +165,20 @@ def controller_kernel_arguments(controller: Any) -> tuple[np.ndarray, Any, Any, 
     return np.ascontiguousarray(cs, dtype=np.float64), c, g, int(v)
 
 
+def _check_numpy(x: np.ndarray, ref_k: np.ndarray, divergence_m: float, pitch_limit: float, min_surge: float):
+    """Run-status check of one sample, in the order of the kernels' ``_check``: (status, position error)."""
+    if not np.all(np.isfinite(x)):
+        return Status.NONFINITE, 0.0
+    e = float(np.sqrt(np.sum((x[6:9] - ref_k[6:9]) ** 2)))
+    if e > divergence_m:
+        return Status.DIVERGED, e
+    if abs(x[10]) > pitch_limit:
+        return Status.SINGULAR_ATTITUDE, e
+    if x[0] < min_surge:
+        return Status.SURGE_TOO_LOW, e
+    return Status.OK, e
+
+
 def _closed_loop_numpy(
     x0,
     ref,
@@ -204,16 +219,8 @@ def _closed_loop_numpy(
     stern = 0
     k = 0
     while True:
-        status = Status.OK if np.all(np.isfinite(x)) else Status.NONFINITE
-        if status is Status.OK:
-            e = float(np.sqrt(np.sum((x[6:9] - ref[k, 6:9]) ** 2)))
-            max_e = max(max_e, e)
-            if e > divergence_m:
-                status = Status.DIVERGED
-            elif abs(x[10]) > pitch_limit:
-                status = Status.SINGULAR_ATTITUDE
-            elif x[0] < min_surge:
-                status = Status.SURGE_TOO_LOW
+        status, e = _check_numpy(x, ref[k], divergence_m, pitch_limit, min_surge)
+        max_e = max(max_e, e)
         X[k] = x
         if status is Status.OK:
             try:
@@ -245,3 +252,76 @@ def _closed_loop_numpy(
         k += 1
     stats.update(max_position_error_m=max_e, rudder_saturated_steps=int(rud), stern_saturated_steps=int(stern))
     return status, k
+
+
+def controller_name(controller: Any) -> str | None:
+    """The controller's ``name``, else its class name; None for an open-loop run."""
+    if controller is None:
+        return None
+    return str(getattr(controller, "name", type(controller).__name__))
+
+
+def result_metadata(setup: RunSetup, controller: Any, extra: dict[str, Any]) -> dict[str, Any]:
+    """The one metadata record of a run: plant (and variant), vehicle, environment, step, horizon, fin
+    limits, the loop's ``extra`` entries, backend, controller, auvtrack version."""
+    md: dict[str, Any] = dict(plant=setup.plant.name)
+    if setup.variant is not None:
+        md["plant_variant"] = setup.variant
+    md.update(
+        vehicle=setup.vehicle.name,
+        environment=setup.environment.name,
+        density_kg_m3=setup.environment.density_kg_m3,
+        dt=float(setup.dt),
+        duration=float(setup.duration),
+        fin_limit_rad=setup.fin_limit,
+        fin_rate_limit_rad_s=setup.fin_rate,
+        **extra,
+        backend=setup.backend,
+        controller=controller_name(controller),
+        version=__version__,
+    )
+    return md
+
+
+def finish_run(
+    setup: RunSetup, run: LoopRun, *, controller: Any, wall_time_s: float, output: Output
+) -> SimulationResult:
+    """Keep the rows up to the stop, build the message, stats and metadata, and raise if asked to.
+
+    The run stops *at* ``run.last`` (a trailing non-finite row is dropped).  ``SimulationError`` with
+    the result as ``partial_result`` when ``output.raise_on_failure`` and the run did not end ok."""
+    last = int(run.last)
+    keep = slice(0, last + 1)
+    Xk = run.x[keep]
+    status = run.status
+    if run.message is None:
+        ref_last = None if run.reference is None else run.reference[last]
+        msg = _status_message(status, float(setup.t[last]), Xk[-1], ref_last, setup.guards.limits())
+    else:
+        msg = run.message
+    if setup.plant.message_note is not None:
+        msg += setup.plant.message_note(run.stats)
+    if run.u is not None:
+        U = run.u[keep]
+    else:
+        assert setup.plant.applied_inputs is not None, f"plant {setup.plant.name} registers no applied_inputs"
+        U = setup.plant.applied_inputs(Xk, setup.params)
+    stats = dict(run.stats)
+    stats.update(steps=last, wall_time_s=wall_time_s)
+    result = SimulationResult(
+        status=status,
+        message=msg,
+        t=setup.t[keep],
+        x=Xk,
+        u=U,
+        u_cmd=None if run.u_cmd is None else run.u_cmd[keep],
+        lyapunov=None if run.lyapunov is None else run.lyapunov[keep],
+        reference=None if run.reference is None else run.reference[keep],
+        state_labels=setup.plant.state_labels,
+        input_labels=INPUT_LABELS,
+        stats=stats,
+        metadata=result_metadata(setup, controller, run.metadata),
+    )
+    if output.raise_on_failure and not result.ok:
+        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
+    return result

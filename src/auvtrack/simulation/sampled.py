@@ -1,8 +1,9 @@
 """Full NPS AUV II plant under a Python-level sampled controller (e.g. ``nmpc``), zero-order hold.
 
-The plant is the same RK4 kernel as :func:`auvtrack.simulation.full.simulate_full` (open-loop
-kernel ``_kernels.loop_full.open_loop_full``, step ``dt``), run between control instants
-t_k = k h with the controller's command held; h is a whole number of plant steps.  The
+Loop kind ``sampled`` of plant ``npsauv`` (``simulate(..., plant="full", controller=<a controller
+with loop_kind = "sampled">)``).  The plant is the same RK4 kernel as the other full-plant loops
+(open-loop kernel ``_kernels.loop_full.open_loop_full``, step ``dt``), run between control instants
+t_k = k h with the controller's command held; h (the controller's ``h``) is a whole number of plant steps.  The
 controller sees the plant's 17 states (rigid body, fin and shaft states: servo and shaft speed
 feedback) and returns the five plant commands.  Every controller call is timed:
 wall clock (``time.perf_counter``) in ``stats["solve_time_s"]``, CPU time of the process
@@ -17,31 +18,18 @@ A sampled controller has ``start(x17, refs, feedforward) -> memory`` and
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
 import numpy as np
 
-from .._version import __version__
-from ..errors import ConfigError, ControlError, SimulationError
-from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.npsauv import FULL_STATE_LABELS, NpsAuvModel
+from ..errors import ConfigError, ControlError
 from ..models.npsauv_params import NpsAuvParams
-from ..models.paper import INPUT_LABELS
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from ._common import (
-    DEFAULT_DIVERGENCE_M,
-    DEFAULT_MIN_SURGE_M_S,
-    _grid,
-    _status_message,
-    check_initial_state,
-    sample_reference,
-)
-from .full import applied_paper_inputs, full_initial_state
-from .result import SimulationResult, Status
+from ._common import sample_reference
+from .plants import LoopRun, RunSetup
+from .result import Status
 
-__all__ = ["simulate_full_sampled"]
+__all__ = ["sampled_loop"]
 
 
 def _control_grid_reference(reference: Any, n_control: int, horizon: int, h: float) -> tuple[np.ndarray, np.ndarray]:
@@ -137,92 +125,48 @@ def _loop(
     )
 
 
-def simulate_full_sampled(
-    initial_state: np.ndarray,
-    *,
-    duration: float,
-    controller: Any,
-    reference: Any,
-    dt: float = 0.01,
-    control_period_s: float = 0.1,
-    vehicle: Vehicle | None = None,
-    environment: Environment | None = None,
-    plant_variant: str = "mss",
-    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
-    min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
-    divergence_m: float = DEFAULT_DIVERGENCE_M,
-    raise_on_failure: bool = True,
-) -> SimulationResult:
-    """Closed loop of the full plant with a sampled controller (module docstring).
+def sampled_loop(s: RunSetup, controller: Any, reference: Any) -> LoopRun:
+    """Closed loop of the full plant with a sampled controller (module docstring), loop kind ``sampled``.
 
-    ``initial_state`` (12,) (actuator states from :func:`~auvtrack.simulation.full.full_initial_state`)
-    or (17,).  The result's ``u`` is the applied [T, delta_r, delta_s, delta_b], ``u_cmd`` the
-    commanded ``[T_cmd, delta_r, delta_s, delta_b]`` is not defined for a shaft command, so
-    ``stats["commands"]`` holds the (n_control, 5) plant commands and ``stats["solve_time_s"]``
-    the (n_control,) controller times [s].
+    The control period is the controller's ``h``: a whole number of plant steps ``dt`` that divides
+    the duration.  The result's ``u`` is the applied [T, delta_r, delta_s, delta_b]; a
+    ``[T_cmd, ...]`` command is not defined for a shaft command, so ``u_cmd`` is None,
+    ``stats["commands"]`` holds the (n_control, 5) plant commands and ``stats["solve_time_s"]`` the
+    (n_control,) controller times [s].
     """
-    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
-    environment = environment or load_environment(vehicle.default_environment)
-    P = NpsAuvModel(vehicle, environment, plant_variant).params
-    t, n = _grid(duration, dt)
+    if s.backend != "numba":
+        raise ConfigError("the sampled loop runs the compiled plant kernel; use backend='numba'")
+    if s.actuators.given:
+        raise ConfigError(
+            f"a sampled controller commands the actuators itself; Actuators({', '.join(s.actuators.given)}) "
+            "does not apply (leave actuators=None)"
+        )
+    control_period_s = float(controller.h)
+    n, dt, g = s.n, s.dt, s.guards
     sub = int(round(control_period_s / dt))
     if sub < 1 or abs(sub * dt - control_period_s) > 1e-9 or n % sub:
         raise ConfigError(
             f"control period {control_period_s} s must be a whole number of plant steps dt = {dt} s "
-            f"and divide the duration {duration} s"
+            f"and divide the duration {s.duration} s"
         )
-    x0 = np.array(initial_state, dtype=np.float64)
-    if x0.shape == (12,):
-        x0 = full_initial_state(
-            check_initial_state(x0, closed_loop=True, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s), P
-        )
-    elif x0.shape != (17,) or not np.all(np.isfinite(x0)):
-        raise ConfigError(f"initial_state must be 12 or 17 finite numbers {FULL_STATE_LABELS}, got {x0!r}")
     n_control = n // sub
     offsets = np.asarray(controller.node_offsets)
     refs_c, ff_c = _control_grid_reference(reference, n_control, int(offsets[-1]), control_period_s)
-    ref_plant, _ = sample_reference(reference, t)
-    pitch_limit = math.pi / 2 - pitch_margin_rad
+    ref_plant, _ = sample_reference(reference, s.t)
     X = np.full((n + 1, 17), np.nan)
-    X[0] = x0
-    wall0 = time.perf_counter()
+    X[0] = s.x0
     status, last, loop_stats = _loop(
-        controller, X, refs_c, ff_c, ref_plant, offsets, P, dt, sub, n_control, pitch_limit, min_surge_m_s, divergence_m
-    )
-    wall = time.perf_counter() - wall0
+        controller, X, refs_c, ff_c, ref_plant, offsets, s.params, dt, sub, n_control,
+        g.pitch_limit_rad, g.min_surge_m_s, g.divergence_m,
+    )  # fmt: skip
     keep = slice(0, last + 1)
-    Xk = X[keep]
-    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
-    msg = _status_message(status, float(t[last]), Xk[-1], ref_plant[last], limits)
-    epos = np.linalg.norm(Xk[:, 6:9] - ref_plant[keep, 6:9], axis=1)
-    stats: dict[str, Any] = dict(
-        steps=int(last), wall_time_s=wall, max_position_error_m=float(np.nanmax(epos)), **loop_stats
-    )
-    result = SimulationResult(
+    epos = np.linalg.norm(X[keep, 6:9] - ref_plant[keep, 6:9], axis=1)
+    stats: dict[str, Any] = dict(max_position_error_m=float(np.nanmax(epos)), **loop_stats)
+    return LoopRun(
         status=status,
-        message=msg,
-        t=t[keep],
-        x=Xk,
-        u=applied_paper_inputs(Xk, P),
-        u_cmd=None,
-        lyapunov=None,
-        reference=ref_plant[keep],
-        state_labels=FULL_STATE_LABELS,
-        input_labels=INPUT_LABELS,
+        last=last,
+        x=X,
+        reference=ref_plant,
         stats=stats,
-        metadata=dict(
-            plant="full",
-            plant_variant=plant_variant,
-            vehicle=vehicle.name,
-            environment=environment.name,
-            density_kg_m3=environment.density_kg_m3,
-            dt=float(dt),
-            duration=float(duration),
-            control_period_s=float(control_period_s),
-            controller=getattr(controller, "name", "sampled"),
-            version=__version__,
-        ),
+        metadata=dict(control_period_s=control_period_s),
     )
-    if raise_on_failure and not result.ok:
-        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
-    return result

@@ -13,27 +13,24 @@ from typing import Any
 
 import numpy as np
 
-from .._version import __version__
 from ..errors import ConfigError, SimulationError
-from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import INPUT_LABELS, STATE_LABELS, paper_params, paper_rhs
+from ..models.paper import paper_params, paper_rhs
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from . import npsauv_plant as _npsauv_plant  # noqa: F401  (registers plant "npsauv")
+from . import paper_plant as _paper_plant  # noqa: F401  (registers plant "paper")
 from ._common import (
     _MESSAGES,
     DEFAULT_DIVERGENCE_M,
     DEFAULT_MIN_SURGE_M_S,
-    _closed_loop_numpy,
     _grid,
-    _inputs_array,
-    _numpy_rk4,
-    _saturate_open_loop,
-    _status_message,
     check_initial_state,
     controller_kernel_arguments,
+    finish_run,
     sample_reference,
 )
-from .full import simulate_full
-from .guards import OPEN_LOOP_MIN_SURGE_M_S, first_violation, open_loop_message
+from .guards import OPEN_LOOP_MIN_SURGE_M_S, open_loop_message
+from .options import Actuators, Guards, Output, Plant, option
+from .plants import PlantDefinition, RunSetup, loop_kind_of, resolve_plant
 from .result import SimulationResult, Status
 
 __all__ = [
@@ -46,244 +43,119 @@ __all__ = [
     "DEFAULT_DIVERGENCE_M",
 ]
 
+_BACKENDS = ("numba", "numpy")
+
 
 def simulate(
-    initial_state,
+    initial_state: Any,
     *,
     duration: float,
     dt: float = 0.01,
-    plant: str = "paper",
+    plant: str | Plant = "paper",
+    controller: Any = None,
+    reference: Any = None,
+    inputs: Any = None,
     vehicle: Vehicle | None = None,
     environment: Environment | None = None,
-    controller=None,
-    reference=None,
-    inputs=None,
-    fin_limit_rad: float | None = None,
-    fin_rate_limit_rad_s: float | None = None,
-    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
-    min_surge_m_s: float = DEFAULT_MIN_SURGE_M_S,
-    divergence_m: float = DEFAULT_DIVERGENCE_M,
+    actuators: Actuators | None = None,
+    guards: Guards | None = None,
+    output: Output | None = None,
     backend: str = "numba",
-    raise_on_failure: bool = True,
-    plant_variant: str = "mss",
 ) -> SimulationResult:
     """Simulate one vehicle with fixed-step RK4 and zero-order-hold inputs.
 
-    Either open loop (``inputs``) or closed loop (``controller`` and ``reference``).
+    Either open loop (``inputs``) or closed loop (``controller`` and ``reference``).  The plant and
+    the closed loop are looked up in the registries of ``auvtrack.simulation.plants``: the plant by
+    name, the loop by the controller's ``loop_kind`` (``"law"``, ``"constrained"``, ``"sampled"``).
 
     Parameters
     ----------
     initial_state : (12,) array
-        ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad], NED.
+        ``[u, v, w, p, q, r, x, y, z, phi, theta, psi]`` [m/s, rad/s, m, rad], NED; the full NPS
+        AUV II also takes (17,) (fin and shaft states appended; (12,) starts them at trim).
     duration, dt : float [s]
-        Horizon (a whole number of steps) and step; the controller is sampled once per step.
-    plant : {"paper", "full"}
-        Model (6), or the full NPS AUV II (MSS npsauv.m, 17 states; see
-        ``auvtrack.simulation.full.simulate_full()`` for its state and inputs).
-    vehicle, environment
-        Plant parameters; default the paper's NPS AUV II and rho = 1000 kg/m^3.
+        Horizon (a whole number of steps) and step; the controller is sampled once per step
+        (a ``sampled`` controller every ``h``, a whole number of steps).
+    plant : str or Plant
+        ``"paper"`` (model (6)), ``"full"`` (the full plant of the vehicle's family: today the NPS
+        AUV II, MSS npsauv.m, 17 states), a registered name, or ``Plant(name=..., variant=...)``
+        (``variant="corrected"``: the sign-corrected npsauv.m, docs/models.md).
     controller
-        A controller such as ``auvtrack.control.BacksteppingController`` (``kernel_arguments()``:
-        its state, ``cparams`` and named gains record for the kernels; Python backend
-        ``control(t, x, ref, ref_dot, backend="numpy") -> (tau_cmd (4,), V3)``).
+        A controller of ``auvtrack.control`` (``BacksteppingController``, ``PidLosController``,
+        ``ConstrainedController``, the NMPC), naming its ``loop_kind``.
     reference
         A ``auvtrack.planning.Reference`` (anything with ``t``, ``state``, ``state_dot``, ``at``).
     inputs
-        Open loop: (4,) constant ``[T, delta_r, delta_s, delta_b]``, (n_steps, 4), or callable t -> (4,).
-    fin_limit_rad, fin_rate_limit_rad_s
-        Fin saturation and rate limit (default: the vehicle's ``[actuators]``; rate 0 = none).
-    pitch_margin_rad, min_surge_m_s, divergence_m
-        Run-status limits.
+        Open loop: paper plant (4,) constant ``[T, delta_r, delta_s, delta_b]``, (n_steps, 4), or callable
+        t -> (4,); full plant the five actuator commands ``[delta_r, delta_s, delta_bp, delta_bs, n_rpm]``.
+    vehicle, environment
+        Plant parameters; default the plant's shipped vehicle and that vehicle's environment.
+    actuators : Actuators, optional
+        Fin saturation and rate limit (default: the vehicle's ``[actuators]``), full-plant shaft floor.
+    guards : Guards, optional
+        Run-status limits (pitch margin, minimum surge speed, divergence distance).
+    output : Output, optional
+        ``raise_on_failure`` (default True): raise ``SimulationError`` carrying the partial result
+        when the run does not end OK.
     backend : {"numba", "numpy"}
-        Compiled kernels or their pure-numpy twins (identical to ~1e-12).
-    raise_on_failure : bool
-        Raise ``SimulationError`` (carrying the partial result) when the run does not end OK.
-    plant_variant : {"mss", "corrected"}
-        Full plant only: reproduce npsauv.m, or its sign-corrected variant (docs/models.md).
+        Compiled kernels or the same sources run as Python (identical to ~1e-12).
 
     Returns
     -------
     SimulationResult
     """
-    if plant not in ("paper", "full"):
-        _bad_plant(plant)
-    if plant == "full":
-        return simulate_full(
-            initial_state,
-            duration=duration,
-            dt=dt,
-            vehicle=vehicle,
-            environment=environment,
-            controller=controller,
-            reference=reference,
-            inputs=inputs,
-            fin_limit_rad=fin_limit_rad,
-            fin_rate_limit_rad_s=fin_rate_limit_rad_s,
-            pitch_margin_rad=pitch_margin_rad,
-            min_surge_m_s=min_surge_m_s,
-            divergence_m=divergence_m,
-            backend=backend,
-            raise_on_failure=raise_on_failure,
-            plant_variant=plant_variant,
-        )
-    if backend not in ("numba", "numpy"):
+    act = option(actuators, Actuators, "actuators")
+    grd = option(guards, Guards, "guards")
+    out = option(output, Output, "output")
+    if out.save_every != 1:
+        raise ConfigError("Output.save_every applies to simulate_batch; simulate() stores every step (save_every=1)")
+    definition, variant = resolve_plant(plant, vehicle)
+    if backend not in _BACKENDS:
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
+    run_loop = _pick_loop(definition, controller, reference, inputs)
+    vehicle = vehicle or load_vehicle(definition.default_vehicle)
+    environment = environment or load_environment(vehicle.default_environment)
+    params = definition.params(vehicle, environment, variant)
+    x0 = definition.initial_state(initial_state, controller is not None, grd, params)
+    t, n = _grid(duration, dt)
+    fin_limit, fin_rate = act.fin_limits(vehicle)
+    setup = RunSetup(
+        plant=definition,
+        variant=variant,
+        vehicle=vehicle,
+        environment=environment,
+        params=params,
+        x0=x0,
+        t=t,
+        n=n,
+        dt=dt,
+        duration=duration,
+        fin_limit=fin_limit,
+        fin_rate=fin_rate,
+        actuators=act,
+        guards=grd,
+        backend=backend,
+    )
+    wall0 = time.perf_counter()
+    run = run_loop(setup)
+    wall = time.perf_counter() - wall0
+    return finish_run(setup, run, controller=controller, wall_time_s=wall, output=out)
+
+
+def _pick_loop(definition: PlantDefinition, controller: Any, reference: Any, inputs: Any) -> Callable[[RunSetup], Any]:
+    """The registered loop of this run: the plant's open loop, or its closed loop of the controller's kind."""
     closed = controller is not None
     if closed == (inputs is not None):
         raise ConfigError("give either inputs (open loop) or controller and reference (closed loop)")
     if closed and reference is None:
         raise ConfigError("a controller needs a reference to track (see auvtrack.planning.plan)")
-    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
-    environment = environment or load_environment(vehicle.default_environment)
-    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
-    fin_rate = vehicle.actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
-    if not (0 < fin_limit <= math.pi / 2):
-        raise ConfigError(f"fin limit must be in (0, 90] deg, got {math.degrees(fin_limit):.4g} deg")
-    if fin_rate < 0:
-        raise ConfigError("fin rate limit must be >= 0 (0 = no limit)")
-    x0 = check_initial_state(
-        initial_state, closed_loop=closed, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s
-    )
-    t, n = _grid(duration, dt)
-    P = paper_params(vehicle, environment)
-    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
-    pitch_limit = math.pi / 2 - pitch_margin_rad
-    wall0 = time.perf_counter()
-    ref = ref_dot = u_cmd = V3 = None
-    stats: dict[str, Any] = {}
-    if closed:
-        ref, ref_dot = sample_reference(reference, t)
-        X = np.full((n + 1, 12), np.nan)
-        U = np.full((n + 1, 4), np.nan)
-        u_cmd = np.full((n + 1, 4), np.nan)
-        V3 = np.full(n + 1, np.nan)
-        if backend == "numba":
-            from ._kernels.loop import N_RUN_STATS, closed_loop_paper
-
-            cstate, cparams, gains, variant = controller_kernel_arguments(controller)
-            st = np.zeros(N_RUN_STATS)
-            code, last = closed_loop_paper(
-                cstate,
-                x0,
-                ref,
-                ref_dot,
-                P,
-                cparams,
-                gains,
-                int(variant),
-                float(dt),
-                n,
-                fin_limit,
-                fin_rate,
-                pitch_limit,
-                min_surge_m_s,
-                divergence_m,
-                X,
-                U,
-                u_cmd,
-                V3,
-                st,
-            )
-            status = Status.from_code(code)
-            stats.update(
-                max_position_error_m=float(st[0]), rudder_saturated_steps=int(st[1]), stern_saturated_steps=int(st[2])
-            )
-        else:
-            status, last = _closed_loop_numpy(
-                x0,
-                ref,
-                ref_dot,
-                controller,
-                n,
-                fin_limit,
-                fin_rate * dt,
-                pitch_limit,
-                min_surge_m_s,
-                divergence_m,
-                X,
-                U,
-                u_cmd,
-                V3,
-                stats,
-                plant_inputs=lambda tau, x: tau,
-                plant_step=lambda x, tau: _numpy_rk4(lambda s: paper_rhs(0.0, s, tau, P), x, dt),
-            )
-    else:
-        tau = _saturate_open_loop(_inputs_array(inputs, t), fin_limit, fin_rate, dt)
-        X = np.full((n + 1, 12), np.nan)
-        if backend == "numba":
-            from ._kernels.paper import open_loop_paper
-
-            last = int(open_loop_paper(x0, tau, P, float(dt), n, X))
-        else:
-            X[0] = x0
-            last = n
-            for k in range(n):
-                X[k + 1] = _numpy_rk4(lambda x: paper_rhs(0.0, x, tau[k], P), X[k], dt)
-                if not np.all(np.isfinite(X[k + 1])):
-                    last = k
-                    break
-                if (
-                    first_violation(
-                        X[k + 1 : k + 2], pitch_margin_rad=pitch_margin_rad, min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S
-                    )[1]
-                    is not Status.OK
-                ):
-                    last = k + 1  # kept: the guard below names it
-                    break
-        status = Status.OK if last == n else Status.NONFINITE
-        # the same guards as the closed loop (no reference: no divergence check); model (6) holds for u >= 0
-        k, guard = first_violation(
-            X[: last + 1], pitch_margin_rad=pitch_margin_rad, min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S
-        )
-        if guard is not Status.OK:
-            status, last = guard, k
-        U = np.vstack([tau, tau[-1:]])
-    wall = time.perf_counter() - wall0
-    keep = slice(0, last + 1)
-    # drop a trailing non-finite row (the run stops *at* the step that went non-finite)
-    if closed:
-        msg = _status_message(status, float(t[last]), X[last], None if ref is None else ref[last], limits)
-    elif status is Status.NONFINITE:
-        msg = _MESSAGES[status].format(t=float(t[last]))
-    else:
-        msg = open_loop_message(
-            status, float(t[last]), X[last], pitch_margin_rad=pitch_margin_rad, min_surge_m_s=OPEN_LOOP_MIN_SURGE_M_S
-        )
-    stats.update(steps=int(last), wall_time_s=wall)
-    result = SimulationResult(
-        status=status,
-        message=msg,
-        t=t[keep],
-        x=X[keep],
-        u=U[keep],
-        u_cmd=None if u_cmd is None else u_cmd[keep],
-        lyapunov=None if V3 is None else V3[keep],
-        reference=None if ref is None else ref[keep],
-        state_labels=STATE_LABELS,
-        input_labels=INPUT_LABELS,
-        stats=stats,
-        metadata=dict(
-            plant="paper",
-            vehicle=vehicle.name,
-            environment=environment.name,
-            density_kg_m3=environment.density_kg_m3,
-            dt=float(dt),
-            duration=float(duration),
-            fin_limit_rad=fin_limit,
-            fin_rate_limit_rad_s=fin_rate,
-            backend=backend,
-            controller=None if controller is None else getattr(controller, "name", type(controller).__name__),
-            version=__version__,
-        ),
-    )
-    if raise_on_failure and not result.ok:
-        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
-    return result
-
-
-def _bad_plant(plant):
-    raise ConfigError(f"unknown plant {plant!r}; choose 'paper' (model (6)) or 'full' (NPS AUV II, MSS npsauv.m)")
+    if not closed:
+        open_loop = definition.open_loop
+        if open_loop is None:
+            raise ConfigError(f"plant {definition.name!r} has no open loop; give a controller and a reference")
+        return lambda s: open_loop(s, inputs)
+    loop = definition.loop(loop_kind_of(controller))
+    return lambda s: loop(s, controller, reference)
 
 
 def integrate_adaptive(
@@ -297,18 +169,21 @@ def integrate_adaptive(
     rtol: float = 1e-11,
     atol: float = 1e-12,
     method: str = "DOP853",
-    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
-    raise_on_failure: bool = True,
-):
+    guards: Guards | None = None,
+    output: Output | None = None,
+) -> Any:
     """Reference integrator for cross-checks: scipy ``solve_ivp`` on model (6), open loop.
 
     ``inputs(t) -> (4,)`` is evaluated continuously (no hold).  Returns the scipy solution, with
     ``guard_status`` (a ``Status``) and ``guard_message`` added.  The open-loop run guards of
-    ``auvtrack.simulation.guards`` are terminal events: singular attitude and surge below model (6)'s
-    validity stop the integration; with ``raise_on_failure`` (default) a ``SimulationError`` carrying
-    the solution as ``partial_result`` is raised.
+    ``auvtrack.simulation.guards`` are terminal events: singular attitude (``guards.pitch_margin_rad``)
+    and surge below model (6)'s validity stop the integration; with ``output.raise_on_failure``
+    (default) a ``SimulationError`` carrying the solution as ``partial_result`` is raised.
     """
     from scipy.integrate import solve_ivp
+
+    pitch_margin_rad = option(guards, Guards, "guards").pitch_margin_rad
+    raise_on_failure = option(output, Output, "output").raise_on_failure
 
     vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
     environment = environment or load_environment(vehicle.default_environment)
