@@ -153,15 +153,20 @@ def simulate_batch(
             fin_limit_rad=fin_limit,
         ),
     )
-    failed = [b for b in range(B) if result.status[b] is not Status.OK]
-    if out.raise_on_failure and failed:
+    if out.raise_on_failure:
+        _raise_on_failure(result)
+    return result
+
+
+def _raise_on_failure(result: BatchResult) -> None:
+    failed = [b for b in range(len(result)) if result.status[b] is not Status.OK]
+    if failed:
         b = failed[0]
         raise SimulationError(
-            f"{len(failed)} of {B} runs stopped; run {b} ({result.status[b].value}): {result.message[b]} "
+            f"{len(failed)} of {len(result)} runs stopped; run {b} ({result.status[b].value}): {result.message[b]} "
             "(Output(raise_on_failure=False) returns every run's status)",
             partial_result=result,
         )
-    return result
 
 
 def _per_run(default_vehicle: str, vehicles: Any, environments: Any, B: int) -> tuple[list[Any], list[Any]]:

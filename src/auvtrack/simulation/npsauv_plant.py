@@ -43,11 +43,12 @@ def _params(vehicle: Any, environment: Any, variant: str | None) -> NpsAuvParams
 def _initial_state(x0: Any, closed_loop: bool, guards: Guards, P: NpsAuvParams) -> np.ndarray:
     """(17,) as given (rigid body checked, actuator states finite) or (12,) extended by ``full_initial_state``."""
     x = np.array(x0, dtype=np.float64)
-    kw = dict(closed_loop=closed_loop, pitch_margin_rad=guards.pitch_margin_rad, min_surge_m_s=guards.min_surge_m_s)
+    margin, surge = guards.pitch_margin_rad, guards.min_surge_m_s
     if x.shape == (12,):
-        return full_initial_state(check_initial_state(x, **kw), P)
+        x12 = check_initial_state(x, closed_loop=closed_loop, pitch_margin_rad=margin, min_surge_m_s=surge)
+        return full_initial_state(x12, P)
     if x.shape == (17,):
-        check_initial_state(x[:12], **kw)
+        check_initial_state(x[:12], closed_loop=closed_loop, pitch_margin_rad=margin, min_surge_m_s=surge)
         if not np.all(np.isfinite(x)):
             raise ConfigError(f"initial actuator states must be finite, got {x[12:]}")
         return x

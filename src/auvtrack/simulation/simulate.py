@@ -113,13 +113,35 @@ def simulate(
     if backend not in _BACKENDS:
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     run_loop = _pick_loop(definition, controller, reference, inputs)
+    closed = controller is not None
+    setup = _setup(definition, variant, initial_state, closed, duration, dt, vehicle, environment, act, grd, backend)
+    wall0 = time.perf_counter()
+    run = run_loop(setup)
+    wall = time.perf_counter() - wall0
+    return finish_run(setup, run, controller=controller, wall_time_s=wall, output=out)
+
+
+def _setup(
+    definition: PlantDefinition,
+    variant: str | None,
+    initial_state: Any,
+    closed: bool,
+    duration: float,
+    dt: float,
+    vehicle: Any,
+    environment: Any,
+    actuators: Actuators,
+    guards: Guards,
+    backend: str,
+) -> RunSetup:
+    """Load the plant's defaults, build its parameters, check the initial state, the grid, the fin limits."""
     vehicle = vehicle or load_vehicle(definition.default_vehicle)
     environment = environment or load_environment(vehicle.default_environment)
     params = definition.params(vehicle, environment, variant)
-    x0 = definition.initial_state(initial_state, controller is not None, grd, params)
+    x0 = definition.initial_state(initial_state, closed, guards, params)
     t, n = _grid(duration, dt)
-    fin_limit, fin_rate = act.fin_limits(vehicle)
-    setup = RunSetup(
+    fin_limit, fin_rate = actuators.fin_limits(vehicle)
+    return RunSetup(
         plant=definition,
         variant=variant,
         vehicle=vehicle,
@@ -132,14 +154,10 @@ def simulate(
         duration=duration,
         fin_limit=fin_limit,
         fin_rate=fin_rate,
-        actuators=act,
-        guards=grd,
+        actuators=actuators,
+        guards=guards,
         backend=backend,
     )
-    wall0 = time.perf_counter()
-    run = run_loop(setup)
-    wall = time.perf_counter() - wall0
-    return finish_run(setup, run, controller=controller, wall_time_s=wall, output=out)
 
 
 def _pick_loop(definition: PlantDefinition, controller: Any, reference: Any, inputs: Any) -> Callable[[RunSetup], Any]:
