@@ -76,7 +76,9 @@ def test_batch_of_n_equals_n_single_closed_loop_runs():
         BacksteppingController(variant="printed", vehicle=PaperModel().vehicle.with_hydro(Yv=-0.1 * (1 + 0.05 * b)))
         for b in range(B)
     ]
-    br = simulate_batch(X0, controllers=cs, references=[ref], duration=30.0, output=Output(raise_on_failure=False, save_every=5))
+    br = simulate_batch(
+        X0, controllers=cs, references=[ref], duration=30.0, output=Output(raise_on_failure=False, save_every=5)
+    )
     for b in range(B):
         r = simulate(X0[b], duration=30.0, controller=cs[b], reference=ref, output=Output(raise_on_failure=False))
         assert br.status[b] == r.status
@@ -100,7 +102,12 @@ def test_divergence_threshold_gives_a_status_not_an_exception():
     ref = line_reference(20.0)
     x0 = perturbed_start(ref)
     r = simulate(
-        x0, duration=20.0, controller=BacksteppingController(), reference=ref, guards=Guards(divergence_m=0.1), output=Output(raise_on_failure=False)
+        x0,
+        duration=20.0,
+        controller=BacksteppingController(),
+        reference=ref,
+        guards=Guards(divergence_m=0.1),
+        output=Output(raise_on_failure=False),
     )
     assert r.status is Status.DIVERGED and "exceeded 0.1 m" in r.message
     assert np.all(np.isfinite(r.x))

@@ -33,7 +33,15 @@ def test_closed_loop_numba_matches_numpy():
     c = BacksteppingController(variant="printed")
     x0 = perturbed_start(ref)
     a = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", output=Output(raise_on_failure=False))
-    b = simulate(x0, duration=5.0, controller=c, reference=ref, plant="full", output=Output(raise_on_failure=False), backend="numpy")
+    b = simulate(
+        x0,
+        duration=5.0,
+        controller=c,
+        reference=ref,
+        plant="full",
+        output=Output(raise_on_failure=False),
+        backend="numpy",
+    )
     assert a.status == b.status == Status.OK
     assert np.max(np.abs(a.x - b.x) / np.maximum(1.0, np.abs(b.x))) < 1e-10
 

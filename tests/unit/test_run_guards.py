@@ -44,7 +44,12 @@ def test_open_loop_reverse_thrust_stops_on_surge_guard(backend):
 def test_adaptive_integration_has_the_same_guards():
     for inputs, status in ((PITCH_LOOP, Status.SINGULAR_ATTITUDE), (REVERSE, Status.SURGE_TOO_LOW)):
         sol = integrate_adaptive(
-            X0, duration=120.0, inputs=lambda t, u=inputs: np.asarray(u), output=Output(raise_on_failure=False), rtol=1e-8, atol=1e-9
+            X0,
+            duration=120.0,
+            inputs=lambda t, u=inputs: np.asarray(u),
+            output=Output(raise_on_failure=False),
+            rtol=1e-8,
+            atol=1e-9,
         )
         assert sol.guard_status is status, sol.guard_message
         assert sol.t[-1] < 120.0

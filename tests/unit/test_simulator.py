@@ -58,7 +58,9 @@ def test_batch_of_n_equals_n_single_runs():
 
 
 def test_fin_saturation_is_applied_in_open_loop():
-    r = simulate(X0, duration=1.0, dt=0.1, inputs=[0.0, 1.0, -1.0, 0.0], actuators=Actuators(fin_limit_rad=math.radians(30)))
+    r = simulate(
+        X0, duration=1.0, dt=0.1, inputs=[0.0, 1.0, -1.0, 0.0], actuators=Actuators(fin_limit_rad=math.radians(30))
+    )
     assert np.allclose(r.signal("delta_r"), math.radians(30)) and np.allclose(r.signal("delta_s"), -math.radians(30))
 
 

@@ -100,7 +100,13 @@ def run_section_iv_nmpc(
     x0 = np.asarray(ref.state[0], dtype=float) + e0
     wall = time.perf_counter()
     res = simulate(
-        x0, duration=duration, dt=dt, plant="full", controller=ctrl, reference=ref, output=Output(raise_on_failure=False)
+        x0,
+        duration=duration,
+        dt=dt,
+        plant="full",
+        controller=ctrl,
+        reference=ref,
+        output=Output(raise_on_failure=False),
     )
     wall = time.perf_counter() - wall
     X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]

@@ -280,7 +280,9 @@ def warm_up() -> float:
         np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
     )
     for c in (BacksteppingController(), PidLosController()):
-        simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01, output=Output(raise_on_failure=False))
+        simulate_batch(
+            x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01, output=Output(raise_on_failure=False)
+        )
     assert len(STATE_LABELS) == 12
     return time.perf_counter() - t0
 
