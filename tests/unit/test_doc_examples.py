@@ -19,6 +19,8 @@ DOCTEST_MODULES = [
     "auvtrack.control.names",
     "auvtrack.simulation.guards",
     "auvtrack.simulation.memory",
+    "auvtrack.simulation.options",
+    "auvtrack.simulation.plants",
     "auvtrack.presentation.result_plot",
 ]
 

@@ -1,8 +1,8 @@
 """The simulator: RK4 with zero-order hold, batches, numba kernels (in ``_kernels``).
 
-One entry point, :func:`simulate` (and :func:`simulate_batch` for many runs), configured by the option
-objects of :mod:`.options` (``Plant``, ``Actuators``, ``Guards``, ``Output``); plants and closed-loop
-kinds are looked up in the registries of :mod:`.plants`.
+One entry point, ``simulate()`` (and ``simulate_batch()`` for many runs), configured by the option
+objects of ``options`` (``Plant``, ``Actuators``, ``Guards``, ``Output``); plants and closed-loop
+kinds are looked up in the registries of ``plants``.
 """
 
 from .batch import BatchResult, simulate_batch

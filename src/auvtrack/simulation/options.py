@@ -1,22 +1,20 @@
-"""Option objects of :func:`auvtrack.simulation.simulate` and :func:`~auvtrack.simulation.simulate_batch`.
+"""Option objects of ``auvtrack.simulation.simulate()`` and ``auvtrack.simulation.simulate_batch()``.
 
 Frozen, keyword-only, validated on construction (``ConfigError`` with the range and the unit).  They
 replace the flat keywords of the earlier ``simulate()`` (issue #11 item 4):
 
-==========================================  ==============================================
-old keyword                                 new home
-==========================================  ==============================================
-``plant="full", plant_variant="corrected"``  ``plant=Plant(name="full", variant="corrected")``
-``fin_limit_rad``                            ``actuators=Actuators(fin_limit_rad=...)``
-``fin_rate_limit_rad_s``                     ``actuators=Actuators(fin_rate_limit_rad_s=...)``
-``prop_floor`` (``simulate_full``)           ``actuators=Actuators(prop_floor=...)``
-``pitch_margin_rad``                         ``guards=Guards(pitch_margin_rad=...)``
-``min_surge_m_s``                            ``guards=Guards(min_surge_m_s=...)``
-``divergence_m``                             ``guards=Guards(divergence_m=...)``
-``raise_on_failure``                         ``output=Output(raise_on_failure=...)``
-``save_every`` (``simulate_batch``)          ``output=Output(save_every=...)``
-``control_period_s`` (``simulate_full_sampled``)  the sampled controller's own period ``h``
-==========================================  ==============================================
+| old keyword | new home |
+|---|---|
+| ``plant="full", plant_variant="corrected"`` | ``plant=Plant(name="full", variant="corrected")`` |
+| ``fin_limit_rad`` | ``actuators=Actuators(fin_limit_rad=...)`` |
+| ``fin_rate_limit_rad_s`` | ``actuators=Actuators(fin_rate_limit_rad_s=...)`` |
+| ``prop_floor`` (``simulate_full``) | ``actuators=Actuators(prop_floor=...)`` |
+| ``pitch_margin_rad`` | ``guards=Guards(pitch_margin_rad=...)`` |
+| ``min_surge_m_s`` | ``guards=Guards(min_surge_m_s=...)`` |
+| ``divergence_m`` | ``guards=Guards(divergence_m=...)`` |
+| ``raise_on_failure`` | ``output=Output(raise_on_failure=...)`` |
+| ``save_every`` (``simulate_batch``) | ``output=Output(save_every=...)`` |
+| ``control_period_s`` (``simulate_full_sampled``) | the sampled controller's own period ``h`` |
 
 >>> Guards(divergence_m=50.0).divergence_m
 50.0

@@ -1,6 +1,6 @@
-"""The registries of :func:`auvtrack.simulation.simulate`: plants and closed-loop kinds (issue #11 item 3).
+"""The registries of ``auvtrack.simulation.simulate()``: plants and closed-loop kinds (issue #11 item 3).
 
-A **plant** is registered once with :func:`register_plant`: its name, model family, default vehicle,
+A **plant** is registered once with ``register_plant()``: its name, model family, default vehicle,
 variants, how its kernel parameters and initial state are built, its open loop and one function per
 closed-loop kind it supports (and, optionally, a batch loop).  ``simulate()`` looks the plant up by
 name and the loop by the controller's ``loop_kind``; there is no list of plants or controllers
@@ -112,7 +112,7 @@ OpenLoopFn = Callable[[RunSetup, Any], LoopRun]
 
 @dataclass(frozen=True, kw_only=True)
 class PlantDefinition:
-    """One registered plant (see :func:`register_plant` for the fields)."""
+    """One registered plant (see ``register_plant()`` for the fields)."""
 
     name: str
     family: str
@@ -165,7 +165,7 @@ def register_plant(
     state_labels : labels of its state vector (the first 12 are ``models.paper.STATE_LABELS``)
     params(vehicle, environment, variant) -> kernel parameter record
     initial_state(x0, closed_loop, guards, params) -> validated initial state (ConfigError if bad)
-    loops : {loop kind: loop(setup, controller, reference) -> LoopRun}; kinds from :data:`LOOP_KINDS`
+    loops : {loop kind: loop(setup, controller, reference) -> LoopRun}; kinds from ``LOOP_KINDS``
     open_loop(setup, inputs) -> LoopRun, or None if the plant has no open loop
     variants : accepted ``Plant.variant`` values, the first the default (empty: no variants)
     applied_inputs(x, params) -> (N, 4) applied [T, delta_r, delta_s, delta_b], for loops that return ``u=None``
@@ -228,7 +228,7 @@ def get_plant(name: str) -> PlantDefinition:
 
 
 def resolve_plant(plant: str | Plant, vehicle: Any) -> tuple[PlantDefinition, str | None]:
-    """(definition, variant) of ``plant`` (a name or a :class:`Plant`) for ``vehicle`` (or None).
+    """(definition, variant) of ``plant`` (a name or a ``Plant``) for ``vehicle`` (or None).
 
     ``"full"`` picks the full plant of ``vehicle.family``; the variant defaults to the plant's first.
     """
@@ -260,7 +260,7 @@ def resolve_plant(plant: str | Plant, vehicle: Any) -> tuple[PlantDefinition, st
 
 
 def loop_kind_of(controller: Any) -> str:
-    """The closed-loop kind a controller names in ``loop_kind`` (one of :data:`LOOP_KINDS`)."""
+    """The closed-loop kind a controller names in ``loop_kind`` (one of ``LOOP_KINDS``)."""
     kind = getattr(controller, "loop_kind", None)
     if kind not in LOOP_KINDS:
         raise ConfigError(
