@@ -215,10 +215,10 @@ def integrate_adaptive(
     def surge_event(tt, x):
         return x[0] - OPEN_LOOP_MIN_SURGE_M_S + (1e-300 if x[0] == OPEN_LOOP_MIN_SURGE_M_S else 0.0)
 
-    pitch_event.terminal = True
-    pitch_event.direction = -1
-    surge_event.terminal = True
-    surge_event.direction = -1
+    events: tuple[Any, ...] = (pitch_event, surge_event)
+    for ev in events:  # solve_ivp's terminal-event attributes
+        ev.terminal = True
+        ev.direction = -1
     sol = solve_ivp(
         lambda tt, x: paper_rhs(tt, x, np.asarray(inputs(tt), dtype=float), P),
         (0.0, duration),
@@ -228,10 +228,10 @@ def integrate_adaptive(
         atol=atol,
         t_eval=t_eval,
         dense_output=t_eval is None,
-        events=(pitch_event, surge_event),
+        events=events,
     )
     status = Status.OK
-    t_stop, x_stop = float(duration), None
+    t_stop, x_stop = float(duration), x0  # x_stop: the state a guard saw (unused when ok)
     if x0[0] < OPEN_LOOP_MIN_SURGE_M_S:  # already outside the model: no crossing to detect
         status, t_stop, x_stop = Status.SURGE_TOO_LOW, 0.0, x0
     elif sol.status == 1:  # a terminal event
