@@ -141,7 +141,12 @@ def test_manifest_and_provenance(text, campaign_dir):
     assert pairs["package version"] == manifest["package_version"]
     assert pairs["master seed"] == "5" == str(manifest["master_seed"])
     assert pairs["started at"] == manifest["started_at"]
-    assert "campaign spec (TOML, as started)" in text and "name = &quot;report-test&quot;" in text
+    assert "campaign spec (TOML, as started)" in text
+    # the spec text is shown escaped (Jinja2 autoescape writes a double quote as &#34;) and reads back verbatim
+    spec_pre = text[text.index("campaign spec (TOML, as started)") :]
+    spec_pre = spec_pre[spec_pre.index("<pre>") + 5 : spec_pre.index("</pre>")]
+    assert 'name = "report-test"' not in spec_pre and "name = &#34;report-test&#34;" in spec_pre
+    assert html.unescape(spec_pre) == manifest["spec_text"]
 
 
 def test_envelope_is_median_and_central_95_percent_band_of_runs_still_flying():

@@ -1,0 +1,6 @@
+def run_comparison(runs):
+    return None
+
+
+def campaign_comparison(results, names):
+    return None
