@@ -30,52 +30,38 @@ def _trace(df, col):
     return np.vstack(rows) if rows else np.zeros((0, 0))
 
 
-def write_campaign_figures(directory: str | Path) -> list[Path]:
-    """Write the figures of a finished (or partial) campaign into ``directory``; returns their paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..campaign import CampaignStore, spec_from_manifest
-
-    directory = Path(directory)
-    store = CampaignStore(directory)
-    manifest = store.read_manifest()
-    spec = spec_from_manifest(manifest, str(directory / "manifest.json"))
-    df = store.read_results()
-    names = [c.name for c in spec.controllers]
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    written = []
-
+def _envelope_figure(plt, df, names, colors, dt_trace_s: float, title: str):
+    """Position and Euler error envelopes over time (median, 5-95 % band, max) per controller; None without traces."""
     traces = [c for c in ("position_error_trace_m", "euler_error_trace_deg") if c in df.columns]
-    if traces:
-        fig, axes = plt.subplots(len(traces), 1, figsize=(8, 3.2 * len(traces)), sharex=True, squeeze=False)
-        for ax, col in zip(axes[:, 0], traces):
-            for k, n in enumerate(names):
-                tr = _trace(df[df["controller"] == n], col)
-                if tr.size == 0:
-                    continue
-                t = np.arange(tr.shape[1]) * spec.save_every * spec.dt_s
-                with warnings.catch_warnings():  # columns where every run has stopped are all-NaN
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    lo, med, hi = np.nanpercentile(tr, [5, 50, 95], axis=0)
-                    mx = np.nanmax(tr, axis=0)
-                c = colors[k % len(colors)]
-                ax.fill_between(t, lo, hi, color=c, alpha=0.25, lw=0)
-                ax.plot(t, med, color=c, label=f"{n} median (band 5-95 %)")
-                ax.plot(t, mx, color=c, ls=":", label=f"{n} max")
-            ax.set_yscale("log")
-            ax.set_ylabel("position error [m]" if col.endswith("_m") else "Euler error [deg]")
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0, 0].legend(fontsize=8)
-        axes[-1, 0].set_xlabel("t [s] (runs that stopped leave the envelope)")
-        fig.suptitle(f"Campaign {spec.name}: error envelopes over {df['run_id'].nunique()} runs")
-        fig.tight_layout()
-        written.append(directory / "envelope.png")
-        _save(fig, written[-1])
-        plt.close(fig)
+    if not traces:
+        return None
+    fig, axes = plt.subplots(len(traces), 1, figsize=(8, 3.2 * len(traces)), sharex=True, squeeze=False)
+    for ax, col in zip(axes[:, 0], traces):
+        for k, n in enumerate(names):
+            tr = _trace(df[df["controller"] == n], col)
+            if tr.size == 0:
+                continue
+            t = np.arange(tr.shape[1]) * dt_trace_s
+            with warnings.catch_warnings():  # columns where every run has stopped are all-NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, med, hi = np.nanpercentile(tr, [5, 50, 95], axis=0)
+                mx = np.nanmax(tr, axis=0)
+            c = colors[k % len(colors)]
+            ax.fill_between(t, lo, hi, color=c, alpha=0.25, lw=0)
+            ax.plot(t, med, color=c, label=f"{n} median (band 5-95 %)")
+            ax.plot(t, mx, color=c, ls=":", label=f"{n} max")
+        ax.set_yscale("log")
+        ax.set_ylabel("position error [m]" if col.endswith("_m") else "Euler error [deg]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s] (runs that stopped leave the envelope)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
 
+
+def _histogram_figure(plt, df, names, colors):
+    """Histograms (log bins) of the final and peak position errors and of the final Euler-angle errors."""
     cols = [
         ("final_position_error_m", "final position error [m]"),
         ("max_position_error_m", "peak position error [m]"),
@@ -104,16 +90,18 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         ax.set_ylabel("runs")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
-    written.append(directory / "histograms.png")
-    _save(fig, written[-1])
-    plt.close(fig)
+    return fig
 
+
+def _parameter_error(d):
+    col = "parameter_error_rms" if "parameter_error_rms" in d else "parameter_fraction"
+    return d[col].to_numpy(dtype=float)
+
+
+def _success_figure(plt, df, names, colors):
+    """Success rate against the parameter-error size (quantile bins), or per controller as bars when it is fixed."""
     fig, ax = plt.subplots(figsize=(6, 3.6))
-    x_all = (
-        df["parameter_error_rms"].to_numpy(dtype=float)
-        if "parameter_error_rms" in df
-        else df["parameter_fraction"].to_numpy(dtype=float)
-    )
+    x_all = _parameter_error(df)
     edges = np.unique(np.quantile(x_all, np.linspace(0, 1, 9))) if len(x_all) else np.array([0.0])
     if len(edges) < 2 or np.ptp(x_all) <= 1e-12 * max(1.0, float(np.max(np.abs(x_all)))):
         # the parameter error is not sampled (one value): success rate per controller as bars, not a lone point
@@ -128,17 +116,10 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
         ax.set_ylim(0.0, 1.1)
         ax.grid(True, axis="y", alpha=0.3)
         fig.tight_layout()
-        written.append(directory / "success_vs_parameter_error.png")
-        _save(fig, written[-1])
-        plt.close(fig)
-        return written
+        return fig
     for k, n in enumerate(names):
         d = df[df["controller"] == n]
-        x = (
-            d["parameter_error_rms"].to_numpy(dtype=float)
-            if "parameter_error_rms" in d
-            else d["parameter_fraction"].to_numpy(dtype=float)
-        )
+        x = _parameter_error(d)
         ok = (d["status"] == "ok").to_numpy()
         idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
         centers = 0.5 * (edges[:-1] + edges[1:])
@@ -150,7 +131,36 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    written.append(directory / "success_vs_parameter_error.png")
-    _save(fig, written[-1])
-    plt.close(fig)
+    return fig
+
+
+def write_campaign_figures(directory: str | Path) -> list[Path]:
+    """Write the figures of a finished (or partial) campaign into ``directory``; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..campaign import CampaignStore, spec_from_manifest
+
+    directory = Path(directory)
+    store = CampaignStore(directory)
+    manifest = store.read_manifest()
+    spec = spec_from_manifest(manifest, str(directory / "manifest.json"))
+    df = store.read_results()
+    names = [c.name for c in spec.controllers]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    title = f"Campaign {spec.name}: error envelopes over {df['run_id'].nunique()} runs"
+    figures = (
+        ("envelope.png", _envelope_figure(plt, df, names, colors, spec.save_every * spec.dt_s, title)),
+        ("histograms.png", _histogram_figure(plt, df, names, colors)),
+        ("success_vs_parameter_error.png", _success_figure(plt, df, names, colors)),
+    )
+    written = []
+    for filename, fig in figures:
+        if fig is None:
+            continue
+        written.append(directory / filename)
+        _save(fig, written[-1])
+        plt.close(fig)
     return written

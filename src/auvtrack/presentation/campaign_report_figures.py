@@ -40,7 +40,6 @@ _DISTRIBUTIONS = (  # column, label, log axis
 _TRACES = (("position_error_trace_m", "position error [m]"), ("euler_error_trace_deg", "Euler error [deg]"))
 
 
-
 def colour(k: int) -> str:
     return _PALETTE[k % len(_PALETTE)]
 
@@ -228,7 +227,12 @@ def _envelope_traces(fig, t, tr, name: str, colour_: str, *, row: int, flying_ro
     fig.add_trace(go.Scatter(x=_f32(t), y=_f32(high), **band), row=row, col=1)
     fig.add_trace(
         go.Scatter(
-            x=_f32(t), y=_f32(low), fill="tonexty", fillcolor=_rgba(colour_, 0.22), name=f"{name} {lo_p:g}-{hi_p:g} %", **band
+            x=_f32(t),
+            y=_f32(low),
+            fill="tonexty",
+            fillcolor=_rgba(colour_, 0.22),
+            name=f"{name} {lo_p:g}-{hi_p:g} %",
+            **band,
         ),
         row=row,
         col=1,
@@ -300,5 +304,3 @@ def figure_envelopes(results, names, dt_trace_s: float):
 def _rgba(hex_colour: str, alpha: float) -> str:
     r, g, b = (int(hex_colour[i : i + 2], 16) for i in (1, 3, 5))
     return f"rgba({r},{g},{b},{alpha})"
-
-

@@ -154,6 +154,27 @@ def _err(k, unit):
     return f"${_TEX[k]}_e$ [{unit}]"
 
 
+def _path_figure(col, title: str):
+    """Fig. 2: actual and reference 3-D paths with their starts, equal scale on the three axes, depth down."""
+    plt = _plt()
+    fig = plt.figure(figsize=(8, 7))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(col["x_ref"], col["y_ref"], col["z_ref"], "k--", lw=1.0, label="reference")
+    ax.plot(col["x"], col["y"], col["z"], "C0", lw=1.0, label="AUV")
+    ax.plot([col["x_ref"][0]], [col["y_ref"][0]], [col["z_ref"][0]], "ko", ms=5, label="reference start")
+    ax.plot([col["x"][0]], [col["y"][0]], [col["z"][0]], "C0^", ms=6, label="AUV start")
+    ok = np.isfinite(col["x"])
+    span = [max(np.ptp(np.r_[col[k][ok], col[k + "_ref"]]), 1e-6) for k in ("x", "y", "z")]
+    ax.set_box_aspect(span)  # equal scale on the three axes
+    ax.set_xlabel("$x$ (north) [m]")
+    ax.set_ylabel("$y$ (east) [m]")
+    ax.set_zlabel("$z$ (down) [m]")
+    ax.invert_zaxis()
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    return fig
+
+
 def reproduction_figures(
     ts, *, fin_limit_rad: float, title: str = "", scenario: str = "paper-helix", paper: bool | None = None
 ) -> dict:
@@ -171,7 +192,6 @@ def reproduction_figures(
         Name the figures after the paper's (Fig. 2 ... Fig. 7) and draw the paper's claimed settling
         times and tolerances; default: only for the ``paper-helix`` scenario.
     """
-    plt = _plt()
     paper = (scenario == "paper-helix") if paper is None else paper
     col = {k: np.asarray(ts[k], dtype=float) for k in ts.keys()}
     t = col["t"]
@@ -180,23 +200,7 @@ def reproduction_figures(
         head = f"{title}, {scenario}" if title else scenario
         return f"{head}: Fig. {n} {what}" if paper else f"{head}: {what}"
 
-    figs = {}
-    fig = plt.figure(figsize=(8, 7))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(col["x_ref"], col["y_ref"], col["z_ref"], "k--", lw=1.0, label="reference")
-    ax.plot(col["x"], col["y"], col["z"], "C0", lw=1.0, label="AUV")
-    ax.plot([col["x_ref"][0]], [col["y_ref"][0]], [col["z_ref"][0]], "ko", ms=5, label="reference start")
-    ax.plot([col["x"][0]], [col["y"][0]], [col["z"][0]], "C0^", ms=6, label="AUV start")
-    ok = np.isfinite(col["x"])
-    span = [max(np.ptp(np.r_[col[k][ok], col[k + "_ref"]]), 1e-6) for k in ("x", "y", "z")]
-    ax.set_box_aspect(span)  # equal scale on the three axes
-    ax.set_xlabel("$x$ (north) [m]")
-    ax.set_ylabel("$y$ (east) [m]")
-    ax.set_zlabel("$z$ (down) [m]")
-    ax.invert_zaxis()
-    ax.legend(fontsize=8)
-    ax.set_title(name(2, "actual and reference 3-D path"), fontsize=10)
-    figs["fig2"] = fig
+    figs = {"fig2": _path_figure(col, name(2, "actual and reference 3-D path"))}
     lim = math.degrees(fin_limit_rad)
     deg = np.degrees
     figs["fig3"] = _grid_figure(

@@ -99,7 +99,9 @@ def _variant_context(k: int, run: VariantRun, *, max_points: int, glyph_interval
         plant=s["plant"],
         duration=float(run.t[-1] - run.t[0]),
         steps=len(run.t),
-        div3d=plotly_div(figure_3d(run, max_points=max_points, glyph_interval_s=glyph_interval_s), f"plot3d-{k}", config),
+        div3d=plotly_div(
+            figure_3d(run, max_points=max_points, glyph_interval_s=glyph_interval_s), f"plot3d-{k}", config
+        ),
         divt=plotly_div(figure_time(run, max_points=max_points), f"plottime-{k}", config),
         settings=list(flatten({key: v for key, v in s.items() if key not in skip})),
     )
@@ -135,7 +137,9 @@ def render_report(
     runs = tuple(runs)
     if not runs:
         raise ConfigError("no variants to report")
-    variants = [_variant_context(k, r, max_points=max_points, glyph_interval_s=glyph_interval_s) for k, r in enumerate(runs)]
+    variants = [
+        _variant_context(k, r, max_points=max_points, glyph_interval_s=glyph_interval_s) for k, r in enumerate(runs)
+    ]
     metric_rows = [
         dict(label=label, status=key == "status", cells=[r.summary[key] for r in runs]) for key, label in _METRICS
     ]

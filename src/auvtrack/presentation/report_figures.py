@@ -262,7 +262,9 @@ def figure_time(run: VariantRun, *, max_points: int):
                     mode="lines",
                     name=name,
                     line=dict(
-                        color=fin_colour.get(name, _PALETTE[k % 3]), width=1.3, dash="dot" if name.endswith("_cmd") else None
+                        color=fin_colour.get(name, _PALETTE[k % 3]),
+                        width=1.3,
+                        dash="dot" if name.endswith("_cmd") else None,
                     ),
                     legendgroup=f"row{row}",
                     legendgrouptitle_text=title if k == 0 else None,
