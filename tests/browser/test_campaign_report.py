@@ -9,7 +9,7 @@ import io
 import numpy as np
 import pytest
 
-PLOTS = ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes")
+PLOTS = ("plot-status", "plot-comparison", "plot-distributions", "plot-parameter", "plot-envelopes")
 PID_ORANGE = np.array([255, 127, 14])  # second controller's colour (the median line in the envelopes)
 
 

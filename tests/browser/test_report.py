@@ -25,7 +25,7 @@ def test_report_is_self_contained(report_path):
     assert not re.search(r"<link[^>]+href\s*=\s*['\"]?https?:", text, flags=re.I)
     # plotly.js itself is embedded (its bundle defines the global)
     assert "window.Plotly" in text or "Plotly=" in text
-    assert text.count("Plotly.newPlot(") == 4  # 3-D + time plots for each of the 2 variants
+    assert text.count("Plotly.newPlot(") == 5  # 3-D + time plots for each of the 2 variants, side by side
 
 
 def test_report_has_every_variant_claims_and_provenance(report_path):
@@ -89,6 +89,48 @@ def test_attitude_glyphs_are_body_axes(run_dir):
     assert direction == pytest.approx(forward, abs=1e-5)
     assert len(glyph.x) == 3 * 21  # 0, 10, ..., 200 s
     assert fig.layout.scene.zaxis.autorange == "reversed"  # depth drawn downwards
+
+
+def test_side_by_side_table_holds_the_comparison_metrics(report_path, run_dir):
+    from auvtrack.analysis.comparison import comparison_metrics
+
+    text = report_path.read_text(encoding="utf-8")
+    assert "<a href='#comparison'>" in text and 'id="plot-comparison"' in text
+    table = text[text.index("<table id='comparison-table'>") :]
+    table = table[: table.index("</table>")]
+    runs = report.load_run(run_dir)
+    assert re.findall(r"<th>([^<]*)</th>", table.split("</tr>")[0])[1:] == [r.name for r in runs]
+    limit = np.radians(30.0)
+    for key, scale in (("rms_path_error_m", 1.0), ("settle_time_s", 1.0), ("time_at_limit_delta_r", 100.0)):
+        row = re.search(rf"<tr data-metric='{key}'>(.*?)</tr>", table).group(1)
+        cells = [re.sub(r"<[^>]+>", "", c) for c in re.findall(r"<td[^>]*>(.*?)</td>", row)]
+        limits = {f: limit for f in ("delta_r", "delta_s", "delta_b")}
+        assert cells == [report._fmt(comparison_metrics(r.columns, limits=limits)[key] * scale) for r in runs]
+    # the rudder command exceeds the 30 deg limit for the first seconds: some time at the limit, less for "paper"
+    rudder = re.search(r"<tr data-metric='time_at_limit_delta_r'>(.*?)</tr>", table).group(1)
+    assert "class='best'" in rudder
+
+
+def test_single_variant_has_no_side_by_side_section(tmp_path, make_run):
+    run = _small_run(tmp_path, make_run)
+    text = report.write_report(run / "paper", out=tmp_path / "one.html").read_text(encoding="utf-8")
+    assert "id='comparison'" not in text and text.count("Plotly.newPlot(") == 2
+
+
+def test_user_strings_are_escaped(tmp_path, make_run):
+    run = make_run(tmp_path / "r<b>&'x", duration_s=4.0, dt=0.1)
+    shutil.move(run / "paper", run / "a<i>&'b")
+    path = run / "a<i>&'b" / "summary.json"
+    summary = json.loads(path.read_text())
+    summary["scenario"] = "<script>alert('scenario')</script>"
+    summary["variant"] = "<script>alert('variant')</script>"
+    path.write_text(json.dumps(summary))
+    text = report.write_report(run).read_text(encoding="utf-8")
+    assert "<script>alert(" not in text
+    assert "&lt;script&gt;alert(&#39;scenario&#39;)&lt;/script&gt;" in text  # settings table
+    assert "variant &lt;script&gt;alert(&#39;variant&#39;)&lt;/script&gt;, plant" in text
+    assert "<title>auvtrack report: r&lt;b&gt;&amp;&#39;x</title>" in text
+    assert "<th>a&lt;i&gt;&amp;&#39;b</th>" in text and "<i>" not in text
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -203,7 +245,7 @@ def test_report_renders_in_headless_chromium(report_path, open_in_chromium):
 
     with open_in_chromium(report_path) as (page, errors):
         page.wait_for_function(
-            "document.querySelectorAll('.js-plotly-plot').length === 4 && "
+            "document.querySelectorAll('.js-plotly-plot').length === 5 && "
             "document.querySelectorAll('.js-plotly-plot .gl-container canvas').length >= 2",
             timeout=20_000,
         )

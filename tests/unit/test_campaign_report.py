@@ -72,9 +72,9 @@ def test_campaign_writes_a_self_contained_report_by_default(text):
     assert not re.search(r"<script[^>]+src\s*=", text, flags=re.I), "external script reference"
     assert not re.search(r"<link[^>]+href\s*=\s*['\"]?https?:", text, flags=re.I)
     assert "window.Plotly" in text or "Plotly=" in text  # plotly.js is embedded
-    # status bars, distributions, success vs parameter error, envelopes
-    assert text.count("Plotly.newPlot(") == 4
-    for div_id in ("plot-status", "plot-distributions", "plot-parameter", "plot-envelopes"):
+    # status bars, side by side, distributions, success vs parameter error, envelopes
+    assert text.count("Plotly.newPlot(") == 5
+    for div_id in ("plot-status", "plot-comparison", "plot-distributions", "plot-parameter", "plot-envelopes"):
         assert f'id="{div_id}"' in text
 
 
@@ -147,6 +147,42 @@ def test_manifest_and_provenance(text, campaign_dir):
     spec_pre = spec_pre[spec_pre.index("<pre>") + 5 : spec_pre.index("</pre>")]
     assert 'name = "report-test"' not in spec_pre and "name = &#34;report-test&#34;" in spec_pre
     assert html.unescape(spec_pre) == manifest["spec_text"]
+
+
+def test_side_by_side_medians_match_the_result_files(text, campaign_dir):
+    _, _, results = campaign_report.load_campaign(campaign_dir)
+    table = _table(text, "comparison-table")
+    assert "<a href='#comparison'>" in text
+    checked = 0
+    for key, column, scale in (
+        ("final_position_error_m", "final_position_error_m", 1.0),
+        ("settle_time_s", "settle_time_s", 1.0),
+        ("final_euler_error_rad", "final_euler_error_deg", 1.0),  # the campaign's own column, shown in deg
+    ):
+        cells = _cells(_row(table, "data-metric", key))[1:]
+        for name, cell in zip(CONTROLLERS, cells):
+            v = results.loc[results["controller"] == name, column].to_numpy(dtype=float)
+            v = v[np.isfinite(v)]
+            if v.size == 0:
+                assert cell == "–"
+                continue
+            checked += 1
+            expected = f"{_fmt(float(np.median(v)) * scale)} ({_fmt(float(np.percentile(v, 95)) * scale)}) n = {v.size}"
+            assert cell == expected
+    assert checked >= 4
+
+
+def test_campaign_user_strings_are_escaped(campaign_dir, tmp_path):
+    d = tmp_path / "esc"
+    shutil.copytree(campaign_dir, d)
+    manifest = json.loads((d / "manifest.json").read_text(encoding="utf-8"))
+    manifest["spec_name"] = "<script>alert('name')</script>"
+    (d / "manifest.json").write_text(json.dumps(manifest), encoding="utf-8")
+    page = campaign_report.write_campaign_report(d).read_text(encoding="utf-8")
+    assert "<script>alert(" not in page
+    assert "<title>auvtrack campaign report: &lt;script&gt;alert(&#39;name&#39;)&lt;/script&gt;</title>" in page
+    provenance = dict(zip(*[iter(_cells(_table(page, "provenance-table")))] * 2))
+    assert provenance["campaign"] == "<script>alert('name')</script>"  # shown as text
 
 
 def test_envelope_is_median_and_central_95_percent_band_of_runs_still_flying():
