@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import html
 import math
+from typing import Any
 
 import numpy as np
 
@@ -46,21 +47,24 @@ _CAMPAIGN_STAND_INS = {"final_euler_error_rad": ("final_euler_error_deg", 1.0 / 
 _FIN_LIMIT_DEG_DEFAULT = 30.0
 
 
+def _best(vals: list) -> list[bool]:
+    """True for the smallest finite value(s), when the values differ by more than 0.1 %."""
+    finite = [float(v) for v in vals if is_number(v)]
+    if len(finite) < 2:
+        return [False] * len(vals)
+    lo, hi = min(finite), max(finite)
+    if hi - lo <= 1e-3 * max(abs(lo), 1e-12):
+        return [False] * len(vals)
+    return [is_number(v) and float(v) - lo <= 1e-9 * max(abs(lo), 1e-300) for v in vals]
+
+
 def _rows(names: list[str], values: dict[str, list], texts: dict[str, list[str]]) -> list[dict]:
-    """Table rows: the metrics any controller has, the smallest finite value of each row marked."""
+    """Table rows: the metrics any controller has, the smallest value of each row marked."""
     rows = []
     for key, label, _ in COMPARISON_ROWS:
-        if key not in values:
-            continue
-        vals = values[key]
-        finite = [v for v in vals if is_number(v)]
-        lo = min(finite) if finite else None
-        distinct = lo is not None and len(finite) > 1 and max(finite) - lo > 1e-3 * max(abs(lo), 1e-12)
-        cells = [
-            dict(text=t, best=distinct and is_number(v) and v - lo <= 1e-9 * max(abs(lo), 1e-300))
-            for v, t in zip(vals, texts[key])
-        ]
-        rows.append(dict(key=key, label=label, cells=cells))
+        if key in values:
+            cells = [dict(text=t, best=b) for t, b in zip(texts[key], _best(values[key]))]
+            rows.append(dict(key=key, label=label, cells=cells))
     return rows
 
 
@@ -118,7 +122,7 @@ def run_comparison(runs) -> dict | None:
         except ValueError:  # fewer than 2 finite samples: the variant's cells stay empty
             metrics.append({})
     keys = [k for k, _, _ in COMPARISON_ROWS if any(k in m for m in metrics)]
-    values = {k: [m.get(k) for m in metrics] for k in keys}
+    values: dict[str, list[Any]] = {k: [m.get(k) for m in metrics] for k in keys}
     scale = {k: s for k, _, s in COMPARISON_ROWS}
     texts = {k: [fmt(v * scale[k]) if is_number(v) else fmt(v) for v in values[k]] for k in keys}
     basis = sorted({m["effort_basis"] for m in metrics if "effort_basis" in m})
@@ -155,14 +159,21 @@ def campaign_comparison(results, names: list[str]) -> dict | None:
         column, to_unit = _column(results, key)
         if column is None:
             continue
-        med, p95, text = [], [], []
+        med: list[float | None] = []
+        p95: list[float | None] = []
+        text: list[str] = []
         for name in names:
             v = results.loc[results["controller"] == name, column].to_numpy(dtype=float) * to_unit
             v = v[np.isfinite(v)]
-            m, q = (float(np.median(v)), float(np.percentile(v, 95))) if v.size else (None, None)
+            if v.size == 0:
+                med.append(None)
+                p95.append(None)
+                text.append("–")
+                continue
+            m, q = float(np.median(v)), float(np.percentile(v, 95))
             med.append(m)
             p95.append(q)
-            text.append("–" if m is None else f"{fmt(m * scale)} ({fmt(q * scale)}) n = {v.size}")
+            text.append(f"{fmt(m * scale)} ({fmt(q * scale)}) n = {v.size}")
         values[key], upper[key], texts[key] = med, p95, text
     if not values:
         return None
