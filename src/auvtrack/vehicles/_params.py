@@ -37,9 +37,13 @@ __all__ = [
 ]
 
 _DATA = "auvtrack.vehicles.data"
+VEHICLE_FAMILIES = ("paper6", "npsauv")
+"""Model families of ``Vehicle`` (``[vehicle] family``): model (6) form, Healey-Lienard/MSS NPS form."""
 _BUILTIN_VEHICLES = {
     "nps-auv-ii-paper": "nps_auv_ii_paper.toml",
     "nps-auv-ii-mss": "nps_auv_ii_mss.toml",
+    "nps-auv-ii-design": "nps-auv-ii-design.toml",
+    "remus100-design": "remus100-design.toml",
 }
 
 
@@ -176,6 +180,7 @@ class Vehicle:
     name: str
     rigid_body: RigidBody
     hydro: Mapping[str, float]
+    family: str = "paper6"
     actuators: Actuators
     propulsion: Propulsion | None = None
     crossflow: CrossFlow | None = None
@@ -185,6 +190,10 @@ class Vehicle:
     path: str = ""
 
     def __post_init__(self) -> None:
+        if self.family not in VEHICLE_FAMILIES:
+            raise ConfigError(f"vehicle.family must be one of {', '.join(VEHICLE_FAMILIES)}, got {self.family!r}")
+        if self.family == "npsauv" and (self.propulsion is None or self.crossflow is None):
+            raise ConfigError("family 'npsauv' needs the [propulsion] and [crossflow] tables")
         unknown = sorted(set(self.hydro) - KNOWN_COEFFICIENTS)
         if unknown:
             raise ConfigError(
@@ -255,6 +264,7 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
     description = vt.str("description", "")
     source = vt.str("source")
     default_env = vt.str("default_environment", "paper")
+    family = vt.str("family", "npsauv" if top.has("propulsion") else "paper6", choices=VEHICLE_FAMILIES)
     vt.finish()
 
     rb = top.table("rigid_body")
@@ -326,6 +336,7 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
         name=name,
         rigid_body=rigid,
         hydro=hydro,
+        family=family,
         actuators=actuators,
         propulsion=propulsion,
         crossflow=crossflow,
