@@ -127,3 +127,13 @@ def test_bad_envelope_and_family_are_config_errors(paper):
         DesignEnvelope(holdout_fraction=0.9)
     with pytest.raises(ConfigError, match="family"):
         fit_design_model(object())
+
+
+def test_law_designed_on_the_derived_set_tracks_on_the_paper_plant():
+    from auvtrack.analysis.design_validation import run_design_on_paper_plant
+
+    fit = fit_design_model(load_vehicle("nps-auv-ii-mss"), envelope=DesignEnvelope(n_samples=1000))
+    out = run_design_on_paper_plant(fit.vehicle, duration=60.0)
+    assert out["status"] == "ok"
+    # the Sec. IV initial position error is |(0.3, 0.3, 0.2)| = 0.47 m; it shrinks within 60 s
+    assert out["final_position_error_m"] < 0.5 * math.sqrt(0.3**2 + 0.3**2 + 0.2**2)
