@@ -14,6 +14,15 @@ from ._params import (
 )
 from .coefficients import KNOWN_COEFFICIENTS, PAPER_MODEL_COEFFICIENTS
 from .fossen_matrix import FossenMatrixVehicle, load_fossen_matrix_vehicle
+from .registry import (
+    FAMILIES,
+    ActuatorLimits,
+    AnyVehicle,
+    actuator_limits,
+    load_any_vehicle,
+    shipped_vehicles,
+    vehicle_family_of,
+)
 
 __all__ = [
     "Actuators",
@@ -30,4 +39,11 @@ __all__ = [
     "PAPER_MODEL_COEFFICIENTS",
     "FossenMatrixVehicle",
     "load_fossen_matrix_vehicle",
+    "FAMILIES",
+    "ActuatorLimits",
+    "AnyVehicle",
+    "actuator_limits",
+    "load_any_vehicle",
+    "shipped_vehicles",
+    "vehicle_family_of",
 ]

@@ -36,6 +36,10 @@ __all__ = [
     "FULL_OUT_COLUMNS",
     "PAPER_IN_COLUMNS",
     "PAPER_OUT_COLUMNS",
+    "REMUS_IN_COLUMNS",
+    "REMUS_OUT_COLUMNS",
+    "columns",
+    "plant_family",
     "read_table",
     "evaluate_rows",
 ]
@@ -72,38 +76,16 @@ _PAPER_STATE = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "ps
 PAPER_IN_COLUMNS: tuple[str, ...] = _PAPER_STATE + ("T", "delta_r", "delta_s", "delta_b")
 PAPER_OUT_COLUMNS: tuple[str, ...] = tuple(f"xdot_{s}" for s in _PAPER_STATE)
 
+REMUS_CURRENT_COLUMNS: tuple[str, ...] = ("Vc", "betaVc", "w_c")
+REMUS_IN_COLUMNS: tuple[str, ...] = (
+    tuple(f"x_{s}" for s in _FULL_STATE[:12]) + ("ui_delta_r", "ui_delta_s", "ui_n") + REMUS_CURRENT_COLUMNS
+)
+REMUS_OUT_COLUMNS: tuple[str, ...] = tuple(f"xdot_{s}" for s in _FULL_STATE[:12]) + ("U",)
 
-def read_table(
-    path,
-    required: tuple[str, ...],
-    outputs: tuple[str, ...],
-    *,
-    extra: tuple[str, ...] = (),
-    derived: dict | None = None,
-):
-    """Read a CSV of floats with exactly the columns ``required`` (any order).
 
-    ``extra`` columns are allowed and copied (``t`` of ``auvtrack plan``'s CSV); a column of ``derived``
-    (name -> function of the row's other required values by name) may be absent and is then computed
-    (``delta_b = -delta_s``, as the planner and the controllers use it).
-
-    Returns
-    -------
-    header : list of str
-    raw_rows : list of list of str
-        The fields as written (copied verbatim to the output).
-    values : list of list of float
-        Per row, the values of ``required`` in that order.
-
-    Raises
-    ------
-    ConfigError
-        Missing file, undecodable text, duplicate / missing / unknown / output-named columns,
-        ragged rows, non-numeric or non-finite values, no data rows.
-    """
-    path = Path(path)
+def _read_text(path: Path) -> str:
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        return path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
     except IsADirectoryError:
@@ -112,12 +94,10 @@ def read_table(
         raise ConfigError(f"{path}: not UTF-8 text, expected a CSV file") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
-    reader = csv.reader(io.StringIO(text, newline=""))
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise ConfigError(f"{path}: empty file; expected a header line with {', '.join(required)}") from None
-    header = [h.strip() for h in header]
+
+
+def _check_header(path: Path, header: list[str], required, outputs, extra, derived) -> dict:
+    """Raise on duplicate / output-named / unknown / missing columns; the ``derived`` still to compute."""
     seen = set()
     for name in header:
         if name in seen:
@@ -138,61 +118,153 @@ def read_table(
         raise ConfigError(
             f"{path}: missing column '{missing[0]}' ({len(missing)} missing); required: {', '.join(required)}"
         )
+    return derived
+
+
+def _row_values(path: Path, line: int, row: list[str], index, present, required, derived) -> list[float]:
+    got = {}
+    for j, col in zip(index, present):
+        field = row[j].strip()
+        try:
+            val = float(field)
+        except ValueError:
+            raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a number") from None
+        if not math.isfinite(val):
+            raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a finite number")
+        got[col] = val
+    for col, fn in derived.items():
+        got[col] = fn(got)
+    return [got[c] for c in required]
+
+
+def read_table(
+    path,
+    required: tuple[str, ...],
+    outputs: tuple[str, ...],
+    *,
+    extra: tuple[str, ...] = (),
+    derived: dict | None = None,
+):
+    """Read a CSV of floats with exactly the columns ``required`` (any order).
+
+    ``extra`` columns are allowed and copied (``t`` of ``auvtrack plan``'s CSV); a column of ``derived``
+    (name -> function of the row's other required values by name) may be absent and is then computed
+    (``delta_b = -delta_s``, as the planner and the controllers use it; the REMUS current, 0).
+
+    Returns
+    -------
+    header : list of str
+    raw_rows : list of list of str
+        The fields as written (copied verbatim to the output).
+    values : list of list of float
+        Per row, the values of ``required`` in that order.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, undecodable text, duplicate / missing / unknown / output-named columns,
+        ragged rows, non-numeric or non-finite values, no data rows.
+    """
+    path = Path(path)
+    reader = csv.reader(io.StringIO(_read_text(path), newline=""))
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise ConfigError(f"{path}: empty file; expected a header line with {', '.join(required)}") from None
+    header = [h.strip() for h in header]
+    derived = _check_header(path, header, required, outputs, extra, derived)
     present = [c for c in required if c not in derived]
     index = [header.index(c) for c in present]
     raw_rows, values = [], []
     for row in reader:
-        line = reader.line_num
         if not row or all(not f.strip() for f in row):
             continue
         if len(row) != len(header):
-            raise ConfigError(f"{path} line {line}: {len(row)} fields, the header has {len(header)}")
-        got = {}
-        for j, col in zip(index, present):
-            field = row[j].strip()
-            try:
-                val = float(field)
-            except ValueError:
-                raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a number") from None
-            if not math.isfinite(val):
-                raise ConfigError(f"{path} line {line}, column '{col}': {field!r} is not a finite number")
-            got[col] = val
-        for col, fn in derived.items():
-            got[col] = fn(got)
-        vals = [got[c] for c in required]
+            raise ConfigError(f"{path} line {reader.line_num}: {len(row)} fields, the header has {len(header)}")
+        values.append(_row_values(path, reader.line_num, row, index, present, required, derived))
         raw_rows.append(row)
-        values.append(vals)
     if not values:
         raise ConfigError(f"{path}: no data rows after the header")
     return header, raw_rows, values
 
 
-def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant: str = "mss"):
-    """x_dot (and U for the full plant) of every row: list of lists of floats, output column order."""
+def _nps_function(veh, environment, variant):
     import numpy as np
 
-    from ...vehicles import load_environment, load_vehicle
+    from ...models.npsauv import npsauv_params, npsauv_rhs, npsauv_speed
+    from ...vehicles import load_environment
 
-    if plant == "full":
-        from ...models.npsauv import npsauv_params, npsauv_rhs, npsauv_speed
+    P = npsauv_params(veh, load_environment(environment or veh.default_environment), variant=variant)
 
-        veh = load_vehicle(vehicle or "nps-auv-ii-mss")
-        env = load_environment(environment or veh.default_environment)
-        P = npsauv_params(veh, env, variant=variant)
+    def f(vals):
+        x, ui = np.array(vals[:17]), np.array(vals[17:])
+        return [*npsauv_rhs(0.0, x, ui, P).tolist(), npsauv_speed(x)]
 
-        def f(vals):
-            x, ui = np.array(vals[:17]), np.array(vals[17:])
-            return [*npsauv_rhs(0.0, x, ui, P).tolist(), npsauv_speed(x)]
+    return f
+
+
+def _remus_function(veh):
+    from ...models.remus100 import remus100_dynamics, remus100_params
+
+    P = remus100_params(veh)
+
+    def f(vals):
+        xdot, U = remus100_dynamics(vals[:12], vals[12:15], P, vals[15], vals[16], vals[17])
+        return [*xdot.tolist(), U]
+
+    return f
+
+
+def _paper_function(veh, environment):
+    import numpy as np
+
+    from ...models.paper import paper_params, paper_rhs
+    from ...vehicles import load_environment
+
+    P = paper_params(veh, load_environment(environment or veh.default_environment))
+
+    def f(vals):
+        return paper_rhs(0.0, np.array(vals[:12]), np.array(vals[12:]), P).tolist()
+
+    return f
+
+
+def plant_family(plant: str, vehicle) -> tuple[str, object]:
+    """(family, loaded vehicle) of ``--plant`` with ``--vehicle`` (default: the NPS AUV II of that plant)."""
+    from ...vehicles import load_any_vehicle, vehicle_family_of
+
+    veh = load_any_vehicle(vehicle or ("nps-auv-ii-mss" if plant == "full" else "nps-auv-ii-paper"))
+    family = vehicle_family_of(veh)
+    if plant == "full" and family == "paper6":
+        raise ConfigError(
+            f"vehicle '{veh.name}' is a model (6) vehicle (family paper6): it has no full plant; use --plant paper"
+        )
+    if plant == "paper" and family == "fossen-matrix":
+        raise ConfigError(
+            f"vehicle '{veh.name}' (family fossen-matrix) has no model (6) coefficients; use its design model "
+            "(auvtrack design-model, e.g. --vehicle remus100-design)"
+        )
+    return ("paper6" if plant == "paper" else family), veh
+
+
+def columns(family: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], dict | None]:
+    """(required, outputs, extra, derived) input/output columns of a plant family."""
+    if family == "npsauv":
+        return FULL_IN_COLUMNS, FULL_OUT_COLUMNS, (), None
+    if family == "fossen-matrix":
+        return REMUS_IN_COLUMNS, REMUS_OUT_COLUMNS, (), {c: (lambda r: 0.0) for c in REMUS_CURRENT_COLUMNS}
+    return PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS, ("t",), {"delta_b": lambda r: -r["delta_s"]}
+
+
+def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant: str = "mss"):
+    """x_dot (and U for the full plants) of every row: list of lists of floats, output column order."""
+    family, veh = plant_family(plant, vehicle)
+    if family == "npsauv":
+        f = _nps_function(veh, environment, variant)
+    elif family == "fossen-matrix":
+        f = _remus_function(veh)
     else:
-        from ...models.paper import paper_params, paper_rhs
-
-        veh = load_vehicle(vehicle or "nps-auv-ii-paper")
-        env = load_environment(environment or veh.default_environment)
-        P = paper_params(veh, env)
-
-        def f(vals):
-            return paper_rhs(0.0, np.array(vals[:12]), np.array(vals[12:]), P).tolist()
-
+        f = _paper_function(veh, environment)
     out = []
     for k, vals in enumerate(values):
         try:
@@ -207,7 +279,8 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
     "--plant",
     type=click.Choice(["full", "paper"]),
     required=True,
-    help="full: MSS npsauv.m (17 states, 5 commands); paper: model (6) (12 states, 4 inputs).",
+    help="full: the vehicle's full plant (NPS AUV II: MSS npsauv.m, 17 states, 5 commands; REMUS 100: "
+    "MSS remus100.m, 12 states, 3 commands); paper: model (6) (12 states, 4 inputs).",
 )
 @click.option(
     "--states",
@@ -221,7 +294,7 @@ def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant
     "--vehicle",
     default=None,
     metavar="NAME|PATH",
-    help="Vehicle (default nps-auv-ii-mss for full, nps-auv-ii-paper for paper).",
+    help="Shipped vehicle name or vehicle TOML path (default nps-auv-ii-mss for full, nps-auv-ii-paper for paper).",
 )
 @click.option(
     "--environment",
@@ -241,8 +314,12 @@ def command(plant, states, out, vehicle, environment, variant, force):
     """Evaluate x_dot = f(x, u) of a plant for every row of --states and write --out.
 
     \b
-    full:  in  x_u..x_n_p (17), ui_delta_r_cmd..ui_n_cmd (5)   [SI, rad, rpm]
+    full, NPS AUV II (npsauv):
+           in  x_u..x_n_p (17), ui_delta_r_cmd..ui_n_cmd (5)   [SI, rad, rpm]
            out xdot_u..xdot_n_p (17), U
+    full, REMUS 100 (--vehicle remus100-mss, fossen-matrix):
+           in  x_u..x_psi (12), ui_delta_r, ui_delta_s, ui_n [, Vc, betaVc, w_c (default 0)]
+           out xdot_u..xdot_psi (12), U
     paper: in  u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s[,delta_b][,t]
            out xdot_u..xdot_psi (12)   (delta_b = -delta_s when absent: reads `plan`'s CSV)
     Input columns are copied verbatim, outputs appended with full float64 precision.
@@ -251,17 +328,18 @@ def command(plant, states, out, vehicle, environment, variant, force):
     \b
     Example:
       auvtrack model --plant full --states states.csv --out xdot.csv
+      auvtrack model --vehicle remus100-mss --plant full --states in.csv --out out.csv
       auvtrack model --plant paper --states paper_states.csv --out paper_xdot.csv
     """
-    if plant == "paper" and variant != "mss":
-        raise click.UsageError("--variant applies to --plant full only")
-    required, outputs = (
-        (FULL_IN_COLUMNS, FULL_OUT_COLUMNS) if plant == "full" else (PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS)
-    )
+    family, _ = plant_family(plant, vehicle)
+    if family != "npsauv" and variant != "mss":
+        raise click.UsageError("--variant applies to the NPS AUV II full plant only")
+    if family == "fossen-matrix" and environment is not None:
+        raise click.UsageError("--environment does not apply to a fossen-matrix vehicle (its file holds its water)")
+    required, outputs, extra, derived = columns(family)
     from .._outdir import check_output_file
 
     check_output_file(out, inputs=[states], force=force)
-    extra, derived = ((), None) if plant == "full" else (("t",), {"delta_b": lambda r: -r["delta_s"]})
     header, raw_rows, values = read_table(states, required, outputs, extra=extra, derived=derived)
     import numpy as np
 
@@ -270,6 +348,12 @@ def command(plant, states, out, vehicle, environment, variant, force):
             results = evaluate_rows(plant, values, vehicle=vehicle, environment=environment, variant=variant)
     except AuvtrackError as exc:
         raise type(exc)(f"{states}: {exc}") from None
+    _check_finite(states, outputs, results)
+    _write(out, header, outputs, raw_rows, results)
+    click.echo(f"auvtrack model: {len(raw_rows)} rows of the {plant} plant -> {out}")
+
+
+def _check_finite(states, outputs, results) -> None:
     for k, res in enumerate(results):
         bad = [name for name, v in zip(outputs, res) if not math.isfinite(v)]
         if bad:  # the model is outside its domain there: a result, not a file to write
@@ -279,10 +363,12 @@ def command(plant, states, out, vehicle, environment, variant, force):
                 err=True,
             )
             raise click.exceptions.Exit(1)
+
+
+def _write(out, header, outputs, raw_rows, results) -> None:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow([*header, *outputs])
     for row, res in zip(raw_rows, results):
         writer.writerow([*row, *(repr(float(v)) for v in res)])
     atomic_write_text(out, buf.getvalue())
-    click.echo(f"auvtrack model: {len(raw_rows)} rows of the {plant} plant -> {out}")
