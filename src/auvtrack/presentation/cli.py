@@ -21,20 +21,35 @@ EXIT_RUN_FAILED = 1
 EXIT_BAD_INPUT = 2
 
 # name -> module under auvtrack.presentation.commands exposing a click command `command`
-SUBCOMMANDS = ("plan", "simulate", "reproduce", "analyze", "campaign", "report", "model")
+SUBCOMMANDS = (
+    "plan",
+    "simulate",
+    "reproduce",
+    "analyze",
+    "campaign",
+    "report",
+    "model",
+    "vehicles",
+    "design-model",
+)
+
+
+def _module(name: str) -> str:
+    """The module of a subcommand (``design-model`` -> ``commands.design_model``)."""
+    return f"{__package__}.commands.{name.replace('-', '_')}"
 
 
 class _LazyGroup(click.Group):
     def list_commands(self, ctx):
-        return [n for n in SUBCOMMANDS if importlib.util.find_spec(f"{__package__}.commands.{n}") is not None]
+        return [n for n in SUBCOMMANDS if importlib.util.find_spec(_module(n)) is not None]
 
     def get_command(self, ctx, name):
         if name not in SUBCOMMANDS:
             return None
         try:
-            mod = importlib.import_module(f"{__package__}.commands.{name}")
+            mod = importlib.import_module(_module(name))
         except ModuleNotFoundError as exc:
-            if exc.name == f"{__package__}.commands.{name}":
+            if exc.name == _module(name):
                 return None
             raise
         return mod.command
