@@ -135,7 +135,7 @@ class ActuatorLimits:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready fields."""
-        return {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
+        return {f: getattr(self, f) for f in self.__slots__}
 
 
 def actuator_limits(vehicle: AnyVehicle) -> ActuatorLimits:
