@@ -192,6 +192,21 @@ def _added_mass(adapter: Any, r: dict[int, float]) -> dict[str, float]:
     return {name: -(float(M[i, i]) - rigid[i]) / r[power] for i, (name, power) in enumerate(ADDED_MASS)}
 
 
+def _equation_report(
+    eq: str, dof: str, res: np.ndarray, target: np.ndarray, dropped: list[str], cond: float
+) -> dict[str, Any]:
+    return {
+        "dof": dof,
+        "unit": _UNITS[eq],
+        "not_excited": dropped,
+        "condition_number": cond,
+        "rms_residual": _rms(res),
+        "rms_hydrodynamic_force": _rms(target),
+        "relative_residual": _rms(res) / max(_rms(target), 1e-300),
+        "max_abs_residual": float(np.max(np.abs(res))),
+    }
+
+
 def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(a))))
 
@@ -310,19 +325,9 @@ def fit_design_model(
         coef, dropped, cond = _solve(feats, lhs[eq], terms, r, fit)
         hydro.update(coef)
         pred = sum(r[power] * coef[name] * feats[feat] for name, power, feat in terms)
-        res = (lhs[eq] - pred)[hold]
-        equations[eq] = {
-            "dof": dof,
-            "unit": _UNITS[eq],
-            "added_mass": {ADDED_MASS[i][0]: hydro[ADDED_MASS[i][0]]},
-            "coefficients": {name: coef[name] for name, _, _ in terms},
-            "not_excited": dropped,
-            "condition_number": cond,
-            "rms_residual": _rms(res),
-            "rms_hydrodynamic_force": _rms(lhs[eq][hold]),
-            "relative_residual": _rms(res) / max(_rms(lhs[eq][hold]), 1e-300),
-            "max_abs_residual": float(np.max(np.abs(res))),
-        }
+        equations[eq] = _equation_report(eq, dof, (lhs[eq] - pred)[hold], lhs[eq][hold], dropped, cond)
+        equations[eq]["added_mass"] = {ADDED_MASS[i][0]: hydro[ADDED_MASS[i][0]]}
+        equations[eq]["coefficients"] = {name: coef[name] for name, _, _ in terms}
     source = (
         f"auvtrack design-model: least-squares fit of model (6) to the {adapter.family} plant of "
         f"{adapter.name} (seed {seed}, {env.n_samples} samples, {n_hold} held back)"

@@ -21,11 +21,16 @@ from .trim import steady_helix, straight_line
 __all__ = ["analyse", "gain_sweep_counts"]
 
 
-def analyse(*, variants: Any, reference: str, fractions: Any, signs: str, seeds: Any) -> list[dict[str, Any]]:
-    """Rows {variant, reference, error, max_real, eigenvalues, offset_norm} (pure computation)."""
+def analyse(
+    *, variants: Any, reference: str, fractions: Any, signs: str, seeds: Any, vehicle: Any = None, environment: Any = None
+) -> list[dict[str, Any]]:
+    """Rows {variant, reference, error, max_real, eigenvalues, offset_norm} (pure computation).
 
-    v = load_vehicle()
-    env = load_environment()
+    ``vehicle``, ``environment``: a model-(6) vehicle and its water (default the paper's NPS AUV II).
+    """
+
+    v = vehicle or load_vehicle()
+    env = environment or load_environment()
     P = paper_params(v, env)
     G = gains_record(load_gains())
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
@@ -57,10 +62,12 @@ def analyse(*, variants: Any, reference: str, fractions: Any, signs: str, seeds:
     return rows
 
 
-def gain_sweep_counts(*, variants: Any, reference: str, n: int, seed: int = 0) -> dict[str, Any]:
+def gain_sweep_counts(
+    *, variants: Any, reference: str, n: int, seed: int = 0, vehicle: Any = None, environment: Any = None
+) -> dict[str, Any]:
     """Linearised stability over n random gain sets (log-uniform 0.1x .. 10x the paper's), exact model."""
 
-    P = paper_params(load_vehicle(), load_environment())
+    P = paper_params(vehicle or load_vehicle(), environment or load_environment())
     ref = steady_helix(P) if reference == "helix" else straight_line(P)
     base = load_gains()
     rng = np.random.default_rng(seed)

@@ -14,6 +14,7 @@ import click
 
 from ...analysis.sweeps import analyse, gain_sweep_counts
 from .._options import backstepping_only, controller_option
+from .._vehicle import resolve_vehicle, vehicle_option
 
 __all__ = ["command", "analyse", "gain_sweep_counts"]  # the computations live in analysis.sweeps
 
@@ -42,8 +43,9 @@ __all__ = ["command", "analyse", "gain_sweep_counts"]  # the computations live i
     help="Instead: N random gain sets (each gain x 10^U(-1, 1), seed 0), exact parameters; "
     "print how many are stable per variant.",
 )
+@vehicle_option("Default: the paper's NPS AUV II.")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON rows.")
-def command(controllers, reference, parameter_error, sweep, gain_sweep, as_json):
+def command(controllers, reference, parameter_error, sweep, gain_sweep, vehicle, as_json):
     """Print the linearised closed-loop eigenvalues of each variant.
 
     Linearisation about the steady motion (trim helix of Sec. IV or a straight line), in the
@@ -57,8 +59,12 @@ def command(controllers, reference, parameter_error, sweep, gain_sweep, as_json)
     from ...control import VARIANTS
 
     variants = backstepping_only(controllers, "analyze") if controllers else list(VARIANTS)
+    design = {}
+    if vehicle is not None:
+        resolved = resolve_vehicle(vehicle)
+        design = {"vehicle": resolved.design, "environment": resolved.design_environment}
     if gain_sweep:
-        out = gain_sweep_counts(variants=variants, reference=reference, n=gain_sweep)
+        out = gain_sweep_counts(variants=variants, reference=reference, n=gain_sweep, **design)
         click.echo(
             json.dumps(out, indent=1)
             if as_json
@@ -71,12 +77,19 @@ def command(controllers, reference, parameter_error, sweep, gain_sweep, as_json)
         return
     if sweep:
         rows = analyse(
-            variants=variants, reference=reference, fractions=[-0.2, -0.1, 0.0, 0.1, 0.2], signs="plus", seeds=None
+            variants=variants,
+            reference=reference,
+            fractions=[-0.2, -0.1, 0.0, 0.1, 0.2],
+            signs="plus",
+            seeds=None,
+            **design,
         )
-        rows += analyse(variants=variants, reference=reference, fractions=[0.1], signs="random", seeds=range(8))
+        rows += analyse(
+            variants=variants, reference=reference, fractions=[0.1], signs="random", seeds=range(8), **design
+        )
     else:
         f = parameter_error / 100.0
-        rows = analyse(variants=variants, reference=reference, fractions=[f], signs="plus", seeds=None)
+        rows = analyse(variants=variants, reference=reference, fractions=[f], signs="plus", seeds=None, **design)
     if as_json:
         click.echo(json.dumps(rows, indent=1))
         return

@@ -17,6 +17,7 @@ import numpy as np
 
 from ...models.paper import FILE_STATE_ORDER
 from .._io import atomic_write_text
+from .._vehicle import apply_vehicle, vehicle_option
 
 __all__ = ["command", "CSV_COLUMNS", "reference_csv", "summary_text"]
 
@@ -83,15 +84,17 @@ def summary_text(name: str, report) -> str:
 )
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
+@vehicle_option("Default: the scenario's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
-def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
+def command(scenario_file, builtin, out, mode, duration, dt, vehicle, as_json, force):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
     Examples:
       auvtrack plan --builtin paper-helix --out ref.csv
       auvtrack plan examples/spline.toml --out spline.csv --json
+      auvtrack plan --builtin paper-helix --vehicle remus100-mss --out remus.csv
     """
     from ...planning import builtin_scenario, load_scenario
 
@@ -101,6 +104,7 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
     from .._outdir import check_output_file
 
     scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
+    scenario = apply_vehicle(scenario, vehicle)
     check_output_file(out, inputs=[scenario_file], force=force)
     check_memory(
         duration=scenario.duration_s if duration is None else duration,
@@ -110,7 +114,12 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
     ref = scenario.plan(mode=mode, duration=duration, dt=dt)
     atomic_write_text(out, reference_csv(ref))
     if as_json:
-        payload = {"scenario": scenario.name, "out": str(out), "report": ref.report.to_dict()}
+        payload = {
+            "scenario": scenario.name,
+            "vehicle": scenario.vehicle.name,
+            "out": str(out),
+            "report": ref.report.to_dict(),
+        }
         click.echo(json.dumps(payload, indent=2))
     else:
         click.echo(summary_text(scenario.name, ref.report))

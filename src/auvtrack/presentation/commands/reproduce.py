@@ -20,6 +20,7 @@ import numpy as np
 from ...errors import ConfigError
 from .._io import atomic_write_text
 from .._options import backstepping_only, controller_option, quiet_option
+from .._vehicle import vehicle_option
 from ..timeseries import DEFAULT_FORMAT, format_option, timeseries_csv, write_timeseries
 
 __all__ = ["command", "timeseries_csv", "claims_markdown", "write_variant"]
@@ -124,6 +125,7 @@ def _check_constrained_options(plant, names, speed, direction):
     show_default=True,
     help="Planner mode of the helix (56a-c).",
 )
+@vehicle_option("Default: the paper's NPS AUV II.")
 @click.option("--duration", type=float, default=300.0, show_default=True, help="Run length [s].")
 @click.option("--dt", type=float, default=0.01, show_default=True, help="Controller/RK4 step [s].")
 @click.option(
@@ -172,6 +174,7 @@ def command(
     controllers,
     plant,
     reference_mode,
+    vehicle,
     duration,
     dt,
     parameter_error,
@@ -199,67 +202,35 @@ def command(
       auvtrack reproduce --out results
       auvtrack reproduce --out results-full --plant full --controller corrected
     """
-    from ...analysis.reproduction import run_section_iv, section_iv_reference
-    from ...control import VARIANTS, ParameterError
+    from ...control import ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    names = list(dict.fromkeys(controllers))
-    if "constrained" in names:
-        _check_constrained_options(plant, names, current_speed, current_direction_deg)
-        variants = ["constrained"]
-    else:
-        if current_speed != 0.0:
-            raise ConfigError("--current-speed is implemented for --controller constrained only")
-        variants = backstepping_only(names, "reproduce") if names else list(VARIANTS)
+    variants = _variants(controllers, plant, current_speed, current_direction_deg)
+    resolved = _resolve(vehicle, plant, variants)
     from ...simulation.memory import check_memory
     from .._outdir import check_output_directory, output_directory
 
     check_output_directory(out_dir, force=force)
     check_memory(duration=duration, dt=dt)  # before the planner allocates anything
-    ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
-    summaries = []
-    from tqdm import tqdm
+    from ...analysis.reproduction import initial_error, section_iv_reference
 
-    from ...analysis.reproduction import initial_error
-
+    design = {} if resolved is None else {"vehicle": resolved.design, "environment": resolved.design_environment}
+    ref = section_iv_reference(reference_mode, duration=duration, dt=dt, **design)
     initial_error(error_signs)  # validate before anything is shown or written
     quiet = quiet or as_json
-    tty = not quiet and sys.stderr.isatty()
-    steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
+    run = dict(
+        plant=plant,
+        reference=ref,
+        reference_mode=reference_mode,
+        duration=duration,
+        dt=dt,
+        parameter_error=perr,
+        error_signs=error_signs,
+        **design,
+    )
+    current = (current_speed, current_direction_deg)
     with output_directory(out_dir, force=force, command="reproduce"):
-        for v in steps:
-            steps.set_postfix_str(f"{v}: running {duration:g} s of {plant} plant (compiling on first use)")
-            steps.refresh()
-            if v == "constrained":
-                from ...analysis.constrained import constrained_reproduction
-
-                ts, summary = constrained_reproduction(
-                    current_speed_m_s=current_speed,
-                    current_direction_deg=current_direction_deg,
-                    duration=duration,
-                    dt=dt,
-                    reference=ref,
-                    error_signs=error_signs,
-                )
-            else:
-                ts, summary = run_section_iv(
-                    v,
-                    plant=plant,
-                    reference=ref,
-                    reference_mode=reference_mode,
-                    duration=duration,
-                    dt=dt,
-                    parameter_error=perr,
-                    error_signs=error_signs,
-                )
-            write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
-            summaries.append(summary)
-            if not quiet:
-                steps.write(
-                    f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
-                    f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
-                    file=sys.stdout,
-                )
+        summaries = _run_variants(out_dir, variants, run, current, quiet, no_figures, series_format)
         atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
         if not quiet:
             click.echo(f"claims: {out_dir / 'claims.md'}")
@@ -273,3 +244,66 @@ def command(
         click.echo(json.dumps(_clean(summaries), default=_json_default))
     if controllers and any(s["status"] != "ok" for s in summaries):
         raise click.exceptions.Exit(1)
+
+
+def _variants(controllers, plant, current_speed, current_direction_deg) -> list[str]:
+    from ...control import VARIANTS
+
+    names = list(dict.fromkeys(controllers))
+    if "constrained" in names:
+        _check_constrained_options(plant, names, current_speed, current_direction_deg)
+        return ["constrained"]
+    if current_speed != 0.0:
+        raise ConfigError("--current-speed is implemented for --controller constrained only")
+    return backstepping_only(names, "reproduce") if names else list(VARIANTS)
+
+
+def _resolve(vehicle, plant, variants):
+    """``--vehicle`` resolved (None without it); the constrained law runs on its own vehicle only."""
+    if vehicle is None:
+        return None
+    if variants == ["constrained"]:
+        raise ConfigError("--vehicle does not apply to --controller constrained (it flies the MSS NPS AUV II)")
+    from .._vehicle import check_full_plant, resolve_vehicle
+
+    resolved = resolve_vehicle(vehicle)
+    check_full_plant(resolved, plant)
+    return resolved
+
+
+def _run_one(v, run, current):
+    from ...analysis.reproduction import run_section_iv
+
+    if v != "constrained":
+        return run_section_iv(v, **run)
+    from ...analysis.constrained import constrained_reproduction
+
+    return constrained_reproduction(
+        current_speed_m_s=current[0],
+        current_direction_deg=current[1],
+        duration=run["duration"],
+        dt=run["dt"],
+        reference=run["reference"],
+        error_signs=run["error_signs"],
+    )
+
+
+def _run_variants(out_dir, variants, run, current, quiet, no_figures, series_format) -> list[dict]:
+    from tqdm import tqdm
+
+    tty = not quiet and sys.stderr.isatty()
+    steps = tqdm(variants, desc="reproduce", unit="variant", disable=not tty, file=sys.stderr, leave=True)
+    summaries = []
+    for v in steps:
+        steps.set_postfix_str(f"{v}: running {run['duration']:g} s of {run['plant']} plant (compiling on first use)")
+        steps.refresh()
+        ts, summary = _run_one(v, run, current)
+        write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
+        summaries.append(summary)
+        if not quiet:
+            steps.write(
+                f"{v}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m, "
+                f"rudder saturated {100 * summary['rudder_saturated_fraction']:.3g} % -> {out_dir / v}",
+                file=sys.stdout,
+            )
+    return summaries

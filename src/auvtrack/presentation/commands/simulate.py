@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from .._options import backstepping_only, controller_option, quiet_option
+from .._vehicle import vehicle_option
 from ..timeseries import format_option
 
 __all__ = ["command"]
@@ -24,6 +25,7 @@ __all__ = ["command"]
     help="Output directory (created); the run goes to OUT/CONTROLLER/.",
 )
 @controller_option(multiple=False, default="corrected")
+@vehicle_option()
 @click.option(
     "--plant",
     type=click.Choice(["paper", "full"]),
@@ -61,6 +63,7 @@ def command(
     out_dir,
     controller,
     plant,
+    vehicle,
     duration,
     dt,
     initial_error,
@@ -85,48 +88,22 @@ def command(
     Example:
       auvtrack simulate examples/spline.toml --out runs/spline
       auvtrack simulate --builtin paper-helix --out runs/helix --controller printed
+      auvtrack simulate --builtin paper-helix --vehicle remus100-mss --out runs/remus
     """
     import json
-    import math
-
-    from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section_iv
-    from ...control import ParameterError
-    from ...errors import ConfigError
-    from ...planning import builtin_scenario, load_scenario
-    from .._outdir import check_output_directory, output_directory
-    from .reproduce import _clean, _json_default, write_variant
 
     variant = backstepping_only([controller], "simulate")[0]
-    if (scenario is None) == (builtin is None):
-        raise ConfigError("give a scenario file or --builtin NAME (not both)")
-    sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
-    check_output_directory(out_dir, force=force, inputs=[scenario])
-    T = sc.duration_s if duration is None else duration
-    if not (math.isfinite(T) and T > 0):
-        raise ConfigError(f"--duration must be > 0 s, got {T}")
-    step = sc.dt_s if dt is None else dt
-    if not (math.isfinite(step) and 0 < step <= 1.0):
-        raise ConfigError(f"--dt must be in (0, 1] s, got {step}")
-    from ...simulation.memory import check_memory
+    sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
+    from .._outdir import check_output_directory, output_directory
 
-    check_memory(duration=T, dt=step)  # before the planner allocates anything
-    ref = sc.plan(duration=T, dt=step)  # exactly as `auvtrack plan` does: every limit of the scenario
-    perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
+    check_output_directory(out_dir, force=force, inputs=[scenario])
+    T, step = _horizon(sc, duration, dt)
+    from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR
+
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
-    ts, summary = run_section_iv(
-        variant,
-        plant=plant,
-        reference=ref,
-        duration=T,
-        dt=step,
-        parameter_error=perr,
-        initial_error_vector=e0,
-        vehicle=sc.vehicle,
-        environment=sc.environment,
-        fin_limit_deg=None if sc.fin_limit_rad is None else math.degrees(sc.fin_limit_rad),
-        with_claims=False,
-    )
-    summary["scenario"] = sc.name
+    ts, summary = _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed)
+    from .reproduce import _clean, _json_default, write_variant
+
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
         write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
         if not no_report:
@@ -145,3 +122,58 @@ def command(
         if not quiet and summary.get("message"):
             click.echo(f"auvtrack: run stopped: {summary['message']}", err=True)
         raise click.exceptions.Exit(1)
+
+
+def scenario_with_vehicle(scenario, builtin, vehicle, plant):
+    """The scenario (file or built-in), with ``--vehicle``'s design model and water when given."""
+    from ...errors import ConfigError
+    from ...planning import builtin_scenario, load_scenario
+    from .._vehicle import apply_vehicle
+
+    if (scenario is None) == (builtin is None):
+        raise ConfigError("give a scenario file or --builtin NAME (not both)")
+    sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
+    return apply_vehicle(sc, vehicle, plant)
+
+
+def _horizon(sc, duration, dt) -> tuple[float, float]:
+    import math
+
+    from ...errors import ConfigError
+    from ...simulation.memory import check_memory
+
+    T = sc.duration_s if duration is None else duration
+    if not (math.isfinite(T) and T > 0):
+        raise ConfigError(f"--duration must be > 0 s, got {T}")
+    step = sc.dt_s if dt is None else dt
+    if not (math.isfinite(step) and 0 < step <= 1.0):
+        raise ConfigError(f"--dt must be in (0, 1] s, got {step}")
+    check_memory(duration=T, dt=step)  # before the planner allocates anything
+    return T, step
+
+
+def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed):
+    """Plan exactly as `auvtrack plan` does (every limit of the scenario) and fly it."""
+    import math
+
+    from ...analysis.reproduction import run_section_iv
+    from ...control import ParameterError
+
+    ref = sc.plan(duration=T, dt=step)
+    perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
+    ts, summary = run_section_iv(
+        variant,
+        plant=plant,
+        reference=ref,
+        duration=T,
+        dt=step,
+        parameter_error=perr,
+        initial_error_vector=e0,
+        vehicle=sc.vehicle,
+        environment=sc.environment,
+        fin_limit_deg=None if sc.fin_limit_rad is None else math.degrees(sc.fin_limit_rad),
+        with_claims=False,
+    )
+    summary["scenario"] = sc.name
+    summary["controller_vehicle"] = sc.vehicle.name
+    return ts, summary
