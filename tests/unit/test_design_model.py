@@ -137,3 +137,24 @@ def test_law_designed_on_the_derived_set_tracks_on_the_paper_plant():
     assert out["status"] == "ok"
     # the Sec. IV initial position error is |(0.3, 0.3, 0.2)| = 0.47 m; it shrinks within 60 s
     assert out["final_position_error_m"] < 0.5 * math.sqrt(0.3**2 + 0.3**2 + 0.2**2)
+
+
+def test_docs_vehicles_coefficient_table_is_the_fit(repo_root, paper):
+    """docs/vehicles.md quotes the fitted sets; they are what the fit gives (regenerate with the fit, never edit)."""
+    text = (repo_root / "docs" / "vehicles.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| `") and line.count("|") == 8]
+    table = {r.split("|")[1].strip().strip("`"): [c.strip() for c in r.split("|")[2:8]] for r in rows}
+    assert set(table) == set(PAPER_MODEL_COEFFICIENTS)
+    fm = {r["coefficient"]: r for r in coefficient_comparison(fit_design_model(load_vehicle("nps-auv-ii-mss")), paper)}
+    fc = fit_design_model(load_vehicle("nps-auv-ii-mss"), variant="corrected")
+    fcr = {r["coefficient"]: r for r in coefficient_comparison(fc, paper)}
+    fr = fit_design_model(load_fossen_matrix_vehicle("remus100-mss")).vehicle.hydro
+    for k, cells in table.items():
+        assert cells == [
+            f"{paper.hydro[k]:.4g}",
+            f"{fm[k]['fitted']:.4g}",
+            f"{100 * fm[k]['relative_difference']:.1f} %",
+            f"{fcr[k]['fitted']:.4g}",
+            f"{100 * fcr[k]['relative_difference']:.1f} %",
+            f"{fr[k]:.4g}",
+        ], k
