@@ -127,25 +127,7 @@ def run_command(
     from ...campaign import load_campaign_spec, run_campaign
 
     s = load_campaign_spec(spec).with_overrides(runs=runs, duration_s=duration, controllers=list(controllers) or None)
-    bar = None
-
-    def progress(p):
-        nonlocal bar
-        if quiet:
-            return
-        if bar is None:
-            from tqdm import tqdm
-
-            bar = tqdm(
-                total=p.runs_total,
-                initial=p.runs_done - p.runs_this_session,
-                unit="run",
-                desc=s.name,
-                dynamic_ncols=True,
-                file=click.get_text_stream("stderr"),
-            )
-        bar.update(p.runs_done - bar.n)
-        bar.set_postfix(failures=p.failures, refresh=False)
+    progress, close = _progress_bar(s.name, quiet)
 
     def notice(line):
         click.echo(f"auvtrack: warning: {line}" if "moved to" in line else f"auvtrack: {line}", err=True)
@@ -163,14 +145,46 @@ def run_command(
             notice=notice,
         )
     except KeyboardInterrupt:
-        if bar is not None:
-            bar.close()
+        close()
         click.echo(
             f"auvtrack: interrupted; finished batches are kept in {out}; run the same command to resume", err=True
         )
         raise
-    if bar is not None:
-        bar.close()
+    close()
+    _finish(out, outcome, figures=figures, no_report=no_report, quiet=quiet)
+
+
+def _progress_bar(name, quiet):
+    """(progress callback for run_campaign, close()) drawing a tqdm bar on stderr unless quiet."""
+    bar = None
+
+    def progress(p):
+        nonlocal bar
+        if quiet:
+            return
+        if bar is None:
+            from tqdm import tqdm
+
+            bar = tqdm(
+                total=p.runs_total,
+                initial=p.runs_done - p.runs_this_session,
+                unit="run",
+                desc=name,
+                dynamic_ncols=True,
+                file=click.get_text_stream("stderr"),
+            )
+        bar.update(p.runs_done - bar.n)
+        bar.set_postfix(failures=p.failures, refresh=False)
+
+    def close():
+        if bar is not None:
+            bar.close()
+
+    return progress, close
+
+
+def _finish(out, outcome, *, figures, no_report, quiet):
+    """Figures, the one-line summary and the HTML report of a finished campaign."""
     if figures:
         from ..campaign_figures import write_campaign_figures
 
