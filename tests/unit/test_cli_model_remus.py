@@ -82,3 +82,25 @@ def test_model_vehicle_errors_are_one_line_exit_2(tmp_path, args, needle):
     assert proc.stderr.startswith("auvtrack: error: ") and proc.stderr.count("\n") == 1, proc.stderr
     assert needle in proc.stderr
     assert not out.exists()
+
+
+def test_model_reads_parquet_states(tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    header, rows = _read(REF)
+    table = pa.table({h: [float(r[i]) for r in rows] for i, h in enumerate(header[:INPUTS])})
+    src = tmp_path / "in.parquet"
+    pq.write_table(table, src)
+    out = tmp_path / "out.csv"
+    proc = _auvtrack("model", "--vehicle", "remus100-mss", "--plant", "full", "--states", str(src), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    got = np.array([[float(v) for v in r[INPUTS:]] for r in _read(out)[1]])
+    want = np.array([[float(v) for v in r[INPUTS:]] for r in rows])
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+    bad = tmp_path / "bad.parquet"
+    bad.write_text("not parquet")
+    proc = _auvtrack(
+        "model", "--vehicle", "remus100-mss", "--plant", "full", "--states", str(bad), "--out", str(out) + "2"
+    )
+    assert proc.returncode == 2 and "not a readable Parquet file" in proc.stderr

@@ -96,6 +96,26 @@ def _read_text(path: Path) -> str:
         raise ConfigError(f"{path}: cannot read: {exc.strerror}") from None
 
 
+def _parquet_as_csv(path: Path) -> str:
+    """A Parquet table of numbers as the CSV text ``read_table`` parses (floats written with ``repr``)."""
+    if not path.exists():
+        raise ConfigError(f"{path}: file not found")
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except Exception as exc:  # pyarrow raises several types for a file that is not Parquet
+        raise ConfigError(f"{path}: not a readable Parquet file ({type(exc).__name__})") from None
+    columns = table.column_names
+    data = [table.column(c).to_pylist() for c in columns]
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for row in zip(*data):
+        writer.writerow(["" if v is None else repr(float(v)) if isinstance(v, (int, float)) else str(v) for v in row])
+    return buf.getvalue()
+
+
 def _check_header(path: Path, header: list[str], required, outputs, extra, derived) -> dict:
     """Raise on duplicate / output-named / unknown / missing columns; the ``derived`` still to compute."""
     seen = set()
@@ -166,7 +186,8 @@ def read_table(
         ragged rows, non-numeric or non-finite values, no data rows.
     """
     path = Path(path)
-    reader = csv.reader(io.StringIO(_read_text(path), newline=""))
+    text = _parquet_as_csv(path) if path.suffix.lower() == ".parquet" else _read_text(path)
+    reader = csv.reader(io.StringIO(text, newline=""))
     try:
         header = next(reader)
     except StopIteration:
@@ -323,6 +344,7 @@ def command(plant, states, out, vehicle, environment, variant, force):
     paper: in  u,v,w,p,q,r,x,y,z,phi,theta,psi,T,delta_r,delta_s[,delta_b][,t]
            out xdot_u..xdot_psi (12)   (delta_b = -delta_s when absent: reads `plan`'s CSV)
     Input columns are copied verbatim, outputs appended with full float64 precision.
+    --states may also be a Parquet file (.parquet) with the same columns; --out is CSV.
     Exit 1 when an output is non-finite (the row is named, nothing is written).
 
     \b
