@@ -22,7 +22,14 @@ __all__ = ["analyse", "gain_sweep_counts"]
 
 
 def analyse(
-    *, variants: Any, reference: str, fractions: Any, signs: str, seeds: Any, vehicle: Any = None, environment: Any = None
+    *,
+    variants: Any,
+    reference: str,
+    fractions: Any,
+    signs: str,
+    seeds: Any,
+    vehicle: Any = None,
+    environment: Any = None,
 ) -> list[dict[str, Any]]:
     """Rows {variant, reference, error, max_real, eigenvalues, offset_norm} (pure computation).
 

@@ -51,7 +51,7 @@ def resolve_vehicle(name_or_path: str) -> ResolvedVehicle:
 
     plant = load_any_vehicle(name_or_path)
     family = vehicle_family_of(plant)
-    if family == "paper6":
+    if isinstance(plant, Vehicle) and family == "paper6":
         return ResolvedVehicle(plant, family, plant, load_environment(plant.default_environment))
     from ..analysis.design_model import fit_design_model
 
