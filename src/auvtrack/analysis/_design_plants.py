@@ -75,6 +75,14 @@ def vehicle_family(vehicle: Any) -> str:
     raise ConfigError(f"cannot tell the model family of {vehicle!r}; load it with auvtrack.vehicles")
 
 
+def _rigid_body(vehicle: Vehicle) -> DesignRigidBody:
+    """The model-(6) rigid body of a ``Vehicle`` (paper6 or npsauv): products of inertia dropped."""
+    rb = vehicle.rigid_body
+    r_g = (float(rb.r_g_m[0]), float(rb.r_g_m[1]), float(rb.r_g_m[2]))
+    r_b = (float(rb.r_b_m[0]), float(rb.r_b_m[1]), float(rb.r_b_m[2]))
+    return DesignRigidBody(rb.length_m, rb.mass_kg, rb.Ix_kg_m2, rb.Iy_kg_m2, rb.Iz_kg_m2, rb.weight_N, r_g, r_b)
+
+
 def _states(x: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64)
 
@@ -84,21 +92,11 @@ class _Paper6:
     has_bow_planes = True
 
     def __init__(self, vehicle: Vehicle, environment: Environment) -> None:
-        rb = vehicle.rigid_body
         self.name = vehicle.name
         self.source = vehicle.source
         self.environment = environment
         self.params = paper_params(vehicle, environment)
-        self.rigid_body = DesignRigidBody(
-            rb.length_m,
-            rb.mass_kg,
-            rb.Ix_kg_m2,
-            rb.Iy_kg_m2,
-            rb.Iz_kg_m2,
-            rb.weight_N,
-            tuple(map(float, rb.r_g_m)),  # type: ignore[arg-type]
-            tuple(map(float, rb.r_b_m)),  # type: ignore[arg-type]
-        )
+        self.rigid_body = _rigid_body(vehicle)
         P = self.params
         self.mass_matrix = np.diag(
             [
@@ -138,16 +136,7 @@ class _NpsAuv:
         self.environment = environment
         self.params = npsauv_params(vehicle, environment, variant=variant)
         self.mass_matrix = npsauv_mass_matrix(vehicle, environment)
-        self.rigid_body = DesignRigidBody(
-            rb.length_m,
-            rb.mass_kg,
-            rb.Ix_kg_m2,
-            rb.Iy_kg_m2,
-            rb.Iz_kg_m2,
-            rb.weight_N,
-            tuple(map(float, rb.r_g_m)),  # type: ignore[arg-type]
-            tuple(map(float, rb.r_b_m)),  # type: ignore[arg-type]
-        )
+        self.rigid_body = _rigid_body(vehicle)
         self.fin_limit_rad = self.params.fin_max
         self.shaft_limit = self.params.n_max_rpm
 
