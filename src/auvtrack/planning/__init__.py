@@ -4,7 +4,7 @@ See ``docs/planning.md`` for the theory, the (56) comparison and the scenario fi
 """
 
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, TimedPath, WaypointSpline
-from ._planner import MODES, RESIDUAL_EQUATIONS, PlanReport, Reference, plan
+from ._planner import FULL_RESIDUAL_EQUATIONS, MODES, PLANTS, RESIDUAL_EQUATIONS, PlanReport, Reference, plan
 from ._scenario import (
     CURVE_KINDS,
     TIMING_KINDS,
@@ -29,6 +29,8 @@ __all__ = [
     "SpeedProfile",
     "MODES",
     "RESIDUAL_EQUATIONS",
+    "FULL_RESIDUAL_EQUATIONS",
+    "PLANTS",
     "PlanReport",
     "Reference",
     "plan",

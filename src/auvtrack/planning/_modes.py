@@ -170,14 +170,17 @@ def _ry(a: Any) -> Any:
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
-def _consistent_initial(P: Any, d0: Any) -> Any:
+def _consistent_initial(P: Any, d0: Any, current: Any = (0.0, 0.0, 0.0)) -> Any:
     """(phi, theta, psi, p) at t = 0 with the attitude stationary relative to the flight-path frame.
 
     Equations: nu_2 = R_rel^T omega_F (3), p_dot = 0 from (6d) (1); R_rel = R_F^T R_B.
-    For a trim curve (helix, line) this is the trim state.
+    The flight-path frame is that of the velocity relative to the water, c' - V_c (V_c the constant
+    NED ``current``; c'' is unchanged), the velocity the hydrodynamics see.
+    For a trim curve (helix, line) without current this is the trim state.
     """
     V, A = _cols(d0, 1), _cols(d0, 2)
-    _, _, chi, gam, chid, gamd = (float(np.asarray(x).ravel()[0]) for x in _flight_path(V, A))
+    Vr = tuple(V[i] - float(current[i]) for i in range(3))
+    _, _, chi, gam, chid, gamd = (float(np.asarray(x).ravel()[0]) for x in _flight_path(Vr, A))
     RF = _rz(chi) @ _ry(gam)
     wF = np.array([-math.sin(gam) * chid, gamd, math.cos(gam) * chid])
 

@@ -30,20 +30,31 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import paper_params, paper_rhs, rudder_from_moment, stern_from_moment
+from ..models.paper import paper_params, paper_rhs_into, rudder_from_moment, stern_from_moment
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
 from ._curves import Curve, Path, TimedPath
+from ._full import FULL_RESIDUAL_EQUATIONS, PLANTS, check_full_actuators, full_plant_params, full_residuals, full_trim, screw_rate
 from ._modes import _cols, _consistent_initial, _consistent_kin, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
 from ._reference import RESIDUAL_EQUATIONS, PlanReport, Reference
 from ._timing import TimingLaw
 
-__all__ = ["MODES", "Reference", "PlanReport", "plan", "RESIDUAL_EQUATIONS", "DEFAULT_PLAN_MIN_SURGE_M_S"]
+__all__ = [
+    "MODES",
+    "PLANTS",
+    "Reference",
+    "PlanReport",
+    "plan",
+    "RESIDUAL_EQUATIONS",
+    "FULL_RESIDUAL_EQUATIONS",
+    "DEFAULT_PLAN_MIN_SURGE_M_S",
+]
 
 DEFAULT_PLAN_MIN_SURGE_M_S = 0.1
 """The planner refuses a reference whose surge speed falls to this [m/s] (the one default; scenarios use it)."""
@@ -118,6 +129,13 @@ class _Evaluator:
 
 
 # ----------------------------------------------------------------------------- plan
+@njit(cache=True)
+def _paper_rhs_rows(X: Any, TAU: Any, P: Any, out: Any) -> None:  # pragma: no cover - compiled
+    """``paper_rhs_into()`` (the one source of model (6)) on each row: X (N, 12), TAU (N, 4) -> out (N, 12)."""
+    for k in range(X.shape[0]):
+        paper_rhs_into(X[k], TAU[k], P, out[k])
+
+
 def _integrate(rhs: Any, y0: Any, t1: Any, mode: Any) -> Any:
     try:
         sol = solve_ivp(rhs, (0.0, t1), y0, method="DOP853", rtol=_ODE_RTOL, atol=_ODE_ATOL, dense_output=True)
@@ -143,60 +161,14 @@ def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
     return float(np.max(np.abs(fd - state_dot[inner])))
 
 
-def plan(
-    curve: Curve | Path,
-    *,
-    mode: str = "paper",
-    duration: float,
-    dt: float,
-    vehicle: Vehicle | None = None,
-    environment: Environment | None = None,
-    timing: TimingLaw | None = None,
-    fin_limit_rad: float | None = None,
-    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
-    min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
-    thrust_limit_N: float | None = None,
-) -> Reference:
-    """Plan a 6-DOF reference for model (6) along a curve (Sec. III.A).
-
-    Parameters
-    ----------
-    curve : Curve or Path
-        A timed curve (``derivatives(t) -> (4, N, 3)``) or an arc-length path
-        (``path_derivatives(s)``, ``length_m``) together with ``timing``.
-    mode : {"paper", "consistent"}
-        The paper's construction or the complete one (module docstring).
-    duration : float
-        Horizon [s], a multiple of ``dt``; the grid is t = 0, dt, ..., duration.
-    dt : float
-        Sampling step [s] of the stored grid (the reference is continuous, see ``Reference.at``).
-    vehicle, environment : optional
-        Defaults ``load_vehicle("nps-auv-ii-paper")``, ``load_environment("paper")`` (rho = 1000).
-    timing : TimingLaw, optional
-        Required for a Path, forbidden for a timed Curve.
-    fin_limit_rad : float, optional
-        Fin limit [rad]; default the vehicle's (30 deg for the paper vehicle).
-    pitch_margin_rad : float
-        Required closest approach of |theta| to 90 deg [rad].
-    min_surge_m_s : float
-        Required minimum surge speed u [m/s].
-    thrust_limit_N : float, optional
-        Limit on |T| [N]; None = not limited.
-
-    Returns
-    -------
-    Reference
-
-    Raises
-    ------
-    PlanningError
-        The curve cannot be flown (fins beyond limits, u too small, theta near 90 deg,
-        not C^3): the message says where and why.
-    ConfigError
-        Bad arguments.
-    """
+def _grid(mode: str, plant: str, duration: float, dt: float) -> np.ndarray:
+    """Check mode, plant, duration and dt; the grid t = 0, dt, ..., duration."""
     if mode not in MODES:
         raise ConfigError(f"mode = {mode!r} is not one of {list(MODES)}")
+    if plant not in PLANTS:
+        raise ConfigError(f"plant = {plant!r} is not one of {list(PLANTS)}")
+    if plant == "full" and mode != "consistent":
+        raise ConfigError("plant='full' plans a reference consistent with the full plant: use mode='consistent'")
     for name, val in (("duration", duration), ("dt", dt)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
             raise ConfigError(f"{name} must be a finite number > 0 s, got {val!r}")
@@ -206,6 +178,12 @@ def plan(
             f"duration = {duration!r} s must be a multiple (>= 2) of dt = {dt!r} s; "
             f"e.g. duration = {max(2, n) * dt:g} s"
         )
+    t = np.arange(n + 1) * dt
+    t[-1] = duration
+    return t
+
+
+def _timed_curve(curve: Any, timing: TimingLaw | None) -> Any:
     if isinstance(curve, Path) and not hasattr(curve, "derivatives"):
         if timing is None:
             raise ConfigError(
@@ -219,20 +197,11 @@ def plan(
         raise ConfigError(
             f"curve must have a derivatives(t) method returning (4, N, 3) or be a Path; got {type(curve).__name__}"
         )
-    vehicle = load_vehicle("nps-auv-ii-paper") if vehicle is None else vehicle
-    environment = load_environment("paper") if environment is None else environment
-    P = paper_params(vehicle, environment)
-    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
-    if not (0 < fin_limit <= math.pi / 2):
-        raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")
-    if not (0 <= pitch_margin_rad < math.pi / 2):
-        raise ConfigError(f"pitch_margin_rad must be in [0, pi/2), got {pitch_margin_rad!r}")
+    return curve
 
-    t = np.arange(n + 1) * dt
-    t[-1] = duration
-    dfine = _check_curve(curve, t, pitch_margin_rad, min_surge_m_s)
-    d0 = dfine[:, :1]
 
+def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any) -> tuple[Any, str]:
+    """Initial state and the planning ODE of ``mode``, integrated: (dense solution, initial-condition text)."""
     if mode == "paper":
         y0 = _paper_initial(P, d0)
         ic = "quasi-steady sway/heave at t = 0: vdot = wdot = 0 in (6b), (6c) (the trim state on trim curves)"
@@ -242,10 +211,10 @@ def plan(
             k = _paper_kin(P, (y[0:1], y[1:2]), _cols(d, 1), _cols(d, 2))
             return np.array([k["vdot"][0], k["wdot"][0]])
     else:
-        y0 = _consistent_initial(P, d0)
+        y0 = _consistent_initial(P, d0, current)
         ic = (
-            "quasi-steady at t = 0: attitude stationary relative to the flight-path frame and p_dot = 0 "
-            "(the trim state on trim curves)"
+            "quasi-steady at t = 0: attitude stationary relative to the flight-path frame of the velocity "
+            "relative to the water, and p_dot = 0 (the trim state on trim curves)"
         )
 
         def rhs(tt: Any, y: Any) -> Any:
@@ -256,17 +225,13 @@ def plan(
     ydot0 = rhs(0.0, y0)
     if not np.all(np.isfinite(ydot0)):
         raise PlanningError(f"the {mode} planning equations are singular at t = 0 (u = 0?); check the curve")
-    sol = _integrate(rhs, y0, duration, mode)
-    chi_grid = None
-    if mode == "paper":
-        Vg = dfine[1, ::2]
-        chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
-    evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
-    state, state_dot, ff = evaluate(t)
-    _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
+    return _integrate(rhs, y0, duration, mode), ic
 
-    # residuals against the model's own implementation, paper_rhs
-    f = np.array([paper_rhs(ti, si, ui, P) for ti, si, ui in zip(t, state, ff)])
+
+def _paper_residuals(state: np.ndarray, state_dot: np.ndarray, ff: np.ndarray, P: Any) -> dict[str, float]:
+    """Max |state_dot - paper_rhs(state, feedforward)| per equation, against the model's own source."""
+    f = np.empty_like(state)
+    _paper_rhs_rows(np.ascontiguousarray(state), np.ascontiguousarray(ff), P, f)
     diff = np.abs(state_dot - f)
     groups = {
         "2": slice(6, 9),
@@ -278,7 +243,13 @@ def plan(
         "6e": slice(4, 5),
         "6f": slice(5, 6),
     }
-    residuals = {k: float(np.max(diff[:, sl])) for k, sl in groups.items()}
+    return {k: float(np.max(diff[:, sl])) for k, sl in groups.items()}
+
+
+def _report(
+    t: np.ndarray, state: np.ndarray, ff: np.ndarray, dfine: np.ndarray, fd_error: float, **fields: Any
+) -> PlanReport:
+    """The PlanReport: extremes of the inputs and of u and theta with their times, plus ``fields``."""
 
     def arg(a: Any, fn: Any) -> Any:
         i = int(fn(a))
@@ -290,29 +261,169 @@ def plan(
     mu, tu = arg(state[:, 0], np.argmin)
     mp, tp = arg(math.pi / 2 - np.abs(state[:, 10]), np.argmin)
     V0 = dfine[1, 0]
-    report = PlanReport(
-        mode=mode,
-        duration_s=float(duration),
-        dt_s=float(dt),
+    return PlanReport(
         n_samples=int(t.size),
-        initial_condition=ic,
-        residuals=residuals,
-        state_dot_fd_error=_fd_error(evaluate, t, state_dot),
+        state_dot_fd_error=fd_error,
         max_abs_thrust_N=mT,
         t_max_abs_thrust_s=tT,
-        thrust_limit_N=thrust_limit_N,
         max_abs_delta_r_rad=mr,
         t_max_abs_delta_r_s=tr,
         max_abs_delta_s_rad=ms,
         t_max_abs_delta_s_s=ts,
-        fin_limit_rad=fin_limit,
         min_surge_m_s=mu,
         t_min_surge_s=tu,
-        surge_limit_m_s=float(min_surge_m_s),
         min_pitch_margin_rad=mp,
         t_min_pitch_margin_s=tp,
-        pitch_margin_limit_rad=float(pitch_margin_rad),
         heading_offset_rad=float((state[0, 11] - math.atan2(V0[1], V0[0]) + math.pi) % (2 * math.pi) - math.pi),
+        **fields,
+    )
+
+
+def _plan_full(
+    curve: Any, t: np.ndarray, dfine: np.ndarray, vehicle: Vehicle, environment: Environment, limits: dict[str, Any]
+) -> Reference:
+    """``plant="full"``: the full plant's trim along a screw curve (``planning._full``)."""
+    PF = full_plant_params(vehicle, environment)
+    trim = full_trim(dfine[:, :1], screw_rate(dfine, np.linspace(t[0], t[-1], dfine.shape[1])), PF)
+
+    def evaluate(tt: Any) -> Any:
+        X, Xd, _ = trim.sample(lambda s: _curve_derivs(curve, s), tt)
+        return X[:, :12], Xd[:, :12], trim.paper_feedforward(X)
+
+    X, Xd, UI = trim.sample(lambda s: _curve_derivs(curve, s), t)
+    state, state_dot, ff = X[:, :12], Xd[:, :12], trim.paper_feedforward(X)
+    _check_feasible(t, state, ff, limits["fin_limit_rad"], limits["pitch_margin_limit_rad"], limits["surge_limit_m_s"], None)
+    actuators = check_full_actuators(t, X, Xd, UI, vehicle)
+    report = _report(
+        t,
+        state,
+        ff,
+        dfine,
+        _fd_error(evaluate, t, state_dot),
+        mode="consistent",
+        plant="full",
+        initial_condition="the full plant's trim along the screw curve (nu_dot = 0, actuator states = commands)",
+        residuals=full_residuals(X, Xd, UI, PF, t),
+        actuators=actuators,
+        **limits,
+    )
+    return Reference(
+        t=t,
+        state=state,
+        state_dot=state_dot,
+        feedforward=ff,
+        mode="consistent",
+        report=report,
+        _evaluate=evaluate,
+        plant="full",
+        plant_state=X,
+        plant_state_dot=Xd,
+        plant_inputs=UI,
+    )
+
+
+def plan(
+    curve: Curve | Path,
+    *,
+    mode: str = "paper",
+    duration: float,
+    dt: float,
+    vehicle: Vehicle | None = None,
+    environment: Environment | None = None,
+    timing: TimingLaw | None = None,
+    fin_limit_rad: float | None = None,
+    pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
+    min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
+    thrust_limit_N: float | None = None,
+    plant: str = "paper",
+) -> Reference:
+    """Plan a 6-DOF reference for model (6) (or the full plant) along a curve (Sec. III.A).
+
+    Parameters
+    ----------
+    curve : Curve or Path
+        A timed curve (``derivatives(t) -> (4, N, 3)``) or an arc-length path
+        (``path_derivatives(s)``, ``length_m``) together with ``timing``.
+    mode : {"paper", "consistent"}
+        The paper's construction or the complete one (module docstring).
+    duration : float
+        Horizon [s], a multiple of ``dt``; the grid is t = 0, dt, ..., duration.
+    dt : float
+        Sampling step [s] of the stored grid (the reference is continuous, see ``Reference.at``).
+    vehicle, environment : optional
+        Defaults ``load_vehicle("nps-auv-ii-paper")``, ``load_environment("paper")`` (rho = 1000);
+        for ``plant="full"`` ``load_vehicle("nps-auv-ii-mss")`` and its default environment (rho = 1025).
+    timing : TimingLaw, optional
+        Required for a Path, forbidden for a timed Curve.
+    fin_limit_rad : float, optional
+        Fin limit [rad]; default the vehicle's (30 deg for the paper vehicle).
+    pitch_margin_rad : float
+        Required closest approach of |theta| to 90 deg [rad].
+    min_surge_m_s : float
+        Required minimum surge speed u [m/s].
+    thrust_limit_N : float, optional
+        Limit on |T| [N]; None = not limited (model (6) only: the full plant has its shaft limit).
+    plant : {"paper", "full"}
+        The plant the reference is consistent with: model (6), or the vehicle's full plant (the
+        NPS AUV II of ``models.npsauv``, with fin and shaft states; ``mode="consistent"`` only,
+        trim curves only: ``planning._full``).
+
+    Returns
+    -------
+    Reference
+
+    Raises
+    ------
+    PlanningError
+        The curve cannot be flown (fins beyond limits, u too small, theta near 90 deg,
+        not C^3; for the full plant: shaft or fin limits, or a curve without a trim): the
+        message says where and why.
+    ConfigError
+        Bad arguments.
+    """
+    t = _grid(mode, plant, duration, dt)
+    curve = _timed_curve(curve, timing)
+    default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
+    vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
+    if environment is None:
+        environment = load_environment("paper" if plant == "paper" else vehicle.default_environment)
+    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
+    if not (0 < fin_limit <= math.pi / 2):
+        raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")
+    if not (0 <= pitch_margin_rad < math.pi / 2):
+        raise ConfigError(f"pitch_margin_rad must be in [0, pi/2), got {pitch_margin_rad!r}")
+    dfine = _check_curve(curve, t, pitch_margin_rad, min_surge_m_s)
+    limits = {
+        "duration_s": float(duration),
+        "dt_s": float(dt),
+        "fin_limit_rad": fin_limit,
+        "surge_limit_m_s": float(min_surge_m_s),
+        "pitch_margin_limit_rad": float(pitch_margin_rad),
+    }
+    if plant == "full":
+        if thrust_limit_N is not None:
+            raise ConfigError("thrust_limit_N is for model (6); the full plant is limited by its shaft speed")
+        return _plan_full(curve, t, dfine, vehicle, environment, limits | {"thrust_limit_N": None})
+    P = paper_params(vehicle, environment)
+    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s)
+    chi_grid = None
+    if mode == "paper":
+        Vg = dfine[1, ::2]
+        chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
+    evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
+    state, state_dot, ff = evaluate(t)
+    _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
+    report = _report(
+        t,
+        state,
+        ff,
+        dfine,
+        _fd_error(evaluate, t, state_dot),
+        mode=mode,
+        initial_condition=ic,
+        residuals=_paper_residuals(state, state_dot, ff, P),
+        thrust_limit_N=thrust_limit_N,
+        **limits,
     )
     return Reference(
         t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report, _evaluate=evaluate

@@ -47,6 +47,12 @@ class PlanReport:
         Closest approach of |theta| to 90 deg (pi/2 - max |theta|) and the required margin.
     heading_offset_rad : float
         psi(0) - chi(0): the heading minus the course of the curve at t = 0.
+    plant : str
+        ``"paper"`` (model (6)) or ``"full"`` (the full NPS AUV II, ``models.npsauv``); for ``"full"`` the
+        residuals are keyed by ``FULL_RESIDUAL_EQUATIONS`` and evaluated with ``npsauv_rhs``.
+    actuators : mapping or None
+        ``plant="full"``: shaft speed, fin rates and their limits (``max_abs_shaft_rpm``, ``t_max_abs_shaft_s``,
+        ``shaft_limit_rpm``, ``max_abs_fin_rate_rad_s``, ``t_max_abs_fin_rate_s``, ``fin_rate_limit_rad_s``).
     """
 
     mode: str
@@ -71,9 +77,13 @@ class PlanReport:
     t_min_pitch_margin_s: float
     pitch_margin_limit_rad: float
     heading_offset_rad: float
+    plant: str = "paper"
+    actuators: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "residuals", MappingProxyType(dict(self.residuals)))
+        if self.actuators is not None:
+            object.__setattr__(self, "actuators", MappingProxyType(dict(self.actuators)))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (floats, str, None); residuals keyed ``"(2)"``, ``"(6b)"``, ..."""
@@ -82,6 +92,8 @@ class PlanReport:
             val = getattr(self, name)
             if name == "residuals":
                 val = {f"({k})": float(v) for k, v in val.items()}
+            elif name == "actuators" and val is not None:
+                val = dict(val)
             elif isinstance(val, (float, np.floating)):
                 val = float(val)
             out[name] = val
@@ -106,6 +118,14 @@ class Reference:
     mode : str
         ``"paper"`` or ``"consistent"``.
     report : PlanReport
+    plant : str
+        ``"paper"`` or ``"full"``.
+    plant_state, plant_state_dot : (N, 17) array or None
+        ``plant="full"``: the full plant's state (``models.npsauv.FULL_STATE_LABELS``: the 12 above plus
+        fin and shaft states) and its exact time derivative.
+    plant_inputs : (N, 5) array or None
+        ``plant="full"``: the commands (``FULL_INPUT_LABELS``, rad and rpm) under which ``plant_state`` is a
+        solution of the full plant; ``feedforward`` then holds the fins and the propeller's net force.
     """
 
     t: np.ndarray
@@ -115,12 +135,18 @@ class Reference:
     mode: str
     report: PlanReport
     _evaluate: Callable = field(repr=False, compare=False)
+    plant: str = "paper"
+    plant_state: np.ndarray | None = None
+    plant_state_dot: np.ndarray | None = None
+    plant_inputs: np.ndarray | None = None
 
     state_labels = STATE_LABELS
     input_labels = INPUT_LABELS
 
     def __post_init__(self) -> None:
-        for name in ("t", "state", "state_dot", "feedforward"):
+        for name in ("t", "state", "state_dot", "feedforward", "plant_state", "plant_state_dot", "plant_inputs"):
+            if getattr(self, name) is None:
+                continue
             arr = np.array(getattr(self, name), dtype=np.float64)
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
