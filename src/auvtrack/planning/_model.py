@@ -2,7 +2,8 @@
 
 The planner evaluates ``auvtrack.models.paper.paper_body_rates()`` (eq. (6)) and
 ``auvtrack.models.kinematics.J1_rows()`` / ``J2_apply`` (eqs. (3)-(5)) on numpy arrays of time
-samples and on ``auvtrack.planning._dual.Dual`` numbers, so that time derivatives come out
+samples and on ``auvtrack.planning._dual.Dual`` numbers (numpy's sin/cos dispatch to them) and, compiled, on floats
+and complex numbers, so that time derivatives come out
 exactly; no equation of the model is written here.  Tuples of components are used for vectors
 (``(u, v, w)``) and row tuples for matrices, so that each component may be an array or a Dual.
 """
@@ -11,12 +12,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+from numba.extending import register_jitable
+
 from ..models.paper import PaperParams, paper_body_rates
-from . import _dual as D
 
 __all__ = ["rotate_T", "model_rates"]
 
 
+@register_jitable
 def rotate_T(R: Any, a: Any) -> tuple[Any, Any, Any]:
     """R^T a (NED vector -> body components)."""
     return (
@@ -26,6 +30,7 @@ def rotate_T(R: Any, a: Any) -> tuple[Any, Any, Any]:
     )
 
 
+@register_jitable
 def model_rates(P: PaperParams, nu: Any, om: Any, R: Any, phi: Any, theta: Any) -> Any:
     """Body accelerations of model (6) with zero input, and the relative surge speed.
 
@@ -45,5 +50,5 @@ def model_rates(P: PaperParams, nu: Any, om: Any, R: Any, phi: Any, theta: Any) 
         [m/s^2, rad/s^2], and u_r [m/s], the surge speed relative to the water.
     """
     return paper_body_rates(
-        P, nu[0], nu[1], nu[2], om[0], om[1], om[2], R, D.cos(theta), D.sin(phi), D.sin(theta), 0.0, 0.0, 0.0, 0.0
+        P, nu[0], nu[1], nu[2], om[0], om[1], om[2], R, np.cos(theta), np.sin(phi), np.sin(theta), 0.0, 0.0, 0.0, 0.0
     )

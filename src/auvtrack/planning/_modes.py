@@ -9,10 +9,12 @@ import math
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 from scipy.optimize import root
 
 from ..errors import PlanningError
 from ..models.kinematics import J1_rows, J2_apply
+from ..models.paper import rudder_from_moment, stern_from_moment
 from . import _dual as D
 from ._model import model_rates, rotate_T
 
@@ -112,34 +114,61 @@ def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
 
 
 # ----------------------------------------------------------------------------- consistent mode
-def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
-    """Complete construction: q, r from (6b), (6c) given s = (phi, theta, psi, p) and the curve.
+@register_jitable
+def _qr_residual(P: Any, nu: Any, a: Any, R: Any, phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
+    """(6b), (6c) residuals at (q, r): (R^T A - nu2 x nu1)_{y,z} minus the model's vdot, wdot."""
+    u, v, w = nu
+    rates = model_rates(P, nu, (p, q, r), R, phi, theta)
+    kv = a[1] - (r * u - p * w)  # (R^T A - nu2 x nu1)_y
+    kw = a[2] - (p * v - q * u)  # (R^T A - nu2 x nu1)_z
+    return kv - rates[1], kw - rates[2]
+
+
+@register_jitable
+def consistent_core(P: Any, phi: Any, theta: Any, psi: Any, p: Any, V: Any, A: Any) -> Any:
+    """Complete construction: q, r from (6b), (6c) given s = (phi, theta, psi, p) and the curve (V, A) = (c', c'').
 
     nu_1 = R^T c', nu_1_dot = R^T c'' - nu_2 x nu_1; (6b), (6c) are affine in (q, r),
-    so three evaluations give the 2x2 system, solved by Cramer's rule.
+    so three evaluations give the 2x2 system, solved by Cramer's rule.  Generic: numpy arrays and dual
+    numbers (``_consistent_kin``), floats and complex numbers (complex-step derivatives) in the compiled
+    planner (``planning._compiled``).
+
+    Returns
+    -------
+    (nu, om, R, rates, eta2dot) : nu_1 (3), nu_2 (3), rows of J1, the zero-input model rates (7) and J2 nu_2 (4).
     """
-    phi, theta, psi, p = s
     R = J1_rows(phi, theta, psi)
     nu = rotate_T(R, V)
     a = rotate_T(R, A)
-    u, v, w = nu
-
-    def resid(q: Any, r: Any) -> Any:
-        rates = model_rates(P, nu, (p, q, r), R, phi, theta)
-        kv = a[1] - (r * u - p * w)  # (R^T A - nu2 x nu1)_y
-        kw = a[2] - (p * v - q * u)  # (R^T A - nu2 x nu1)_z
-        return kv - rates[1], kw - rates[2]
-
-    b0, c0 = resid(0.0, 0.0)
-    bq, cq = resid(1.0, 0.0)
-    br, cr = resid(0.0, 1.0)
+    b0, c0 = _qr_residual(P, nu, a, R, phi, theta, p, 0.0, 0.0)
+    bq, cq = _qr_residual(P, nu, a, R, phi, theta, p, 1.0, 0.0)
+    br, cr = _qr_residual(P, nu, a, R, phi, theta, p, 0.0, 1.0)
     Mbq, Mcq, Mbr, Mcr = bq - b0, cq - c0, br - b0, cr - c0
     det = Mbq * Mcr - Mbr * Mcq
     q = (Mbr * c0 - Mcr * b0) / det
     r = (Mcq * b0 - Mbq * c0) / det
     om = (p, q, r)
     rates = model_rates(P, nu, om, R, phi, theta)
-    return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": J2_apply(phi, theta, *om)}
+    return nu, om, R, rates, J2_apply(phi, theta, p, q, r)
+
+
+@register_jitable
+def feedforward_core(P: Any, rates: Any, udot: Any, qdot: Any, rdot: Any) -> Any:
+    """T (6a), delta_r (6f), delta_s (6e) (delta_b = -delta_s) that make the reference exact.
+
+    ``rates`` are the zero-input model rates (``model_rates``), ``udot, qdot, rdot`` the reference's.
+    """
+    ur = rates[6]
+    T = (P.m - P.r3_Xudot) * (udot - rates[0])
+    ds = stern_from_moment(P, ur, (P.Iy - P.r5_Mqdot) * (qdot - rates[4]))
+    dr = rudder_from_moment(P, ur, (P.Iz - P.r5_Nrdot) * (rdot - rates[5]))
+    return T, dr, ds
+
+
+def _consistent_kin(P: Any, s: Any, V: Any, A: Any) -> Any:
+    """``consistent_core()`` on arrays or dual numbers, as a dict (nu, om, R, rates, eta2dot)."""
+    nu, om, R, rates, eta2dot = consistent_core(P, s[0], s[1], s[2], s[3], V, A)
+    return {"nu": nu, "om": om, "R": R, "rates": rates, "eta2dot": eta2dot}
 
 
 # ----------------------------------------------------------------------------- initial conditions

@@ -35,13 +35,14 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.paper import paper_params, paper_rhs_into, rudder_from_moment, stern_from_moment
+from ..models.paper import paper_params, paper_rhs_into
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from . import _compiled
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
 from ._curves import Curve, Path, TimedPath
 from ._full import FULL_RESIDUAL_EQUATIONS, PLANTS, check_full_actuators, full_plant_params, full_residuals, full_trim, screw_rate
-from ._modes import _cols, _consistent_initial, _consistent_kin, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
+from ._modes import feedforward_core, _cols, _consistent_initial, _consistent_kin, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
 from ._reference import RESIDUAL_EQUATIONS, PlanReport, Reference
 from ._timing import TimingLaw
 
@@ -69,10 +70,7 @@ _FD_STEP = 1e-3
 # ----------------------------------------------------------------------------- evaluation
 def _feedforward(P: Any, nu: Any, om: Any, R: Any, rates: Any, udot: Any, qdot: Any, rdot: Any) -> Any:
     """T (6a), delta_r (6f), delta_s (6e) with delta_b = -delta_s making the reference exact."""
-    ur = rates[6]
-    T = (P.m - P.r3_Xudot) * (udot - rates[0])
-    ds = stern_from_moment(P, ur, (P.Iy - P.r5_Mqdot) * (qdot - rates[4]))
-    dr = rudder_from_moment(P, ur, (P.Iz - P.r5_Nrdot) * (rdot - rates[5]))
+    T, dr, ds = feedforward_core(P, rates, udot, qdot, rdot)
     return np.stack([T, dr, ds, -ds], axis=-1)
 
 
@@ -85,6 +83,7 @@ class _Evaluator:
         self.curve, self.P, self.mode, self.sol = curve, params, mode, solution
         self.t0, self.t1 = t0, t1
         self.chi_grid = chi_grid  # (t, unwrapped chi) for the paper mode heading
+        self.compiled = False  # consistent mode: planning._compiled instead of dual numbers
 
     def _ode_state(self, t: Any) -> Any:
         y = self.sol(t)
@@ -94,6 +93,8 @@ class _Evaluator:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         d = _curve_derivs(self.curve, t)
         y = self._ode_state(t)
+        if self.compiled:
+            return _compiled.consistent_evaluate(self.P, y.T, d)
         V, A = _cols(d, 1), _cols(d, 2)
         Vd, Ad = _dual_cols(d, 1), _dual_cols(d, 2)
         P = self.P
@@ -200,7 +201,7 @@ def _timed_curve(curve: Any, timing: TimingLaw | None) -> Any:
     return curve
 
 
-def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any) -> tuple[Any, str]:
+def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any, compiled: bool) -> tuple[Any, str]:
     """Initial state and the planning ODE of ``mode``, integrated: (dense solution, initial-condition text)."""
     if mode == "paper":
         y0 = _paper_initial(P, d0)
@@ -219,6 +220,8 @@ def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any
 
         def rhs(tt: Any, y: Any) -> Any:
             d = _curve_derivs(curve, tt)
+            if compiled:
+                return _compiled.consistent_rhs(P, y, d[1, 0], d[2, 0])
             k = _consistent_kin(P, tuple(y[i : i + 1] for i in range(4)), _cols(d, 1), _cols(d, 2))
             return np.array([k["eta2dot"][0][0], k["eta2dot"][1][0], k["eta2dot"][2][0], k["rates"][3][0]])
 
@@ -336,6 +339,7 @@ def plan(
     min_surge_m_s: float = DEFAULT_PLAN_MIN_SURGE_M_S,
     thrust_limit_N: float | None = None,
     plant: str = "paper",
+    backend: str = "numba",
 ) -> Reference:
     """Plan a 6-DOF reference for model (6) (or the full plant) along a curve (Sec. III.A).
 
@@ -367,6 +371,9 @@ def plan(
         The plant the reference is consistent with: model (6), or the vehicle's full plant (the
         NPS AUV II of ``models.npsauv``, with fin and shaft states; ``mode="consistent"`` only,
         trim curves only: ``planning._full``).
+    backend : {"numba", "numpy"}
+        ``mode="consistent"``: the per-sample work compiled (``planning._compiled``, default) or in
+        Python on dual numbers (the reference implementation; same sources, equal to rounding).
 
     Returns
     -------
@@ -382,6 +389,8 @@ def plan(
         Bad arguments.
     """
     t = _grid(mode, plant, duration, dt)
+    if backend not in ("numba", "numpy"):
+        raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     curve = _timed_curve(curve, timing)
     default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
     vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
@@ -405,12 +414,14 @@ def plan(
             raise ConfigError("thrust_limit_N is for model (6); the full plant is limited by its shaft speed")
         return _plan_full(curve, t, dfine, vehicle, environment, limits | {"thrust_limit_N": None})
     P = paper_params(vehicle, environment)
-    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s)
+    compiled = backend == "numba" and mode == "consistent"
+    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s, compiled)
     chi_grid = None
     if mode == "paper":
         Vg = dfine[1, ::2]
         chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
     evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
+    evaluate.compiled = compiled
     state, state_dot, ff = evaluate(t)
     _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
     report = _report(
