@@ -21,7 +21,7 @@ from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
-from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, Reference, plan
+from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, PLANTS, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 
 __all__ = [
@@ -59,6 +59,8 @@ class Scenario:
         None: the vehicle's fin limit.
     pitch_margin_rad, min_surge_m_s : float
     thrust_limit_N : float | None
+    plant : {"paper", "full"}
+        The plant the reference is consistent with (``plan(plant=...)``).
     """
 
     name: str
@@ -75,22 +77,57 @@ class Scenario:
     thrust_limit_N: float | None = None
     description: str = ""
     source: str = ""
+    plant: str = "paper"
 
-    def plan(self, *, mode: str | None = None, duration: float | None = None, dt: float | None = None) -> Reference:
-        """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt."""
+
+    def plan(
+        self,
+        *,
+        mode: str | None = None,
+        duration: float | None = None,
+        dt: float | None = None,
+        plant: str | None = None,
+        backend: str = "numba",
+    ) -> Reference:
+        """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt, plant.
+
+        ``plant="full"`` plans for the scenario vehicle's full plant; the paper vehicle
+        (``nps-auv-ii-paper``, model (6) only) is flown as ``nps-auv-ii-mss`` in its own water (rho = 1025),
+        keeping the scenario's current, as ``reproduce --plant full`` does.
+        """
+        plant = self.plant if plant is None else plant
+        vehicle, environment = self.vehicle, self.environment
+        if plant == "full":
+            vehicle, environment = _full_plant_vehicle(vehicle, environment)
         return plan(
             self.curve,
             mode=self.mode if mode is None else mode,
             duration=self.duration_s if duration is None else duration,
             dt=self.dt_s if dt is None else dt,
-            vehicle=self.vehicle,
-            environment=self.environment,
+            vehicle=vehicle,
+            environment=environment,
+            plant=plant,
+            backend=backend,
             timing=self.timing,
             fin_limit_rad=self.fin_limit_rad,
             pitch_margin_rad=self.pitch_margin_rad,
             min_surge_m_s=self.min_surge_m_s,
             thrust_limit_N=self.thrust_limit_N,
         )
+
+
+def _full_plant_vehicle(vehicle: Vehicle, environment: Environment) -> tuple[Vehicle, Environment]:
+    """The vehicle and water of the full plant for ``plant="full"`` (``Scenario.plan``)."""
+    if vehicle.propulsion is not None:
+        return vehicle, environment
+    if vehicle.name != "nps-auv-ii-paper":
+        raise ConfigError(
+            f"plant='full': vehicle '{vehicle.name}' has no full plant ([propulsion] and [crossflow] tables); "
+            "plan it with plant='paper' or give a full-plant vehicle (e.g. nps-auv-ii-mss)"
+        )
+    full = load_vehicle("nps-auv-ii-mss")
+    water = load_environment(full.default_environment, current_ned_m_s=environment.current_ned_m_s)
+    return full, water
 
 
 def _waypoints(t: TableReader, key: str) -> np.ndarray:
@@ -203,6 +240,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
         )
     pt = top.table("plan")
     mode = pt.str("mode", "paper", choices=MODES)
+    plant = pt.str("plant", "paper", choices=PLANTS)
     duration = pt.float("duration_s", positive=True, unit="s")
     dt = pt.float("dt_s", positive=True, unit="s")
     vname = pt.str("vehicle", "nps-auv-ii-paper")
@@ -229,6 +267,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
         pitch_margin_rad=math.radians(margin),
         min_surge_m_s=min_surge,
         thrust_limit_N=thrust,
+        plant=plant,
         description=description,
         source=source,
     )

@@ -29,9 +29,16 @@ def reference_csv(ref) -> str:
     cols = {"t": ref.t}
     for name in CSV_COLUMNS[1:]:
         cols[name] = ref.signal(name)
-    table = np.column_stack([cols[c] for c in CSV_COLUMNS])
+    names = list(CSV_COLUMNS)
+    if getattr(ref, "plant_inputs", None) is not None:  # --plant full: the full plant's commands too
+        from ...models.npsauv import FULL_INPUT_LABELS
+
+        for i, name in enumerate(FULL_INPUT_LABELS):
+            cols[name] = ref.plant_inputs[:, i]
+        names += FULL_INPUT_LABELS
+    table = np.column_stack([cols[c] for c in names])
     buf = io.StringIO()
-    buf.write(",".join(CSV_COLUMNS) + "\n")
+    buf.write(",".join(names) + "\n")
     np.savetxt(buf, table, delimiter=",", fmt="%.17g")
     return buf.getvalue()
 
@@ -57,6 +64,12 @@ def summary_text(name: str, report) -> str:
     }
     for k, v in r.residuals.items():
         lines.append(f"    ({k:>2}) {v:10.3e} {units.get(k, '')}")
+    if r.actuators is not None:
+        a = r.actuators
+        lines.append(
+            f"  shaft       max |n|       = {a['max_abs_shaft_rpm']:10.5g} rpm  at t = {a['t_max_abs_shaft_s']:g} s"
+            f" (limit {a['shaft_limit_rpm']:g} rpm)"
+        )
     lines += [
         f"  state_dot vs finite differences: {r.state_dot_fd_error:.3e}",
         f"  thrust      max |T|       = {r.max_abs_thrust_N:10.4g} N    at t = {r.t_max_abs_thrust_s:g} s"
@@ -81,11 +94,17 @@ def summary_text(name: str, report) -> str:
 @click.option(
     "--mode", type=click.Choice(["paper", "consistent"]), default=None, help="Override the scenario's planning mode."
 )
+@click.option(
+    "--plant",
+    type=click.Choice(["paper", "full"]),
+    default=None,
+    help="Plan for model (6) or for the vehicle's full plant (with --mode consistent; trim curves).",
+)
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
-def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
+def command(scenario_file, builtin, out, mode, plant, duration, dt, as_json, force):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -107,7 +126,7 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
         dt=scenario.dt_s if dt is None else dt,
         channels=32,
     )
-    ref = scenario.plan(mode=mode, duration=duration, dt=dt)
+    ref = scenario.plan(mode=mode, duration=duration, dt=dt, plant=plant)
     atomic_write_text(out, reference_csv(ref))
     if as_json:
         payload = {"scenario": scenario.name, "out": str(out), "report": ref.report.to_dict()}
