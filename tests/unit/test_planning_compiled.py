@@ -69,7 +69,9 @@ def test_line_in_a_crosscurrent_is_a_trim():
     env = load_environment("paper", current_ned_m_s=[0.0, 0.2, 0.0])
     from auvtrack.planning import StraightLine
 
-    ref = plan(StraightLine(), timing=ConstantSpeed(speed_m_s=1.5), mode="consistent", duration=60.0, dt=0.1, environment=env)
+    ref = plan(
+        StraightLine(), timing=ConstantSpeed(speed_m_s=1.5), mode="consistent", duration=60.0, dt=0.1, environment=env
+    )
     assert max(ref.report.residuals.values()) <= 1e-8
     body = np.r_[ref.state[:, 0:6], ref.state[:, 9:12]] if False else np.hstack([ref.state[:, 0:6], ref.state[:, 9:12]])
     assert np.max(np.abs(body - body[0])) < 1e-9

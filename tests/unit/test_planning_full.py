@@ -13,7 +13,15 @@ from scipy.optimize import root
 from auvtrack.errors import ConfigError, PlanningError
 from auvtrack.models.kinematics import J1, J2_inverse_apply
 from auvtrack.models.npsauv import npsauv_params, npsauv_rhs
-from auvtrack.planning import FULL_RESIDUAL_EQUATIONS, ConstantSpeed, Helix, Sinusoid, StraightLine, builtin_scenario, plan
+from auvtrack.planning import (
+    FULL_RESIDUAL_EQUATIONS,
+    ConstantSpeed,
+    Helix,
+    Sinusoid,
+    StraightLine,
+    builtin_scenario,
+    plan,
+)
 from auvtrack.presentation.cli import main
 from auvtrack.vehicles import load_environment, load_vehicle
 
@@ -122,7 +130,14 @@ def test_bad_combinations():
     with pytest.raises(ConfigError, match="plant"):
         plan(PAPER_HELIX, mode="consistent", plant="remus", duration=10.0, dt=0.1)
     with pytest.raises(ConfigError, match="full"):
-        plan(PAPER_HELIX, mode="consistent", plant="full", duration=10.0, dt=0.1, vehicle=load_vehicle("nps-auv-ii-paper"))
+        plan(
+            PAPER_HELIX,
+            mode="consistent",
+            plant="full",
+            duration=10.0,
+            dt=0.1,
+            vehicle=load_vehicle("nps-auv-ii-paper"),
+        )
 
 
 def test_cli_plan_full_json(tmp_path, capsys):

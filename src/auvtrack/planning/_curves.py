@@ -195,10 +195,11 @@ class Sinusoid:
         A = self.amplitude_m
         e_a, e_n = np.array(self.direction), self.normal
         out = np.empty((4, t.size, 3))
-        out[0] = np.array(self.start_m) + np.outer(self.axial_speed_m_s * t, e_a) + np.outer(A * np.sin(ph), e_n)
-        out[1] = self.axial_speed_m_s * e_a + np.outer(A * w * np.cos(ph), e_n)
-        out[2] = np.outer(-A * w * w * np.sin(ph), e_n)
-        out[3] = np.outer(-A * w**3 * np.cos(ph), e_n)
+        sin, cos = np.sin(ph)[:, None], np.cos(ph)[:, None]  # outer products by broadcasting (same products)
+        out[0] = np.array(self.start_m) + (self.axial_speed_m_s * t)[:, None] * e_a + (A * sin) * e_n
+        out[1] = self.axial_speed_m_s * e_a + (A * w * cos) * e_n
+        out[2] = (-A * w * w * sin) * e_n
+        out[3] = (-A * w**3 * cos) * e_n
         return out
 
 

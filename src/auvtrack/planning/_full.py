@@ -211,7 +211,9 @@ def full_trim(d0: np.ndarray, omega: float, params: NpsAuvParams) -> FullTrim:
             f"plant='full': no trim of the full plant along the curve (residual {float(np.max(np.abs(res))):.3g}; "
             f"{sol.message}); the curve is too tight or too fast for the vehicle"
         )
-    return FullTrim(_trim_state(sol.x, V0, c0, chi0, omega), _trim_state(sol.x, V0, c0, chi0, omega)[12:17], omega, params)
+    return FullTrim(
+        _trim_state(sol.x, V0, c0, chi0, omega), _trim_state(sol.x, V0, c0, chi0, omega)[12:17], omega, params
+    )
 
 
 def full_residuals(X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, P: NpsAuvParams, t: np.ndarray) -> dict[str, float]:
@@ -227,7 +229,9 @@ def full_residuals(X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, P: NpsAuvParam
     return {k: float(np.max(diff[:, sl])) for k, sl in _GROUPS.items()}
 
 
-def check_full_actuators(t: np.ndarray, X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, vehicle: Vehicle) -> dict[str, Any]:
+def check_full_actuators(
+    t: np.ndarray, X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, vehicle: Vehicle
+) -> dict[str, Any]:
     """Check the actuator envelope of the vehicle (fins, their rates, shaft speed); return the figures.
 
     Raises

@@ -41,8 +41,25 @@ from . import _compiled
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
 from ._curves import Curve, Path, TimedPath
-from ._full import FULL_RESIDUAL_EQUATIONS, PLANTS, check_full_actuators, full_plant_params, full_residuals, full_trim, screw_rate
-from ._modes import feedforward_core, _cols, _consistent_initial, _consistent_kin, _curve_derivs, _dual_cols, _paper_initial, _paper_kin
+from ._full import (
+    FULL_RESIDUAL_EQUATIONS,
+    PLANTS,
+    check_full_actuators,
+    full_plant_params,
+    full_residuals,
+    full_trim,
+    screw_rate,
+)
+from ._modes import (
+    _cols,
+    _consistent_initial,
+    _consistent_kin,
+    _curve_derivs,
+    _dual_cols,
+    _paper_initial,
+    _paper_kin,
+    feedforward_core,
+)
 from ._reference import RESIDUAL_EQUATIONS, PlanReport, Reference
 from ._timing import TimingLaw
 
@@ -295,7 +312,9 @@ def _plan_full(
 
     X, Xd, UI = trim.sample(lambda s: _curve_derivs(curve, s), t)
     state, state_dot, ff = X[:, :12], Xd[:, :12], trim.paper_feedforward(X)
-    _check_feasible(t, state, ff, limits["fin_limit_rad"], limits["pitch_margin_limit_rad"], limits["surge_limit_m_s"], None)
+    _check_feasible(
+        t, state, ff, limits["fin_limit_rad"], limits["pitch_margin_limit_rad"], limits["surge_limit_m_s"], None
+    )
     actuators = check_full_actuators(t, X, Xd, UI, vehicle)
     report = _report(
         t,
@@ -323,6 +342,68 @@ def _plan_full(
         plant_state_dot=Xd,
         plant_inputs=UI,
     )
+
+
+def _plan_paper(
+    curve: Any,
+    t: np.ndarray,
+    dfine: np.ndarray,
+    mode: str,
+    vehicle: Vehicle,
+    environment: Environment,
+    limits: dict[str, Any],
+    thrust_limit_N: float | None,
+    numba: bool,
+) -> Reference:
+    """``plant="paper"``: integrate the planning ODE of ``mode`` and evaluate the reference on the grid."""
+    duration = float(t[-1])
+    fin_limit, pitch_margin_rad, min_surge_m_s = (
+        limits["fin_limit_rad"],
+        limits["pitch_margin_limit_rad"],
+        limits["surge_limit_m_s"],
+    )
+    P = paper_params(vehicle, environment)
+    compiled = numba and mode == "consistent"
+    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s, compiled)
+    chi_grid = None
+    if mode == "paper":
+        Vg = dfine[1, ::2]
+        chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
+    evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
+    evaluate.compiled = compiled
+    state, state_dot, ff = evaluate(t)
+    _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
+    report = _report(
+        t,
+        state,
+        ff,
+        dfine,
+        _fd_error(evaluate, t, state_dot),
+        mode=mode,
+        initial_condition=ic,
+        residuals=_paper_residuals(state, state_dot, ff, P),
+        thrust_limit_N=thrust_limit_N,
+        **limits,
+    )
+    return Reference(
+        t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report, _evaluate=evaluate
+    )
+
+
+def _defaults(
+    plant: str, vehicle: Vehicle | None, environment: Environment | None, fin_limit_rad: Any, pitch_margin_rad: Any
+) -> tuple[Vehicle, Environment, float]:
+    """Default vehicle and water of the plant; the fin limit; range checks of the limits."""
+    default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
+    vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
+    if environment is None:
+        environment = load_environment("paper" if plant == "paper" else vehicle.default_environment)
+    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
+    if not (0 < fin_limit <= math.pi / 2):
+        raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")
+    if not (0 <= pitch_margin_rad < math.pi / 2):
+        raise ConfigError(f"pitch_margin_rad must be in [0, pi/2), got {pitch_margin_rad!r}")
+    return vehicle, environment, fin_limit
 
 
 def plan(
@@ -372,8 +453,7 @@ def plan(
         NPS AUV II of ``models.npsauv``, with fin and shaft states; ``mode="consistent"`` only,
         trim curves only: ``planning._full``).
     backend : {"numba", "numpy"}
-        ``mode="consistent"``: the per-sample work compiled (``planning._compiled``, default) or in
-        Python on dual numbers (the reference implementation; same sources, equal to rounding).
+        Consistent mode: per-sample work compiled (``planning._compiled``) or on dual numbers (same sources).
 
     Returns
     -------
@@ -392,15 +472,7 @@ def plan(
     if backend not in ("numba", "numpy"):
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     curve = _timed_curve(curve, timing)
-    default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
-    vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
-    if environment is None:
-        environment = load_environment("paper" if plant == "paper" else vehicle.default_environment)
-    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
-    if not (0 < fin_limit <= math.pi / 2):
-        raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")
-    if not (0 <= pitch_margin_rad < math.pi / 2):
-        raise ConfigError(f"pitch_margin_rad must be in [0, pi/2), got {pitch_margin_rad!r}")
+    vehicle, environment, fin_limit = _defaults(plant, vehicle, environment, fin_limit_rad, pitch_margin_rad)
     dfine = _check_curve(curve, t, pitch_margin_rad, min_surge_m_s)
     limits = {
         "duration_s": float(duration),
@@ -413,29 +485,4 @@ def plan(
         if thrust_limit_N is not None:
             raise ConfigError("thrust_limit_N is for model (6); the full plant is limited by its shaft speed")
         return _plan_full(curve, t, dfine, vehicle, environment, limits | {"thrust_limit_N": None})
-    P = paper_params(vehicle, environment)
-    compiled = backend == "numba" and mode == "consistent"
-    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s, compiled)
-    chi_grid = None
-    if mode == "paper":
-        Vg = dfine[1, ::2]
-        chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
-    evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
-    evaluate.compiled = compiled
-    state, state_dot, ff = evaluate(t)
-    _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
-    report = _report(
-        t,
-        state,
-        ff,
-        dfine,
-        _fd_error(evaluate, t, state_dot),
-        mode=mode,
-        initial_condition=ic,
-        residuals=_paper_residuals(state, state_dot, ff, P),
-        thrust_limit_N=thrust_limit_N,
-        **limits,
-    )
-    return Reference(
-        t=t, state=state, state_dot=state_dot, feedforward=ff, mode=mode, report=report, _evaluate=evaluate
-    )
+    return _plan_paper(curve, t, dfine, mode, vehicle, environment, limits, thrust_limit_N, backend == "numba")

@@ -79,7 +79,6 @@ class Scenario:
     source: str = ""
     plant: str = "paper"
 
-
     def plan(
         self,
         *,
