@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...control.laws import control_step
-from .paper import rk4_step_paper
+from .batch_full_steps import rk4_step_paper_current
 
 __all__ = [
     "closed_loop_paper",
@@ -89,6 +89,7 @@ def _closed_loop_core(
     out_ucmd,
     out_V3,
     stats,
+    current=None,
 ):
     k1 = np.empty(12)
     k2 = np.empty(12)
@@ -133,7 +134,7 @@ def _closed_loop_core(
             out_V3[j] = V3
         if status != ST_OK or k == n_steps:
             break
-        rk4_step_paper(xa, tau, P, dt, k1, k2, k3, k4, xt, xb)
+        rk4_step_paper_current(xa, tau, P, current, k, dt, k1, k2, k3, k4, xt, xb)
         for i in range(4):
             prev[i] = tau[i]
         xa, xb = xb, xa
@@ -163,6 +164,7 @@ def closed_loop_paper(
     out_ucmd,
     out_V3,
     stats,
+    current=None,
 ):
     """One closed-loop run of model (6) with the law of ``gains`` (``control.laws``), every sample stored.
 
@@ -171,6 +173,7 @@ def closed_loop_paper(
     cstate : (n_cs,) controller state (copied in, updated in place).
     ref, ref_dot : (n_steps + 1, 12) reference and its time derivative on the grid t_k = k dt.
     out_x (n_steps+1, 12), out_u / out_ucmd (n_steps+1, 4), out_V3 (n_steps+1,), stats (N_RUN_STATS,).
+    current : NED current on the grid ((n_steps+1, 3) or one row, ``models.currents``); None: ``P``'s.
     Returns (status, k_last): rows 0..k_last hold data; the run stopped at sample k_last.
     """
     return _closed_loop_core(
@@ -195,6 +198,7 @@ def closed_loop_paper(
         out_ucmd,
         out_V3,
         stats,
+        current,
     )
 
 

@@ -15,19 +15,20 @@ from numba import njit
 
 from ...control.constrained_kernel import constrained_control
 from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _check
-from .loop_full import rk4_step_full_first_status
+from .batch_full_steps import rk4_step_full_current
 
 __all__ = ["closed_loop_full_constrained"]
 
 
 @njit(cache=True)
 def closed_loop_full_constrained(
-    x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m, out_x, out_ui, out_ucmd, stats
+    x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m, out_x, out_ui, out_ucmd, stats, current=None
 ):
     """out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant; out_ucmd (n+1, 4) the law's
     unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage,
     controller state after the last sample) with the first four as ``loop_full.closed_loop_full``;
-    stats[0] max position error, stats[1:3] unused (0)."""
+    stats[0] max position error, stats[1:3] unused (0).  ``current``: the
+    NED current on the grid (``loop_full.closed_loop_full``; None: the constant current of ``P``)."""
     k1 = np.empty(17)
     k2 = np.empty(17)
     k3 = np.empty(17)
@@ -62,7 +63,7 @@ def closed_loop_full_constrained(
             out_ui[k, :] = ui
         if status != ST_OK or k == n_steps:
             break
-        model_status, stage = rk4_step_full_first_status(xa, ui, P, dt, k1, k2, k3, k4, xt, xb)
+        model_status, stage = rk4_step_full_current(xa, ui, P, current, k, dt, k1, k2, k3, k4, xt, xb)
         if model_status != 0:
             status = ST_NONFINITE
             break

@@ -27,7 +27,8 @@ import numpy as np
 from numba import njit
 
 from ...control.laws import control_step
-from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
+from ...models.npsauv import shaft_rpm_from_thrust
+from .batch_full_steps import rk4_step_full_current
 from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check
 
 __all__ = [
@@ -43,30 +44,9 @@ _RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 @njit(cache=True)
 def rk4_step_full_first_status(x, ui, P, dt, k1, k2, k3, k4, xt, out):
     """One RK4 step of the full plant, commands held.  Returns (model status, stage 1..4) of the
-    first stage whose right-hand side failed (``out`` then not written), or (0, 0)."""
-    n = x.shape[0]
-    s = npsauv_rhs_into(x, ui, P, k1)
-    if s != 0:
-        return s, 1
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k1[i]
-    s = npsauv_rhs_into(xt, ui, P, k2)
-    if s != 0:
-        return s, 2
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k2[i]
-    s = npsauv_rhs_into(xt, ui, P, k3)
-    if s != 0:
-        return s, 3
-    for i in range(n):
-        xt[i] = x[i] + dt * k3[i]
-    s = npsauv_rhs_into(xt, ui, P, k4)
-    if s != 0:
-        return s, 4
-    h6 = dt / 6.0
-    for i in range(n):
-        out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    return 0, 0
+    first stage whose right-hand side failed (``out`` then not written), or (0, 0).
+    (``batch_full_steps.rk4_step_full_current`` without a grid current: the one source.)"""
+    return rk4_step_full_current(x, ui, P, None, 0, dt, k1, k2, k3, k4, xt, out)
 
 
 @njit(cache=True)
@@ -115,11 +95,13 @@ def closed_loop_full(
     out_ucmd,
     out_V3,
     stats,
+    current=None,
 ):
     """Closed loop of the full plant.  out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant;
     out_ucmd (n+1, 4) the controller's unsaturated [T, delta_r, delta_s, delta_b]; stats (N_RUN_STATS,).
     Fin commands are saturated to ``fin_limit``; ``prop_floor`` is the shaft floor of the module
-    docstring (-inf: none).
+    docstring (-inf: none).  ``current``: the NED current on the grid ((n+1, 3) or one row,
+    ``models.currents``; default None: the constant current of ``P``).
 
     Returns (status, k_last, model_status, stage): ``model_status`` is the ``npsauv_rhs_into``
     status of the step that failed (0 if none; 1 propeller domain, 2 non-finite) and ``stage``
@@ -176,7 +158,7 @@ def closed_loop_full(
         out_V3[k] = V3
         if status != ST_OK or k == n_steps:
             break
-        model_status, stage = rk4_step_full_first_status(xa, ui, P, dt, k1, k2, k3, k4, xt, xb)
+        model_status, stage = rk4_step_full_current(xa, ui, P, current, k, dt, k1, k2, k3, k4, xt, xb)
         if model_status != 0:
             status = ST_NONFINITE
             break

@@ -7,28 +7,16 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ...models.paper import paper_rhs_into
+from .batch_full_steps import rk4_step_paper_current
 
 __all__ = ["rk4_step_paper", "open_loop_paper", "open_loop_paper_batch"]
 
 
 @njit(cache=True)
 def rk4_step_paper(x, tau, P, dt, k1, k2, k3, k4, xt, out):
-    """One classical RK4 step of (6) with the input held (zero-order hold); scratch arrays (12,)."""
-    n = x.shape[0]
-    paper_rhs_into(x, tau, P, k1)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k1[i]
-    paper_rhs_into(xt, tau, P, k2)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k2[i]
-    paper_rhs_into(xt, tau, P, k3)
-    for i in range(n):
-        xt[i] = x[i] + dt * k3[i]
-    paper_rhs_into(xt, tau, P, k4)
-    h6 = dt / 6.0
-    for i in range(n):
-        out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    """One classical RK4 step of (6) with the input held (zero-order hold); scratch arrays (12,).
+    (``batch_full_steps.rk4_step_paper_current`` without a grid current: the one source.)"""
+    rk4_step_paper_current(x, tau, P, None, 0, dt, k1, k2, k3, k4, xt, out)
 
 
 @njit(cache=True)

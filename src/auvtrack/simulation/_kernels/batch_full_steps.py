@@ -1,0 +1,96 @@
+"""RK4 plant steps in a grid current (``auvtrack.models.currents``): full NPS AUV II and model (6).
+
+``current`` is the NED current on the simulation grid, (n + 1, 3) or one row for a constant
+current, or ``None`` (then the plant record's own constant current: ``loop_full.rk4_step_full_first_status``
+and ``paper.rk4_step_paper`` are these steps with ``current=None``, the one source of both RK4 steps).  Each RK4 stage evaluates the plant with the current of its time on the
+straight line of step k (``current_at_stage``: t_k, t_k + dt/2, t_k + dt/2, t_k + dt) put into the
+plant record by name (``with_current``), and adds J1^T V_c' for a time-varying current.  A current
+array whose rows equal the record's current gives the same record, hence bit-identical steps.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from numba.extending import register_jitable
+
+from ...models.currents import current_at_stage, npsauv_current_rate_into, paper_current_rate_into, with_current
+from ...models.npsauv import npsauv_rhs_into
+from ...models.paper import paper_rhs_into
+
+__all__ = ["rk4_step_full_current", "rk4_step_paper_current"]
+
+
+@register_jitable
+def _full_stage(x: Any, ui: Any, P: Any, current: Any, k: Any, h: Any, dt: Any, out: Any) -> Any:
+    if current is None:
+        return npsauv_rhs_into(x, ui, P, out)
+    vx, vy, vz, ax, ay, az = current_at_stage(current, k, h, dt)
+    s = npsauv_rhs_into(x, ui, with_current(P, vx, vy, vz), out)
+    if s == 0:
+        npsauv_current_rate_into(x, ax, ay, az, out)
+    return s
+
+
+@register_jitable
+def rk4_step_full_current(
+    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
+) -> Any:
+    """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
+    record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
+    failed (``out`` then not written), or (0, 0)."""
+    n = x.shape[0]
+    s = _full_stage(x, ui, P, current, k, 0.0, dt, k1)
+    if s != 0:
+        return s, 1
+    for i in range(n):
+        xt[i] = x[i] + 0.5 * dt * k1[i]
+    s = _full_stage(xt, ui, P, current, k, 0.5 * dt, dt, k2)
+    if s != 0:
+        return s, 2
+    for i in range(n):
+        xt[i] = x[i] + 0.5 * dt * k2[i]
+    s = _full_stage(xt, ui, P, current, k, 0.5 * dt, dt, k3)
+    if s != 0:
+        return s, 3
+    for i in range(n):
+        xt[i] = x[i] + dt * k3[i]
+    s = _full_stage(xt, ui, P, current, k, dt, dt, k4)
+    if s != 0:
+        return s, 4
+    h6 = dt / 6.0
+    for i in range(n):
+        out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return 0, 0
+
+
+@register_jitable
+def _paper_stage(x: Any, tau: Any, P: Any, current: Any, k: Any, h: Any, dt: Any, out: Any) -> None:
+    if current is None:
+        paper_rhs_into(x, tau, P, out)
+        return
+    vx, vy, vz, ax, ay, az = current_at_stage(current, k, h, dt)
+    Q = with_current(P, vx, vy, vz)
+    paper_rhs_into(x, tau, Q, out)
+    paper_current_rate_into(x, ax, ay, az, Q, out)
+
+
+@register_jitable
+def rk4_step_paper_current(
+    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
+) -> None:
+    """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
+    n = x.shape[0]
+    _paper_stage(x, tau, P, current, k, 0.0, dt, k1)
+    for i in range(n):
+        xt[i] = x[i] + 0.5 * dt * k1[i]
+    _paper_stage(xt, tau, P, current, k, 0.5 * dt, dt, k2)
+    for i in range(n):
+        xt[i] = x[i] + 0.5 * dt * k2[i]
+    _paper_stage(xt, tau, P, current, k, 0.5 * dt, dt, k3)
+    for i in range(n):
+        xt[i] = x[i] + dt * k3[i]
+    _paper_stage(xt, tau, P, current, k, dt, dt, k4)
+    h6 = dt / 6.0
+    for i in range(n):
+        out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
