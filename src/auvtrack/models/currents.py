@@ -70,7 +70,9 @@ def current_ned_from_speed_direction(speed_m_s: float, direction_deg: float, ver
     if not (math.isfinite(speed_m_s) and 0.0 <= speed_m_s <= MAX_CURRENT_SPEED_M_S):
         raise ConfigError(f"current speed must be in [0, {MAX_CURRENT_SPEED_M_S:g}] m/s, got {speed_m_s!r}")
     if not (math.isfinite(direction_deg) and math.isfinite(vertical_m_s)):
-        raise ConfigError(f"current direction and vertical speed must be finite, got {direction_deg!r}, {vertical_m_s!r}")
+        raise ConfigError(
+            f"current direction and vertical speed must be finite, got {direction_deg!r}, {vertical_m_s!r}"
+        )
     a = math.radians(direction_deg)
     return np.array([speed_m_s * math.cos(a), speed_m_s * math.sin(a), float(vertical_m_s)])
 
@@ -148,7 +150,9 @@ class GaussMarkovCurrent:
         if not (math.isfinite(self.direction_deg) and math.isfinite(self.vertical_m_s)):
             raise ConfigError("Gauss-Markov current: direction_deg and vertical_m_s must be finite")
 
-    def sample_speed_direction(self, n_steps: int, dt: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def sample_speed_direction(
+        self, n_steps: int, dt: float, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(V_c (n+1,) [m/s], beta_c (n+1,) [rad]) on t_k = k dt, exact Gauss-Markov transitions.
 
         Draws 2 n standard normals from ``rng`` (speed noise, then direction noise)."""
@@ -173,7 +177,9 @@ class GaussMarkovCurrent:
     def sample(self, n_steps: int, dt: float, rng: np.random.Generator) -> np.ndarray:
         """(n_steps + 1, 3) NED current on t_k = k dt (module docstring)."""
         V, b = self.sample_speed_direction(n_steps, dt, rng)
-        return np.ascontiguousarray(np.column_stack([V * np.cos(b), V * np.sin(b), np.full(V.shape, self.vertical_m_s)]))
+        return np.ascontiguousarray(
+            np.column_stack([V * np.cos(b), V * np.sin(b), np.full(V.shape, self.vertical_m_s)])
+        )
 
 
 def constant_current_array(velocity_ned_m_s: Any) -> np.ndarray:

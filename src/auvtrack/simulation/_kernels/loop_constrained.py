@@ -14,15 +14,32 @@ import numpy as np
 from numba import njit
 
 from ...control.constrained_kernel import constrained_control
-from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _check
 from .batch_full_steps import rk4_step_full_current
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _check
 
 __all__ = ["closed_loop_full_constrained"]
 
 
 @njit(cache=True)
 def closed_loop_full_constrained(
-    x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m, out_x, out_ui, out_ucmd, stats, current=None
+    x0,
+    ref,
+    ref_dot,
+    P,
+    md,
+    pr,
+    g,
+    s0,
+    dt,
+    n_steps,
+    pitch_limit,
+    min_surge,
+    diverge_m,
+    out_x,
+    out_ui,
+    out_ucmd,
+    stats,
+    current=None,
 ):
     """out_x (n+1, 17); out_ui (n+1, 5) commands sent to the plant; out_ucmd (n+1, 4) the law's
     unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage,
