@@ -354,7 +354,7 @@ def run_campaign(
             for cs in spec.controllers:
                 load_controller_gains(cs)  # a bad gains file fails here, before anything is written
             if scheduler is None and workers == 0:
-                warm_up()
+                warm_up(spec.plant)
                 setup = time.perf_counter() - t0
                 manifest = store.open(spec, seeds)
                 started = True
@@ -371,7 +371,7 @@ def run_campaign(
 
                     if cluster is not None and dashboard:
                         say(f"Dask dashboard: {cluster.dashboard_link}")
-                    client.run(warm_up)
+                    client.run(warm_up, spec.plant)
                     refs = client.scatter(references, broadcast=True)
                     setup = time.perf_counter() - t0
                     manifest = store.open(spec, seeds)

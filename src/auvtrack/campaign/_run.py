@@ -17,7 +17,7 @@ from ..errors import AuvtrackError, ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle, load_environment, load_vehicle
-from ._sampling import RunSample, reference_grid, sample_run
+from ._sampling import RunSample, current_grid, reference_grid, sample_run
 from ._spec import CampaignSpec, ControllerSpec
 
 __all__ = [
@@ -77,13 +77,17 @@ def plan_references(spec: CampaignSpec) -> list[SampledReference]:
     return refs
 
 
-def _controller_vehicle(plant: Vehicle, sample: RunSample) -> Vehicle:
+def _controller_vehicle(design: Vehicle, sample: RunSample) -> Vehicle:
     rigid = sample.rigid_factors if np.any(sample.rigid_factors != 1.0) else None
-    return scale_vehicle(plant, PAPER_MODEL_COEFFICIENTS, sample.hydro_factors, rigid)
+    return scale_vehicle(design, PAPER_MODEL_COEFFICIENTS, sample.hydro_factors, rigid)
 
 
 def load_controller_gains(cs: ControllerSpec):
     """The gains object of controller ``cs`` (its file, or the built-in default)."""
+    if cs.is_constrained:
+        from ..control.constrained import load_constrained_rule
+
+        return load_constrained_rule(cs.gains_path)
     if cs.is_backstepping:
         from ..control.gains import load_gains
 
@@ -93,8 +97,20 @@ def load_controller_gains(cs: ControllerSpec):
     return load_pid_los_gains(cs.gains_path)
 
 
-def _make_controller(cs: ControllerSpec, vehicle: Vehicle, environment: Environment, gains=None):
+def _make_controller(
+    cs: ControllerSpec, vehicle: Vehicle, environment: Environment, gains=None, *, plant=None, plant_environment=None
+):
     gains = load_controller_gains(cs) if gains is None else gains
+    if cs.is_constrained:
+        from ..control.constrained import ConstrainedController
+
+        return ConstrainedController(
+            vehicle=vehicle,
+            environment=environment,
+            plant_vehicle=plant,
+            plant_environment=plant_environment,
+            rule=gains,
+        )
     if cs.is_backstepping:
         from ..control.backstepping import BacksteppingController
 
@@ -102,6 +118,13 @@ def _make_controller(cs: ControllerSpec, vehicle: Vehicle, environment: Environm
     from ..control.pid_los import PidLosController
 
     return PidLosController(vehicle=vehicle, environment=environment, gains=gains)
+
+
+def _design(spec: CampaignSpec, plant: Vehicle, env: Environment) -> tuple[Vehicle, Environment]:
+    """The vehicle and environment of the controllers' model (6) (before the run's parameter errors)."""
+    if spec.design_vehicle in ("", spec.vehicle) and spec.design_environment in ("", spec.environment):
+        return plant, env
+    return load_vehicle(spec.design_vehicle), load_environment(spec.design_environment)
 
 
 def build_run(
@@ -113,14 +136,23 @@ def build_run(
     plant: Vehicle | None = None,
     environment: Environment | None = None,
     gains=None,
+    design: tuple[Vehicle, Environment] | None = None,
 ):
-    """(sample, x0 (12,), plant vehicle, plant environment, controller) of run ``index``."""
+    """(sample, x0 (12,), plant vehicle, plant environment, controller) of run ``index``.
+
+    The controller's model (6) is the spec's ``design_vehicle`` (the plant vehicle itself for
+    ``plant = "paper"``) with the run's parameter errors, in ``design_environment``; the plant
+    environment carries the run's constant current (the full plant takes its grid current from
+    ``current_grid`` instead)."""
     plant = plant or load_vehicle(spec.vehicle)
     env = environment or load_environment(spec.environment)
+    design = design or _design(spec, plant, env)
     sample = sample_run(spec, index, len(PAPER_MODEL_COEFFICIENTS))
     x0 = references[sample.trajectory_index].state[0] + sample.initial_error
     plant_env = dataclasses.replace(env, current_ned_m_s=sample.current_ned_m_s)
-    ctrl = _make_controller(controller, _controller_vehicle(plant, sample), env, gains)
+    ctrl = _make_controller(
+        controller, _controller_vehicle(design[0], sample), design[1], gains, plant=plant, plant_environment=env
+    )
     return sample, x0, plant, plant_env, ctrl
 
 
@@ -135,6 +167,7 @@ def run_metrics(
     rudder: float,
     stern: float,
     end_time_s: float,
+    max_commands: tuple[float, float] = (math.nan, math.nan),
 ) -> dict[str, Any]:
     """Metrics of one run from its stored samples (every ``save_every`` steps) and kernel statistics."""
     keep = np.isfinite(x[:, 0])
@@ -159,6 +192,8 @@ def run_metrics(
         rudder_saturated_fraction=float(rudder),
         stern_saturated_fraction=float(stern),
         end_time_s=float(end_time_s),
+        max_abs_shaft_cmd_rpm=float(max_commands[0]),
+        max_abs_fin_cmd_deg=float(max_commands[1]),
         position_error_trace_m=pos.tolist(),
         euler_error_trace_deg=eul.tolist(),
     )
@@ -190,38 +225,56 @@ def _row(spec, sample: RunSample, cs: ControllerSpec, status: str, message: str,
     return row
 
 
-def _simulate(spec, items, references, cs: ControllerSpec):
-    from ..simulation import simulate_batch
-
-    x0 = np.array([it[1] for it in items])
-    br = simulate_batch(
-        x0,
+def _batch(spec: CampaignSpec, items, references, save_every: int):
+    """The one call into the simulator: model (6) batch or the full-plant batch (grid currents)."""
+    common = dict(
         controllers=[it[4] for it in items],
         references=references,
         reference_index=[it[0].trajectory_index for it in items],
         duration=spec.duration_s,
         dt=spec.dt_s,
-        vehicles=[it[2] for it in items],
-        environments=[it[3] for it in items],
-        save_every=spec.save_every,
+        save_every=save_every,
         fin_limit_rad=math.radians(spec.fin_limit_deg),
         fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
         divergence_m=spec.divergence_m,
     )
+    x0 = np.array([it[1] for it in items])
+    if spec.plant == "full":
+        from ..simulation.batch_full import simulate_batch_full
+
+        grids = [current_grid(spec, it[0]) for it in items]
+        return simulate_batch_full(
+            x0, vehicle=items[0][2], environment=load_environment(spec.environment), currents=np.stack(grids), **common
+        )
+    from ..simulation import simulate_batch
+
+    return simulate_batch(x0, vehicles=[it[2] for it in items], environments=[it[3] for it in items], **common)
+
+
+def _metrics(spec: CampaignSpec, br, b: int, se: int = 1) -> tuple[str, dict[str, Any]]:
+    status = br.status[b].value
+    shaft = br.stats.get("max_abs_shaft_cmd_rpm")
+    fin = br.stats.get("max_abs_fin_cmd_deg")
+    m = run_metrics(
+        spec,
+        br.t[::se],
+        br.x[b, ::se],
+        br.reference[b, ::se],
+        status=status,
+        max_position_error_m=br.max_position_error_m[b],
+        rudder=br.rudder_saturated_fraction[b],
+        stern=br.stern_saturated_fraction[b],
+        end_time_s=float(br.last_step[b]) * spec.dt_s,
+        max_commands=(math.nan, math.nan) if shaft is None else (float(shaft[b]), float(fin[b])),
+    )
+    return status, m
+
+
+def _simulate(spec, items, references, cs: ControllerSpec):
+    br = _batch(spec, items, references, spec.save_every)
     rows = []
     for b, it in enumerate(items):
-        status = br.status[b].value
-        m = run_metrics(
-            spec,
-            br.t,
-            br.x[b],
-            br.reference[b],
-            status=status,
-            max_position_error_m=br.max_position_error_m[b],
-            rudder=br.rudder_saturated_fraction[b],
-            stern=br.stern_saturated_fraction[b],
-            end_time_s=float(br.last_step[b]) * spec.dt_s,
-        )
+        status, m = _metrics(spec, br, b)
         rows.append(_row(spec, it[0], cs, status, br.message[b], m))
     return rows
 
@@ -236,12 +289,15 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
     rows: list[dict[str, Any]] = []
     plant = load_vehicle(spec.vehicle)
     env = load_environment(spec.environment)
+    design = _design(spec, plant, env)
     for cs in spec.controllers:
         items, bad = [], []
         gains = load_controller_gains(cs)
         for i in indices:
             try:
-                items.append(build_run(spec, int(i), references, cs, plant=plant, environment=env, gains=gains))
+                items.append(
+                    build_run(spec, int(i), references, cs, plant=plant, environment=env, gains=gains, design=design)
+                )
             except (AuvtrackError, ValueError, ArithmeticError) as exc:
                 bad.append((int(i), f"{type(exc).__name__}: {exc}"))
         for i, msg in bad:
@@ -261,14 +317,13 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
     return rows
 
 
-def warm_up() -> float:
-    """Load the compiled loop kernels (numba cache) in this process; returns the time taken [s]."""
+def warm_up(plant: str = "paper") -> float:
+    """Load the compiled loop kernels of ``plant`` (numba cache) in this process; returns the time taken [s]."""
     import time
 
     t0 = time.perf_counter()
     from ..control.backstepping import BacksteppingController
     from ..control.pid_los import PidLosController
-    from ..simulation import simulate_batch
 
     x = np.zeros(12)
     x[0] = 1.5
@@ -278,8 +333,16 @@ def warm_up() -> float:
     ref = SampledReference(
         np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
     )
-    for c in (BacksteppingController(), PidLosController()):
-        simulate_batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
+    controllers: list[Any] = [BacksteppingController(), PidLosController()]
+    if plant == "full":
+        from ..control.constrained import ConstrainedController
+        from ..simulation.batch_full import simulate_batch_full as batch
+
+        controllers.append(ConstrainedController())
+    else:
+        from ..simulation import simulate_batch as batch
+    for c in controllers:
+        batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
     assert len(STATE_LABELS) == 12
     return time.perf_counter() - t0
 
@@ -291,8 +354,6 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
     recomputed from the full-resolution result exactly as the campaign computes it (so it can be
     compared with the stored row: the runs are bit-for-bit identical).
     """
-    from ..simulation import simulate_batch
-
     names = [c.name for c in spec.controllers]
     if controller_name not in names:
         raise ConfigError(f"unknown controller {controller_name!r}; this campaign has {', '.join(names)}")
@@ -300,32 +361,8 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
         raise ConfigError(f"run id {index} is outside this campaign's runs 0..{spec.runs - 1}")
     cs = spec.controllers[names.index(controller_name)]
     references = plan_references(spec) if references is None else references
-    sample, x0, plant, env, ctrl = build_run(spec, index, references, cs)
-    br = simulate_batch(
-        x0[None, :],
-        controllers=[ctrl],
-        references=references,
-        reference_index=[sample.trajectory_index],
-        duration=spec.duration_s,
-        dt=spec.dt_s,
-        vehicles=[plant],
-        environments=[env],
-        save_every=1,
-        fin_limit_rad=math.radians(spec.fin_limit_deg),
-        fin_rate_limit_rad_s=math.radians(spec.fin_rate_limit_deg_s),
-        divergence_m=spec.divergence_m,
-    )
-    se = spec.save_every
-    status = br.status[0].value
-    m = run_metrics(
-        spec,
-        br.t[::se],
-        br.x[0, ::se],
-        br.reference[0, ::se],
-        status=status,
-        max_position_error_m=br.max_position_error_m[0],
-        rudder=br.rudder_saturated_fraction[0],
-        stern=br.stern_saturated_fraction[0],
-        end_time_s=float(br.last_step[0]) * spec.dt_s,
-    )
+    item = build_run(spec, index, references, cs)
+    br = _batch(spec, [item], references, 1)
+    status, m = _metrics(spec, br, 0, spec.save_every)
+    sample = item[0]
     return br, sample, _row(spec, sample, cs, status, br.message[0], m)

@@ -3,7 +3,8 @@
 ``run_seed(master, i)`` is the first 63 bits of ``SeedSequence(master, spawn_key=(i,))``, the
 i-th child of ``SeedSequence(master).spawn(n)`` for any n > i.  The run's draws come from four
 independent streams ``SeedSequence(run_seed, spawn_key=(k,))`` -- k = 0 parameter errors,
-1 initial errors, 2 current, 3 trajectory -- so changing one distribution does not shift the
+1 initial errors, 2 current (speed and direction), 3 trajectory, 4 the Gauss-Markov current's
+noise (``current_grid``) -- so changing one distribution does not shift the
 others, and a run can be recreated from its ``seed`` column alone (with the same spec).
 """
 
@@ -21,13 +22,14 @@ __all__ = [
     "RunSample",
     "sample_run",
     "reference_grid",
+    "current_grid",
     "STREAM_PARAMETERS",
     "STREAM_INITIAL",
     "STREAM_CURRENT",
     "STREAM_TRAJECTORY",
 ]
 
-STREAM_PARAMETERS, STREAM_INITIAL, STREAM_CURRENT, STREAM_TRAJECTORY = 0, 1, 2, 3
+STREAM_PARAMETERS, STREAM_INITIAL, STREAM_CURRENT, STREAM_TRAJECTORY, STREAM_CURRENT_NOISE = 0, 1, 2, 3, 4
 
 
 def run_seed(master_seed: int, index: int) -> int:
@@ -135,3 +137,26 @@ def sample_run(spec: CampaignSpec, index: int, n_coefficients: int) -> RunSample
         current_ned_m_s=cur,
         trajectory_index=tidx,
     )
+
+
+def current_grid(spec: CampaignSpec, sample: RunSample) -> np.ndarray:
+    """The plant's NED current of run ``sample`` on the simulation grid (``auvtrack.models.currents``):
+    one row (3,) for ``model = "constant"``; for ``"gauss-markov"`` (n_steps + 1, 3), started at the
+    run's sampled speed and direction (the process means), speed bounded to the spec's speed range,
+    noise from the run's stream ``STREAM_CURRENT_NOISE``."""
+    from ..models.currents import GaussMarkovCurrent
+
+    if spec.current_model == "constant":
+        return np.asarray(sample.current_ned_m_s, dtype=np.float64).reshape(1, 3)
+    speed = float(np.hypot(sample.current_ned_m_s[0], sample.current_ned_m_s[1]))
+    gm = GaussMarkovCurrent(
+        speed_m_s=speed,
+        direction_deg=math.degrees(math.atan2(sample.current_ned_m_s[1], sample.current_ned_m_s[0])),
+        speed_time_constant_s=spec.current_time_constants_s[0],
+        direction_time_constant_s=spec.current_time_constants_s[1],
+        speed_noise=spec.current_noise[0],
+        direction_noise_deg=spec.current_noise[1],
+        speed_min_m_s=min(spec.current_speed_m_s.lo, speed),
+        speed_max_m_s=max(spec.current_speed_m_s.hi, speed),
+    )
+    return gm.sample(spec.n_steps, spec.dt_s, _rng(sample.seed, STREAM_CURRENT_NOISE))

@@ -38,6 +38,8 @@ METRICS = (
     "end_time_s",
     "parameter_error_rms",
     "current_speed_m_s",
+    "max_abs_shaft_cmd_rpm",
+    "max_abs_fin_cmd_deg",
     "position_error_trace_m",
     "euler_error_trace_deg",
 )
