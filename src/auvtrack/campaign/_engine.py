@@ -308,98 +308,34 @@ def run_campaign(
     store = CampaignStore(out)
     store.lock()
     local_dir = out / DASK_DIR
-    started = False
+    session = None
     try:
         store.check(spec)
         for old, new in store.quarantine_unreadable():
             say(f"unreadable result file {old} moved to {new}; its runs are simulated again")
-        done = store.done_run_ids()
-        stray = [i for i in done if not 0 <= i < spec.runs]
-        if stray:
-            raise ConfigError(f"{out}: result files hold run {stray[0]}, outside this spec's {spec.runs} runs")
-        seeds = [run_seed(spec.master_seed, i) for i in range(spec.runs)] if spec.runs <= 100_000 else []
-        missing = [i for i in range(spec.runs) if i not in done]
+        session = _Session(spec, store, t0, progress)
+        missing = [i for i in range(spec.runs) if i not in session.done]
         n_workers = workers if scheduler is None else 1
         size = batch_size or default_batch_size(len(missing), max(1, n_workers))
         batches = _batches(missing, size)
-        if batches:
-            check_memory(spec, processes=n_workers, batch_size=min(size, len(missing)))
-        primary = spec.controllers[0].name
-        simulated = 0
-        failures = 0
-        setup = 0.0
-
-        def stored(rows):
-            nonlocal simulated, failures
-            store.write_batch(rows)
-            ids = {r["run_id"] for r in rows}
-            simulated += len(ids)
-            failures += sum(1 for r in rows if r["controller"] == primary and r["status"] != "ok")
-            if progress is not None:
-                progress(
-                    Progress(
-                        runs_done=len(done) + simulated,
-                        runs_total=spec.runs,
-                        failures=failures,
-                        runs_this_session=simulated,
-                        elapsed_s=time.perf_counter() - t0,
-                    )
-                )
-
         if not batches:
-            manifest = store.open(spec, seeds)
-            started = True
+            session.open()
+            session.report(0)
         else:
+            check_memory(spec, processes=n_workers, batch_size=min(size, len(missing)))
             references = plan_references(spec)
             for cs in spec.controllers:
                 load_controller_gains(cs)  # a bad gains file fails here, before anything is written
             if scheduler is None and workers == 0:
                 warm_up(spec.plant)
-                setup = time.perf_counter() - t0
-                manifest = store.open(spec, seeds)
-                started = True
+                session.open()
                 for b in batches:
-                    stored(simulate_runs(spec, b, references))
+                    session.stored(simulate_runs(spec, b, references))
             else:
-                if scheduler is None:
-                    local_dir.mkdir(exist_ok=True)
-                    cluster, client = _start_dask(workers, local_dir, dashboard)
-                else:
-                    cluster, client = None, _connect(scheduler, security)
-                try:
-                    from dask.distributed import as_completed
-
-                    if cluster is not None and dashboard:
-                        say(f"Dask dashboard: {cluster.dashboard_link}")
-                    client.run(warm_up, spec.plant)
-                    refs = client.scatter(references, broadcast=True)
-                    setup = time.perf_counter() - t0
-                    manifest = store.open(spec, seeds)
-                    started = True
-                    futures = [client.submit(simulate_runs, spec, b, refs, pure=False) for b in batches]
-                    try:
-                        for fut in as_completed(futures):
-                            stored(fut.result())
-                    finally:
-                        for f in futures:
-                            f.cancel()
-                finally:
-                    client.close()
-                    if cluster is not None:
-                        cluster.close()
-        if progress is not None and not batches:
-            progress(
-                Progress(
-                    runs_done=len(done),
-                    runs_total=spec.runs,
-                    failures=0,
-                    runs_this_session=0,
-                    elapsed_s=time.perf_counter() - t0,
-                )
-            )
-        summary = finish_campaign(spec, store, manifest)
+                _run_dask(session, batches, references, workers, scheduler, security, dashboard, local_dir, say)
+        summary = finish_campaign(spec, store, session.manifest)
     except BaseException:
-        if not started and created:
+        if (session is None or session.manifest is None) and created:
             shutil.rmtree(out, ignore_errors=True)  # a failed start leaves nothing behind
         raise
     finally:
@@ -407,11 +343,80 @@ def run_campaign(
         store.unlock()
     return CampaignOutcome(
         summary=summary,
-        runs_simulated=simulated,
-        runs_resumed=len(done),
+        runs_simulated=session.simulated,
+        runs_resumed=len(session.done),
         wall_time_s=time.perf_counter() - t0,
-        setup_time_s=setup,
+        setup_time_s=session.setup,
     )
+
+
+class _Session:
+    """One call of ``run_campaign`` on an opened store: runs found done, counters, progress reports."""
+
+    def __init__(self, spec: CampaignSpec, store: CampaignStore, t0: float, progress) -> None:
+        self.spec, self.store, self.t0, self.progress = spec, store, t0, progress
+        self.done = store.done_run_ids()
+        stray = [i for i in self.done if not 0 <= i < spec.runs]
+        if stray:
+            raise ConfigError(f"{store.root}: result files hold run {stray[0]}, outside this spec's {spec.runs} runs")
+        self.primary = spec.controllers[0].name
+        self.simulated = 0
+        self.failures = 0
+        self.setup = 0.0
+        self.manifest: dict | None = None
+
+    def open(self) -> None:
+        """Write the manifest (the campaign has started); the time until now is the set-up time."""
+        spec = self.spec
+        seeds = [run_seed(spec.master_seed, i) for i in range(spec.runs)] if spec.runs <= 100_000 else []
+        self.setup = time.perf_counter() - self.t0
+        self.manifest = self.store.open(spec, seeds)
+
+    def report(self, failures: int) -> None:
+        if self.progress is not None:
+            self.progress(
+                Progress(
+                    runs_done=len(self.done) + self.simulated,
+                    runs_total=self.spec.runs,
+                    failures=failures,
+                    runs_this_session=self.simulated,
+                    elapsed_s=time.perf_counter() - self.t0,
+                )
+            )
+
+    def stored(self, rows) -> None:
+        self.store.write_batch(rows)
+        self.simulated += len({r["run_id"] for r in rows})
+        self.failures += sum(1 for r in rows if r["controller"] == self.primary and r["status"] != "ok")
+        self.report(self.failures)
+
+
+def _run_dask(session: _Session, batches, references, workers, scheduler, security, dashboard, local_dir, say) -> None:
+    """The batches as Dask tasks on a local cluster (``workers``) or an existing ``scheduler``."""
+    if scheduler is None:
+        local_dir.mkdir(exist_ok=True)
+        cluster, client = _start_dask(workers, local_dir, dashboard)
+    else:
+        cluster, client = None, _connect(scheduler, security)
+    try:
+        from dask.distributed import as_completed
+
+        if cluster is not None and dashboard:
+            say(f"Dask dashboard: {cluster.dashboard_link}")
+        client.run(warm_up, session.spec.plant)
+        refs = client.scatter(references, broadcast=True)
+        session.open()
+        futures = [client.submit(simulate_runs, session.spec, b, refs, pure=False) for b in batches]
+        try:
+            for fut in as_completed(futures):
+                session.stored(fut.result())
+        finally:
+            for f in futures:
+                f.cancel()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def finish_campaign(spec: CampaignSpec, store: CampaignStore, manifest: dict | None = None) -> dict[str, Any]:
