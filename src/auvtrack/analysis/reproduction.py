@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -88,6 +89,7 @@ def run_section_iv(
     vehicle=None,
     environment=None,
     with_claims: bool = True,
+    plant_current_ned_m_s=None,
 ) -> tuple[dict, dict]:
     """One Section IV run.
 
@@ -115,6 +117,8 @@ def run_section_iv(
         records the plant's density (``rho``) and the controller's (``controller_rho``).
     with_claims : bool
         Evaluate the Section IV claims (only meaningful for the Sec. IV experiment).
+    plant_current_ned_m_s : (3,) array, optional
+        A constant NED current [m/s] in the plant's environment only (the controller is not told it).
 
     Returns
     -------
@@ -137,6 +141,9 @@ def run_section_iv(
     wall = time.perf_counter()
     # each plant uses its own data by default: the full plant the MSS vehicle and rho = 1025
     plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
+    if plant_current_ned_m_s is not None:
+        base = plant_env or load_environment(load_vehicle("nps-auv-ii-mss").default_environment)
+        plant_env = dataclasses.replace(base, current_ned_m_s=np.asarray(plant_current_ned_m_s, dtype=float))
     res = simulate(
         x0,
         duration=duration,
@@ -209,6 +216,7 @@ def run_section_iv(
             rho=float(res.metadata["density_kg_m3"]),
             name=str(res.metadata["environment"]),
             controller_rho=float(env.density_kg_m3),
+            **({} if plant_current_ned_m_s is None else {"current_ned_m_s": [float(c) for c in plant_current_ned_m_s]}),
         ),
         wrap_angles=bool(gains.wrap_angles),
         gains={

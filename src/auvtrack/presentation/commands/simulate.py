@@ -49,6 +49,24 @@ __all__ = ["command"]
 )
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
+@click.option(
+    "--current-speed",
+    "current_speed",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="M_S",
+    help="Constant ocean current in the plant [m/s] (the controller is not told it).",
+)
+@click.option(
+    "--current-direction-deg",
+    "current_direction_deg",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="DEG",
+    help="Direction the current flows towards [deg from north towards east].",
+)
 @format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
@@ -67,6 +85,8 @@ def command(
     parameter_error,
     parameter_signs,
     seed,
+    current_speed,
+    current_direction_deg,
     series_format,
     no_figures,
     no_report,
@@ -125,6 +145,7 @@ def command(
         environment=sc.environment,
         fin_limit_deg=None if sc.fin_limit_rad is None else math.degrees(sc.fin_limit_rad),
         with_claims=False,
+        plant_current_ned_m_s=_current(current_speed, current_direction_deg),
     )
     summary["scenario"] = sc.name
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
@@ -145,3 +166,12 @@ def command(
         if not quiet and summary.get("message"):
             click.echo(f"auvtrack: run stopped: {summary['message']}", err=True)
         raise click.exceptions.Exit(1)
+
+
+def _current(speed_m_s: float, direction_deg: float):
+    """The plant's constant NED current of ``--current-speed`` / ``--current-direction-deg`` (None: none)."""
+    from ...models.currents import current_ned_from_speed_direction
+
+    if speed_m_s == 0.0:
+        return None
+    return current_ned_from_speed_direction(speed_m_s, direction_deg)
