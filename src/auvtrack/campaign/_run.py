@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -334,13 +335,15 @@ def warm_up(plant: str = "paper") -> float:
         np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
     )
     controllers: list[Any] = [BacksteppingController(), PidLosController()]
+    from ..simulation import simulate_batch
+
+    batch: Callable[..., Any] = simulate_batch
     if plant == "full":
         from ..control.constrained import ConstrainedController
-        from ..simulation.batch_full import simulate_batch_full as batch
+        from ..simulation.batch_full import simulate_batch_full
 
+        batch = simulate_batch_full
         controllers.append(ConstrainedController())
-    else:
-        from ..simulation import simulate_batch as batch
     for c in controllers:
         batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
     assert len(STATE_LABELS) == 12

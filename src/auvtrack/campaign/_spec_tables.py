@@ -184,7 +184,7 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
         raise ConfigError(
             f"{t.where}: key '{key}' = {list(v)} exceeds {hi:g} {unit}, beyond a meaningful initial tracking error"
         )
-    return v
+    return (v[0], v[1], v[2])
 
 
 _PLANT_DEFAULTS = {

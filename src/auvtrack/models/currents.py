@@ -241,7 +241,7 @@ def _with_current_overload(P: Any, vx: Any, vy: Any, vz: Any) -> Any:
     ix, iy, iz = names.index("Vc_x"), names.index("Vc_y"), names.index("Vc_z")
 
     def impl(P: Any, vx: Any, vy: Any, vz: Any) -> Any:
-        Q = tuple_setitem(P, ix, vx)
+        Q: Any = tuple_setitem(P, ix, vx)  # type: ignore[call-arg]
         Q = tuple_setitem(Q, iy, vy)
         return tuple_setitem(Q, iz, vz)
 
