@@ -4,7 +4,7 @@
 current, or ``None`` (then the plant record's own constant current: ``loop_full.rk4_step_full_first_status``
 and ``paper.rk4_step_paper`` are these steps with ``current=None``, the one source of both RK4 steps).  Each RK4 stage evaluates the plant with the current of its time on the
 straight line of step k (``current_at_stage``: t_k, t_k + dt/2, t_k + dt/2, t_k + dt) put into the
-plant record by name (``with_current``), and adds J1^T V_c' for a time-varying current.  A current
+plant record by name (``with_current``, once per step and stage time), and adds J1^T V_c' for a time-varying current.  A current
 array whose rows equal the record's current gives the same record, hence bit-identical steps.
 """
 
@@ -22,11 +22,25 @@ __all__ = ["rk4_step_full_current", "rk4_step_paper_current"]
 
 
 @register_jitable
-def _full_stage(x: Any, ui: Any, P: Any, current: Any, k: Any, h: Any, dt: Any, out: Any) -> Any:
+def _step_records(P: Any, current: Any, k: Any, dt: Any) -> Any:
+    """(record at t_k, at t_k + dt/2, at t_k + dt, a_x, a_y, a_z): the plant record with the grid
+    current of each RK4 stage time put in by name, and the current's slope on step k.  Built once per
+    step (one record when the current does not change over the step; ``P`` itself for None)."""
     if current is None:
-        return npsauv_rhs_into(x, ui, P, out)
-    vx, vy, vz, ax, ay, az = current_at_stage(current, k, h, dt)
-    s = npsauv_rhs_into(x, ui, with_current(P, vx, vy, vz), out)
+        return P, P, P, 0.0, 0.0, 0.0
+    vx, vy, vz, ax, ay, az = current_at_stage(current, k, 0.0, dt)
+    Q0 = with_current(P, vx, vy, vz)
+    if ax == 0.0 and ay == 0.0 and az == 0.0:
+        return Q0, Q0, Q0, 0.0, 0.0, 0.0
+    vx, vy, vz, _, _, _ = current_at_stage(current, k, 0.5 * dt, dt)
+    Qm = with_current(P, vx, vy, vz)
+    vx, vy, vz, _, _, _ = current_at_stage(current, k, dt, dt)
+    return Q0, Qm, with_current(P, vx, vy, vz), ax, ay, az
+
+
+@register_jitable
+def _full_stage(x: Any, ui: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> Any:
+    s = npsauv_rhs_into(x, ui, Q, out)
     if s == 0:
         npsauv_current_rate_into(x, ax, ay, az, out)
     return s
@@ -39,23 +53,24 @@ def rk4_step_full_current(
     """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
     record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
     failed (``out`` then not written), or (0, 0)."""
+    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
     n = x.shape[0]
-    s = _full_stage(x, ui, P, current, k, 0.0, dt, k1)
+    s = _full_stage(x, ui, Q0, ax, ay, az, k1)
     if s != 0:
         return s, 1
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    s = _full_stage(xt, ui, P, current, k, 0.5 * dt, dt, k2)
+    s = _full_stage(xt, ui, Qm, ax, ay, az, k2)
     if s != 0:
         return s, 2
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    s = _full_stage(xt, ui, P, current, k, 0.5 * dt, dt, k3)
+    s = _full_stage(xt, ui, Qm, ax, ay, az, k3)
     if s != 0:
         return s, 3
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    s = _full_stage(xt, ui, P, current, k, dt, dt, k4)
+    s = _full_stage(xt, ui, Q1, ax, ay, az, k4)
     if s != 0:
         return s, 4
     h6 = dt / 6.0
@@ -65,12 +80,7 @@ def rk4_step_full_current(
 
 
 @register_jitable
-def _paper_stage(x: Any, tau: Any, P: Any, current: Any, k: Any, h: Any, dt: Any, out: Any) -> None:
-    if current is None:
-        paper_rhs_into(x, tau, P, out)
-        return
-    vx, vy, vz, ax, ay, az = current_at_stage(current, k, h, dt)
-    Q = with_current(P, vx, vy, vz)
+def _paper_stage(x: Any, tau: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> None:
     paper_rhs_into(x, tau, Q, out)
     paper_current_rate_into(x, ax, ay, az, Q, out)
 
@@ -80,17 +90,18 @@ def rk4_step_paper_current(
     x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
 ) -> None:
     """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
+    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
     n = x.shape[0]
-    _paper_stage(x, tau, P, current, k, 0.0, dt, k1)
+    _paper_stage(x, tau, Q0, ax, ay, az, k1)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    _paper_stage(xt, tau, P, current, k, 0.5 * dt, dt, k2)
+    _paper_stage(xt, tau, Qm, ax, ay, az, k2)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    _paper_stage(xt, tau, P, current, k, 0.5 * dt, dt, k3)
+    _paper_stage(xt, tau, Qm, ax, ay, az, k3)
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    _paper_stage(xt, tau, P, current, k, dt, dt, k4)
+    _paper_stage(xt, tau, Q1, ax, ay, az, k4)
     h6 = dt / 6.0
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
