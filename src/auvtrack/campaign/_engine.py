@@ -274,9 +274,7 @@ def run_campaign(
     scheduler connected: a campaign that fails to start leaves nothing that would block the
     fixed spec (a directory it created is removed again).
 
-    Parameters
-    ----------
-    spec : CampaignSpec
+    Parameters: spec (CampaignSpec);
     out : path  the campaign directory (created; an existing one of the same spec is resumed)
     workers : int  Dask worker processes on this machine (0: plain loop in this process)
     scheduler : str, optional  address of an existing Dask scheduler (then ``workers`` is ignored)
@@ -288,27 +286,14 @@ def run_campaign(
     notice : callable, optional  called with one line for events the user should know of
         (a result file quarantined, the dashboard address).
 
-    Raises
-    ------
-    ConfigError  the directory is locked or holds another campaign, bad options, not enough memory,
-        an unreachable scheduler.
+    Raises ConfigError: the directory is locked or holds another campaign, bad options, not enough
+    memory, an unreachable scheduler.
     """
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
-        raise ConfigError(f"--workers must be an integer >= 0 (0 = no Dask), got {workers!r}")
-    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
-        raise ConfigError(f"--batch-size must be an integer >= 1, got {batch_size!r}")
-    if scheduler is not None:
-        _parse_scheduler(scheduler)
-    elif security is not None:
-        raise ConfigError("--security applies to --scheduler only (the local cluster makes its own key)")
+    _check_options(workers, batch_size, scheduler, security)
     say = notice or (lambda line: None)
-    t0 = time.perf_counter()
-    out = Path(out)
-    created = not out.exists()
-    store = CampaignStore(out)
+    t0, out = time.perf_counter(), Path(out)
+    created, store, local_dir, session = not out.exists(), CampaignStore(out), out / DASK_DIR, None
     store.lock()
-    local_dir = out / DASK_DIR
-    session = None
     try:
         store.check(spec)
         for old, new in store.quarantine_unreadable():
@@ -334,9 +319,9 @@ def run_campaign(
             else:
                 _run_dask(session, batches, references, workers, scheduler, security, dashboard, local_dir, say)
         summary = finish_campaign(spec, store, session.manifest)
-    except BaseException:
+    except BaseException:  # a failed start (no manifest yet) leaves nothing behind
         if (session is None or session.manifest is None) and created:
-            shutil.rmtree(out, ignore_errors=True)  # a failed start leaves nothing behind
+            shutil.rmtree(out, ignore_errors=True)
         raise
     finally:
         shutil.rmtree(local_dir, ignore_errors=True)
@@ -348,6 +333,17 @@ def run_campaign(
         wall_time_s=time.perf_counter() - t0,
         setup_time_s=session.setup,
     )
+
+
+def _check_options(workers, batch_size, scheduler, security) -> None:
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ConfigError(f"--workers must be an integer >= 0 (0 = no Dask), got {workers!r}")
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise ConfigError(f"--batch-size must be an integer >= 1, got {batch_size!r}")
+    if scheduler is not None:
+        _parse_scheduler(scheduler)
+    elif security is not None:
+        raise ConfigError("--security applies to --scheduler only (the local cluster makes its own key)")
 
 
 class _Session:

@@ -1,7 +1,7 @@
 """Batch closed-loop runs on the full NPS AUV II plant (MSS npsauv.m, shaft and fin actuators).
 
 :func:`simulate_batch_full` is the full-plant counterpart of :func:`auvtrack.simulation.simulate_batch`:
-B runs on ``_kernels.batch_full`` (one thread; campaigns spread batches over processes) (each run is the single-run loop of ``simulate_full``),
+B runs on ``_kernels.batch_full`` (each run is the single-run loop of ``simulate_full``; one thread: campaigns spread batches over processes),
 each with its own controller and its own NED current on the grid (``auvtrack.models.currents``;
 the controllers are never told the current).  Laws: ``ConstrainedController`` (the law commands
 the actuators itself) or any controller of ``control.laws`` (``corrected``, ``printed``, ``pid-los``;
@@ -91,11 +91,108 @@ def simulate_batch_full(
     [T, delta_r, delta_s, delta_b], ``u_cmd`` the law's unlimited demands; ``stats`` adds per-run
     ``max_abs_shaft_cmd_rpm`` and ``max_abs_fin_cmd_deg`` (B,) (largest commands sent to the plant).
     """
+    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
+    environment = environment or load_environment(vehicle.default_environment)
+    P, X0, t, n, cur, ridx, R, Rd = _prepare(
+        initial_states, controllers, references, reference_index, duration, dt, vehicle, environment, currents,
+        save_every, plant_variant, pitch_margin_rad, min_surge_m_s,
+    )  # fmt: skip
+    wall0 = time.perf_counter()
+    outs, fin_limit = _run_kernels(
+        controllers, X0, R, Rd, ridx, P, vehicle, float(dt), n, save_every, cur, fin_limit_rad, fin_rate_limit_rad_s,
+        prop_floor, math.pi / 2 - pitch_margin_rad, float(min_surge_m_s), float(divergence_m),
+    )  # fmt: skip
+    wall = time.perf_counter() - wall0
+    ox, oui, oc, ost, status, last, omax = outs
+    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
+    statuses = tuple(Status.from_code(int(s)) for s in status)
+    messages, U = _messages_and_inputs(statuses, ox, X0, t, R, ridx, last, save_every, P, limits)
+    steps = np.maximum(last, 1).astype(float)
+    return BatchResult(
+        status=statuses,
+        message=messages,
+        t=t[::save_every][: ox.shape[1]],
+        x=ox[:, :, :12],
+        u=U,
+        u_cmd=oc,
+        lyapunov=np.full(ox.shape[:2], np.nan),
+        reference=R[ridx][:, ::save_every][:, : ox.shape[1]],
+        last_step=last,
+        max_position_error_m=ost[:, 0],
+        rudder_saturated_fraction=ost[:, 1] / steps,
+        stern_saturated_fraction=ost[:, 2] / steps,
+        stats=dict(
+            wall_time_s=wall,
+            runs=int(ox.shape[0]),
+            steps=n,
+            max_abs_shaft_cmd_rpm=omax[:, 0].copy(),
+            max_abs_fin_cmd_deg=np.degrees(omax[:, 1]),
+        ),
+        metadata=dict(
+            plant="full",
+            plant_variant=plant_variant,
+            vehicle=vehicle.name,
+            environment=environment.name,
+            dt=float(dt),
+            duration=float(duration),
+            save_every=save_every,
+            fin_limit_rad=float(fin_limit),
+        ),
+    )
+
+
+def _run_kernels(
+    controllers, X0, R, Rd, ridx, P, vehicle, dt, n, save_every, cur, fin_limit_rad, fin_rate_limit_rad_s,
+    prop_floor, pitch_limit, min_surge_m_s, divergence_m,
+):  # fmt: skip
+    """Allocate the outputs and run the batch kernel of the controllers' law; returns (outputs, fin limit)."""
     from ._kernels.batch_full import batch_full_constrained, batch_full_law
     from ._kernels.loop import N_RUN_STATS
 
-    vehicle = vehicle or load_vehicle("nps-auv-ii-mss")
-    environment = environment or load_environment(vehicle.default_environment)
+    B = X0.shape[0]
+    M = n // save_every + 1
+    outs = (
+        np.full((B, M, 17), np.nan),
+        np.full((B, M, 5), np.nan),
+        np.full((B, M, 4), np.nan),
+        np.zeros((B, N_RUN_STATS)),
+        np.zeros(B, np.int64),
+        np.zeros(B, np.int64),
+        np.zeros((B, 2)),
+    )
+    kinds = {bool(getattr(c, "actuator_commands", False)) for c in controllers}
+    if len(kinds) != 1:
+        raise ConfigError("all controllers of one batch must use the same law")
+    limits = (pitch_limit, min_surge_m_s, divergence_m)
+    if kinds.pop():
+        c0 = controllers[0]
+        if any(c.propeller != c0.propeller or c.gains != c0.gains for c in controllers):
+            raise ConfigError("constrained controllers of one batch must share the plant's propeller and the gains")
+        md = paper_params_array([c.model for c in controllers])
+        batch_full_constrained(X0, R, Rd, ridx, P, md, c0.propeller, c0.gains, dt, n, *limits, save_every, cur, *outs)
+        return outs, c0.fin_limit_rad
+    args = [controller_kernel_arguments(c) for c in controllers]
+    laws = {type(a[2]) for a in args}
+    variants = {a[3] for a in args}
+    if len(variants) != 1 or len(laws) != 1:
+        raise ConfigError("all controllers of one batch must use the same law and variant")
+    CS = np.ascontiguousarray([a[0] for a in args], dtype=np.float64)
+    C = paper_params_array([a[1] for a in args])
+    G = record_array(laws.pop(), [a[2] for a in args])
+    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
+    fin_rate = vehicle.actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
+    batch_full_law(
+        CS, X0, R, Rd, ridx, P, C, G, int(variants.pop()), dt, n, float(fin_limit), float(fin_rate), *limits,
+        float(prop_floor), save_every, cur, *outs,
+    )  # fmt: skip
+    return outs, fin_limit
+
+
+def _prepare(
+    initial_states, controllers, references, reference_index, duration, dt, vehicle, environment, currents,
+    save_every, plant_variant, pitch_margin_rad, min_surge_m_s,
+):  # fmt: skip
+    """Checked inputs of ``simulate_batch_full``: (P, X0 (B, 17), t, n, currents, ref index, R, R_dot)."""
     P = NpsAuvModel(vehicle, environment, plant_variant).params
     X12 = np.array(initial_states, dtype=np.float64)
     if X12.ndim != 2 or X12.shape[1] != 12:
@@ -117,51 +214,12 @@ def simulate_batch_full(
     sampled = [sample_reference(r, t) for r in references]
     R = np.ascontiguousarray([s[0] for s in sampled])
     Rd = np.ascontiguousarray([s[1] for s in sampled])
-    M = n // save_every + 1
-    ox = np.full((B, M, 17), np.nan)
-    oui = np.full((B, M, 5), np.nan)
-    oc = np.full((B, M, 4), np.nan)
-    ost = np.zeros((B, N_RUN_STATS))
-    status = np.zeros(B, np.int64)
-    last = np.zeros(B, np.int64)
-    omax = np.zeros((B, 2))
-    pitch_limit = math.pi / 2 - pitch_margin_rad
-    common = (float(dt), n)
-    outs = (ox, oui, oc, ost, status, last, omax)
-    kinds = {bool(getattr(c, "actuator_commands", False)) for c in controllers}
-    if len(kinds) != 1:
-        raise ConfigError("all controllers of one batch must use the same law")
-    wall0 = time.perf_counter()
-    if kinds.pop():
-        c0 = controllers[0]
-        if any(c.propeller != c0.propeller or c.gains != c0.gains for c in controllers):
-            raise ConfigError("constrained controllers of one batch must share the plant's propeller and the gains")
-        md = paper_params_array([c.model for c in controllers])
-        batch_full_constrained(
-            X0, R, Rd, ridx, P, md, c0.propeller, c0.gains, *common, pitch_limit, float(min_surge_m_s),
-            float(divergence_m), save_every, cur, *outs,
-        )  # fmt: skip
-        fin_limit = c0.fin_limit_rad
-    else:
-        args = [controller_kernel_arguments(c) for c in controllers]
-        laws = {type(a[2]) for a in args}
-        variants = {a[3] for a in args}
-        if len(variants) != 1 or len(laws) != 1:
-            raise ConfigError("all controllers of one batch must use the same law and variant")
-        CS = np.ascontiguousarray([a[0] for a in args], dtype=np.float64)
-        C = paper_params_array([a[1] for a in args])
-        G = record_array(laws.pop(), [a[2] for a in args])
-        fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
-        fin_rate = (
-            vehicle.actuators.fin_rate_limit_rad_s if fin_rate_limit_rad_s is None else float(fin_rate_limit_rad_s)
-        )
-        batch_full_law(
-            CS, X0, R, Rd, ridx, P, C, G, int(variants.pop()), *common, float(fin_limit), float(fin_rate),
-            pitch_limit, float(min_surge_m_s), float(divergence_m), float(prop_floor), save_every, cur, *outs,
-        )  # fmt: skip
-    wall = time.perf_counter() - wall0
-    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
-    statuses = tuple(Status.from_code(int(s)) for s in status)
+    return P, X0, t, n, cur, ridx, R, Rd
+
+
+def _messages_and_inputs(statuses, ox, X0, t, R, ridx, last, save_every, P, limits):
+    """Per-run status messages and the applied [T, delta_r, delta_s, delta_b] (B, M, 4) of the stored rows."""
+    B, M = ox.shape[:2]
     messages = []
     U = np.full((B, M, 4), np.nan)
     for b in range(B):
@@ -170,35 +228,4 @@ def simulate_batch_full(
         messages.append(_status_message(statuses[b], float(t[last[b]]), xb[:12], R[ridx[b], last[b]], limits))
         keep = np.isfinite(ox[b, :, 0])
         U[b, keep] = applied_paper_inputs(ox[b, keep], P)
-    steps = np.maximum(last, 1).astype(float)
-    return BatchResult(
-        status=statuses,
-        message=tuple(messages),
-        t=t[::save_every][:M],
-        x=ox[:, :, :12],
-        u=U,
-        u_cmd=oc,
-        lyapunov=np.full((B, M), np.nan),
-        reference=R[ridx][:, ::save_every][:, :M],
-        last_step=last,
-        max_position_error_m=ost[:, 0],
-        rudder_saturated_fraction=ost[:, 1] / steps,
-        stern_saturated_fraction=ost[:, 2] / steps,
-        stats=dict(
-            wall_time_s=wall,
-            runs=B,
-            steps=n,
-            max_abs_shaft_cmd_rpm=omax[:, 0].copy(),
-            max_abs_fin_cmd_deg=np.degrees(omax[:, 1]),
-        ),
-        metadata=dict(
-            plant="full",
-            plant_variant=plant_variant,
-            vehicle=vehicle.name,
-            environment=environment.name,
-            dt=float(dt),
-            duration=float(duration),
-            save_every=save_every,
-            fin_limit_rad=float(fin_limit),
-        ),
-    )
+    return tuple(messages), U
