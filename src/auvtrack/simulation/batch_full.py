@@ -1,8 +1,8 @@
 """Batch closed-loop runs on the full NPS AUV II plant (MSS npsauv.m, shaft and fin actuators).
 
 :func:`simulate_batch_full` is the full-plant counterpart of :func:`auvtrack.simulation.simulate_batch`:
-B runs on ``_kernels.batch_full`` (each run is the single-run loop of ``simulate_full``; one thread: campaigns spread batches over processes),
-each with its own controller and its own NED current on the grid (``auvtrack.models.currents``;
+B runs on ``_kernels.batch_full`` (each run is the single-run loop of ``simulate_full``; one thread:
+campaigns spread batches over processes), each with its own controller and its own NED current on the grid (``auvtrack.models.currents``;
 the controllers are never told the current).  Laws: ``ConstrainedController`` (the law commands
 the actuators itself) or any controller of ``control.laws`` (``corrected``, ``printed``, ``pid-los``;
 fins saturated and rate limited by the loop, shaft speed from the propeller model).
