@@ -25,9 +25,8 @@ __all__ = ["rk4_step_full_current", "rk4_step_paper_current"]
 def _step_records(P: Any, current: Any, k: Any, dt: Any) -> Any:
     """(record at t_k, at t_k + dt/2, at t_k + dt, a_x, a_y, a_z): the plant record with the grid
     current of each RK4 stage time put in by name, and the current's slope on step k.  Built once per
-    step (one record when the current does not change over the step; ``P`` itself for None)."""
-    if current is None:
-        return P, P, P, 0.0, 0.0, 0.0
+    step (one record when the current does not change over the step).  Not for ``current=None``:
+    the steps then pass ``P`` itself (a batch's structured-array row cannot be returned)."""
     vx, vy, vz, ax, ay, az = current_at_stage(current, k, 0.0, dt)
     Q0 = with_current(P, vx, vy, vz)
     if ax == 0.0 and ay == 0.0 and az == 0.0:
@@ -53,7 +52,17 @@ def rk4_step_full_current(
     """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
     record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
     failed (``out`` then not written), or (0, 0)."""
+    if current is None:
+        return _rk4_full(x, ui, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
     Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
+    return _rk4_full(x, ui, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
+
+
+@register_jitable
+def _rk4_full(
+    x: Any, ui: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
+    k4: Any, xt: Any, out: Any,
+) -> Any:  # fmt: skip
     n = x.shape[0]
     s = _full_stage(x, ui, Q0, ax, ay, az, k1)
     if s != 0:
@@ -90,7 +99,18 @@ def rk4_step_paper_current(
     x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
 ) -> None:
     """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
+    if current is None:
+        _rk4_paper(x, tau, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
+        return
     Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
+    _rk4_paper(x, tau, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
+
+
+@register_jitable
+def _rk4_paper(
+    x: Any, tau: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
+    k4: Any, xt: Any, out: Any,
+) -> None:  # fmt: skip
     n = x.shape[0]
     _paper_stage(x, tau, Q0, ax, ay, az, k1)
     for i in range(n):
