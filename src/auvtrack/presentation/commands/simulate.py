@@ -51,6 +51,24 @@ __all__ = ["command"]
 )
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
+@click.option(
+    "--current-speed",
+    "current_speed",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="M_S",
+    help="Constant ocean current in the plant [m/s] (the controller is not told it).",
+)
+@click.option(
+    "--current-direction-deg",
+    "current_direction_deg",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="DEG",
+    help="Direction the current flows towards [deg from north towards east].",
+)
 @format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
@@ -70,6 +88,8 @@ def command(
     parameter_error,
     parameter_signs,
     seed,
+    current_speed,
+    current_direction_deg,
     series_format,
     no_figures,
     no_report,
@@ -101,7 +121,18 @@ def command(
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR
 
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
-    ts, summary = _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed)
+    ts, summary = _run(
+        sc,
+        variant,
+        plant,
+        T,
+        step,
+        e0,
+        parameter_error,
+        parameter_signs,
+        seed,
+        _current(current_speed, current_direction_deg),
+    )
     from .reproduce import _clean, _json_default, write_variant
 
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
@@ -152,7 +183,7 @@ def _horizon(sc, duration, dt) -> tuple[float, float]:
     return T, step
 
 
-def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed):
+def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current=None):
     """Plan exactly as `auvtrack plan` does (every limit of the scenario) and fly it."""
     import math
 
@@ -173,7 +204,17 @@ def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed
         environment=sc.environment,
         fin_limit_deg=None if sc.fin_limit_rad is None else math.degrees(sc.fin_limit_rad),
         with_claims=False,
+        plant_current_ned_m_s=current,
     )
     summary["scenario"] = sc.name
     summary["controller_vehicle"] = sc.vehicle.name
     return ts, summary
+
+
+def _current(speed_m_s: float, direction_deg: float):
+    """The plant's constant NED current of ``--current-speed`` / ``--current-direction-deg`` (None: none)."""
+    from ...models.currents import current_ned_from_speed_direction
+
+    if speed_m_s == 0.0:
+        return None
+    return current_ned_from_speed_direction(speed_m_s, direction_deg)
