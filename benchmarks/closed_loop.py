@@ -13,7 +13,7 @@ One step = one controller evaluation (kernel ``backstepping_control``, two compl
 * ``full_constrained_steps_per_s``: the full NPS AUV II plant (MSS npsauv.m, 17 states, 1500 rpm
   shaft, 20 deg fins with 0.1 s servos) with the actuator-aware law ``constrained``: Sec. IV
   (paper-mode helix, +10 % errors, Sec. IV initial errors), 300 s at dt = 0.01 s through
-  :func:`auvtrack.simulation.full.simulate_full`; median of ``--repeats``, and its ratio to the
+  :func:`auvtrack.simulation.simulate` (``plant="full"``); median of ``--repeats``, and its ratio to the
   paper-plant loop above (same run, same machine load).  ``*_kernel_steps_per_s``: the compiled
   loop alone (``stats["wall_time_s"]``, without reference sampling and result assembly).
   Target (issue #13): >= 200 k steps/s (a 300 s run in 0.15 s).
@@ -48,21 +48,19 @@ def _run(ref, ctrl, duration, dt, backend):
 def _run_full(ref, ctrl, duration, dt):
     import math
 
-    from auvtrack.simulation.full import simulate_full
+    from auvtrack.simulation import Guards, simulate
 
     x0 = ref.state[0] + initial_error("+")
     t0 = time.perf_counter()
-    res = simulate_full(
+    res = simulate(
         x0,
         duration=duration,
         dt=dt,
+        plant="full",
         vehicle=ctrl.plant_vehicle,
         controller=ctrl,
         reference=ref,
-        pitch_margin_rad=math.radians(5.0),
-        min_surge_m_s=0.2,
-        divergence_m=1000.0,
-        raise_on_failure=True,
+        guards=Guards(pitch_margin_rad=math.radians(5.0), min_surge_m_s=0.2, divergence_m=1000.0),
     )
     wall = time.perf_counter() - t0
     steps = len(res.t) - 1

@@ -14,8 +14,9 @@ from auvtrack.control import BacksteppingController, perturb_vehicle
 from auvtrack.models.currents import GaussMarkovCurrent, constant_current_array
 from auvtrack.models.npsauv_params import npsauv_params
 from auvtrack.models.paper import paper_params
+from auvtrack.simulation import Guards, Output, simulate
 from auvtrack.simulation.batch_full import simulate_batch_full
-from auvtrack.simulation.full import full_initial_state, simulate_full
+from auvtrack.simulation.full import full_initial_state
 from auvtrack.vehicles import load_environment, load_vehicle
 
 D = 20.0
@@ -109,9 +110,9 @@ def test_batch_full_is_bit_identical_to_single_runs_and_gauss_markov_is_tracked(
         np.array([x0, x0]), controllers=[ctrl, ctrl], references=[ref], duration=D, dt=DT, vehicle=plant,
         environment=env, currents=currents, **LIMITS,
     )  # fmt: skip
-    single = simulate_full(
-        x0, duration=D, dt=DT, vehicle=plant, environment=env, controller=ctrl, reference=ref,
-        raise_on_failure=False, **LIMITS,
+    single = simulate(
+        x0, duration=D, dt=DT, plant="full", vehicle=plant, environment=env, controller=ctrl, reference=ref,
+        output=Output(raise_on_failure=False), guards=Guards(**LIMITS),
     )  # fmt: skip
     assert [s.value for s in br.status] == ["ok", "ok"]
     assert np.array_equal(br.x[0], np.asarray(single.x)[:, :12])
@@ -123,9 +124,9 @@ def test_batch_full_is_bit_identical_to_single_runs_and_gauss_markov_is_tracked(
         x0[None, :], controllers=[bc], references=[ref], duration=D, dt=DT, vehicle=plant, environment=env,
         currents=currents[:1], **LIMITS,
     )  # fmt: skip
-    sl = simulate_full(
-        x0, duration=D, dt=DT, vehicle=plant, environment=env, controller=bc, reference=ref,
-        raise_on_failure=False, **LIMITS,
+    sl = simulate(
+        x0, duration=D, dt=DT, plant="full", vehicle=plant, environment=env, controller=bc, reference=ref,
+        output=Output(raise_on_failure=False), guards=Guards(**LIMITS),
     )  # fmt: skip
     k = len(sl.t)
     assert bl.status[0] is sl.status and np.array_equal(bl.x[0, :k], np.asarray(sl.x)[:, :12])

@@ -23,7 +23,7 @@ __all__ = ["run_design_on_paper_plant"]
 
 def _simulate(x0: np.ndarray, ctrl: Any, ref: Any, plant: Vehicle, env: Environment, duration: float, dt: float) -> Any:
     """The one simulate() call of this module (its signature is changing; keep it here)."""
-    from ..simulation import simulate
+    from ..simulation import Actuators, Output, simulate
 
     return simulate(
         x0,
@@ -34,8 +34,8 @@ def _simulate(x0: np.ndarray, ctrl: Any, ref: Any, plant: Vehicle, env: Environm
         environment=env,
         controller=ctrl,
         reference=ref,
-        fin_limit_rad=load_gains().fin_limit_rad,
-        raise_on_failure=False,
+        actuators=Actuators(fin_limit_rad=load_gains().fin_limit_rad),
+        output=Output(raise_on_failure=False),
     )
 
 
