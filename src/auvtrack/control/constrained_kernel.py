@@ -38,6 +38,7 @@ from numba.extending import register_jitable
 
 from ..models.kinematics import J1_rows, wrap_angle
 from ..models.paper import PaperParams, rudder_from_moment, stern_from_moment
+from .propeller_allocation import allocate, register_allocator
 
 __all__ = [
     "Propeller",
@@ -50,6 +51,7 @@ __all__ = [
     "command_filter",
     "initial_state",
     "constrained_control",
+    "allocate_npsauv",
 ]
 
 _TWO_PI = 2.0 * math.pi
@@ -365,8 +367,40 @@ def _decay(xi: float, c: float, forcing: float, dt: float) -> float:
 
 
 @register_jitable
+def allocate_npsauv(
+    T0: float,
+    dr0: float,
+    ds0: float,
+    x: Any,
+    n_prev: float,
+    dr_prev: float,
+    ds_prev: float,
+    dt: float,
+    md: PaperParams,
+    pr: Propeller,
+) -> tuple[float, float, float, float, float, float]:
+    """Allocation to the NPS AUV II (``models.npsauv``; ``propeller_allocation`` signature): shaft
+    through the propeller model inside its range and rate, fins inside range and rate (the law's
+    model (6) has the plant's fin coefficients, so the fin demands are the plant's angles)."""
+    u = x[0]
+    n_lo, n_hi = shaft_rpm_range(u, n_prev, dt, pr)
+    n = _clip(shaft_rpm_for_thrust(T0, u, pr), n_lo, n_hi)
+    T_a = propeller_thrust(n, u, pr)
+    fm = pr.fin_max_rad
+    step = pr.fin_rate_rad_s * dt
+    dr = _clip(dr0, max(-fm, dr_prev - step), min(fm, dr_prev + step))
+    ds = _clip(ds0, max(-fm, ds_prev - step), min(fm, ds_prev + step))
+    T_lo = propeller_thrust(max(-pr.n_max_rpm, pr.prop_floor * u / pr.k_adv * _RPM_PER_RAD_S), u, pr)
+    T_hi = propeller_thrust(pr.n_max_rpm, u, pr)
+    return n, dr, ds, T_a, T_lo, T_hi
+
+
+register_allocator(tuple(Propeller._fields), allocate_npsauv)
+
+
+@register_jitable
 def constrained_control(
-    x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, md: PaperParams, pr: Propeller, g: ConstrainedGains, dt: float
+    x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, md: PaperParams, pr: Any, g: ConstrainedGains, dt: float
 ) -> tuple[bool, tuple[float, float, float, float, float], tuple[float, float, float, float], ConstrainedState]:
     """One sample of the constrained law.
 
@@ -384,14 +418,8 @@ def constrained_control(
         return False, (nan, nan, nan, nan, nan), (nan, nan, nan, nan), s
     u0, q0, r0, z_p, pe, z_v, z_w, cbx = _virtual_controls(x, ref, s, md, g)
     T0, dr0, ds0 = _demands(x, ref, s, md, g, z_p, pe, z_v, z_w, cbx)
-    # allocation: shaft through the propeller model, fins inside range and rate
-    n_lo, n_hi = shaft_rpm_range(u, s.n_prev, dt, pr)
-    n = _clip(shaft_rpm_for_thrust(T0, u, pr), n_lo, n_hi)
-    T_a = propeller_thrust(n, u, pr)
-    fm = pr.fin_max_rad
-    step = pr.fin_rate_rad_s * dt
-    dr = _clip(dr0, max(-fm, s.dr_prev - step), min(fm, s.dr_prev + step))
-    ds = _clip(ds0, max(-fm, s.ds_prev - step), min(fm, s.ds_prev + step))
+    # allocation through the plant's propeller and fin models (per model family: propeller_allocation)
+    n, dr, ds, T_a, T_lo, T_hi = allocate(T0, dr0, ds0, x, s.n_prev, s.dr_prev, s.ds_prev, dt, md, pr)
     # compensating signals (Farrell eq. (13)): surge, then the body-x position error
     d_u = (T_a - T0) / (md.m - md.r3_Xudot)
     xi_u = _decay(s.xi_u, g.c_zu1, d_u, dt)
@@ -403,8 +431,6 @@ def constrained_control(
     sy = _clip(s.sy + dt * by, -sm, sm)
     sz = _clip(s.sz + dt * bz, -sm, sm)
     # command filters
-    T_lo = propeller_thrust(max(-pr.n_max_rpm, pr.prop_floor * u / pr.k_adv * _RPM_PER_RAD_S), u, pr)
-    T_hi = propeller_thrust(pr.n_max_rpm, u, pr)
     a_lo, a_hi = _surge_rate_range(x, T_lo, T_hi, md, g)
     lim = g.use_filter_limits > 0.5
     uc, uc_d = command_filter(s.uc, s.uc_d, u0, g.u_min, g.u_max, a_lo, a_hi, g.w_u, dt, lim)

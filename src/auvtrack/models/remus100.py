@@ -66,6 +66,7 @@ __all__ = [
     "REMUS_INPUT_LABELS",
     "REMUS_STATE_LABELS",
     "Remus100Params",
+    "remus100_control_forces",
     "remus100_coriolis",
     "remus100_dynamics",
     "remus100_dynamics_njit",
@@ -222,6 +223,10 @@ def _control_forces(
     tau[4] = -x_s * Z_s
     tau[5] = x_r * Y_r
     return tau
+
+
+remus100_control_forces = _control_forces
+"""Public name of the actuator forces tau(delta_r, delta_s, n_rps, U, nu_r, p) (model steps 7, 8), for allocation."""
 
 
 @register_jitable

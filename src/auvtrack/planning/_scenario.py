@@ -59,6 +59,9 @@ class Scenario:
         None: the vehicle's fin limit.
     pitch_margin_rad, min_surge_m_s : float
     thrust_limit_N : float | None
+    plant_vehicle : str
+        ``[scenario] vehicle``: the vehicle that flies the scenario (its full plant, e.g.
+        ``remus100-mss``); empty when not named.  Planning uses ``vehicle`` (model (6)).
     """
 
     name: str
@@ -75,6 +78,7 @@ class Scenario:
     thrust_limit_N: float | None = None
     description: str = ""
     source: str = ""
+    plant_vehicle: str = ""
 
     def plan(self, *, mode: str | None = None, duration: float | None = None, dt: float | None = None) -> Reference:
         """Run ``auvtrack.planning.plan()`` with this scenario, optionally overriding mode, duration, dt."""
@@ -186,6 +190,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     name = st.str("name")
     description = st.str("description", "")
     source = st.str("source", "")
+    plant_vehicle = st.str("vehicle", "")
     st.finish()
     kind, curve = _curve(top.table("curve"))
     timing = None
@@ -231,6 +236,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
         thrust_limit_N=thrust,
         description=description,
         source=source,
+        plant_vehicle=plant_vehicle,
     )
 
 
