@@ -2,7 +2,7 @@
 REMUS plant, constrained on the full plant, Sec. IV style errors, on examples/remus-helix.toml and
 examples/remus-spline.toml.  Prints one JSON summary per line.
 
-    python examples/remus_flies.py [--only helix|spline] [--duration S] [--stage STAGE]
+    python examples/remus_flies.py [--only helix|spline] [--controller NAME] [--duration S] [--signs SIGNS]
 """
 
 from __future__ import annotations
@@ -18,11 +18,12 @@ from auvtrack.vehicles import load_fossen_matrix_vehicle
 
 HERE = Path(__file__).parent
 RUNS = [
-    ("corrected", "design"),
-    ("pid-los", "design"),
-    ("corrected", "full"),
-    ("pid-los", "full"),
-    ("constrained", "full"),
+    ("corrected", "design", "full"),
+    ("pid-los", "design", "full"),
+    ("corrected", "full", "full"),
+    ("pid-los", "full", "full"),
+    ("constrained", "full", "full"),  # the law constrained (stage "full")
+    ("constrained", "full", "los"),  # its labelled stage "los" (docs/controller.md section 10)
 ]
 
 
@@ -31,6 +32,7 @@ def main() -> None:
     ap.add_argument("--only", choices=("helix", "spline"), default=None)
     ap.add_argument("--controller", default=None, help="run only this controller")
     ap.add_argument("--duration", type=float, default=None)
+    ap.add_argument("--signs", default="+", help="initial-error signs, as reproduce --error-signs")
     a = ap.parse_args()
     for name in ("helix", "spline"):
         if a.only and name != a.only:
@@ -39,7 +41,7 @@ def main() -> None:
         pv = load_fossen_matrix_vehicle(sc.plant_vehicle)
         dur = a.duration or sc.duration_s
         ref = sc.plan(duration=dur)
-        for ctrl, plant in RUNS:
+        for ctrl, plant, stage in RUNS:
             if a.controller and ctrl != a.controller:
                 continue
             t0 = time.perf_counter()
@@ -52,6 +54,8 @@ def main() -> None:
                 plant_vehicle=pv,
                 duration=dur,
                 dt=sc.dt_s,
+                signs=a.signs,
+                stage=stage,
             )
             s.update(scenario=sc.name, wall_s=round(time.perf_counter() - t0, 2))
             print(json.dumps(s), flush=True)

@@ -72,8 +72,11 @@ def section_iv_scaled_error(length_m: float, speed_m_s: float, signs: str = "+")
     return e
 
 
-def remus_controller(name: str, design_vehicle: Any, design_environment: Any, plant_vehicle: Any) -> Any:
-    """The controller ``name`` designed on ``design_vehicle`` with +10 % errors (Sec. IV)."""
+def remus_controller(
+    name: str, design_vehicle: Any, design_environment: Any, plant_vehicle: Any, *, stage: str = "full"
+) -> Any:
+    """The controller ``name`` designed on ``design_vehicle`` with +10 % errors (Sec. IV); ``stage``
+    (``constrained`` only): a key of ``control.constrained.ABLATION_STAGES`` (default the law ``constrained``)."""
     cv = perturb_vehicle(design_vehicle, ParameterError())
     if name == "corrected":
         return BacksteppingController(vehicle=cv, environment=design_environment, variant="corrected")
@@ -82,7 +85,9 @@ def remus_controller(name: str, design_vehicle: Any, design_environment: Any, pl
     if name == "constrained":
         from ..control.constrained_remus import RemusConstrainedController
 
-        return RemusConstrainedController(vehicle=cv, environment=design_environment, plant_vehicle=plant_vehicle)
+        return RemusConstrainedController(
+            vehicle=cv, environment=design_environment, plant_vehicle=plant_vehicle, stage=stage
+        )
     raise ConfigError(f"unknown controller {name!r}; choose one of {', '.join(REMUS_CONTROLLERS)}")
 
 
@@ -110,6 +115,7 @@ def run_remus(
     duration: float,
     dt: float,
     signs: str = "+",
+    stage: str = "full",
     backend: str = "numba",
 ) -> tuple[Any, dict[str, Any]]:
     """One run: (SimulationResult, summary).  ``reference`` planned on the nominal design model."""
@@ -117,7 +123,7 @@ def run_remus(
         raise ConfigError(f"unknown plant {plant!r}; choose one of {', '.join(REMUS_PLANTS)}")
     if plant == "design" and controller_name == "constrained":
         raise ConfigError("constrained allocates to a plant's own actuators: run it on plant 'full'")
-    ctrl = remus_controller(controller_name, design_vehicle, design_environment, plant_vehicle)
+    ctrl = remus_controller(controller_name, design_vehicle, design_environment, plant_vehicle, stage=stage)
     ref0 = np.asarray(reference.state[0], dtype=float)
     e0 = section_iv_scaled_error(float(plant_vehicle.length), float(np.linalg.norm(ref0[0:3])), signs)
     fin = float(plant_vehicle.max_fin_rad)
@@ -133,7 +139,10 @@ def run_remus(
         fin_limit_rad=fin,
         backend=backend,
     )
-    return res, summarize_remus(res, controller_name, plant, e0)
+    summary = summarize_remus(res, controller_name, plant, e0)
+    if controller_name == "constrained":
+        summary["stage"] = stage
+    return res, summary
 
 
 def summarize_remus(res: Any, controller_name: str, plant: str, e0: np.ndarray) -> dict[str, Any]:

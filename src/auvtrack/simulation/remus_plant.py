@@ -65,10 +65,10 @@ def _run_kernel(
     pitch_limit = math.pi / 2 - limits["pitch_margin_rad"]
     args = (pitch_limit, limits["min_surge_m_s"], limits["divergence_m"], current)
     if getattr(controller, "actuator_commands", False):
-        loop = kl.closed_loop_fossen_constrained
-        loop = loop if backend == "numba" else loop.py_func
+        cloop: Any = kl.closed_loop_fossen_constrained
+        cloop = cloop if backend == "numba" else cloop.py_func
         s0 = controller.initial_state(x0)
-        code, last, s_end = loop(
+        code, last, s_end = cloop(
             x0,
             ref,
             ref_dot,
@@ -90,7 +90,7 @@ def _run_kernel(
     cs, c, g, v = controller_kernel_arguments(controller)
     U0 = float(np.linalg.norm(x0[:3]))
     n0 = float(np.clip(remus_rpm_for_thrust(-c.r2_Xuu * x0[0] ** 2, U0, P), -lim.max_rpm, lim.max_rpm))
-    loop = kl.closed_loop_fossen if backend == "numba" else kl.closed_loop_fossen.py_func
+    loop: Any = kl.closed_loop_fossen if backend == "numba" else kl.closed_loop_fossen.py_func
     code, last = loop(cs, x0, ref, ref_dot, P, lim, c, g, v, float(dt), n, *args, n0, X, UI, u_cmd, V3, st)
     return code, last, {}
 
