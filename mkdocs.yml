@@ -12,6 +12,7 @@ nav:
   - Tutorial: tutorial.md
   - Models: models.md
   - Vehicles: vehicles.md
+  - REMUS 100 flies: remus.md
   - Planning: planning.md
   - Controller: controller.md
   - Nonlinear MPC: nmpc.md

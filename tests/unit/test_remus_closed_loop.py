@@ -37,7 +37,9 @@ def setup():
     dv, de = design_model()
     pv = load_fossen_matrix_vehicle("remus100-mss")
     sc = load_scenario(REPO / "examples" / "remus-helix.toml")
-    ref = plan(sc.curve, mode=sc.mode, duration=3.0, dt=0.01, vehicle=dv, environment=de, fin_limit_rad=sc.fin_limit_rad)
+    ref = plan(
+        sc.curve, mode=sc.mode, duration=3.0, dt=0.01, vehicle=dv, environment=de, fin_limit_rad=sc.fin_limit_rad
+    )
     return dv, de, pv, ref
 
 

@@ -95,6 +95,54 @@ def _run_kernel(
     return code, last, {}
 
 
+def _result(
+    status, last, t, X, UI, u_cmd, V3, ref, st, extra, wall, limits, lim, vehicle, controller, dt, duration, backend
+):
+    """The SimulationResult of a run that stopped at sample ``last`` (module docstring for the fields)."""
+    keep = slice(0, last + 1)
+    sent = UI[keep]
+    stats: dict[str, Any] = dict(
+        max_position_error_m=float(st[0]),
+        rudder_saturated_steps=int(st[1]),
+        stern_saturated_steps=int(st[2]),
+        shaft_saturated_steps=int(st[3]),
+        max_abs_shaft_cmd_rpm=float(np.nanmax(np.abs(sent[:, 2]), initial=0.0)),
+        max_abs_fin_cmd_deg=float(np.degrees(np.nanmax(np.abs(sent[:, :2]), initial=0.0))),
+        steps=last,
+        wall_time_s=wall,
+        **extra,
+    )
+    msg = _status_message(status, float(t[last]), X[last], ref[last], limits)
+    result = SimulationResult(
+        status=status,
+        message=msg,
+        t=t[keep],
+        x=X[keep],
+        u=sent,
+        u_cmd=u_cmd[keep],
+        lyapunov=V3[keep],
+        reference=ref[keep],
+        state_labels=REMUS_STATE_LABELS,
+        input_labels=REMUS_INPUT_LABELS,
+        stats=stats,
+        metadata=dict(
+            plant="full",
+            plant_family=FOSSEN_PLANT_FAMILY,
+            vehicle=vehicle.name,
+            dt=float(dt),
+            duration=float(duration),
+            fin_limit_rad=lim.max_fin_rad,
+            shaft_limit_rpm=lim.max_rpm,
+            fin_rate_limit_rad_s=lim.fin_rate_rad_s,
+            shaft_rate_limit_rpm_s=lim.shaft_rate_rpm_s,
+            backend=backend,
+            controller=type(controller).__name__,
+            version=__version__,
+        ),
+    )
+    return result
+
+
 def simulate_fossen(
     initial_state,
     *,
@@ -149,47 +197,9 @@ def simulate_fossen(
     )
     wall = time.perf_counter() - wall0
     status, last = Status.from_code(int(code)), int(last)
-    keep = slice(0, last + 1)
-    sent = UI[keep]
-    stats: dict[str, Any] = dict(
-        max_position_error_m=float(st[0]),
-        rudder_saturated_steps=int(st[1]),
-        stern_saturated_steps=int(st[2]),
-        shaft_saturated_steps=int(st[3]),
-        max_abs_shaft_cmd_rpm=float(np.nanmax(np.abs(sent[:, 2]), initial=0.0)),
-        max_abs_fin_cmd_deg=float(np.degrees(np.nanmax(np.abs(sent[:, :2]), initial=0.0))),
-        steps=last,
-        wall_time_s=wall,
-        **extra,
-    )
-    msg = _status_message(status, float(t[last]), X[last], ref[last], limits)
-    result = SimulationResult(
-        status=status,
-        message=msg,
-        t=t[keep],
-        x=X[keep],
-        u=sent,
-        u_cmd=u_cmd[keep],
-        lyapunov=V3[keep],
-        reference=ref[keep],
-        state_labels=REMUS_STATE_LABELS,
-        input_labels=REMUS_INPUT_LABELS,
-        stats=stats,
-        metadata=dict(
-            plant="full",
-            plant_family=FOSSEN_PLANT_FAMILY,
-            vehicle=vehicle.name,
-            dt=float(dt),
-            duration=float(duration),
-            fin_limit_rad=lim.max_fin_rad,
-            shaft_limit_rpm=lim.max_rpm,
-            fin_rate_limit_rad_s=lim.fin_rate_rad_s,
-            shaft_rate_limit_rpm_s=lim.shaft_rate_rpm_s,
-            backend=backend,
-            controller=type(controller).__name__,
-            version=__version__,
-        ),
+    result = _result(
+        status, last, t, X, UI, u_cmd, V3, ref, st, extra, wall, limits, lim, vehicle, controller, dt, duration, backend
     )
     if raise_on_failure and not result.ok:
-        raise SimulationError(f"simulation stopped ({status.value}): {msg}", partial_result=result)
+        raise SimulationError(f"simulation stopped ({status.value}): {result.message}", partial_result=result)
     return result
