@@ -61,6 +61,9 @@ class Scenario:
     thrust_limit_N : float | None
     plant : {"paper", "full"}
         The plant the reference is consistent with (``plan(plant=...)``).
+    plant_vehicle : str
+        ``[scenario] vehicle``: the vehicle that flies the scenario (its full plant, e.g.
+        ``remus100-mss``); empty when not named.  Planning uses ``vehicle`` (model (6)).
     """
 
     name: str
@@ -78,6 +81,7 @@ class Scenario:
     description: str = ""
     source: str = ""
     plant: str = "paper"
+    plant_vehicle: str = ""
 
     def plan(
         self,
@@ -222,6 +226,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     name = st.str("name")
     description = st.str("description", "")
     source = st.str("source", "")
+    plant_vehicle = st.str("vehicle", "")
     st.finish()
     kind, curve = _curve(top.table("curve"))
     timing = None
@@ -269,6 +274,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
         plant=plant,
         description=description,
         source=source,
+        plant_vehicle=plant_vehicle,
     )
 
 
