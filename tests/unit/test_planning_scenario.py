@@ -17,6 +17,7 @@ from auvtrack.planning import (
     Sinusoid,
     SpeedProfile,
     StraightLine,
+    TurnedWaypointPath,
     WaypointSpline,
     builtin_scenario,
     builtin_scenarios,
@@ -27,7 +28,13 @@ from auvtrack.planning import (
 REPO = Path(__file__).resolve().parents[2]
 # scenario files are the examples with a [curve] table (examples/ also holds other formats, e.g. campaigns)
 EXAMPLES = sorted(p for p in (REPO / "examples").glob("*.toml") if "curve" in tomllib.loads(p.read_text()))
-TYPES = {"helix": Helix, "line": StraightLine, "sinusoid": Sinusoid, "spline": WaypointSpline}
+TYPES = {
+    "helix": Helix,
+    "line": StraightLine,
+    "sinusoid": Sinusoid,
+    "spline": WaypointSpline,
+    "waypoint-turns": TurnedWaypointPath,
+}
 
 
 def test_one_example_per_curve_kind():

@@ -15,6 +15,7 @@ from ._scenario import (
     scenario_from_dict,
 )
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
+from ._waypoint_path import TurnedWaypointPath, polyline_distance
 
 __all__ = [
     "Curve",
@@ -23,6 +24,8 @@ __all__ = [
     "Sinusoid",
     "StraightLine",
     "WaypointSpline",
+    "TurnedWaypointPath",
+    "polyline_distance",
     "TimedPath",
     "TimingLaw",
     "ConstantSpeed",

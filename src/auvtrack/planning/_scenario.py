@@ -23,6 +23,7 @@ from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
 from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
+from ._waypoint_path import TurnedWaypointPath
 
 __all__ = [
     "Scenario",
@@ -36,9 +37,9 @@ __all__ = [
 
 _DATA = "auvtrack.planning.data"
 _BUILTIN = {"paper-helix": "paper-helix.toml"}
-CURVE_KINDS = ("helix", "line", "sinusoid", "spline")
+CURVE_KINDS = ("helix", "line", "sinusoid", "spline", "waypoint-turns")
 TIMING_KINDS = ("constant-speed", "speed-profile")
-_PATH_KINDS = ("line", "spline")
+_PATH_KINDS = ("line", "spline", "waypoint-turns")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -144,6 +145,13 @@ def _curve(t: TableReader) -> Any:
             start_m=_v3(t, "start_m", (0.0, 0.0, 0.0), unit="m"),
             direction=_v3(t, "direction", (1.0, 0.0, 0.0)),
             phase_rad=math.radians(t.float("phase_deg", 0.0, unit="deg")),
+        )
+    elif kind == "waypoint-turns":
+        c = TurnedWaypointPath(
+            _waypoints(t, "waypoints_m"),
+            turn_radius_m=t.float("turn_radius_m", positive=True, unit="m"),
+            transition_length_m=t.float("transition_length_m", positive=True, unit="m"),
+            vertical_blend_m=t.float("vertical_blend_m", positive=True, unit="m"),
         )
     else:
         c = WaypointSpline(_waypoints(t, "waypoints_m"))
