@@ -56,39 +56,43 @@ def format_option():
     )
 
 
-def _table(ts) -> np.ndarray:
-    missing = [c for c in TIMESERIES_COLUMNS if c not in ts]
+def _table(ts, columns=TIMESERIES_COLUMNS) -> np.ndarray:
+    missing = [c for c in columns if c not in ts]
     if missing:
         raise ValueError(f"time series lacks column(s) {', '.join(missing)}")
-    return np.column_stack([np.asarray(ts[c], dtype=np.float64) for c in TIMESERIES_COLUMNS])
+    return np.column_stack([np.asarray(ts[c], dtype=np.float64) for c in columns])
 
 
-def timeseries_csv(ts) -> str:
-    """CSV text of a time series (mapping column -> (N,) array): ``TIMESERIES_COLUMNS``, 17 significant digits."""
+def timeseries_csv(ts, extra_columns: tuple[str, ...] = ()) -> str:
+    """CSV text of a time series (mapping column -> (N,) array): ``TIMESERIES_COLUMNS`` (then
+    ``extra_columns``), 17 significant digits."""
+    columns = TIMESERIES_COLUMNS + tuple(extra_columns)
     buf = io.StringIO()
-    buf.write(",".join(TIMESERIES_COLUMNS) + "\n")
-    np.savetxt(buf, _table(ts), delimiter=",", fmt="%.17g")
+    buf.write(",".join(columns) + "\n")
+    np.savetxt(buf, _table(ts, columns), delimiter=",", fmt="%.17g")
     return buf.getvalue()
 
 
-def write_timeseries(directory, ts, fmt: str = DEFAULT_FORMAT) -> Path:
+def write_timeseries(directory, ts, fmt: str = DEFAULT_FORMAT, *, extra_columns: tuple[str, ...] = ()) -> Path:
     """Write ``directory/timeseries.<fmt>`` atomically and return its path.
 
-    A time series of the other format left in ``directory`` by an earlier run is removed, so a
-    directory never holds two different series.
+    ``extra_columns`` of ``ts`` are written after ``TIMESERIES_COLUMNS`` (e.g. a path-following
+    run's ``y_e``, ``z_e``).  A time series of the other format left in ``directory`` by an earlier
+    run is removed, so a directory never holds two different series.
     """
+    columns = TIMESERIES_COLUMNS + tuple(extra_columns)
     if fmt not in FORMATS:
         raise ConfigError(f"time series format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     directory = Path(directory)
     path = directory / FILENAMES[fmt]
     if fmt == "csv":
-        atomic_write_text(path, timeseries_csv(ts))
+        atomic_write_text(path, timeseries_csv(ts, extra_columns))
     else:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = _table(ts)
-        arrow = pa.table({c: table[:, i] for i, c in enumerate(TIMESERIES_COLUMNS)})
+        table = _table(ts, columns)
+        arrow = pa.table({c: table[:, i] for i, c in enumerate(columns)})
         with atomic_write(path, "wb") as fh:
             pq.write_table(arrow, fh, compression="zstd")
     for other, name in FILENAMES.items():

@@ -23,7 +23,7 @@ __all__ = ["command"]
     type=click.Path(file_okay=False, path_type=Path),
     help="Output directory (created); the run goes to OUT/CONTROLLER/.",
 )
-@controller_option(multiple=False, default="corrected")
+@controller_option(multiple=False, default="corrected", extra=("alos3d", "constrained", "nmpc"))
 @click.option(
     "--plant",
     type=click.Choice(["paper", "full"]),
@@ -96,6 +96,20 @@ def command(
     from .._outdir import check_output_directory, output_directory
     from .reproduce import _clean, _json_default, write_variant
 
+    if scenario is not None and builtin is None and _path_following_hook(scenario, controller):
+        from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
+
+        return simulate_path_following(
+            scenario,
+            controller=controller,
+            out_dir=out_dir,
+            duration=duration,
+            series_format=series_format,
+            figures=not no_figures,
+            force=force,
+            quiet=quiet,
+            as_json=as_json,
+        )
     variant = backstepping_only([controller], "simulate")[0]
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
@@ -145,3 +159,18 @@ def command(
         if not quiet and summary.get("message"):
             click.echo(f"auvtrack: run stopped: {summary['message']}", err=True)
         raise click.exceptions.Exit(1)
+
+
+def _path_following_hook(scenario, controller) -> bool:
+    """True for a path-following scenario file ([path] table: examples/remus-alos3d.toml)."""
+    from ...analysis.path_following_run import is_path_following_scenario
+    from ...errors import ConfigError
+
+    if is_path_following_scenario(scenario):
+        return True
+    if controller in ("alos3d", "nmpc", "constrained"):
+        raise ConfigError(
+            f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
+            "(a [path] table, e.g. examples/remus-alos3d.toml); `auvtrack reproduce` runs constrained and nmpc"
+        )
+    return False

@@ -1,0 +1,238 @@
+"""One run of a path-following scenario (``examples/remus-alos3d.toml``) as a time series and a summary.
+
+``run_path_following(path, controller)`` is what ``auvtrack simulate SCENARIO --controller NAME``
+does for a scenario with a ``[path]`` table (issue #14's contract): it flies the scenario, measures
+the path errors and the controller's compute time per step, and returns the time series (the
+``TIMESERIES_COLUMNS`` plus :data:`PATH_FOLLOWING_COLUMNS`) and ``summary.json``'s content.
+
+Path errors (after the first waypoint: from the first sample at which ``alos3d`` has switched to
+the second waypoint, until the vehicle has passed the last waypoint, where the polyline ends; MSS's
+``alos3d`` then holds the last bearing; ``path_error_window_s`` gives the window):
+
+* ``rms_path_error_m``, ``max_path_error_m``: distance from the vehicle to the path the controller
+  was given; for ``alos3d`` that is the polyline through the waypoints;
+* ``rms_polyline_error_m``, ``max_polyline_error_m``: distance to the polyline, for every controller;
+* ``y_e``, ``z_e``: ``alos3d``'s own cross- and vertical-track errors to its active segment
+  (Fossen & Aguiar 2024), with their RMS and maxima as MSS reports them (``path_error_metrics``).
+
+Controllers: ``alos3d`` (the MSS demo); ``constrained`` and ``nmpc`` are not available on the
+REMUS 100 plant yet (a ``ConfigError`` says so).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config import read_toml
+from ..control.alos3d_controller import initial_alos3d_state
+from ..errors import ConfigError, SimulationError
+from ..models.paper import STATE_LABELS
+from ..models.remus100 import remus100_params, remus100_propeller
+from ..planning import polyline_distance
+from ..simulation.path_following import PathFollowingRun, path_error_metrics
+from ..simulation.path_following_scenario import (
+    PathFollowingScenario,
+    load_path_following_scenario,
+    run_path_following_scenario,
+)
+from ..simulation.path_following_timing import time_alos3d_steps
+
+__all__ = [
+    "PATH_FOLLOWING_CONTROLLERS",
+    "PATH_FOLLOWING_COLUMNS",
+    "is_path_following_scenario",
+    "run_path_following",
+    "path_following_metrics",
+    "path_end_index",
+]
+
+PATH_FOLLOWING_CONTROLLERS = ("alos3d", "constrained", "nmpc")
+"""Controller names ``auvtrack simulate`` accepts on a path-following scenario."""
+
+PATH_FOLLOWING_COLUMNS = (
+    "y_e",
+    "z_e",
+    "path_error",
+    "polyline_error",
+    "shaft_rpm",
+    "alpha_c_hat",
+    "beta_c_hat",
+    "waypoint_index",
+    "current_speed",
+    "current_direction",
+)
+"""Columns written after ``TIMESERIES_COLUMNS`` for a path-following run (SI, rad; index 0-based)."""
+
+_NOT_YET = {
+    "constrained": (
+        "--controller constrained is not available on this plant yet: the REMUS 100 closed loop for the "
+        "constrained law (simulation/_kernels/loop_fossen*) has not landed; run --controller alos3d"
+    ),
+    "nmpc": (
+        "--controller nmpc is not available on this plant yet: it runs on the NPS AUV II only "
+        "(auvtrack.analysis.nmpc_run); run --controller alos3d"
+    ),
+}
+
+
+def is_path_following_scenario(path: str | Path) -> bool:
+    """True when the TOML file at ``path`` is a path-following scenario (a ``[path]`` table, no ``[curve]``)."""
+    data = read_toml(path)
+    return "path" in data and "curve" not in data
+
+
+def _check_controller(controller: str) -> None:
+    if controller in _NOT_YET:
+        raise ConfigError(_NOT_YET[controller])
+    if controller != "alos3d":
+        raise ConfigError(
+            f"--controller {controller}: a path-following scenario (a [path] table) is flown by "
+            f"{', '.join(PATH_FOLLOWING_CONTROLLERS)}; the backstepping laws need a planned scenario ([curve])"
+        )
+
+
+def path_end_index(positions: np.ndarray, waypoints: np.ndarray, waypoint_index: np.ndarray) -> int:
+    """First sample at which the vehicle, on the last leg, has passed the last waypoint (along the leg);
+    the number of samples if it never does."""
+    a, b = waypoints[-2], waypoints[-1]
+    leg = b - a
+    along = (positions - a) @ leg / float(leg @ leg)
+    done = np.flatnonzero((np.asarray(waypoint_index) >= len(waypoints) - 1) & (along >= 1.0))
+    return int(done[0]) if done.size else int(len(positions))
+
+
+def path_following_metrics(
+    path_error: np.ndarray,
+    polyline_error: np.ndarray,
+    y_e: np.ndarray,
+    z_e: np.ndarray,
+    waypoint_index: np.ndarray,
+    end: int,
+) -> dict[str, float]:
+    """RMS and max of the distances to the given path and to the polyline over [first waypoint switch,
+    ``end``) (the path's end, where the polyline stops), and of y_e, z_e after the first switch as
+    MSS reports them (module docstring)."""
+    m = path_error_metrics(y_e, z_e, waypoint_index)  # raises if the first waypoint is never reached
+    first = int(m.pop("first_switch_time_index"))
+    m["rms_track_error_m"] = m.pop("rms_path_error_m")  # sqrt(y_e^2 + z_e^2), to the active segment
+    m["max_track_error_m"] = m.pop("max_path_error_m")
+    if end <= first:
+        raise SimulationError("the run reached the end of the path before the first waypoint switch")
+    d, dp = np.asarray(path_error)[first:end], np.asarray(polyline_error)[first:end]
+    m.update(
+        rms_path_error_m=float(np.sqrt(np.mean(d**2))),
+        max_path_error_m=float(np.max(d)),
+        rms_polyline_error_m=float(np.sqrt(np.mean(dp**2))),
+        max_polyline_error_m=float(np.max(dp)),
+        first_switch_time_index=float(first),
+        path_end_time_index=float(end),
+    )
+    return m
+
+
+def _thrust(sc: PathFollowingScenario, x: np.ndarray, rpm: np.ndarray) -> np.ndarray:
+    """Propeller thrust [N] of the REMUS 100 model for the shaft speeds ``rpm`` (model step 7)."""
+    pp = remus100_params(sc.vehicle)
+    speed = np.linalg.norm(x[:, 0:3], axis=1)
+    return np.array([remus100_propeller(float(n) / 60.0, float(U), pp)[0] for n, U in zip(rpm, speed)])
+
+
+def _timeseries(sc: PathFollowingScenario, run: PathFollowingRun, polyline: np.ndarray) -> dict[str, np.ndarray]:
+    x, u, n = run.x, run.u, run.t.size
+    ts: dict[str, np.ndarray] = {"t": run.t}
+    for i, name in enumerate(STATE_LABELS):
+        ts[name] = x[:, i]
+        ts[f"{name}_ref"] = np.full(n, math.nan)  # a path follower has no timed reference
+    ts.update(
+        T=_thrust(sc, x, u[:, 2]),
+        delta_r=u[:, 0],
+        delta_s=u[:, 1],
+        delta_b=np.zeros(n),  # the REMUS 100 has no bow planes
+        delta_r_cmd=u[:, 0],
+        delta_s_cmd=u[:, 1],
+        V3=np.full(n, math.nan),  # no Lyapunov function of (45) for this controller
+        y_e=run.signal("y_e"),
+        z_e=run.signal("z_e"),
+        path_error=polyline,
+        polyline_error=polyline,
+        shaft_rpm=u[:, 2],
+        alpha_c_hat=run.signal("alpha_c_hat"),
+        beta_c_hat=run.signal("beta_c_hat"),
+        waypoint_index=run.signal("waypoint_index"),
+        current_speed=run.signal("Vc"),
+        current_direction=run.signal("betaVc"),
+    )
+    return ts
+
+
+def run_path_following(
+    scenario: str | Path, controller: str, *, duration: float | None = None
+) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Fly a path-following scenario file with ``controller``; (time series, summary).
+
+    Raises
+    ------
+    ConfigError
+        Unknown or unavailable controller, bad scenario file, or a duration shorter than a step.
+    SimulationError
+        The state became non-finite, or the first waypoint was never reached (no statistics).
+    """
+    _check_controller(controller)
+    sc = load_path_following_scenario(scenario)
+    if duration is not None:
+        if not (math.isfinite(duration) and duration >= sc.time_step):
+            raise ConfigError(f"--duration must be at least the scenario's step {sc.time_step} s, got {duration}")
+        sc = dataclasses.replace(sc, duration=float(duration))
+    wall = time.perf_counter()
+    run = run_path_following_scenario(sc)
+    wall = time.perf_counter() - wall
+    step_times, replay = time_alos3d_steps(
+        run.x,
+        sc.path.points,
+        sc.controller.kernel_params(),
+        initial_alos3d_state(float(sc.initial_state[11]), sc.initial_shaft_rpm),
+        sc.time_step,
+    )
+    if not np.array_equal(replay, run.u):
+        raise SimulationError("the timing replay of alos3d did not reproduce the run's commands")
+    polyline = polyline_distance(run.x[:, 6:9], sc.path.points)
+    ts = _timeseries(sc, run, polyline)
+    end = path_end_index(run.x[:, 6:9], sc.path.points, ts["waypoint_index"])
+    metrics = path_following_metrics(polyline, polyline, ts["y_e"], ts["z_e"], ts["waypoint_index"], end)
+    metrics["path_error_window_s"] = [float(run.t[int(metrics["first_switch_time_index"])]), float(run.t[end - 1])]
+    fin = sc.controller.kernel_params().fin_limit
+    summary: dict[str, Any] = dict(
+        variant=controller,
+        controller=controller,
+        plant="remus100",
+        reference="waypoint polyline (ALOS path following)",
+        scenario=sc.name,
+        status="ok",
+        message="",
+        vehicle=sc.vehicle.name,
+        t_end_s=float(run.t[-1]),
+        duration_s=sc.duration,
+        dt_s=sc.time_step,
+        final_position_error_m=float(polyline[-1]),  # distance to the given path (no timed reference)
+        max_position_error_m=float(np.max(polyline)),
+        rudder_saturated_fraction=float(np.mean(np.abs(run.u[:, 0]) >= fin * (1.0 - 1e-12))),
+        stern_saturated_fraction=float(np.mean(np.abs(run.u[:, 1]) >= fin * (1.0 - 1e-12))),
+        fin_limit_deg=math.degrees(fin),
+        **metrics,
+        time_per_step_s={"median": float(np.median(step_times)), "p99": float(np.percentile(step_times, 99))},
+        time_per_step_note=(
+            "alos3d's compiled step called from Python once per control step on the run's states "
+            "(replay; includes numba's dispatch from Python, so an upper bound on the step itself)"
+        ),
+        waypoints_reached=int(np.max(run.signal("waypoint_index"))) + 1,
+        final_estimates_rad={"alpha_c_hat": float(ts["alpha_c_hat"][-1]), "beta_c_hat": float(ts["beta_c_hat"][-1])},
+        current={"seed": sc.seed, "kinematics": sc.kinematics},
+        wall_time_s=wall,
+    )
+    return ts, summary

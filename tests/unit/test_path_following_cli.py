@@ -1,0 +1,94 @@
+"""Issue #14's contract, from outside: ``auvtrack simulate examples/remus-alos3d.toml --controller NAME``."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from auvtrack.presentation.timeseries import read_timeseries
+
+REPO = Path(__file__).resolve().parents[2]
+SCENARIO = str(REPO / "examples" / "remus-alos3d.toml")
+WAYPOINTS = np.array(
+    [[0.0, 0.0, 0.0], [-20.0, 200.0, 10.0], [-100.0, 600.0, 100.0], [0.0, 950.0, 100.0],
+     [200.0, 1300.0, 50.0], [200.0, 1800.0, 50.0], [400.0, 2200.0, 50.0]]
+)  # fmt: skip
+USUAL = ("variant", "controller", "plant", "status", "t_end_s", "duration_s", "dt_s", "final_position_error_m",
+         "max_position_error_m", "rudder_saturated_fraction", "stern_saturated_fraction", "fin_limit_deg",
+         "wall_time_s", "provenance")  # fmt: skip
+
+
+def _run(*args: str, timeout: float = 900.0) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True, timeout=timeout, check=False
+    )
+
+
+def _segment_distance(p: np.ndarray) -> np.ndarray:
+    """Distance to the polyline, by a second computation (dense samples of each leg, 1 mm apart)."""
+    best = np.full(len(p), np.inf)
+    for a, b in zip(WAYPOINTS[:-1], WAYPOINTS[1:]):
+        n = int(np.linalg.norm(b - a) / 1e-3)
+        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        from scipy.spatial import cKDTree
+
+        best = np.minimum(best, cKDTree(pts).query(p)[0])
+    return best
+
+
+@pytest.mark.slow
+def test_alos3d_contract(tmp_path):
+    out = tmp_path / "run"
+    r = _run("simulate", SCENARIO, "--controller", "alos3d", "--out", str(out), "--duration", "110", "--no-figures")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "alos3d" / "summary.json").read_text())
+    for key in USUAL + ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m", "time_per_step_s"):
+        assert key in s, key
+    assert s["status"] == "ok" and s["plant"] == "remus100" and s["t_end_s"] == pytest.approx(110.0)
+    tps = s["time_per_step_s"]
+    assert 0.0 < tps["median"] <= tps["p99"] < 0.05
+    ts = read_timeseries(out / "alos3d")
+    import pandas as pd
+
+    frame = pd.read_parquet(out / "alos3d" / "timeseries.parquet")
+    for col in ("y_e", "z_e", "waypoint_index", "polyline_error"):
+        assert col in frame.columns
+    after = frame["waypoint_index"].to_numpy() >= 1
+    assert after.any() and not after[0]  # the first switch (MSS: t = 100.55 s) lies in the run
+    p = np.column_stack([ts["x"], ts["y"], ts["z"]])[after]
+    d = _segment_distance(p)
+    assert s["rms_path_error_m"] == pytest.approx(math.sqrt(np.mean(d**2)), abs=1e-6)
+    assert s["max_path_error_m"] == pytest.approx(np.max(d), abs=1e-6)
+    assert s["rms_polyline_error_m"] == s["rms_path_error_m"]  # alos3d was given the polyline
+    ye, ze = frame["y_e"].to_numpy()[after], frame["z_e"].to_numpy()[after]
+    assert s["rms_y_e_m"] == pytest.approx(math.sqrt(np.mean(ye**2)), rel=1e-12)
+    assert s["rms_z_e_m"] == pytest.approx(math.sqrt(np.mean(ze**2)), rel=1e-12)
+    # on the first leg (before the switch) y_e is the signed horizontal distance to the leg's line
+    a, b = WAYPOINTS[0], WAYPOINTS[1]
+    pi_h = math.atan2(b[1] - a[1], b[0] - a[0])
+    before = ~after & (frame["t"].to_numpy() > 1.0)
+    ye_geo = -math.sin(pi_h) * (ts["x"][before] - a[0]) + math.cos(pi_h) * (ts["y"][before] - a[1])
+    np.testing.assert_allclose(frame["y_e"].to_numpy()[before], ye_geo, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "controller,scenario,needle",
+    [
+        ("constrained", SCENARIO, "not available on this plant yet"),
+        ("nmpc", SCENARIO, "not available on this plant yet"),
+        ("corrected", SCENARIO, "path-following scenario"),
+        ("alos3d", str(REPO / "examples" / "spline.toml"), "path-following scenario"),
+    ],
+)
+def test_unavailable_combinations_are_one_line_errors(tmp_path, controller, scenario, needle):
+    r = _run("simulate", scenario, "--controller", controller, "--out", str(tmp_path / "x"), timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("auvtrack: error: ") and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert needle in r.stderr
+    assert not (tmp_path / "x").exists()
