@@ -15,8 +15,10 @@ the second waypoint, until the vehicle has passed the last waypoint, where the p
 * ``y_e``, ``z_e``: ``alos3d``'s own cross- and vertical-track errors to its active segment
   (Fossen & Aguiar 2024), with their RMS and maxima as MSS reports them (``path_error_metrics``).
 
-Controllers: ``alos3d`` (the MSS demo); ``constrained`` and ``nmpc`` are not available on the
-REMUS 100 plant yet (a ``ConfigError`` says so).
+Controllers: ``alos3d`` (the MSS demo); ``constrained`` flies the waypoints as the smooth path of
+the scenario's ``[tracker]`` table (:mod:`auvtrack.analysis.path_following_tracker`; its given path
+is that smooth path, and "after the first waypoint" means after its nearest point passes the
+second waypoint's turn); ``nmpc`` is not available on the REMUS 100 plant yet (a ``ConfigError``).
 """
 
 from __future__ import annotations
@@ -70,10 +72,6 @@ PATH_FOLLOWING_COLUMNS = (
 """Columns written after ``TIMESERIES_COLUMNS`` for a path-following run (SI, rad; index 0-based)."""
 
 _NOT_YET = {
-    "constrained": (
-        "--controller constrained is not available on this plant yet: the REMUS 100 closed loop for the "
-        "constrained law (simulation/_kernels/loop_fossen*) has not landed; run --controller alos3d"
-    ),
     "nmpc": (
         "--controller nmpc is not available on this plant yet: it runs on the NPS AUV II only "
         "(auvtrack.analysis.nmpc_run); run --controller alos3d"
@@ -90,7 +88,7 @@ def is_path_following_scenario(path: str | Path) -> bool:
 def _check_controller(controller: str) -> None:
     if controller in _NOT_YET:
         raise ConfigError(_NOT_YET[controller])
-    if controller != "alos3d":
+    if controller not in ("alos3d", "constrained"):
         raise ConfigError(
             f"--controller {controller}: a path-following scenario (a [path] table) is flown by "
             f"{', '.join(PATH_FOLLOWING_CONTROLLERS)}; the backstepping laws need a planned scenario ([curve])"
@@ -189,6 +187,8 @@ def run_path_following(
         if not (math.isfinite(duration) and duration >= sc.time_step):
             raise ConfigError(f"--duration must be at least the scenario's step {sc.time_step} s, got {duration}")
         sc = dataclasses.replace(sc, duration=float(duration))
+    if controller == "constrained":
+        return _run_constrained(sc)
     wall = time.perf_counter()
     run = run_path_following_scenario(sc)
     wall = time.perf_counter() - wall
@@ -205,26 +205,9 @@ def run_path_following(
     ts = _timeseries(sc, run, polyline)
     end = path_end_index(run.x[:, 6:9], sc.path.points, ts["waypoint_index"])
     metrics = path_following_metrics(polyline, polyline, ts["y_e"], ts["z_e"], ts["waypoint_index"], end)
-    metrics["path_error_window_s"] = [float(run.t[int(metrics["first_switch_time_index"])]), float(run.t[end - 1])]
-    fin = sc.controller.kernel_params().fin_limit
-    summary: dict[str, Any] = dict(
-        variant=controller,
-        controller=controller,
-        plant="remus100",
+    summary = _summary(sc, controller, ts, metrics, sc.controller.kernel_params().fin_limit, wall)
+    summary.update(
         reference="waypoint polyline (ALOS path following)",
-        scenario=sc.name,
-        status="ok",
-        message="",
-        vehicle=sc.vehicle.name,
-        t_end_s=float(run.t[-1]),
-        duration_s=sc.duration,
-        dt_s=sc.time_step,
-        final_position_error_m=float(polyline[-1]),  # distance to the given path (no timed reference)
-        max_position_error_m=float(np.max(polyline)),
-        rudder_saturated_fraction=float(np.mean(np.abs(run.u[:, 0]) >= fin * (1.0 - 1e-12))),
-        stern_saturated_fraction=float(np.mean(np.abs(run.u[:, 1]) >= fin * (1.0 - 1e-12))),
-        fin_limit_deg=math.degrees(fin),
-        **metrics,
         time_per_step_s={"median": float(np.median(step_times)), "p99": float(np.percentile(step_times, 99))},
         time_per_step_note=(
             "alos3d's compiled step called from Python once per control step on the run's states "
@@ -232,7 +215,67 @@ def run_path_following(
         ),
         waypoints_reached=int(np.max(run.signal("waypoint_index"))) + 1,
         final_estimates_rad={"alpha_c_hat": float(ts["alpha_c_hat"][-1]), "beta_c_hat": float(ts["beta_c_hat"][-1])},
+    )
+    return ts, summary
+
+
+def _summary(
+    sc: PathFollowingScenario,
+    controller: str,
+    ts: dict[str, np.ndarray],
+    metrics: dict[str, Any],
+    fin: float,
+    wall: float,
+) -> dict[str, Any]:
+    """The keys every path-following summary has (the usual keys of ``auvtrack simulate`` that apply)."""
+    path_error = ts["path_error"]
+    return dict(
+        variant=controller,
+        controller=controller,
+        plant="remus100",
+        scenario=sc.name,
+        status="ok",
+        message="",
+        vehicle=sc.vehicle.name,
+        t_end_s=float(ts["t"][-1]),
+        duration_s=sc.duration,
+        dt_s=float(ts["t"][1] - ts["t"][0]),
+        final_position_error_m=float(path_error[-1]),  # distance to the given path (no timed reference)
+        max_position_error_m=float(np.max(path_error)),
+        rudder_saturated_fraction=float(np.mean(np.abs(ts["delta_r"]) >= fin * (1.0 - 1e-12))),
+        stern_saturated_fraction=float(np.mean(np.abs(ts["delta_s"]) >= fin * (1.0 - 1e-12))),
+        fin_limit_deg=math.degrees(fin),
+        **metrics,
         current={"seed": sc.seed, "kinematics": sc.kinematics},
         wall_time_s=wall,
+    )
+
+
+def _run_constrained(sc: PathFollowingScenario) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    from .path_following_tracker import run_tracker
+
+    ts, f = run_tracker(sc, "constrained")
+    try:
+        metrics: dict[str, Any] = path_following_metrics(
+            ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], f["end"]
+        )
+        first = int(metrics["first_switch_time_index"])
+        metrics["path_error_window_s"] = [float(ts["t"][first]), float(ts["t"][f["end"] - 1])]
+    except SimulationError as exc:  # stopped before the second waypoint: no statistics after it
+        metrics = {k: None for k in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m")}
+        metrics["metrics_note"] = str(exc)
+    summary = _summary(sc, "constrained", ts, metrics, f["fin"], f["wall"])
+    step = f["wall"] / f["steps"]
+    summary.update(
+        status=f["status"],
+        message=f["message"],
+        reference="smooth waypoint path (TurnedWaypointPath), constant speed",
+        final_reference_error_m=f["final_reference_error_m"],
+        time_per_step_s={"median": step, "p99": step},
+        time_per_step_note=(
+            "the REMUS closed loop is one compiled kernel: wall time of the whole loop (law + RK4 plant) "
+            "over its steps, after a warm-up call; a mean, not a per-step distribution (median = p99 = mean)"
+        ),
+        tracker=f["tracker"],
     )
     return ts, summary

@@ -41,6 +41,7 @@ class PathFollowingScenario:
     duration: float
     kinematics: str
     controller: Alos3dConfig
+    tracker: dict | None = None  # raw [tracker] table: the smooth path for trajectory trackers (issue #14)
 
 
 def _initial_state(t: TableReader, points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -121,6 +122,7 @@ def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
     dt, duration = ts.float("dt_s", positive=True, unit="s"), ts.float("duration_s", positive=True, unit="s")
     kinematics = ts.str("kinematics", choices=("euler", "quaternion"))
     ts.finish()
+    tracker = dict(top.raw("tracker")) if top.has("tracker") else None  # read by analysis.path_following_tracker
     top.finish()
     if duration < dt:
         raise ConfigError(f"{path}: duration_s ({duration}) must be at least dt_s ({dt})")
@@ -138,6 +140,7 @@ def load_path_following_scenario(path: str | Path) -> PathFollowingScenario:
         duration=duration,
         kinematics=kinematics,
         controller=config,
+        tracker=tracker,
     )
 
 
