@@ -80,7 +80,6 @@ def test_alos3d_contract(tmp_path):
 @pytest.mark.parametrize(
     "controller,scenario,needle",
     [
-        ("constrained", SCENARIO, "not available on this plant yet"),
         ("nmpc", SCENARIO, "not available on this plant yet"),
         ("corrected", SCENARIO, "path-following scenario"),
         ("alos3d", str(REPO / "examples" / "spline.toml"), "path-following scenario"),
@@ -92,3 +91,47 @@ def test_unavailable_combinations_are_one_line_errors(tmp_path, controller, scen
     assert r.stderr.startswith("auvtrack: error: ") and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert needle in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_constrained_needs_the_tracker_table(tmp_path):
+    text = Path(SCENARIO).read_text()
+    bare = tmp_path / "no-tracker.toml"
+    bare.write_text(text[: text.index("[tracker]")])
+    r = _run("simulate", str(bare), "--controller", "constrained", "--out", str(tmp_path / "x"), timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("auvtrack: error: ") and "[tracker]" in r.stderr
+
+
+@pytest.mark.slow
+def test_constrained_contract(tmp_path):
+    out = tmp_path / "run"
+    r = _run(
+        "simulate", SCENARIO, "--controller", "constrained", "--out", str(out), "--duration", "150", "--no-figures"
+    )
+    assert r.returncode in (0, 1), r.stderr  # 1: the run stopped (a result, reported in the summary)
+    s = json.loads((out / "constrained" / "summary.json").read_text())
+    for key in USUAL + ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m", "time_per_step_s"):
+        assert key in s, key
+    assert s["time_per_step_s"]["median"] > 0.0
+    import pandas as pd
+
+    from auvtrack.planning import TurnedWaypointPath
+
+    frame = pd.read_parquet(out / "constrained" / "timeseries.parquet")
+    assert {"y_e", "z_e", "path_error", "polyline_error"} <= set(frame.columns)
+    t = s["tracker"]
+    path = TurnedWaypointPath(
+        WAYPOINTS,
+        turn_radius_m=t["turn_radius_m"],
+        transition_length_m=t["transition_length_m"],
+        vertical_blend_m=t["vertical_blend_m"],
+    )
+    p = frame[["x", "y", "z"]].to_numpy()[::50]
+    dense = path.curve_derivatives(np.linspace(0.0, path.horizontal_length_m, 100001))[0]
+    from scipy.spatial import cKDTree
+
+    brute = cKDTree(dense).query(p)[0]
+    d = frame["path_error"].to_numpy()[::50]
+    assert np.all(d <= brute + 1e-9) and np.all(brute - d < 1e-3)  # the distance to the smooth path
+    np.testing.assert_allclose(np.hypot(frame["y_e"], frame["z_e"]), frame["path_error"], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(frame["polyline_error"].to_numpy()[::50], _segment_distance(p), atol=1e-6)
