@@ -24,7 +24,7 @@ __all__ = ["command"]
     type=click.Path(file_okay=False, path_type=Path),
     help="Output directory (created); the run goes to OUT/CONTROLLER/.",
 )
-@controller_option(multiple=False, default="corrected")
+@controller_option(multiple=False, default="corrected", extra=("alos3d", "constrained", "nmpc"))
 @vehicle_option()
 @click.option(
     "--plant",
@@ -112,6 +112,20 @@ def command(
     """
     import json
 
+    if scenario is not None and builtin is None and _path_following_hook(scenario, controller):
+        from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
+
+        return simulate_path_following(
+            scenario,
+            controller=controller,
+            out_dir=out_dir,
+            duration=duration,
+            series_format=series_format,
+            figures=not no_figures,
+            force=force,
+            quiet=quiet,
+            as_json=as_json,
+        )
     variant = backstepping_only([controller], "simulate")[0]
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
     from .._outdir import check_output_directory, output_directory
@@ -218,3 +232,18 @@ def _current(speed_m_s: float, direction_deg: float):
     if speed_m_s == 0.0:
         return None
     return current_ned_from_speed_direction(speed_m_s, direction_deg)
+
+
+def _path_following_hook(scenario, controller) -> bool:
+    """True for a path-following scenario file ([path] table: examples/remus-alos3d.toml)."""
+    from ...analysis.path_following_run import is_path_following_scenario
+    from ...errors import ConfigError
+
+    if is_path_following_scenario(scenario):
+        return True
+    if controller in ("alos3d", "nmpc", "constrained"):
+        raise ConfigError(
+            f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
+            "(a [path] table, e.g. examples/remus-alos3d.toml); `auvtrack reproduce` runs constrained and nmpc"
+        )
+    return False
