@@ -25,7 +25,9 @@ import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
 
-from ..models.kinematics import J1_trig, J2_apply_trig
+from ..models.kinematics import J1_apply, J1_trig, J2_apply_trig
+from ..models.npsauv_params import NpsAuvParams
+from ..models.npsauv_terms import PROP_EPS, with_math
 from ..models.paper import PaperParams, paper_body_rates
 
 __all__ = [
@@ -91,7 +93,7 @@ def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, float]) -> Any
     cf, sf, ct, st = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta)
     R = J1_trig(cf, sf, ct, st, ca.cos(psi), ca.sin(psi))  # eq. (3)
     body = paper_body_rates(rec, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3])[:6]  # (6a)-(6f)
-    pos_dot = [row[0] * u + row[1] * v + row[2] * w for row in R]  # (2)
+    pos_dot = J1_apply(R, u, v, w)  # (2)
     eul_dot = J2_apply_trig(cf, sf, ct, st, p, q, r)  # (4), (5)
     return ca.vertcat(*body, *pos_dot, *eul_dot)
 
@@ -114,176 +116,58 @@ def shaft_rad_s(rpm: float) -> float:
     return rpm * 2.0 * math.pi / 60.0
 
 
-def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: dict[str, float]) -> Any:
+def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: Mapping[str, float]) -> Any:
     """x_dot (17,) of the full NPS AUV II (MSS npsauv.m) as a CasADi expression.
 
-    Same equations (items 1-7 of :mod:`auvtrack.models.npsauv`), sign variant and current handling
-    as :func:`auvtrack.models.npsauv.npsauv_rhs`; ``P`` maps
-    the fields of :class:`~auvtrack.models.npsauv_params.NpsAuvParams` to values (``NpsAuvParams._asdict()``).  Two differences, both inactive
-    while the commands stay within the actuator limits (which the NMPC enforces): the actuator
-    states are not clipped (npsauv.m clips them to the limits), and the propeller-domain check
-    (Ct < -1) is not made.
+    Not a transcription: the term functions of :mod:`auvtrack.models.npsauv_terms` (items 1-7 of
+    :mod:`auvtrack.models.npsauv`, the same code as the numba kernel ``npsauv_rhs_into``) evaluated on
+    CasADi symbols, with ``sqrt``, ``fabs`` and ``sign`` bound to CasADi's
+    (:func:`~auvtrack.models.npsauv_terms.with_math`); same sign variant and current handling.
+    ``P`` maps the fields of :class:`~auvtrack.models.npsauv_params.NpsAuvParams` to values
+    (``NpsAuvParams._asdict()``).  Two differences, both inactive while the commands stay within
+    the actuator limits (which the NMPC enforces): the actuator states are not clipped (npsauv.m
+    clips them to the limits), and the propeller-domain checks (u_r + 1e-10 = 0, Ct < -1) are not made.
     """
-    h = P
+    rec = NpsAuvParams(**P)
+    t = _symbolic_terms(ca)
     u, v, w, p, q, r = (x[i] for i in range(6))
-    phi, theta, psi = x[9], x[10], x[11]
-    cf, sf, ct, st = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta)
-    R = _rzyx(ca, phi, theta, psi)
-    nu_c = R.T @ ca.vertcat(P["Vc_x"], P["Vc_y"], P["Vc_z"])
-    uc, vc, wc = nu_c[0], nu_c[1], nu_c[2]
+    cf, sf, ct, st = ca.cos(x[9]), ca.sin(x[9]), ca.cos(x[10]), ca.sin(x[10])
+    R = J1_trig(cf, sf, ct, st, ca.cos(x[11]), ca.sin(x[11]))  # eq. (3)
+    uc, vc, wc = t["current_in_body"](R, rec)
     u_r, v_r, w_r = u - uc, v - vc, w - wc
-    d_r, d_s, d_bp, d_bs, n_a = x[12], x[13], x[14], x[15], x[16]
-    act_dot = ca.vertcat(
-        (ui[0] - d_r) / P["T_fin"],
-        (ui[1] - d_s) / P["T_fin"],
-        (ui[2] - d_bp) / P["T_fin"],
-        (ui[3] - d_bs) / P["T_fin"],
-        (ui[4] - n_a) / P["T_prop"],
-    )  # (1)
-    n_p = n_a / 60.0 * 2.0 * math.pi
-    L, r2, r3, r4, r5 = P["L"], P["r2"], P["r3"], P["r4"], P["r5"]
-    mass, m = P["mass"], P["m_nd"]
-    xG, yG, zG = P["xG"], P["yG"], P["zG"]
-    ue = u_r + 1e-10  # PROP_EPS
-    prop = P["k_adv"] * n_p / ue  # (2)
-    Xprop = P["Cd0"] * (ca.fabs(prop) * prop - 1.0)
-    Ct = P["k_thrust"] * L * L * ca.fabs(prop) * prop / 2.0
-    Ct1 = P["k_thrust"] * L * L / 2.0
-    eps = -1.0 + ca.sign(n_p) / ca.sign(ue) * (ca.sqrt(Ct + 1.0) - 1.0) / (math.sqrt(Ct1 + 1.0) - 1.0 + 1e-10)
-    tau1 = (
-        r3 * (h["Xrdr"] * u_r * r * d_r + (h["Xqds"] * d_s + h["Xqdb"] * d_bp + h["Xqdb"] * d_bs) * u_r * q)
-        + r2
-        * (
-            h["Xvdr"] * u_r * v_r * d_r
-            + (h["Xwds"] * d_s + h["Xwdb"] * d_bs + h["Xwdb"] * d_bp) * u_r * w_r
-            + (h["Xdsds"] * d_s * d_s + h["Xdrdr"] * d_r * d_r) * u_r * u_r
-        )
-        + r3 * h["Xqdsn"] * u_r * q * d_s * eps
-        + r2 * (h["Xwdsn"] * u_r * w_r * d_s + h["Xdsdsn"] * u_r * u_r * d_s * d_s) * eps
-        + r2 * u_r * u_r * Xprop
-    )  # (3)
-    tau2 = r2 * h["Ydr"] * u_r * u_r * d_r
-    tau3 = (
-        r2 * u_r * u_r * (h["Zds"] * d_s + h["Zdb"] * d_bs + h["Zdb"] * d_bp)
-        + r3 * h["Zqn"] * u_r * q * eps
-        + r2 * (h["Zwn"] * u_r * w_r + h["Zdsn"] * u_r * u_r * d_s) * eps
+    fins = (x[12], x[13], x[14], x[15])
+    act_dot = t["actuator_rates"](ui, (*fins, x[16]), rec)  # (1)
+    n_p = x[16] / 60.0 * 2.0 * math.pi
+    ue = u_r + PROP_EPS
+    Xprop, Ct = t["propeller_advance"](ue, n_p, rec)  # (2)
+    eps = t["thrust_reduction"](Ct, n_p, ue, rec)
+    tau_c = t["control_forces"](rec, u_r, v_r, w_r, p, q, r, fins, eps, Xprop)  # (3)
+    Cy, Cz, Cm, Cn = t["crossflow_sums"](rec, v_r, w_r, q, r)  # (5)
+    half_rho = rec.rho / 2.0
+    g = t["restoring_forces"](rec, cf, sf, ct, st)  # (6)
+    X_h, Y_h, Z_h = t["hydro_forces"](rec, u_r, v_r, w_r, p, q, r)  # (4)
+    K_h, M_h, N_h = t["hydro_moments"](rec, u_r, v_r, w_r, p, q, r)
+    tau = (
+        tau_c[0] + X_h + 0.0 - g[0],
+        tau_c[1] + Y_h + half_rho * -Cy - g[1],
+        tau_c[2] + Z_h + half_rho * -Cz - g[2],
+        tau_c[3] + K_h + 0.0 - g[3],
+        tau_c[4] + M_h + half_rho * -Cm - g[4],
+        tau_c[5] + N_h + half_rho * -Cn - g[5],
     )
-    tau4 = (
-        r4 * h["Kpn"] * u_r * p * eps
-        + r3 * u_r * u_r * u_r * h["Kprop"]
-        + r3 * u_r * u_r * (h["Kdb"] * d_bp + h["Kdb"] * d_bs)
-    )
-    tau5 = (
-        r4 * h["Mqn"] * u_r * q * eps
-        + r3 * (h["Mwn"] * w_r * u_r + h["Mdsn"] * u_r * u_r * d_s) * eps
-        + r3 * u_r * u_r * (h["Mds"] * d_s + h["Mdb"] * d_bp + h["Mdb"] * d_bs)
-    )
-    tau6 = r3 * u_r * u_r * h["Nprop"] + r3 * u_r * u_r * h["Ndr"] * d_r
-    (Cy, Cz, Cm, Cn), g = _crossflow_and_restoring(ca, P, v_r, w_r, q, r, cf, sf, ct, st)  # (5), (6)
-    Ix, Iy, Iz, Ixy, Iyz, Ixz = P["Ix"], P["Iy"], P["Iz"], P["Ixy"], P["Iyz"], P["Ixz"]
-    X_h = (
-        r2 * (h["Xvv"] * v_r * v_r + h["Xww"] * w_r * w_r)  # (4)
-        + r3 * ((m + h["Xvr"]) * v_r * r + (h["Xwq"] - m) * w_r * q + h["Xvp"] * v_r * p)
-        + r4
-        * (
-            (m * xG / L + h["Xqq"]) * q * q
-            + (m * xG / L + h["Xrr"]) * r * r
-            - m * yG / L * p * q
-            + (h["Xpr"] - m * zG / L) * p * r
-            + h["Xpp"] * p * p
-        )
-    )
-    Y_h = (
-        r2 * (h["Yv"] * u_r * v_r + h["Yvw"] * v_r * w_r)
-        + r3 * (h["Yp"] * u_r * p + h["Yr"] * u_r * r + h["Yvq"] * v_r * q + h["Ywp"] * w_r * p + h["Ywr"] * w_r * r)
-        + r4 * (h["Ypq"] * p * q + h["Yqr"] * q * r)
-        - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r)
-    )
-    Z_h = (
-        r2 * (h["Zw"] * w_r * u_r + h["Zvv"] * v_r * v_r)
-        + r3 * (h["Zq"] * u_r * q + h["Zvp"] * v_r * p + h["Zvr"] * v_r * r)
-        + r4 * (h["Zpp"] * p * p + h["Zpr"] * p * r + h["Zrr"] * r * r)
-        + P["s_heave"] * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q))
-    )
-    K_h = (
-        r3 * (h["Kv"] * u_r * v_r + h["Kvw"] * v_r * w_r)
-        + r4 * (h["Kp"] * u_r * p + h["Kr"] * u_r * r + h["Kvq"] * v_r * q + h["Kwp"] * w_r * p + h["Kwr"] * w_r * r)
-        + r5 * (h["Kpq"] * p * q + h["Kqr"] * q * r)
-        + (Iy - Iz) * q * r
-        - Ixy * p * r
-        - (r * r - q * q) * Iyz
-        + Ixz * p * q
-        - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p))
-    )
-    M_h = (
-        r3 * (h["Muw"] * u_r * w_r + h["Mvv"] * v_r * v_r)
-        + r4 * (h["Muq"] * u_r * q + h["Mvp"] * v_r * p + h["Mvr"] * v_r * r)
-        + r5 * (h["Mpp"] * p * p + h["Mpr"] * p * r + h["Mrr"] * r * r)
-        - P["s_pitch"] * (Iz - Ix) * p * r
-        + Ixy * q * r
-        - Iyz * p * q
-        - (p * p - r * r) * Ixz
-        + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r))
-    )
-    N_h = (
-        r3 * (h["Nv"] * u_r * v_r + h["Nvw"] * v_r * w_r)
-        + r4 * (h["Np"] * u_r * p + h["Nr"] * u_r * r + h["Nvq"] * v_r * q + h["Nwp"] * w_r * p + h["Nwr"] * w_r * r)
-        + r5 * (h["Npq"] * p * q + h["Nqr"] * q * r)
-        + (Ix - Iy) * p * q
-        + (p * p - q * q) * Ixy
-        + Iyz * p * r
-        - Ixz * q * r
-        - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r))
-    )
-    tau = ca.vertcat(
-        tau1 + X_h - g[0],
-        tau2 + Y_h - Cy - g[1],
-        tau3 + Z_h - Cz - g[2],
-        tau4 + K_h - g[3],
-        tau5 + M_h - Cm - g[4],
-        tau6 + N_h - Cn - g[5],
-    )
-    Minv = ca.DM([[P[f"Minv_{i}{j}"] for j in range(6)] for i in range(6)])
-    nu_dot = Minv @ tau  # (7)
-    dnc = ca.vertcat(vc * r - wc * q, wc * p - uc * r, uc * q - vc * p)
-    tt = st / ct
-    eta_dot = ca.vertcat(
-        R @ ca.vertcat(u, v, w), p + sf * tt * q + cf * tt * r, cf * q - sf * r, sf / ct * q + cf / ct * r
-    )
-    return ca.vertcat(nu_dot[:3] + dnc, nu_dot[3:], eta_dot, act_dot)
+    nu_dot = t["minv_apply"](rec, *tau)  # (7)
+    dnc = (vc * r - wc * q, wc * p - uc * r, uc * q - vc * p)
+    pos_dot = J1_apply(R, u, v, w)  # (2)
+    eul_dot = J2_apply_trig(cf, sf, ct, st, p, q, r)  # (4), (5)
+    return ca.vertcat(*(nu_dot[i] + dnc[i] for i in range(3)), *nu_dot[3:], *pos_dot, *eul_dot, *act_dot)
 
 
-def _crossflow_and_restoring(
-    ca: Any, P: dict[str, float], v_r: Any, w_r: Any, q: Any, r: Any, cf: Any, sf: Any, ct: Any, st: Any
-) -> tuple[list[Any], list[Any]]:
-    """Items (5) and (6) of ``models.npsauv``: strip-theory cross-flow terms (-rho/2 C_y, C_z, C_m, C_n
-    as forces on Y, Z, M, N) and the restoring forces g(eta) (6,)."""
-    L = P["L"]
-    Cy = Cz = Cm = Cn = 0.0
-    for k in range(int(P["n_strips"]) + 1):
-        xL = -L / 2.0 + k * P["dx_strip"]
-        a = v_r + xL * r
-        b = w_r - xL * q
-        c = P["dx_strip"] * (P["Cdy"] * P["Hx"] * a * a + P["Cdz"] * P["Bx"] * b * b) / (ca.sqrt(a * a + b * b) + 1e-6)
-        Cy += c * a
-        Cz += c * b
-        Cm += c * (P["s_cfm"] * w_r + xL * q) * xL
-        Cn += c * a * xL
-    half_rho = P["rho"] / 2.0
-    W, B, xG, yG, zG = P["W"], P["B"], P["xG"], P["yG"], P["zG"]
-    xB, yB, zB = P["xB"], P["yB"], P["zB"]
-    g = [
-        (W - B) * st,
-        -(W - B) * ct * sf,
-        -(W - B) * ct * cf,
-        -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf,
-        (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf,
-        -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st,
-    ]
-    return [half_rho * Cy, half_rho * Cz, half_rho * Cm, half_rho * Cn], g
+def _symbolic_terms(ca: Any) -> Mapping[str, Any]:
+    """The full model's term functions with CasADi's sqrt, fabs and sign (cached per CasADi module)."""
+    global _TERMS_CACHE
+    if _TERMS_CACHE is None or _TERMS_CACHE[0] is not ca:
+        _TERMS_CACHE = (ca, with_math(ca.sqrt, ca.fabs, ca.sign))
+    return _TERMS_CACHE[1]
 
 
-def _rzyx(ca: Any, phi: Any, theta: Any, psi: Any) -> Any:
-    """Rzyx(phi, theta, psi), eq. (3), as a CasADi matrix (rows from :func:`auvtrack.models.kinematics.J1_trig`)."""
-    rows = J1_trig(ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta), ca.cos(psi), ca.sin(psi))
-    return ca.vertcat(*(ca.horzcat(*row) for row in rows))
+_TERMS_CACHE: tuple[Any, Mapping[str, Any]] | None = None

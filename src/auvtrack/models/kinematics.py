@@ -17,6 +17,7 @@ from ..errors import ControlError
 __all__ = [
     "DEFAULT_PITCH_MARGIN_RAD",
     "J1",
+    "J1_apply",
     "J1_rows",
     "J1_trig",
     "J2",
@@ -73,6 +74,13 @@ def J1_trig(cf: Any, sf: Any, ct: Any, st: Any, cp: Any, sp: Any) -> Any:
         (sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf),
         (-st, ct * sf, ct * cf),
     )
+
+
+@register_jitable(inline="always")
+def J1_apply(R: Any, u: Any, v: Any, w: Any) -> Any:
+    """eta1_dot = J1 nu1, eq. (2), with ``R`` the rows of ``J1_trig()``: a tuple (x_dot, y_dot, z_dot)."""
+    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = R
+    return R00 * u + R01 * v + R02 * w, R10 * u + R11 * v + R12 * w, R20 * u + R21 * v + R22 * w
 
 
 @register_jitable(inline="always")

@@ -69,8 +69,22 @@ from numba.extending import register_jitable
 
 from ..errors import ConfigError, ControlError
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from .kinematics import J1_rows, J1_trig, J2_apply_trig
+from .kinematics import J1_apply, J1_rows, J1_trig, J2_apply_trig
 from .npsauv_params import VARIANTS, NpsAuvParams, npsauv_mass_matrix, npsauv_params
+from .npsauv_terms import (
+    CROSSFLOW_EPS,
+    PROP_EPS,
+    actuator_rates,
+    control_forces,
+    crossflow_sums,
+    current_in_body,
+    hydro_forces,
+    hydro_moments,
+    minv_apply,
+    propeller_advance,
+    restoring_forces,
+    thrust_reduction,
+)
 from .paper import STATE_LABELS
 
 __all__ = [
@@ -108,24 +122,10 @@ STATUS_PROPELLER_DOMAIN = 1
 STATUS_NONFINITE = 2
 """A derivative came out NaN or inf (non-finite input, or theta at +/-90 deg)."""
 
-PROP_EPS = 1e-10
-"""npsauv.m ``eps_prop``: added to u in the advance ratio and to the eps denominator [m/s, -]."""
-CROSSFLOW_EPS = 1e-6
-"""npsauv.m ``epsilon_drag``: added to the local cross-flow speed [m/s]."""
-
 
 @register_jitable(inline="always")
 def _clip(a: Any, lim: Any) -> Any:
     return min(max(a, -lim), lim)
-
-
-@register_jitable(inline="always")
-def _sign(a: Any) -> Any:
-    if a > 0.0:
-        return 1.0
-    if a < 0.0:
-        return -1.0
-    return 0.0
 
 
 @register_jitable  # not inlined: numba's IR inliner warns on its strip loop (pytest turns warnings into errors)
@@ -163,19 +163,11 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     sf = math.sin(phi)
     ct = math.cos(theta)
     st = math.sin(theta)
-    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
-    Vx = P.Vc_x
-    Vy = P.Vc_y
-    Vz = P.Vc_z
-    uc = R00 * Vx + R10 * Vy + R20 * Vz
-    vc = R01 * Vx + R11 * Vy + R21 * Vz
-    wc = R02 * Vx + R12 * Vy + R22 * Vz
+    R = J1_trig(cf, sf, ct, st, math.cos(psi), math.sin(psi))
+    uc, vc, wc = current_in_body(R, P)
     u_r = u - uc
     v_r = v - vc
     w_r = w - wc
-    dnc0 = vc * r - wc * q
-    dnc1 = wc * p - uc * r
-    dnc2 = uc * q - vc * p
 
     # (1) actuators
     fmax = P.fin_max
@@ -184,166 +176,59 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     d_bp = _clip(x[14], fmax)
     d_bs = _clip(x[15], fmax)
     n_a = _clip(x[16], P.n_max_rpm)
-    Tf = P.T_fin
     n_p = n_a / 60.0 * 2.0 * math.pi
-
-    L = P.L
-    r2 = P.r2
-    r3 = P.r3
-    r4 = P.r4
-    r5 = P.r5
-    mass = P.mass
-    m = P.m_nd
-    xG = P.xG
-    yG = P.yG
-    zG = P.zG
 
     # (2) propeller
     ue = u_r + PROP_EPS
-    Ct1 = P.k_thrust * L * L / 2.0
     if ue != ue:  # NaN surge speed: nothing below is meaningful
-        for i in range(17):
-            out[i] = math.nan
-        return STATUS_NONFINITE
+        return _all_nan(out, STATUS_NONFINITE)
     if ue == 0.0:
-        for i in range(17):
-            out[i] = math.nan
-        return STATUS_PROPELLER_DOMAIN
-    prop = P.k_adv * n_p / ue
-    Xprop = P.Cd0 * (abs(prop) * prop - 1.0)
-    Ct = P.k_thrust * L * L * abs(prop) * prop / 2.0
+        return _all_nan(out, STATUS_PROPELLER_DOMAIN)
+    Xprop, Ct = propeller_advance(ue, n_p, P)
     if Ct < -1.0:
-        for i in range(17):
-            out[i] = math.nan
-        return STATUS_PROPELLER_DOMAIN
-    eps = -1.0 + _sign(n_p) / _sign(ue) * (math.sqrt(Ct + 1.0) - 1.0) / (math.sqrt(Ct1 + 1.0) - 1.0 + PROP_EPS)
+        return _all_nan(out, STATUS_PROPELLER_DOMAIN)
+    eps = thrust_reduction(Ct, n_p, ue, P)
 
-    # (3) control forces
-    tau1 = (
-        r3 * (P.Xrdr * u_r * r * d_r + (P.Xqds * d_s + P.Xqdb * d_bp + P.Xqdb * d_bs) * u_r * q)
-        + r2
-        * (
-            P.Xvdr * u_r * v_r * d_r
-            + (P.Xwds * d_s + P.Xwdb * d_bs + P.Xwdb * d_bp) * u_r * w_r
-            + (P.Xdsds * d_s * d_s + P.Xdrdr * d_r * d_r) * u_r * u_r
-        )
-        + r3 * P.Xqdsn * u_r * q * d_s * eps
-        + r2 * (P.Xwdsn * u_r * w_r * d_s + P.Xdsdsn * u_r * u_r * d_s * d_s) * eps
-        + r2 * u_r * u_r * Xprop
+    _body_rates_into(
+        P, (u, v, w, p, q, r), (uc, vc, wc), (u_r, v_r, w_r), (cf, sf, ct, st), (d_r, d_s, d_bp, d_bs), eps, Xprop, out
     )
-    tau2 = r2 * P.Ydr * u_r * u_r * d_r
-    tau3 = (
-        r2 * u_r * u_r * (P.Zds * d_s + P.Zdb * d_bs + P.Zdb * d_bp)
-        + r3 * P.Zqn * u_r * q * eps
-        + r2 * (P.Zwn * u_r * w_r + P.Zdsn * u_r * u_r * d_s) * eps
-    )
-    tau4 = r4 * P.Kpn * u_r * p * eps + r3 * u_r * u_r * u_r * P.Kprop + r3 * u_r * u_r * (P.Kdb * d_bp + P.Kdb * d_bs)
-    tau5 = (
-        r4 * P.Mqn * u_r * q * eps
-        + r3 * (P.Mwn * w_r * u_r + P.Mdsn * u_r * u_r * d_s) * eps
-        + r3 * u_r * u_r * (P.Mds * d_s + P.Mdb * d_bp + P.Mdb * d_bs)
-    )
-    tau6 = r3 * u_r * u_r * P.Nprop + r3 * u_r * u_r * P.Ndr * d_r
+    # kinematics, paper eqs. (2)-(5)
+    out[6], out[7], out[8] = J1_apply(R, u, v, w)
+    out[9], out[10], out[11] = J2_apply_trig(cf, sf, ct, st, p, q, r)
+    # actuator states
+    out[12], out[13], out[14], out[15], out[16] = actuator_rates(ui, (d_r, d_s, d_bp, d_bs, n_a), P)
+    for i in range(17):
+        if not math.isfinite(out[i]):
+            return STATUS_NONFINITE
+    return STATUS_OK
 
-    # (5) cross-flow drag
-    Cdy = P.Cdy
-    Cdz = P.Cdz
-    Hx = P.Hx
-    Bx = P.Bx
-    dx = P.dx_strip
-    s_cfm = P.s_cfm
-    Cy = 0.0
-    Cz = 0.0
-    Cm = 0.0
-    Cn = 0.0
-    for k in range(int(P.n_strips) + 1):
-        xL = -L / 2.0 + k * dx
-        a = v_r + xL * r
-        b = w_r - xL * q
-        Ucf = math.sqrt(a * a + b * b) + CROSSFLOW_EPS
-        drag = Cdy * Hx * a * a + Cdz * Bx * b * b
-        c = dx * drag / Ucf
-        Cy += c * a
-        Cz += c * b
-        Cm += c * (s_cfm * w_r + xL * q) * xL
-        Cn += c * a * xL
+
+@register_jitable(inline="always")
+def _all_nan(out: Any, status: Any) -> Any:
+    """Fill ``out`` with NaN and return ``status`` (the propeller model is undefined)."""
+    for i in range(17):
+        out[i] = math.nan
+    return status
+
+
+@register_jitable(inline="always")
+def _body_rates_into(
+    P: Any, nu: Any, nu_c: Any, nu_r: Any, trig: Any, fins: Any, eps: Any, Xprop: Any, out: Any
+) -> None:
+    """Items (3)-(7): nu_dot = nu_c_dot + M^-1 (tau_c + tau_h + tau_cf + tau_g) into ``out[0:6]``."""
+    u, v, w, p, q, r = nu
+    uc, vc, wc = nu_c
+    u_r, v_r, w_r = nu_r
+    cf, sf, ct, st = trig
+    dnc0 = vc * r - wc * q
+    dnc1 = wc * p - uc * r
+    dnc2 = uc * q - vc * p
+    tau1, tau2, tau3, tau4, tau5, tau6 = control_forces(P, u_r, v_r, w_r, p, q, r, fins, eps, Xprop)  # (3)
+    Cy, Cz, Cm, Cn = crossflow_sums(P, v_r, w_r, q, r)  # (5)
     half_rho = P.rho / 2.0
-
-    # (6) restoring
-    W = P.W
-    B = P.B
-    xB = P.xB
-    yB = P.yB
-    zB = P.zB
-    g0 = (W - B) * st
-    g1 = -(W - B) * ct * sf
-    g2 = -(W - B) * ct * cf
-    g3 = -(yG * W - yB * B) * ct * cf + (zG * W - zB * B) * ct * sf
-    g4 = (zG * W - zB * B) * st + (xG * W - xB * B) * ct * cf
-    g5 = -(xG * W - xB * B) * ct * sf - (yG * W - yB * B) * st
-
-    # (4) hydrodynamic and rigid-body Coriolis terms
-    Ix = P.Ix
-    Iy = P.Iy
-    Iz = P.Iz
-    Ixy = P.Ixy
-    Iyz = P.Iyz
-    Ixz = P.Ixz
-    X_h = (
-        r2 * (P.Xvv * v_r * v_r + P.Xww * w_r * w_r)
-        + r3 * ((m + P.Xvr) * v_r * r + (P.Xwq - m) * w_r * q + P.Xvp * v_r * p)
-        + r4
-        * (
-            (m * xG / L + P.Xqq) * q * q
-            + (m * xG / L + P.Xrr) * r * r
-            - m * yG / L * p * q
-            + (P.Xpr - m * zG / L) * p * r
-            + P.Xpp * p * p
-        )
-    )
-    Y_h = (
-        r2 * (P.Yv * u_r * v_r + P.Yvw * v_r * w_r)
-        + r3 * (P.Yp * u_r * p + P.Yr * u_r * r + P.Yvq * v_r * q + P.Ywp * w_r * p + P.Ywr * w_r * r)
-        + r4 * (P.Ypq * p * q + P.Yqr * q * r)
-        - mass * (u_r * r - w_r * p + xG * p * q - yG * (p * p + r * r) + zG * q * r)
-    )
-    Z_h = (
-        r2 * (P.Zw * w_r * u_r + P.Zvv * v_r * v_r)
-        + r3 * (P.Zq * u_r * q + P.Zvp * v_r * p + P.Zvr * v_r * r)
-        + r4 * (P.Zpp * p * p + P.Zpr * p * r + P.Zrr * r * r)
-        + P.s_heave * mass * (v_r * p - u_r * q + xG * p * r + yG * q * r - zG * (p * p + q * q))
-    )
-    K_h = (
-        r3 * (P.Kv * u_r * v_r + P.Kvw * v_r * w_r)
-        + r4 * (P.Kp * u_r * p + P.Kr * u_r * r + P.Kvq * v_r * q + P.Kwp * w_r * p + P.Kwr * w_r * r)
-        + r5 * (P.Kpq * p * q + P.Kqr * q * r)
-        + (Iy - Iz) * q * r
-        - Ixy * p * r
-        - (r * r - q * q) * Iyz
-        + Ixz * p * q
-        - mass * (yG * (v_r * p - u_r * q) - zG * (u_r * r - w_r * p))
-    )
-    M_h = (
-        r3 * (P.Muw * u_r * w_r + P.Mvv * v_r * v_r)
-        + r4 * (P.Muq * u_r * q + P.Mvp * v_r * p + P.Mvr * v_r * r)
-        + r5 * (P.Mpp * p * p + P.Mpr * p * r + P.Mrr * r * r)
-        - P.s_pitch * (Iz - Ix) * p * r
-        + Ixy * q * r
-        - Iyz * p * q
-        - (p * p - r * r) * Ixz
-        + mass * (xG * (v_r * p - u_r * q) - zG * (w_r * q - v_r * r))
-    )
-    N_h = (
-        r3 * (P.Nv * u_r * v_r + P.Nvw * v_r * w_r)
-        + r4 * (P.Np * u_r * p + P.Nr * u_r * r + P.Nvq * v_r * q + P.Nwp * w_r * p + P.Nwr * w_r * r)
-        + r5 * (P.Npq * p * q + P.Nqr * q * r)
-        + (Ix - Iy) * p * q
-        + (p * p - q * q) * Ixy
-        + Iyz * p * r
-        - Ixz * q * r
-        - mass * (xG * (u_r * r - w_r * p) - yG * (w_r * q - v_r * r))
-    )
-
+    g0, g1, g2, g3, g4, g5 = restoring_forces(P, cf, sf, ct, st)  # (6)
+    X_h, Y_h, Z_h = hydro_forces(P, u_r, v_r, w_r, p, q, r)  # (4)
+    K_h, M_h, N_h = hydro_moments(P, u_r, v_r, w_r, p, q, r)
     # (7) nu_dot = nu_c_dot + M^-1 tau
     t0 = tau1 + X_h + 0.0 - g0
     t1 = tau2 + Y_h + half_rho * -Cy - g1
@@ -351,30 +236,10 @@ def npsauv_rhs_into(x: Any, ui: Any, P: Any, out: Any) -> Any:
     t3 = tau4 + K_h + 0.0 - g3
     t4 = tau5 + M_h + half_rho * -Cm - g4
     t5 = tau6 + N_h + half_rho * -Cn - g5
-    out[0] = P.Minv_00 * t0 + P.Minv_01 * t1 + P.Minv_02 * t2 + P.Minv_03 * t3 + P.Minv_04 * t4 + P.Minv_05 * t5
-    out[1] = P.Minv_10 * t0 + P.Minv_11 * t1 + P.Minv_12 * t2 + P.Minv_13 * t3 + P.Minv_14 * t4 + P.Minv_15 * t5
-    out[2] = P.Minv_20 * t0 + P.Minv_21 * t1 + P.Minv_22 * t2 + P.Minv_23 * t3 + P.Minv_24 * t4 + P.Minv_25 * t5
-    out[3] = P.Minv_30 * t0 + P.Minv_31 * t1 + P.Minv_32 * t2 + P.Minv_33 * t3 + P.Minv_34 * t4 + P.Minv_35 * t5
-    out[4] = P.Minv_40 * t0 + P.Minv_41 * t1 + P.Minv_42 * t2 + P.Minv_43 * t3 + P.Minv_44 * t4 + P.Minv_45 * t5
-    out[5] = P.Minv_50 * t0 + P.Minv_51 * t1 + P.Minv_52 * t2 + P.Minv_53 * t3 + P.Minv_54 * t4 + P.Minv_55 * t5
+    out[0], out[1], out[2], out[3], out[4], out[5] = minv_apply(P, t0, t1, t2, t3, t4, t5)
     out[0] += dnc0
     out[1] += dnc1
     out[2] += dnc2
-    # kinematics, paper eqs. (2)-(5)
-    out[6] = R00 * u + R01 * v + R02 * w
-    out[7] = R10 * u + R11 * v + R12 * w
-    out[8] = R20 * u + R21 * v + R22 * w
-    out[9], out[10], out[11] = J2_apply_trig(cf, sf, ct, st, p, q, r)
-    # actuator states
-    out[12] = (ui[0] - d_r) / Tf
-    out[13] = (ui[1] - d_s) / Tf
-    out[14] = (ui[2] - d_bp) / Tf
-    out[15] = (ui[3] - d_bs) / Tf
-    out[16] = (ui[4] - n_a) / P.T_prop
-    for i in range(17):
-        if not math.isfinite(out[i]):
-            return STATUS_NONFINITE
-    return STATUS_OK
 
 
 npsauv_rhs_kernel = njit(cache=True)(npsauv_rhs_into)
