@@ -81,9 +81,23 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
     }
     for k in ("phi", "theta", "psi"):
         e[k] = (e[k] + math.pi) % (2 * math.pi) - math.pi
-    out = []
+    table = _ClaimTable(done)
+    _effort_claims(table.add, ts, t, fin_limit_rad)
+    _velocity_claims(table.add, t, e)
+    _pose_claims(table.add, t, e, done)
+    return table.rows
 
-    def add(cid, claim, paper, value, unit, rule, holds, measured=None, paper_value=None):
+
+class _ClaimTable:
+    """Rows of the claims table; ``add`` appends one (every claim fails unless the run completed)."""
+
+    def __init__(self, done: bool) -> None:
+        self.done = done
+        self.rows: list[dict] = []
+
+    def add(self, cid, claim, paper, value, unit, rule, holds, measured=None, paper_value=None) -> None:
+        done = self.done
+        out = self.rows
         ok = bool(done and holds)
         better = (
             ok and paper_value is not None and value is not None and math.isfinite(value) and value < 0.5 * paper_value
@@ -101,6 +115,9 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
             )
         )
 
+
+def _effort_claims(add, ts, t, fin_limit_rad: float) -> None:
+    """Control effort and fin claims (Sec. IV, Fig. 3(f))."""
     lim = fin_limit_rad
     rud_frac = saturation_fraction(ts["delta_r_cmd"], lim)
     st_frac = saturation_fraction(ts["delta_s_cmd"], lim)
@@ -151,6 +168,10 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
             else f"limit never reached; settles at {_fmt(ts_r, 's')}"
         ),
     )
+
+
+def _velocity_claims(add, t, e) -> None:
+    """Convergence of the velocity errors (Sec. IV)."""
     v = signal_settling(t, e["u"], abs_tol=1e-4)
     add(
         "u_e_10s",
@@ -184,6 +205,10 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
         v <= _ABOUT * 20,
         paper_value=20.0,
     )
+
+
+def _pose_claims(add, t, e, done: bool) -> None:
+    """Convergence and steady size of the position and Euler-angle errors (Sec. IV)."""
     v = max(settling_time(t, e[k], band=5e-3) for k in ("x", "y", "z"))
     add(
         "position_errors_15s",
@@ -229,4 +254,3 @@ def compute_claims(ts, *, fin_limit_rad: float, status: str = "ok") -> list[dict
         eul_ss <= math.radians(_ORDER * 0.3),
         paper_value=0.3,
     )
-    return out

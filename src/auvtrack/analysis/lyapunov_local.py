@@ -47,8 +47,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
 from .linearize import comoving_rhs, linearise
+from .lyapunov_run import RunLyapunov, comoving_errors, lyapunov_along_run
 
 __all__ = [
     "ERROR_SCALE",
@@ -347,6 +347,43 @@ def level_set_maximum(
     return float(best * c), e_best
 
 
+def _lowest_positive_level(ls, c_top: float, W, vd, *, n_starts: int, maxiter: int, bisections: int):
+    """Step 2 of ``estimate_region()``: from the ``n_starts`` boundary samples ``W`` with the largest V'
+    ``vd`` on V = c_top, maximise V' locally; where the maximum is >= 0, lower the level by geometric
+    bisection.  Returns (c_dV, e at c_dV) (inf and NaN when no level below c_top has V' >= 0)."""
+    c_dV, worst = math.inf, np.full(12, np.nan)
+    for k in np.argsort(-vd)[:n_starts]:
+        g, w = ls.maximise(c_top, W[k], maxiter)
+        if not g >= 0.0:
+            continue
+        lo, hi = c_top * 1e-6, c_top
+        for _ in range(bisections):
+            mid = math.sqrt(lo * hi)
+            gm, wm = ls.maximise(mid, w, maxiter)
+            if gm >= 0.0:
+                hi, w = mid, wm
+            else:
+                lo = mid
+        if hi < c_dV:
+            c_dV, worst = hi, ls.point(hi, w)
+    return c_dV, worst
+
+
+def _decay_on_set(lf: LocalLyapunov, ls, c: float, n_set_samples: int, *, seed: int):
+    """Step 3 of ``estimate_region()``: re-sample {V <= c} (plus the slowest linear direction at five
+    levels); returns (number of samples, largest V', decay rate min(-V'/V) and the linear bound)."""
+    E = sample_sublevel_set(lf, c, n_set_samples, seed=seed)
+    wP, U = np.linalg.eigh(lf.P_scaled)
+    slow = U[:, -1] * lf.scale / math.sqrt(wP[-1])  # V(slow) = 1, slowest linear decay direction
+    lev = np.sqrt(c * np.array([0.01, 0.25, 0.5, 0.75, 1.0]))
+    E = np.vstack([E, lev[:, None] * slow, -lev[:, None] * slow])
+    vd = ls.dv(E)
+    V = lf.values(E)
+    finite = bool(np.all(np.isfinite(vd)))
+    rate = min(float(np.min(-vd / V)), lf.linear_decay_rate) if finite else math.nan
+    return len(E), float(np.max(vd)) if finite else math.nan, rate
+
+
 def estimate_region(
     lf: LocalLyapunov,
     reference,
@@ -401,33 +438,11 @@ def estimate_region(
     W = _unit_directions(rng, n_boundary)
     vd = ls.dv(math.sqrt(c_top) * (W @ ls.M.T))
     vd = np.where(np.isfinite(vd), vd, np.inf)
-    c_dV, worst = math.inf, np.full(12, np.nan)
-    for k in np.argsort(-vd)[:n_starts]:
-        g, w = ls.maximise(c_top, W[k], maxiter)
-        if not g >= 0.0:
-            continue
-        lo, hi = c_top * 1e-6, c_top
-        for _ in range(bisections):
-            mid = math.sqrt(lo * hi)
-            gm, wm = ls.maximise(mid, w, maxiter)
-            if gm >= 0.0:
-                hi, w = mid, wm
-            else:
-                lo = mid
-        if hi < c_dV:
-            c_dV, worst = hi, ls.point(hi, w)
+    c_dV, worst = _lowest_positive_level(ls, c_top, W, vd, n_starts=n_starts, maxiter=maxiter, bisections=bisections)
     c_cross = min(c_guard, c_dV)
     limited_by = "dV" if c_dV < c_guard else "guard"
     c = margin * c_cross
-    E = sample_sublevel_set(lf, c, n_set_samples, seed=int(rng.integers(2**31)))
-    wP, U = np.linalg.eigh(lf.P_scaled)
-    slow = U[:, -1] * lf.scale / math.sqrt(wP[-1])  # V(slow) = 1, slowest linear decay direction
-    lev = np.sqrt(c * np.array([0.01, 0.25, 0.5, 0.75, 1.0]))
-    E = np.vstack([E, lev[:, None] * slow, -lev[:, None] * slow])
-    vd = ls.dv(E)
-    V = lf.values(E)
-    finite = bool(np.all(np.isfinite(vd)))
-    rate = min(float(np.min(-vd / V)), lf.linear_decay_rate) if finite else math.nan
+    n_set, max_dV, rate = _decay_on_set(lf, ls, c, n_set_samples, seed=int(rng.integers(2**31)))
     return RegionEstimate(
         c_cross,
         c_guard,
@@ -436,10 +451,10 @@ def estimate_region(
         margin,
         limited_by,
         rate,
-        float(np.max(vd)) if finite else math.nan,
+        max_dV,
         worst,
         n_boundary,
-        len(E),
+        n_set,
         ls.n,
         seed,
     )
@@ -452,96 +467,3 @@ def sample_sublevel_set(lf: LocalLyapunov, c: float, n: int, *, seed: int) -> np
     nb = n // 2
     level = np.r_[np.ones(nb), rng.uniform(0.0, 1.0, n - nb)] * c
     return (W * np.sqrt(level)[:, None]) @ _ray_matrix(lf).T
-
-
-def comoving_errors(t, X, R) -> np.ndarray:
-    """Errors x - x_R in the reference's co-moving frame, (N, 12).
-
-    The NED position error is rotated back about NED z by the reference's turn angle
-    psi_R(t) - psi_R(t[0]) (the screw motion g_t of ``auvtrack.analysis.linearize``); Euler-angle
-    errors are wrapped to (-pi, pi]; velocities and rates are body-frame and unchanged.
-    """
-    X = np.asarray(X, dtype=float)[:, :12]
-    R = np.asarray(R, dtype=float)[:, :12]
-    E = X - R
-    a = np.unwrap(R[:, 11]) - R[0, 11]
-    ca, sa = np.cos(a), np.sin(a)
-    ex, ey = E[:, 6].copy(), E[:, 7].copy()
-    E[:, 6] = ca * ex + sa * ey
-    E[:, 7] = -sa * ex + ca * ey
-    E[:, 9:12] = -wrap_angle(-E[:, 9:12])
-    return E
-
-
-@dataclass(frozen=True)
-class RunLyapunov:
-    """V along a simulated run (measured, not proven).
-
-    Attributes
-    ----------
-    t, V : (N,) arrays
-        Time [s] and V(e(t) - offset), e the co-moving error (``comoving_errors()``); non-finite
-        samples (a run that stopped) are dropped.
-    V_initial, V_final : float
-    monotone_from_s : float
-        Earliest sample time from which V never rises to the end of the run, a rise being
-        V[k+1] - V[k] > rtol V[k] + atol V_initial (round-off at the floor is not a rise); nan if V
-        rises at the last step.
-    n_rises : int
-        Rises (same definition) before ``monotone_from_s``.
-    enters_set_s : float
-        First time with V <= c (nan if never).
-    stays_in_set : bool
-        V <= c from ``enters_set_s`` to the end.
-    """
-
-    t: np.ndarray
-    V: np.ndarray
-    V_initial: float
-    V_final: float
-    monotone_from_s: float
-    n_rises: int
-    enters_set_s: float
-    stays_in_set: bool
-
-
-def lyapunov_along_run(
-    lf: LocalLyapunov, t, X, R, *, c: float, offset=None, rtol: float = 1e-9, atol: float = 1e-12
-) -> RunLyapunov:
-    """Evaluate V on a run; when does it become monotone, when does it enter {V <= c}.
-
-    Parameters
-    ----------
-    lf : LocalLyapunov
-    t : (N,) array [s]; X, R : (N, >=12) arrays
-        Simulated state and reference (``STATE_LABELS`` order).
-    c : float
-        Level of the estimated set (``RegionEstimate.c``).
-    offset : (12,) array, optional
-        Steady error subtracted from the co-moving error (default none: errors relative to the run's
-        reference; V then tends to the floor left by the steady tracking offset).
-    rtol, atol : float
-        Rise tolerance, see ``RunLyapunov.monotone_from_s``.
-
-    Returns
-    -------
-    RunLyapunov
-    """
-    t = np.asarray(t, dtype=float)
-    E = comoving_errors(t, X, R)
-    if offset is not None:
-        E = E - np.asarray(offset, dtype=float)
-    ok = np.all(np.isfinite(E), axis=1)
-    t, E = t[ok], E[ok]
-    V = lf.values(E)
-    rise = np.nonzero(np.diff(V) > rtol * V[:-1] + atol * V[0])[0]
-    if rise.size == 0:
-        mono, n_rises = float(t[0]), 0
-    else:
-        k = int(rise[-1]) + 1
-        mono, n_rises = (float(t[k]) if k < len(t) - 1 else math.nan), int(rise.size)
-    inside = V <= c
-    enter = np.nonzero(inside)[0]
-    enters = float(t[enter[0]]) if enter.size else math.nan
-    stays = bool(enter.size and np.all(inside[enter[0] :]))
-    return RunLyapunov(t, V, float(V[0]), float(V[-1]), mono, n_rises, enters, stays)

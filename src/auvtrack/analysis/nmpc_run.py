@@ -10,6 +10,7 @@ of the perturbed paper vehicle with servos.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -68,6 +69,19 @@ def step_time_summary(times_s: np.ndarray) -> dict[str, float]:
     )
 
 
+def _command_extremes(cmd: np.ndarray, h: float) -> dict[str, float]:
+    """Largest |shaft command| [rpm], |fin command| [deg] and fin command rate [deg/s] of the
+    commands ``cmd`` (K, 5) sent every ``h`` seconds (NaN without commands)."""
+    if not len(cmd):
+        return dict(max_abs_shaft_cmd_rpm=math.nan, max_abs_fin_cmd_deg=math.nan, max_fin_cmd_rate_deg_s=math.nan)
+    prev = np.vstack([[0.0, 0.0], cmd[:-1, :2]])
+    return dict(
+        max_abs_shaft_cmd_rpm=float(np.max(np.abs(cmd[:, 4]))),
+        max_abs_fin_cmd_deg=float(np.degrees(np.max(np.abs(cmd[:, :4])))),
+        max_fin_cmd_rate_deg_s=float(np.degrees(np.max(np.abs(cmd[:, :2] - prev))) / h),
+    )
+
+
 def run_section_iv_nmpc(
     *,
     duration: float = 300.0,
@@ -112,7 +126,6 @@ def run_section_iv_nmpc(
         ts[f"{s}_ref"] = R[:, i]
     U = np.asarray(res.u)
     ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3], n_rpm=np.asarray(res.x)[:, 16])
-    prev = np.vstack([[0.0, 0.0], cmd[:-1, :2]]) if len(cmd) else np.zeros((0, 2))
     summary = dict(
         controller="nmpc",
         prediction_model=ctrl.model.name,
@@ -129,11 +142,7 @@ def run_section_iv_nmpc(
         final_euler_error_deg=float(np.linalg.norm(eeul[-1])),
         final_euler_errors_deg=dict(zip(("phi", "theta", "psi"), map(float, eeul[-1]))),
         max_position_error_m=float(np.max(epos)),
-        max_abs_shaft_cmd_rpm=float(np.max(np.abs(cmd[:, 4]))) if len(cmd) else float("nan"),
-        max_abs_fin_cmd_deg=float(np.degrees(np.max(np.abs(cmd[:, :4])))) if len(cmd) else float("nan"),
-        max_fin_cmd_rate_deg_s=float(np.degrees(np.max(np.abs(cmd[:, :2] - prev))) / ctrl.h)
-        if len(cmd)
-        else float("nan"),
+        **_command_extremes(cmd, ctrl.h),
         time_per_step_s=step_time_summary(res.stats["solve_time_s"]),
         cpu_time_per_step_s=step_time_summary(res.stats["solve_cpu_time_s"]),
         real_time_factor=float(ts["t"][-1] / wall),

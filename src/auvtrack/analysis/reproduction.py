@@ -129,11 +129,8 @@ def run_section_iv(
     perr = parameter_error or ParameterError()
     ref = reference if reference is not None else section_iv_reference(reference_mode, duration=duration, dt=dt)
     ctrl = BacksteppingController(vehicle=perturb_vehicle(vehicle, perr), environment=env, gains=gains, variant=variant)
-    ref0 = np.asarray(ref.state[0], dtype=float)
-    e0 = initial_error(error_signs) if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
-    if e0.shape != (12,) or not np.all(np.isfinite(e0)):
-        raise ConfigError(f"initial error must be 12 finite numbers {STATE_LABELS}, got {e0!r}")
-    x0 = ref0 + e0
+    e0 = _initial_error_vector(error_signs, initial_error_vector)
+    x0 = np.asarray(ref.state[0], dtype=float) + e0
     wall = time.perf_counter()
     # each plant uses its own data by default: the full plant the MSS vehicle and rho = 1025
     plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
@@ -150,6 +147,22 @@ def run_section_iv(
         raise_on_failure=False,
     )
     wall = time.perf_counter() - wall
+    ts = _timeseries(res)
+    setup = (variant, plant, ref, reference_mode, duration, dt, fin, e0, perr, env, gains, wall)
+    summary = _summary(res, ts, setup, with_claims=with_claims)
+    return ts, summary
+
+
+def _initial_error_vector(error_signs: str, initial_error_vector) -> np.ndarray:
+    """The run's initial error: ``initial_error(error_signs)`` unless a (12,) vector is given (checked)."""
+    e0 = initial_error(error_signs) if initial_error_vector is None else np.asarray(initial_error_vector, dtype=float)
+    if e0.shape != (12,) or not np.all(np.isfinite(e0)):
+        raise ConfigError(f"initial error must be 12 finite numbers {STATE_LABELS}, got {e0!r}")
+    return e0
+
+
+def _timeseries(res) -> dict:
+    """The ``TIMESERIES_COLUMNS`` of one run (first 12 states, reference, applied and commanded inputs, V3)."""
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)[:, :12]
     U = np.asarray(res.u)[:, :4]
@@ -168,6 +181,18 @@ def run_section_iv(
         delta_s_cmd=Uc[:, 2],
         V3=np.asarray(res.lyapunov),
     )
+    return ts
+
+
+def _summary(res, ts, setup: tuple, *, with_claims: bool) -> dict:
+    """The JSON-ready summary of one Section IV run (final and maximum errors, saturation, claims, setup).
+
+    ``setup = (variant, plant, reference, reference_mode, duration, dt, fin_limit_rad, e0,
+    parameter_error, controller environment, gains, wall time)`` as in ``run_section_iv``."""
+    variant, plant, ref, reference_mode, duration, dt, fin, e0, perr, env, gains, wall = setup
+    X = np.asarray(res.x)[:, :12]
+    R = np.asarray(res.reference)[:, :12]
+    Uc = np.asarray(res.u_cmd)[:, :4]
     status = res.status.value
     epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
     eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
@@ -217,4 +242,4 @@ def run_section_iv(
         },
         wall_time_s=wall,
     )
-    return ts, summary
+    return summary

@@ -40,6 +40,8 @@ from ..models.paper import rudder_from_moment, stern_from_moment
 
 __all__ = [
     "backstepping_control",
+    "design_inputs",
+    "lyapunov_v3",
     "virtual_controls",
     "design_model_rates",
     "VARIANT_PRINTED",
@@ -60,6 +62,28 @@ def _angle_error(a: Any, on: Any) -> Any:
     if on > 0.5:
         return wrap_angle(a)
     return a
+
+
+@register_jitable
+def _kinematic_virtual_controls(trig: Any, ex: Any, ey: Any, ez: Any, ephi: Any, eth: Any, epsi: Any, g: Any) -> Any:
+    """(18) alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e and (21) alpha_1 = -J1^T(eta2) (K + K1) eta1e, J1 of (3).
+
+    ``trig = (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi)``.  Returns
+    (alpha_p, alpha_q1, alpha_r1, alpha_u_eta1, alpha_v, alpha_w)."""
+    cf, sf, ct, st, cps, sp = trig
+    # (18): alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e
+    k23 = g.k2 + g.k3
+    j0, j1, j2 = J2_inverse_apply_trig(cf, sf, ct, st, ephi, eth, epsi)
+    alpha_p = -k23 * j0
+    alpha_q1 = -k23 * j1
+    alpha_r1 = -k23 * j2
+    # (21): alpha_1 = -J1^T(eta2) (K + K1) eta1e, J1 of (3)
+    kk1 = g.k + g.k1
+    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, cps, sp)
+    alpha_u_eta1 = -kk1 * (R00 * ex + R10 * ey + R20 * ez)
+    alpha_v = -kk1 * (R01 * ex + R11 * ey + R21 * ez)
+    alpha_w = -kk1 * (R02 * ex + R12 * ey + R22 * ez)
+    return alpha_p, alpha_q1, alpha_r1, alpha_u_eta1, alpha_v, alpha_w
 
 
 @register_jitable
@@ -97,8 +121,7 @@ def virtual_controls(
         alpha_u (22) = alpha_u,p (20) + alpha_u,eta1 (21) [m/s]; alpha_v, alpha_w (21) [m/s];
         alpha_p (18), alpha_q = alpha_q1 (18) + alpha_q2 (32) (35), alpha_r = alpha_r1 + alpha_r2
         (33) (34) [rad/s]; z_p = p_e - alpha_p (19a); the parts of alpha_q, alpha_r; and the Euler-angle
-        errors as the law uses them (wrapped only with the ``wrap_angles`` option).  ``variant`` is accepted for symmetry (the
-        virtual controls are the same in every variant).
+        errors as the law uses them (wrapped only with the ``wrap_angles`` option).  ``variant``: for symmetry (unused).
     """
     sf = np.sin(phi)
     cf = np.cos(phi)
@@ -113,18 +136,9 @@ def virtual_controls(
     ephi = _angle_error(phi - phiR, wr)
     eth = _angle_error(theta - thetaR, wr)
     epsi = _angle_error(psi - psiR, wr)
-    # (18): alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e
-    k23 = g.k2 + g.k3
-    j0, j1, j2 = J2_inverse_apply_trig(cf, sf, ct, st, ephi, eth, epsi)
-    alpha_p = -k23 * j0
-    alpha_q1 = -k23 * j1
-    alpha_r1 = -k23 * j2
-    # (21): alpha_1 = -J1^T(eta2) (K + K1) eta1e, J1 of (3)
-    kk1 = g.k + g.k1
-    (R00, R01, R02), (R10, R11, R12), (R20, R21, R22) = J1_trig(cf, sf, ct, st, cps, sp)
-    alpha_u_eta1 = -kk1 * (R00 * ex + R10 * ey + R20 * ez)
-    alpha_v = -kk1 * (R01 * ex + R11 * ey + R21 * ez)
-    alpha_w = -kk1 * (R02 * ex + R12 * ey + R22 * ez)
+    alpha_p, alpha_q1, alpha_r1, alpha_u_eta1, alpha_v, alpha_w = _kinematic_virtual_controls(
+        (cf, sf, ct, st, cps, sp), ex, ey, ez, ephi, eth, epsi, g
+    )
     # (19a) z_p, (20) alpha_u,p = tanh(p_e) c_p z_p, (22)
     pe = p - pR
     z_p = pe - alpha_p
@@ -235,6 +249,36 @@ def _alpha_dots(
 
 
 @register_jitable
+def _virtual_controls_at(x: Any, ref: Any, cp: Any, g: Any, variant: Any) -> Any:
+    """``virtual_controls()`` of the state ``x`` and reference ``ref`` (12,) arrays (float64)."""
+    return virtual_controls(
+        x[0],
+        x[1],
+        x[2],
+        x[3],
+        x[6],
+        x[7],
+        x[8],
+        x[9],
+        x[10],
+        x[11],
+        ref[0],
+        ref[1],
+        ref[2],
+        ref[3],
+        ref[6],
+        ref[7],
+        ref[8],
+        ref[9],
+        ref[10],
+        ref[11],
+        cp,
+        g,
+        variant,
+    )
+
+
+@register_jitable
 def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, out_tau: Any) -> Any:
     """Backstepping law (13)-(15) with (28), (47), (48); returns V3 of (45).
 
@@ -260,12 +304,7 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
     """
     cp = cparams
     g = gains
-    u = x[0]
-    v = x[1]
-    w = x[2]
-    p = x[3]
-    q = x[4]
-    r = x[5]
+    u, v, w, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
     phi = x[9]
     theta = x[10]
     ct = math.cos(theta)
@@ -280,33 +319,10 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
     psi = x[11]
     sp = math.sin(psi)
     cps = math.cos(psi)
-    m = cp.m
 
     # virtual controls and error variables (18)-(23), (32)-(35)
-    alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p, _, _, _, _, ephi, eth, epsi = virtual_controls(
-        u,
-        v,
-        w,
-        p,
-        x[6],
-        x[7],
-        x[8],
-        phi,
-        theta,
-        psi,
-        ref[0],
-        ref[1],
-        ref[2],
-        ref[3],
-        ref[6],
-        ref[7],
-        ref[8],
-        ref[9],
-        ref[10],
-        ref[11],
-        cp,
-        g,
-        variant,
+    alpha_u, alpha_v, alpha_w, alpha_p, alpha_q, alpha_r, z_p, _, _, _, _, ephi, eth, epsi = _virtual_controls_at(
+        x, ref, cp, g, variant
     )
     ex = x[6] - ref[6]
     ey = x[7] - ref[7]
@@ -325,9 +341,35 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
     alpha_u_dot, _, _ = _alpha_dots(
         x, ref, ref_dot, 0.0, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot, cp, g, variant
     )
+    tau_u = _surge_acceleration(cp, g, ref_dot[0], alpha_u_dot, z_u, z_p, pe, (ex, ey, ez), (ct, st, cps, sp))  # (28)
+
+    # alpha_q_dot, alpha_r_dot with u_dot = tau_u (16a)
+    _, alpha_q_dot, alpha_r_dot = _alpha_dots(
+        x, ref, ref_dot, tau_u, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot, cp, g, variant
+    )
+    tau_q, tau_r = _attitude_accelerations(
+        cp, g, variant, u, z_v, z_w, z_q, z_r, (ephi, eth, epsi), (cf, sf, ct, tt), ref_dot, alpha_q_dot, alpha_r_dot
+    )  # (47), (48)
+    T, delta_r, delta_s = design_inputs(cp, u, v, w, p, q, r, st, tau_u, tau_q, tau_r)  # (13)-(15)
+    out_tau[0] = T
+    out_tau[1] = delta_r
+    out_tau[2] = delta_s
+    out_tau[3] = -delta_s
+
+    return lyapunov_v3(ex, ey, ez, ephi, eth, epsi, z_p, z_u, z_v, z_w, z_q, z_r)  # (45)
+
+
+@register_jitable
+def _surge_acceleration(
+    cp: Any, g: Any, uR_dot: Any, alpha_u_dot: Any, z_u: Any, z_p: Any, pe: Any, eta1e: Any, trig: Any
+) -> Any:
+    """Auxiliary control tau_u of (28); ``eta1e = (x_e, y_e, z_e)``, ``trig = (cos theta, sin theta,
+    cos psi, sin psi)``."""
+    ex, ey, ez = eta1e
+    ct, st, cps, sp = trig
     a_p = cp.r4_Kp / (cp.Ix - cp.r5_Kpdot)  # r4 Kp / (Ix - r5 Kpdot)
-    tau_u = (
-        ref_dot[0]
+    return (
+        uR_dot
         - g.c_zu1 * z_u
         - g.c_zu3 * z_u * z_u * z_u
         + alpha_u_dot
@@ -335,12 +377,31 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
         - ey * ct * sp
         + ez * st
         - z_p * a_p * pe
-    )  # (28)
-
-    # alpha_q_dot, alpha_r_dot with u_dot = tau_u (16a)
-    _, alpha_q_dot, alpha_r_dot = _alpha_dots(
-        x, ref, ref_dot, tau_u, vdot, wdot, pdot, xdot, ydot, zdot, phidot, thetadot, psidot, cp, g, variant
     )
+
+
+@register_jitable
+def _attitude_accelerations(
+    cp: Any,
+    g: Any,
+    variant: Any,
+    u: Any,
+    z_v: Any,
+    z_w: Any,
+    z_q: Any,
+    z_r: Any,
+    errors: Any,
+    trig: Any,
+    ref_dot: Any,
+    alpha_q_dot: Any,
+    alpha_r_dot: Any,
+) -> Any:
+    """Auxiliary controls tau_q (47) and tau_r (48) (``variant`` 1: the z_v cross term of (48) reversed).
+
+    ``errors = (e_phi, e_theta, e_psi)``, ``trig = (cos phi, sin phi, cos theta, tan theta)``."""
+    ephi, eth, epsi = errors
+    cf, sf, ct, tt = trig
+    m = cp.m
     a_w = (cp.r3_Zq + m) / (m - cp.r3_Zwdot)
     a_v = (cp.r3_Yr - m) / (m - cp.r3_Yvdot)
     tau_q = (
@@ -365,7 +426,17 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
         - g.c_zr3 * z_r * z_r * z_r
     )  # (48)
 
-    # inputs (13)-(15)
+    return tau_q, tau_r
+
+
+@register_jitable
+def design_inputs(
+    cp: Any, u: Any, v: Any, w: Any, p: Any, q: Any, r: Any, st: Any, tau_u: Any, tau_q: Any, tau_r: Any
+) -> Any:
+    """Inputs (13)-(15) that give the accelerations (tau_u, tau_q, tau_r) in the controller's model (6):
+    (T [N], delta_r [rad], delta_s [rad]); the fin moments inverted by ``models.paper``'s
+    ``stern_from_moment`` and ``rudder_from_moment``.  ``st = sin theta``."""
+    m = cp.m
     T = (
         -((cp.r3_Xwq - m) * w * q + (cp.r3_Xvr + m) * v * r + cp.r2_Xuu * u * u + cp.r2_Xvv * v * v)
         + (m - cp.r3_Xudot) * tau_u
@@ -382,12 +453,25 @@ def backstepping_control(x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: An
     delta_r = rudder_from_moment(
         cp, u, (cp.Iy - cp.r5_Npq - cp.Ix) * p * q - cp.r3_Nv * u * v - cp.r4_Nr * u * r + (cp.Iz - cp.r5_Nrdot) * tau_r
     )  # (15)
-    out_tau[0] = T
-    out_tau[1] = delta_r
-    out_tau[2] = delta_s
-    out_tau[3] = -delta_s
+    return T, delta_r, delta_s
 
-    # V3 (45)
+
+@register_jitable
+def lyapunov_v3(
+    ex: Any,
+    ey: Any,
+    ez: Any,
+    ephi: Any,
+    eth: Any,
+    epsi: Any,
+    z_p: Any,
+    z_u: Any,
+    z_v: Any,
+    z_w: Any,
+    z_q: Any,
+    z_r: Any,
+) -> Any:
+    """V3 of (45): half the sum of the squared tracking errors and error variables [mixed SI]."""
     return 0.5 * (
         ex * ex
         + ey * ey

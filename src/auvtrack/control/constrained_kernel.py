@@ -37,7 +37,8 @@ from typing import Any, NamedTuple
 from numba.extending import register_jitable
 
 from ..models.kinematics import J1_rows, wrap_angle
-from ..models.paper import PaperParams, rudder_from_moment, stern_from_moment
+from ..models.paper import PaperParams
+from .backstepping_law import design_inputs
 
 __all__ = [
     "Propeller",
@@ -320,24 +321,7 @@ def _demands(
     tau_r = (
         s.rc_d + a_v * u * z_v - epsi * cf / ct + eth * sf - ephi * cf * tt - g.c_zr1 * z_r - g.c_zr3 * z_r * z_r * z_r
     )  # (48), corrected
-    T = (
-        -((md.r3_Xwq - m) * w * q + (md.r3_Xvr + m) * v * r + md.r2_Xuu * u * u + md.r2_Xvv * v * v)
-        + (m - md.r3_Xudot) * tau_u
-    )  # (13)
-    delta_s = stern_from_moment(
-        md,
-        u,
-        (md.Ix - md.r5_Mpr - md.Iz) * p * r
-        - md.r4_Muq * u * q
-        - md.r3_Muw * u * w
-        - md.zB_B * st
-        + (md.Iy - md.r5_Mqdot) * tau_q,
-    )  # (14)
-    delta_r = rudder_from_moment(
-        md,
-        u,
-        (md.Iy - md.r5_Npq - md.Ix) * p * q - md.r3_Nv * u * v - md.r4_Nr * u * r + (md.Iz - md.r5_Nrdot) * tau_r,
-    )  # (15)
+    T, delta_r, delta_s = design_inputs(md, u, v, w, p, q, r, st, tau_u, tau_q, tau_r)  # (13)-(15)
     return T, delta_r, delta_s
 
 

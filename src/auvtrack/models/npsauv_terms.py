@@ -297,17 +297,8 @@ def actuator_rates(ui: Any, a: Any, P: Any) -> tuple[Any, Any, Any, Any, Any]:
     )
 
 
-_TERMS = (
-    "current_in_body",
-    "propeller_advance",
-    "thrust_reduction",
-    "control_forces",
-    "crossflow_sums",
-    "restoring_forces",
-    "hydro_forces",
-    "hydro_moments",
-    "minv_apply",
-    "actuator_rates",
+_TERMS = tuple(
+    name for name in __all__ if name not in ("MATH_HELPERS", "PROP_EPS", "CROSSFLOW_EPS", "sign", "with_math")
 )
 
 

@@ -67,78 +67,40 @@ def _apply_fins(cmd, prev, fin_limit, max_step, first, out):
 
 
 @njit(cache=True)
-def _closed_loop_core(
-    cstate,
-    x0,
-    ref,
-    ref_dot,
-    P,
-    cparams,
-    gains,
-    variant,
-    dt,
-    n_steps,
-    fin_limit,
-    fin_rate_limit,
-    pitch_limit,
-    min_surge,
-    diverge_m,
-    save_every,
-    out_x,
-    out_u,
-    out_ucmd,
-    out_V3,
-    stats,
-):
-    k1 = np.empty(12)
-    k2 = np.empty(12)
-    k3 = np.empty(12)
-    k4 = np.empty(12)
-    xt = np.empty(12)
-    xa = x0.copy()
-    xb = np.empty(12)
-    cmd = np.empty(4)
-    tau = np.zeros(4)
-    prev = np.zeros(4)
-    max_step = fin_rate_limit * dt
-    for i in range(stats.shape[0]):
-        stats[i] = 0.0
+def rk4_buffers(n):
+    """Work arrays of one RK4 step on n states: (k1, k2, k3, k4, x_stage, x_next)."""
+    return np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+
+
+@njit(cache=True)
+def check_and_record(x, ref_k, pitch_limit, min_surge, diverge_m, stats):
+    """Run-status checks of one sample (``_check``); records the largest position error in ``stats``."""
+    status, e = _check(x, ref_k, pitch_limit, min_surge, diverge_m)
+    if e > stats[STAT_MAX_POS_ERR]:
+        stats[STAT_MAX_POS_ERR] = e
+    return status
+
+
+@njit(cache=True)
+def guarded_control(x, ref_k, ref_dot_k, cparams, gains, variant, cstate, dt, min_surge, fins, cmd, tau, stats):
+    """The law's command ``cmd`` at one sample (``control.laws.control_step``) and its saturated,
+    rate-limited version ``tau`` (``_apply_fins``); counts saturated samples in ``stats``.
+
+    ``fins = (prev, fin_limit, max_step, first)``.  Returns (status, V3): ``ST_SURGE`` (surge below
+    10 x ``min_surge``) or ``ST_NONFINITE`` when the law returned a non-finite command."""
+    prev, fin_limit, max_step, first = fins
     status = ST_OK
-    k = 0
-    while True:
-        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
-        if e > stats[STAT_MAX_POS_ERR]:
-            stats[STAT_MAX_POS_ERR] = e
-        V3 = np.nan
-        if status == ST_OK:
-            V3 = control_step(xa, ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
-            for i in range(4):
-                if not math.isfinite(cmd[i]):
-                    status = ST_SURGE if xa[0] < 10.0 * min_surge else ST_NONFINITE
-            if status == ST_OK:
-                _apply_fins(cmd, prev, fin_limit, max_step, k == 0, tau)
-                if abs(cmd[1]) > fin_limit:
-                    stats[STAT_RUDDER_SAT] += 1.0
-                if abs(cmd[2]) > fin_limit:
-                    stats[STAT_STERN_SAT] += 1.0
-        if k % save_every == 0:
-            j = k // save_every
-            out_x[j, :] = xa
-            if status == ST_OK:
-                out_u[j, :] = tau
-                out_ucmd[j, :] = cmd
-            else:
-                out_u[j, :] = np.nan
-                out_ucmd[j, :] = np.nan
-            out_V3[j] = V3
-        if status != ST_OK or k == n_steps:
-            break
-        rk4_step_paper(xa, tau, P, dt, k1, k2, k3, k4, xt, xb)
-        for i in range(4):
-            prev[i] = tau[i]
-        xa, xb = xb, xa
-        k += 1
-    return status, k
+    V3 = control_step(x, ref_k, ref_dot_k, cparams, gains, variant, cstate, dt, cmd)
+    for i in range(4):
+        if not math.isfinite(cmd[i]):
+            status = ST_SURGE if x[0] < 10.0 * min_surge else ST_NONFINITE
+    if status == ST_OK:
+        _apply_fins(cmd, prev, fin_limit, max_step, first, tau)
+        if abs(cmd[1]) > fin_limit:
+            stats[STAT_RUDDER_SAT] += 1.0
+        if abs(cmd[2]) > fin_limit:
+            stats[STAT_STERN_SAT] += 1.0
+    return status, V3
 
 
 @njit(cache=True)
@@ -163,39 +125,54 @@ def closed_loop_paper(
     out_ucmd,
     out_V3,
     stats,
+    save_every=1,
 ):
-    """One closed-loop run of model (6) with the law of ``gains`` (``control.laws``), every sample stored.
+    """One closed-loop run of model (6) with the law of ``gains`` (``control.laws``).
 
     P, cparams : PaperParams of the plant and of the controller's own model; gains : the law's record.
 
     cstate : (n_cs,) controller state (copied in, updated in place).
     ref, ref_dot : (n_steps + 1, 12) reference and its time derivative on the grid t_k = k dt.
-    out_x (n_steps+1, 12), out_u / out_ucmd (n_steps+1, 4), out_V3 (n_steps+1,), stats (N_RUN_STATS,).
-    Returns (status, k_last): rows 0..k_last hold data; the run stopped at sample k_last.
+    out_x (M, 12), out_u / out_ucmd (M, 4), out_V3 (M,), stats (N_RUN_STATS,), with
+    M = n_steps // save_every + 1 (every ``save_every``-th sample stored; default every sample).
+    Returns (status, k_last): the run stopped at sample k_last (rows 0..k_last // save_every hold data).
     """
-    return _closed_loop_core(
-        cstate,
-        x0,
-        ref,
-        ref_dot,
-        P,
-        cparams,
-        gains,
-        variant,
-        dt,
-        n_steps,
-        fin_limit,
-        fin_rate_limit,
-        pitch_limit,
-        min_surge,
-        diverge_m,
-        1,
-        out_x,
-        out_u,
-        out_ucmd,
-        out_V3,
-        stats,
-    )
+    k1, k2, k3, k4, xt, xb = rk4_buffers(12)
+    xa = x0.copy()
+    cmd = np.empty(4)
+    tau = np.zeros(4)
+    prev = np.zeros(4)
+    max_step = fin_rate_limit * dt
+    for i in range(stats.shape[0]):
+        stats[i] = 0.0
+    status = ST_OK
+    k = 0
+    while True:
+        status = check_and_record(xa, ref[k], pitch_limit, min_surge, diverge_m, stats)
+        V3 = np.nan
+        if status == ST_OK:
+            fins = (prev, fin_limit, max_step, k == 0)
+            status, V3 = guarded_control(
+                xa, ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, min_surge, fins, cmd, tau, stats
+            )
+        if k % save_every == 0:
+            j = k // save_every
+            out_x[j, :] = xa
+            if status == ST_OK:
+                out_u[j, :] = tau
+                out_ucmd[j, :] = cmd
+            else:
+                out_u[j, :] = np.nan
+                out_ucmd[j, :] = np.nan
+            out_V3[j] = V3
+        if status != ST_OK or k == n_steps:
+            break
+        rk4_step_paper(xa, tau, P, dt, k1, k2, k3, k4, xt, xb)
+        for i in range(4):
+            prev[i] = tau[i]
+        xa, xb = xb, xa
+        k += 1
+    return status, k
 
 
 @njit(cache=True, parallel=True)
@@ -231,7 +208,7 @@ def closed_loop_paper_batch(
     B = x0.shape[0]
     for b in prange(B):
         r = ref_index[b]
-        st, last = _closed_loop_core(
+        st, last = closed_loop_paper(
             cstate[b],
             x0[b],
             ref[r],
@@ -247,12 +224,12 @@ def closed_loop_paper_batch(
             pitch_limit,
             min_surge,
             diverge_m,
-            save_every,
             out_x[b],
             out_u[b],
             out_ucmd[b],
             out_V3[b],
             out_stats[b],
+            save_every,
         )
         out_status[b] = st
         out_last[b] = last

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from ...control.constrained_kernel import constrained_control
-from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _check
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, check_and_record, rk4_buffers
 from .loop_full import rk4_step_full_first_status
 
 __all__ = ["closed_loop_full_constrained"]
@@ -28,13 +28,8 @@ def closed_loop_full_constrained(
     unlimited demands [T, delta_r, delta_s, delta_b].  Returns (status, k_last, model_status, stage,
     controller state after the last sample) with the first four as ``loop_full.closed_loop_full``;
     stats[0] max position error, stats[1:3] unused (0)."""
-    k1 = np.empty(17)
-    k2 = np.empty(17)
-    k3 = np.empty(17)
-    k4 = np.empty(17)
-    xt = np.empty(17)
+    k1, k2, k3, k4, xt, xb = rk4_buffers(17)
     xa = x0.copy()
-    xb = np.empty(17)
     ui = np.zeros(5)
     s = s0
     for i in range(N_RUN_STATS):
@@ -43,9 +38,7 @@ def closed_loop_full_constrained(
     stage = 0
     k = 0
     while True:
-        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
-        if e > stats[0]:
-            stats[0] = e
+        status = check_and_record(xa, ref[k], pitch_limit, min_surge, diverge_m, stats)
         if status == ST_OK:
             ok, cmd, dem, s = constrained_control(xa[:12], ref[k], ref_dot[k], s, md, pr, g, dt)
             if not ok:

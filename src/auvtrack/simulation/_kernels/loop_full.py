@@ -26,9 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ...control.laws import control_step
 from ...models.npsauv import npsauv_rhs_into, shaft_rpm_from_thrust
-from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, _apply_fins, _check
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, check_and_record, guarded_control, rk4_buffers
 
 __all__ = [
     "rk4_step_full_first_status",
@@ -93,6 +92,23 @@ def open_loop_full(x0, ui, P, dt, n_steps, out_x):
 
 
 @njit(cache=True)
+def full_commands(tau, u, P, prop_floor, ui):
+    """The full plant's five commands ``ui`` from the saturated [T, delta_r, delta_s, delta_b]: fins
+    passed through, both bow planes = delta_b, shaft speed from the thrust (``shaft_rpm_from_thrust``)
+    raised to the propeller-aware floor ``prop_floor`` (module docstring; -inf: none)."""
+    ui[0] = tau[1]
+    ui[1] = tau[2]
+    ui[2] = tau[3]
+    ui[3] = tau[3]
+    rpm = shaft_rpm_from_thrust(tau[0], u, P)
+    if prop_floor > -math.inf:
+        rpm_min = prop_floor * u / P.k_adv * _RPM_PER_RAD_S
+        if rpm < rpm_min:
+            rpm = rpm_min
+    ui[4] = rpm
+
+
+@njit(cache=True)
 def closed_loop_full(
     cstate,
     x0,
@@ -124,19 +140,13 @@ def closed_loop_full(
     Returns (status, k_last, model_status, stage): ``model_status`` is the ``npsauv_rhs_into``
     status of the step that failed (0 if none; 1 propeller domain, 2 non-finite) and ``stage``
     its RK4 stage (1..4)."""
-    k1 = np.empty(17)
-    k2 = np.empty(17)
-    k3 = np.empty(17)
-    k4 = np.empty(17)
-    xt = np.empty(17)
+    k1, k2, k3, k4, xt, xb = rk4_buffers(17)
     xa = x0.copy()
-    xb = np.empty(17)
     cmd = np.empty(4)
     tau = np.zeros(4)
     prev = np.zeros(4)
     ui = np.zeros(5)
     max_step = fin_rate_limit * dt
-    rpm_per_rad_s = _RPM_PER_RAD_S
     for i in range(N_RUN_STATS):
         stats[i] = 0.0
     status = ST_OK
@@ -144,31 +154,15 @@ def closed_loop_full(
     stage = 0
     k = 0
     while True:
-        status, e = _check(xa, ref[k], pitch_limit, min_surge, diverge_m)
-        if e > stats[0]:
-            stats[0] = e
+        status = check_and_record(xa, ref[k], pitch_limit, min_surge, diverge_m, stats)
         V3 = np.nan
         if status == ST_OK:
-            V3 = control_step(xa[:12], ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, cmd)
-            for i in range(4):
-                if not math.isfinite(cmd[i]):
-                    status = ST_SURGE if xa[0] < 10.0 * min_surge else ST_NONFINITE
+            fins = (prev, fin_limit, max_step, k == 0)
+            status, V3 = guarded_control(
+                xa[:12], ref[k], ref_dot[k], cparams, gains, variant, cstate, dt, min_surge, fins, cmd, tau, stats
+            )
             if status == ST_OK:
-                _apply_fins(cmd, prev, fin_limit, max_step, k == 0, tau)
-                if abs(cmd[1]) > fin_limit:
-                    stats[1] += 1.0
-                if abs(cmd[2]) > fin_limit:
-                    stats[2] += 1.0
-                ui[0] = tau[1]
-                ui[1] = tau[2]
-                ui[2] = tau[3]
-                ui[3] = tau[3]
-                rpm = shaft_rpm_from_thrust(tau[0], xa[0], P)
-                if prop_floor > -math.inf:
-                    rpm_min = prop_floor * xa[0] / P.k_adv * rpm_per_rad_s
-                    if rpm < rpm_min:
-                        rpm = rpm_min
-                ui[4] = rpm
+                full_commands(tau, xa[0], P, prop_floor, ui)
         out_x[k, :] = xa
         if status == ST_OK:
             out_ui[k, :] = ui
