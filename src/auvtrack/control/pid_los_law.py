@@ -87,28 +87,11 @@ def _clip(a: float, lim: float) -> float:
 
 
 @register_jitable
-def pid_los_control(
-    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cstate: Any, dt: Any, out_tau: Any
-) -> Any:
-    """Baseline PID/LOS command at one sample (module docstring); returns NaN (no Lyapunov function).
+def _los_guidance(x: Any, ref: Any, ref_dot: Any, g: Any, cstate: Any) -> Any:
+    """Guidance of the module docstring: cross-track errors (e_h, e_v) in the path frame at the reference
+    point, LOS heading and pitch references with integral action, surge reference and reference rates.
 
-    Parameters
-    ----------
-    x, ref, ref_dot : (12,) float64 arrays
-        Plant state, reference state and its time derivative (STATE_LABELS order).
-    cparams : PaperParams
-        The controller's own model (``paper_params``), used for gain scheduling and feedforward.
-    gains : PidLosGainsRecord
-    cstate : (N_PID_STATES,) float64
-        Integrator states, updated in place (once per call).
-    dt : float [s]
-    out_tau : (4,) float64
-        Receives the unsaturated [T, delta_r, delta_s, delta_b] [N, rad, rad, rad].
-    """
-    P = cparams
-    g = gains
-    u = x[0]
-    # --- guidance: path frame at the reference point
+    Returns (e_h, e_v, psi_d, theta_d, u_d, r_d, q_d)."""
     xd = ref_dot[6]
     yd = ref_dot[7]
     zd = ref_dot[8]
@@ -134,6 +117,32 @@ def pid_los_control(
     u_d = ref[0] - g.k_along * _clip(s_3, g.along_limit_m)
     r_d = ref_dot[11]
     q_d = ref_dot[10]
+    return e_h, e_v, psi_d, theta_d, u_d, r_d, q_d
+
+
+@register_jitable
+def pid_los_control(
+    x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, cstate: Any, dt: Any, out_tau: Any
+) -> Any:
+    """Baseline PID/LOS command at one sample (module docstring); returns NaN (no Lyapunov function).
+
+    Parameters
+    ----------
+    x, ref, ref_dot : (12,) float64 arrays
+        Plant state, reference state and its time derivative (STATE_LABELS order).
+    cparams : PaperParams
+        The controller's own model (``paper_params``), used for gain scheduling and feedforward.
+    gains : PidLosGainsRecord
+    cstate : (N_PID_STATES,) float64
+        Integrator states, updated in place (once per call).
+    dt : float [s]
+    out_tau : (4,) float64
+        Receives the unsaturated [T, delta_r, delta_s, delta_b] [N, rad, rad, rad].
+    """
+    P = cparams
+    g = gains
+    u = x[0]
+    e_h, e_v, psi_d, theta_d, u_d, r_d, q_d = _los_guidance(x, ref, ref_dot, g, cstate)
     # --- autopilots
     us = max(u, g.min_surge_m_s)
     e_psi = wrap_angle(x[11] - psi_d)

@@ -242,43 +242,15 @@ def npsauv_mass_matrix(vehicle: Vehicle, environment: Environment) -> np.ndarray
     return MRB + MA
 
 
-def npsauv_params(
-    vehicle: Vehicle | None = None, environment: Environment | None = None, *, variant: str = "mss"
-) -> NpsAuvParams:
-    """Named parameter record of the full model (``NpsAuvParams``), filled by field name.
-
-    Parameters
-    ----------
-    vehicle : Vehicle, optional
-        Needs all of ``HYDRODYNAMIC_NAMES``, ``[propulsion]``, ``[crossflow]`` and a fin time
-        constant > 0.  Default: ``load_vehicle("nps-auv-ii-mss")``.
-    environment : Environment, optional
-        Density, gravity (unused: W and B are given in N) and constant NED current.
-        Default: ``load_environment("mss")`` (rho = 1025 kg/m^3).
-    variant : {"mss", "corrected"}
-        Sign variant, see the module docstring.
-
-    Returns
-    -------
-    NpsAuvParams
-
-    Raises
-    ------
-    ConfigError
-        Missing coefficients or tables, a fin rate limit (npsauv.m has none), a zero time
-        constant, an unknown variant or a singular mass matrix.
-    """
-    vehicle = load_vehicle("nps-auv-ii-mss") if vehicle is None else vehicle
-    environment = load_environment("mss") if environment is None else environment
-    if variant not in _VARIANT_SIGNS:
-        raise ConfigError(f"unknown npsauv variant {variant!r}; allowed: {', '.join(VARIANTS)}")
+def _check_full_model_vehicle(vehicle: Vehicle) -> float:
+    """The checks of ``npsauv_params()`` on the vehicle's tables; returns Cd0 = -Xuu (> 0)."""
     vehicle.require(HYDRODYNAMIC_NAMES, "full NPS AUV II (npsauv)")
     if vehicle.propulsion is None or vehicle.crossflow is None:
         raise ConfigError(
             f"vehicle '{vehicle.name}' needs [propulsion] and [crossflow] tables for the "
             "full NPS AUV II model; use 'nps-auv-ii-mss' or add them to the TOML file"
         )
-    act, prop, cf = vehicle.actuators, vehicle.propulsion, vehicle.crossflow
+    act = vehicle.actuators
     if act.fin_time_constant_s <= 0.0:
         raise ConfigError(
             f"vehicle '{vehicle.name}': actuators.fin_time_constant_s = {act.fin_time_constant_s!r}; "
@@ -295,20 +267,18 @@ def npsauv_params(
         raise ConfigError(
             f"vehicle '{vehicle.name}': Xuu = {vehicle.hydro['Xuu']!r} must be < 0 (Xuu = -Cd0, npsauv.m Cd0 = 0.00385)"
         )
-    M = npsauv_mass_matrix(vehicle, environment)
-    cond = np.linalg.cond(M)
-    if not (np.isfinite(cond) and cond < 1e10):
-        raise ConfigError(
-            f"vehicle '{vehicle.name}': the mass matrix M_RB + M_A has condition number {cond:.3g} "
-            "(limit 1e10); check the mass, inertia and added-mass coefficients"
-        )
-    Minv = np.linalg.inv(M)
+    return Cd0
+
+
+def _geometry_values(vehicle: Vehicle, environment: Environment, Cd0: float) -> dict[str, float]:
+    """The rigid-body, propulsion, actuator, cross-flow and current fields of ``NpsAuvParams``."""
+    act, prop, cf = vehicle.actuators, vehicle.propulsion, vehicle.crossflow
+    assert prop is not None and cf is not None  # checked by _check_full_model_vehicle
     rb = vehicle.rigid_body
     rho, L = environment.density_kg_m3, rb.length_m
     r2, r3, r4, r5 = (0.5 * rho * L**i for i in (2, 3, 4, 5))
     vc = environment.current_ned_m_s
-    s_heave, s_pitch, s_cfm = _VARIANT_SIGNS[variant]
-    values: dict[str, float] = {
+    return {
         "L": L,
         "rho": rho,
         "r2": r2,
@@ -347,10 +317,51 @@ def npsauv_params(
         "Vc_x": vc[0],
         "Vc_y": vc[1],
         "Vc_z": vc[2],
-        "s_heave": s_heave,
-        "s_pitch": s_pitch,
-        "s_cfm": s_cfm,
     }
+
+
+def npsauv_params(
+    vehicle: Vehicle | None = None, environment: Environment | None = None, *, variant: str = "mss"
+) -> NpsAuvParams:
+    """Named parameter record of the full model (``NpsAuvParams``), filled by field name.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        Needs all of ``HYDRODYNAMIC_NAMES``, ``[propulsion]``, ``[crossflow]`` and a fin time
+        constant > 0.  Default: ``load_vehicle("nps-auv-ii-mss")``.
+    environment : Environment, optional
+        Density, gravity (unused: W and B are given in N) and constant NED current.
+        Default: ``load_environment("mss")`` (rho = 1025 kg/m^3).
+    variant : {"mss", "corrected"}
+        Sign variant, see the module docstring.
+
+    Returns
+    -------
+    NpsAuvParams
+
+    Raises
+    ------
+    ConfigError
+        Missing coefficients or tables, a fin rate limit (npsauv.m has none), a zero time
+        constant, an unknown variant or a singular mass matrix.
+    """
+    vehicle = load_vehicle("nps-auv-ii-mss") if vehicle is None else vehicle
+    environment = load_environment("mss") if environment is None else environment
+    if variant not in _VARIANT_SIGNS:
+        raise ConfigError(f"unknown npsauv variant {variant!r}; allowed: {', '.join(VARIANTS)}")
+    Cd0 = _check_full_model_vehicle(vehicle)
+    M = npsauv_mass_matrix(vehicle, environment)
+    cond = np.linalg.cond(M)
+    if not (np.isfinite(cond) and cond < 1e10):
+        raise ConfigError(
+            f"vehicle '{vehicle.name}': the mass matrix M_RB + M_A has condition number {cond:.3g} "
+            "(limit 1e10); check the mass, inertia and added-mass coefficients"
+        )
+    Minv = np.linalg.inv(M)
+    s_heave, s_pitch, s_cfm = _VARIANT_SIGNS[variant]
+    values = _geometry_values(vehicle, environment, Cd0)
+    values.update(s_heave=s_heave, s_pitch=s_pitch, s_cfm=s_cfm)
     values.update({f"Minv_{i}{j}": Minv[i, j] for i in range(6) for j in range(6)})
     values.update({name: vehicle.hydro[name] for name in HYDRODYNAMIC_NAMES})
     return NpsAuvParams(**{name: float(values[name]) for name in NpsAuvParams._fields})

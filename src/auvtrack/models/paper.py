@@ -188,6 +188,28 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
 
 
 @register_jitable(inline="always")
+def _current_terms(P: Any, R: Any, p: Any, q: Any, r: Any) -> Any:
+    """The constant NED current in body axes nu_c = J1^T V_c (zero without current) and omega x nu_c:
+    (uc, vc, wc, (omega x nu_c)_x, _y, _z), the current terms of model (6)."""
+    R0, R1, R2 = R
+    Vx = P.Vc_x
+    Vy = P.Vc_y
+    Vz = P.Vc_z
+    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:  # nu_c = J1^T V_c
+        uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
+        vc = R0[1] * Vx + R1[1] * Vy + R2[1] * Vz
+        wc = R0[2] * Vx + R1[2] * Vy + R2[2] * Vz
+    else:
+        uc = 0.0
+        vc = 0.0
+        wc = 0.0
+    oxc_x = q * wc - r * vc  # omega x nu_c
+    oxc_y = r * uc - p * wc
+    oxc_z = p * vc - q * uc
+    return uc, vc, wc, oxc_x, oxc_y, oxc_z
+
+
+@register_jitable(inline="always")
 def paper_body_rates(
     P: Any,
     u: Any,
@@ -221,24 +243,10 @@ def paper_body_rates(
     -------
     (udot, vdot, wdot, pdot, qdot, rdot, u_r) [m/s^2, rad/s^2, m/s]
     """
-    R0, R1, R2 = R
-    Vx = P.Vc_x
-    Vy = P.Vc_y
-    Vz = P.Vc_z
-    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:  # nu_c = J1^T V_c
-        uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
-        vc = R0[1] * Vx + R1[1] * Vy + R2[1] * Vz
-        wc = R0[2] * Vx + R1[2] * Vy + R2[2] * Vz
-    else:
-        uc = 0.0
-        vc = 0.0
-        wc = 0.0
+    uc, vc, wc, oxc_x, oxc_y, oxc_z = _current_terms(P, R, p, q, r)
     ur = u - uc
     vr = v - vc
     wr = w - wc
-    oxc_x = q * wc - r * vc  # omega x nu_c
-    oxc_y = r * uc - p * wc
-    oxc_z = p * vc - q * uc
     m = P.m
     # (6a)
     udot = (

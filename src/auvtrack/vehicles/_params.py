@@ -247,17 +247,8 @@ def _resolve(name_or_path: str | Path, builtin: dict[str, str]) -> Path | resour
     return path
 
 
-def vehicle_from_dict(data: dict, where: str) -> Vehicle:
-    """Build a ``Vehicle`` from parsed TOML (strict)."""
-    top = TableReader(data, where)
-    vt = top.table("vehicle")
-    name = vt.str("name")
-    description = vt.str("description", "")
-    source = vt.str("source")
-    default_env = vt.str("default_environment", "paper")
-    vt.finish()
-
-    rb = top.table("rigid_body")
+def _rigid_body(rb: TableReader) -> RigidBody:
+    """The ``[rigid_body]`` table."""
     rigid = RigidBody(
         length_m=rb.float("length_m", positive=True, unit="m"),
         mass_kg=rb.float("mass_kg", positive=True, unit="kg"),
@@ -275,7 +266,11 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
     )
     rb.finish()
 
-    ht = top.table("hydrodynamics")
+    return rigid
+
+
+def _hydrodynamics(ht: TableReader) -> dict[str, float]:
+    """The ``[hydrodynamics]`` table: coefficients by name (``KNOWN_COEFFICIENTS`` only)."""
     ht.str("source")
     ht.str("units", "")
     hydro = {}
@@ -289,7 +284,11 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
         hydro[key] = ht.float(key)
     ht.finish()
 
-    at = top.table("actuators")
+    return hydro
+
+
+def _actuators(at: TableReader) -> Actuators:
+    """The ``[actuators]`` table."""
     actuators = Actuators(
         fin_limit_rad=math.radians(at.float("fin_limit_deg", positive=True, hi=90.0, unit="deg")),
         fin_rate_limit_rad_s=math.radians(at.float("fin_rate_limit_deg_s", 0.0, nonnegative=True)),
@@ -298,29 +297,51 @@ def vehicle_from_dict(data: dict, where: str) -> Vehicle:
     )
     at.finish()
 
-    propulsion = None
-    if top.has("propulsion"):
-        pt = top.table("propulsion")
-        propulsion = Propulsion(
-            advance_coefficient=pt.float("advance_coefficient", positive=True),
-            thrust_coefficient=pt.float("thrust_coefficient", positive=True),
-            max_speed_rpm=pt.float("max_speed_rpm", positive=True, unit="rpm"),
-            time_constant_s=pt.float("time_constant_s", positive=True, unit="s"),
-            source=pt.str("source"),
-        )
-        pt.finish()
-    crossflow = None
-    if top.has("crossflow"):
-        ct = top.table("crossflow")
-        crossflow = CrossFlow(
-            Cdy=ct.float("Cdy", nonnegative=True),
-            Cdz=ct.float("Cdz", nonnegative=True),
-            height_m=ct.float("height_m", positive=True, unit="m"),
-            breadth_m=ct.float("breadth_m", positive=True, unit="m"),
-            n_strips=ct.int("n_strips", lo=1, hi=1000),
-            source=ct.str("source"),
-        )
-        ct.finish()
+    return actuators
+
+
+def _propulsion(pt: TableReader) -> Propulsion:
+    """The optional ``[propulsion]`` table (full models)."""
+    propulsion = Propulsion(
+        advance_coefficient=pt.float("advance_coefficient", positive=True),
+        thrust_coefficient=pt.float("thrust_coefficient", positive=True),
+        max_speed_rpm=pt.float("max_speed_rpm", positive=True, unit="rpm"),
+        time_constant_s=pt.float("time_constant_s", positive=True, unit="s"),
+        source=pt.str("source"),
+    )
+    pt.finish()
+    return propulsion
+
+
+def _crossflow(ct: TableReader) -> CrossFlow:
+    """The optional ``[crossflow]`` table (full NPS AUV II)."""
+    crossflow = CrossFlow(
+        Cdy=ct.float("Cdy", nonnegative=True),
+        Cdz=ct.float("Cdz", nonnegative=True),
+        height_m=ct.float("height_m", positive=True, unit="m"),
+        breadth_m=ct.float("breadth_m", positive=True, unit="m"),
+        n_strips=ct.int("n_strips", lo=1, hi=1000),
+        source=ct.str("source"),
+    )
+    ct.finish()
+    return crossflow
+
+
+def vehicle_from_dict(data: dict, where: str) -> Vehicle:
+    """Build a ``Vehicle`` from parsed TOML (strict)."""
+    top = TableReader(data, where)
+    vt = top.table("vehicle")
+    name = vt.str("name")
+    description = vt.str("description", "")
+    source = vt.str("source")
+    default_env = vt.str("default_environment", "paper")
+    vt.finish()
+
+    rigid = _rigid_body(top.table("rigid_body"))
+    hydro = _hydrodynamics(top.table("hydrodynamics"))
+    actuators = _actuators(top.table("actuators"))
+    propulsion = _propulsion(top.table("propulsion")) if top.has("propulsion") else None
+    crossflow = _crossflow(top.table("crossflow")) if top.has("crossflow") else None
     top.finish()
     return Vehicle(
         name=name,

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -131,15 +132,8 @@ class FossenMatrixVehicle:
         return math.radians(self.max_fin_deg)
 
 
-def _read_tables(top: TableReader) -> tuple[dict[str, Any], list[tuple[str, str]]]:
-    values: dict[str, Any] = {}
-    sources: list[tuple[str, str]] = []
-
-    def table(name: str) -> TableReader:
-        t = top.table(name)
-        sources.append((name, t.str("source")))
-        return t
-
+def _read_body_tables(table: Callable[[str], TableReader], values: dict[str, Any]) -> None:
+    """Tables ``[environment]``, ``[hull]``, ``[added_mass]`` into ``values`` (``table`` records each source)."""
     env = table("environment")
     values.update(
         rho=env.float("rho_kg_m3", positive=True, unit="kg/m^3"),
@@ -173,6 +167,9 @@ def _read_tables(top: TableReader) -> tuple[dict[str, Any], list[tuple[str, str]
     values["roll_added_inertia_ratio"] = am.float("roll_added_inertia_ratio", nonnegative=True)
     am.finish()
 
+
+def _read_actuation_tables(table: Callable[[str], TableReader], values: dict[str, Any]) -> None:
+    """Tables ``[damping]``, ``[propeller]``, ``[fins]``, ``[actuators]`` into ``values``."""
     dt = table("damping")
     values.update(
         time_constant_surge=dt.float("time_constant_surge_s", positive=True, unit="s"),
@@ -213,6 +210,19 @@ def _read_tables(top: TableReader) -> tuple[dict[str, Any], list[tuple[str, str]
         max_rpm=at.float("max_rpm", positive=True, unit="rpm"),
     )
     at.finish()
+
+
+def _read_tables(top: TableReader) -> tuple[dict[str, Any], list[tuple[str, str]]]:
+    values: dict[str, Any] = {}
+    sources: list[tuple[str, str]] = []
+
+    def table(name: str) -> TableReader:
+        t = top.table(name)
+        sources.append((name, t.str("source")))
+        return t
+
+    _read_body_tables(table, values)
+    _read_actuation_tables(table, values)
     return values, sources
 
 
