@@ -28,6 +28,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -127,7 +128,7 @@ class FullPlantCase:
 
 _C = FullPlantCase
 _FAST = 0.02  # s: fin and shaft lags 5 x shorter (shorter ones make the RK4 stages at dt = 0.01 s overshoot)
-_MODEL_FREE = dict(
+_MODEL_FREE: dict[str, Any] = dict(
     plant_variant="corrected",
     mass_matched=True,
     actuator_time_constant_s=_FAST,
@@ -135,8 +136,8 @@ _MODEL_FREE = dict(
     parameter_error=0.0,
     plant_density_kg_m3=1000.0,
 )
-_OPTION = dict(command_fin_limit_deg=20.0, reverse="domain")
-_PAPER_PLANT = dict(
+_OPTION: dict[str, Any] = dict(command_fin_limit_deg=20.0, reverse="domain")
+_PAPER_PLANT: dict[str, Any] = dict(
     hydro="paper",
     plant_variant="corrected",
     actuator_time_constant_s=_FAST,
@@ -185,11 +186,14 @@ def plant_vehicle(case: FullPlantCase):
     """The full-plant vehicle of ``case`` (``nps-auv-ii-mss`` with the case's changes)."""
     veh = load_vehicle("nps-auv-ii-mss")
     act, prop, rb = veh.actuators, veh.propulsion, veh.rigid_body
+    if prop is None or veh.crossflow is None:
+        raise ConfigError(f"vehicle '{veh.name}' has no [propulsion] or [crossflow] table; the full plant needs both")
     if case.hydro == "paper":
         paper = load_vehicle("nps-auv-ii-paper")
         hydro = {n: 0.0 for n in HYDRODYNAMIC_NAMES}
         hydro.update({n: paper.hydro[n] for n in PAPER_MODEL_COEFFICIENTS})
         cf = veh.crossflow
+        assert cf is not None  # checked above
         veh = dataclasses.replace(
             veh,
             hydro=hydro,
