@@ -5,6 +5,8 @@ See ``docs/planning.md`` for the theory, the (56) comparison and the scenario fi
 
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, TimedPath, WaypointSpline
 from ._planner import MODES, RESIDUAL_EQUATIONS, PlanReport, Reference, plan
+from ._retime import ArcLengthSpeed, Envelope, RetimeOptions, RetimeReport, retime
+from ._retime import plan_scenario as plan_retimed
 from ._scenario import (
     CURVE_KINDS,
     TIMING_KINDS,
@@ -32,6 +34,12 @@ __all__ = [
     "PlanReport",
     "Reference",
     "plan",
+    "plan_retimed",
+    "retime",
+    "RetimeOptions",
+    "RetimeReport",
+    "Envelope",
+    "ArcLengthSpeed",
     "Scenario",
     "load_scenario",
     "scenario_from_dict",

@@ -101,12 +101,13 @@ def _check_feasible(
             raise PlanningError(
                 f"{name} = {math.degrees(ff[i, col]):.2f} deg needed by {eq} at {_where(ref_t[i], pos[i])} exceeds "
                 f"the fin limit {math.degrees(fin_limit):.3g} deg; reduce the curvature or the rate of change of "
-                "curvature there, change the speed, or raise fin_limit_rad"
+                "curvature there, change the speed (plan --retime slows it where needed), or raise fin_limit_rad"
             )
     if thrust_limit is not None:
         i = int(np.argmax(np.abs(ff[:, 0])))
         if abs(ff[i, 0]) > thrust_limit:
             raise PlanningError(
                 f"thrust T = {ff[i, 0]:.4g} N needed by (6a) at {_where(ref_t[i], pos[i])} exceeds the "
-                f"limit {thrust_limit:g} N; reduce the speed or the acceleration, or raise thrust_limit_N"
+                f"limit {thrust_limit:g} N; reduce the speed or the acceleration (plan --retime slows the timing "
+                "law where needed), or raise thrust_limit_N"
             )

@@ -85,7 +85,12 @@ def summary_text(name: str, report) -> str:
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
-def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
+@click.option(
+    "--retime",
+    is_flag=True,
+    help="Slow the timing law where the plan exceeds the actuator envelope (margin 0.9) instead of refusing it.",
+)
+def command(scenario_file, builtin, out, mode, duration, dt, as_json, force, retime):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -107,11 +112,36 @@ def command(scenario_file, builtin, out, mode, duration, dt, as_json, force):
         dt=scenario.dt_s if dt is None else dt,
         channels=32,
     )
-    ref = scenario.plan(mode=mode, duration=duration, dt=dt)
+    rt = None
+    if retime:
+        from ...planning import plan_retimed
+
+        ref, rt = plan_retimed(scenario, mode=mode, duration=duration, dt=dt)
+    else:
+        ref = scenario.plan(mode=mode, duration=duration, dt=dt)
     atomic_write_text(out, reference_csv(ref))
     if as_json:
         payload = {"scenario": scenario.name, "out": str(out), "report": ref.report.to_dict()}
+        if rt is not None:
+            payload["retime"] = rt.to_dict()
         click.echo(json.dumps(payload, indent=2))
     else:
         click.echo(summary_text(scenario.name, ref.report))
+        if rt is not None:
+            click.echo(retime_text(rt))
         click.echo(f"wrote {out}")
+
+
+def retime_text(rt) -> str:
+    """One paragraph on what ``--retime`` did."""
+    d = rt.to_dict()
+    if d["iterations"] == 0:
+        return "  retime: the nominal timing law already fits the actuator envelope (unchanged)"
+    worst = ", ".join(
+        f"{k} {d['max_ratio_before'][k]:.3g} -> {d['max_ratio_after'][k]:.3g}" for k in d["max_ratio_after"]
+    )
+    return (
+        f"  retime: {d['iterations']} re-plans, demand/limit {worst} (margin {d['margin']:g}); "
+        f"slowest {d['min_speed']:.4g} {d['profile_unit']}; path covered {d['arc_length_before_m']:.6g} -> "
+        f"{d['arc_length_after_m']:.6g} (curve units)"
+    )

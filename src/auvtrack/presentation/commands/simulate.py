@@ -55,6 +55,7 @@ __all__ = ["command"]
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the run summary as JSON.")
+@click.option("--retime", is_flag=True, help="Slow the scenario's timing law to fit the actuator envelope (see plan).")
 def command(
     scenario,
     builtin,
@@ -73,6 +74,7 @@ def command(
     force,
     quiet,
     as_json,
+    retime,
 ):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
@@ -92,7 +94,7 @@ def command(
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR, run_section_iv
     from ...control import ParameterError
     from ...errors import ConfigError
-    from ...planning import builtin_scenario, load_scenario
+    from ...planning import builtin_scenario, load_scenario, plan_retimed
     from .._outdir import check_output_directory, output_directory
     from .reproduce import _clean, _json_default, write_variant
 
@@ -110,7 +112,8 @@ def command(
     from ...simulation.memory import check_memory
 
     check_memory(duration=T, dt=step)  # before the planner allocates anything
-    ref = sc.plan(duration=T, dt=step)  # exactly as `auvtrack plan` does: every limit of the scenario
+    # exactly as `auvtrack plan` does: every limit of the scenario
+    ref = plan_retimed(sc, duration=T, dt=step)[0] if retime else sc.plan(duration=T, dt=step)
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
     ts, summary = run_section_iv(
