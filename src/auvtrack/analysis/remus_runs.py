@@ -94,9 +94,10 @@ def remus_controller(
 def _simulate(plant: str, x0: np.ndarray, **kw: Any) -> Any:
     """The one place that calls the simulators (``simulate()`` for model (6), ``simulate_fossen`` for the REMUS)."""
     if plant == "design":
-        from ..simulation import simulate
+        from ..simulation import Actuators, Output, simulate
 
-        return simulate(x0, plant="paper", raise_on_failure=False, **kw)
+        fins = Actuators(fin_limit_rad=kw.pop("fin_limit_rad"))
+        return simulate(x0, plant="paper", actuators=fins, output=Output(raise_on_failure=False), **kw)
     from ..simulation.remus_plant import simulate_fossen
 
     kw.pop("environment")

@@ -15,6 +15,7 @@ import math
 import click
 import numpy as np
 
+from ...errors import ConfigError
 from ...models.paper import FILE_STATE_ORDER
 from .._io import atomic_write_text
 from .._vehicle import apply_vehicle, vehicle_option
@@ -106,7 +107,12 @@ def summary_text(name: str, report) -> str:
 @vehicle_option("Default: the scenario's.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
-def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_json, force):
+@click.option(
+    "--retime",
+    is_flag=True,
+    help="Slow the timing law where the plan exceeds the actuator envelope (margin 0.9) instead of refusing it.",
+)
+def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_json, force, retime):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -130,7 +136,15 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
         dt=scenario.dt_s if dt is None else dt,
         channels=32,
     )
-    ref = scenario.plan(mode=mode, duration=duration, dt=dt, plant=plant)
+    rt = None
+    if retime:
+        from ...planning import plan_retimed
+
+        if (plant or scenario.plant) == "full":
+            raise ConfigError("--retime plans on model (6) only (a full-plant plan is a trim: nothing to retime)")
+        ref, rt = plan_retimed(scenario, mode=mode, duration=duration, dt=dt)
+    else:
+        ref = scenario.plan(mode=mode, duration=duration, dt=dt, plant=plant)
     atomic_write_text(out, reference_csv(ref))
     if as_json:
         payload = {
@@ -139,7 +153,26 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
             "out": str(out),
             "report": ref.report.to_dict(),
         }
+        if rt is not None:
+            payload["retime"] = rt.to_dict()
         click.echo(json.dumps(payload, indent=2))
     else:
         click.echo(summary_text(scenario.name, ref.report))
+        if rt is not None:
+            click.echo(retime_text(rt))
         click.echo(f"wrote {out}")
+
+
+def retime_text(rt) -> str:
+    """One paragraph on what ``--retime`` did."""
+    d = rt.to_dict()
+    if d["iterations"] == 0:
+        return "  retime: the nominal timing law already fits the actuator envelope (unchanged)"
+    worst = ", ".join(
+        f"{k} {d['max_ratio_before'][k]:.3g} -> {d['max_ratio_after'][k]:.3g}" for k in d["max_ratio_after"]
+    )
+    return (
+        f"  retime: {d['iterations']} re-plans, demand/limit {worst} (margin {d['margin']:g}); "
+        f"slowest {d['min_speed']:.4g} {d['profile_unit']}; path covered {d['arc_length_before_m']:.6g} -> "
+        f"{d['arc_length_after_m']:.6g} (curve units)"
+    )

@@ -75,6 +75,7 @@ __all__ = ["command"]
 @click.option("--force", is_flag=True, help="Replace what auvtrack wrote in an existing --out.")
 @quiet_option()
 @click.option("--json", "as_json", is_flag=True, help="Print the run summary as JSON.")
+@click.option("--retime", is_flag=True, help="Slow the scenario's timing law to fit the actuator envelope (see plan).")
 def command(
     scenario,
     builtin,
@@ -96,6 +97,7 @@ def command(
     force,
     quiet,
     as_json,
+    retime,
 ):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
@@ -146,6 +148,7 @@ def command(
         parameter_signs,
         seed,
         _current(current_speed, current_direction_deg),
+        retime,
     )
     from .reproduce import _clean, _json_default, write_variant
 
@@ -197,14 +200,19 @@ def _horizon(sc, duration, dt) -> tuple[float, float]:
     return T, step
 
 
-def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current=None):
+def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current=None, retime=False):
     """Plan exactly as `auvtrack plan` does (every limit of the scenario) and fly it."""
     import math
 
     from ...analysis.reproduction import run_section_iv
     from ...control import ParameterError
 
-    ref = sc.plan(duration=T, dt=step)
+    if retime:
+        from ...planning import plan_retimed
+
+        ref = plan_retimed(sc, duration=T, dt=step)[0]
+    else:
+        ref = sc.plan(duration=T, dt=step)
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     ts, summary = run_section_iv(
         variant,
