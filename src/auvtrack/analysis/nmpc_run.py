@@ -83,6 +83,21 @@ def _command_extremes(cmd: np.ndarray, h: float) -> dict[str, float]:
     )
 
 
+def _nmpc_timeseries(res: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
+    """The run's time series (states, reference, applied inputs, shaft speed) and its position and
+    wrapped Euler errors [m], [deg] per sample."""
+    X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]
+    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
+    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    ts: dict[str, Any] = {"t": np.asarray(res.t)}
+    for i, s in enumerate(STATE_LABELS):
+        ts[s] = X[:, i]
+        ts[f"{s}_ref"] = R[:, i]
+    U = np.asarray(res.u)
+    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3], n_rpm=np.asarray(res.x)[:, 16])
+    return ts, epos, eeul
+
+
 def run_section_iv_nmpc(
     *,
     duration: float = 300.0,
@@ -123,16 +138,8 @@ def run_section_iv_nmpc(
         output=Output(raise_on_failure=False),
     )
     wall = time.perf_counter() - wall
-    X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    ts, epos, eeul = _nmpc_timeseries(res)
     cmd = np.asarray(res.stats["commands"])
-    ts: dict[str, Any] = {"t": np.asarray(res.t)}
-    for i, s in enumerate(STATE_LABELS):
-        ts[s] = X[:, i]
-        ts[f"{s}_ref"] = R[:, i]
-    U = np.asarray(res.u)
-    ts.update(T=U[:, 0], delta_r=U[:, 1], delta_s=U[:, 2], delta_b=U[:, 3], n_rpm=np.asarray(res.x)[:, 16])
     summary = dict(
         controller="nmpc",
         prediction_model=ctrl.model.name,

@@ -115,8 +115,7 @@ def run_section_iv(
         Paper-plant vehicle and the controller's nominal parameters (default the paper's NPS AUV II,
         rho = 1000); the full plant always uses its own (MSS) data, rho = 1025.  ``summary["environment"]``
         records the plant's density (``rho``) and the controller's (``controller_rho``).
-    with_claims : bool
-        Evaluate the Section IV claims (only meaningful for the Sec. IV experiment).
+    with_claims : bool (evaluate the Section IV claims; only meaningful for the Sec. IV experiment)
     plant_current_ned_m_s : (3,) array, optional
         A constant NED current [m/s] in the plant's environment only (the controller is not told it).
 
@@ -136,11 +135,7 @@ def run_section_iv(
     e0 = _initial_error_vector(error_signs, initial_error_vector)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
     wall = time.perf_counter()
-    # each plant uses its own data by default: the full plant the MSS vehicle and rho = 1025
-    plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
-    if plant_current_ned_m_s is not None:
-        base = plant_env or load_environment(load_vehicle("nps-auv-ii-mss").default_environment)
-        plant_env = dataclasses.replace(base, current_ned_m_s=np.asarray(plant_current_ned_m_s, dtype=float))
+    plant_vehicle, plant_env = _plant_data(plant, vehicle, env, plant_current_ned_m_s)
     res = simulate(
         x0,
         duration=duration,
@@ -158,6 +153,16 @@ def run_section_iv(
     setup = (variant, plant, ref, reference_mode, duration, dt, fin, e0, perr, env, gains, wall)
     summary = _summary(res, ts, setup, with_claims=with_claims, plant_current_ned_m_s=plant_current_ned_m_s)
     return ts, summary
+
+
+def _plant_data(plant: str, vehicle, env, current) -> tuple:
+    """The plant's vehicle and environment: each plant uses its own data by default (the full plant
+    the MSS vehicle and rho = 1025; model (6) the controller's), with ``current`` [m/s, NED] if given."""
+    plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
+    if current is not None:
+        base = plant_env or load_environment(load_vehicle("nps-auv-ii-mss").default_environment)
+        plant_env = dataclasses.replace(base, current_ned_m_s=np.asarray(current, dtype=float))
+    return plant_vehicle, plant_env
 
 
 def _initial_error_vector(error_signs: str, initial_error_vector) -> np.ndarray:
