@@ -67,6 +67,19 @@ GAIN_KEYS: tuple[str, ...] = (
 )
 
 
+def _shipped_defaults() -> dict[str, float]:
+    """The defaults of ``BacksteppingGains``: the values of the shipped ``paper_gains.toml``
+    ([gains] and [limits]), so that the numbers live only in that file."""
+    ref = resources.files("auvtrack.control.data").joinpath("paper_gains.toml")
+    with resources.as_file(ref) as p:
+        data = read_toml(p)
+    values = {**data["gains"], **data["limits"]}
+    return {k: float(v) for k, v in values.items() if k != "source"}
+
+
+_SHIPPED = _shipped_defaults()
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BacksteppingGains:
     """Gains of the backstepping law and the controller's validity limits.
@@ -99,22 +112,22 @@ class BacksteppingGains:
     source : str
     """
 
-    k: float = 3.0
-    k1: float = 3.0
-    k2: float = 2.0
-    k3: float = 2.0
-    c_zu1: float = 3.0
-    c_zu3: float = 1.0
-    c_zq1: float = 2.0
-    c_zq3: float = 1.0
-    c_zr1: float = 1.0
-    c_zr3: float = 1.0
-    c_p: float = 0.05
-    c_q: float = 0.1
-    c_r: float = 0.05
-    min_surge_m_s: float = 0.2
-    pitch_margin_deg: float = 5.0
-    fin_limit_deg: float = 30.0
+    k: float = _SHIPPED["k"]
+    k1: float = _SHIPPED["k1"]
+    k2: float = _SHIPPED["k2"]
+    k3: float = _SHIPPED["k3"]
+    c_zu1: float = _SHIPPED["c_zu1"]
+    c_zu3: float = _SHIPPED["c_zu3"]
+    c_zq1: float = _SHIPPED["c_zq1"]
+    c_zq3: float = _SHIPPED["c_zq3"]
+    c_zr1: float = _SHIPPED["c_zr1"]
+    c_zr3: float = _SHIPPED["c_zr3"]
+    c_p: float = _SHIPPED["c_p"]
+    c_q: float = _SHIPPED["c_q"]
+    c_r: float = _SHIPPED["c_r"]
+    min_surge_m_s: float = _SHIPPED["min_surge_m_s"]
+    pitch_margin_deg: float = _SHIPPED["pitch_margin_deg"]
+    fin_limit_deg: float = _SHIPPED["fin_limit_deg"]
     wrap_angles: bool = False
     source: str = "Repoulias & Papadopoulos, Sec. IV"
 
@@ -179,9 +192,9 @@ def load_gains(path: str | Path | None = None) -> BacksteppingGains:
     tg.finish()
     tl = top.table("limits", None)
     limits = dict(
-        min_surge_m_s=tl.float("min_surge_m_s", 0.2, positive=True, unit="m/s"),
-        pitch_margin_deg=tl.float("pitch_margin_deg", 5.0, positive=True, hi=89.0, unit="deg"),
-        fin_limit_deg=tl.float("fin_limit_deg", 30.0, positive=True, hi=90.0, unit="deg"),
+        min_surge_m_s=tl.float("min_surge_m_s", _SHIPPED["min_surge_m_s"], positive=True, unit="m/s"),
+        pitch_margin_deg=tl.float("pitch_margin_deg", _SHIPPED["pitch_margin_deg"], positive=True, hi=89.0, unit="deg"),
+        fin_limit_deg=tl.float("fin_limit_deg", _SHIPPED["fin_limit_deg"], positive=True, hi=90.0, unit="deg"),
     )
     tl.str("source", "")
     tl.finish()

@@ -33,6 +33,27 @@ from .pid_los_law import N_PID_STATES, PidLosGainsRecord, pid_los_control
 __all__ = ["PidLosGains", "load_pid_los_gains", "pid_los_gains_record", "pid_los_law", "PidLosController"]
 
 
+def _shipped_defaults() -> dict[str, float]:
+    """The defaults of ``PidLosGains``: the values of the shipped ``pid_los_gains.toml`` (the numbers
+    live only there); ``[heading]``/``[pitch]`` keys get the axis in their field name."""
+    ref = resources.files("auvtrack.control.data").joinpath("pid_los_gains.toml")
+    with resources.as_file(ref) as p:
+        data = read_toml(p)
+    out = {k: float(v) for k, v in {**data["guidance"], **data["surge"]}.items() if k != "source"}
+    for axis in ("heading", "pitch"):
+        for key, value in data[axis].items():
+            if key == "attitude_integral_limit_deg_s":
+                out[key] = float(value)
+            elif key.endswith("_rad_s"):  # omega_rad_s -> omega_heading_rad_s
+                out[f"{key.removesuffix('_rad_s')}_{axis}_rad_s"] = float(value)
+            elif key != "source":  # zeta -> zeta_heading
+                out[f"{key}_{axis}"] = float(value)
+    return out
+
+
+_SHIPPED = _shipped_defaults()
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class PidLosGains:
     """Gains of the PID/LOS baseline (see the TOML file for the meaning and the sources).
@@ -40,25 +61,25 @@ class PidLosGains:
     Lengths in m, rates in rad/s, angles in deg at this boundary (``_deg`` names).
     """
 
-    lookahead_horizontal_m: float = 15.0
-    lookahead_vertical_m: float = 10.0
-    ki_los_horizontal: float = 0.02
-    ki_los_vertical: float = 0.02
-    los_integral_limit_m: float = 50.0
-    k_along: float = 0.1
-    along_limit_m: float = 5.0
-    theta_max_deg: float = 30.0
-    omega_heading_rad_s: float = 0.3
-    zeta_heading: float = 0.9
-    ki_ratio_heading: float = 0.1
-    omega_pitch_rad_s: float = 0.5
-    zeta_pitch: float = 0.9
-    ki_ratio_pitch: float = 0.1
-    attitude_integral_limit_deg_s: float = 20.0
-    k_surge: float = 0.5
-    ki_surge: float = 0.05
-    surge_integral_limit_m: float = 5.0
-    min_surge_m_s: float = 0.2
+    lookahead_horizontal_m: float = _SHIPPED["lookahead_horizontal_m"]
+    lookahead_vertical_m: float = _SHIPPED["lookahead_vertical_m"]
+    ki_los_horizontal: float = _SHIPPED["ki_los_horizontal"]
+    ki_los_vertical: float = _SHIPPED["ki_los_vertical"]
+    los_integral_limit_m: float = _SHIPPED["los_integral_limit_m"]
+    k_along: float = _SHIPPED["k_along"]
+    along_limit_m: float = _SHIPPED["along_limit_m"]
+    theta_max_deg: float = _SHIPPED["theta_max_deg"]
+    omega_heading_rad_s: float = _SHIPPED["omega_heading_rad_s"]
+    zeta_heading: float = _SHIPPED["zeta_heading"]
+    ki_ratio_heading: float = _SHIPPED["ki_ratio_heading"]
+    omega_pitch_rad_s: float = _SHIPPED["omega_pitch_rad_s"]
+    zeta_pitch: float = _SHIPPED["zeta_pitch"]
+    ki_ratio_pitch: float = _SHIPPED["ki_ratio_pitch"]
+    attitude_integral_limit_deg_s: float = _SHIPPED["attitude_integral_limit_deg_s"]
+    k_surge: float = _SHIPPED["k_surge"]
+    ki_surge: float = _SHIPPED["ki_surge"]
+    surge_integral_limit_m: float = _SHIPPED["surge_integral_limit_m"]
+    min_surge_m_s: float = _SHIPPED["min_surge_m_s"]
     source: str = ""
 
     def __post_init__(self) -> None:
