@@ -26,6 +26,7 @@ _PACKAGE = Path(__file__).parent
 KERNEL_SOURCE_DIRS: tuple[Path, ...] = (
     _PACKAGE / "models",
     _PACKAGE / "control",
+    _PACKAGE / "planning",
     _PACKAGE / "simulation",
 )
 _STAMP = _PACKAGE / "simulation" / "_kernels" / "__pycache__" / "kernels.sha256"

@@ -70,17 +70,17 @@ def test_paper_loop_takes_the_grid_current_bit_identically(setup):
     c = BacksteppingController(vehicle=perturb_vehicle(v), variant="corrected")
     cs, cp, g, var = c.kernel_arguments()
 
-    def run(*cur):
+    def run(**cur):
         X = np.full((N + 1, 12), np.nan)
         out = [np.full((N + 1, 4), np.nan), np.full((N + 1, 4), np.nan), np.full(N + 1, np.nan), np.zeros(3)]
         code = closed_loop_paper(
             np.array(cs, dtype=float), x0, ref.state, ref.state_dot, P, cp, g, int(var), DT, N,
-            math.radians(30), 0.0, 1.48, 0.05, 1000.0, X, *out, *cur,
+            math.radians(30), 0.0, 1.48, 0.05, 1000.0, X, *out, **cur,
         )  # fmt: skip
         return code, X
 
     a, Xa = run()
-    b, Xb = run(np.tile(env.current_ned_m_s, (N + 1, 1)))
+    b, Xb = run(current=np.tile(env.current_ned_m_s, (N + 1, 1)))
     assert a == b and np.array_equal(Xa, Xb, equal_nan=True)
     gm = GaussMarkovCurrent(
         speed_m_s=0.1,
@@ -90,7 +90,7 @@ def test_paper_loop_takes_the_grid_current_bit_identically(setup):
         speed_noise=0.02,
         direction_noise_deg=5.0,
     ).sample(N, DT, np.random.default_rng(0))
-    c_, Xc = run(gm)
+    c_, Xc = run(current=gm)
     assert c_[1] == N and not np.array_equal(Xa[-1], Xc[-1])  # the varying current acts, the run finishes
 
 

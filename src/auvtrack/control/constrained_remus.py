@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -106,7 +106,7 @@ class RemusConstrainedController:
     propeller: RemusPropeller = field(init=False, repr=False)
     gains: ConstrainedGains = field(init=False, repr=False)
 
-    actuator_commands = True
+    loop_kind: ClassVar[str] = "constrained"
     """The law returns the plant's commands itself (``simulation.remus_plant``)."""
 
     def __post_init__(self) -> None:

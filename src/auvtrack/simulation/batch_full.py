@@ -160,7 +160,7 @@ def _run_kernels(
         np.zeros(B, np.int64),
         np.zeros((B, 2)),
     )
-    kinds = {bool(getattr(c, "actuator_commands", False)) for c in controllers}
+    kinds = {getattr(c, "loop_kind", "law") == "constrained" for c in controllers}
     if len(kinds) != 1:
         raise ConfigError("all controllers of one batch must use the same law")
     limits = (pitch_limit, min_surge_m_s, divergence_m)

@@ -64,7 +64,7 @@ def _run_kernel(
 
     pitch_limit = math.pi / 2 - limits["pitch_margin_rad"]
     args = (pitch_limit, limits["min_surge_m_s"], limits["divergence_m"], current)
-    if getattr(controller, "actuator_commands", False):
+    if getattr(controller, "loop_kind", "law") == "constrained":
         cloop: Any = kl.closed_loop_fossen_constrained
         cloop = cloop if backend == "numba" else cloop.py_func
         s0 = controller.initial_state(x0)
