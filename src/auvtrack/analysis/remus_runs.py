@@ -73,11 +73,18 @@ def section_iv_scaled_error(length_m: float, speed_m_s: float, signs: str = "+")
 
 
 def remus_controller(
-    name: str, design_vehicle: Any, design_environment: Any, plant_vehicle: Any, *, stage: str = "full"
+    name: str,
+    design_vehicle: Any,
+    design_environment: Any,
+    plant_vehicle: Any,
+    *,
+    stage: str = "full",
+    parameter_error: ParameterError | None = None,
 ) -> Any:
-    """The controller ``name`` designed on ``design_vehicle`` with +10 % errors (Sec. IV); ``stage``
-    (``constrained`` only): a key of ``control.constrained.ABLATION_STAGES`` (default the law ``constrained``)."""
-    cv = perturb_vehicle(design_vehicle, ParameterError())
+    """The controller ``name`` designed on ``design_vehicle`` with ``parameter_error`` (default +10 %, Sec. IV);
+    ``stage`` (``constrained`` only): a key of ``control.constrained.ABLATION_STAGES`` (default the law
+    ``constrained``)."""
+    cv = perturb_vehicle(design_vehicle, parameter_error or ParameterError())
     if name == "corrected":
         return BacksteppingController(vehicle=cv, environment=design_environment, variant="corrected")
     if name == "pid-los":
@@ -118,15 +125,27 @@ def run_remus(
     signs: str = "+",
     stage: str = "full",
     backend: str = "numba",
+    controller: Any = None,
+    initial_error_vector: np.ndarray | None = None,
 ) -> tuple[Any, dict[str, Any]]:
-    """One run: (SimulationResult, summary).  ``reference`` planned on the nominal design model."""
+    """One run: (SimulationResult, summary).  ``reference`` planned on the nominal design model.
+
+    ``controller``: the law ``controller_name`` already built (default :func:`remus_controller`);
+    ``initial_error_vector``: the initial state minus the reference's (default the scaled Sec. IV error)."""
     if plant not in REMUS_PLANTS:
         raise ConfigError(f"unknown plant {plant!r}; choose one of {', '.join(REMUS_PLANTS)}")
     if plant == "design" and controller_name == "constrained":
         raise ConfigError("constrained allocates to a plant's own actuators: run it on plant 'full'")
-    ctrl = remus_controller(controller_name, design_vehicle, design_environment, plant_vehicle, stage=stage)
+    if controller is None:
+        controller = remus_controller(controller_name, design_vehicle, design_environment, plant_vehicle, stage=stage)
+    ctrl = controller
     ref0 = np.asarray(reference.state[0], dtype=float)
-    e0 = section_iv_scaled_error(float(plant_vehicle.length), float(np.linalg.norm(ref0[0:3])), signs)
+    if initial_error_vector is None:
+        e0 = section_iv_scaled_error(float(plant_vehicle.length), float(np.linalg.norm(ref0[0:3])), signs)
+    else:
+        e0 = np.asarray(initial_error_vector, dtype=float)
+        if e0.shape != (12,) or not np.all(np.isfinite(e0)):
+            raise ConfigError(f"initial error must be 12 finite numbers, got {e0!r}")
     fin = float(plant_vehicle.max_fin_rad)
     res = _simulate(
         plant,

@@ -244,11 +244,24 @@ def _summary(res, ts, setup: tuple, *, with_claims: bool, plant_current_ned_m_s=
             controller_rho=float(env.density_kg_m3),
             **({} if plant_current_ned_m_s is None else {"current_ned_m_s": [float(c) for c in plant_current_ned_m_s]}),
         ),
-        wrap_angles=bool(gains.wrap_angles),
-        gains={
-            k: getattr(gains, k)
-            for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
-        },
+        wrap_angles=_wraps_angles(gains),
+        gains=_gains_dict(gains),
         wall_time_s=wall,
     )
     return summary
+
+
+def _wraps_angles(gains) -> bool:
+    """Whether the law wraps its Euler errors: the backstepping gains' ``wrap_angles``; the constrained
+    law's gains (``ConstrainedGains``) have no such switch, its Euler errors (8) are always wrapped."""
+    return bool(getattr(gains, "wrap_angles", True))
+
+
+def _gains_dict(gains) -> dict:
+    """The summary's ``gains``: the backstepping law's gains, or every field of a NamedTuple of gains."""
+    if hasattr(gains, "_asdict"):
+        return {k: float(v) for k, v in gains._asdict().items()}
+    return {
+        k: getattr(gains, k)
+        for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
+    }

@@ -59,8 +59,10 @@ def resolve_vehicle(name_or_path: str) -> ResolvedVehicle:
     return ResolvedVehicle(plant, family, fit.vehicle, fit.environment)
 
 
-def check_full_plant(resolved: ResolvedVehicle | None, plant: str) -> None:
-    """Refuse ``--plant full`` for a vehicle whose full plant the closed-loop simulator does not fly yet."""
+def check_full_plant(resolved: ResolvedVehicle | None, plant: str, flown_families: tuple[str, ...] = ()) -> None:
+    """Refuse ``--plant full`` for a vehicle whose full plant the closed-loop simulator does not fly yet
+    (``flown_families``: the families the calling command flies besides the NPS AUV II, e.g. simulate's
+    ``fossen-matrix``)."""
     if plant != "full" or resolved is None:
         return
     if resolved.family == "paper6":
@@ -68,7 +70,7 @@ def check_full_plant(resolved: ResolvedVehicle | None, plant: str) -> None:
             f"--vehicle {resolved.plant.name} is a model (6) vehicle (family paper6): it has no full plant; "
             "use --plant paper, or give the full-plant vehicle (e.g. remus100-mss)"
         )
-    if getattr(resolved.plant, "path", "") != _FULL_PLANT_VEHICLE:
+    if resolved.family not in flown_families and getattr(resolved.plant, "path", "") != _FULL_PLANT_VEHICLE:
         raise ConfigError(
             f"--plant full with --vehicle {resolved.plant.name} (family {resolved.family}): the closed loop on this "
             f"full plant is not wired into the simulator yet (it flies {_FULL_PLANT_VEHICLE}); use --plant paper "
@@ -76,17 +78,20 @@ def check_full_plant(resolved: ResolvedVehicle | None, plant: str) -> None:
         )
 
 
-def apply_vehicle(scenario: Any, vehicle: str | None, plant: str = "paper") -> Any:
+def apply_vehicle(
+    scenario: Any, vehicle: str | None, plant: str = "paper", flown_families: tuple[str, ...] = ()
+) -> Any:
     """The scenario with ``--vehicle``'s design model and water (unchanged without ``--vehicle``).
 
-    The fin limit becomes the smaller of the scenario's and the vehicle's.
+    The fin limit becomes the smaller of the scenario's and the vehicle's; ``flown_families`` as
+    :func:`check_full_plant`.
     """
     import dataclasses
 
     if vehicle is None:
         return scenario
     resolved = resolve_vehicle(vehicle)
-    check_full_plant(resolved, plant)
+    check_full_plant(resolved, plant, flown_families)
     fin = resolved.design.actuators.fin_limit_rad
     if scenario.fin_limit_rad is not None:
         fin = min(fin, scenario.fin_limit_rad)

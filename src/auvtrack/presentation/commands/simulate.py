@@ -28,10 +28,11 @@ __all__ = ["command"]
 @vehicle_option()
 @click.option(
     "--plant",
-    type=click.Choice(["paper", "full"]),
+    type=click.Choice(["paper", "design", "full"]),
     default="paper",
     show_default=True,
-    help="Model (6) or the full NPS AUV II model.",
+    help="Model (6) (paper; design: with the vehicle's design coefficients, for a model-(6) vehicle the same) "
+    "or the vehicle's full plant (the NPS AUV II's, or a fossen-matrix vehicle's: remus100-mss).",
 )
 @click.option("--duration", type=float, default=None, help="Override the scenario's duration [s].")
 @click.option("--dt", type=float, default=None, help="Override the scenario's step [s] (controller sample and RK4).")
@@ -114,7 +115,7 @@ def command(
     """
     import json
 
-    if scenario is not None and builtin is None and _path_following_hook(scenario, controller):
+    if scenario is not None and builtin is None and _path_following_hook(scenario):
         from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
 
         return simulate_path_following(
@@ -128,8 +129,9 @@ def command(
             quiet=quiet,
             as_json=as_json,
         )
-    variant = backstepping_only([controller], "simulate")[0]
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
+    fossen = _fossen_plant_vehicle(sc, vehicle)
+    variant = controller if fossen is not None else _backstepping_variant(controller)
     from .._outdir import check_output_directory, output_directory
 
     check_output_directory(out_dir, force=force, inputs=[scenario])
@@ -137,19 +139,20 @@ def command(
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR
 
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
-    ts, summary = _run(
-        sc,
-        variant,
-        plant,
-        T,
-        step,
-        e0,
-        parameter_error,
-        parameter_signs,
-        seed,
-        _current(current_speed, current_direction_deg),
-        retime,
-    )
+    run = (sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed)
+    if fossen is not None:
+        from ...errors import ConfigError
+
+        if current_speed != 0.0:
+            raise ConfigError(f"--current-speed with --vehicle {fossen.name}: not wired into its closed loop yet")
+        plant = "full" if plant == "full" else "design"
+        e0 = None if initial_error == "section-iv" else e0  # None: the vehicle-scaled Sec. IV error
+        ts, summary = _run_fossen(
+            sc, fossen, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, retime
+        )
+    else:
+        plant = "paper" if plant == "design" else plant  # model (6) with the vehicle's own (design) coefficients
+        ts, summary = _run(*run, _current(current_speed, current_direction_deg), retime)
     from .reproduce import _clean, _json_default, write_variant
 
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
@@ -181,7 +184,7 @@ def scenario_with_vehicle(scenario, builtin, vehicle, plant):
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
     sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
-    return apply_vehicle(sc, vehicle, plant)
+    return apply_vehicle(sc, vehicle, plant, flown_families=("fossen-matrix",))
 
 
 def _horizon(sc, duration, dt) -> tuple[float, float]:
@@ -200,6 +203,15 @@ def _horizon(sc, duration, dt) -> tuple[float, float]:
     return T, step
 
 
+def _reference(sc, T, step, retime):
+    """Plan exactly as `auvtrack plan` does (every limit of the scenario)."""
+    if retime:
+        from ...planning import plan_retimed
+
+        return plan_retimed(sc, duration=T, dt=step)[0]
+    return sc.plan(duration=T, dt=step)
+
+
 def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current=None, retime=False):
     """Plan exactly as `auvtrack plan` does (every limit of the scenario) and fly it."""
     import math
@@ -207,12 +219,7 @@ def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed
     from ...analysis.reproduction import run_section_iv
     from ...control import ParameterError
 
-    if retime:
-        from ...planning import plan_retimed
-
-        ref = plan_retimed(sc, duration=T, dt=step)[0]
-    else:
-        ref = sc.plan(duration=T, dt=step)
+    ref = _reference(sc, T, step, retime)
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     ts, summary = run_section_iv(
         variant,
@@ -233,6 +240,57 @@ def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed
     return ts, summary
 
 
+def _run_fossen(sc, plant_vehicle, controller, plant, T, step, e0, parameter_error, parameter_signs, seed, retime):
+    """A fossen-matrix vehicle (REMUS 100): the scenario's design model plans and designs the law, the
+    plant is model (6) with those coefficients (``design``) or the vehicle's own (``full``)."""
+    from ...analysis.remus_section_iv import remus_section_iv
+    from ...control import ParameterError
+
+    ref = _reference(sc, T, step, retime)
+    perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
+    ts, summary = remus_section_iv(
+        controller,
+        plant,
+        ref,
+        design_vehicle=sc.vehicle,
+        design_environment=sc.environment,
+        plant_vehicle=plant_vehicle,
+        duration=T,
+        dt=step,
+        initial_error_vector=e0,
+        parameter_error=perr,
+    )
+    summary["scenario"] = sc.name
+    summary["controller_vehicle"] = sc.vehicle.name
+    return ts, summary
+
+
+def _fossen_plant_vehicle(sc, vehicle):
+    """The fossen-matrix vehicle (REMUS 100) that flies the run: ``--vehicle``, else the scenario's
+    ``[scenario] vehicle``; None for any other family (the NPS AUV II path)."""
+    from ...simulation.remus_plant import FOSSEN_PLANT_FAMILY
+    from ...vehicles import load_any_vehicle, vehicle_family_of
+
+    name = vehicle or getattr(sc, "plant_vehicle", "")
+    if not name:
+        return None
+    pv = load_any_vehicle(name)
+    return pv if vehicle_family_of(pv) == FOSSEN_PLANT_FAMILY else None
+
+
+def _backstepping_variant(controller: str) -> str:
+    """The backstepping law ``controller`` (the other laws fly path-following scenarios or a fossen-matrix vehicle)."""
+    from ...errors import ConfigError
+
+    if controller in ("alos3d", "nmpc", "constrained"):
+        raise ConfigError(
+            f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
+            "(a [path] table, e.g. examples/remus-alos3d.toml) or, for constrained, on a fossen-matrix vehicle "
+            "with --plant full (e.g. examples/remus-helix.toml); `auvtrack reproduce` runs constrained and nmpc"
+        )
+    return backstepping_only([controller], "simulate")[0]
+
+
 def _current(speed_m_s: float, direction_deg: float):
     """The plant's constant NED current of ``--current-speed`` / ``--current-direction-deg`` (None: none)."""
     from ...models.currents import current_ned_from_speed_direction
@@ -242,16 +300,8 @@ def _current(speed_m_s: float, direction_deg: float):
     return current_ned_from_speed_direction(speed_m_s, direction_deg)
 
 
-def _path_following_hook(scenario, controller) -> bool:
+def _path_following_hook(scenario) -> bool:
     """True for a path-following scenario file ([path] table: examples/remus-alos3d.toml)."""
     from ...analysis.path_following_run import is_path_following_scenario
-    from ...errors import ConfigError
 
-    if is_path_following_scenario(scenario):
-        return True
-    if controller in ("alos3d", "nmpc", "constrained"):
-        raise ConfigError(
-            f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
-            "(a [path] table, e.g. examples/remus-alos3d.toml); `auvtrack reproduce` runs constrained and nmpc"
-        )
-    return False
+    return bool(is_path_following_scenario(scenario))

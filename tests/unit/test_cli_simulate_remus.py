@@ -1,0 +1,93 @@
+"""``auvtrack simulate`` on the REMUS 100 (issues #12, #13 contracts): a scenario naming
+``vehicle = "remus100-mss"`` flies it on its design model (``--plant design``) or its own full plant
+(``--plant full``); the summary has the keys of the NPS AUV II's, ``constrained`` adds the largest
+commands sent to the plant; those stay inside the REMUS 100's 20 deg / 1525 rpm."""
+
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from auvtrack.analysis.reproduction import TIMESERIES_COLUMNS
+
+DURATION = "5"
+FIN_LIMIT_DEG = 20.0  # remus100-mss [fins]
+SHAFT_LIMIT_RPM = 1525.0  # remus100-mss [propeller]
+
+
+@pytest.fixture
+def nps_keys(tmp_path, repo_root, auvtrack_cli):
+    """The summary keys ``auvtrack simulate`` writes for the NPS AUV II today (examples/line.toml)."""
+    out = tmp_path / "nps"
+    args = [str(repo_root / "examples" / "line.toml"), "--out", str(out), "--duration", "2", "--no-figures"]
+    r = auvtrack_cli(["simulate", *args, "--no-report", "--initial-error", "section-iv"])
+    assert r.returncode == 0, r.stderr
+    return set(json.loads((out / "corrected" / "summary.json").read_text()))
+
+
+def _simulate(auvtrack_cli, repo_root, out, *args):
+    helix = str(repo_root / "examples" / "remus-helix.toml")
+    r = auvtrack_cli(
+        ["simulate", helix, "--initial-error", "section-iv", "--duration", DURATION, "--no-figures", "--no-report"]
+        + ["--out", str(out), *args]
+    )
+    return r
+
+
+@pytest.mark.parametrize(
+    ("controller", "plant", "extra"),
+    [
+        ("corrected", "design", set()),
+        ("corrected", "full", set()),
+        ("constrained", "full", {"max_abs_shaft_cmd_rpm", "max_abs_fin_cmd_deg"}),
+    ],
+)
+def test_remus_runs_write_the_nps_summary_keys(tmp_path, repo_root, auvtrack_cli, nps_keys, controller, plant, extra):
+    out = tmp_path / "run"
+    r = _simulate(auvtrack_cli, repo_root, out, "--controller", controller, "--plant", plant)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((out / controller / "summary.json").read_text())
+    assert set(summary) == nps_keys | extra
+    assert summary["status"] == "ok" and summary["t_end_s"] == pytest.approx(5.0)
+    assert summary["plant"] == plant and summary["controller_vehicle"] == "remus100-design"
+    assert summary["vehicle"] == ("remus100-mss" if plant == "full" else "remus100-design")
+    # the vehicle-scaled Sec. IV error: positions x 1.6 m / 5.3 m (REMUS length over the NPS AUV II's)
+    assert summary["initial_error"]["x"] == pytest.approx(0.3 * 1.6 / 5.3, rel=1e-3)
+    ts = pd.read_parquet(out / controller / "timeseries.parquet")
+    assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 501
+    fins = max(ts["delta_r"].abs().max(), ts["delta_s"].abs().max())
+    assert math.degrees(fins) <= FIN_LIMIT_DEG + 1e-9
+    assert (ts["delta_b"] == 0.0).all() if plant == "full" else True
+    # the initial position error has not grown past twice its size in 5 s
+    assert summary["max_position_error_m"] < 2 * math.dist((0, 0, 0), [summary["initial_error"][k] for k in "xyz"])
+    if extra:
+        assert 0.0 < summary["max_abs_fin_cmd_deg"] <= FIN_LIMIT_DEG + 1e-9
+        assert 0.0 < summary["max_abs_shaft_cmd_rpm"] <= SHAFT_LIMIT_RPM
+        assert summary["max_abs_fin_cmd_deg"] == pytest.approx(math.degrees(fins), rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (("--controller", "constrained", "--plant", "design"), "run it on plant 'full'"),
+        (("--controller", "constrained"), "run it on plant 'full'"),  # --plant paper: the design model
+        (("--plant", "full", "--current-speed", "0.2"), "not wired"),
+    ],
+)
+def test_remus_bad_combinations_are_one_line_exit_2(tmp_path, repo_root, auvtrack_cli, args, needle):
+    out = tmp_path / "out"
+    r = _simulate(auvtrack_cli, repo_root, out, *args)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.startswith("auvtrack: error: ") and r.stderr.count("\n") == 1, r.stderr
+    assert needle in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+def test_constrained_stays_refused_on_an_nps_scenario(tmp_path, repo_root, auvtrack_cli):
+    out = tmp_path / "out"
+    r = auvtrack_cli(
+        ["simulate", str(repo_root / "examples" / "line.toml"), "--controller", "constrained", "--out", str(out)]
+    )
+    assert r.returncode == 2 and "fossen-matrix vehicle" in r.stderr and r.stderr.count("\n") == 1
+    assert not out.exists()
