@@ -20,7 +20,16 @@ SHAFT_LIMIT_RPM = 1525.0  # remus100-mss [propeller]
 def nps_keys(tmp_path, repo_root, auvtrack_cli):
     """The summary keys ``auvtrack simulate`` writes for the NPS AUV II today (examples/line.toml)."""
     out = tmp_path / "nps"
-    args = [str(repo_root / "examples" / "line.toml"), "--out", str(out), "--duration", "2", "--no-figures"]
+    args = [
+        str(repo_root / "examples" / "line.toml"),
+        "--out",
+        str(out),
+        "--duration",
+        "2",
+        "--dt",
+        "0.01",
+        "--no-figures",
+    ]
     r = auvtrack_cli(["simulate", *args, "--no-report", "--initial-error", "section-iv"])
     assert r.returncode == 0, r.stderr
     return set(json.loads((out / "corrected" / "summary.json").read_text()))
@@ -58,7 +67,8 @@ def test_remus_runs_write_the_nps_summary_keys(tmp_path, repo_root, auvtrack_cli
     assert tuple(ts.columns) == TIMESERIES_COLUMNS and len(ts) == 501
     fins = max(ts["delta_r"].abs().max(), ts["delta_s"].abs().max())
     assert math.degrees(fins) <= FIN_LIMIT_DEG + 1e-9
-    assert (ts["delta_b"] == 0.0).all() if plant == "full" else True
+    if plant == "full":
+        assert (ts["delta_b"] == 0.0).all()  # the REMUS 100 has no bow planes
     # the initial position error has not grown past twice its size in 5 s
     assert summary["max_position_error_m"] < 2 * math.dist((0, 0, 0), [summary["initial_error"][k] for k in "xyz"])
     if extra:

@@ -61,8 +61,21 @@ def remus_section_iv(
     ts = _timeseries(view)
     e0 = np.asarray(run["initial_error"], dtype=float)
     gains = getattr(ctrl, "gains", None) or load_gains()
-    setup = (controller_name, plant, reference, "consistent", duration, dt, float(plant_vehicle.max_fin_rad))
-    setup += (e0, perr, design_environment, gains, wall)
+    fin = float(plant_vehicle.max_fin_rad)
+    setup = (
+        controller_name,
+        plant,
+        reference,
+        "consistent",
+        duration,
+        dt,
+        fin,
+        e0,
+        perr,
+        design_environment,
+        gains,
+        wall,
+    )
     summary = _summary(view, ts, setup, with_claims=False)
     if controller_name == "constrained":
         summary["lyapunov"]["equation"] = "none: the constrained law has no V3"
