@@ -101,3 +101,18 @@ def test_constrained_stays_refused_on_an_nps_scenario(tmp_path, repo_root, auvtr
     )
     assert r.returncode == 2 and "fossen-matrix vehicle" in r.stderr and r.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_vehicle_option_flies_the_fitted_design_model_as_the_shipped_one(tmp_path, repo_root, auvtrack_cli):
+    # the contract's form (--vehicle remus100-mss: the design model fitted to the plant) against the scenario's
+    # own [scenario] vehicle with its [plan] remus100-design (the shipped file of the same fit): the same run
+    runs = {}
+    for name, args in (("option", ("--vehicle", "remus100-mss")), ("scenario", ())):
+        out = tmp_path / name
+        r = _simulate(auvtrack_cli, repo_root, out, "--controller", "corrected", "--plant", "full", *args)
+        assert r.returncode == 0, r.stderr
+        runs[name] = json.loads((out / "corrected" / "summary.json").read_text())
+    assert runs["option"]["controller_vehicle"] == "remus100-mss-design"
+    assert runs["scenario"]["controller_vehicle"] == "remus100-design"
+    for key in ("final_position_error_m", "max_position_error_m", "final_euler_error_deg"):
+        assert runs["option"][key] == pytest.approx(runs["scenario"][key], rel=1e-6)
