@@ -116,3 +116,23 @@ def test_vehicle_option_flies_the_fitted_design_model_as_the_shipped_one(tmp_pat
     assert runs["scenario"]["controller_vehicle"] == "remus100-design"
     for key in ("final_position_error_m", "max_position_error_m", "final_euler_error_deg"):
         assert runs["option"][key] == pytest.approx(runs["scenario"][key], rel=1e-6)
+
+
+def test_design_plant_run_equals_the_paper_plant_run_of_the_design_model():
+    # two code paths, one experiment: run_remus on plant "design" (analysis.remus_section_iv) and run_section_iv
+    # on the paper plant with the fitted design vehicle (the NPS path), same error, gains, fins: the same run
+    import numpy as np
+
+    from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR
+    from auvtrack.presentation.commands.simulate import _fossen_plant_vehicle, _run, _run_fossen, scenario_with_vehicle
+
+    sc = scenario_with_vehicle(None, "paper-helix", "remus100-mss", "paper")
+    e0 = SECTION_IV_INITIAL_ERROR
+    ts_n, s_n = _run(sc, "corrected", "paper", 10.0, sc.dt_s, e0, 10.0, "plus", None)
+    pv = _fossen_plant_vehicle(sc, "remus100-mss")
+    ts_r, s_r = _run_fossen(sc, pv, "corrected", "design", 10.0, sc.dt_s, e0, 10.0, "plus", None, False)
+    assert set(ts_r) == set(ts_n) and set(s_r) == set(s_n)
+    for c in ts_n:
+        np.testing.assert_allclose(ts_r[c], ts_n[c], rtol=1e-12, atol=1e-12, err_msg=c)
+    differ = {k for k in s_n if s_n[k] != s_r[k]}
+    assert differ == {"plant", "wall_time_s"}, differ
