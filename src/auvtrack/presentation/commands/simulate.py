@@ -112,6 +112,7 @@ def command(
       auvtrack simulate examples/spline.toml --out runs/spline
       auvtrack simulate --builtin paper-helix --out runs/helix --controller printed
       auvtrack simulate --builtin paper-helix --vehicle remus100-mss --out runs/remus
+      auvtrack simulate examples/remus-helix.toml --plant full --controller constrained --out runs/rc
     """
     import json
 
@@ -130,7 +131,7 @@ def command(
             as_json=as_json,
         )
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
-    fossen = _fossen_plant_vehicle(sc, vehicle)
+    fossen = _fossen_plant_vehicle(sc, vehicle, scenario)
     variant = controller if fossen is not None else _backstepping_variant(controller)
     from .._outdir import check_output_directory, output_directory
 
@@ -139,7 +140,6 @@ def command(
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR
 
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
-    run = (sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed)
     if fossen is not None:
         from ...errors import ConfigError
 
@@ -152,7 +152,8 @@ def command(
         )
     else:
         plant = "paper" if plant == "design" else plant  # model (6) with the vehicle's own (design) coefficients
-        ts, summary = _run(*run, _current(current_speed, current_direction_deg), retime)
+        current = _current(current_speed, current_direction_deg)
+        ts, summary = _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current, retime)
     from .reproduce import _clean, _json_default, write_variant
 
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
@@ -184,7 +185,9 @@ def scenario_with_vehicle(scenario, builtin, vehicle, plant):
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
     sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
-    return apply_vehicle(sc, vehicle, plant, flown_families=("fossen-matrix",))
+    from ...simulation.remus_plant import FOSSEN_PLANT_FAMILY
+
+    return apply_vehicle(sc, vehicle, plant, flown_families=(FOSSEN_PLANT_FAMILY,))
 
 
 def _horizon(sc, duration, dt) -> tuple[float, float]:
@@ -265,15 +268,18 @@ def _run_fossen(sc, plant_vehicle, controller, plant, T, step, e0, parameter_err
     return ts, summary
 
 
-def _fossen_plant_vehicle(sc, vehicle):
+def _fossen_plant_vehicle(sc, vehicle, scenario_path=None):
     """The fossen-matrix vehicle (REMUS 100) that flies the run: ``--vehicle``, else the scenario's
-    ``[scenario] vehicle``; None for any other family (the NPS AUV II path)."""
+    ``[scenario] vehicle`` (a relative file path from the scenario's folder); None for any other family
+    (the NPS AUV II path)."""
     from ...simulation.remus_plant import FOSSEN_PLANT_FAMILY
     from ...vehicles import load_any_vehicle, vehicle_family_of
 
     name = vehicle or getattr(sc, "plant_vehicle", "")
     if not name:
         return None
+    if vehicle is None and scenario_path is not None and name.endswith(".toml") and not Path(name).is_absolute():
+        name = str(Path(scenario_path).parent / name)
     pv = load_any_vehicle(name)
     return pv if vehicle_family_of(pv) == FOSSEN_PLANT_FAMILY else None
 
