@@ -114,8 +114,6 @@ def command(
       auvtrack simulate --builtin paper-helix --vehicle remus100-mss --out runs/remus
       auvtrack simulate examples/remus-helix.toml --plant full --controller constrained --out runs/rc
     """
-    import json
-
     if scenario is not None and builtin is None and _path_following_hook(scenario):
         from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
 
@@ -154,14 +152,28 @@ def command(
         plant = "paper" if plant == "design" else plant  # model (6) with the vehicle's own (design) coefficients
         current = _current(current_speed, current_direction_deg)
         ts, summary = _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current, retime)
-    from .reproduce import _clean, _json_default, write_variant
-
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
-        write_variant(out_dir, ts, summary, figures=not no_figures, series_format=series_format)
-        if not no_report:
-            from ..report import write_report
+        _write(out_dir, ts, summary, figures=not no_figures, series_format=series_format, report=not no_report)
+    _finish(sc, variant, plant, summary, out_dir, quiet=quiet, as_json=as_json)
 
-            write_report(out_dir)
+
+def _write(out_dir, ts, summary, *, figures: bool, series_format: str, report: bool) -> None:
+    """The run's files: OUT/VARIANT/{time series, summary.json, figures} and OUT/report.html."""
+    from .reproduce import write_variant
+
+    write_variant(out_dir, ts, summary, figures=figures, series_format=series_format)
+    if report:
+        from ..report import write_report
+
+        write_report(out_dir)
+
+
+def _finish(sc, variant, plant, summary, out_dir, *, quiet: bool, as_json: bool) -> None:
+    """Print the summary (JSON or one line); exit 1 when the run did not end ok."""
+    import json
+
+    from .reproduce import _clean, _json_default
+
     if as_json:
         click.echo(json.dumps(_clean(summary), default=_json_default))
     elif not quiet:
