@@ -37,6 +37,21 @@ def _relaxed(duration: float, dt: float):
     return f
 
 
+def _helix_relaxed(sc, duration: float):
+    def f(c):
+        return plan(
+            c,
+            mode="consistent",
+            duration=duration,
+            dt=0.05,
+            vehicle=sc.vehicle,
+            environment=sc.environment,
+            fin_limit_rad=math.pi / 2,
+        )
+
+    return f
+
+
 def test_arc_length_speed_derivatives_are_consistent():
     s = np.linspace(0.0, 100.0, 201)
     u = 1.0 + 0.5 * np.sin(s / 15.0) ** 2
@@ -97,18 +112,7 @@ def test_speed_ramp_is_slowed_only_where_needed():
 
 def test_helix_is_time_warped_within_the_thrust_limit():
     sc = builtin_scenario("paper-helix")
-
-    def pf(c):
-        return plan(
-            c,
-            mode="consistent",
-            duration=60.0,
-            dt=0.05,
-            vehicle=sc.vehicle,
-            environment=sc.environment,
-            fin_limit_rad=math.pi / 2,
-        )
-
+    pf = _helix_relaxed(sc, 60.0)
     T = abs(pf(sc.curve).feedforward[0, 0])
     env = Envelope(fin_limit_rad=math.radians(30), thrust_limit_N=0.8 * T)
     ref, rep = retime(pf, sc.curve, env)
@@ -130,18 +134,7 @@ def test_fitting_plan_is_returned_unchanged():
 
 def test_fin_angle_set_by_curvature_cannot_be_fixed_by_slowing():
     sc = builtin_scenario("paper-helix")
-
-    def pf(c):
-        return plan(
-            c,
-            mode="consistent",
-            duration=20.0,
-            dt=0.05,
-            vehicle=sc.vehicle,
-            environment=sc.environment,
-            fin_limit_rad=math.pi / 2,
-        )
-
+    pf = _helix_relaxed(sc, 20.0)
     rudder = abs(pf(sc.curve).feedforward[0, 1])
     env = Envelope(fin_limit_rad=0.5 * rudder)  # the steady turn's rudder barely changes with speed
     with pytest.raises(PlanningError, match="delta_r|retime"):

@@ -29,8 +29,7 @@ import numpy as np
 from ..errors import ConfigError, ControlError
 from ..models.paper import PaperParams, paper_params
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from .backstepping_law import COMPLEX_STEP, backstepping_control, design_model_rates
-from .backstepping_law import virtual_controls as _virtual_controls
+from .backstepping_law import COMPLEX_STEP, _virtual_controls_at, backstepping_control, design_model_rates
 from .gains import BacksteppingGains, BacksteppingGainsRecord, gains_record, load_gains
 
 __all__ = [
@@ -85,31 +84,7 @@ def virtual_controls(
     """
     x = np.asarray(x)
     ref = np.asarray(ref)
-    out = _virtual_controls(
-        x[0],
-        x[1],
-        x[2],
-        x[3],
-        x[6],
-        x[7],
-        x[8],
-        x[9],
-        x[10],
-        x[11],
-        ref[0],
-        ref[1],
-        ref[2],
-        ref[3],
-        ref[6],
-        ref[7],
-        ref[8],
-        ref[9],
-        ref[10],
-        ref[11],
-        cparams,
-        gains,
-        variant,
-    )
+    out = _virtual_controls_at(x, ref, cparams, gains, variant)
     vc: dict[str, Any] = dict(zip(_VC_KEYS, out[:11]))
     e = x - ref
     vc.update(eta1e=e[6:9], eta2e=np.array(out[11:14]), nu_e=e[0:6])
