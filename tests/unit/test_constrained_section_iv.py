@@ -1,7 +1,8 @@
 """Issue #13 targets for ``constrained`` on the full NPS AUV II (MSS plant, 1500 rpm, 20 deg fins,
 0.1 s servos, +10 % controller errors, Sec. IV initial errors).  The thresholds are the issue's;
 the targets the law does not meet are strict xfails with the measured value in the reason
-(docs/controller.md section 10), so they turn into failures if they start to hold unnoticed."""
+(docs/controller.md section 10), so they turn into failures if they start to hold unnoticed.
+The reference is the helix planned for the full plant (``section_iv_plant_reference``)."""
 
 import numpy as np
 import pytest
@@ -42,13 +43,18 @@ def test_section_iv_full_plant_runs_300_s_and_tracks_to_2_cm(still_water):
     _commands_inside_the_actuator_ranges(r)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 1.37 deg (0.85, 0.61, 0.88): the full plant's trim attitude on "
-    "the paper-mode helix differs from (6)'s; underactuated, position error 1 mm",
-)
 def test_section_iv_full_plant_final_euler_error_within_half_a_degree(still_water):
+    # on the helix planned for the full plant (its trim attitude); on model (6)'s paper-mode
+    # reference the same run ends at 1.37 deg (test below)
     assert still_water["final_euler_error_deg"] <= 0.5
+
+
+def test_on_model_6s_reference_the_attitude_keeps_the_trim_mismatch():
+    from auvtrack.analysis.reproduction import section_iv_reference
+
+    r = run_constrained_section_iv(reference=section_iv_reference("paper"))
+    assert r["status"] == "ok" and r["final_position_error_m"] <= 0.02
+    assert r["final_euler_error_deg"] > 0.5  # model (6)'s trim attitude is not the full plant's
 
 
 def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current):
@@ -58,8 +64,8 @@ def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current)
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 1.81 m: the body-frame integrator cannot follow the current's "
-    "rotation in body axes along the helix (docs/controller.md section 10)",
+    reason="measured 1.93 m (1.81 m on model (6)'s reference): the body-frame integrator cannot follow "
+    "the current's rotation in body axes along the helix; stage 'los' meets it (docs/controller.md section 10)",
 )
 def test_with_current_final_position_error_within_5_cm(with_current):
     assert with_current["final_position_error_m"] <= 0.05

@@ -8,7 +8,9 @@ docs/controller.md section 10.  Pure computations, no I/O.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+from typing import Any
 
 import numpy as np
 
@@ -36,6 +38,16 @@ def current_ned(speed_m_s: float, direction_deg: float) -> np.ndarray:
         )
     a = math.radians(direction_deg)
     return np.array([speed_m_s * math.cos(a), speed_m_s * math.sin(a), 0.0])
+
+
+@functools.lru_cache(maxsize=4)
+def section_iv_plant_reference(duration: float = 300.0, dt: float = 0.01) -> Any:
+    """The Sec. IV helix (56a-c) planned for the plant that flies it: the full NPS AUV II's trim on the
+    helix (``plan(mode="consistent", plant="full")``: every npsauv.m equation holds to round-off), not
+    model (6)'s attitude.  The default reference of the ``constrained`` runs on the full plant."""
+    from ..planning import builtin_scenario
+
+    return builtin_scenario("paper-helix").plan(mode="consistent", plant="full", duration=duration, dt=dt)
 
 
 def section_iv_controller(*, stage: str = "full", rule: ConstrainedRule | None = None):
@@ -68,12 +80,14 @@ def run_constrained_section_iv(
     backend: str = "numba",
     rule: ConstrainedRule | None = None,
 ) -> dict:
-    """Sec. IV (paper-mode helix, initial errors all +, +10 % controller errors) on the full plant
+    """Sec. IV (helix (56a-c), initial errors all +, +10 % controller errors) on the full plant
     ``nps-auv-ii-mss`` (npsauv.m, 1500 rpm, 20 deg fins, 0.1 s servos) with a constant current the
-    controller is not told.  Returns the result and its summary metrics."""
+    controller is not told.  The reference defaults to the helix planned for the full plant
+    (:func:`section_iv_plant_reference`); pass ``section_iv_reference("paper")`` for model (6)'s.
+    Returns the result and its summary metrics."""
     from ..simulation import Guards, Output, simulate
 
-    ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
+    ref = reference if reference is not None else section_iv_plant_reference(duration, dt)
     ctrl, _ = section_iv_controller(stage=stage, rule=rule)
     plant = ctrl.plant_vehicle
     env = load_environment(plant.default_environment)
@@ -168,7 +182,7 @@ def constrained_reproduction(
     from .lyapunov import check_lyapunov_bound
     from .reproduction import TIMESERIES_COLUMNS
 
-    ref = reference if reference is not None else section_iv_reference("paper", duration=duration, dt=dt)
+    ref = reference if reference is not None else section_iv_plant_reference(duration, dt)
     run = run_constrained_section_iv(
         stage=stage,
         current_speed_m_s=current_speed_m_s,
@@ -199,7 +213,7 @@ def constrained_reproduction(
         variant="constrained",
         stage=stage,
         plant="full",
-        reference=getattr(ref, "mode", "paper"),
+        reference="full-plant trim" if reference is None else getattr(ref, "mode", "paper"),
         status=status,
         message=res.message,
         t_end_s=run["t_end_s"],

@@ -121,9 +121,9 @@ def _check_constrained_options(plant, names, speed, direction):
     "--reference",
     "reference_mode",
     type=click.Choice(["paper", "consistent"]),
-    default="paper",
-    show_default=True,
-    help="Planner mode of the helix (56a-c).",
+    default=None,
+    help="Planner mode of the helix (56a-c) on model (6) [default: paper].  Without it, `constrained` on "
+    "--plant full flies the helix planned for the full plant (its trim, plan --plant full).",
 )
 @vehicle_option("Default: the paper's NPS AUV II.")
 @click.option("--duration", type=float, default=300.0, show_default=True, help="Run length [s].")
@@ -215,6 +215,8 @@ def command(
     from ...analysis.reproduction import initial_error, section_iv_reference
 
     design = {} if resolved is None else {"vehicle": resolved.design, "environment": resolved.design_environment}
+    plant_reference = reference_mode is None  # constrained on the full plant: the full plant's own plan
+    reference_mode = reference_mode or "paper"
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt, **design)
     initial_error(error_signs)  # validate before anything is shown or written
     quiet = quiet or as_json
@@ -222,6 +224,7 @@ def command(
         plant=plant,
         reference=ref,
         reference_mode=reference_mode,
+        plant_reference=plant_reference,
         duration=duration,
         dt=dt,
         parameter_error=perr,
@@ -275,7 +278,7 @@ def _run_one(v, run, current):
     from ...analysis.reproduction import run_section_iv
 
     if v != "constrained":
-        return run_section_iv(v, **run)
+        return run_section_iv(v, **{k: x for k, x in run.items() if k != "plant_reference"})
     from ...analysis.constrained import constrained_reproduction
 
     return constrained_reproduction(
@@ -283,7 +286,7 @@ def _run_one(v, run, current):
         current_direction_deg=current[1],
         duration=run["duration"],
         dt=run["dt"],
-        reference=run["reference"],
+        reference=None if run["plant_reference"] else run["reference"],
         error_signs=run["error_signs"],
     )
 
