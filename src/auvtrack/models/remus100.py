@@ -36,13 +36,14 @@ Model (MSS names; helpers in :mod:`auvtrack.models.fossen`)
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, TypeAlias, cast
 
 import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
 from ..errors import ConfigError, ControlError
+from ..vehicles.fossen_matrix import KERNEL_FIELDS, FossenMatrixVehicle
 from .fossen import (
     coriolis_from_mass,
     cross_flow_drag,
@@ -82,48 +83,17 @@ REMUS_STATE_LABELS = ("u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta
 REMUS_INPUT_LABELS = ("delta_r", "delta_s", "n_rpm")
 
 
-class Remus100Params(NamedTuple):
-    """Parameters of :func:`remus100_rhs`, by name (SI, rad; built by :func:`remus100_params`)."""
+_RECORD: Any = NamedTuple("Remus100Params", [(name, float) for name in KERNEL_FIELDS])  # type: ignore[misc]
+_RECORD.__doc__ = """Parameters of :func:`remus100_rhs`, by name (SI, rad; built by :func:`remus100_params`).
 
-    rho: float
-    rho_rigid_body: float
-    rho_cross_flow: float
-    latitude_rad: float
-    length: float
-    diameter: float
-    spheroid_scale: float
-    planform_fraction: float
-    x_g: float
-    y_g: float
-    z_g: float
-    x_b: float
-    y_b: float
-    z_b: float
-    hull_drag_coefficient: float
-    oswald_efficiency: float
-    cross_flow_strips: float
-    roll_added_inertia_ratio: float
-    time_constant_surge: float
-    time_constant_sway: float
-    time_constant_yaw: float
-    damping_ratio_roll: float
-    damping_ratio_pitch: float
-    surge_damping_fade: float
-    prop_diameter: float
-    thrust_deduction: float
-    advance_speed_ratio: float
-    advance_ratio_max: float
-    KT_0: float
-    KQ_0: float
-    KT_max: float
-    KQ_max: float
-    prop_roll_moment_scale: float
-    rudder_area: float
-    stern_plane_area: float
-    rudder_lift_coefficient: float
-    stern_plane_lift_coefficient: float
-    max_fin_rad: float
-    max_rpm: float
+The fields are ``vehicles.fossen_matrix.KERNEL_FIELDS``: the numeric fields of ``FossenMatrixVehicle``
+(``latitude_deg`` and ``max_fin_deg`` as ``latitude_rad``, ``max_fin_rad``), all floats; one list."""
+
+if TYPE_CHECKING:
+    # for the type checker the record has the vehicle's attributes (the same names and types)
+    Remus100Params: TypeAlias = FossenMatrixVehicle
+else:
+    Remus100Params = _RECORD
 
 
 def remus100_params(vehicle: object) -> Remus100Params:
@@ -132,13 +102,13 @@ def remus100_params(vehicle: object) -> Remus100Params:
     ``vehicle`` is normally a :class:`auvtrack.vehicles.fossen_matrix.FossenMatrixVehicle`.
     """
     try:
-        values = {f: float(getattr(vehicle, f)) for f in Remus100Params._fields}
+        values = {f: float(getattr(vehicle, f)) for f in KERNEL_FIELDS}
     except AttributeError as exc:
         raise ConfigError(
             f"vehicle {getattr(vehicle, 'name', vehicle)!r} is not a Fossen matrix-form "
             f"vehicle (family 'fossen-matrix'): {exc}"
         ) from None
-    return Remus100Params(**values)
+    return cast(Remus100Params, _RECORD(**values))
 
 
 @register_jitable

@@ -36,7 +36,7 @@ __all__ = [
 ]
 
 _DATA = "auvtrack.planning.data"
-_BUILTIN = {"paper-helix": "paper-helix.toml"}
+_BUILTIN = {"paper-helix": "paper-helix.toml", "remus-helix": "remus-helix.toml"}
 CURVE_KINDS = ("helix", "line", "sinusoid", "spline", "waypoint-turns")
 TIMING_KINDS = ("constant-speed", "speed-profile")
 _PATH_KINDS = ("line", "spline", "waypoint-turns")

@@ -318,7 +318,7 @@ def finish_run(
         lyapunov=None if run.lyapunov is None else run.lyapunov[keep],
         reference=None if run.reference is None else run.reference[keep],
         state_labels=setup.plant.state_labels,
-        input_labels=INPUT_LABELS,
+        input_labels=setup.plant.input_labels or INPUT_LABELS,
         stats=stats,
         metadata=result_metadata(setup, controller, run.metadata),
     )

@@ -19,7 +19,7 @@ from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from ._common import _grid, _status_message, check_initial_state, sample_reference
 from .memory import check_memory
 from .options import Actuators, Guards, Output, Plant, option
-from .plants import get_plant, registered_plants, resolve_plant
+from .plants import BatchSetup, PlantDefinition, get_plant, registered_plants, resolve_plant
 from .result import SimulationResult, Status
 
 __all__ = ["simulate_batch", "BatchResult"]
@@ -93,6 +93,7 @@ def simulate_batch(
     actuators: Actuators | None = None,
     guards: Guards | None = None,
     output: Output | None = None,
+    currents: Any = None,
 ) -> BatchResult:
     """Simulate B closed-loop runs in parallel on the plant's batch loop; each keeps its own status.
 
@@ -101,19 +102,24 @@ def simulate_batch(
     initial_states : (B, 12) array
     controllers : sequence of B controllers (same law and variant), e.g. ``BacksteppingController``
     references : sequence of R references; ``reference_index (B,)`` picks one per run (default: all 0)
-    plant : a registered plant with a batch loop (``"paper"``: model (6))
+    plant : a registered plant with a batch loop (``"paper"``: model (6); ``"full"``/``"npsauv"``: the full
+        NPS AUV II, ``simulation/batch_full.py``, one vehicle and one water for all runs)
     vehicles, environments : one for all runs or one per run (plant parameters; e.g. currents)
     actuators, guards : as for ``simulate()`` (the fin limits default to the first vehicle's)
     output : Output, optional
         ``save_every``: store every ``save_every``-th sample (metrics such as the maximum error use
         every step); ``raise_on_failure`` (default True): raise ``SimulationError`` carrying the
         ``BatchResult`` when any run did not end ok (``False``: read ``status`` per run).
+    currents : optional
+        Plants with grid currents (the full NPS AUV II): (B, 3) one constant NED current per run or
+        (B, n_steps + 1, 3) one per run and sample [m/s]; None: each run's environment current.
     """
     act = option(actuators, Actuators, "actuators")
     grd = option(guards, Guards, "guards")
     out = option(output, Output, "output")
-    first = vehicles if isinstance(vehicles, Vehicle) else (vehicles[0] if vehicles else None)
-    definition, _ = resolve_plant(plant, first)
+    first = vehicles[0] if isinstance(vehicles, Sequence) and vehicles else vehicles
+    definition, variant = resolve_plant(plant, first)
+    definition.check_actuators(act)
     if definition.batch is None:
         with_batch = [n for n in registered_plants() if get_plant(n).batch is not None]
         raise ConfigError(f"plant {definition.name!r} has no batch loop; plants with one: {', '.join(with_batch)}")
@@ -129,7 +135,7 @@ def simulate_batch(
         raise ConfigError(f"need one controller per run: {len(controllers)} controllers for {B} runs")
     t, n = _grid(duration, dt)
     check_memory(duration=duration, dt=dt, channels=33, runs=B, decimate=out.save_every)  # x, u, u_cmd, V3, ref
-    vehicles, environments = _per_run(definition.default_vehicle, vehicles, environments, B)
+    vehicles, environments = _per_run(definition, vehicles, environments, B)
     ridx = np.zeros(B, np.int64) if reference_index is None else np.asarray(reference_index, dtype=np.int64)
     if ridx.shape != (B,) or ridx.min() < 0 or ridx.max() >= len(references):
         raise ConfigError("reference_index must have one entry per run, each < len(references)")
@@ -137,22 +143,21 @@ def simulate_batch(
     R = np.ascontiguousarray([s[0] for s in sampled])
     Rd = np.ascontiguousarray([s[1] for s in sampled])
     fin_limit, fin_rate = act.fin_limits(vehicles[0])
+    setup = BatchSetup(
+        plant=definition, variant=variant, X0=X0, controllers=list(controllers), vehicles=vehicles,
+        environments=environments, R=R, Rd=Rd, ridx=ridx, t=t, n=n, dt=dt, fin_limit=fin_limit, fin_rate=fin_rate,
+        actuators=act, guards=grd, save_every=out.save_every, currents=currents,
+    )  # fmt: skip
     wall0 = time.perf_counter()
-    raw = definition.batch(
-        X0, list(controllers), vehicles, environments, R, Rd, ridx, dt, n, fin_limit, fin_rate, grd, out.save_every
-    )
+    raw = definition.batch(setup)
     wall = time.perf_counter() - wall0
     result = _batch_result(raw, t, n, X0, R, ridx, grd, out.save_every, wall)
-    result = dataclasses.replace(
-        result,
-        metadata=dict(
-            plant=definition.name,
-            dt=float(dt),
-            duration=float(duration),
-            save_every=out.save_every,
-            fin_limit_rad=fin_limit,
-        ),
-    )
+    metadata: dict[str, Any] = dict(plant=definition.name)
+    if variant is not None:
+        metadata["plant_variant"] = variant
+    metadata.update(dt=float(dt), duration=float(duration), save_every=out.save_every, fin_limit_rad=fin_limit)
+    metadata.update(raw.get("metadata", {}))
+    result = dataclasses.replace(result, stats={**result.stats, **raw.get("extra_stats", {})}, metadata=metadata)
     if out.raise_on_failure:
         _raise_on_failure(result)
     return result
@@ -169,12 +174,15 @@ def _raise_on_failure(result: BatchResult) -> None:
         )
 
 
-def _per_run(default_vehicle: str, vehicles: Any, environments: Any, B: int) -> tuple[list[Any], list[Any]]:
+def _per_run(definition: PlantDefinition, vehicles: Any, environments: Any, B: int) -> tuple[list[Any], list[Any]]:
     """One vehicle and one environment per run (a single object, or None for the plant's default, is shared)."""
-    if isinstance(vehicles, Vehicle) or vehicles is None:
-        vehicles = [vehicles or load_vehicle(default_vehicle)] * B
-    if isinstance(environments, Environment) or environments is None:
-        environments = [environments or load_environment(vehicles[0].default_environment)] * B
+    if not isinstance(vehicles, Sequence):
+        vehicles = [vehicles or (definition.load_vehicle or load_vehicle)(definition.default_vehicle)] * B
+    if not isinstance(environments, Sequence):
+        if environments is None:
+            water = definition.default_environment
+            environments = water(vehicles[0]) if water else load_environment(vehicles[0].default_environment)
+        environments = [environments] * B
     if len(vehicles) != B or len(environments) != B:
         raise ConfigError("vehicles and environments must be one object or one per run")
     return list(vehicles), list(environments)

@@ -1,7 +1,7 @@
 """Plant ``"npsauv"``: the full NPS AUV II (MSS npsauv.m, 17 states), the full plant of family ``npsauv``.
 
 Registered at import (``simulation/simulate.py`` imports this module) with its open loop and three
-closed loops: ``law`` (this module: ``_kernels.loop_full.closed_loop_full`` or its numpy twin in
+closed loops and its batch loop (``batch_full.run_batch_full``): ``law`` (this module: ``_kernels.loop_full.closed_loop_full`` or its numpy twin in
 ``full.py``), ``constrained`` (``full_constrained.py``) and ``sampled`` (``sampled.py``).  The plant's
 helpers (initial actuator states, applied inputs, the propeller-aware shaft floor) are in ``full.py``.
 """
@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..models.npsauv import FULL_STATE_LABELS, STATUS_PROPELLER_DOMAIN, VARIANTS, NpsAuvModel, NpsAuvParams
 from ._common import check_initial_state, controller_kernel_arguments, sample_reference
+from .batch_full import run_batch_full
 from .full import (
     _closed_loop_full_numpy,
     _rk4_first_status_numpy,
@@ -167,5 +168,6 @@ NPSAUV = register_plant(
     loops={"law": _law_loop, "constrained": constrained_loop, "sampled": sampled_loop},
     applied_inputs=applied_paper_inputs,
     message_note=_message_note,
+    batch=run_batch_full,
     full=True,
 )

@@ -41,6 +41,10 @@ DEFAULT_DIVERGENCE_M = 1000.0
 """Closed loop stops with ``diverged`` when the position error exceeds this [m]."""
 
 
+ACTUATOR_FIELDS = ("fin_limit_rad", "fin_rate_limit_rad_s", "prop_floor", "shaft_rate_limit_rpm_s")
+"""The fields of ``Actuators``; a plant registers the ones it applies (``register_plant(actuator_fields=...)``)."""
+
+
 def _number(owner: str, name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{owner}.{name} must be a number, got {value!r}")
@@ -81,6 +85,9 @@ class Actuators:
         Full plant, law loop only: the shaft command is raised to at least ``prop_floor * u / 0.012``
         rad/s (advance ratio >= prop_floor; ``auvtrack.simulation.full``).  <= 0 or ``-inf``;
         ``None`` (default): no floor; a value given is recorded in the metadata with the shaft limit.
+    shaft_rate_limit_rpm_s : float, optional
+        Shaft speed rate limit [rpm/s], > 0 (``inf``: none), for plants that take the shaft speed as their
+        input (the REMUS 100); ``None``: the vehicle file's, else none.
 
     Loops in which the controller commands the actuators itself (``constrained``, ``sampled``), and
     the full plant's open loop (its inputs are the actuator commands), reject explicit values.
@@ -89,6 +96,7 @@ class Actuators:
     fin_limit_rad: float | None = None
     fin_rate_limit_rad_s: float | None = None
     prop_floor: float | None = None
+    shaft_rate_limit_rpm_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.fin_limit_rad is not None:
@@ -113,11 +121,18 @@ class Actuators:
                     f"Actuators.prop_floor must be <= 0 (or -inf; advance ratio, no unit), got {self.prop_floor!r}"
                 )
             object.__setattr__(self, "prop_floor", v)
+        if self.shaft_rate_limit_rpm_s is not None:
+            v = _number("Actuators", "shaft_rate_limit_rpm_s", self.shaft_rate_limit_rpm_s)
+            if not v > 0.0:  # also rejects NaN
+                raise ConfigError(
+                    f"Actuators.shaft_rate_limit_rpm_s must be > 0 rpm/s (inf: no limit), got {self.shaft_rate_limit_rpm_s!r}"
+                )
+            object.__setattr__(self, "shaft_rate_limit_rpm_s", v)
 
     @property
     def given(self) -> tuple[str, ...]:
         """Names of the fields set explicitly (not ``None``)."""
-        return tuple(n for n in ("fin_limit_rad", "fin_rate_limit_rad_s", "prop_floor") if getattr(self, n) is not None)
+        return tuple(n for n in ACTUATOR_FIELDS if getattr(self, n) is not None)
 
     def fin_limits(self, vehicle: Any) -> tuple[float, float]:
         """(fin limit [rad], fin rate limit [rad/s]): the values given, else the vehicle's ``[actuators]``."""

@@ -26,7 +26,7 @@ from ._common import (
 )
 from .guards import OPEN_LOOP_MIN_SURGE_M_S, first_violation, open_loop_message
 from .options import Guards
-from .plants import LoopRun, RunSetup, register_plant
+from .plants import BatchSetup, LoopRun, RunSetup, register_plant
 from .result import Status
 
 __all__ = ["PAPER", "run_batch"]
@@ -116,27 +116,19 @@ def _law_loop(s: RunSetup, controller: Any, reference: Any) -> LoopRun:
     return LoopRun(status=status, last=int(last), x=X, u=U, u_cmd=u_cmd, lyapunov=V3, reference=ref, stats=stats)
 
 
-def run_batch(
-    X0: np.ndarray,
-    controllers: list[Any],
-    vehicles: list[Any],
-    environments: list[Any],
-    R: np.ndarray,
-    Rd: np.ndarray,
-    ridx: np.ndarray,
-    dt: float,
-    n: int,
-    fin_limit: float,
-    fin_rate: float,
-    guards: Guards,
-    save_every: int,
-) -> dict[str, np.ndarray]:
+def run_batch(b: BatchSetup) -> dict[str, np.ndarray]:
     """The batch loop of model (6) (``closed_loop_paper_batch``, prange over runs): stored rows and stats."""
     from ._kernels.loop import N_RUN_STATS, closed_loop_paper_batch
 
+    if b.currents is not None:
+        raise ConfigError(
+            f"plant {b.plant.name!r} takes each run's current from its environment (environments=...), "
+            "not a grid current (currents=...)"
+        )
+    X0, n, save_every, guards = b.X0, b.n, b.save_every, b.guards
     B = X0.shape[0]
-    P = paper_params_array([paper_params(v, e) for v, e in zip(vehicles, environments)])
-    args = [controller_kernel_arguments(c) for c in controllers]
+    P = paper_params_array([paper_params(v, e) for v, e in zip(b.vehicles, b.environments)])
+    args = [controller_kernel_arguments(c) for c in b.controllers]
     laws = {type(a[2]) for a in args}
     variants = {a[3] for a in args}
     if len(variants) != 1 or len(laws) != 1:
@@ -155,7 +147,7 @@ def run_batch(
         last=np.zeros(B, np.int64),
     )
     closed_loop_paper_batch(
-        CS, X0, R, Rd, ridx, P, C, G, variants.pop(), float(dt), n, fin_limit, fin_rate,
+        CS, X0, b.R, b.Rd, b.ridx, P, C, G, variants.pop(), float(b.dt), n, b.fin_limit, b.fin_rate,
         guards.pitch_limit_rad, guards.min_surge_m_s, guards.divergence_m, save_every,
         out["x"], out["u"], out["u_cmd"], out["lyapunov"], out["stats"], out["status"], out["last"],
     )  # fmt: skip

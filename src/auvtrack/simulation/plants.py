@@ -9,12 +9,16 @@ anywhere else.  Built-in plants (registered by ``simulation/paper_plant.py`` and
 
 * ``"paper"``: model (6) of the paper (12 states), family ``paper6``;
 * ``"npsauv"``: the full NPS AUV II, MSS npsauv.m (17 states), family ``npsauv``, variants
-  ``"mss"`` and ``"corrected"``.
+  ``"mss"`` and ``"corrected"``, with a batch loop (``simulation/batch_full.py``);
+* ``"remus100"``: the REMUS 100, MSS remus100.m in Fossen's matrix form (12 states, inputs
+  ``[delta_r, delta_s, n_rpm]``), family ``fossen-matrix`` (``simulation/remus_plant.py``).
 
 ``"full"`` is not a plant but an alias: the full plant registered for the vehicle's model family
 (``vehicle.family``; a vehicle that names no family, and the default ``vehicle=None``, is ``npsauv``).
-A new plant (e.g. the REMUS 100, family ``fossen-matrix``) is its functions plus one
-``register_plant(...)`` call, in a module imported by ``simulation/simulate.py``.
+A new plant is its functions plus one ``register_plant(...)`` call, in a module imported by
+``simulation/simulate.py``; a plant whose vehicles are not ``Vehicle`` objects (the REMUS 100) registers
+how to load its default vehicle, its default water and its fin limits (``load_vehicle``,
+``default_environment``, ``fin_limits``).
 
 A **closed-loop kind** is how a controller is composed with a plant.  A controller names its kind in
 ``loop_kind``:
@@ -37,11 +41,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from .options import Actuators, Guards, Plant
+from .options import ACTUATOR_FIELDS, Actuators, Guards, Plant
 from .result import Status
 
 __all__ = [
     "FULL",
+    "BatchSetup",
     "LOOP_KINDS",
     "PlantDefinition",
     "RunSetup",
@@ -86,6 +91,35 @@ class RunSetup:
     actuators: Actuators
     guards: Guards
     backend: str
+    current: np.ndarray | None = None  # (n+1, 3) NED grid current; None: the environment's constant current
+
+
+@dataclass(frozen=True, kw_only=True)
+class BatchSetup:
+    """Everything a batch loop needs, resolved and validated by ``simulate_batch()``.
+
+    ``X0`` (B, 12) rigid-body states; ``R``, ``Rd`` (R, n+1, 12) sampled references, ``ridx`` (B,) the
+    reference of each run; ``vehicles``, ``environments`` one per run; ``currents`` None (each run's
+    environment current) or (B, 3) / (B, n+1, 3) NED [m/s] (plants with grid currents only)."""
+
+    plant: PlantDefinition
+    variant: str | None
+    X0: np.ndarray
+    controllers: list[Any]
+    vehicles: list[Any]
+    environments: list[Any]
+    R: np.ndarray
+    Rd: np.ndarray
+    ridx: np.ndarray
+    t: np.ndarray
+    n: int
+    dt: float
+    fin_limit: float
+    fin_rate: float
+    actuators: Actuators
+    guards: Guards
+    save_every: int
+    currents: Any = None
 
 
 @dataclass(kw_only=True)
@@ -126,8 +160,22 @@ class PlantDefinition:
     loops: Mapping[str, LoopFn]
     applied_inputs: Callable[[np.ndarray, Any], np.ndarray] | None = None
     message_note: Callable[[Mapping[str, Any]], str] | None = None
-    batch: Callable[..., Any] | None = None
+    batch: Callable[[BatchSetup], dict[str, Any]] | None = None
     full: bool = False
+    input_labels: tuple[str, ...] | None = None
+    load_vehicle: Callable[[str], Any] | None = None
+    default_environment: Callable[[Any], Any] | None = None
+    fin_limits: Callable[[Actuators, Any], tuple[float, float]] | None = None
+    actuator_fields: tuple[str, ...] = ACTUATOR_FIELDS[:3]
+
+    def check_actuators(self, actuators: Actuators) -> None:
+        """``ConfigError`` when ``actuators`` sets a field this plant does not apply."""
+        extra = [f for f in actuators.given if f not in self.actuator_fields]
+        if extra:
+            raise ConfigError(
+                f"Actuators({', '.join(extra)}) does not apply to plant {self.name!r}; it applies: "
+                f"{', '.join(self.actuator_fields) or 'none'}"
+            )
 
     def loop(self, kind: str) -> LoopFn:
         """The loop function of ``kind``; ``ConfigError`` naming the kinds this plant supports."""
@@ -155,8 +203,13 @@ def register_plant(
     variants: tuple[str, ...] = (),
     applied_inputs: Callable[[np.ndarray, Any], np.ndarray] | None = None,
     message_note: Callable[[Mapping[str, Any]], str] | None = None,
-    batch: Callable[..., Any] | None = None,
+    batch: Callable[[BatchSetup], dict[str, Any]] | None = None,
     full: bool = False,
+    input_labels: tuple[str, ...] | None = None,
+    load_vehicle: Callable[[str], Any] | None = None,
+    default_environment: Callable[[Any], Any] | None = None,
+    fin_limits: Callable[[Actuators, Any], tuple[float, float]] | None = None,
+    actuator_fields: tuple[str, ...] = ACTUATOR_FIELDS[:3],
 ) -> PlantDefinition:
     """Register a plant under ``name`` and return its definition.
 
@@ -170,8 +223,16 @@ def register_plant(
     variants : accepted ``Plant.variant`` values, the first the default (empty: no variants)
     applied_inputs(x, params) -> (N, 4) applied [T, delta_r, delta_s, delta_b], for loops that return ``u=None``
     message_note(stats) -> text appended to a stopped run's message (e.g. the model's domain)
-    batch : the plant's batch loop for ``simulate_batch`` (``paper_plant.run_batch`` signature), or None
+    batch(setup: BatchSetup) -> dict : the plant's batch loop for ``simulate_batch`` (the arrays
+        ``x`` (B, M, 12), ``u``, ``u_cmd``, ``lyapunov``, ``stats`` (B, >= 3), ``status``, ``last``, optionally
+        ``extra_stats`` and ``metadata`` dicts; ``paper_plant.run_batch``), or None
     full : this is the full plant of ``family`` (what ``plant="full"`` resolves to)
+    input_labels : labels of the result's ``u`` columns (None: model (6)'s ``[T, delta_r, delta_s, delta_b]``)
+    load_vehicle(name) -> vehicle : loads ``default_vehicle`` (None: ``auvtrack.vehicles.load_vehicle``)
+    default_environment(vehicle) -> environment : the water of ``environment=None`` (None: the vehicle's
+        ``default_environment`` file)
+    fin_limits(actuators, vehicle) -> (fin limit [rad], fin rate limit [rad/s]) (None: ``Actuators.fin_limits``)
+    actuator_fields : the ``Actuators`` fields the plant applies (others given are a ``ConfigError``)
     """
     if not name or name == FULL:
         raise ConfigError(f"a plant cannot be registered as {name!r} (reserved)")
@@ -197,6 +258,11 @@ def register_plant(
         message_note=message_note,
         batch=batch,
         full=full,
+        input_labels=None if input_labels is None else tuple(input_labels),
+        load_vehicle=load_vehicle,
+        default_environment=default_environment,
+        fin_limits=fin_limits,
+        actuator_fields=tuple(actuator_fields),
     )
     _PLANTS[name] = d
     return d

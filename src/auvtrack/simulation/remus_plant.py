@@ -1,8 +1,11 @@
-"""Closed-loop simulation of the REMUS 100 full plant (family ``fossen-matrix``) with a tracking law.
+"""Plant ``"remus100"``: the REMUS 100 of MSS ``remus100.m`` (Fossen's matrix form, 12 states), the full
+plant of family ``fossen-matrix``, with its closed loops ``law`` and ``constrained``.
 
-:func:`simulate_fossen` is the plant's one entry point, with the keywords of
-``simulation.full.simulate_full`` that apply, so that registering the plant in the plant registry
-is one call (``register_plant("full-fossen", simulate_fossen)``, family ``fossen-matrix``).
+Registered at import (``simulation/simulate.py`` imports this module), so that
+``simulate(x0, plant="full", vehicle=load_any_vehicle("remus100-mss"), controller=..., reference=...)``
+flies it through the same entry point and option objects as the NPS plants: ``Actuators`` (its fin
+and shaft *rate* limits; the amplitudes are the vehicle file's), ``Guards``, ``Output``.  The water
+is the vehicle file's (``rho``); an ``environment`` given supplies only its constant current.
 Kernels: ``simulation/_kernels/loop_fossen.py``; ``backend="numpy"`` runs their ``py_func`` (the
 same source, the laws' and the plant's ``register_jitable`` functions as Python).
 
@@ -11,33 +14,36 @@ delta_s, n_rpm]`` (after the amplitude and rate limits), ``u_cmd`` the same comm
 loop's limits (for ``corrected``/``pid-los``: the law's model-(6) demand mapped through the REMUS
 propeller and fin models; ``constrained`` limits its own commands).  ``stats`` has ``max_abs_shaft_cmd_rpm`` and ``max_abs_fin_cmd_deg``
 (the largest commands sent) and the number of samples at which the law's demand exceeded each limit.
+
+:func:`simulate_fossen` is the session-3 entry point with flat keywords, kept for its callers: the same
+registered loop, plus a grid current (``current_ned`` (n+1, 3)).
 """
 
 from __future__ import annotations
 
 import math
-import time
 from typing import Any
 
 import numpy as np
 
-from .._version import __version__
 from ..control.remus_allocation import RemusLimits, remus_limits, remus_rpm_for_thrust
-from ..errors import ConfigError, SimulationError
+from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..models.remus100 import REMUS_INPUT_LABELS, REMUS_STATE_LABELS, remus100_params
+from ..models.remus100 import REMUS_INPUT_LABELS, REMUS_STATE_LABELS, Remus100Params, remus100_params
+from ..vehicles import Environment, load_any_vehicle
 from ._common import (
     DEFAULT_DIVERGENCE_M,
     DEFAULT_MIN_SURGE_M_S,
     _grid,
-    _status_message,
     check_initial_state,
     controller_kernel_arguments,
     sample_reference,
 )
+from .options import Actuators, Guards, Output
+from .plants import LoopRun, RunSetup, loop_kind_of, register_plant
 from .result import SimulationResult, Status
 
-__all__ = ["simulate_fossen", "FOSSEN_PLANT_FAMILY"]
+__all__ = ["simulate_fossen", "FOSSEN_PLANT_FAMILY", "REMUS100"]
 
 FOSSEN_PLANT_FAMILY = "fossen-matrix"
 
@@ -56,51 +62,56 @@ def _current_array(current_ned: Any, n: int) -> np.ndarray:
     return np.ascontiguousarray(c)
 
 
+def _limits(s: RunSetup) -> RemusLimits:
+    """The loop's actuator ranges and rates: the vehicle file's amplitudes, ``Actuators``' rates
+    (fin rate 0 = none, as for every plant), else the vehicle file's, else none."""
+    fr = s.actuators.fin_rate_limit_rad_s
+    return remus_limits(
+        s.vehicle,
+        fin_rate_limit_rad_s=None if fr is None else (math.inf if fr == 0.0 else fr),
+        shaft_rate_limit_rpm_s=s.actuators.shaft_rate_limit_rpm_s,
+    )
+
+
 def _run_kernel(
-    controller: Any, x0, ref, ref_dot, P, lim: RemusLimits, dt, n, limits, current, X, UI, u_cmd, V3, st, backend
-):
-    """Pick the kernel (law registry or ``constrained``), run it; return (status code, k_last, extra stats)."""
+    s: RunSetup, controller: Any, ref: np.ndarray, ref_dot: np.ndarray, lim: RemusLimits, current: np.ndarray,
+    X: np.ndarray, UI: np.ndarray, u_cmd: np.ndarray, V3: np.ndarray, st: np.ndarray,
+) -> tuple[int, int, dict[str, Any]]:  # fmt: skip
+    """Run the kernel of the controller's loop kind; return (status code, k_last, extra stats)."""
     from ._kernels import loop_fossen as kl
 
-    pitch_limit = math.pi / 2 - limits["pitch_margin_rad"]
-    args = (pitch_limit, limits["min_surge_m_s"], limits["divergence_m"], current)
-    if getattr(controller, "loop_kind", "law") == "constrained":
+    g, x0, P, dt, n = s.guards, s.x0, s.params, float(s.dt), s.n
+    args = (g.pitch_limit_rad, g.min_surge_m_s, g.divergence_m, current)
+    if loop_kind_of(controller) == "constrained":
         cloop: Any = kl.closed_loop_fossen_constrained
-        cloop = cloop if backend == "numba" else cloop.py_func
+        cloop = cloop if s.backend == "numba" else cloop.py_func
         s0 = controller.initial_state(x0)
         code, last, s_end = cloop(
-            x0,
-            ref,
-            ref_dot,
-            P,
-            lim,
-            controller.model,
-            controller.propeller,
-            controller.gains,
-            s0,
-            float(dt),
-            n,
-            *args,
-            X,
-            UI,
-            u_cmd,
-            st,
-        )
-        return code, last, dict(controller_state={k: float(v) for k, v in s_end._asdict().items()})
-    cs, c, g, v = controller_kernel_arguments(controller)
+            x0, ref, ref_dot, P, lim, controller.model, controller.propeller, controller.gains, s0, dt, n,
+            *args, X, UI, u_cmd, st,
+        )  # fmt: skip
+        return int(code), int(last), dict(controller_state={k: float(v) for k, v in s_end._asdict().items()})
+    cs, c, gr, v = controller_kernel_arguments(controller)
     U0 = float(np.linalg.norm(x0[:3]))
     n0 = float(np.clip(remus_rpm_for_thrust(-c.r2_Xuu * x0[0] ** 2, U0, P), -lim.max_rpm, lim.max_rpm))
-    loop: Any = kl.closed_loop_fossen if backend == "numba" else kl.closed_loop_fossen.py_func
-    code, last = loop(cs, x0, ref, ref_dot, P, lim, c, g, v, float(dt), n, *args, n0, X, UI, u_cmd, V3, st)
-    return code, last, {}
+    loop: Any = kl.closed_loop_fossen if s.backend == "numba" else kl.closed_loop_fossen.py_func
+    code, last = loop(cs, x0, ref, ref_dot, P, lim, c, gr, v, dt, n, *args, n0, X, UI, u_cmd, V3, st)
+    return int(code), int(last), {}
 
 
-def _result(
-    status, last, t, X, UI, u_cmd, V3, ref, st, extra, wall, limits, lim, vehicle, controller, dt, duration, backend
-):
-    """The SimulationResult of a run that stopped at sample ``last`` (module docstring for the fields)."""
-    keep = slice(0, last + 1)
-    sent = UI[keep]
+def _loop(s: RunSetup, controller: Any, reference: Any) -> LoopRun:
+    """The closed loop (kinds ``law`` and ``constrained``) on the REMUS plant: the filled arrays and stats."""
+    n = s.n
+    lim = _limits(s)
+    ref, ref_dot = sample_reference(reference, s.t)
+    current = _current_array(s.environment.current_ned_m_s if s.current is None else s.current, n)
+    X = np.full((n + 1, 12), np.nan)
+    UI = np.full((n + 1, 3), np.nan)
+    u_cmd = np.full((n + 1, 3), np.nan)
+    V3 = np.full(n + 1, np.nan)
+    st = np.zeros(4)
+    code, last, extra = _run_kernel(s, controller, ref, ref_dot, lim, current, X, UI, u_cmd, V3, st)
+    sent = UI[: last + 1]
     stats: dict[str, Any] = dict(
         max_position_error_m=float(st[0]),
         rudder_saturated_steps=int(st[1]),
@@ -108,50 +119,74 @@ def _result(
         shaft_saturated_steps=int(st[3]),
         max_abs_shaft_cmd_rpm=float(np.nanmax(np.abs(sent[:, 2]), initial=0.0)),
         max_abs_fin_cmd_deg=float(np.degrees(np.nanmax(np.abs(sent[:, :2]), initial=0.0))),
-        steps=last,
-        wall_time_s=wall,
         **extra,
     )
-    msg = _status_message(status, float(t[last]), X[last], ref[last], limits)
-    result = SimulationResult(
-        status=status,
-        message=msg,
-        t=t[keep],
-        x=X[keep],
-        u=sent,
-        u_cmd=u_cmd[keep],
-        lyapunov=V3[keep],
-        reference=ref[keep],
-        state_labels=REMUS_STATE_LABELS,
-        input_labels=REMUS_INPUT_LABELS,
-        stats=stats,
-        metadata=dict(
-            plant="full",
-            plant_family=FOSSEN_PLANT_FAMILY,
-            vehicle=vehicle.name,
-            dt=float(dt),
-            duration=float(duration),
-            fin_limit_rad=lim.max_fin_rad,
-            shaft_limit_rpm=lim.max_rpm,
-            fin_rate_limit_rad_s=lim.fin_rate_rad_s,
-            shaft_rate_limit_rpm_s=lim.shaft_rate_rpm_s,
-            backend=backend,
-            controller=type(controller).__name__,
-            version=__version__,
-        ),
+    metadata = dict(
+        plant_family=FOSSEN_PLANT_FAMILY,
+        shaft_limit_rpm=lim.max_rpm,
+        shaft_rate_limit_rpm_s=lim.shaft_rate_rpm_s,
     )
-    return result
+    return LoopRun(
+        status=Status.from_code(code), last=last, x=X, u=UI, u_cmd=u_cmd, lyapunov=V3, reference=ref,
+        stats=stats, metadata=metadata,
+    )  # fmt: skip
+
+
+def _params(vehicle: Any, environment: Any, variant: str | None) -> Remus100Params:
+    if getattr(vehicle, "family", None) != FOSSEN_PLANT_FAMILY:
+        raise ConfigError(f"vehicle {getattr(vehicle, 'name', vehicle)!r} is not of family '{FOSSEN_PLANT_FAMILY}'")
+    return remus100_params(vehicle)
+
+
+def _initial_state(x0: Any, closed_loop: bool, guards: Guards, params: Any) -> np.ndarray:
+    if not closed_loop:
+        raise ConfigError("plant 'remus100' has no open loop; give a controller and a reference")
+    return check_initial_state(
+        x0, closed_loop=True, pitch_margin_rad=guards.pitch_margin_rad, min_surge_m_s=guards.min_surge_m_s
+    )
+
+
+def _water(vehicle: Any) -> Environment:
+    """Still water of the vehicle file's density (the model takes rho from the vehicle, not from here)."""
+    return Environment(density_kg_m3=float(vehicle.rho), name=f"{vehicle.name} water (vehicle file)")
+
+
+def _fin_limits(actuators: Actuators, vehicle: Any) -> tuple[float, float]:
+    """(fin amplitude [rad], fin rate [rad/s], 0 = none) recorded in the metadata: the vehicle file's
+    amplitude; the rate given, else the vehicle file's, else none."""
+    rate = actuators.fin_rate_limit_rad_s
+    if rate is None:
+        rate = float(getattr(vehicle, "fin_rate_limit_rad_s", 0.0))
+    return float(vehicle.max_fin_rad), float(rate)
+
+
+REMUS100 = register_plant(
+    "remus100",
+    family=FOSSEN_PLANT_FAMILY,
+    description="REMUS 100, MSS remus100.m (Fossen matrix form), 12 states",
+    default_vehicle="remus100-mss",
+    state_labels=REMUS_STATE_LABELS,
+    input_labels=REMUS_INPUT_LABELS,
+    params=_params,
+    initial_state=_initial_state,
+    loops={"law": _loop, "constrained": _loop},
+    full=True,
+    load_vehicle=load_any_vehicle,
+    default_environment=_water,
+    fin_limits=_fin_limits,
+    actuator_fields=("fin_rate_limit_rad_s", "shaft_rate_limit_rpm_s"),
+)
 
 
 def simulate_fossen(
-    initial_state,
+    initial_state: Any,
     *,
     duration: float,
     dt: float = 0.01,
-    vehicle=None,
-    controller,
-    reference,
-    current_ned=None,
+    vehicle: Any = None,
+    controller: Any,
+    reference: Any,
+    current_ned: Any = None,
     fin_rate_limit_rad_s: float | None = None,
     shaft_rate_limit_rpm_s: float | None = None,
     pitch_margin_rad: float = DEFAULT_PITCH_MARGIN_RAD,
@@ -161,45 +196,24 @@ def simulate_fossen(
     raise_on_failure: bool = False,
 ) -> SimulationResult:
     """Closed loop of ``controller`` tracking ``reference`` on the Fossen matrix-form plant ``vehicle``
-    (default ``remus100-mss``), RK4 with zero-order hold (module docstring).
+    (default ``remus100-mss``): ``simulate(plant="remus100", ...)`` with the session-3 flat keywords.
 
     ``initial_state`` (12,) as ``REMUS_STATE_LABELS``; ``current_ned`` None, (3,) or (n+1, 3) [m/s];
-    rate limits as :func:`auvtrack.control.remus_allocation.remus_limits`.
+    rate limits as :func:`auvtrack.control.remus_allocation.remus_limits` (None: the vehicle file's).
     """
-    from ..vehicles.fossen_matrix import load_fossen_matrix_vehicle
+    from .simulate import run_simulation
 
-    vehicle = vehicle or load_fossen_matrix_vehicle("remus100-mss")
-    if getattr(vehicle, "family", None) != FOSSEN_PLANT_FAMILY:
-        raise ConfigError(f"vehicle {getattr(vehicle, 'name', vehicle)!r} is not of family '{FOSSEN_PLANT_FAMILY}'")
-    if backend not in ("numba", "numpy"):
-        raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
     if controller is None or reference is None:
         raise ConfigError("the REMUS closed loop needs a controller and a reference (see auvtrack.planning.plan)")
-    P = remus100_params(vehicle)
-    lim = remus_limits(
-        vehicle, fin_rate_limit_rad_s=fin_rate_limit_rad_s, shaft_rate_limit_rpm_s=shaft_rate_limit_rpm_s
-    )
-    x0 = check_initial_state(
-        initial_state, closed_loop=True, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s
-    )
-    t, n = _grid(duration, dt)
-    limits = dict(divergence_m=divergence_m, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s)
-    ref, ref_dot = sample_reference(reference, t)
-    current = _current_array(current_ned, n)
-    X = np.full((n + 1, 12), np.nan)
-    UI = np.full((n + 1, 3), np.nan)
-    u_cmd = np.full((n + 1, 3), np.nan)
-    V3 = np.full(n + 1, np.nan)
-    st = np.zeros(4)
-    wall0 = time.perf_counter()
-    code, last, extra = _run_kernel(
-        controller, x0, ref, ref_dot, P, lim, dt, n, limits, current, X, UI, u_cmd, V3, st, backend
-    )
-    wall = time.perf_counter() - wall0
-    status, last = Status.from_code(int(code)), int(last)
-    result = _result(
-        status, last, t, X, UI, u_cmd, V3, ref, st, extra, wall, limits, lim, vehicle, controller, dt, duration, backend
-    )
-    if raise_on_failure and not result.ok:
-        raise SimulationError(f"simulation stopped ({status.value}): {result.message}", partial_result=result)
-    return result
+    for name, value in (("fin rate limit", fin_rate_limit_rad_s), ("shaft rate limit", shaft_rate_limit_rpm_s)):
+        if value is not None and not float(value) > 0.0:
+            raise ConfigError(f"the {name} must be > 0 (inf: none), got {value!r}")
+    _, n = _grid(duration, dt)
+    return run_simulation(
+        initial_state, duration=duration, dt=dt, plant="remus100", controller=controller, reference=reference,
+        vehicle=vehicle, backend=backend,
+        actuators=Actuators(fin_rate_limit_rad_s=fin_rate_limit_rad_s, shaft_rate_limit_rpm_s=shaft_rate_limit_rpm_s),
+        guards=Guards(pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s, divergence_m=divergence_m),
+        output=Output(raise_on_failure=raise_on_failure),
+        current=_current_array(current_ned, n),
+    )  # fmt: skip

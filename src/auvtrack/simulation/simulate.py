@@ -6,6 +6,7 @@ An adaptive scipy integrator (``integrate_adaptive()``) is provided for cross-ch
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -15,9 +16,10 @@ import numpy as np
 
 from ..errors import ConfigError, SimulationError
 from ..models.paper import paper_params, paper_rhs
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import AnyVehicle, Environment, Vehicle, load_environment, load_vehicle
 from . import npsauv_plant as _npsauv_plant  # noqa: F401  (registers plant "npsauv")
 from . import paper_plant as _paper_plant  # noqa: F401  (registers plant "paper")
+from . import remus_plant as _remus_plant  # noqa: F401  (registers plant "remus100")
 from ._common import (
     _MESSAGES,
     DEFAULT_DIVERGENCE_M,
@@ -55,7 +57,7 @@ def simulate(
     controller: Any = None,
     reference: Any = None,
     inputs: Any = None,
-    vehicle: Vehicle | None = None,
+    vehicle: AnyVehicle | None = None,
     environment: Environment | None = None,
     actuators: Actuators | None = None,
     guards: Guards | None = None,
@@ -104,6 +106,32 @@ def simulate(
     -------
     SimulationResult
     """
+    return run_simulation(
+        initial_state, duration=duration, dt=dt, plant=plant, controller=controller, reference=reference,
+        inputs=inputs, vehicle=vehicle, environment=environment, actuators=actuators, guards=guards,
+        output=output, backend=backend,
+    )  # fmt: skip
+
+
+def run_simulation(
+    initial_state: Any,
+    *,
+    duration: float,
+    dt: float = 0.01,
+    plant: str | Plant = "paper",
+    controller: Any = None,
+    reference: Any = None,
+    inputs: Any = None,
+    vehicle: Any = None,
+    environment: Environment | None = None,
+    actuators: Actuators | None = None,
+    guards: Guards | None = None,
+    output: Output | None = None,
+    backend: str = "numba",
+    current: np.ndarray | None = None,
+) -> SimulationResult:
+    """``simulate()`` with one more input for the compatibility wrappers: ``current``, an (n+1, 3) NED
+    grid current handed to the loop as ``RunSetup.current`` (``remus_plant.simulate_fossen``)."""
     act = option(actuators, Actuators, "actuators")
     grd = option(guards, Guards, "guards")
     out = option(output, Output, "output")
@@ -112,9 +140,12 @@ def simulate(
     definition, variant = resolve_plant(plant, vehicle)
     if backend not in _BACKENDS:
         raise ConfigError(f"backend must be 'numba' or 'numpy', got {backend!r}")
+    definition.check_actuators(act)
     run_loop = _pick_loop(definition, controller, reference, inputs)
     closed = controller is not None
     setup = _setup(definition, variant, initial_state, closed, duration, dt, vehicle, environment, act, grd, backend)
+    if current is not None:
+        setup = dataclasses.replace(setup, current=current)
     wall0 = time.perf_counter()
     run = run_loop(setup)
     wall = time.perf_counter() - wall0
@@ -135,12 +166,15 @@ def _setup(
     backend: str,
 ) -> RunSetup:
     """Load the plant's defaults, build its parameters, check the initial state, the grid, the fin limits."""
-    vehicle = vehicle or load_vehicle(definition.default_vehicle)
-    environment = environment or load_environment(vehicle.default_environment)
+    vehicle = vehicle or (definition.load_vehicle or load_vehicle)(definition.default_vehicle)
+    if environment is None:
+        default_water = definition.default_environment
+        environment = default_water(vehicle) if default_water else load_environment(vehicle.default_environment)
     params = definition.params(vehicle, environment, variant)
     x0 = definition.initial_state(initial_state, closed, guards, params)
     t, n = _grid(duration, dt)
-    fin_limit, fin_rate = actuators.fin_limits(vehicle)
+    limits = definition.fin_limits
+    fin_limit, fin_rate = limits(actuators, vehicle) if limits else actuators.fin_limits(vehicle)
     return RunSetup(
         plant=definition,
         variant=variant,

@@ -9,9 +9,10 @@ Loading is strict (:class:`~auvtrack.config.TableReader`): unknown keys, missing
 wrong types and non-physical values raise :class:`~auvtrack.errors.ConfigError`. There are no
 defaults in code; every value comes from the file.
 
-The field names of :class:`FossenMatrixVehicle` (and its derived properties ``latitude_rad``,
-``max_fin_rad``) are those of :class:`auvtrack.models.remus100.Remus100Params`, which is built
-from it by name (:func:`auvtrack.models.remus100.remus100_params`).
+The numeric fields of :class:`FossenMatrixVehicle` are the one list of the model's parameters:
+:data:`KERNEL_FIELDS` derives the field names of the kernel record
+:class:`auvtrack.models.remus100.Remus100Params` from them (a ``_deg`` field enters as its ``_rad``
+property), and :func:`auvtrack.models.remus100.remus100_params` fills it by those names.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,7 @@ from ..errors import ConfigError
 __all__ = [
     "FAMILY",
     "FossenMatrixVehicle",
+    "KERNEL_FIELDS",
     "builtin_fossen_matrix_vehicles",
     "fossen_matrix_vehicle_from_dict",
     "load_fossen_matrix_vehicle",
@@ -130,6 +132,24 @@ class FossenMatrixVehicle:
     def max_fin_rad(self) -> float:
         """Amplitude limit of the rudder and stern-plane commands [rad]."""
         return math.radians(self.max_fin_deg)
+
+
+def _kernel_fields() -> tuple[str, ...]:
+    """The numeric fields of :class:`FossenMatrixVehicle` in declaration order, in SI: a field ``X_deg``
+    enters as the vehicle's property ``X_rad`` (which must exist); text fields (name, sources, path) are left out."""
+    names = []
+    for f in fields(FossenMatrixVehicle):
+        if f.type not in ("float", "int", float, int):
+            continue
+        name = f.name[: -len("_deg")] + "_rad" if f.name.endswith("_deg") else f.name
+        if not isinstance(getattr(FossenMatrixVehicle, name, None), property) and name != f.name:
+            raise TypeError(f"FossenMatrixVehicle.{f.name} needs a property {name} (SI inside)")
+        names.append(name)
+    return tuple(names)
+
+
+KERNEL_FIELDS: tuple[str, ...] = _kernel_fields()
+"""Field names of the kernel record ``models.remus100.Remus100Params`` (SI, rad), from the dataclass."""
 
 
 def _read_body_tables(table: Callable[[str], TableReader], values: dict[str, Any]) -> None:

@@ -198,13 +198,37 @@ def command(
     is a result, reported in claims.md); with --controller, 1 when a chosen run did not finish ok.
 
     \b
+    With --vehicle NAME --plant full for a vehicle flown with its own full plant (remus100-mss), the
+    experiment is Sec. IV's on that vehicle: its shipped helix scenario (remus-helix), the parameter errors,
+    and the Sec. IV initial errors scaled to the vehicle (analysis.remus_runs.section_iv_scaled_error).
+
+    \b
     Example:
       auvtrack reproduce --out results
       auvtrack reproduce --out results-full --plant full --controller corrected
+      auvtrack reproduce --out results-remus --vehicle remus100-mss --plant full --controller pid-los
     """
     from ...control import ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
+    if vehicle is not None and plant == "full":
+        from .simulate import vehicle_flight
+
+        plant_vehicle, flight = vehicle_flight(None, vehicle)
+        if flight is not None:
+            if reference_mode is not None or current_speed != 0.0:
+                raise ConfigError(
+                    f"--reference and --current-speed apply to the NPS AUV II's Sec. IV; --vehicle {vehicle} "
+                    f"--plant full flies the shipped scenario {flight.scenario}"
+                )
+            options = (parameter_error, parameter_signs, seed, error_signs)
+            runs = dict(duration=duration, dt=dt, series_format=series_format)
+            summaries = _reproduce_plant_vehicle(
+                out_dir, vehicle, plant_vehicle, flight, controllers, options, runs, quiet or as_json, no_figures,
+                no_report, force,
+            )  # fmt: skip
+            _finish(summaries, controllers, as_json)
+            return
     variants = _variants(controllers, plant, current_speed, current_direction_deg)
     resolved = _resolve(vehicle, plant, variants)
     from ...simulation.memory import check_memory
@@ -243,10 +267,63 @@ def command(
             path = write_report(out_dir)
             if not quiet:
                 click.echo(f"report: {path}")
+    _finish(summaries, controllers, as_json)
+
+
+def _finish(summaries, controllers, as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(_clean(summaries), default=_json_default))
     if controllers and any(s["status"] != "ok" for s in summaries):
         raise click.exceptions.Exit(1)
+
+
+def _reproduce_plant_vehicle(
+    out_dir, vehicle, plant_vehicle, flight, controllers, options, runs, quiet, no_figures, no_report, force
+) -> list[dict]:
+    """Sec. IV on a vehicle flown with its own full plant: each controller of ``flight`` on its scenario."""
+    from ...analysis.remus_runs import section_iv_scaled_error
+    from ...analysis.reproduction import initial_error
+    from ...planning import builtin_scenario
+    from ...simulation.memory import check_memory
+    from .._outdir import check_output_directory, output_directory
+    from .._vehicle import apply_vehicle
+    from .simulate import flown_families
+
+    names = list(dict.fromkeys(controllers)) or list(flight.controllers)
+    unknown = [n for n in names if n not in flight.controllers]
+    if unknown:
+        raise ConfigError(
+            f"--controller {', '.join(unknown)} is not available on --vehicle {plant_vehicle.name} --plant full; "
+            f"choose from {', '.join(flight.controllers)}"
+        )
+    parameter_error, parameter_signs, seed, error_signs = options
+    initial_error(error_signs)  # validate before anything is written
+    check_output_directory(out_dir, force=force)
+    check_memory(duration=runs["duration"], dt=runs["dt"])
+    sc = apply_vehicle(builtin_scenario(flight.scenario), vehicle, "full", flown_families())
+    ref = sc.plan(duration=runs["duration"], dt=runs["dt"])
+    r0 = np.asarray(ref.state[0], dtype=float)
+    e0 = section_iv_scaled_error(float(plant_vehicle.length), float(np.linalg.norm(r0[0:3])), error_signs)
+    summaries = []
+    with output_directory(out_dir, force=force, command="reproduce"):
+        for name in names:
+            ts, summary = flight.fly(
+                sc, plant_vehicle, name, "full", runs["duration"], runs["dt"], e0, parameter_error, parameter_signs,
+                seed, False, ref=ref,
+            )  # fmt: skip
+            write_variant(out_dir, ts, summary, figures=not no_figures, series_format=runs["series_format"])
+            summaries.append(summary)
+            if not quiet:
+                click.echo(
+                    f"{name}: {summary['status']}, final position error {summary['final_position_error_m']:.4g} m "
+                    f"-> {out_dir / name}"
+                )
+        atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
+        if not no_report:
+            from ..report import write_report
+
+            write_report(out_dir)
+    return summaries
 
 
 def _variants(controllers, plant, current_speed, current_direction_deg) -> list[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import click
 import numpy as np
@@ -129,8 +130,8 @@ def command(
             as_json=as_json,
         )
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
-    fossen = _fossen_plant_vehicle(sc, vehicle, scenario)
-    variant = controller if fossen is not None else _backstepping_variant(controller)
+    plant_vehicle, flight = vehicle_flight(sc, vehicle, scenario)
+    variant = controller if flight is not None else _backstepping_variant(controller)
     from .._outdir import check_output_directory, output_directory
 
     check_output_directory(out_dir, force=force, inputs=[scenario])
@@ -138,20 +139,21 @@ def command(
     from ...analysis.reproduction import SECTION_IV_INITIAL_ERROR
 
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
-    if fossen is not None:
-        from ...errors import ConfigError
-
+    perr = (parameter_error, parameter_signs, seed)
+    if flight is not None:
         if current_speed != 0.0:
-            raise ConfigError(f"--current-speed with --vehicle {fossen.name}: not wired into its closed loop yet")
+            from ...errors import ConfigError
+
+            raise ConfigError(
+                f"--current-speed with --vehicle {plant_vehicle.name}: not wired into its closed loop yet"
+            )
         plant = "full" if plant == "full" else "design"
         e0 = None if initial_error == "section-iv" else e0  # None: the vehicle-scaled Sec. IV error
-        ts, summary = _run_fossen(
-            sc, fossen, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, retime
-        )
+        ts, summary = flight.fly(sc, plant_vehicle, variant, plant, T, step, e0, *perr, retime)
     else:
         plant = "paper" if plant == "design" else plant  # model (6) with the vehicle's own (design) coefficients
         current = _current(current_speed, current_direction_deg)
-        ts, summary = _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed, current, retime)
+        ts, summary = _run(sc, variant, plant, T, step, e0, *perr, current, retime)
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
         _write(out_dir, ts, summary, figures=not no_figures, series_format=series_format, report=not no_report)
     _finish(sc, variant, plant, summary, out_dir, quiet=quiet, as_json=as_json)
@@ -197,9 +199,7 @@ def scenario_with_vehicle(scenario, builtin, vehicle, plant):
     if (scenario is None) == (builtin is None):
         raise ConfigError("give a scenario file or --builtin NAME (not both)")
     sc = builtin_scenario(builtin) if builtin else load_scenario(scenario)
-    from ...simulation.remus_plant import FOSSEN_PLANT_FAMILY
-
-    return apply_vehicle(sc, vehicle, plant, flown_families=(FOSSEN_PLANT_FAMILY,))
+    return apply_vehicle(sc, vehicle, plant, flown_families=flown_families())
 
 
 def _horizon(sc, duration, dt) -> tuple[float, float]:
@@ -255,13 +255,16 @@ def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed
     return ts, summary
 
 
-def _run_fossen(sc, plant_vehicle, controller, plant, T, step, e0, parameter_error, parameter_signs, seed, retime):
-    """A fossen-matrix vehicle (REMUS 100): the scenario's design model plans and designs the law, the
-    plant is model (6) with those coefficients (``design``) or the vehicle's own (``full``)."""
+def fly_plant_vehicle(
+    sc, plant_vehicle, controller, plant, T, step, e0, parameter_error, parameter_signs, seed, retime, ref=None
+):
+    """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``: the REMUS 100): the scenario's design model
+    plans and designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's
+    own (``full``)."""
     from ...analysis.remus_section_iv import remus_section_iv
     from ...control import ParameterError
 
-    ref = _reference(sc, T, step, retime)
+    ref = _reference(sc, T, step, retime) if ref is None else ref
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     ts, summary = remus_section_iv(
         controller,
@@ -280,20 +283,56 @@ def _run_fossen(sc, plant_vehicle, controller, plant, T, step, e0, parameter_err
     return ts, summary
 
 
-def _fossen_plant_vehicle(sc, vehicle, scenario_path=None):
-    """The fossen-matrix vehicle (REMUS 100) that flies the run: ``--vehicle``, else the scenario's
-    ``[scenario] vehicle`` (a relative file path from the scenario's folder); None for any other family
-    (the NPS AUV II path)."""
-    from ...simulation.remus_plant import FOSSEN_PLANT_FAMILY
-    from ...vehicles import load_any_vehicle, vehicle_family_of
+class VehicleFlight(NamedTuple):
+    """How the CLI flies a vehicle with its own full plant: the runner, its controllers, the scenario of
+    ``auvtrack reproduce --vehicle``."""
+
+    fly: Any
+    controllers: tuple[str, ...]
+    scenario: str
+
+
+def _remus_flight() -> VehicleFlight:
+    from ...analysis.remus_runs import REMUS_CONTROLLERS
+
+    return VehicleFlight(fly=fly_plant_vehicle, controllers=REMUS_CONTROLLERS, scenario="remus-helix")
+
+
+VEHICLE_FLIGHTS: dict[str, Any] = {"remus100": _remus_flight}
+"""Registered full plant (``auvtrack.simulation.plants``) -> its ``VehicleFlight`` (built on first use): how the
+CLI flies a vehicle of it with the plant vehicle itself (design model planned and controlled, the plant the
+vehicle's own).  A plant not listed (the NPS AUV II, model (6)) flies the Sec. IV path
+(``analysis.reproduction.run_section_iv``)."""
+
+
+def flown_families() -> tuple[str, ...]:
+    """Model families whose full plant the CLI flies with the vehicle itself (the plants of ``VEHICLE_FLIGHTS``)."""
+    from ...simulation.plants import get_plant
+
+    return tuple(get_plant(name).family for name in VEHICLE_FLIGHTS)
+
+
+def vehicle_flight(sc, vehicle, scenario_path=None):
+    """(plant vehicle, runner) of the run: the vehicle of ``--vehicle``, else the scenario's
+    ``[scenario] vehicle`` (a relative file path from the scenario's folder), and the runner
+    ``VehicleFlight`` of ``VEHICLE_FLIGHTS`` for its full plant (the plant registry resolves ``full`` for the
+    vehicle's family); (None, None) for the Sec. IV path."""
+    from ...errors import ConfigError
+    from ...simulation.plants import FULL, resolve_plant
+    from ...vehicles import load_any_vehicle
 
     name = vehicle or getattr(sc, "plant_vehicle", "")
     if not name:
-        return None
+        return None, None
     if vehicle is None and scenario_path is not None and name.endswith(".toml") and not Path(name).is_absolute():
         name = str(Path(scenario_path).parent / name)
     pv = load_any_vehicle(name)
-    return pv if vehicle_family_of(pv) == FOSSEN_PLANT_FAMILY else None
+    try:
+        definition, _ = resolve_plant(FULL, pv)
+    except ConfigError:  # no full plant registered for its family (model (6) vehicles): the Sec. IV path
+        return None, None
+    flight = VEHICLE_FLIGHTS.get(definition.name)
+    return (pv, flight()) if flight is not None else (None, None)
 
 
 def _backstepping_variant(controller: str) -> str:
@@ -303,8 +342,9 @@ def _backstepping_variant(controller: str) -> str:
     if controller in ("alos3d", "nmpc", "constrained"):
         raise ConfigError(
             f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
-            "(a [path] table, e.g. examples/remus-alos3d.toml) or, for constrained, on a fossen-matrix vehicle "
-            "with --plant full (e.g. examples/remus-helix.toml); `auvtrack reproduce` runs constrained and nmpc"
+            "(a [path] table, e.g. examples/remus-alos3d.toml) or, for constrained, on a vehicle whose full plant "
+            "the CLI flies (e.g. examples/remus-helix.toml, remus100-mss) with --plant full; `auvtrack reproduce` "
+            "runs constrained and nmpc"
         )
     return backstepping_only([controller], "simulate")[0]
 
