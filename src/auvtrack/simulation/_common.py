@@ -9,6 +9,7 @@ turns a loop's arrays into a ``SimulationResult`` (:func:`finish_run`, with :fun
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -180,25 +181,25 @@ def _check_numpy(x: np.ndarray, ref_k: np.ndarray, divergence_m: float, pitch_li
 
 
 def _closed_loop_numpy(
-    x0,
-    ref,
-    ref_dot,
-    controller,
-    n,
-    fin_limit,
-    fin_step,
-    pitch_limit,
-    min_surge,
-    divergence_m,
-    X,
-    U,
-    u_cmd,
-    V3,
-    stats,
+    x0: np.ndarray,
+    ref: np.ndarray,
+    ref_dot: np.ndarray,
+    controller: Any,
+    n: int,
+    fin_limit: float,
+    fin_step: float,
+    pitch_limit: float,
+    min_surge: float,
+    divergence_m: float,
+    X: np.ndarray,
+    U: np.ndarray,
+    u_cmd: np.ndarray,
+    V3: np.ndarray,
+    stats: dict[str, Any],
     *,
-    plant_inputs,
-    plant_step,
-):
+    plant_inputs: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    plant_step: Callable[[np.ndarray, np.ndarray], Any],
+) -> tuple[Status, int]:
     """Pure-numpy twin of the closed-loop kernels ``_kernels.loop.closed_loop_paper`` and
     ``_kernels.loop_full.closed_loop_full`` (same order of operations): run-status checks, the
     controller (it sees ``x[:12]``), fin saturation to ``fin_limit`` and rate limit ``fin_step``

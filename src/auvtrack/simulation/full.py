@@ -22,6 +22,7 @@ apart: propeller domain (1, also named in the message) or a non-finite derivativ
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -35,6 +36,7 @@ from ..models.npsauv import (
     paper_inputs_to_full_commands,
 )
 from ._common import _closed_loop_numpy
+from .result import Status
 
 __all__ = [
     "full_initial_state",
@@ -45,7 +47,7 @@ __all__ = [
 ]
 
 
-def full_initial_state(state12, params) -> np.ndarray:
+def full_initial_state(state12: Any, params: Any) -> np.ndarray:
     """Extend a (12,) rigid-body state with actuator states: fins at 0, shaft speed at which the
     propeller balances the hull drag at the initial surge speed (prop = 1, n = u / 0.012 rad/s)."""
     x = np.zeros(17)
@@ -55,7 +57,7 @@ def full_initial_state(state12, params) -> np.ndarray:
     return x
 
 
-def applied_paper_inputs(x17: np.ndarray, params) -> np.ndarray:
+def applied_paper_inputs(x17: np.ndarray, params: Any) -> np.ndarray:
     """(N, 4) [T, delta_r, delta_s, delta_b] actually acting: fins from the actuator states
     (delta_b = port bow plane), T = r2 Cd0 u^2 |prop| prop from the shaft state."""
     u = x17[:, 0]
@@ -65,12 +67,12 @@ def applied_paper_inputs(x17: np.ndarray, params) -> np.ndarray:
     return np.column_stack([T, x17[:, 12], x17[:, 13], x17[:, 14]])
 
 
-def prop_domain_limit(params) -> float:
+def prop_domain_limit(params: Any) -> float:
     """|prop| at which Ct = 0.008 L^2 |prop| prop / 2 reaches -1 (2.983 for L = 5.3 m)."""
     return math.sqrt(2.0 / (params.k_thrust * params.L**2))
 
 
-def domain_prop_floor(params, margin: float = 0.9) -> float:
+def domain_prop_floor(params: Any, margin: float = 0.9) -> float:
     """``-margin * prop_domain_limit``: reverse thrust kept inside the propeller model (0 < margin < 1)."""
     if not (0.0 < margin < 1.0):
         raise ConfigError(f"propeller-domain margin must be in (0, 1), got {margin!r}")
@@ -86,10 +88,10 @@ def sent_command_stats(UI: np.ndarray, last: int) -> dict[str, float]:
     )
 
 
-def _rk4_first_status_numpy(x, ui, P, dt):
+def _rk4_first_status_numpy(x: np.ndarray, ui: np.ndarray, P: Any, dt: float) -> tuple[Any, int, int]:
     """Numpy twin of ``_kernels.loop_full.rk4_step_full_first_status``: (x_next or None, model status, stage)."""
 
-    def f(s):
+    def f(s: np.ndarray) -> tuple[Any, int]:
         try:
             d = npsauv_rhs(0.0, s, ui, P)
         except ControlError:  # the propeller model is undefined
@@ -114,31 +116,31 @@ def _rk4_first_status_numpy(x, ui, P, dt):
 
 
 def _closed_loop_full_numpy(
-    x0,
-    ref,
-    ref_dot,
-    P,
-    controller,
-    dt,
-    n,
-    fin_limit,
-    fin_rate,
-    pitch_limit,
-    min_surge,
-    divergence_m,
-    prop_floor,
-    X,
-    UI,
-    u_cmd,
-    V3,
-    stats,
-):
+    x0: np.ndarray,
+    ref: np.ndarray,
+    ref_dot: np.ndarray,
+    P: Any,
+    controller: Any,
+    dt: float,
+    n: int,
+    fin_limit: float,
+    fin_rate: float,
+    pitch_limit: float,
+    min_surge: float,
+    divergence_m: float,
+    prop_floor: float,
+    X: np.ndarray,
+    UI: np.ndarray,
+    u_cmd: np.ndarray,
+    V3: np.ndarray,
+    stats: dict[str, Any],
+) -> tuple[Status, int]:
     """Pure-numpy twin of ``_kernels.loop_full.closed_loop_full``: the shared loop
     ``simulate._closed_loop_numpy`` with the full plant's command mapping (plus the shaft floor)
     and RK4 step; adds ``model_status`` and ``failed_stage`` to ``stats``."""
     failure = dict(model_status=0, failed_stage=0)
 
-    def plant_inputs(tau, x):
+    def plant_inputs(tau: np.ndarray, x: np.ndarray) -> np.ndarray:
         ui = paper_inputs_to_full_commands(tau[0], tau[1], tau[2], tau[3], x[0], P)
         if prop_floor > -math.inf:
             rpm_min = prop_floor * x[0] / P.k_adv * 60.0 / (2.0 * math.pi)
@@ -146,7 +148,7 @@ def _closed_loop_full_numpy(
                 ui[4] = rpm_min
         return ui
 
-    def plant_step(x, ui):
+    def plant_step(x: np.ndarray, ui: np.ndarray) -> Any:
         x_next, failure["model_status"], failure["failed_stage"] = _rk4_first_status_numpy(x, ui, P, dt)
         return x_next
 

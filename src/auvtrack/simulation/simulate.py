@@ -211,13 +211,13 @@ def _pick_loop(definition: PlantDefinition, controller: Any, reference: Any, inp
 
 
 def integrate_adaptive(
-    initial_state,
+    initial_state: Any,
     *,
     duration: float,
     inputs: Callable[[float], np.ndarray],
     vehicle: Vehicle | None = None,
     environment: Environment | None = None,
-    t_eval=None,
+    t_eval: Any = None,
     rtol: float = 1e-11,
     atol: float = 1e-12,
     method: str = "DOP853",
@@ -243,11 +243,11 @@ def integrate_adaptive(
     x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=0.0)
     pitch_limit = math.pi / 2 - pitch_margin_rad
 
-    def pitch_event(tt, x):
-        return pitch_limit - abs(x[10])
+    def pitch_event(tt: float, x: np.ndarray) -> float:
+        return float(pitch_limit - abs(x[10]))
 
-    def surge_event(tt, x):
-        return x[0] - OPEN_LOOP_MIN_SURGE_M_S + (1e-300 if x[0] == OPEN_LOOP_MIN_SURGE_M_S else 0.0)
+    def surge_event(tt: float, x: np.ndarray) -> float:
+        return float(x[0] - OPEN_LOOP_MIN_SURGE_M_S + (1e-300 if x[0] == OPEN_LOOP_MIN_SURGE_M_S else 0.0))
 
     events: tuple[Any, ...] = (pitch_event, surge_event)
     for ev in events:  # solve_ivp's terminal-event attributes
