@@ -132,9 +132,13 @@ def _loop(s: RunSetup, controller: Any, reference: Any) -> LoopRun:
     )  # fmt: skip
 
 
-def _params(vehicle: Any, environment: Any, variant: str | None) -> Remus100Params:
+def _check_family(vehicle: Any) -> None:
     if getattr(vehicle, "family", None) != FOSSEN_PLANT_FAMILY:
         raise ConfigError(f"vehicle {getattr(vehicle, 'name', vehicle)!r} is not of family '{FOSSEN_PLANT_FAMILY}'")
+
+
+def _params(vehicle: Any, environment: Any, variant: str | None) -> Remus100Params:
+    _check_family(vehicle)
     return remus100_params(vehicle)
 
 
@@ -148,6 +152,7 @@ def _initial_state(x0: Any, closed_loop: bool, guards: Guards, params: Any) -> n
 
 def _water(vehicle: Any) -> Environment:
     """Still water of the vehicle file's density (the model takes rho from the vehicle, not from here)."""
+    _check_family(vehicle)
     return Environment(density_kg_m3=float(vehicle.rho), name=f"{vehicle.name} water (vehicle file)")
 
 
