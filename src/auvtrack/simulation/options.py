@@ -57,7 +57,8 @@ class Plant:
 
     name : str
         A registered plant (``auvtrack.simulation.plants.registered_plants()``): ``"paper"`` (model (6)),
-        ``"npsauv"`` (NPS AUV II, MSS npsauv.m), or ``"full"``: the full plant of the vehicle's model family.
+        ``"npsauv"`` (NPS AUV II, MSS npsauv.m), ``"remus100"`` (REMUS 100, MSS remus100.m), or ``"full"``:
+        the full plant of the vehicle's model family.
     variant : str, optional
         The plant's variant (``"full"``/``"npsauv"``: ``"mss"`` reproduces npsauv.m, ``"corrected"`` is its
         sign-corrected form, docs/models.md); ``None``: the plant's default (the first it registers).

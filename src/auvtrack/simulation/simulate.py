@@ -79,8 +79,10 @@ def simulate(
         Horizon (a whole number of steps) and step; the controller is sampled once per step
         (a ``sampled`` controller every ``h``, a whole number of steps).
     plant : str or Plant
-        ``"paper"`` (model (6)), ``"full"`` (the full plant of the vehicle's family: today the NPS
-        AUV II, MSS npsauv.m, 17 states), a registered name, or ``Plant(name=..., variant=...)``
+        ``"paper"`` (model (6)), ``"full"`` (the full plant of the vehicle's family: the NPS AUV II,
+        MSS npsauv.m, 17 states, for ``npsauv`` vehicles and ``vehicle=None``; the REMUS 100, MSS
+        remus100.m, 12 states, inputs ``[delta_r, delta_s, n_rpm]``, for ``fossen-matrix`` vehicles such as
+        ``load_any_vehicle("remus100-mss")``), a registered name, or ``Plant(name=..., variant=...)``
         (``variant="corrected"``: the sign-corrected npsauv.m, docs/models.md).
     controller
         A controller of ``auvtrack.control`` (``BacksteppingController``, ``PidLosController``,
