@@ -152,15 +152,21 @@ def simulate_batch(
     raw = definition.batch(setup)
     wall = time.perf_counter() - wall0
     result = _batch_result(raw, t, n, X0, R, ridx, grd, out.save_every, wall)
-    metadata: dict[str, Any] = dict(plant=definition.name)
-    if variant is not None:
-        metadata["plant_variant"] = variant
-    metadata.update(dt=float(dt), duration=float(duration), save_every=out.save_every, fin_limit_rad=fin_limit)
-    metadata.update(raw.get("metadata", {}))
+    metadata = _metadata(setup, raw, duration)
     result = dataclasses.replace(result, stats={**result.stats, **raw.get("extra_stats", {})}, metadata=metadata)
     if out.raise_on_failure:
         _raise_on_failure(result)
     return result
+
+
+def _metadata(b: BatchSetup, raw: Mapping[str, Any], duration: float) -> dict[str, Any]:
+    """The batch's metadata: plant (and variant), step, horizon, storage, fin limit, the plant's own entries."""
+    metadata: dict[str, Any] = dict(plant=b.plant.name)
+    if b.variant is not None:
+        metadata["plant_variant"] = b.variant
+    metadata.update(dt=float(b.dt), duration=float(duration), save_every=b.save_every, fin_limit_rad=b.fin_limit)
+    metadata.update(raw.get("metadata", {}))
+    return metadata
 
 
 def _raise_on_failure(result: BatchResult) -> None:

@@ -211,24 +211,14 @@ def command(
     from ...control import ParameterError
 
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    if vehicle is not None and plant == "full":
-        from .simulate import vehicle_flight
-
-        plant_vehicle, flight = vehicle_flight(None, vehicle)
-        if flight is not None:
-            if reference_mode is not None or current_speed != 0.0:
-                raise ConfigError(
-                    f"--reference and --current-speed apply to the NPS AUV II's Sec. IV; --vehicle {vehicle} "
-                    f"--plant full flies the shipped scenario {flight.scenario}"
-                )
-            options = (parameter_error, parameter_signs, seed, error_signs)
-            runs = dict(duration=duration, dt=dt, series_format=series_format)
-            summaries = _reproduce_plant_vehicle(
-                out_dir, vehicle, plant_vehicle, flight, controllers, options, runs, quiet or as_json, no_figures,
-                no_report, force,
-            )  # fmt: skip
-            _finish(summaries, controllers, as_json)
-            return
+    options = (parameter_error, parameter_signs, seed, error_signs)
+    runs = dict(duration=duration, dt=dt, series_format=series_format)
+    flags = (quiet or as_json, no_figures, no_report, force)
+    routed = _by_plant_vehicle(
+        vehicle, plant, reference_mode, current_speed, out_dir, controllers, options, runs, flags
+    )
+    if routed is not None:
+        return _finish(routed, controllers, as_json)
     variants = _variants(controllers, plant, current_speed, current_direction_deg)
     resolved = _resolve(vehicle, plant, variants)
     from ...simulation.memory import check_memory
@@ -244,17 +234,8 @@ def command(
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt, **design)
     initial_error(error_signs)  # validate before anything is shown or written
     quiet = quiet or as_json
-    run = dict(
-        plant=plant,
-        reference=ref,
-        reference_mode=reference_mode,
-        plant_reference=plant_reference,
-        duration=duration,
-        dt=dt,
-        parameter_error=perr,
-        error_signs=error_signs,
-        **design,
-    )
+    run = dict(plant=plant, reference=ref, reference_mode=reference_mode, plant_reference=plant_reference)
+    run.update(duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs, **design)
     current = (current_speed, current_direction_deg)
     with output_directory(out_dir, force=force, command="reproduce"):
         summaries = _run_variants(out_dir, variants, run, current, quiet, no_figures, series_format)
@@ -275,6 +256,24 @@ def _finish(summaries, controllers, as_json: bool) -> None:
         click.echo(json.dumps(_clean(summaries), default=_json_default))
     if controllers and any(s["status"] != "ok" for s in summaries):
         raise click.exceptions.Exit(1)
+
+
+def _by_plant_vehicle(vehicle, plant, reference_mode, current_speed, out_dir, controllers, options, runs, flags):
+    """The summaries of a vehicle flown with its own full plant (the plant registry picks it:
+    ``simulate.vehicle_flight``), or None for the Sec. IV path."""
+    if vehicle is None or plant != "full":
+        return None
+    from .simulate import vehicle_flight
+
+    plant_vehicle, flight = vehicle_flight(None, vehicle)
+    if flight is None:
+        return None
+    if reference_mode is not None or current_speed != 0.0:
+        raise ConfigError(
+            f"--reference and --current-speed apply to the NPS AUV II's Sec. IV; --vehicle {vehicle} "
+            f"--plant full flies the shipped scenario {flight.scenario}"
+        )
+    return _reproduce_plant_vehicle(out_dir, vehicle, plant_vehicle, flight, controllers, options, runs, *flags)
 
 
 def _reproduce_plant_vehicle(
