@@ -124,13 +124,13 @@ def test_design_plant_run_equals_the_paper_plant_run_of_the_design_model():
     import numpy as np
 
     from auvtrack.analysis.reproduction import SECTION_IV_INITIAL_ERROR
-    from auvtrack.presentation.commands.simulate import _fossen_plant_vehicle, _run, _run_fossen, scenario_with_vehicle
+    from auvtrack.presentation.commands.simulate import _run, fly_plant_vehicle, scenario_with_vehicle, vehicle_flight
 
     sc = scenario_with_vehicle(None, "paper-helix", "remus100-mss", "paper")
     e0 = SECTION_IV_INITIAL_ERROR
     ts_n, s_n = _run(sc, "corrected", "paper", 10.0, sc.dt_s, e0, 10.0, "plus", None)
-    pv = _fossen_plant_vehicle(sc, "remus100-mss")
-    ts_r, s_r = _run_fossen(sc, pv, "corrected", "design", 10.0, sc.dt_s, e0, 10.0, "plus", None, False)
+    pv = vehicle_flight(sc, "remus100-mss")[0]
+    ts_r, s_r = fly_plant_vehicle(sc, pv, "corrected", "design", 10.0, sc.dt_s, e0, 10.0, "plus", None, False)
     assert set(ts_r) == set(ts_n) and set(s_r) == set(s_n)
     for c in ts_n:
         np.testing.assert_allclose(ts_r[c], ts_n[c], rtol=1e-12, atol=1e-12, err_msg=c)

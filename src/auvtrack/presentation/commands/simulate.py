@@ -342,9 +342,8 @@ def _backstepping_variant(controller: str) -> str:
     if controller in ("alos3d", "nmpc", "constrained"):
         raise ConfigError(
             f"--controller {controller}: `auvtrack simulate` flies it on a path-following scenario "
-            "(a [path] table, e.g. examples/remus-alos3d.toml) or, for constrained, on a vehicle whose full plant "
-            "the CLI flies (e.g. examples/remus-helix.toml, remus100-mss) with --plant full; `auvtrack reproduce` "
-            "runs constrained and nmpc"
+            "(a [path] table, e.g. examples/remus-alos3d.toml) or, for constrained, on a fossen-matrix vehicle "
+            "with --plant full (e.g. examples/remus-helix.toml); `auvtrack reproduce` runs constrained and nmpc"
         )
     return backstepping_only([controller], "simulate")[0]
 
