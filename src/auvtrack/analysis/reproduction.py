@@ -266,6 +266,8 @@ def _gains_dict(gains) -> dict:
     """The summary's ``gains``: the backstepping law's gains, or every field of a NamedTuple of gains."""
     if hasattr(gains, "_asdict"):
         return {k: float(v) for k, v in gains._asdict().items()}
+    if not hasattr(gains, "k") and dataclasses.is_dataclass(gains):  # another law's gains (PidLosGains)
+        return {f.name: getattr(gains, f.name) for f in dataclasses.fields(gains)}
     return {
         k: getattr(gains, k)
         for k in ("k", "k1", "k2", "k3", "c_zu1", "c_zu3", "c_zq1", "c_zq3", "c_zr1", "c_zr3", "c_p", "c_q", "c_r")
