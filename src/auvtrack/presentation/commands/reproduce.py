@@ -115,7 +115,7 @@ def _check_constrained_options(plant, names, speed, direction):
     type=click.Choice(["paper", "full"]),
     default="paper",
     show_default=True,
-    help="Model (6) or the full NPS AUV II model.",
+    help="Model (6) or the vehicle's full plant (the NPS AUV II; with --vehicle remus100-mss the REMUS 100).",
 )
 @click.option(
     "--reference",
