@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from auvtrack.analysis.remus_runs import section_iv_scaled_error
+from auvtrack.models.paper import STATE_LABELS
 from auvtrack.planning import builtin_scenario, load_scenario
 from auvtrack.vehicles import load_any_vehicle
 
@@ -31,8 +32,9 @@ def test_reproduce_pid_los_on_the_remus_full_plant(tmp_path, auvtrack_cli):
     ref = builtin_scenario("remus-helix").plan(duration=2.0, dt=0.01)
     speed = float(np.linalg.norm(ref.state[0][:3]))
     e0 = section_iv_scaled_error(load_any_vehicle("remus100-mss").length, speed, "-")
-    assert np.allclose(summary["initial_error"], e0, rtol=0.0, atol=1e-15)
-    assert summary["initial_error"][6] < 0.0  # the signs given, not the default '+'
+    written = [summary["initial_error"][k] for k in STATE_LABELS]
+    assert np.allclose(written, e0, rtol=0.0, atol=1e-15)
+    assert written[6] < 0.0  # the signs given, not the default '+'
 
 
 @pytest.mark.parametrize(
