@@ -109,9 +109,9 @@ def test_full_resolves_to_the_full_plant_of_the_vehicle_family():
     assert c.metadata["plant_variant"] == "corrected"
     assert np.max(np.abs(c.x - a.x)) > 1e-6  # the sign-corrected terms change the motion
     # a vehicle of a family with no registered full plant is refused, naming the full plants
-    remus_like = dataclasses.make_dataclass("V", [("family", str)])(family="fossen-matrix")
-    with pytest.raises(ConfigError, match=r"family 'fossen-matrix'; full plants: 'npsauv' \(family npsauv\)"):
-        plant_registry.resolve_plant("full", remus_like)
+    model6_like = dataclasses.make_dataclass("V", [("family", str)])(family="paper6")
+    with pytest.raises(ConfigError, match=r"family 'paper6'; full plants: 'npsauv' \(family npsauv\), 'remus100'"):
+        plant_registry.resolve_plant("full", model6_like)
 
 
 def test_a_controller_names_its_loop_kind():
@@ -208,5 +208,5 @@ def test_batch_output_raise_on_failure():
     with pytest.raises(SimulationError, match=r"1 of 2 runs stopped; run 0 \(diverged\)") as info:
         simulate_batch(X, **kw)
     np.testing.assert_array_equal(info.value.partial_result.x, br.x)
-    with pytest.raises(ConfigError, match="plant 'npsauv' has no batch loop; plants with one: paper"):
-        simulate_batch(X, **kw, plant="full")
+    with pytest.raises(ConfigError, match="plant 'remus100' has no batch loop; plants with one: npsauv, paper"):
+        simulate_batch(X, **kw, plant="remus100")
