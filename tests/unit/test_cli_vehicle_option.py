@@ -90,8 +90,8 @@ def test_analyze_takes_a_vehicle():
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        # simulate flies the REMUS full plant (tests/unit/test_cli_simulate_remus.py); reproduce does not yet
-        (("reproduce", "--vehicle", "remus100-mss", "--plant", "full"), "not wired"),
+        # simulate and reproduce fly the REMUS full plant (test_cli_simulate_remus, test_cli_reproduce_plant_vehicle)
+        (("reproduce", "--vehicle", "remus100-mss", "--plant", "full", "--controller", "printed"), "not available"),
         (("simulate", "--builtin", "paper-helix", "--vehicle", "remus100-design", "--plant", "full"), "no full plant"),
         (("plan", "--builtin", "paper-helix", "--vehicle", "nautilus"), "shipped: "),
         (("reproduce", "--vehicle", "nowhere/auv.toml"), "does not exist"),
