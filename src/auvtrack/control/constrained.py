@@ -34,10 +34,11 @@ __all__ = [
 ]
 
 ABLATION_STAGES = {
-    "allocation": dict(use_filter_limits=0.0, use_compensation=0.0, use_integral=0.0, use_los=0.0),
-    "allocation+filter": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=0.0, use_los=0.0),
-    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=0.0),
-    "los": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0),
+    "allocation": dict(use_filter_limits=0.0, use_compensation=0.0, use_integral=0.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
+    "allocation+filter": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=0.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
+    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
+    "los": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
+    "los+ff": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=1.0),
 }
 """Ingredients switched on: propeller/fin allocation only (linear command filters as differentiators),
 plus magnitude/rate-limited command filters with compensating signals, plus body-frame integral action
@@ -66,8 +67,11 @@ class ConstrainedRule:
     integral_velocity_limit_m_s: float
     paper: dict[str, float]
     limits: dict[str, float]
+    stage: str = "full"
 
     def __post_init__(self) -> None:
+        if self.stage not in ABLATION_STAGES:
+            raise ConfigError(f"unknown stage {self.stage!r}; choose one of {', '.join(ABLATION_STAGES)}")
         if not (math.isfinite(self.separation) and self.separation > 1.0):
             raise ConfigError(f"separation must be > 1 (each loop slower than the one inside), got {self.separation!r}")
         m = self.limits["propeller_domain_margin"]
@@ -90,6 +94,7 @@ def load_constrained_rule(path: str | Path | None = None) -> ConstrainedRule:
     tr = top.table("rule")
     sep = tr.float("separation", positive=True)
     ivl = tr.float("integral_velocity_limit_m_s", positive=True, unit="m/s")
+    stage = tr.str("stage", choices=tuple(ABLATION_STAGES))
     tr.str("source", "")
     tr.finish()
     tp = top.table("paper")
@@ -101,7 +106,7 @@ def load_constrained_rule(path: str | Path | None = None) -> ConstrainedRule:
     tl.str("source", "")
     tl.finish()
     top.finish()
-    return ConstrainedRule(separation=sep, integral_velocity_limit_m_s=ivl, paper=paper, limits=limits)
+    return ConstrainedRule(separation=sep, integral_velocity_limit_m_s=ivl, paper=paper, limits=limits, stage=stage)
 
 
 def design_model(vehicle: Vehicle, environment: Environment) -> PaperParams:
@@ -177,7 +182,7 @@ class ConstrainedController:
     plant_vehicle, plant_environment : the vehicle whose propeller and actuator ranges the law
         allocates to (default ``nps-auv-ii-mss`` and its environment; the *current* of that
         environment is not used).
-    stage : key of :data:`ABLATION_STAGES` (default ``"full"``).
+    stage : key of :data:`ABLATION_STAGES` (default ``None``: the rule file's ``[rule] stage``).
     """
 
     vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
@@ -185,7 +190,7 @@ class ConstrainedController:
     plant_vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
     plant_environment: Environment | None = None
     rule: ConstrainedRule = field(default_factory=load_constrained_rule)
-    stage: str = "full"
+    stage: str | None = None
     model: PaperParams = field(init=False, repr=False)
     propeller: Propeller = field(init=False, repr=False)
     gains: ConstrainedGains = field(init=False, repr=False)
@@ -194,6 +199,8 @@ class ConstrainedController:
     """Closed-loop kind of ``simulation.plants``: the law returns the plant's five actuator commands itself."""
 
     def __post_init__(self) -> None:
+        if self.stage is None:
+            object.__setattr__(self, "stage", self.rule.stage)
         if self.stage not in ABLATION_STAGES:
             raise ConfigError(f"unknown stage {self.stage!r}; choose one of {', '.join(ABLATION_STAGES)}")
         penv = self.plant_environment or load_environment(self.plant_vehicle.default_environment)
@@ -203,7 +210,7 @@ class ConstrainedController:
         object.__setattr__(self, "model", design_model(self.vehicle, self.environment))
         object.__setattr__(self, "propeller", pr)
         object.__setattr__(
-            self, "gains", gains_from_rule(self.rule, act.fin_time_constant_s, top_speed, **ABLATION_STAGES[self.stage])
+            self, "gains", gains_from_rule(self.rule, act.fin_time_constant_s, top_speed, **ABLATION_STAGES[str(self.stage)])
         )
 
     @property

@@ -108,6 +108,9 @@ class ConstrainedGains(NamedTuple):
     use_filter_limits: float  # 1: magnitude/rate limits in the command filters (ablation switch)
     use_compensation: float  # 1: compensating signals xi (ablation switch)
     use_integral: float  # 1: integral action (ablation switch)
+    use_sway_position: float  # 1: the body y, z position error also enters alpha_v, alpha_w (23) (switch)
+    use_crab: float  # 1 (without use_los): heading reference psi_R + crab angle of the NED integrator (switch)
+    use_los_rate: float  # 1 (with use_los): the LOS references' rates fed forward into q, r targets (switch)
 
 
 class ConstrainedState(NamedTuple):
@@ -241,7 +244,38 @@ def attitude_error(x: Any, ref: Any, s: ConstrainedState, g: ConstrainedGains) -
             wrap_angle(x[10] - ref[10] - math.atan(bz / d) - s_th),
             wrap_angle(x[11] - ref[11] + math.atan(by / d) - crab_angle(x[11], s)),
         )
+    if g.use_crab > 0.5:
+        return ephi, wrap_angle(x[10] - ref[10]), wrap_angle(x[11] - ref[11] - crab_angle(x[11], s))
     return ephi, wrap_angle(x[10] - ref[10]), wrap_angle(x[11] - ref[11])
+
+
+@register_jitable
+def los_rate_offsets(x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, g: ConstrainedGains) -> tuple[float, float]:
+    """Body-rate offsets (dq, dr) = the J2^-1 image of the LOS attitude references' own rates
+    (d theta_d', d psi_d') beyond theta_R', psi_R' (the backstepping step (18) with the shifted
+    reference differentiated; u' neglected in Delta = u / k_yz and in k_yz^2 / (4 u)):
+    b' = nu - J1^T eta1_R' - omega x b, d/dt atan(b/Delta) = (b'/Delta) / (1 + (b/Delta)^2),
+    crab' = psi' (-cos psi s_n - sin psi s_e) - kl b_y."""
+    bx, by, bz = body_position_error(x, ref)
+    R0, R1, R2 = J1_rows(x[9], x[10], x[11])
+    vn = ref_dot[6]
+    ve = ref_dot[7]
+    vd = ref_dot[8]
+    p = x[3]
+    q = x[4]
+    r = x[5]
+    dby = x[1] - (R0[1] * vn + R1[1] * ve + R2[1] * vd) - (r * bx - p * bz)
+    dbz = x[2] - (R0[2] * vn + R1[2] * ve + R2[2] * vd) - (p * by - q * bx)
+    d = x[0] / g.k_yz
+    kl = g.use_integral * g.k_yz * g.k_yz / (4.0 * x[0])
+    sf = math.sin(x[9])
+    cf = math.cos(x[9])
+    ct = math.cos(x[10])
+    psi_dot = (sf * q + cf * r) / ct
+    crab_dot = psi_dot * (-math.cos(x[11]) * s.s_n - math.sin(x[11]) * s.s_e) - kl * by
+    dth = (dbz / d) / (1.0 + (bz / d) ** 2) + kl * bz
+    dps = -(dby / d) / (1.0 + (by / d) ** 2) + crab_dot
+    return cf * dth + ct * sf * dps, -sf * dth + ct * cf * dps
 
 
 @register_jitable
@@ -266,8 +300,9 @@ def _virtual_controls(
     # (21') per-axis gains and integral action
     ki = g.use_integral
     alpha_u_eta1 = -g.k_x * bx - ki * g.ki_x * s.sx
-    alpha_v = -g.k_yz * by - ki * g.ki_yz * s.sy
-    alpha_w = -g.k_yz * bz - ki * (1.0 - g.use_los) * g.ki_yz * s.sz  # LOS: in the pitch reference
+    sw = g.use_sway_position  # 0 (with use_los): the y, z position loops close through the LOS references only
+    alpha_v = -sw * g.k_yz * by - sw * ki * g.ki_yz * s.sy
+    alpha_w = -sw * g.k_yz * bz - ki * (1.0 - g.use_los) * g.ki_yz * s.sz  # LOS: in the pitch reference
     pe = x[3] - ref[3]
     z_p = pe - alpha_p  # (19a)
     alpha_u = math.tanh(pe) * g.c_p * z_p + alpha_u_eta1  # (20), (22)
@@ -388,8 +423,8 @@ def constrained_control(
 ) -> tuple[bool, tuple[float, float, float, float, float], tuple[float, float, float, float], ConstrainedState]:
     """One sample of the constrained law.
 
-    Parameters: x (12,) rigid-body state, ref (12,) reference, ref_dot (12,) (unused: the
-    command filters supply the derivatives), s the controller state, dt the sample period [s].
+    Parameters: x (12,) rigid-body state, ref (12,) reference, ref_dot (12,) (the reference's NED velocity,
+    for the LOS rate feed-forward only: the command filters supply the other derivatives), s the controller state, dt the sample period [s].
 
     Returns (ok, commands, demands, new_state): commands = (delta_r, delta_s, delta_bp, delta_bs,
     n_rpm) for the full plant, all inside the actuator ranges; demands = the unlimited
@@ -401,6 +436,10 @@ def constrained_control(
     if not (u >= g.min_surge) or not (abs(math.cos(x[10])) >= g.cos_theta_min):
         return False, (nan, nan, nan, nan, nan), (nan, nan, nan, nan), s
     u0, q0, r0, z_p, pe, z_v, z_w, cbx = _virtual_controls(x, ref, s, md, g)
+    if g.use_los > 0.5 and g.use_los_rate > 0.5:
+        dq, dr_ff = los_rate_offsets(x, ref, ref_dot, s, g)
+        q0 += dq
+        r0 += dr_ff
     T0, dr0, ds0 = _demands(x, ref, s, md, g, z_p, pe, z_v, z_w, cbx)
     # allocation through the plant's propeller and fin models (per model family: propeller_allocation)
     n, dr, ds, T_a, T_lo, T_hi = allocate(T0, dr0, ds0, x, s.n_prev, s.dr_prev, s.ds_prev, dt, md, pr)
@@ -422,7 +461,7 @@ def constrained_control(
     qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
     rc, rc_d = command_filter(s.rc, s.rc_d, r0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
     am = g.att_max
-    kl = g.use_los * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)  # critically damped: s^2 + k s + u kl
+    kl = max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)  # critically damped: s^2 + k s + u kl
     sps = math.sin(x[11])
     cps = math.cos(x[11])
     s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
