@@ -1,6 +1,6 @@
 """Issue #13 targets for ``constrained`` on the full NPS AUV II (MSS plant, 1500 rpm, 20 deg fins,
 0.1 s servos, +10 % controller errors, Sec. IV initial errors).  The thresholds are the issue's;
-the targets the law does not meet are strict xfails with the measured value in the reason
+the targets a stage does not meet are strict xfails with the measured value in the reason
 (docs/controller.md section 10), so they turn into failures if they start to hold unnoticed.
 The reference is the helix planned for the full plant (``section_iv_plant_reference``)."""
 
@@ -62,12 +62,8 @@ def test_with_current_the_run_completes_inside_the_actuator_ranges(with_current)
     _commands_inside_the_actuator_ranges(with_current)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 1.93 m (1.81 m on model (6)'s reference): the body-frame integrator cannot follow "
-    "the current's rotation in body axes along the helix; stage 'los' meets it (docs/controller.md section 10)",
-)
 def test_with_current_final_position_error_within_5_cm(with_current):
+    # the default stage los+ff (stage full: 1.93 m, docs/controller.md section 10)
     assert with_current["final_position_error_m"] <= 0.05
 
 
@@ -82,7 +78,7 @@ def test_linearised_loop_on_the_helix_is_exponentially_stable():
     negative real part (analysis/constrained_linear.py); the fixed point is a fixed point."""
     from auvtrack.analysis.constrained_linear import steady_helix_exponents
 
-    lam, residual, final = steady_helix_exponents(duration=600.0)
+    lam, residual, final = steady_helix_exponents(duration=600.0, stage="full")
     assert residual < 1e-6 and final < 0.01
     # the switched-off crab-angle integrator is a constant NED vector: seen from the co-moving frame it
     # turns at the helix's heading rate psi_R', exponents exactly +/- i psi_R'

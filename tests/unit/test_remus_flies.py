@@ -45,9 +45,6 @@ def test_constrained_los_stage_meets_the_remus_target_inside_the_actuator_range(
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True, reason="measured (docs/remus.md): stage full stops surge_too_low at 99.4 s on remus-helix"
-)
 def test_constrained_default_stage_meets_the_remus_target(helix):
-    s = _run(helix, "full")
+    s = _run(helix, None)  # the default stage los+ff (stage full stops surge_too_low at 99.4 s: docs/remus.md)
     assert s["status"] == "ok" and s["final_position_error_m"] <= TARGET_M

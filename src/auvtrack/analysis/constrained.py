@@ -50,7 +50,7 @@ def section_iv_plant_reference(duration: float = 300.0, dt: float = 0.01) -> Any
     return builtin_scenario("paper-helix").plan(mode="consistent", plant="full", duration=duration, dt=dt)
 
 
-def section_iv_controller(*, stage: str = "full", rule: ConstrainedRule | None = None):
+def section_iv_controller(*, stage: str | None = None, rule: ConstrainedRule | None = None):
     """(controller, plant parameter record) of the Sec. IV full-plant runs: the law on the paper vehicle
     with +10 % errors, allocating to ``nps-auv-ii-mss`` in its own environment (no current)."""
     from ..models.npsauv_params import npsauv_params
@@ -70,7 +70,7 @@ def section_iv_controller(*, stage: str = "full", rule: ConstrainedRule | None =
 
 def run_constrained_section_iv(
     *,
-    stage: str = "full",
+    stage: str | None = None,
     current_speed_m_s: float = 0.0,
     current_direction_deg: float = 0.0,
     initial_error_vector=None,
@@ -113,6 +113,7 @@ def run_constrained_section_iv(
     eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
     return dict(
         result=res,
+        stage=ctrl.stage,
         status=res.status.value,
         t_end_s=float(res.t[-1]),
         final_position_error_m=float(epos[-1]),
@@ -165,7 +166,7 @@ def constrained_reproduction(
     *,
     current_speed_m_s: float = 0.0,
     current_direction_deg: float = 0.0,
-    stage: str = "full",
+    stage: str | None = None,
     duration: float = 300.0,
     dt: float = 0.01,
     reference=None,
@@ -211,7 +212,7 @@ def constrained_reproduction(
     status = run["status"]
     summary = dict(
         variant="constrained",
-        stage=stage,
+        stage=run["stage"],
         plant="full",
         reference="full-plant trim" if reference is None else getattr(ref, "mode", "paper"),
         status=status,

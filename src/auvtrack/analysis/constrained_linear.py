@@ -90,7 +90,7 @@ def floquet_exponents(
 
 
 def steady_helix_exponents(
-    *, duration: float = 600.0, dt: float = 0.01, settle_samples: int = 200, stage: str = "full"
+    *, duration: float = 600.0, dt: float = 0.01, settle_samples: int = 200, stage: str | None = None
 ):
     """Exponents of ``constrained`` at its steady motion on the Sec. IV helix (full plant, +10 %
     controller errors, no current): the state a ``duration`` run converges to, refined by

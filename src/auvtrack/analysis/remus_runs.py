@@ -78,7 +78,7 @@ def remus_controller(
     design_environment: Any,
     plant_vehicle: Any,
     *,
-    stage: str = "full",
+    stage: str | None = None,
     parameter_error: ParameterError | None = None,
 ) -> Any:
     """The controller ``name`` designed on ``design_vehicle`` with ``parameter_error`` (default +10 %, Sec. IV);
@@ -90,9 +90,9 @@ def remus_controller(
     if name == "pid-los":
         return PidLosController(vehicle=cv, environment=design_environment)
     if name == "constrained":
-        from ..control.constrained_remus import RemusConstrainedController
+        from ..control.constrained import ConstrainedController
 
-        return RemusConstrainedController(
+        return ConstrainedController(
             vehicle=cv, environment=design_environment, plant_vehicle=plant_vehicle, stage=stage
         )
     raise ConfigError(f"unknown controller {name!r}; choose one of {', '.join(REMUS_CONTROLLERS)}")
@@ -123,7 +123,7 @@ def run_remus(
     duration: float,
     dt: float,
     signs: str = "+",
-    stage: str = "full",
+    stage: str | None = None,
     backend: str = "numba",
     controller: Any = None,
     initial_error_vector: np.ndarray | None = None,
@@ -161,7 +161,7 @@ def run_remus(
     )
     summary = summarize_remus(res, controller_name, plant, e0)
     if controller_name == "constrained":
-        summary["stage"] = stage
+        summary["stage"] = getattr(controller, "stage", stage)
     return res, summary
 
 

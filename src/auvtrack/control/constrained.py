@@ -8,11 +8,13 @@ always by field name.  Design and results: docs/controller.md section 10.
 
 from __future__ import annotations
 
+import importlib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -30,15 +32,58 @@ __all__ = [
     "propeller_record",
     "gains_from_rule",
     "ConstrainedController",
+    "PlantAllocation",
+    "register_plant_setup",
+    "plant_setup",
     "ABLATION_STAGES",
 ]
 
 ABLATION_STAGES = {
-    "allocation": dict(use_filter_limits=0.0, use_compensation=0.0, use_integral=0.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
-    "allocation+filter": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=0.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
-    "full": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=0.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
-    "los": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=0.0),
-    "los+ff": dict(use_filter_limits=1.0, use_compensation=1.0, use_integral=1.0, use_los=1.0, use_sway_position=1.0, use_crab=0.0, use_los_rate=1.0),
+    "allocation": dict(
+        use_filter_limits=0.0,
+        use_compensation=0.0,
+        use_integral=0.0,
+        use_los=0.0,
+        use_sway_position=1.0,
+        use_crab=0.0,
+        use_los_rate=0.0,
+    ),
+    "allocation+filter": dict(
+        use_filter_limits=1.0,
+        use_compensation=1.0,
+        use_integral=0.0,
+        use_los=0.0,
+        use_sway_position=1.0,
+        use_crab=0.0,
+        use_los_rate=0.0,
+    ),
+    "full": dict(
+        use_filter_limits=1.0,
+        use_compensation=1.0,
+        use_integral=1.0,
+        use_los=0.0,
+        use_sway_position=1.0,
+        use_crab=0.0,
+        use_los_rate=0.0,
+    ),
+    "los": dict(
+        use_filter_limits=1.0,
+        use_compensation=1.0,
+        use_integral=1.0,
+        use_los=1.0,
+        use_sway_position=1.0,
+        use_crab=0.0,
+        use_los_rate=0.0,
+    ),
+    "los+ff": dict(
+        use_filter_limits=1.0,
+        use_compensation=1.0,
+        use_integral=1.0,
+        use_los=1.0,
+        use_sway_position=1.0,
+        use_crab=0.0,
+        use_los_rate=1.0,
+    ),
 }
 """Ingredients switched on: propeller/fin allocation only (linear command filters as differentiators),
 plus magnitude/rate-limited command filters with compensating signals, plus body-frame integral action
@@ -173,27 +218,93 @@ def gains_from_rule(
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
+class PlantAllocation:
+    """What the law takes from a plant family: the propeller record its allocator reads (the record's
+    field names pick the allocator, ``control.propeller_allocation``), the actuator time constant of
+    the gain rule, the top speed of the surge command's range, and the shaft command at the start."""
+
+    propeller: Any
+    time_constant_s: float
+    top_speed_m_s: float
+    fin_max_rad: float
+    initial_shaft_rpm: Callable[[np.ndarray], float]
+
+
+PlantSetup = Callable[..., PlantAllocation]
+"""``setup(model, plant_vehicle, plant_environment, rule, time_constant_s) -> PlantAllocation``."""
+
+_PLANT_SETUPS: dict[str, PlantSetup] = {}
+_SETUP_MODULES = {"fossen-matrix": "auvtrack.control.constrained_remus"}
+"""Families whose setup lives in another module (imported on first use: no import cycle)."""
+
+
+def register_plant_setup(family: str, setup: PlantSetup) -> None:
+    """Register the allocation setup of a plant model family (``plant_vehicle.family``)."""
+    _PLANT_SETUPS[family] = setup
+
+
+def plant_setup(family: str) -> PlantSetup:
+    """The registered setup of ``family`` (importing its module on first use)."""
+    if family not in _PLANT_SETUPS and family in _SETUP_MODULES:
+        importlib.import_module(_SETUP_MODULES[family])
+    if family not in _PLANT_SETUPS:
+        raise ConfigError(
+            f"the law constrained has no allocation for plant family {family!r}; known: {sorted(_PLANT_SETUPS)}"
+        )
+    return _PLANT_SETUPS[family]
+
+
+def _npsauv_setup(
+    model: PaperParams,
+    plant_vehicle: Vehicle,
+    plant_environment: Environment | None,
+    rule: ConstrainedRule,
+    time_constant_s: float | None,
+) -> PlantAllocation:
+    """The NPS AUV II (``models.npsauv``): its propeller, its fin servo's time constant; top speed
+    where T(n_max) equals the hull drag r2 Cd0 u^2, i.e. k_adv n_max; start at the shaft state x[16]."""
+    penv = plant_environment or load_environment(plant_vehicle.default_environment)
+    pr = propeller_record(plant_vehicle, penv, rule)
+    tc = plant_vehicle.actuators.fin_time_constant_s if time_constant_s is None else time_constant_s
+    return PlantAllocation(
+        propeller=pr,
+        time_constant_s=tc,
+        top_speed_m_s=pr.k_adv * pr.n_max_rpm * 2.0 * math.pi / 60.0,
+        fin_max_rad=pr.fin_max_rad,
+        initial_shaft_rpm=lambda x: float(x[16]),
+    )
+
+
+register_plant_setup("npsauv", _npsauv_setup)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
 class ConstrainedController:
-    """The constrained law bound to its model, the plant's actuators and its gains.
+    """The constrained law bound to its model, the plant's actuators and its gains; one class for every
+    plant family, the allocation picked by ``plant_vehicle.family`` (:func:`register_plant_setup`).
 
     Parameters
     ----------
     vehicle, environment : the controller's own model (6) (e.g. ``perturb_vehicle``: +10 %).
     plant_vehicle, plant_environment : the vehicle whose propeller and actuator ranges the law
         allocates to (default ``nps-auv-ii-mss`` and its environment; the *current* of that
-        environment is not used).
+        environment is not used); a ``fossen-matrix`` vehicle (REMUS 100) allocates through
+        ``control.remus_allocation``.
     stage : key of :data:`ABLATION_STAGES` (default ``None``: the rule file's ``[rule] stage``).
+    time_constant_s : actuator time constant of the gain rule (default: the plant family's own).
     """
 
     vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
-    plant_vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
+    plant_vehicle: Any = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
     plant_environment: Environment | None = None
     rule: ConstrainedRule = field(default_factory=load_constrained_rule)
     stage: str | None = None
+    time_constant_s: float | None = None
     model: PaperParams = field(init=False, repr=False)
-    propeller: Propeller = field(init=False, repr=False)
+    propeller: Any = field(init=False, repr=False)
     gains: ConstrainedGains = field(init=False, repr=False)
+    allocation: PlantAllocation = field(init=False, repr=False)
 
     loop_kind: ClassVar[str] = "constrained"
     """Closed-loop kind of ``simulation.plants``: the law returns the plant's five actuator commands itself."""
@@ -203,20 +314,21 @@ class ConstrainedController:
             object.__setattr__(self, "stage", self.rule.stage)
         if self.stage not in ABLATION_STAGES:
             raise ConfigError(f"unknown stage {self.stage!r}; choose one of {', '.join(ABLATION_STAGES)}")
-        penv = self.plant_environment or load_environment(self.plant_vehicle.default_environment)
-        pr = propeller_record(self.plant_vehicle, penv, self.rule)
-        act = self.plant_vehicle.actuators
-        top_speed = pr.k_adv * pr.n_max_rpm * 2.0 * math.pi / 60.0  # T(n_max) = hull drag r2 Cd0 u^2
-        object.__setattr__(self, "model", design_model(self.vehicle, self.environment))
-        object.__setattr__(self, "propeller", pr)
-        object.__setattr__(
-            self, "gains", gains_from_rule(self.rule, act.fin_time_constant_s, top_speed, **ABLATION_STAGES[str(self.stage)])
-        )
+        model = design_model(self.vehicle, self.environment)
+        setup = plant_setup(str(getattr(self.plant_vehicle, "family", "")))
+        alloc = setup(model, self.plant_vehicle, self.plant_environment, self.rule, self.time_constant_s)
+        object.__setattr__(self, "model", model)
+        object.__setattr__(self, "allocation", alloc)
+        object.__setattr__(self, "propeller", alloc.propeller)
+        stage = ABLATION_STAGES[str(self.stage)]
+        gains = gains_from_rule(self.rule, alloc.time_constant_s, alloc.top_speed_m_s, **stage)
+        object.__setattr__(self, "gains", gains)
 
     @property
     def fin_limit_rad(self) -> float:
-        return self.propeller.fin_max_rad
+        return self.allocation.fin_max_rad
 
-    def initial_state(self, x17: np.ndarray) -> ConstrainedState:
-        """Controller state at the start: filters at the measured u, q, r; last shaft command = shaft state."""
-        return initial_state(float(x17[0]), float(x17[4]), float(x17[5]), float(x17[16]))
+    def initial_state(self, x: np.ndarray) -> ConstrainedState:
+        """Controller state at the start: filters at the measured u, q, r; last shaft command from the
+        plant family (NPS: the shaft state; REMUS: the shaft speed balancing the model's drag)."""
+        return initial_state(float(x[0]), float(x[4]), float(x[5]), self.allocation.initial_shaft_rpm(x))

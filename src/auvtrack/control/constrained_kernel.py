@@ -461,7 +461,9 @@ def constrained_control(
     qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
     rc, rc_d = command_filter(s.rc, s.rc_d, r0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
     am = g.att_max
-    kl = max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)  # critically damped: s^2 + k s + u kl
+    kl = (
+        max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)
+    )  # critically damped: s^2 + k s + u kl
     sps = math.sin(x[11])
     cps = math.cos(x[11])
     s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)

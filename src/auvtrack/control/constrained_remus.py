@@ -1,6 +1,8 @@
 """The actuator-aware law ``constrained`` allocating to the REMUS 100 (Fossen matrix-form plant).
 
-The law is :mod:`auvtrack.control.constrained_kernel`, unchanged; only its allocation differs
+The controller is :class:`auvtrack.control.constrained.ConstrainedController` (one class for every
+plant family); this module registers the REMUS family's setup (``fossen-matrix``).  The law is
+:mod:`auvtrack.control.constrained_kernel`, unchanged; only its allocation differs
 (:func:`auvtrack.control.remus_allocation.allocate_remus`, picked by the type of the propeller
 record :class:`~auvtrack.control.remus_allocation.RemusPropeller`).  Its gains come from the same
 rule as on the NPS AUV II (``control/data/constrained_gains.toml``, docs/controller.md section 10)
@@ -11,23 +13,21 @@ no actuator dynamics to read it from).  The law's model (6) is a REMUS design mo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
 from ..config import TableReader, read_toml
 from ..errors import ConfigError
-from ..models.paper import PaperParams, paper_params
+from ..models.paper import PaperParams
 from ..models.remus100 import Remus100Params, remus100_params
-from ..vehicles import Environment, Vehicle
-from .constrained import ABLATION_STAGES, ConstrainedRule, gains_from_rule, load_constrained_rule
-from .constrained_kernel import ConstrainedGains, ConstrainedState, initial_state
+from ..vehicles import Environment
+from .constrained import ConstrainedRule, PlantAllocation, register_plant_setup
 from .remus_allocation import RemusLimits, RemusPropeller, remus_rpm_for_thrust, remus_thrust
 
-__all__ = ["load_remus_time_constant", "remus_propeller_record", "top_speed", "RemusConstrainedController"]
+__all__ = ["load_remus_time_constant", "remus_propeller_record", "top_speed"]
 
 
 def load_remus_time_constant(path: str | Path | None = None) -> float:
@@ -84,46 +84,31 @@ def top_speed(model: PaperParams, plant: Remus100Params) -> float:
     return 0.5 * (lo + hi)
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class RemusConstrainedController:
-    """The law ``constrained`` on a REMUS plant.
+def _remus_setup(
+    model: PaperParams,
+    plant_vehicle: Any,
+    plant_environment: Environment | None,
+    rule: ConstrainedRule,
+    time_constant_s: float | None,
+) -> PlantAllocation:
+    """The REMUS 100 (``models.remus100``): its propeller and fin records, the shipped time constant
+    (``constrained_remus100.toml``) unless given; the first shaft command is the shaft speed whose
+    thrust balances the design model's drag at the initial u (inside the shaft range)."""
+    plant = remus100_params(plant_vehicle)
+    tc = load_remus_time_constant() if time_constant_s is None else time_constant_s
 
-    Parameters
-    ----------
-    vehicle, environment : the law's model (6) (a REMUS design model, e.g. +10 % errors).
-    plant_vehicle : the Fossen matrix-form vehicle it allocates to (``remus100-mss``).
-    rule : the gain rule (default the shipped one); time_constant_s : default the shipped one.
-    stage : key of ``constrained.ABLATION_STAGES``.
-    """
-
-    vehicle: Vehicle
-    environment: Environment
-    plant_vehicle: Any
-    rule: ConstrainedRule = field(default_factory=load_constrained_rule)
-    time_constant_s: float = field(default_factory=load_remus_time_constant)
-    stage: str = "full"
-    model: PaperParams = field(init=False, repr=False)
-    propeller: RemusPropeller = field(init=False, repr=False)
-    gains: ConstrainedGains = field(init=False, repr=False)
-
-    loop_kind: ClassVar[str] = "constrained"
-    """The law returns the plant's commands itself (``simulation.remus_plant``)."""
-
-    def __post_init__(self) -> None:
-        if self.stage not in ABLATION_STAGES:
-            raise ConfigError(f"unknown stage {self.stage!r}; choose one of {', '.join(ABLATION_STAGES)}")
-        model = paper_params(self.vehicle, self.environment)
-        plant = remus100_params(self.plant_vehicle)
-        object.__setattr__(self, "model", model)
-        object.__setattr__(self, "propeller", remus_propeller_record(plant, self.rule, self.time_constant_s))
-        gains = gains_from_rule(self.rule, self.time_constant_s, top_speed(model, plant), **ABLATION_STAGES[self.stage])
-        object.__setattr__(self, "gains", gains)
-
-    def initial_state(self, x: np.ndarray) -> ConstrainedState:
-        """Filters at the measured u, q, r; last shaft command = the shaft speed whose thrust balances
-        the design model's drag at the initial u (inside the shaft range); fins at 0."""
+    def initial_shaft_rpm(x: np.ndarray) -> float:
         u = float(x[0])
         U = float(np.linalg.norm(x[:3]))
-        p = self.propeller.plant
-        n = float(np.clip(remus_rpm_for_thrust(-self.model.r2_Xuu * u * u, U, p), -p.max_rpm, p.max_rpm))
-        return initial_state(u, float(x[4]), float(x[5]), n)
+        return float(np.clip(remus_rpm_for_thrust(-model.r2_Xuu * u * u, U, plant), -plant.max_rpm, plant.max_rpm))
+
+    return PlantAllocation(
+        propeller=remus_propeller_record(plant, rule, tc),
+        time_constant_s=tc,
+        top_speed_m_s=top_speed(model, plant),
+        fin_max_rad=plant.max_fin_rad,
+        initial_shaft_rpm=initial_shaft_rpm,
+    )
+
+
+register_plant_setup("fossen-matrix", _remus_setup)
