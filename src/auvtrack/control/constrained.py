@@ -38,57 +38,37 @@ __all__ = [
     "ABLATION_STAGES",
 ]
 
+_SWITCHES = (
+    "use_filter_limits",
+    "use_compensation",
+    "use_integral",
+    "use_los",
+    "use_sway_position",
+    "use_crab",
+    "use_los_rate",
+)
+
+
+def _stage(*on: float) -> dict[str, float]:
+    return dict(zip(_SWITCHES, on, strict=True))
+
+
 ABLATION_STAGES = {
-    "allocation": dict(
-        use_filter_limits=0.0,
-        use_compensation=0.0,
-        use_integral=0.0,
-        use_los=0.0,
-        use_sway_position=1.0,
-        use_crab=0.0,
-        use_los_rate=0.0,
-    ),
-    "allocation+filter": dict(
-        use_filter_limits=1.0,
-        use_compensation=1.0,
-        use_integral=0.0,
-        use_los=0.0,
-        use_sway_position=1.0,
-        use_crab=0.0,
-        use_los_rate=0.0,
-    ),
-    "full": dict(
-        use_filter_limits=1.0,
-        use_compensation=1.0,
-        use_integral=1.0,
-        use_los=0.0,
-        use_sway_position=1.0,
-        use_crab=0.0,
-        use_los_rate=0.0,
-    ),
-    "los": dict(
-        use_filter_limits=1.0,
-        use_compensation=1.0,
-        use_integral=1.0,
-        use_los=1.0,
-        use_sway_position=1.0,
-        use_crab=0.0,
-        use_los_rate=0.0,
-    ),
-    "los+ff": dict(
-        use_filter_limits=1.0,
-        use_compensation=1.0,
-        use_integral=1.0,
-        use_los=1.0,
-        use_sway_position=1.0,
-        use_crab=0.0,
-        use_los_rate=1.0,
-    ),
+    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0),
+    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0),
+    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0),
+    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0),
+    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0),
+    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0),
 }
-"""Ingredients switched on: propeller/fin allocation only (linear command filters as differentiators),
-plus magnitude/rate-limited command filters with compensating signals, plus body-frame integral action
-(``full``: the law ``constrained``); ``los`` adds line-of-sight attitude references with the NED
-crab-angle integrator (meets the current target, small sampled region: docs/controller.md section 10)."""
+"""Ingredients switched on (docs/controller.md sections 10.4, 10.6): propeller/fin allocation only (linear
+command filters as differentiators); plus magnitude/rate-limited command filters with compensating signals;
+plus body-frame integral action (``full``, the session-3 default); ``crab``: ``full`` with the NED crab-angle
+integrator in the heading reference but no LOS term; ``los``: line-of-sight attitude references with the NED
+crab integrator; ``los-yz``: ``los`` with the y, z position errors only in the LOS references (not in
+alpha_v, alpha_w); ``los+ff``: ``los`` with the LOS references' rates fed forward (the default, named in
+``constrained_gains.toml``)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = (
