@@ -1,22 +1,24 @@
-"""Plans for the full NPS AUV II plant (``plant="full"``, MSS ``npsauv.m``, ``auvtrack.models.npsauv``).
+"""Plans for a vehicle's full plant (``plant="full"``): the trim along a screw curve, one code path for every family.
 
-A reference for the full plant is a 17-state trajectory x(t) with commands ui(t) such that
-x_dot = npsauv_rhs(x, ui) along the curve: rigid body, fins (first-order servos) and shaft.
+A reference for the full plant is a trajectory x(t) with inputs ui(t) such that x_dot = f(x, ui),
+f the plant's own right-hand side: the NPS AUV II of MSS ``npsauv.m`` (family ``npsauv``, 17 states
+with fin servos and shaft, ``planning._full_npsauv``) or the REMUS 100 of MSS ``remus100.m`` (family
+``fossen-matrix``, 12 states, ``planning._full_fossen``).  A family contributes a ``FullPlant``
+(``planning._full_base``); everything below is the same for both.
 
 What is solved.  On a *screw curve* (a helix about a vertical axis or a straight line, both at
-constant speed: the curves along which a trim exists) the reference is the full plant's trim:
-constant body velocities nu, roll and pitch, actuator states equal to their commands, heading
-psi = psi_0 + omega t.  Six unknowns (phi, theta, psi_0 - chi_0, delta_r, delta_s, n), with the
-paper's bow-plane convention delta_bp = delta_bs = -delta_s, solve the six equations
-nu_dot = 0 of the plant (``scipy.optimize.root``, residual < 1e-10).  The kinematics (2), (4) hold
-by construction along the curve, the actuator equations because commands = states.
+constant speed and climb rate: the curves along which a trim exists) the reference is the full
+plant's trim: constant body velocities nu, roll and pitch, constant inputs (and actuator states
+equal to them), heading psi = psi_0 + omega t.  Six unknowns (phi, theta, psi_0 - chi_0 and the
+three inputs the family names) solve the six force/moment equations nu_dot = 0 of the plant
+(``scipy.optimize.root``, residual < 1e-10), with the actuator limits lifted so that a trim beyond
+them is reported by the feasibility check rather than hidden by the plant's saturation.  The
+kinematics (2), (4) hold by construction along the curve.
 
-What is not solved.  Along a non-screw curve the full plant's tracking problem is non-minimum
-phase: the stern rudder and stern planes push the hull sideways and vertically (Ydr, Zds), and the
-zero dynamics of exact position tracking with inputs (delta_r, delta_s, n) have eigenvalues
-+8.2 1/s (pitch) and +1.1 1/s (yaw) on a straight line at 1.5 m/s (``docs/planning.md``).  A
-causal integration of them diverges from round-off within seconds; a non-causal (stable)
-inversion is future work.  Such curves raise ``PlanningError``.
+What is not solved.  Along a non-screw curve exact tracking of a full plant with its fins and shaft
+is non-minimum phase (unstable zero dynamics; ``docs/planning.md``, "Non-trim curves on the full
+plants"): a causal integration diverges from round-off within seconds, and a non-causal (stable)
+inversion is not implemented.  Such curves raise ``PlanningError`` saying so.
 """
 
 from __future__ import annotations
@@ -26,69 +28,109 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numba import njit
 from scipy.optimize import root
 
 from ..errors import ConfigError, PlanningError
-from ..models.kinematics import J1_rows, J2_inverse_apply
-from ..models.npsauv import (
-    FULL_INPUT_LABELS,
-    FULL_STATE_LABELS,
-    PROP_EPS,
-    STATUS_OK,
-    NpsAuvParams,
-    npsauv_params,
-    npsauv_rhs_into,
-)
-from ..vehicles import Environment, Vehicle
+from ..vehicles import Environment, load_any_vehicle, load_environment, vehicle_family_of
+from ._full_base import FullPlant
+from ._full_fossen import FOSSEN_RESIDUAL_EQUATIONS, FossenMatrixFullPlant
+from ._full_npsauv import NPS_RESIDUAL_EQUATIONS, NpsAuvFullPlant
 
-__all__ = ["FULL_RESIDUAL_EQUATIONS", "PLANTS", "FullTrim", "full_trim", "full_residuals", "screw_rate"]
+__all__ = [
+    "FULL_RESIDUAL_EQUATIONS",
+    "FULL_RESIDUAL_EQUATIONS_BY_FAMILY",
+    "NON_TRIM_REASON",
+    "PLANTS",
+    "FullTrim",
+    "check_full_actuators",
+    "full_default_environment",
+    "full_fin_limit",
+    "full_input_csv_labels",
+    "full_plant_params",
+    "full_plant_vehicle",
+    "full_residuals",
+    "full_trim",
+    "screw_rate",
+]
 
 PLANTS = ("paper", "full")
-"""``plan(plant=...)``: ``"paper"`` = model (6); ``"full"`` = the vehicle's full plant (NPS AUV II, npsauv.m)."""
+"""``plan(plant=...)``: ``"paper"`` = model (6); ``"full"`` = the vehicle's full plant (npsauv.m, remus100.m)."""
 
-FULL_RESIDUAL_EQUATIONS = ("2", "4", "X", "Y", "Z", "K", "M", "N", "delta_r", "delta_s", "delta_bp", "delta_bs", "n")
-"""Keys of ``PlanReport.residuals`` for ``plant="full"``: position (2) and attitude (4) kinematics, the six
-force/moment equations of npsauv.m (surge X ... yaw N), the four fin servos and the shaft."""
+FULL_RESIDUAL_EQUATIONS = NPS_RESIDUAL_EQUATIONS
+"""Keys of ``PlanReport.residuals`` for ``plant="full"`` on the NPS AUV II: position (2) and attitude (4)
+kinematics, the six force/moment equations of npsauv.m (surge X ... yaw N), the four fin servos and the shaft."""
 
-_GROUPS = {
-    "2": slice(6, 9),
-    "4": slice(9, 12),
-    "X": slice(0, 1),
-    "Y": slice(1, 2),
-    "Z": slice(2, 3),
-    "K": slice(3, 4),
-    "M": slice(4, 5),
-    "N": slice(5, 6),
-    "delta_r": slice(12, 13),
-    "delta_s": slice(13, 14),
-    "delta_bp": slice(14, 15),
-    "delta_bs": slice(15, 16),
-    "n": slice(16, 17),
+FULL_RESIDUAL_EQUATIONS_BY_FAMILY = {"npsauv": NPS_RESIDUAL_EQUATIONS, "fossen-matrix": FOSSEN_RESIDUAL_EQUATIONS}
+"""Keys of ``PlanReport.residuals`` for ``plant="full"`` per model family (REMUS: "2", "4", "X" ... "N")."""
+
+_FAMILIES: dict[str, Callable[[Any, Environment], FullPlant]] = {
+    "npsauv": NpsAuvFullPlant,
+    "fossen-matrix": FossenMatrixFullPlant,
 }
+_DEFAULT_ENVIRONMENT = {
+    "fossen-matrix": "mss"
+}  # remus100.m carries its own densities; the water only gives the current
+
+NON_TRIM_REASON = (
+    "plant='full' plans the full plant's trim, which exists only along a constant-speed helix about a vertical "
+    "axis or a straight line at constant speed (constant climb rate); along other curves exact tracking of the "
+    "full plant with its fins and shaft is non-minimum phase (unstable zero dynamics: NPS AUV II +8.2 1/s in pitch "
+    "and +1.1 1/s in yaw on a line at 1.5 m/s; docs/planning.md, 'Non-trim curves on the full plants'), a causal "
+    "reference diverges and a non-causal inversion is not implemented; plan this curve with plant='paper' "
+    "(model (6)), or use a helix or a line at constant speed"
+)
 _SCREW_RTOL = 1e-9
 _TRIM_TOL = 1e-10
-_RPM_SCALE = 1000.0  # the root solve works in krpm so that all unknowns are O(1)
 
 
-@njit(cache=True)
-def _rhs_rows(X: Any, UI: Any, P: Any, out: Any) -> int:  # pragma: no cover - compiled
-    """npsauv_rhs_into() on each row of X (N, 17), UI (N, 5) -> out (N, 17); first bad row or -1."""
-    for k in range(X.shape[0]):
-        if npsauv_rhs_into(X[k], UI[k], P, out[k]) != STATUS_OK:
-            return k
-    return -1
-
-
-def full_plant_params(vehicle: Vehicle, environment: Environment) -> NpsAuvParams:
-    """``npsauv_params()`` with a message that names the planner option when the vehicle has no full plant."""
+def _family(vehicle: Any) -> str:
     try:
-        return npsauv_params(vehicle, environment)
-    except ConfigError as exc:
+        family = vehicle_family_of(vehicle)
+    except Exception:  # any object without a family
+        family = "?"
+    if family not in _FAMILIES:
         raise ConfigError(
-            f"plant='full' plans for the full NPS AUV II model (npsauv.m) and vehicle '{vehicle.name}' "
-            f"cannot be used with it: {exc}"
-        ) from None
+            f"plant='full': vehicle '{getattr(vehicle, 'name', vehicle)}' (family {family}) has no full plant the "
+            f"planner knows (families {', '.join(_FAMILIES)}); plan it with plant='paper' or give a full-plant "
+            "vehicle (e.g. nps-auv-ii-mss, remus100-mss)"
+        )
+    return family
+
+
+def full_plant_params(vehicle: Any, environment: Environment) -> FullPlant:
+    """The ``FullPlant`` of the vehicle's model family in ``environment`` (its current)."""
+    return _FAMILIES[_family(vehicle)](vehicle, environment)
+
+
+def full_input_csv_labels(n_inputs: int) -> tuple[str, ...]:
+    """CSV column names of ``Reference.plant_inputs`` with ``n_inputs`` columns (the plant's commands, named
+    so that they do not clash with the model-(6) feedforward columns ``delta_r``, ``delta_s``)."""
+    for plant in _FAMILIES.values():
+        labels: tuple[str, ...] = plant.csv_input_labels  # type: ignore[attr-defined]
+        if len(labels) == n_inputs:
+            return labels
+    raise ConfigError(f"no full plant has {n_inputs} inputs")
+
+
+def full_fin_limit(vehicle: Any) -> float:
+    """The vehicle's fin limit [rad], for any family (``Vehicle.actuators``, ``FossenMatrixVehicle.max_fin_rad``)."""
+    actuators = getattr(vehicle, "actuators", None)
+    return float(actuators.fin_limit_rad if actuators is not None else vehicle.max_fin_rad)
+
+
+def full_default_environment(vehicle: Any, plant: str) -> Environment:
+    """The default water of ``plan()``: "paper" for model (6), else the vehicle's own."""
+    if plant == "paper":
+        return load_environment("paper")
+    name = getattr(vehicle, "default_environment", None) or _DEFAULT_ENVIRONMENT.get(_family(vehicle), "mss")
+    return load_environment(name)
+
+
+def full_plant_vehicle(name_or_path: str, current_ned_m_s: Any) -> tuple[Any, Environment]:
+    """The full-plant vehicle ``name_or_path`` (any family) and its water with the given current."""
+    vehicle = load_any_vehicle(name_or_path)
+    water = full_default_environment(vehicle, "full")
+    return vehicle, load_environment(water.name or "mss", current_ned_m_s=current_ned_m_s)
 
 
 def screw_rate(d: np.ndarray, t: np.ndarray) -> float:
@@ -100,7 +142,7 @@ def screw_rate(d: np.ndarray, t: np.ndarray) -> float:
     Raises
     ------
     PlanningError
-        The curve is not a screw curve (the full plant's trim does not exist along it).
+        The curve is not a screw curve (the full plant's trim does not exist along it): ``NON_TRIM_REASON``.
     """
     V, A, J = d[1], d[2], d[3]
     V0 = V[0]
@@ -114,39 +156,35 @@ def screw_rate(d: np.ndarray, t: np.ndarray) -> float:
     i = int(np.argmax(dev))
     if dev[i] > _SCREW_RTOL * scale * (1.0 + abs(omega)):
         raise PlanningError(
-            f"plant='full': the curve is not a constant-speed helix about a vertical axis or a straight line "
-            f"(it departs from one by {dev[i]:.3g} at t = {t[i]:.6g} s), and along such curves exact "
-            "tracking of the full NPS AUV II is non-minimum phase (its zero dynamics have eigenvalues "
-            "+8.2 1/s in pitch and +1.1 1/s in yaw, docs/planning.md): a causal reference diverges; plan it "
-            "with plant='paper' (model (6)), or use a helix or a line at constant speed"
+            f"the curve departs from a screw curve by {dev[i]:.3g} at t = {t[i]:.6g} s: " + NON_TRIM_REASON
         )
     return omega
 
 
 class FullTrim:
-    """The full plant's trim along a screw curve: constant body velocities, attitude and actuators.
+    """The full plant's trim along a screw curve: constant body velocities, attitude and inputs.
 
     Attributes
     ----------
-    x0 : (17,) ndarray
-        State at t = 0 (``FULL_STATE_LABELS``; position from the curve at t = 0).
-    ui : (5,) ndarray
-        Constant commands (``FULL_INPUT_LABELS``) = actuator states.
+    x0 : (n_state,) ndarray
+        State at t = 0 (the family's state labels; position from the curve at t = 0).
+    ui : ndarray
+        Constant inputs (the family's ``input_labels``) = actuator states where the plant has them.
     omega : float
         psi_dot [rad/s].
-    params : NpsAuvParams
+    plant : FullPlant
     """
 
-    def __init__(self, x0: np.ndarray, ui: np.ndarray, omega: float, params: NpsAuvParams) -> None:
-        self.x0, self.ui, self.omega, self.params = x0, ui, omega, params
+    def __init__(self, x0: np.ndarray, ui: np.ndarray, omega: float, plant: FullPlant) -> None:
+        self.x0, self.ui, self.omega, self.plant = x0, ui, omega, plant
 
     def sample(self, curve_derivs: Callable[[np.ndarray], np.ndarray], t: np.ndarray) -> tuple[np.ndarray, ...]:
-        """x (N, 17), x_dot (N, 17), ui (N, 5) at times ``t``: the screw motion of ``x0``."""
+        """x (N, n_state), x_dot (N, n_state), ui (N, n_inputs) at times ``t``: the screw motion of ``x0``."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         d = curve_derivs(t)
         n = t.size
         X = np.repeat(self.x0[None, :], n, axis=0)
-        Xd = np.zeros((n, 17))
+        Xd = np.zeros((n, self.x0.size))
         X[:, 6:9] = d[0]
         X[:, 11] = self.x0[11] + self.omega * t
         Xd[:, 6:9] = d[1]
@@ -154,85 +192,57 @@ class FullTrim:
         return X, Xd, np.repeat(self.ui[None, :], n, axis=0)
 
     def paper_feedforward(self, X: np.ndarray) -> np.ndarray:
-        """(N, 4) ``[T, delta_r, delta_s, delta_b]``: fins from the actuator states and T the propeller's
-        net force r2 Cd0 u_r^2 |prop| prop of npsauv.m (``models.npsauv.shaft_speed_from_thrust`` inverts it)."""
-        P = self.params
-        R = J1_rows(X[:, 9], X[:, 10], X[:, 11])
-        uc = R[0][0] * P.Vc_x + R[1][0] * P.Vc_y + R[2][0] * P.Vc_z
-        u_r = X[:, 0] - uc
-        prop = P.k_adv * (X[:, 16] * 2.0 * math.pi / 60.0) / (u_r + PROP_EPS)
-        T = P.r2 * P.Cd0 * u_r * u_r * np.abs(prop) * prop
-        return np.column_stack([T, X[:, 12], X[:, 13], X[:, 14]])
+        """(N, 4) ``[T, delta_r, delta_s, delta_b]`` in model (6)'s inputs (``FullPlant.paper_feedforward``)."""
+        return self.plant.paper_feedforward(X, np.repeat(self.ui[None, :], len(X), axis=0))
 
 
-def _trim_state(y: np.ndarray, V0: np.ndarray, c0: np.ndarray, chi0: float, omega: float) -> np.ndarray:
-    phi, theta, dpsi, d_r, d_s, n_k = (float(a) for a in y)
-    psi = chi0 + dpsi
-    R = np.array(J1_rows(phi, theta, psi))
-    x = np.zeros(17)
-    x[0:3] = R.T @ V0
-    x[3:6] = J2_inverse_apply(phi, theta, 0.0, 0.0, omega)
-    x[6:9] = c0
-    x[9:12] = (phi, theta, psi)
-    x[12:17] = (d_r, d_s, -d_s, -d_s, n_k * _RPM_SCALE)
-    return x
-
-
-def full_trim(d0: np.ndarray, omega: float, params: NpsAuvParams) -> FullTrim:
+def full_trim(d0: np.ndarray, omega: float, plant: FullPlant) -> FullTrim:
     """Solve the full plant's trim along the screw curve whose samples at t = 0 are ``d0`` (4, 1, 3).
 
-    Six equations nu_dot = 0 (``npsauv_rhs_into``, rows X ... N) in six unknowns (phi, theta,
-    psi_0 - chi_0, delta_r, delta_s, n), delta_bp = delta_bs = -delta_s.  Solved with the actuator
-    limits lifted, so that a trim beyond them is reported as such by the feasibility check.
+    Six equations nu_dot = 0 (``FullPlant.trim_forces``) in the six unknowns of ``FullPlant.trim_point``,
+    solved with the actuator limits lifted, so that a trim beyond them is reported as such by the
+    feasibility check.
     """
     V0, c0 = d0[1, 0], d0[0, 0]
-    if omega != 0.0 and np.any(np.array([params.Vc_x, params.Vc_y, params.Vc_z]) != 0.0):
+    cur = plant.current_ned()
+    if omega != 0.0 and math.hypot(cur[0], cur[1]) != 0.0:
         raise PlanningError(
-            "plant='full': a helix in a current is not a trim of the full plant (the water-relative velocity "
-            "turns with the vehicle), and non-trim references of the full plant are non-minimum phase; "
+            "plant='full': a helix in a horizontal current is not a trim of the full plant (the water-relative "
+            "velocity turns with the vehicle), and non-trim references of the full plant are non-minimum phase; "
             "plan it with plant='paper', or plan a straight line"
         )
-    P = params._replace(fin_max=math.pi, n_max_rpm=1e9)
     chi0 = math.atan2(V0[1], V0[0])
     gamma0 = math.atan2(-V0[2], math.hypot(V0[0], V0[1]))
-    out = np.empty(17)
 
     def f(y: np.ndarray) -> np.ndarray:
-        x = _trim_state(y, V0, c0, chi0, omega)
-        npsauv_rhs_into(x, x[12:17], P, out)
-        return out[:6].copy()
+        return plant.trim_forces(*plant.trim_point(y, V0, c0, chi0, omega))
 
-    U = float(np.linalg.norm(V0))
-    y0 = np.array([0.0, gamma0, 0.0, 0.0, 0.0, U / P.k_adv * 60.0 / (2.0 * math.pi) / _RPM_SCALE])
-    sol = root(f, y0, method="hybr", options={"xtol": 1e-15})
+    sol = root(f, plant.trim_guess(float(np.linalg.norm(V0)), gamma0), method="hybr", options={"xtol": 1e-15})
     res = f(sol.x)
     if not np.all(np.isfinite(res)) or float(np.max(np.abs(res))) > _TRIM_TOL:
         raise PlanningError(
-            f"plant='full': no trim of the full plant along the curve (residual {float(np.max(np.abs(res))):.3g}; "
+            f"plant='full': no trim of {plant.name} along the curve (residual {float(np.max(np.abs(res))):.3g}; "
             f"{sol.message}); the curve is too tight or too fast for the vehicle"
         )
-    return FullTrim(
-        _trim_state(sol.x, V0, c0, chi0, omega), _trim_state(sol.x, V0, c0, chi0, omega)[12:17], omega, params
-    )
+    x0, ui = plant.trim_point(sol.x, V0, c0, chi0, omega)
+    return FullTrim(x0, ui, omega, plant)
 
 
-def full_residuals(X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, P: NpsAuvParams, t: np.ndarray) -> dict[str, float]:
-    """Max |x_dot - npsauv_rhs(x, ui)| over the samples for each of ``FULL_RESIDUAL_EQUATIONS``."""
-    F = np.empty_like(X)
-    bad = _rhs_rows(np.ascontiguousarray(X), np.ascontiguousarray(UI), P, F)
+def full_residuals(X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, plant: FullPlant, t: np.ndarray) -> dict[str, float]:
+    """Max |x_dot - f(x, ui)| over the samples for each equation group of the plant (``residual_groups``),
+    f the plant's own right-hand side with its actuator saturation."""
+    F, bad = plant.rhs_rows(X, UI)
     if bad >= 0:
-        raise PlanningError(
-            f"plant='full': the full plant's propeller model is undefined at t = {t[bad]:.6g} s "
-            f"(n = {X[bad, 16]:.6g} rpm, u = {X[bad, 0]:.6g} m/s: reverse thrust, Ct < -1); fly faster or slower"
-        )
+        raise PlanningError(plant.undefined_message(float(t[bad]), X[bad], UI[bad]))
     diff = np.abs(Xd - F)
-    return {k: float(np.max(diff[:, sl])) for k, sl in _GROUPS.items()}
+    return {k: float(np.max(diff[:, sl])) for k, sl in plant.residual_groups.items()}
 
 
-def check_full_actuators(
-    t: np.ndarray, X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, vehicle: Vehicle
-) -> dict[str, Any]:
+def check_full_actuators(t: np.ndarray, X: np.ndarray, Xd: np.ndarray, UI: np.ndarray, vehicle: Any) -> dict[str, Any]:
     """Check the actuator envelope of the vehicle (fins, their rates, shaft speed); return the figures.
+
+    Fin rates are those of the fin states where the plant has them (npsauv.m's servos), else of the fin
+    commands (remus100.m), by central differences over ``t``.
 
     Raises
     ------
@@ -240,36 +250,32 @@ def check_full_actuators(
         A fin angle or command beyond the fin limit, a fin rate beyond the rate limit (if the vehicle
         has one), or a shaft speed or command beyond the shaft limit: the message names the time.
     """
-    act, prop = vehicle.actuators, vehicle.propulsion
-    assert prop is not None  # full_plant_params checked it
-    fin_names = FULL_STATE_LABELS[12:16]
-    fins = np.concatenate([np.abs(X[:, 12:16]), np.abs(UI[:, 0:4])], axis=1)
+    env = full_plant_params(vehicle, load_environment("mss")).envelope(X, Xd, UI)
+    fins = np.abs(env.fins)
     i, j = np.unravel_index(int(np.argmax(fins)), fins.shape)
-    if fins[i, j] > act.fin_limit_rad * (1.0 + 1e-12):
-        name = fin_names[j % 4] + ("" if j < 4 else " command")
+    if fins[i, j] > env.fin_limit * (1.0 + 1e-12):
         raise PlanningError(
-            f"plant='full': {name} = {math.degrees(fins[i, j]):.3f} deg at t = {t[i]:.6g} s exceeds the fin limit "
-            f"{math.degrees(act.fin_limit_rad):.3g} deg; reduce the curvature or the speed"
+            f"plant='full': {env.fin_names[j]} = {math.degrees(fins[i, j]):.3f} deg at t = {t[i]:.6g} s exceeds the "
+            f"fin limit {math.degrees(env.fin_limit):.3g} deg; reduce the curvature or the speed"
         )
-    rates = np.abs(Xd[:, 12:16])
+    rates = np.abs(env.rates if env.rates is not None else np.gradient(env.fins, t, axis=0))
     k, m = np.unravel_index(int(np.argmax(rates)), rates.shape)
-    if act.fin_rate_limit_rad_s > 0.0 and rates[k, m] > act.fin_rate_limit_rad_s:
+    if env.fin_rate_limit > 0.0 and rates[k, m] > env.fin_rate_limit:
         raise PlanningError(
-            f"plant='full': {fin_names[m]} rate {math.degrees(rates[k, m]):.3f} deg/s at t = {t[k]:.6g} s exceeds the "
-            f"fin rate limit {math.degrees(act.fin_rate_limit_rad_s):.3g} deg/s; make the curve gentler"
+            f"plant='full': {env.rate_names[m]} rate {math.degrees(rates[k, m]):.3f} deg/s at t = {t[k]:.6g} s exceeds "
+            f"the fin rate limit {math.degrees(env.fin_rate_limit):.3g} deg/s; make the curve gentler"
         )
-    shaft = np.maximum(np.abs(X[:, 16]), np.abs(UI[:, 4]))
-    s = int(np.argmax(shaft))
-    if shaft[s] > prop.max_speed_rpm * (1.0 + 1e-12):
+    s = int(np.argmax(env.shaft))
+    if env.shaft[s] > env.shaft_limit * (1.0 + 1e-12):
         raise PlanningError(
-            f"plant='full': shaft speed {shaft[s]:.1f} rpm at t = {t[s]:.6g} s exceeds the shaft limit "
-            f"{prop.max_speed_rpm:g} rpm ({FULL_INPUT_LABELS[4]}); fly slower"
+            f"plant='full': shaft speed {env.shaft[s]:.1f} rpm at t = {t[s]:.6g} s exceeds the shaft limit "
+            f"{env.shaft_limit:g} rpm ({env.shaft_name}); fly slower"
         )
     return {
-        "max_abs_shaft_rpm": float(shaft[s]),
+        "max_abs_shaft_rpm": float(env.shaft[s]),
         "t_max_abs_shaft_s": float(t[s]),
-        "shaft_limit_rpm": float(prop.max_speed_rpm),
+        "shaft_limit_rpm": float(env.shaft_limit),
         "max_abs_fin_rate_rad_s": float(rates[k, m]),
         "t_max_abs_fin_rate_s": float(t[k]),
-        "fin_rate_limit_rad_s": float(act.fin_rate_limit_rad_s) if act.fin_rate_limit_rad_s > 0.0 else None,
+        "fin_rate_limit_rad_s": float(env.fin_rate_limit) if env.fin_rate_limit > 0.0 else None,
     }

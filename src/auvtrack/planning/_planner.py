@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import paper_params, paper_rhs_into
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import AnyVehicle, Environment, Vehicle, load_vehicle
 from . import _compiled
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
@@ -45,6 +45,8 @@ from ._full import (
     FULL_RESIDUAL_EQUATIONS,
     PLANTS,
     check_full_actuators,
+    full_default_environment,
+    full_fin_limit,
     full_plant_params,
     full_residuals,
     full_trim,
@@ -300,7 +302,7 @@ def _report(
 
 
 def _plan_full(
-    curve: Any, t: np.ndarray, dfine: np.ndarray, vehicle: Vehicle, environment: Environment, limits: dict[str, Any]
+    curve: Any, t: np.ndarray, dfine: np.ndarray, vehicle: Any, environment: Environment, limits: dict[str, Any]
 ) -> Reference:
     """``plant="full"``: the full plant's trim along a screw curve (``planning._full``)."""
     PF = full_plant_params(vehicle, environment)
@@ -391,14 +393,13 @@ def _plan_paper(
 
 
 def _defaults(
-    plant: str, vehicle: Vehicle | None, environment: Environment | None, fin_limit_rad: Any, pitch_margin_rad: Any
-) -> tuple[Vehicle, Environment, float]:
+    plant: str, vehicle: AnyVehicle | None, environment: Environment | None, fin_limit_rad: Any, pitch_margin_rad: Any
+) -> tuple[Any, Environment, float]:
     """Default vehicle and water of the plant; the fin limit; range checks of the limits."""
     default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
     vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
-    if environment is None:
-        environment = load_environment("paper" if plant == "paper" else vehicle.default_environment)
-    fin_limit = vehicle.actuators.fin_limit_rad if fin_limit_rad is None else float(fin_limit_rad)
+    environment = full_default_environment(vehicle, plant) if environment is None else environment
+    fin_limit = full_fin_limit(vehicle) if fin_limit_rad is None else float(fin_limit_rad)
     if not (0 < fin_limit <= math.pi / 2):
         raise ConfigError(f"fin_limit_rad must be in (0, pi/2], got {fin_limit!r}")
     if not (0 <= pitch_margin_rad < math.pi / 2):
@@ -412,7 +413,7 @@ def plan(
     mode: str = "paper",
     duration: float,
     dt: float,
-    vehicle: Vehicle | None = None,
+    vehicle: AnyVehicle | None = None,
     environment: Environment | None = None,
     timing: TimingLaw | None = None,
     fin_limit_rad: float | None = None,
@@ -485,4 +486,8 @@ def plan(
         if thrust_limit_N is not None:
             raise ConfigError("thrust_limit_N is for model (6); the full plant is limited by its shaft speed")
         return _plan_full(curve, t, dfine, vehicle, environment, limits | {"thrust_limit_N": None})
+    if not isinstance(vehicle, Vehicle):
+        raise ConfigError(
+            f"plant='paper' needs model (6) coefficients; vehicle '{vehicle.name}' has none: use plant='full'"
+        )
     return _plan_paper(curve, t, dfine, mode, vehicle, environment, limits, thrust_limit_N, backend == "numba")

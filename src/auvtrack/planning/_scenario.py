@@ -19,8 +19,9 @@ import numpy as np
 from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, load_any_vehicle, load_environment, load_vehicle, vehicle_family_of
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
+from ._full import full_plant_vehicle
 from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, PLANTS, Reference, plan
 from ._timing import ConstantSpeed, SpeedProfile, TimingLaw
 from ._waypoint_path import TurnedWaypointPath
@@ -102,7 +103,7 @@ class Scenario:
         plant = self.plant if plant is None else plant
         vehicle, environment = self.vehicle, self.environment
         if plant == "full":
-            vehicle, environment = _full_plant_vehicle(vehicle, environment)
+            vehicle, environment = _full_plant_vehicle(vehicle, environment, self.plant_vehicle)
         return plan(
             self.curve,
             mode=self.mode if mode is None else mode,
@@ -120,8 +121,11 @@ class Scenario:
         )
 
 
-def _full_plant_vehicle(vehicle: Vehicle, environment: Environment) -> tuple[Vehicle, Environment]:
-    """The vehicle and water of the full plant for ``plant="full"`` (``Scenario.plan``)."""
+def _full_plant_vehicle(vehicle: Vehicle, environment: Environment, plant_vehicle: str = "") -> tuple[Any, Environment]:
+    """The vehicle and water of the full plant for ``plant="full"`` (``Scenario.plan``): the scenario's
+    ``[scenario] vehicle`` when it has a full plant (e.g. remus100-mss), else as below."""
+    if plant_vehicle and vehicle_family_of(load_any_vehicle(plant_vehicle)) != "paper6":
+        return full_plant_vehicle(plant_vehicle, environment.current_ned_m_s)
     if vehicle.propulsion is not None:
         return vehicle, environment
     if vehicle.name != "nps-auv-ii-paper":

@@ -33,11 +33,12 @@ def reference_csv(ref) -> str:
         cols[name] = ref.signal(name)
     names = list(CSV_COLUMNS)
     if getattr(ref, "plant_inputs", None) is not None:  # --plant full: the full plant's commands too
-        from ...models.npsauv import FULL_INPUT_LABELS
+        from ...planning._full import full_input_csv_labels
 
-        for i, name in enumerate(FULL_INPUT_LABELS):
+        labels = full_input_csv_labels(ref.plant_inputs.shape[1])
+        for i, name in enumerate(labels):
             cols[name] = ref.plant_inputs[:, i]
-        names += FULL_INPUT_LABELS
+        names += labels
     table = np.column_stack([cols[c] for c in names])
     buf = io.StringIO()
     buf.write(",".join(names) + "\n")
@@ -63,6 +64,8 @@ def summary_text(name: str, report) -> str:
         "6d": "rad/s^2",
         "6e": "rad/s^2",
         "6f": "rad/s^2",
+        **dict.fromkeys(("X", "Y", "Z"), "m/s^2"),
+        **dict.fromkeys(("K", "M", "N"), "rad/s^2"),
     }
     for k, v in r.residuals.items():
         lines.append(f"    ({k:>2}) {v:10.3e} {units.get(k, '')}")
@@ -100,11 +103,29 @@ def summary_text(name: str, report) -> str:
     "--plant",
     type=click.Choice(["paper", "full"]),
     default=None,
-    help="Plan for model (6) or for the vehicle's full plant (with --mode consistent; trim curves).",
+    help="Plan for model (6) or for the vehicle's full plant (with --mode consistent; trim curves: a helix "
+    "about a vertical axis or a line at constant speed). With --vehicle, the full plant of that vehicle "
+    "(nps-auv-ii-mss, remus100-mss, or a file of family npsauv / fossen-matrix).",
 )
 @click.option("--duration", type=float, default=None, help="Override the horizon [s].")
 @click.option("--dt", type=float, default=None, help="Override the sampling step [s].")
 @vehicle_option("Default: the scenario's.")
+@click.option(
+    "--current-speed",
+    "current_speed",
+    type=float,
+    default=None,
+    metavar="M_S",
+    help="Constant ocean current the plan is made in [m/s] (replaces the scenario's [environment] current).",
+)
+@click.option(
+    "--current-direction-deg",
+    "current_direction_deg",
+    type=float,
+    default=None,
+    metavar="DEG",
+    help="Direction the current flows towards [deg from north towards east]; default 0 (with --current-speed).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--force", is_flag=True, help="Replace an existing --out file.")
 @click.option(
@@ -112,7 +133,21 @@ def summary_text(name: str, report) -> str:
     is_flag=True,
     help="Slow the timing law where the plan exceeds the actuator envelope (margin 0.9) instead of refusing it.",
 )
-def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_json, force, retime):
+def command(
+    scenario_file,
+    builtin,
+    out,
+    mode,
+    plant,
+    duration,
+    dt,
+    vehicle,
+    current_speed,
+    current_direction_deg,
+    as_json,
+    force,
+    retime,
+):
     """Plan a reference for SCENARIO_FILE (TOML) or --builtin NAME and write it to --out (CSV).
 
     \b
@@ -120,6 +155,10 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
       auvtrack plan --builtin paper-helix --out ref.csv
       auvtrack plan examples/spline.toml --out spline.csv --json
       auvtrack plan --builtin paper-helix --vehicle remus100-mss --out remus.csv
+      auvtrack plan examples/remus-helix.toml --vehicle remus100-mss --plant full --mode consistent \\
+        --out ref.csv --json
+      auvtrack plan examples/line.toml --mode consistent --current-speed 0.2 --current-direction-deg 90 \\
+        --out line.csv
     """
     from ...planning import builtin_scenario, load_scenario
 
@@ -129,7 +168,8 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
     from .._outdir import check_output_file
 
     scenario = builtin_scenario(builtin) if builtin is not None else load_scenario(scenario_file)
-    scenario = apply_vehicle(scenario, vehicle)
+    scenario = _with_vehicle(scenario, vehicle, plant)
+    scenario = _with_current(scenario, current_speed, current_direction_deg)
     check_output_file(out, inputs=[scenario_file], force=force)
     check_memory(
         duration=scenario.duration_s if duration is None else duration,
@@ -150,6 +190,7 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
         payload = {
             "scenario": scenario.name,
             "vehicle": scenario.vehicle.name,
+            "current_ned_m_s": [float(c) for c in scenario.environment.current_ned_m_s],
             "out": str(out),
             "report": ref.report.to_dict(),
         }
@@ -161,6 +202,31 @@ def command(scenario_file, builtin, out, mode, plant, duration, dt, vehicle, as_
         if rt is not None:
             click.echo(retime_text(rt))
         click.echo(f"wrote {out}")
+
+
+def _with_vehicle(scenario, vehicle, plant):
+    """``--vehicle``: with ``--plant full`` the vehicle whose full plant the plan is for (the scenario's
+    ``[scenario] vehicle`` slot), else its model-(6) design model (``apply_vehicle``)."""
+    import dataclasses
+
+    if vehicle is not None and (plant or scenario.plant) == "full":
+        return dataclasses.replace(scenario, plant_vehicle=vehicle)
+    return apply_vehicle(scenario, vehicle)
+
+
+def _with_current(scenario, speed_m_s, direction_deg):
+    """``--current-speed`` / ``--current-direction-deg``: the scenario with that constant NED current."""
+    import dataclasses
+
+    from ...models.currents import current_ned_from_speed_direction
+
+    if speed_m_s is None:
+        if direction_deg is not None:
+            raise ConfigError("--current-direction-deg needs --current-speed M_S (the current's speed)")
+        return scenario
+    current = current_ned_from_speed_direction(speed_m_s, 0.0 if direction_deg is None else direction_deg)
+    environment = dataclasses.replace(scenario.environment, current_ned_m_s=current)
+    return dataclasses.replace(scenario, environment=environment)
 
 
 def retime_text(rt) -> str:
