@@ -314,10 +314,10 @@ def _plan_full(
 
     X, Xd, UI = trim.sample(lambda s: _curve_derivs(curve, s), t)
     state, state_dot, ff = X[:, :12], Xd[:, :12], trim.paper_feedforward(X)
+    actuators = check_full_actuators(t, X, Xd, UI, vehicle)  # the plant's own envelope first
     _check_feasible(
         t, state, ff, limits["fin_limit_rad"], limits["pitch_margin_limit_rad"], limits["surge_limit_m_s"], None
     )
-    actuators = check_full_actuators(t, X, Xd, UI, vehicle)
     report = _report(
         t,
         state,
