@@ -51,7 +51,9 @@ def _independent_residual(ref, P, current=(0.0, 0.0, 0.0)):
 
 def test_helix_residuals_recomputed_with_the_plant(helix_ref, remus):
     ref = helix_ref
-    assert ref.plant == "full" and ref.plant_state.shape == (ref.t.size, 12) and ref.plant_inputs.shape == (ref.t.size, 3)
+    assert (
+        ref.plant == "full" and ref.plant_state.shape == (ref.t.size, 12) and ref.plant_inputs.shape == (ref.t.size, 3)
+    )
     assert tuple(ref.report.residuals) == KEYS
     assert max(ref.report.residuals.values()) <= 1e-8
     worst = _independent_residual(ref, remus100_params(remus))
