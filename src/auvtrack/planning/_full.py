@@ -74,8 +74,9 @@ _DEFAULT_ENVIRONMENT = {
 NON_TRIM_REASON = (
     "plant='full' plans the full plant's trim, which exists only along a constant-speed helix about a vertical "
     "axis or a straight line at constant speed (constant climb rate); along other curves exact tracking of the "
-    "full plant with its fins and shaft is non-minimum phase (unstable zero dynamics: NPS AUV II +8.2 1/s in pitch "
-    "and +1.1 1/s in yaw on a line at 1.5 m/s; docs/planning.md, 'Non-trim curves on the full plants'), a causal "
+    "full plant with its fins and shaft is non-minimum phase (unstable zero dynamics on a line at 1.5 m/s: NPS AUV "
+    "II +8.2 1/s in pitch and +1.1 1/s in yaw, REMUS 100 +4.9 1/s in pitch and +3.8 1/s in yaw; docs/planning.md, "
+    "'Non-trim curves on the full plants'), so a causal "
     "reference diverges and a non-causal inversion is not implemented; plan this curve with plant='paper' "
     "(model (6)), or use a helix or a line at constant speed"
 )

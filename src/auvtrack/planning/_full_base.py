@@ -61,6 +61,11 @@ class FullPlant(Protocol):
         """State (n_state,) and inputs of the trim unknowns ``y`` (6,) on the screw curve (V0, c0, omega)."""
         ...
 
+    def with_inputs(self, x12: np.ndarray, yu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """State and inputs of the rigid-body state ``x12`` with the three input unknowns ``yu`` (the last three of
+        the trim unknowns; actuator states, where the plant has them, equal to the commands)."""
+        ...
+
     def trim_guess(self, U: float, gamma0: float) -> np.ndarray:
         """A starting point (6,) of the trim solve at speed U [m/s] and flight-path angle gamma0 [rad]."""
         ...

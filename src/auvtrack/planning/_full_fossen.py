@@ -91,6 +91,10 @@ class FossenMatrixFullPlant:
         phi, theta, dpsi, d_r, d_s, n_k = (float(a) for a in y)
         return trim_kinematics(phi, theta, dpsi, V0, c0, chi0, omega), np.array([d_r, d_s, n_k * _RPM_SCALE])
 
+    def with_inputs(self, x12: np.ndarray, yu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d_r, d_s, n_k = (float(a) for a in yu)
+        return x12.copy(), np.array([d_r, d_s, n_k * _RPM_SCALE])
+
     def trim_guess(self, U: float, gamma0: float) -> np.ndarray:
         """Half the shaft limit as the start (the propeller's forward branch); the solve may leave it."""
         return np.array([0.0, gamma0, 0.0, 0.0, 0.0, 0.5 * self.params.max_rpm / _RPM_SCALE])

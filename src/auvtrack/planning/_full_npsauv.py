@@ -94,6 +94,13 @@ class NpsAuvFullPlant:
         x[12:17] = (d_r, d_s, -d_s, -d_s, n_k * _RPM_SCALE)
         return x, x[12:17].copy()
 
+    def with_inputs(self, x12: np.ndarray, yu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = np.zeros(17)
+        x[:12] = x12
+        d_r, d_s, n_k = (float(a) for a in yu)
+        x[12:17] = (d_r, d_s, -d_s, -d_s, n_k * _RPM_SCALE)
+        return x, x[12:17].copy()
+
     def trim_guess(self, U: float, gamma0: float) -> np.ndarray:
         return np.array([0.0, gamma0, 0.0, 0.0, 0.0, U / self.params.k_adv * 60.0 / (2.0 * math.pi) / _RPM_SCALE])
 
