@@ -151,7 +151,9 @@ def test_contract_2_cli_prints_the_remus_residuals(tmp_path, remus):
     r = _cli("plan", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full", "--mode",
              "consistent", "--out", str(out), "--json", "--duration", "30", "--dt", "0.1")  # fmt: skip
     assert r.returncode == 0, r.stderr
-    res = json.loads(r.stdout)["report"]["residuals"]
+    payload = json.loads(r.stdout)
+    assert payload["plant_vehicle"] == "remus100-mss" and payload["report"]["plant"] == "full"
+    res = payload["report"]["residuals"]
     assert set(res) == {f"({k})" for k in KEYS}
     assert max(res.values()) <= 1e-8
     header = out.read_text().splitlines()[0].split(",")

@@ -190,6 +190,7 @@ def command(
         payload = {
             "scenario": scenario.name,
             "vehicle": scenario.vehicle.name,
+            "plant_vehicle": _plant_vehicle_name(scenario, ref),
             "current_ned_m_s": [float(c) for c in scenario.environment.current_ned_m_s],
             "out": str(out),
             "report": ref.report.to_dict(),
@@ -202,6 +203,15 @@ def command(
         if rt is not None:
             click.echo(retime_text(rt))
         click.echo(f"wrote {out}")
+
+
+def _plant_vehicle_name(scenario, ref):
+    """The vehicle whose plant the reference satisfies: the scenario's (model (6)) or its full-plant vehicle."""
+    if ref.plant != "full":
+        return scenario.vehicle.name
+    from ...planning._scenario import _full_plant_vehicle
+
+    return _full_plant_vehicle(scenario.vehicle, scenario.environment, scenario.plant_vehicle)[0].name
 
 
 def _with_vehicle(scenario, vehicle, plant):
