@@ -450,9 +450,8 @@ def plan(
     thrust_limit_N : float, optional
         Limit on |T| [N]; None = not limited (model (6) only: the full plant has its shaft limit).
     plant : {"paper", "full"}
-        The plant the reference is consistent with: model (6), or the vehicle's full plant (the
-        NPS AUV II of ``models.npsauv``, with fin and shaft states; ``mode="consistent"`` only,
-        trim curves only: ``planning._full``).
+        Model (6), or the vehicle's full plant (npsauv.m, or remus100.m for a ``FossenMatrixVehicle``;
+        ``mode="consistent"`` only, trim curves only: ``planning._full``).
     backend : {"numba", "numpy"}
         Consistent mode: per-sample work compiled (``planning._compiled``) or on dual numbers (same sources).
 
@@ -463,9 +462,8 @@ def plan(
     Raises
     ------
     PlanningError
-        The curve cannot be flown (fins beyond limits, u too small, theta near 90 deg,
-        not C^3; for the full plant: shaft or fin limits, or a curve without a trim): the
-        message says where and why.
+        The curve cannot be flown (fins beyond limits, u too small, theta near 90 deg, not C^3; for the
+        full plant: shaft or fin limits, or a curve without a trim): the message says where and why.
     ConfigError
         Bad arguments.
     """
@@ -487,7 +485,5 @@ def plan(
             raise ConfigError("thrust_limit_N is for model (6); the full plant is limited by its shaft speed")
         return _plan_full(curve, t, dfine, vehicle, environment, limits | {"thrust_limit_N": None})
     if not isinstance(vehicle, Vehicle):
-        raise ConfigError(
-            f"plant='paper' needs model (6) coefficients; vehicle '{vehicle.name}' has none: use plant='full'"
-        )
+        raise ConfigError(f"plant='paper' needs model (6) coefficients; vehicle '{vehicle.name}' has none")
     return _plan_paper(curve, t, dfine, mode, vehicle, environment, limits, thrust_limit_N, backend == "numba")
