@@ -221,7 +221,9 @@ def _with_vehicle(scenario, vehicle, plant):
 
     if vehicle is not None and (plant or scenario.plant) == "full":
         return dataclasses.replace(scenario, plant_vehicle=vehicle)
-    return apply_vehicle(scenario, vehicle)
+    out = apply_vehicle(scenario, vehicle)  # the design model's water: keep the scenario's current in it
+    environment = dataclasses.replace(out.environment, current_ned_m_s=scenario.environment.current_ned_m_s)
+    return dataclasses.replace(out, environment=environment)
 
 
 def _with_current(scenario, speed_m_s, direction_deg):
