@@ -48,8 +48,9 @@ class PlanReport:
     heading_offset_rad : float
         psi(0) - chi(0): the heading minus the course of the curve at t = 0.
     plant : str
-        ``"paper"`` (model (6)) or ``"full"`` (the full NPS AUV II, ``models.npsauv``); for ``"full"`` the
-        residuals are keyed by ``FULL_RESIDUAL_EQUATIONS`` and evaluated with ``npsauv_rhs``.
+        ``"paper"`` (model (6)) or ``"full"`` (the vehicle's full plant: ``models.npsauv``, ``models.remus100``);
+        for ``"full"`` the residuals are keyed by ``FULL_RESIDUAL_EQUATIONS_BY_FAMILY`` and evaluated with the
+        plant's own right-hand side.
     actuators : mapping or None
         ``plant="full"``: shaft speed, fin rates and their limits (``max_abs_shaft_rpm``, ``t_max_abs_shaft_s``,
         ``shaft_limit_rpm``, ``max_abs_fin_rate_rad_s``, ``t_max_abs_fin_rate_s``, ``fin_rate_limit_rad_s``).
@@ -120,12 +121,13 @@ class Reference:
     report : PlanReport
     plant : str
         ``"paper"`` or ``"full"``.
-    plant_state, plant_state_dot : (N, 17) array or None
-        ``plant="full"``: the full plant's state (``models.npsauv.FULL_STATE_LABELS``: the 12 above plus
-        fin and shaft states) and its exact time derivative.
-    plant_inputs : (N, 5) array or None
-        ``plant="full"``: the commands (``FULL_INPUT_LABELS``, rad and rpm) under which ``plant_state`` is a
-        solution of the full plant; ``feedforward`` then holds the fins and the propeller's net force.
+    plant_state, plant_state_dot : (N, 17) or (N, 12) array or None
+        ``plant="full"``: the full plant's state (NPS ``models.npsauv.FULL_STATE_LABELS``: the 12 above plus
+        fin and shaft states; REMUS ``REMUS_STATE_LABELS``) and its exact time derivative.
+    plant_inputs : (N, 5) or (N, 3) array or None
+        ``plant="full"``: the commands (``FULL_INPUT_LABELS``, ``REMUS_INPUT_LABELS``; rad and rpm) under
+        which ``plant_state`` is a solution of the full plant; ``feedforward`` then holds the fins and the
+        propeller's net force.
     """
 
     t: np.ndarray
