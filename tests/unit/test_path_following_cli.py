@@ -80,7 +80,6 @@ def test_alos3d_contract(tmp_path):
 @pytest.mark.parametrize(
     "controller,scenario,needle",
     [
-        ("nmpc", SCENARIO, "not available on this plant yet"),
         ("corrected", SCENARIO, "path-following scenario"),
         ("alos3d", str(REPO / "examples" / "spline.toml"), "path-following scenario"),
     ],

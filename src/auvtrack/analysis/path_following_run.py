@@ -18,7 +18,7 @@ the second waypoint, until the vehicle has passed the last waypoint, where the p
 Controllers: ``alos3d`` (the MSS demo); ``constrained`` flies the waypoints as the smooth path of
 the scenario's ``[tracker]`` table (:mod:`auvtrack.analysis.path_following_tracker`; its given path
 is that smooth path, and "after the first waypoint" means after its nearest point passes the
-second waypoint's turn); ``nmpc`` is not available on the REMUS 100 plant yet (a ``ConfigError``).
+second waypoint's turn); ``nmpc`` tracks the same reference (:mod:`auvtrack.analysis.path_following_nmpc`).
 """
 
 from __future__ import annotations
@@ -71,14 +71,6 @@ PATH_FOLLOWING_COLUMNS = (
 )
 """Columns written after ``TIMESERIES_COLUMNS`` for a path-following run (SI, rad; index 0-based)."""
 
-_NOT_YET = {
-    "nmpc": (
-        "--controller nmpc is not available on this plant yet: it runs on the NPS AUV II only "
-        "(auvtrack.analysis.nmpc_run); run --controller alos3d"
-    ),
-}
-
-
 def is_path_following_scenario(path: str | Path) -> bool:
     """True when the TOML file at ``path`` is a path-following scenario (a ``[path]`` table, no ``[curve]``)."""
     data = read_toml(path)
@@ -86,9 +78,7 @@ def is_path_following_scenario(path: str | Path) -> bool:
 
 
 def _check_controller(controller: str) -> None:
-    if controller in _NOT_YET:
-        raise ConfigError(_NOT_YET[controller])
-    if controller not in ("alos3d", "constrained"):
+    if controller not in PATH_FOLLOWING_CONTROLLERS:
         raise ConfigError(
             f"--controller {controller}: a path-following scenario (a [path] table) is flown by "
             f"{', '.join(PATH_FOLLOWING_CONTROLLERS)}; the backstepping laws need a planned scenario ([curve])"
@@ -187,8 +177,8 @@ def run_path_following(
         if not (math.isfinite(duration) and duration >= sc.time_step):
             raise ConfigError(f"--duration must be at least the scenario's step {sc.time_step} s, got {duration}")
         sc = dataclasses.replace(sc, duration=float(duration))
-    if controller == "constrained":
-        return _run_constrained(sc)
+    if controller in ("constrained", "nmpc"):
+        return _run_tracker(sc, controller)
     wall = time.perf_counter()
     run = run_path_following_scenario(sc)
     wall = time.perf_counter() - wall
@@ -251,10 +241,16 @@ def _summary(
     )
 
 
-def _run_constrained(sc: PathFollowingScenario) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    from .path_following_tracker import run_tracker
+def _run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """``constrained`` or ``nmpc`` on the scenario's smooth path (module docstring)."""
+    if controller == "nmpc":
+        from .path_following_nmpc import run_nmpc_path
 
-    ts, f = run_tracker(sc, "constrained")
+        ts, f = run_nmpc_path(sc)
+    else:
+        from .path_following_tracker import run_tracker
+
+        ts, f = run_tracker(sc, "constrained")
     try:
         metrics: dict[str, Any] = path_following_metrics(
             ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], f["end"]
@@ -264,18 +260,34 @@ def _run_constrained(sc: PathFollowingScenario) -> tuple[dict[str, np.ndarray], 
     except SimulationError as exc:  # stopped before the second waypoint: no statistics after it
         metrics = {k: None for k in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m")}
         metrics["metrics_note"] = str(exc)
-    summary = _summary(sc, "constrained", ts, metrics, f["fin"], f["wall"])
-    step = f["wall"] / f["steps"]
+    summary = _summary(sc, controller, ts, metrics, f["fin"], f["wall"])
     summary.update(
         status=f["status"],
         message=f["message"],
         reference="smooth waypoint path (TurnedWaypointPath), constant speed",
         final_reference_error_m=f["final_reference_error_m"],
+        tracker=f["tracker"],
+    )
+    if controller == "nmpc":
+        summary.update(
+            time_per_step_s=f["time_per_step_s"],
+            cpu_time_per_step_s=f["cpu_time_per_step_s"],
+            time_per_step_note=(
+                "wall clock of each NMPC call (one real-time iteration) in the closed loop; the first, "
+                "cold-start call apart (its time is 'first'); cpu_time_per_step_s: process CPU time"
+            ),
+            real_time_factor=f["real_time_factor"],
+            qp_failures=f["qp_failures"],
+            max_fin_cmd_rate_deg_s=f["max_fin_cmd_rate_deg_s"],
+            nmpc=f["nmpc"],
+        )
+        return ts, summary
+    step = f["wall"] / f["steps"]
+    summary.update(
         time_per_step_s={"median": step, "p99": step},
         time_per_step_note=(
             "the REMUS closed loop is one compiled kernel: wall time of the whole loop (law + RK4 plant) "
             "over its steps, after a warm-up call; a mean, not a per-step distribution (median = p99 = mean)"
         ),
-        tracker=f["tracker"],
     )
     return ts, summary

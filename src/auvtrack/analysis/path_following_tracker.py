@@ -34,7 +34,15 @@ from ..planning import ConstantSpeed, TurnedWaypointPath, plan, polyline_distanc
 from ..simulation.path_following import mss_current_step
 from ..simulation.path_following_scenario import PathFollowingScenario
 
-__all__ = ["TrackerSettings", "tracker_settings", "mss_current_ned", "smooth_path_errors", "run_tracker"]
+__all__ = [
+    "TrackerSettings",
+    "mss_current_ned",
+    "run_tracker",
+    "smooth_path_errors",
+    "tracker_reference",
+    "tracker_settings",
+    "tracker_timeseries",
+]
 
 
 @dataclass(frozen=True)
@@ -94,12 +102,10 @@ def smooth_path_errors(path: TurnedWaypointPath, p: np.ndarray) -> tuple[np.ndar
     return s, d, np.einsum("ij,ij->i", e, nh), np.einsum("ij,ij->i", e, nv)
 
 
-def run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Fly ``controller`` (``constrained``) on the scenario's smooth path; (time series, run facts)."""
-    from ..simulation.remus_plant import simulate_fossen
-    from ..vehicles import load_environment, load_vehicle
-    from .remus_runs import remus_controller
-
+def tracker_reference(sc: PathFollowingScenario, extra_s: float = 0.0) -> tuple[TrackerSettings, TurnedWaypointPath, Any]:
+    """The scenario's smooth path and the reference planned on it (consistent mode, the ``[tracker]``
+    design model, constant speed) over ``duration + extra_s`` seconds (a predictive controller needs
+    the reference beyond the run's end)."""
     cfg = tracker_settings(sc)
     path = TurnedWaypointPath(
         sc.path.points,
@@ -107,19 +113,77 @@ def run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, n
         transition_length_m=cfg.transition_length_m,
         vertical_blend_m=cfg.vertical_blend_m,
     )
+    from ..vehicles import load_environment, load_vehicle
+
     dv = load_vehicle(cfg.design_vehicle)
-    de = load_environment(dv.default_environment)
-    fin = float(sc.vehicle.max_fin_rad)
     ref = plan(
         path,
         mode="consistent",
-        duration=sc.duration,
+        duration=sc.duration + extra_s,
         dt=cfg.dt_s,
         vehicle=dv,
-        environment=de,
+        environment=load_environment(dv.default_environment),
         timing=ConstantSpeed(speed_m_s=cfg.speed_m_s),
-        fin_limit_rad=fin,
+        fin_limit_rad=float(sc.vehicle.max_fin_rad),
     )
+    return cfg, path, ref
+
+
+def tracker_timeseries(
+    sc: PathFollowingScenario,
+    path: TurnedWaypointPath,
+    t: np.ndarray,
+    X: np.ndarray,
+    U: np.ndarray,
+    U_cmd: np.ndarray,
+    R: np.ndarray,
+    current: np.ndarray,
+    V3: np.ndarray,
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The time series of a tracker run (states, reference, commands, errors to the smooth path and to
+    the polyline, current) and the arc length s of each sample's nearest path point."""
+    m = len(t)
+    s, dist, ye, ze = smooth_path_errors(path, X[:, 6:9])
+    wp_s = path.waypoint_arc_lengths_m()
+    ts: dict[str, np.ndarray] = {"t": np.asarray(t)}
+    for i, name in enumerate(STATE_LABELS):
+        ts[name] = X[:, i]
+        ts[f"{name}_ref"] = R[:m, i]
+    pp = remus100_params(sc.vehicle)
+    speed = np.linalg.norm(X[:, 0:3], axis=1)
+    thrust = [remus100_propeller(float(k) / 60.0, float(v), pp)[0] for k, v in zip(U[:, 2], speed)]
+    ts.update(
+        T=np.array(thrust),
+        delta_r=U[:, 0],
+        delta_s=U[:, 1],
+        delta_b=np.zeros(m),
+        delta_r_cmd=U_cmd[:, 0],
+        delta_s_cmd=U_cmd[:, 1],
+        V3=V3,
+        y_e=ye,
+        z_e=ze,
+        path_error=dist,
+        polyline_error=polyline_distance(X[:, 6:9], sc.path.points),
+        shaft_rpm=U[:, 2],
+        alpha_c_hat=np.full(m, math.nan),  # no crab-angle estimates in a tracker
+        beta_c_hat=np.full(m, math.nan),
+        waypoint_index=np.searchsorted(wp_s, s, side="right") - 1.0,  # waypoints passed along the path
+        current_speed=np.hypot(current[:m, 0], current[:m, 1]),
+        current_direction=np.arctan2(current[:m, 1], current[:m, 0]),
+    )
+    return ts, s
+
+
+def run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Fly ``controller`` (``constrained``) on the scenario's smooth path; (time series, run facts)."""
+    from ..simulation.remus_plant import simulate_fossen
+    from ..vehicles import load_environment, load_vehicle
+    from .remus_runs import remus_controller
+
+    cfg, path, ref = tracker_reference(sc)
+    dv = load_vehicle(cfg.design_vehicle)
+    de = load_environment(dv.default_environment)
+    fin = float(sc.vehicle.max_fin_rad)
     n = int(round(sc.duration / cfg.dt_s))
     cur_h = mss_current_ned(sc, int(round(sc.duration / sc.time_step)) + 1)
     idx = np.minimum((np.arange(n + 1) * cfg.dt_s / sc.time_step + 1e-9).astype(int), len(cur_h) - 1)
@@ -132,33 +196,8 @@ def run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, n
     wall = time.perf_counter() - wall
     X, U, R = np.asarray(res.x), np.asarray(res.u), np.asarray(res.reference)
     m = len(res.t)
-    s, dist, ye, ze = smooth_path_errors(path, X[:, 6:9])
-    wp_s = path.waypoint_arc_lengths_m()
-    ts: dict[str, np.ndarray] = {"t": np.asarray(res.t)}
-    for i, name in enumerate(STATE_LABELS):
-        ts[name] = X[:, i]
-        ts[f"{name}_ref"] = R[:m, i]
-    pp = remus100_params(sc.vehicle)
-    speed = np.linalg.norm(X[:, 0:3], axis=1)
-    thrust = [remus100_propeller(float(k) / 60.0, float(v), pp)[0] for k, v in zip(U[:, 2], speed)]
-    ts.update(
-        T=np.array(thrust),
-        delta_r=U[:, 0],
-        delta_s=U[:, 1],
-        delta_b=np.zeros(m),
-        delta_r_cmd=np.asarray(res.u_cmd)[:, 0],
-        delta_s_cmd=np.asarray(res.u_cmd)[:, 1],
-        V3=np.asarray(res.lyapunov),
-        y_e=ye,
-        z_e=ze,
-        path_error=dist,
-        polyline_error=polyline_distance(X[:, 6:9], sc.path.points),
-        shaft_rpm=U[:, 2],
-        alpha_c_hat=np.full(m, math.nan),  # no crab-angle estimates in a tracker
-        beta_c_hat=np.full(m, math.nan),
-        waypoint_index=np.searchsorted(wp_s, s, side="right") - 1.0,  # waypoints passed along the path
-        current_speed=np.hypot(current[:m, 0], current[:m, 1]),
-        current_direction=np.arctan2(current[:m, 1], current[:m, 0]),
+    ts, s = tracker_timeseries(
+        sc, path, np.asarray(res.t), X, U, np.asarray(res.u_cmd), R, current, np.asarray(res.lyapunov)
     )
     at_end = np.flatnonzero(s >= path.length_m - 1e-6)
     facts = dict(

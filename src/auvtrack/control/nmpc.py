@@ -42,6 +42,7 @@ from .nmpc_model import (
     npsauv_rhs_symbolic,
     shaft_rad_s,
 )
+from .nmpc_qp import BufferedMap, qp_options, runs
 from .nmpc_settings import NmpcSettings, load_nmpc_settings
 
 __all__ = [
@@ -95,6 +96,11 @@ class PredictionModel:
         """[n_rel, delta_r, delta_s] held by the servos in model state ``x`` (the command at rest)."""
         n_rel = x[14] if self.name == "paper" else x[16] / self.n_max_rpm
         return np.array([n_rel, x[12], x[13]])
+
+    def cold_start_shaft(self, refs: np.ndarray) -> np.ndarray:
+        """n_rel at the nodes' reference surge speeds ``refs[:, 0]``: the propeller balance n = u / k."""
+        out: np.ndarray = refs[:, 0] / self.advance_coefficient / shaft_rad_s(self.n_max_rpm)
+        return out
 
 
 def full_prediction_model(vehicle: Vehicle, environment: Environment, variant: str = "mss") -> PredictionModel:
@@ -158,6 +164,9 @@ class NmpcController:
         the (perturbed) paper vehicle and rho = 1000 for ``"paper"``.
     prediction_model : {"full", "paper"}
         npsauv.m (17 states) or model (6) with servos and the npsauv.m propeller (15 states).
+        Or a model object with the interface of :class:`PredictionModel` (``rhs``, ``measured_state``,
+        ``inputs_from_state``, ``cold_start_shaft``, ``n_x``, ``n_max_rpm``, ``name``), e.g. the REMUS 100
+        design model of :mod:`auvtrack.control.nmpc_remus`.
     actuator_vehicle
         ``"paper"`` only: vehicle with ``[actuators]`` (fin time constant) and ``[propulsion]``
         (advance coefficient, shaft limit and time constant), ``nps-auv-ii-mss``.
@@ -179,7 +188,7 @@ class NmpcController:
         vehicle: Vehicle,
         environment: Environment,
         *,
-        prediction_model: str = "full",
+        prediction_model: str | Any = "full",
         actuator_vehicle: Vehicle | None = None,
         plant_variant: str = "mss",
         settings: NmpcSettings | None = None,
@@ -187,7 +196,10 @@ class NmpcController:
     ) -> None:
         ca = import_casadi()
         self.settings = s = settings or load_nmpc_settings()
-        if prediction_model == "full":
+        self.model: Any
+        if not isinstance(prediction_model, str):  # a model object (e.g. control.nmpc_remus)
+            self.model = prediction_model
+        elif prediction_model == "full":
             self.model = full_prediction_model(vehicle, environment, plant_variant)
         elif prediction_model == "paper":
             self.model = paper_prediction_model(vehicle, environment, actuator_vehicle)
@@ -252,7 +264,7 @@ class NmpcController:
                 "install a C compiler (gcc) or pass jit=False"
             ) from exc
         # (f, df/dx, df/du over the intervals of one length, length, count)
-        self._lin = [(_BufferedMap(f_jac.map(cnt), cnt, self.n_x), T, cnt) for T, cnt in _runs(self.interval_s)]
+        self._lin = [(BufferedMap(f_jac.map(cnt), cnt, self.n_x), T, cnt) for T, cnt in runs(self.interval_s)]
         self._F = {
             T: ca.Function("F", [x, u, d], [self._rk4(ca, x, u, d, T)])
             for T in sorted(set(self.interval_s.tolist()) | {self.h})
@@ -267,7 +279,7 @@ class NmpcController:
             "nmpc_qp",
             self.settings.qp_solver,
             {"h": ca.Sparsity.dense(n, n), "a": ca.Sparsity.dense(len(self._fin_rows), n)},
-            _qp_options(self.settings.qp_solver),
+            qp_options(self.settings.qp_solver),
         )
 
     def predict(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -281,7 +293,7 @@ class NmpcController:
         at the feedforward ``ff_fins (N+1, 2)``), nodes by forward simulation of the model."""
         N = self.N
         U = np.empty((N, N_U))
-        U[:, 0] = refs[:N, 0] / self.model.advance_coefficient / shaft_rad_s(self.n_max_rpm)
+        U[:, 0] = self.model.cold_start_shaft(refs[:N])
         U[:, 1:] = ff_fins[:N]
         U = np.clip(U, self.lbu, self.ubu)
         X = np.empty((N + 1, self.n_x))
@@ -389,7 +401,7 @@ class NmpcController:
         return np.concatenate(As), np.concatenate(Bs), np.concatenate(Fs) - X[1:]
 
     def _rk4_sensitivities(
-        self, fmap: _BufferedMap, X: np.ndarray, U: np.ndarray, d: np.ndarray, T: float
+        self, fmap: BufferedMap, X: np.ndarray, U: np.ndarray, d: np.ndarray, T: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """RK4 over T (as :meth:`_rk4`) of ``len(X)`` intervals at once, with its exact derivatives
         dF/dx (cnt, n_x, n_x) and dF/du (cnt, n_x, N_U) by the chain rule through the stages."""
@@ -441,48 +453,3 @@ class NmpcController:
         """One real-time iteration from the plant state: (plant commands (5,), next memory, info)."""
         u, memory, info = self.solve(self.measured_state(x17), refs, memory)
         return self.plant_commands(u), memory, info
-
-
-def _qp_options(name: str) -> dict[str, Any]:
-    if name == "qpoases":
-        return {"printLevel": "none", "error_on_fail": False}
-    if name == "osqp":
-        return {"osqp": {"verbose": False, "eps_abs": 1e-7, "eps_rel": 1e-7, "polish": True}, "error_on_fail": False}
-    if name == "qrqp":
-        return {"print_iter": False, "print_header": False, "error_on_fail": False}
-    return {"error_on_fail": False}
-
-
-class _BufferedMap:
-    """A mapped CasADi function [f, df/dx, df/du] evaluated in place on numpy buffers (no DM copies).
-
-    Arguments (cnt, n) C-contiguous = CasADi's column-major (n, cnt); outputs returned as
-    f (cnt, n), df/dx (cnt, n, n), df/du (cnt, n, N_U), views of reused buffers."""
-
-    def __init__(self, fn: Any, cnt: int, n: int) -> None:
-        self._buf, self._eval = fn.buffer()
-        self._cnt, self._n = cnt, n
-        self._out = (np.empty((cnt, n)), np.empty(cnt * n * n), np.empty(cnt * n * N_U))
-        for i, a in enumerate(self._out):
-            self._buf.set_res(i, memoryview(a))  # type: ignore[arg-type]
-        self._args: tuple[np.ndarray, ...] = ()
-
-    def __call__(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        self._args = (x, u, d)  # keep the argument buffers alive during the call
-        for i, a in enumerate(self._args):
-            self._buf.set_arg(i, memoryview(a))  # type: ignore[arg-type]
-        self._eval()
-        cnt, n = self._cnt, self._n
-        f, jx, ju = self._out
-        return f, jx.reshape(cnt, n, n).transpose(0, 2, 1), ju.reshape(cnt, N_U, n).transpose(0, 2, 1)
-
-
-def _runs(values: np.ndarray) -> list[tuple[float, int]]:
-    """Consecutive runs of equal values: [(value, count), ...]."""
-    out: list[tuple[float, int]] = []
-    for v in values.tolist():
-        if out and out[-1][0] == v:
-            out[-1] = (v, out[-1][1] + 1)
-        else:
-            out.append((v, 1))
-    return out
