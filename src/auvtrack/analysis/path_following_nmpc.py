@@ -72,9 +72,10 @@ def _controller_function(ctrl: Any, ref: Any, h_plant: float) -> Any:
 
 
 def run_nmpc_path(
-    sc: PathFollowingScenario, *, jit: bool = True, settings: Any = None
+    sc: PathFollowingScenario, *, jit: bool = True, settings: Any = None, compiled: bool = True
 ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Fly ``nmpc`` on the scenario's smooth path; (time series, run facts as ``run_tracker``'s)."""
+    """Fly ``nmpc`` on the scenario's smooth path; (time series, run facts as ``run_tracker``'s).
+    ``jit``: CasADi's C JIT for the model Jacobian; ``compiled=False``: the plant as Python (short runs)."""
     ctrl = remus_nmpc_controller(sc, tracker_settings(sc).design_vehicle, jit=jit, settings=settings)
     hold = ctrl.h / sc.time_step
     if abs(hold - round(hold)) > 1e-9 or round(hold) < 1:
@@ -91,6 +92,7 @@ def run_nmpc_path(
         hold_steps=int(round(hold)),
         duration=sc.duration,
         kinematics=sc.kinematics,
+        compiled=compiled,
     )
     wall = run.wall_s
     R, _, _ = ref.sample(run.t)
