@@ -79,7 +79,9 @@ def run_nmpc_path(
     ctrl = remus_nmpc_controller(sc, tracker_settings(sc).design_vehicle, jit=jit, settings=settings)
     hold = ctrl.h / sc.time_step
     if abs(hold - round(hold)) > 1e-9 or round(hold) < 1:
-        raise ConfigError(f"nmpc: the control period {ctrl.h} s must be a multiple of the scenario step {sc.time_step} s")
+        raise ConfigError(
+            f"nmpc: the control period {ctrl.h} s must be a multiple of the scenario step {sc.time_step} s"
+        )
     horizon_s = float(ctrl.node_offsets[-1]) * ctrl.h
     cfg, path, ref = tracker_reference(sc, extra_s=horizon_s + 1.0)
     run = run_sampled_remus(
@@ -96,8 +98,12 @@ def run_nmpc_path(
     )
     wall = run.wall_s
     R, _, _ = ref.sample(run.t)
-    current = np.column_stack([run.Vc * np.cos(run.betaVc), run.Vc * np.sin(run.betaVc), np.full(len(run.t), sc.current.vertical)])
-    ts, s = tracker_timeseries(sc, path, run.t, run.x, run.u, run.u, np.asarray(R), current, np.full(len(run.t), math.nan))
+    current = np.column_stack(
+        [run.Vc * np.cos(run.betaVc), run.Vc * np.sin(run.betaVc), np.full(len(run.t), sc.current.vertical)]
+    )
+    ts, s = tracker_timeseries(
+        sc, path, run.t, run.x, run.u, run.u, np.asarray(R), current, np.full(len(run.t), math.nan)
+    )
     at_end = np.flatnonzero(s >= path.length_m - 1e-6)
     m = len(run.t)
     fin = float(sc.vehicle.max_fin_rad)

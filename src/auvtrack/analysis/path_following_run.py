@@ -71,6 +71,7 @@ PATH_FOLLOWING_COLUMNS = (
 )
 """Columns written after ``TIMESERIES_COLUMNS`` for a path-following run (SI, rad; index 0-based)."""
 
+
 def is_path_following_scenario(path: str | Path) -> bool:
     """True when the TOML file at ``path`` is a path-following scenario (a ``[path]`` table, no ``[curve]``)."""
     data = read_toml(path)

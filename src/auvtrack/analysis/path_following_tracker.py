@@ -102,7 +102,9 @@ def smooth_path_errors(path: TurnedWaypointPath, p: np.ndarray) -> tuple[np.ndar
     return s, d, np.einsum("ij,ij->i", e, nh), np.einsum("ij,ij->i", e, nv)
 
 
-def tracker_reference(sc: PathFollowingScenario, extra_s: float = 0.0) -> tuple[TrackerSettings, TurnedWaypointPath, Any]:
+def tracker_reference(
+    sc: PathFollowingScenario, extra_s: float = 0.0
+) -> tuple[TrackerSettings, TurnedWaypointPath, Any]:
     """The scenario's smooth path and the reference planned on it (consistent mode, the ``[tracker]``
     design model, constant speed) over ``duration + extra_s`` seconds (a predictive controller needs
     the reference beyond the run's end)."""

@@ -74,7 +74,9 @@ class RemusDesignPrediction:
         self._plant = remus100_params(plant_vehicle)
         self.n_max_rpm = float(self._plant.max_rpm)
         if not (math.isfinite(initial_shaft_rpm) and 0.0 <= initial_shaft_rpm <= self.n_max_rpm):
-            raise ConfigError(f"nmpc: the initial shaft speed must be in [0, {self.n_max_rpm}] rpm, got {initial_shaft_rpm}")
+            raise ConfigError(
+                f"nmpc: the initial shaft speed must be in [0, {self.n_max_rpm}] rpm, got {initial_shaft_rpm}"
+            )
         self.c_nn, self.c_nU = remus_thrust_coefficients(plant_vehicle)
         self.initial_inputs = np.array([initial_shaft_rpm / self.n_max_rpm, 0.0, 0.0])
         self.actuators = None
