@@ -5,8 +5,10 @@
 
 Every cell is a run of the shipped command (the commands are printed and written next to the table):
 
-* ``nps``: the Sec. IV helix on the full NPS AUV II (``auvtrack reproduce --plant full``; ``nmpc``
-  through :func:`auvtrack.analysis.nmpc_run.run_section_iv_nmpc`, which the CLI does not wire yet);
+* ``nps``: the Sec. IV helix on the full NPS AUV II (``auvtrack simulate examples/paper-helix.toml
+  --plant full --initial-error section-iv --dt 0.01``; ``constrained``: ``auvtrack reproduce --plant full``,
+  which flies the helix planned for the full plant; ``nmpc`` through
+  :func:`auvtrack.analysis.nmpc_run.run_section_iv_nmpc`, which the CLI does not wire yet);
 * ``helix``: the REMUS 100 helix of ``examples/remus-helix.toml`` on the full REMUS 100
   (``auvtrack simulate ... --plant full --initial-error section-iv``);
 * ``waypoints``: the MSS demo's waypoints in its current (``auvtrack simulate examples/remus-alos3d.toml``;
@@ -107,12 +109,17 @@ def run_nps(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]
         ts = {k: np.asarray(v, dtype=float) for k, v in ts.items()}
         cmd = f"python: run_section_iv_nmpc(duration={duration:g})"
         return cmd, _metrics(ts, summary, remus=False, fin_deg=20.0)
-    args = ["reproduce", "--plant", "full", "--controller", ctrl, "--duration", str(duration)]
-    args += ["--out", str(out / "nps"), "--no-figures", "--no-report"]
+    if ctrl == "constrained":  # reproduce runs the actuator-aware law on the full plant
+        args = ["reproduce", "--plant", "full", "--controller", ctrl, "--duration", str(duration)]
+        args += ["--out", str(out / "nps" / ctrl), "--no-figures", "--no-report", "--force"]
+    else:
+        args = ["simulate", "examples/paper-helix.toml", "--plant", "full", "--controller", ctrl]
+        args += ["--initial-error", "section-iv", "--duration", str(duration), "--dt", "0.01"]
+        args += ["--out", str(out / "nps" / ctrl), "--no-figures", "--force"]
     rc, err = _cli(args)
     if rc not in (0, 1):
         return "auvtrack " + " ".join(args), {"status": "error", "message": err}
-    ts, summary = _read(out / "nps" / ctrl)
+    ts, summary = _read(out / "nps" / ctrl / ctrl)
     fin = float(summary.get("fin_limit_deg") or 30.0)
     return "auvtrack " + " ".join(args), _metrics(ts, summary, remus=False, fin_deg=fin)
 
@@ -120,11 +127,11 @@ def run_nps(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]
 def run_helix(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]:
     args = ["simulate", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full"]
     args += ["--controller", ctrl, "--initial-error", "section-iv", "--duration", str(duration)]
-    args += ["--out", str(out / "helix"), "--no-figures"]
+    args += ["--out", str(out / "helix" / ctrl), "--no-figures", "--force"]
     rc, err = _cli(args)
     if rc not in (0, 1):
         return "auvtrack " + " ".join(args), {"status": "error", "message": err}
-    ts, summary = _read(out / "helix" / ctrl)
+    ts, summary = _read(out / "helix" / ctrl / ctrl)
     return "auvtrack " + " ".join(args), _metrics(ts, summary, remus=True, fin_deg=20.0)
 
 
@@ -151,11 +158,11 @@ def run_waypoints(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str,
         cmd = f"python: run_tracker(remus-alos3d.toml, {ctrl!r}) with duration {duration:g} s"
         return cmd, _metrics(ts, summary, remus=True, fin_deg=20.0)
     args = ["simulate", "examples/remus-alos3d.toml", "--controller", ctrl, "--duration", str(duration)]
-    args += ["--out", str(out / "waypoints"), "--no-figures"]
+    args += ["--out", str(out / "waypoints" / ctrl), "--no-figures", "--force"]
     rc, err = _cli(args)
     if rc not in (0, 1):
         return "auvtrack " + " ".join(args), {"status": "error", "message": err}
-    ts, summary = _read(out / "waypoints" / ctrl)
+    ts, summary = _read(out / "waypoints" / ctrl / ctrl)
     return "auvtrack " + " ".join(args), _metrics(ts, summary, remus=True, fin_deg=20.0)
 
 
