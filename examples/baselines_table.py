@@ -67,11 +67,11 @@ def _per_step(summary: dict[str, Any]) -> tuple[float, float, str]:
     if isinstance(tp, dict) and tp.get("median") is not None:
         basis = "per call" if summary.get("controller") in ("nmpc", "alos3d") else "loop mean"
         return float(tp["median"]), float(tp["p99"]), basis
-    wall, t_end, dt = summary.get("wall_time_s"), summary.get("t_end_s"), summary.get("dt_s")
-    if wall and t_end and dt:
+    wall, t_end, dt = summary.get("loop_wall_warm_s"), summary.get("t_end_s"), summary.get("dt_s")
+    if wall and t_end and dt:  # a compiled loop timed after a warm-up call: law + plant step, a mean
         mean = float(wall) / max(float(t_end) / float(dt), 1.0)
-        return mean, mean, "loop wall / steps, incl. JIT compile when the cache is cold"
-    return math.nan, math.nan, ""
+        return mean, mean, "loop mean, law + plant"
+    return math.nan, math.nan, "not timed per step (compiled loop; BENCHMARKS.md)"
 
 
 def _metrics(ts: dict[str, np.ndarray], summary: dict[str, Any], *, remus: bool, fin_deg: float) -> dict[str, Any]:
@@ -109,6 +109,8 @@ def run_nps(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]
         ts = {k: np.asarray(v, dtype=float) for k, v in ts.items()}
         cmd = f"python: run_section_iv_nmpc(duration={duration:g})"
         return cmd, _metrics(ts, summary, remus=False, fin_deg=20.0)
+    if ctrl == "pid-los":  # the CLI runs pid-los in campaigns only
+        return _nps_pid_los(duration)
     if ctrl == "constrained":  # reproduce runs the actuator-aware law on the full plant
         args = ["reproduce", "--plant", "full", "--controller", ctrl, "--duration", str(duration)]
         args += ["--out", str(out / "nps" / ctrl), "--no-figures", "--no-report", "--force"]
@@ -122,6 +124,34 @@ def run_nps(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]
     ts, summary = _read(out / "nps" / ctrl / ctrl)
     fin = float(summary.get("fin_limit_deg") or 30.0)
     return "auvtrack " + " ".join(args), _metrics(ts, summary, remus=False, fin_deg=fin)
+
+
+def _nps_pid_los(duration: float) -> tuple[str, dict[str, Any]]:
+    """pid-los on the full NPS AUV II, Sec. IV (helix, initial error, +10 % errors), simulate() defaults."""
+    from auvtrack.analysis.reproduction import _plant_data, initial_error, section_iv_reference
+    from auvtrack.control import ParameterError, perturb_vehicle
+    from auvtrack.control.pid_los import PidLosController
+    from auvtrack.simulation import Actuators, Output, simulate
+    from auvtrack.vehicles import load_environment, load_vehicle
+
+    v, env = load_vehicle("nps-auv-ii-paper"), load_environment("paper")
+    law = PidLosController(vehicle=perturb_vehicle(v, ParameterError()), environment=env)
+    ref = section_iv_reference("paper", duration=duration + 1.0, dt=0.01)
+    x0 = np.asarray(ref.state[0], dtype=float) + initial_error("+")
+    pv, pe = _plant_data("full", v, env, None)  # the full plant's own data, as run_section_iv
+    kw: dict[str, Any] = dict(plant="full", controller=law, reference=ref, dt=0.01, vehicle=pv, environment=pe)
+    kw["actuators"] = Actuators(fin_limit_rad=math.radians(30.0))  # Sec. IV fin limit, as run_section_iv
+    simulate(x0, duration=0.1, output=Output(raise_on_failure=False), **kw)  # compile / load the kernel
+    wall = time.perf_counter()
+    res = simulate(x0, duration=duration, output=Output(raise_on_failure=False), **kw)
+    wall = time.perf_counter() - wall
+    cols = {n: np.asarray(res.signal(n), dtype=float) for n in res.signal_names()}
+    summary = dict(
+        controller="pid-los", status=res.status.value, message=res.message, t_end_s=float(res.t[-1]), dt_s=0.01
+    )
+    summary["loop_wall_warm_s"] = wall
+    cmd = f"python: simulate(plant='full', controller=PidLosController(+10 %), Sec. IV helix, {duration:g} s)"
+    return cmd, _metrics(cols, summary, remus=False, fin_deg=30.0)
 
 
 def run_helix(ctrl: str, out: Path, duration: float) -> tuple[str, dict[str, Any]]:
@@ -207,9 +237,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--waypoints-s", type=float, default=300.0, help="length of the waypoint runs [s] (MSS: 1400)")
     ap.add_argument("--only", default="nps,helix,waypoints")
     ap.add_argument("--controllers", default=",".join(CONTROLLERS))
+    ap.add_argument("--render", nargs="*", default=None, help="only re-render the table from these JSON files")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.render is not None:
+        rows = [r for f in args.render for r in json.loads(Path(f).read_text())]
+        for r in rows:  # tables written before the per-step basis was fixed: CLI wall / steps is not a step time
+            if str(r.get("time_per_step_basis", "")).startswith("loop wall / steps"):
+                r.update(time_per_step_median_s=None, time_per_step_p99_s=None)
+                r["time_per_step_basis"] = "not timed per step (compiled loop; BENCHMARKS.md)"
+        print("\n".join([HEADER, "|" + "---|" * 13] + [_row(r["trajectory"], r["controller"], r) for r in rows]))
+        return 0
     runners = {
         "nps": (run_nps, args.nps_s),
         "helix": (run_helix, args.helix_s),

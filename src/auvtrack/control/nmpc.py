@@ -430,7 +430,8 @@ class NmpcController:
     # -- plant interface (full NPS AUV II state and commands) ------------------------------------
     def measured_state(self, x17: np.ndarray) -> np.ndarray:
         """NMPC state (self.n_x,) from the full plant's 17 states (rigid body, rudder, stern plane, shaft rpm)."""
-        return self.model.measured_state(np.asarray(x17, dtype=float))
+        out: np.ndarray = self.model.measured_state(np.asarray(x17, dtype=float))
+        return out
 
     def plant_commands(self, u: np.ndarray) -> np.ndarray:
         """Full-plant commands ``[delta_r, delta_s, delta_bp, delta_bs, n_rpm]`` of an NMPC input

@@ -32,13 +32,14 @@ from ..errors import ConfigError
 from ..models.paper import paper_params
 from ..models.remus100 import remus100_params
 from ..vehicles import Environment, Vehicle
+from ..vehicles.fossen_matrix import FossenMatrixVehicle
 from .nmpc_model import N_D, paper_rhs_symbolic
 from .remus_allocation import remus_rpm_for_thrust, remus_thrust
 
 __all__ = ["RemusDesignPrediction", "remus_thrust_coefficients"]
 
 
-def remus_thrust_coefficients(plant_vehicle: Vehicle) -> tuple[float, float]:
+def remus_thrust_coefficients(plant_vehicle: FossenMatrixVehicle) -> tuple[float, float]:
     """(c_nn [N s^2], c_nU [N s^2/m]) with (1 - t) X_prop = c_nn n^2 + c_nU n U for n >= 0 [rev/s]
     (REMUS propeller, forward branch), read off :func:`~auvtrack.control.remus_allocation.remus_thrust`.
 
@@ -67,7 +68,7 @@ class RemusDesignPrediction:
         self,
         design_vehicle: Vehicle,
         design_environment: Environment,
-        plant_vehicle: Vehicle,
+        plant_vehicle: FossenMatrixVehicle,
         initial_shaft_rpm: float,
     ) -> None:
         self.params = paper_params(design_vehicle, design_environment)._asdict()
@@ -107,7 +108,8 @@ class RemusDesignPrediction:
         out = [
             remus_rpm_for_thrust(-P["r2_Xuu"] * u * abs(u), abs(u), self._plant) / self.n_max_rpm for u in refs[:, 0]
         ]
-        return np.clip(np.array(out), 0.0, 1.0)
+        clipped: np.ndarray = np.clip(np.array(out), 0.0, 1.0)
+        return clipped
 
     def plant_commands(self, u: np.ndarray) -> np.ndarray:
         """REMUS plant commands ``[delta_r, delta_s, n_rpm]`` of an NMPC input ``[n_rel, delta_r, delta_s]``."""
