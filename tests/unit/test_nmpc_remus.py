@@ -14,14 +14,14 @@ from auvtrack.errors import ConfigError
 
 ca = pytest.importorskip("casadi", reason="controller 'nmpc' needs CasADi (pip install 'auvtrack[nmpc]')")
 
-from auvtrack.analysis.path_following_nmpc import remus_nmpc_controller, run_nmpc_path  # noqa: E402
-from auvtrack.control.nmpc_remus import RemusDesignPrediction, remus_thrust_coefficients  # noqa: E402
-from auvtrack.control.remus_allocation import remus_thrust  # noqa: E402
-from auvtrack.models.paper import paper_params, paper_rhs  # noqa: E402
-from auvtrack.models.remus100 import remus100_params  # noqa: E402
-from auvtrack.simulation.path_following_scenario import load_path_following_scenario  # noqa: E402
-from auvtrack.vehicles import load_environment, load_vehicle  # noqa: E402
-from auvtrack.vehicles.fossen_matrix import load_fossen_matrix_vehicle  # noqa: E402
+from auvtrack.analysis.path_following_nmpc import remus_nmpc_controller, run_nmpc_path
+from auvtrack.control.nmpc_remus import RemusDesignPrediction, remus_thrust_coefficients
+from auvtrack.control.remus_allocation import remus_thrust
+from auvtrack.models.paper import paper_params, paper_rhs
+from auvtrack.models.remus100 import remus100_params
+from auvtrack.simulation.path_following_scenario import load_path_following_scenario
+from auvtrack.vehicles import load_environment, load_vehicle
+from auvtrack.vehicles.fossen_matrix import load_fossen_matrix_vehicle
 
 SCENARIO = Path(__file__).resolve().parents[2] / "examples" / "remus-alos3d.toml"
 
