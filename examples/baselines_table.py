@@ -48,9 +48,15 @@ NOT_IMPLEMENTED = {
 
 
 def _cli(args: list[str]) -> tuple[int, str]:
+    """Run ``auvtrack ARGS``; (exit code, last line of stderr).  Exit code 1 (a run that stopped) is a
+    result; a run that wrote no time series is reported as exit code 2."""
     cmd = [sys.executable, "-m", "auvtrack", *args]
     r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=3600)
-    return r.returncode, r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
+    last = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else ""
+    out = Path(args[args.index("--out") + 1])
+    if r.returncode in (0, 1) and not list(out.glob("*/timeseries.parquet")):
+        return 2, last or f"exit code {r.returncode} and no time series in {out}"
+    return r.returncode, last
 
 
 def _read(run_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
