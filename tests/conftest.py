@@ -85,3 +85,82 @@ def _auvtrack_in_process(argv, cwd=None) -> subprocess.CompletedProcess:
 def auvtrack_cli():
     """``auvtrack_cli(argv, cwd=None)`` -> CompletedProcess (returncode, stdout, stderr) of an in-process run."""
     return _auvtrack_in_process
+
+
+# docs/errata.md section 2: the 27 coefficients of model (6) (Healey & Lienard, the values of MSS npsauv.m),
+# typed here independently of the shipped data files; the vehicle loader and model (6) tests check the files
+# against them.
+ERRATA_PAPER_COEFFICIENTS = dict(
+    Xudot=-7.6e-3,
+    Xwq=-0.2,
+    Xvr=0.02,
+    Xvv=0.053,
+    Xuu=-0.00385,
+    Yvdot=-0.055,
+    Yr=0.03,
+    Ywp=0.23,
+    Yv=-0.1,
+    Zwdot=-0.24,
+    Zq=-0.14,
+    Zvp=-0.048,
+    Zw=-0.3,
+    Kpdot=-1e-3,
+    Kqr=0.017,
+    Kp=-0.011,
+    Mqdot=-0.017,
+    Mpr=5e-3,
+    Muq=-0.068,
+    Muw=0.1,
+    Mds=-0.041,
+    Mdb=3.5e-3,
+    Nrdot=-3.4e-3,
+    Npq=-0.021,
+    Nv=-7.4e-3,
+    Nr=-0.016,
+    Ndr=-0.013,
+)
+
+
+@pytest.fixture(scope="session")
+def errata_paper_coefficients() -> dict[str, float]:
+    """The 27 coefficients of model (6) from docs/errata.md section 2 (a fresh copy per call site)."""
+    return dict(ERRATA_PAPER_COEFFICIENTS)
+
+
+@pytest.fixture(scope="session")
+def campaign_table():
+    """``campaign_table(directory) -> DataFrame``: a campaign's stored results in (run_id, controller) order."""
+
+    def read(directory: Path):
+        from auvtrack.campaign import CampaignStore
+
+        df = CampaignStore(directory).read_results()
+        return df.sort_values(["run_id", "controller"]).reset_index(drop=True)
+
+    return read
+
+
+@pytest.fixture(scope="session")
+def campaign_process():
+    """``campaign_process(spec, out, batches, *extra) -> Popen``: ``python -m auvtrack campaign SPEC --out OUT
+    --workers 0 --batch-size 1 -q --no-figures *EXTRA`` started as a separate process (to be killed or locked
+    against; its command line is ``proc.args``), returned once it has written ``batches`` batch files (or after 60 s)."""
+
+    def start(spec: Path, out: Path, batches: int, *extra: str) -> subprocess.Popen:
+        import sys
+        import time
+
+        cmd = [sys.executable, "-m", "auvtrack", "campaign", str(spec), "--out", str(out), "--workers", "0",
+               "--batch-size", "1", "-q", "--no-figures", *extra]  # fmt: skip
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and len(list((out / "results").glob("batch-*.parquet"))) < batches:
+                time.sleep(0.01)
+        except BaseException:
+            proc.kill()
+            proc.wait(timeout=30)
+            raise
+        return proc
+
+    return start

@@ -5,8 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
-import time
 
 import pandas as pd
 import pytest
@@ -50,23 +48,18 @@ def _spec(tmp_path, runs=6, duration=8.0, name="c.toml"):
     return load_campaign_spec(p), p
 
 
-def _table(d):
-    df = CampaignStore(d).read_results()
-    return df.sort_values(["run_id", "controller"]).reset_index(drop=True)
-
-
 def _summary(d):
     s = json.loads((d / "summary.json").read_text())
     s.pop("started_at")
     return s
 
 
-def test_same_results_with_1_and_2_workers_and_two_batch_sizes(tmp_path):
+def test_same_results_with_1_and_2_workers_and_two_batch_sizes(tmp_path, campaign_table):
     spec, _ = _spec(tmp_path)
     run_campaign(spec, tmp_path / "w1", workers=1, batch_size=4)
     run_campaign(spec, tmp_path / "w2", workers=2, batch_size=2)
     run_campaign(spec, tmp_path / "loop", workers=0, batch_size=5)
-    a, b, c = (_table(tmp_path / d) for d in ("w1", "w2", "loop"))
+    a, b, c = (campaign_table(tmp_path / d) for d in ("w1", "w2", "loop"))
     assert len(a) == 2 * spec.runs and sorted(set(a["run_id"])) == list(range(spec.runs))
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     pd.testing.assert_frame_equal(a, c, check_exact=True)
@@ -83,7 +76,7 @@ class _Stop(Exception):
     pass
 
 
-def test_injected_interrupt_then_resume_gives_the_uninterrupted_result(tmp_path):
+def test_injected_interrupt_then_resume_gives_the_uninterrupted_result(tmp_path, campaign_table):
     spec, _ = _spec(tmp_path, runs=8)
     run_campaign(spec, tmp_path / "full", workers=0, batch_size=2)
     seen = []
@@ -100,46 +93,28 @@ def test_injected_interrupt_then_resume_gives_the_uninterrupted_result(tmp_path)
     assert not (tmp_path / "cut" / "summary.json").exists()
     out = run_campaign(spec, tmp_path / "cut", workers=0, batch_size=3)
     assert out.runs_resumed == 4 and out.runs_simulated == 4
-    pd.testing.assert_frame_equal(_table(tmp_path / "cut"), _table(tmp_path / "full"), check_exact=True)
+    pd.testing.assert_frame_equal(campaign_table(tmp_path / "cut"), campaign_table(tmp_path / "full"), check_exact=True)
     assert _summary(tmp_path / "cut") == _summary(tmp_path / "full")
     assert len(json.loads((tmp_path / "cut" / "manifest.json").read_text())["sessions"]) == 2
     again = run_campaign(spec, tmp_path / "cut", workers=0)  # nothing left: nothing run twice
-    assert again.runs_simulated == 0 and len(_table(tmp_path / "cut")) == 2 * spec.runs
+    assert again.runs_simulated == 0 and len(campaign_table(tmp_path / "cut")) == 2 * spec.runs
 
 
-def test_sigkill_mid_campaign_then_resume(tmp_path):
+def test_sigkill_mid_campaign_then_resume(tmp_path, campaign_process, campaign_table):
     spec, path = _spec(tmp_path, runs=60, duration=100.0)
     out = tmp_path / "killed"
-    cmd = [
-        sys.executable,
-        "-m",
-        "auvtrack",
-        "campaign",
-        str(path),
-        "--out",
-        str(out),
-        "--workers",
-        "0",
-        "--batch-size",
-        "1",
-        "-q",
-        "--no-figures",
-    ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = campaign_process(path, out, 3)
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and len(list((out / "results").glob("batch-*.parquet"))) < 3:
-            time.sleep(0.01)
         os.kill(proc.pid, signal.SIGKILL)
     finally:
         proc.wait(timeout=30)
     assert proc.returncode == -signal.SIGKILL
     n_before = len(CampaignStore(out).done_run_ids())
     assert 3 <= n_before < spec.runs, n_before
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    res = subprocess.run(proc.args, capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     run_campaign(spec, tmp_path / "whole", workers=0, batch_size=7)
-    pd.testing.assert_frame_equal(_table(out), _table(tmp_path / "whole"), check_exact=True)
+    pd.testing.assert_frame_equal(campaign_table(out), campaign_table(tmp_path / "whole"), check_exact=True)
     assert _summary(out) == _summary(tmp_path / "whole")
     assert not list((out / "results").glob(".*.tmp"))
 
@@ -154,7 +129,7 @@ def test_changed_spec_in_same_directory_is_refused(tmp_path):
         run_campaign(other, tmp_path / "d", workers=0)
 
 
-def test_cli_run_rerun_and_one_line_errors(tmp_path):
+def test_cli_run_rerun_and_one_line_errors(tmp_path, campaign_table):
     from auvtrack.presentation.cli import cli, main
 
     _, path = _spec(tmp_path, runs=3, duration=4.0)
@@ -165,7 +140,7 @@ def test_cli_run_rerun_and_one_line_errors(tmp_path):
     assert set(s["controllers"]) == {"bs", "pid"}
     for f in ("summary.md", "envelope.png", "histograms.png", "success_vs_parameter_error.png"):
         assert (tmp_path / "o" / f).stat().st_size > 100
-    df = _table(tmp_path / "o")
+    df = campaign_table(tmp_path / "o")
     for col in ("run_id", "seed", "status", "final_position_error_m", "max_position_error_m", "final_euler_error_deg"):
         assert col in df.columns
     r = CliRunner().invoke(cli, ["campaign", "rerun", str(tmp_path / "o"), "2", "--controller", "pid"])

@@ -61,10 +61,6 @@ def _cli(argv, capsys):
     return exc.value.code, out, err
 
 
-def _table(d):
-    return CampaignStore(d).read_results().sort_values(["run_id", "controller"]).reset_index(drop=True)
-
-
 def _one_error_line(err):
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("auvtrack: error: "), err
@@ -75,30 +71,11 @@ def _one_error_line(err):
 # ----------------------------------------------------------------------------- lock
 
 
-def test_a_second_campaign_on_the_same_directory_exits_2_naming_the_holder(tmp_path, capsys):
+def test_a_second_campaign_on_the_same_directory_exits_2_naming_the_holder(tmp_path, capsys, campaign_process):
     path = _write(tmp_path, runs=2000, duration=100.0)  # the holder would run for many minutes
     out = tmp_path / "d"
-    cmd = [
-        sys.executable,
-        "-m",
-        "auvtrack",
-        "campaign",
-        str(path),
-        "--out",
-        str(out),
-        "--workers",
-        "0",
-        "--batch-size",
-        "1",
-        "-q",
-        "--no-figures",
-        "--no-report",
-    ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = campaign_process(path, out, 1, "--no-report")
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not list((out / "results").glob("batch-*.parquet")):
-            time.sleep(0.02)
         assert (out / ".lock").read_text().strip() == str(proc.pid)
         t0 = time.monotonic()
         code, _, err = _cli(["campaign", path, "--out", out, "--workers", "0", "-q", "--no-figures"], capsys)
@@ -211,7 +188,7 @@ def test_memory_estimate_bounds_what_a_campaign_allocates(tmp_path):
 # ----------------------------------------------------------------------------- resume and report
 
 
-def test_truncated_batch_file_is_quarantined_and_resume_equals_a_clean_run(tmp_path, capsys):
+def test_truncated_batch_file_is_quarantined_and_resume_equals_a_clean_run(tmp_path, capsys, campaign_table):
     path = _write(tmp_path, runs=6)
     run_campaign(load_campaign_spec(path), tmp_path / "clean", workers=0, batch_size=4)
     out = tmp_path / "cut"
@@ -223,7 +200,7 @@ def test_truncated_batch_file_is_quarantined_and_resume_equals_a_clean_run(tmp_p
     assert code == 0, err
     assert f"unreadable result file {victim} moved to {out / 'quarantine' / victim.name}" in err
     assert (out / "quarantine" / victim.name).read_bytes() == data[: len(data) // 2]
-    pd.testing.assert_frame_equal(_table(out), _table(tmp_path / "clean"), check_exact=True)
+    pd.testing.assert_frame_equal(campaign_table(out), campaign_table(tmp_path / "clean"), check_exact=True)
     a, b = (json.loads((d / "summary.json").read_text()) for d in (out, tmp_path / "clean"))
     a.pop("started_at")
     b.pop("started_at")
@@ -373,7 +350,7 @@ def test_quiet_campaign_on_dask_prints_nothing(tmp_path):
 
 
 @_apply(_DASK_SOCKETS)
-def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
+def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys, campaign_table):
     """--scheduler tls://... --security FILE runs on an existing cluster; without the file it is one line."""
     import logging
 
@@ -420,5 +397,5 @@ def test_external_tls_scheduler_with_a_security_file(tmp_path, capsys):
         )
         assert code == 0, err
     run_campaign(load_campaign_spec(path), tmp_path / "loop", workers=0)
-    pd.testing.assert_frame_equal(_table(tmp_path / "e"), _table(tmp_path / "loop"), check_exact=True)
+    pd.testing.assert_frame_equal(campaign_table(tmp_path / "e"), campaign_table(tmp_path / "loop"), check_exact=True)
     gc.collect()

@@ -1,14 +1,14 @@
 """Contract of issue #12: ``auvtrack model --vehicle remus100-mss --plant full`` reproduces MSS remus100.m.
 
-Run as a subprocess (the console script) against tests/data/mss_remus100_reference.csv (a copy of
-/work/shared/data, MSS commit 736a3d1; tests/data/README.md): every appended output to 1e-9 relative.
+Run through ``presentation.cli.main`` in this process (the ``auvtrack_cli`` fixture: the console script's code;
+the installed script runs as a subprocess in tests/unit/test_console_script.py) against
+tests/data/mss_remus100_reference.csv (a copy of /work/shared/data, MSS commit 736a3d1; tests/data/README.md):
+every appended output to 1e-9 relative.
 """
 
 from __future__ import annotations
 
 import csv
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -32,12 +32,12 @@ def _write(path, header, rows):
     return path
 
 
-def _auvtrack(*args):
-    code = "import sys; from auvtrack.presentation.cli import main; sys.argv[0] = 'auvtrack'; main(sys.argv[1:])"
-    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=600)
+@pytest.fixture
+def _auvtrack(auvtrack_cli):
+    return lambda *args, cwd=None: auvtrack_cli(args, cwd=cwd)
 
 
-def test_model_remus_full_reproduces_mss_rows(tmp_path):
+def test_model_remus_full_reproduces_mss_rows(tmp_path, _auvtrack):
     header, rows = _read(REF)
     src = _write(tmp_path / "in.csv", header[:INPUTS], [r[:INPUTS] for r in rows])
     out = tmp_path / "out.csv"
@@ -51,7 +51,7 @@ def test_model_remus_full_reproduces_mss_rows(tmp_path):
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
 
 
-def test_model_remus_current_columns_default_to_zero(tmp_path):
+def test_model_remus_current_columns_default_to_zero(tmp_path, _auvtrack):
     header, rows = _read(REF)
     no_current = [r[:15] for r in rows[:5]]
     src = _write(tmp_path / "in.csv", header[:15], no_current)
@@ -73,7 +73,7 @@ def test_model_remus_current_columns_default_to_zero(tmp_path):
         (("--vehicle", "remus100-design", "--plant", "full"), "no full plant"),
     ],
 )
-def test_model_vehicle_errors_are_one_line_exit_2(tmp_path, args, needle):
+def test_model_vehicle_errors_are_one_line_exit_2(tmp_path, args, needle, _auvtrack):
     header, rows = _read(REF)
     src = _write(tmp_path / "in.csv", header[:INPUTS], [r[:INPUTS] for r in rows[:2]])
     out = tmp_path / "out.csv"
@@ -84,7 +84,7 @@ def test_model_vehicle_errors_are_one_line_exit_2(tmp_path, args, needle):
     assert not out.exists()
 
 
-def test_model_reads_parquet_states(tmp_path):
+def test_model_reads_parquet_states(tmp_path, _auvtrack):
     import pyarrow as pa
     import pyarrow.parquet as pq
 

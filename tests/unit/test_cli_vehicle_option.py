@@ -1,20 +1,20 @@
-"""``--vehicle NAME|PATH`` on plan, simulate, reproduce and analyze, run as a user runs them (subprocess)."""
+"""``--vehicle NAME|PATH`` on plan, simulate, reproduce and analyze, run through ``presentation.cli.main`` in
+this process (the ``auvtrack_cli`` fixture: the code the console script runs, with its exit code and output; the
+installed script itself runs as a subprocess in tests/unit/test_console_script.py)."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 
-def _auvtrack(*args, cwd=None):
-    code = "import sys; from auvtrack.presentation.cli import main; sys.argv[0] = 'auvtrack'; main(sys.argv[1:])"
-    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=900, cwd=cwd)
+@pytest.fixture
+def _auvtrack(auvtrack_cli):
+    return lambda *args, cwd=None: auvtrack_cli(args, cwd=cwd)
 
 
-def test_plan_with_a_full_plant_vehicle_plans_on_its_design_model(tmp_path):
+def test_plan_with_a_full_plant_vehicle_plans_on_its_design_model(tmp_path, _auvtrack):
     out = tmp_path / "ref.csv"
     proc = _auvtrack(
         "plan", "--builtin", "paper-helix", "--vehicle", "remus100-mss", "--duration", "10", "--out", str(out), "--json"
@@ -40,7 +40,7 @@ def test_plan_with_a_full_plant_vehicle_plans_on_its_design_model(tmp_path):
     assert out.read_text() == (tmp_path / "ref2.csv").read_text()
 
 
-def test_simulate_and_reproduce_take_a_vehicle(tmp_path):
+def test_simulate_and_reproduce_take_a_vehicle(tmp_path, _auvtrack):
     proc = _auvtrack(
         "simulate",
         "--builtin",
@@ -77,7 +77,7 @@ def test_simulate_and_reproduce_take_a_vehicle(tmp_path):
     assert json.loads(rep.stdout)[0]["vehicle"] == "nps-auv-ii-design"
 
 
-def test_analyze_takes_a_vehicle():
+def test_analyze_takes_a_vehicle(_auvtrack):
     proc = _auvtrack("analyze", "--controller", "corrected", "--vehicle", "nps-auv-ii-paper", "--json")
     base = _auvtrack("analyze", "--controller", "corrected", "--json")
     assert proc.returncode == 0 and base.returncode == 0, proc.stderr
@@ -97,7 +97,7 @@ def test_analyze_takes_a_vehicle():
         (("reproduce", "--vehicle", "nowhere/auv.toml"), "does not exist"),
     ],
 )
-def test_vehicle_option_errors_are_one_line_exit_2(tmp_path, args, needle):
+def test_vehicle_option_errors_are_one_line_exit_2(tmp_path, args, needle, _auvtrack):
     proc = _auvtrack(*args, "--out", str(tmp_path / "out"))
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.startswith("auvtrack: error: ") and proc.stderr.count("\n") == 1, proc.stderr

@@ -1,10 +1,10 @@
-"""``auvtrack vehicles`` and ``auvtrack design-model`` as a user runs them (subprocess), and vehicles as files."""
+"""``auvtrack vehicles`` and ``auvtrack design-model`` through ``presentation.cli.main`` in this process (the
+``auvtrack_cli`` fixture: the console script's code, exit code and output; the installed script runs as a
+subprocess in tests/unit/test_console_script.py), and vehicles as files."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -19,9 +19,9 @@ from auvtrack.vehicles import (
 )
 
 
-def _auvtrack(*args, cwd=None):
-    code = "import sys; from auvtrack.presentation.cli import main; sys.argv[0] = 'auvtrack'; main(sys.argv[1:])"
-    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=600, cwd=cwd)
+@pytest.fixture
+def _auvtrack(auvtrack_cli):
+    return lambda *args, cwd=None: auvtrack_cli(args, cwd=cwd)
 
 
 def _same_vehicle(a, b, names=True):
@@ -37,7 +37,7 @@ def _same_vehicle(a, b, names=True):
         assert a.name == b.name and a.family == b.family
 
 
-def test_vehicles_lists_shipped_vehicles_with_their_limits():
+def test_vehicles_lists_shipped_vehicles_with_their_limits(_auvtrack):
     proc = _auvtrack("vehicles", "--json")
     assert proc.returncode == 0, proc.stderr
     rows = {r["name"]: r for r in json.loads(proc.stdout)}
@@ -74,7 +74,7 @@ def test_load_any_vehicle_returns_the_familys_object():
     assert load_any_vehicle("remus100-design").family == "paper6"
 
 
-def test_user_vehicle_toml_by_path_round_trip(tmp_path):
+def test_user_vehicle_toml_by_path_round_trip(tmp_path, _auvtrack):
     """A user's own vehicle: a copy of a shipped file under another name loads to the same object."""
     from importlib import resources
 
@@ -99,7 +99,7 @@ def test_user_vehicle_toml_by_path_round_trip(tmp_path):
         (lambda t: t.replace('family = "paper6"', 'family = "npsauv"'), "propulsion"),
     ],
 )
-def test_wrong_family_is_a_config_error(tmp_path, edit, needle):
+def test_wrong_family_is_a_config_error(tmp_path, edit, needle, _auvtrack):
     from importlib import resources
 
     text = resources.files("auvtrack.vehicles.data").joinpath("nps_auv_ii_paper.toml").read_text()
@@ -116,7 +116,7 @@ def test_unknown_vehicle_lists_the_shipped_ones():
         load_any_vehicle("remus-600")
 
 
-def test_design_model_command_writes_a_loadable_vehicle(tmp_path):
+def test_design_model_command_writes_a_loadable_vehicle(tmp_path, _auvtrack):
     out = tmp_path / "remus100-design.toml"
     proc = _auvtrack("design-model", "--vehicle", "remus100-mss", "--out", str(out), "--samples", "400", "--json")
     assert proc.returncode == 0, proc.stderr

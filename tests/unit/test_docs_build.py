@@ -12,11 +12,15 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.skipif(
+pytestmark = pytest.mark.skipif(
     importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')"
 )
-def test_mkdocs_build_strict(tmp_path):
-    site = tmp_path / "site"
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """One ``mkdocs build --strict`` of the site, shared by the tests below (each used to build the same site)."""
+    site = tmp_path_factory.mktemp("docs") / "site"
     result = subprocess.run(
         [
             sys.executable,
@@ -35,6 +39,11 @@ def test_mkdocs_build_strict(tmp_path):
         check=False,
         cwd=REPO,
     )
+    return result, site
+
+
+def test_mkdocs_build_strict(built):
+    result, site = built
     assert result.returncode == 0, result.stderr[-3000:]
     assert "WARNING" not in result.stderr
     api = (site / "api" / "index.html").read_text(encoding="utf-8")
@@ -48,29 +57,9 @@ _ROLE = __import__("re").compile(r":(func|class|mod|data|meth|attr|exc|obj):`")
 _REMOTE = __import__("re").compile(r"<(script|link|img)\b[^>]*\b(src|href)=\"(https?:)?//", __import__("re").I)
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("mkdocs") is None, reason="mkdocs is not installed (pip install -e '.[docs]')"
-)
-def test_site_is_offline_renders_math_and_has_no_raw_roles(tmp_path):
-    site = tmp_path / "site"
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "mkdocs",
-            "build",
-            "--strict",
-            "--config-file",
-            str(REPO / "mkdocs.yml"),
-            "--site-dir",
-            str(site),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=True,
-        cwd=REPO,
-    )
+def test_site_is_offline_renders_math_and_has_no_raw_roles(built):
+    result, site = built
+    assert result.returncode == 0, result.stderr[-3000:]
     pages = list(site.rglob("*.html"))
     assert len(pages) > 10
     for page in pages:

@@ -28,45 +28,18 @@ PAPER = load_vehicle("nps-auv-ii-paper")
 MSS = load_vehicle("nps-auv-ii-mss")
 ENV = load_environment("paper")
 
-# Paper Sec. II.B and docs/errata.md section 2 constants, typed here (independent of the data files).
+# Paper Sec. II.B and docs/errata.md section 2 constants, typed here (independent of the data files); the 27
+# coefficients of (6) are the ``errata_paper_coefficients`` fixture of tests/conftest.py.
 RHO, L, M_KG = 1000.0, 5.3, 5454.54
 IX, IY, IZ, B_N, Z_CB = 2038.0, 13587.0, 13587.0, 53400.0, -0.061
 R2, R3, R4, R5 = (0.5 * RHO * L**i for i in (2, 3, 4, 5))
-NOTES_COEFFICIENTS = dict(
-    Xudot=-7.6e-3,
-    Xwq=-0.2,
-    Xvr=0.02,
-    Xvv=0.053,
-    Xuu=-0.00385,
-    Yvdot=-0.055,
-    Yr=0.03,
-    Ywp=0.23,
-    Yv=-0.1,
-    Zwdot=-0.24,
-    Zq=-0.14,
-    Zvp=-0.048,
-    Zw=-0.3,
-    Kpdot=-1e-3,
-    Kqr=0.017,
-    Kp=-0.011,
-    Mqdot=-0.017,
-    Mpr=5e-3,
-    Muq=-0.068,
-    Muw=0.1,
-    Mds=-0.041,
-    Mdb=3.5e-3,
-    Nrdot=-3.4e-3,
-    Npq=-0.021,
-    Nv=-7.4e-3,
-    Nr=-0.016,
-    Ndr=-0.013,
-)
 PP = paper_params(PAPER, ENV)
 
 
-def test_paper_data_match_notes_and_mss():
-    assert set(NOTES_COEFFICIENTS) == set(PAPER_MODEL_COEFFICIENTS)
-    for name, value in NOTES_COEFFICIENTS.items():
+def test_paper_data_match_notes_and_mss(errata_paper_coefficients):
+    """The data files against the coefficients of docs/errata.md section 2 (tests/conftest.py)."""
+    assert set(errata_paper_coefficients) == set(PAPER_MODEL_COEFFICIENTS)
+    for name, value in errata_paper_coefficients.items():
         assert PAPER.hydro[name] == value, name
         assert MSS.hydro[name] == value, name  # the same Healey & Lienard values
     rb = PAPER.rigid_body

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,10 +22,11 @@ USUAL = ("variant", "controller", "plant", "status", "t_end_s", "duration_s", "d
          "wall_time_s", "provenance")  # fmt: skip
 
 
-def _run(*args: str, timeout: float = 900.0) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "auvtrack", *args], capture_output=True, text=True, timeout=timeout, check=False
-    )
+@pytest.fixture
+def _run(auvtrack_cli):
+    """``auvtrack ARGS`` through ``presentation.cli.main`` in this process (the console script's code; the installed
+    script runs as a subprocess in tests/unit/test_console_script.py): the compiled kernels are loaded once."""
+    return lambda *args: auvtrack_cli(args)
 
 
 def _segment_distance(p: np.ndarray) -> np.ndarray:
@@ -43,7 +42,7 @@ def _segment_distance(p: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.slow
-def test_alos3d_contract(tmp_path):
+def test_alos3d_contract(tmp_path, _run):
     out = tmp_path / "run"
     r = _run("simulate", SCENARIO, "--controller", "alos3d", "--out", str(out), "--duration", "110", "--no-figures")
     assert r.returncode == 0, r.stderr
@@ -85,25 +84,25 @@ def test_alos3d_contract(tmp_path):
         ("alos3d", str(REPO / "examples" / "spline.toml"), "path-following scenario"),
     ],
 )
-def test_unavailable_combinations_are_one_line_errors(tmp_path, controller, scenario, needle):
-    r = _run("simulate", scenario, "--controller", controller, "--out", str(tmp_path / "x"), timeout=120)
+def test_unavailable_combinations_are_one_line_errors(tmp_path, controller, scenario, needle, _run):
+    r = _run("simulate", scenario, "--controller", controller, "--out", str(tmp_path / "x"))
     assert r.returncode == 2, r.stderr
     assert r.stderr.startswith("auvtrack: error: ") and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert needle in r.stderr
     assert not (tmp_path / "x").exists()
 
 
-def test_constrained_needs_the_tracker_table(tmp_path):
+def test_constrained_needs_the_tracker_table(tmp_path, _run):
     text = Path(SCENARIO).read_text()
     bare = tmp_path / "no-tracker.toml"
     bare.write_text(text[: text.index("[tracker]")])
-    r = _run("simulate", str(bare), "--controller", "constrained", "--out", str(tmp_path / "x"), timeout=120)
+    r = _run("simulate", str(bare), "--controller", "constrained", "--out", str(tmp_path / "x"))
     assert r.returncode == 2, r.stderr
     assert r.stderr.startswith("auvtrack: error: ") and "[tracker]" in r.stderr
 
 
 @pytest.mark.slow
-def test_constrained_contract(tmp_path):
+def test_constrained_contract(tmp_path, _run):
     out = tmp_path / "run"
     r = _run(
         "simulate", SCENARIO, "--controller", "constrained", "--out", str(out), "--duration", "150", "--no-figures"

@@ -34,7 +34,7 @@ fin_limit_deg = 30.0
 """
 
 
-def test_paper_vehicle_values_match_the_paper_and_notes():
+def test_paper_vehicle_values_match_the_paper_and_notes(errata_paper_coefficients):
     v = load_vehicle("nps-auv-ii-paper")
     rb = v.rigid_body
     # Paper Sec. II.B: m = 5454.54 kg, Ix = 2038, Iy = Iz = 13587, L = 5.3 m;
@@ -43,37 +43,7 @@ def test_paper_vehicle_values_match_the_paper_and_notes():
     assert rb.weight_N == rb.buoyancy_N == 53400.0
     assert rb.z_cb_m == pytest.approx(-0.061)
     assert set(PAPER_MODEL_COEFFICIENTS) <= set(v.hydro)
-    # docs/errata.md section 2 values
-    expected = dict(
-        Xudot=-7.6e-3,
-        Xwq=-0.2,
-        Xvr=0.02,
-        Xvv=0.053,
-        Xuu=-0.00385,
-        Yvdot=-0.055,
-        Yr=0.03,
-        Ywp=0.23,
-        Yv=-0.1,
-        Zwdot=-0.24,
-        Zq=-0.14,
-        Zvp=-0.048,
-        Zw=-0.3,
-        Kpdot=-1e-3,
-        Kqr=0.017,
-        Kp=-0.011,
-        Mqdot=-0.017,
-        Mpr=5e-3,
-        Muq=-0.068,
-        Muw=0.1,
-        Mds=-0.041,
-        Mdb=3.5e-3,
-        Nrdot=-3.4e-3,
-        Npq=-0.021,
-        Nv=-7.4e-3,
-        Nr=-0.016,
-        Ndr=-0.013,
-    )
-    assert dict(v.hydro) == expected
+    assert dict(v.hydro) == errata_paper_coefficients  # docs/errata.md section 2 (tests/conftest.py)
     assert v.actuators.fin_limit_rad == pytest.approx(math.radians(30))
 
 
