@@ -30,6 +30,15 @@ def _ts(n=501, spike=1e6):
     return ts
 
 
+@pytest.fixture(scope="module")
+def x_figures():
+    """The figures of the synthetic run on a non-paper scenario "x", drawn once (seconds each time) and only
+    read by the tests below (closing them in ``_close_figures`` leaves their axes readable)."""
+    from auvtrack.presentation.figures import reproduction_figures
+
+    return reproduction_figures(_ts(), fin_limit_rad=np.radians(30), scenario="x")
+
+
 @pytest.mark.parametrize("scenario,paper", [("paper-helix", True), ("spline", False)])
 def test_titles_and_claim_marks(scenario, paper):
     from auvtrack.presentation.figures import reproduction_figures
@@ -43,10 +52,8 @@ def test_titles_and_claim_marks(scenario, paper):
     assert any("paper" in t for t in labels) is paper
 
 
-def test_fin_commands_clipped_and_excursions_marked():
-    from auvtrack.presentation.figures import reproduction_figures
-
-    fig = reproduction_figures(_ts(), fin_limit_rad=np.radians(30), scenario="x")["fig3"]
+def test_fin_commands_clipped_and_excursions_marked(x_figures):
+    fig = x_figures["fig3"]
     ax = fig.axes[4]  # (e) rudder, whole run
     lo, hi = ax.get_ylim()
     assert hi < 50.0 and lo > -50.0  # not autoscaled to the 5.7e7 deg command
@@ -56,9 +63,7 @@ def test_fin_commands_clipped_and_excursions_marked():
     assert tax.get_ylim()[0] > -1e3 and any("off scale" in c.get_text() for c in tax.texts)
 
 
-def test_fig2_equal_scale():
-    from auvtrack.presentation.figures import reproduction_figures
-
-    ax = reproduction_figures(_ts(), fin_limit_rad=np.radians(30), scenario="x")["fig2"].axes[0]
+def test_fig2_equal_scale(x_figures):
+    ax = x_figures["fig2"].axes[0]
     a = ax.get_box_aspect()
     np.testing.assert_allclose(a / a[0], np.array([20.0, 20.0, 5.0]) / 20.0, rtol=0.05)

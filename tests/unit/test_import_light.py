@@ -40,9 +40,26 @@ def _heavy_after_import(module: str) -> list[str]:
     return result.stdout.split()
 
 
+@pytest.fixture(scope="module")
+def heavy_after_each_import() -> dict[str, list[str]]:
+    """One fresh interpreter imports MODULES in turn and reports the heavy packages loaded after each import
+    (one process instead of one per module: the heavy packages a module pulls in alone are among those
+    loaded after it here, so an empty list here means an empty list in a process of its own)."""
+    code = (
+        "import importlib, sys\n"
+        f"for m in {MODULES!r}:\n"
+        "    importlib.import_module(m)\n"
+        f"    print(m, *sorted({{k.split('.')[0] for k in sys.modules}} & set({HEAVY!r})))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr
+    rows = [line.split() for line in result.stdout.splitlines()]
+    return {row[0]: row[1:] for row in rows}
+
+
 @pytest.mark.parametrize("module", MODULES)
-def test_import_is_light(module):
-    assert _heavy_after_import(module) == []
+def test_import_is_light(module, heavy_after_each_import):
+    assert heavy_after_each_import[module] == []
 
 
 def test_the_check_detects_a_heavy_import():
