@@ -42,20 +42,26 @@ def consistent_rhs(P: Any, y: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.nd
 
 
 @njit(cache=True)
-def _evaluate(P: Any, Y: Any, D: Any, h: float, S: Any, SD: Any, FF: Any) -> None:  # pragma: no cover - compiled
+def _evaluate(P: Any, Y: Any, YD: Any, D: Any, h: float, S: Any, SD: Any, FF: Any, G: Any) -> None:  # pragma: no cover
+    """Reference rows k from the ODE states Y[k] and the curve D[:, k]; YD[k] = ODE right-hand side at Y[k]
+    if YD has rows (else computed here); G[k] = its time derivative (the complex step's ODE part)."""
+    given = YD.shape[0] == Y.shape[0]
     for k in range(Y.shape[0]):
         y = Y[k]
         V = (D[1, k, 0], D[1, k, 1], D[1, k, 2])
         A = (D[2, k, 0], D[2, k, 1], D[2, k, 2])
-        _, _, _, r0, e0 = consistent_core(P, y[0], y[1], y[2], y[3], V, A)
-        yd = (e0[0], e0[1], e0[2], r0[3])
+        if given:
+            yd = (YD[k, 0], YD[k, 1], YD[k, 2], YD[k, 3])
+        else:
+            _, _, _, r0, e0 = consistent_core(P, y[0], y[1], y[2], y[3], V, A)
+            yd = (e0[0], e0[1], e0[2], r0[3])
         Vc = (complex(V[0], h * A[0]), complex(V[1], h * A[1]), complex(V[2], h * A[2]))
         Ac = (
             complex(A[0], h * D[3, k, 0]),
             complex(A[1], h * D[3, k, 1]),
             complex(A[2], h * D[3, k, 2]),
         )
-        nu, om, _, rates, _ = consistent_core(
+        nu, om, _, rates, e2d = consistent_core(
             P,
             complex(y[0], h * yd[0]),
             complex(y[1], h * yd[1]),
@@ -73,6 +79,8 @@ def _evaluate(P: Any, Y: Any, D: Any, h: float, S: Any, SD: Any, FF: Any) -> Non
             SD[k, 6 + i] = D[1, k, i]
             S[k, 9 + i] = y[i]
             SD[k, 9 + i] = yd[i]
+            G[k, i] = e2d[i].imag / h
+        G[k, 3] = rates[3].imag / h
         rv = (
             rates[0].real,
             rates[1].real,
@@ -89,11 +97,17 @@ def _evaluate(P: Any, Y: Any, D: Any, h: float, S: Any, SD: Any, FF: Any) -> Non
         FF[k, 3] = -ds
 
 
-def consistent_evaluate(P: Any, Y: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """State (N, 12), state_dot (N, 12), feedforward (N, 4) from the ODE states Y (N, 4) and the curve D (4, N, 3)."""
+def consistent_evaluate(
+    P: Any, Y: np.ndarray, D: np.ndarray, YD: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """State (N, 12), state_dot (N, 12), feedforward (N, 4) and the ODE states' second derivative (N, 4)
+    from the ODE states Y (N, 4), the curve D (4, N, 3) and optionally the ODE right-hand side YD (N, 4) at Y."""
     n = Y.shape[0]
     S = np.empty((n, 12))
     SD = np.empty((n, 12))
     FF = np.empty((n, 4))
-    _evaluate(P, np.ascontiguousarray(Y, dtype=np.float64), np.ascontiguousarray(D, dtype=np.float64), STEP, S, SD, FF)
-    return S, SD, FF
+    G = np.empty((n, 4))
+    yd = np.empty((0, 4)) if YD is None else np.ascontiguousarray(YD, dtype=np.float64)
+    Yc, Dc = np.ascontiguousarray(Y, dtype=np.float64), np.ascontiguousarray(D, dtype=np.float64)
+    _evaluate(P, Yc, yd, Dc, STEP, S, SD, FF, G)
+    return S, SD, FF, G

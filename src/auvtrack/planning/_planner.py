@@ -37,7 +37,7 @@ from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import paper_params, paper_rhs_into
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
-from . import _compiled
+from . import _compiled, _kernels
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
 from ._curves import Curve, Path, TimedPath
@@ -111,7 +111,7 @@ class _Evaluator:
         d = _curve_derivs(self.curve, t)
         y = self._ode_state(t)
         if self.compiled:
-            return _compiled.consistent_evaluate(self.P, y.T, d)
+            return _compiled.consistent_evaluate(self.P, y.T, d)[:3]
         V, A = _cols(d, 1), _cols(d, 2)
         Vd, Ad = _dual_cols(d, 1), _dual_cols(d, 2)
         P = self.P
@@ -174,7 +174,8 @@ def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
     if inner.size == 0:
         return 0.0
     ti = t[inner]
-    f = {k: evaluate(ti + k * h)[0] for k in (-2, -1, 1, 2)}
+    state_of = getattr(evaluate, "state_only", None) or (lambda tt: evaluate(tt)[0])
+    f = {k: state_of(ti + k * h) for k in (-2, -1, 1, 2)}
     fd = (f[-2] - 8.0 * f[-1] + 8.0 * f[1] - f[2]) / (12.0 * h)
     return float(np.max(np.abs(fd - state_dot[inner])))
 
@@ -218,8 +219,10 @@ def _timed_curve(curve: Any, timing: TimingLaw | None) -> Any:
     return curve
 
 
-def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any, compiled: bool) -> tuple[Any, str]:
-    """Initial state and the planning ODE of ``mode``, integrated: (dense solution, initial-condition text)."""
+def _solve(curve: Any, P: Any, mode: str, d0: Any, t: np.ndarray, current: Any, compiled: bool) -> tuple[Any, str]:
+    """Initial state and the planning ODE of ``mode``, integrated on the grid t: (dense solution, initial-condition
+    text); compiled consistent mode: a ``planning._kernels.ConsistentSolution`` (the evaluator itself) if it
+    meets the accuracy contract, else the adaptive DOP853 solution as on the Python path."""
     if mode == "paper":
         y0 = _paper_initial(P, d0)
         ic = "quasi-steady sway/heave at t = 0: vdot = wdot = 0 in (6b), (6c) (the trim state on trim curves)"
@@ -245,7 +248,11 @@ def _solve(curve: Any, P: Any, mode: str, d0: Any, duration: float, current: Any
     ydot0 = rhs(0.0, y0)
     if not np.all(np.isfinite(ydot0)):
         raise PlanningError(f"the {mode} planning equations are singular at t = 0 (u = 0?); check the curve")
-    return _integrate(rhs, y0, duration, mode), ic
+    if compiled:
+        fast = _kernels.integrate(curve, P, y0, t, _ODE_RTOL, _ODE_ATOL)
+        if fast is not None:
+            return fast, ic
+    return _integrate(rhs, y0, float(t[-1]), mode), ic
 
 
 def _paper_residuals(state: np.ndarray, state_dot: np.ndarray, ff: np.ndarray, P: Any) -> dict[str, float]:
@@ -364,13 +371,16 @@ def _plan_paper(
     )
     P = paper_params(vehicle, environment)
     compiled = numba and mode == "consistent"
-    sol, ic = _solve(curve, P, mode, dfine[:, :1], duration, environment.current_ned_m_s, compiled)
+    sol, ic = _solve(curve, P, mode, dfine[:, :1], t, environment.current_ned_m_s, compiled)
     chi_grid = None
     if mode == "paper":
         Vg = dfine[1, ::2]
         chi_grid = (t, np.unwrap(np.arctan2(Vg[:, 1], Vg[:, 0])))
-    evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
-    evaluate.compiled = compiled
+    if isinstance(sol, _kernels.ConsistentSolution):
+        evaluate: Any = sol
+    else:
+        evaluate = _Evaluator(curve, P, mode, sol, 0.0, duration, chi_grid)
+        evaluate.compiled = compiled
     state, state_dot, ff = evaluate(t)
     _check_feasible(t, state, ff, fin_limit, pitch_margin_rad, min_surge_m_s, thrust_limit_N)
     report = _report(
