@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from auvtrack.models.kinematics import J1
-from auvtrack.planning import ConstantSpeed, Helix, Sinusoid, SpeedProfile, WaypointSpline, plan
+from auvtrack.planning import ConstantSpeed, Helix, Sinusoid, SpeedProfile, WaypointSpline, _kernels, plan
 from auvtrack.vehicles import load_environment
 
 CASES = {
@@ -22,7 +22,8 @@ CASES = {
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_compiled_equals_dual_numbers(name):
+def test_compiled_equals_dual_numbers(name, monkeypatch):
+    monkeypatch.setattr(_kernels, "MAX_REFINE", 0)  # same DOP853 on both: compare the sources to rounding
     curve, timing = CASES[name]
     a = plan(curve, timing=timing, mode="consistent", duration=30.0, dt=0.1, backend="numpy")
     b = plan(curve, timing=timing, mode="consistent", duration=30.0, dt=0.1, backend="numba")

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from ..errors import ConfigError, PlanningError
+from ._kernels_curves import HelixKernel, SinusoidKernel, fill_helix, fill_sinusoid
 from ._timing import TimingLaw
 
 __all__ = ["Curve", "Path", "Helix", "Sinusoid", "StraightLine", "WaypointSpline", "TimedPath"]
@@ -110,20 +111,15 @@ class Helix:
             raise ConfigError(f"Helix: sense = {self.sense!r} is not one of {sorted(_SENSES)}")
         object.__setattr__(self, "center_m", _vec3("Helix center_m", self.center_m))
 
+    def kernel(self) -> HelixKernel:
+        """The helix as the compiled kernels take it (``planning._kernels_curves.helix_at``)."""
+        c = self.center_m
+        w = _SENSES[self.sense] * self.angular_rate_rad_s
+        return HelixKernel(self.radius_m, w, self.z_rate_m_s, self.start_phase_rad, c[0], c[1], c[2])
+
     def derivatives(self, t: Any) -> np.ndarray:
-        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
-        a, w = self.radius_m, _SENSES[self.sense] * self.angular_rate_rad_s
-        ph = self.start_phase_rad + w * t
-        c, s = np.cos(ph), np.sin(ph)
-        out = np.zeros((4, t.size, 3))
-        out[0, :, 0] = self.center_m[0] + a * c
-        out[0, :, 1] = self.center_m[1] + a * s
-        out[0, :, 2] = self.center_m[2] + self.z_rate_m_s * t
-        out[1, :, 0], out[1, :, 1], out[1, :, 2] = -a * w * s, a * w * c, self.z_rate_m_s
-        out[2, :, 0], out[2, :, 1] = -a * w * w * c, -a * w * w * s
-        out[3, :, 0], out[3, :, 1] = a * w**3 * s, -a * w**3 * c
-        return out
+        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s] (``helix_at``, compiled)."""
+        return fill_helix(self.kernel(), t)
 
 
 _PLANES = ("horizontal", "vertical")
@@ -187,20 +183,18 @@ class Sinusoid:
         e_h = np.array([-e_a[1], e_a[0], 0.0]) / math.hypot(e_a[0], e_a[1])  # horizontal, starboard
         return e_h if self.plane == "horizontal" else np.cross(e_a, e_h)  # e_a x e_h: down-ish
 
-    def derivatives(self, t: Any) -> np.ndarray:
-        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s]."""
-        t = np.atleast_1d(np.asarray(t, dtype=float))
+    def kernel(self) -> SinusoidKernel:
+        """The weave as the compiled kernels take it (``planning._kernels_curves.sinusoid_at``)."""
+        p, e_a, e_n = self.start_m, self.direction, self.normal
         w = 2.0 * math.pi / self.period_s
-        ph = w * t + self.phase_rad
-        A = self.amplitude_m
-        e_a, e_n = np.array(self.direction), self.normal
-        out = np.empty((4, t.size, 3))
-        sin, cos = np.sin(ph)[:, None], np.cos(ph)[:, None]  # outer products by broadcasting (same products)
-        out[0] = np.array(self.start_m) + (self.axial_speed_m_s * t)[:, None] * e_a + (A * sin) * e_n
-        out[1] = self.axial_speed_m_s * e_a + (A * w * cos) * e_n
-        out[2] = (-A * w * w * sin) * e_n
-        out[3] = (-A * w**3 * cos) * e_n
-        return out
+        return SinusoidKernel(
+            p[0], p[1], p[2], self.axial_speed_m_s, e_a[0], e_a[1], e_a[2], float(e_n[0]), float(e_n[1]),
+            float(e_n[2]), self.amplitude_m, w, self.phase_rad,
+        )  # fmt: skip
+
+    def derivatives(self, t: Any) -> np.ndarray:
+        """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s] (``sinusoid_at``, compiled)."""
+        return fill_sinusoid(self.kernel(), t)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
