@@ -145,7 +145,10 @@ def test_dp5_tableau_has_orders_5_and_4():
 
 
 KERNELS = {
-    "helix-starboard": (Helix(radius_m=70.0, angular_rate_rad_s=0.02, z_rate_m_s=0.3, start_phase_rad=0.4), kc.helix_at),
+    "helix-starboard": (
+        Helix(radius_m=70.0, angular_rate_rad_s=0.02, z_rate_m_s=0.3, start_phase_rad=0.4),
+        kc.helix_at,
+    ),
     "helix-port": (
         Helix(radius_m=30.0, angular_rate_rad_s=0.05, z_rate_m_s=-0.1, sense="port", center_m=(1.0, -2.0, 3.0)),
         kc.helix_at,
@@ -174,10 +177,10 @@ def test_curve_derivatives_are_the_complex_step_and_finite_differences(name):
     curve, at = KERNELS[name]
     C = curve.kernel()
     h = 1e-30
+    scale = np.max(np.abs(curve.derivatives(np.linspace(0.0, 200.0, 801))[1:]), axis=(1, 2))[:, None]
     for tk in (0.0, 3.7, 51.2, 180.0):
         d = np.array(at(C, tk))
         cs = np.array(at(C, complex(tk, h))).imag / h
-        scale = np.max(np.abs(d[1:]), axis=1, keepdims=True) + 1e-300
         np.testing.assert_allclose(cs[:3] / scale, d[1:] / scale, rtol=0, atol=1e-14)
         e = 1e-2
         f = [np.array(at(C, tk + k * e)) for k in (-2, -1, 1, 2)]

@@ -13,8 +13,8 @@ from numba.extending import register_jitable
 from scipy.optimize import root
 
 from ..errors import PlanningError
-from ..models.kinematics import J1_rows, J2_apply
-from ..models.paper import rudder_from_moment, stern_from_moment
+from ..models.kinematics import J1_rows, J1_trig, J2_apply_trig
+from ..models.paper import paper_body_rates, rudder_from_moment, stern_from_moment
 from . import _dual as D
 from ._model import model_rates, rotate_T
 
@@ -115,10 +115,17 @@ def _paper_kin(P: Any, vw: Any, V: Any, A: Any) -> Any:
 
 # ----------------------------------------------------------------------------- consistent mode
 @register_jitable
-def _qr_residual(P: Any, nu: Any, a: Any, R: Any, phi: Any, theta: Any, p: Any, q: Any, r: Any) -> Any:
+def _zero_input_rates(P: Any, nu: Any, om: Any, R: Any, trig: Any) -> Any:
+    """``model_rates()`` with the cosines and sines of the attitude computed once per state (``trig``)."""
+    cf, sf, ct, st = trig
+    return paper_body_rates(P, nu[0], nu[1], nu[2], om[0], om[1], om[2], R, ct, sf, st, 0.0, 0.0, 0.0, 0.0)
+
+
+@register_jitable
+def _qr_residual(P: Any, nu: Any, a: Any, R: Any, trig: Any, p: Any, q: Any, r: Any) -> Any:
     """(6b), (6c) residuals at (q, r): (R^T A - nu2 x nu1)_{y,z} minus the model's vdot, wdot."""
     u, v, w = nu
-    rates = model_rates(P, nu, (p, q, r), R, phi, theta)
+    rates = _zero_input_rates(P, nu, (p, q, r), R, trig)
     kv = a[1] - (r * u - p * w)  # (R^T A - nu2 x nu1)_y
     kw = a[2] - (p * v - q * u)  # (R^T A - nu2 x nu1)_z
     return kv - rates[1], kw - rates[2]
@@ -131,25 +138,28 @@ def consistent_core(P: Any, phi: Any, theta: Any, psi: Any, p: Any, V: Any, A: A
     nu_1 = R^T c', nu_1_dot = R^T c'' - nu_2 x nu_1; (6b), (6c) are affine in (q, r),
     so three evaluations give the 2x2 system, solved by Cramer's rule.  Generic: numpy arrays and dual
     numbers (``_consistent_kin``), floats and complex numbers (complex-step derivatives) in the compiled
-    planner (``planning._compiled``).
+    planner (``planning._compiled``, ``planning._kernels``).  The attitude's cosines and sines are taken
+    once and passed to (3), (5) and model (6) (``J1_trig``, ``J2_apply_trig``, ``paper_body_rates``).
 
     Returns
     -------
     (nu, om, R, rates, eta2dot) : nu_1 (3), nu_2 (3), rows of J1, the zero-input model rates (7) and J2 nu_2 (4).
     """
-    R = J1_rows(phi, theta, psi)
+    cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
+    trig = (cf, sf, ct, st)
+    R = J1_trig(cf, sf, ct, st, np.cos(psi), np.sin(psi))
     nu = rotate_T(R, V)
     a = rotate_T(R, A)
-    b0, c0 = _qr_residual(P, nu, a, R, phi, theta, p, 0.0, 0.0)
-    bq, cq = _qr_residual(P, nu, a, R, phi, theta, p, 1.0, 0.0)
-    br, cr = _qr_residual(P, nu, a, R, phi, theta, p, 0.0, 1.0)
+    b0, c0 = _qr_residual(P, nu, a, R, trig, p, 0.0, 0.0)
+    bq, cq = _qr_residual(P, nu, a, R, trig, p, 1.0, 0.0)
+    br, cr = _qr_residual(P, nu, a, R, trig, p, 0.0, 1.0)
     Mbq, Mcq, Mbr, Mcr = bq - b0, cq - c0, br - b0, cr - c0
     det = Mbq * Mcr - Mbr * Mcq
     q = (Mbr * c0 - Mcr * b0) / det
     r = (Mcq * b0 - Mbq * c0) / det
     om = (p, q, r)
-    rates = model_rates(P, nu, om, R, phi, theta)
-    return nu, om, R, rates, J2_apply(phi, theta, p, q, r)
+    rates = _zero_input_rates(P, nu, om, R, trig)
+    return nu, om, R, rates, J2_apply_trig(cf, sf, ct, st, p, q, r)
 
 
 @register_jitable
