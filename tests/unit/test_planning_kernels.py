@@ -51,20 +51,39 @@ def test_compiled_integration_agrees_with_dop853(name, monkeypatch):
     assert a.report.state_dot_fd_error <= max(1e-9, 2.0 * b.report.state_dot_fd_error)
 
 
-def test_contract_is_met_and_refinement_converges():
-    """Halving the substep three times changes the solution by far less than the stated tolerance."""
+@pytest.mark.parametrize("dt", [0.01, 0.1])
+def test_contract_is_met_and_refinement_converges(dt):
+    """Steps 8 times shorter than the chosen ones change the solution by far less than the stated tolerance."""
     curve, _ = CURVES["dive"]
-    ref = plan(curve, mode="consistent", duration=60.0, dt=0.1)
+    ref = plan(curve, mode="consistent", duration=60.0, dt=dt)
     sol = ref._evaluate
     t = ref.t
-    m = sol.substeps_per_step * 8
-    ts, h = _kernels._stage_times(t, m)
+    m, k = 8 * sol.substeps_per_step, sol.grid_steps_per_node
+    ts, h = _kernels._stage_times(t, m, k)
+    assert h == pytest.approx(sol.h / 8, rel=1e-15)
     D = np.ascontiguousarray(curve.derivatives(ts))
-    n = (t.size - 1) * m + 1
+    n = sol.Y.shape[0] * 8 - 7
     Y, F = np.empty((n, 4)), np.empty((n, 4))
     worst = _kernels._dp5(sol.P, sol.Y[0], D, h, 1e-12, 1e-13, Y, F)
     assert worst <= 1.0
-    assert np.max(np.abs(Y[::m] - sol.Y[:: sol.substeps_per_step])) <= 1e-10
+    assert np.max(np.abs(Y[::8] - sol.Y)) <= 1e-10
+    # and the grid states between the nodes (interpolated when k > 1) against the fine nodes there
+    fine = _kernels.ConsistentSolution(curve, sol.P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::5]))
+    assert np.max(np.abs(fine.ode_state(t) - sol.ode_state(t))) <= 1e-10
+
+
+def test_coarse_steps_are_taken_and_checked(monkeypatch):
+    """On a fine grid the step spans several grid steps; with the step limit at dt the plan changes by less
+    than the stated tolerance."""
+    curve, _ = CURVES["weave"]
+    a = plan(curve, mode="consistent", duration=40.0, dt=0.01)
+    assert a._evaluate.grid_steps_per_node > 1
+    assert a._evaluate.defect(1e-12, 1e-13) <= 1.0
+    monkeypatch.setattr(_kernels, "MAX_STEP_S", 0.0)
+    b = plan(curve, mode="consistent", duration=40.0, dt=0.01)
+    assert b._evaluate.grid_steps_per_node == 1
+    assert np.max(np.abs(a.state[:, 9:12] - b.state[:, 9:12])) <= 1e-10
+    assert a.report.state_dot_fd_error <= 1e-9
 
 
 def test_fallback_when_the_contract_needs_too_many_substeps(monkeypatch):
@@ -79,8 +98,8 @@ def test_interpolant_reproduces_the_nodes_and_is_smooth():
     curve, _ = CURVES["weave"]
     ref = plan(curve, mode="consistent", duration=20.0, dt=0.1)
     sol = ref._evaluate
-    m = sol.substeps_per_step
-    np.testing.assert_allclose(sol.ode_state(ref.t), sol.Y[::m], rtol=0, atol=1e-14)
+    nodes = sol.t0 + sol.h * np.arange(sol.Y.shape[0])
+    np.testing.assert_allclose(sol.ode_state(nodes), sol.Y, rtol=0, atol=1e-14)
     # derivative of the interpolant at a midpoint against f there (the Hermite data are y, f, f')
     tm = ref.t[:-1] + 0.5 * 0.1
     e = 1e-4

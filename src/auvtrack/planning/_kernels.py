@@ -2,15 +2,17 @@
 
 The planning ODE of ``mode="consistent"`` (s = (phi, theta, psi, p), s_dot = (J2 nu_2, p_dot of (6d)),
 ``planning._modes.consistent_core``) is integrated by the Dormand-Prince 5(4) pair (Dormand & Prince 1980,
-the tableau below) with a *fixed* substep h = dt / m on the plan's grid, m a power of two.  With the step
+the tableau below) with a *fixed* step h = k dt / m on the plan's grid (k or m a power of two).  With the step
 fixed, every stage time t_j + c_i h is known before the integration starts, so the curve (any ``Curve``,
 user curves and timed paths included) is sampled once, vectorised, at all stage times, and the compiled
 loop never calls back into Python.
 
 Accuracy contract (the same numbers as the adaptive DOP853 of the Python path, ``_ODE_RTOL``,
 ``_ODE_ATOL`` of ``planning._planner``): every step's embedded error estimate err = h sum (b_i - b*_i) k_i
-satisfies rms(err / (atol + rtol max(|y_j|, |y_j+1|))) <= 1.  m starts at 1 and doubles until every step
-does; past ``MAX_SUBSTEPS`` substeps (or if the state becomes non-finite) ``integrate`` returns None and the
+satisfies rms(err / (atol + rtol max(|y_j|, |y_j+1|))) <= 1.  Steps longer than dt (k > 1) must in addition
+keep the interpolant's defect on the grid, h |y_H'(t) - f(y_H(t))|, within the same norm (``defect``); the
+longest such step up to ``MAX_STEP_S`` is used, else m = 1, 2, 4, ... substeps per grid step until every step
+passes; past ``MAX_SUBSTEPS`` substeps (or if the state becomes non-finite) ``integrate`` returns None and the
 planner uses the adaptive Python path, whose messages say where the curve fails.
 
 Between the nodes the state is the quintic Hermite interpolant of y, y_dot = f(y) and y_ddot (the
@@ -35,7 +37,9 @@ __all__ = ["DP5_A", "DP5_B", "DP5_BSTAR", "DP5_C", "MAX_SUBSTEPS", "ConsistentSo
 MAX_SUBSTEPS = 1_000_000
 """Substeps over the horizon beyond which the compiled integration gives way to the adaptive Python path."""
 MAX_REFINE = 64
-"""Largest number m of substeps per grid step."""
+"""Largest number m of substeps per grid step (0: the compiled integration is off)."""
+MAX_STEP_S = 0.2
+"""Longest step [s] tried (a power-of-two multiple of the grid step)."""
 
 DP5_C = (0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0)
 """Nodes c_i of the Dormand-Prince 5(4) pair."""
@@ -164,20 +168,65 @@ def _states(P: Any, Y: Any, D: Any, S: Any) -> None:  # pragma: no cover - compi
             S[k, 9 + i] = y[i]
 
 
+@njit(cache=True)
+def _hermite_rate(t0: float, h: float, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> None:  # pragma: no cover
+    """Time derivative of the ``_hermite`` interpolant at the times tq."""
+    last = Y.shape[0] - 2
+    for n in range(tq.shape[0]):
+        x = (tq[n] - t0) / h
+        j = min(max(int(np.floor(x)), 0), last)
+        s = x - j
+        s2 = s * s
+        s3 = s2 * s
+        s4 = s3 * s
+        d00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4
+        d10 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4
+        d20 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4)
+        d11 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4
+        d21 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4)
+        for c in range(4):
+            out[n, c] = (
+                d00 * (Y[j, c] - Y[j + 1, c]) / h
+                + d10 * F[j, c]
+                + h * d20 * G[j, c]
+                + d11 * F[j + 1, c]
+                + h * d21 * G[j + 1, c]
+            )
+
+
 class ConsistentSolution:
     """A consistent plan integrated by ``integrate``: evaluation at any times in the horizon.
 
+    Nodes every h = dt k / m (m substeps per grid step, or one node every k grid steps).
     ``__call__(t)`` -> state (M, 12), state_dot (M, 12), feedforward (M, 4), as ``planning._planner``'s
-    evaluator (on the plan's grid: the rows computed at the nodes); ``state_only(t)`` -> state (M, 12)
+    evaluator (on the plan's grid: rows computed once); ``state_only(t)`` -> state (M, 12)
     (no derivatives: for the finite-difference check).
     """
 
-    def __init__(self, curve: Any, P: Any, t: np.ndarray, m: int, Y: np.ndarray, F: np.ndarray, D: np.ndarray) -> None:
-        self.curve, self.P, self.grid, self.substeps_per_step = curve, P, t, m
-        self.t0, self.h = float(t[0]), float(t[1] - t[0]) / m
+    def __init__(
+        self, curve: Any, P: Any, t: np.ndarray, m: int, k: int, Y: np.ndarray, F: np.ndarray, D: np.ndarray
+    ) -> None:
+        self.curve, self.P, self.grid = curve, P, t
+        self.substeps_per_step, self.grid_steps_per_node = m, k
+        self.t0, self.h = float(t[0]), float(t[1] - t[0]) * k / m
         S, SD, FF, G = consistent_evaluate(P, Y, D, F)
         self.Y, self.F, self.G = Y, F, G
-        self._rows = (S[::m], SD[::m], FF[::m])
+        if k == 1:
+            self._rows = (S[::m], SD[::m], FF[::m])
+        else:
+            S, SD, FF, _ = consistent_evaluate(P, self.ode_state(t), _curve_derivs(curve, t))
+            self._rows = (S, SD, FF)
+
+    def defect(self, rtol: float, atol: float) -> float:
+        """Largest h |y_interp'(t) - f(y_interp(t))| / (atol + rtol |y|) (rms over the 4 states) on the grid:
+        how far the interpolant is from solving the ODE, integrated over a step, in the step contract's norm."""
+        out = np.empty((self.grid.size, 4))
+        _hermite_rate(self.t0, self.h, self.Y, self.F, self.G, self.grid, out)
+        S, SD, _ = self._rows
+        f = np.column_stack([SD[:, 9], SD[:, 10], SD[:, 11], SD[:, 3]])
+        y = np.column_stack([S[:, 9], S[:, 10], S[:, 11], S[:, 3]])
+        r = self.h * (out - f) / (atol + rtol * np.abs(y))
+        return float(np.max(np.sqrt(np.mean(r * r, axis=1))))
 
     def ode_state(self, t: Any) -> np.ndarray:
         """(phi, theta, psi, p) at the times t (M,), (M, 4)."""
@@ -202,32 +251,53 @@ class ConsistentSolution:
         return S
 
 
-def _stage_times(t: np.ndarray, m: int) -> tuple[np.ndarray, float]:
-    """Stage times of m substeps per grid step (5 per substep, then the last node) and the substep h."""
-    h = float(t[1] - t[0]) / m
-    n = (t.size - 1) * m
+def _stage_times(t: np.ndarray, m: int, k: int = 1) -> tuple[np.ndarray, float]:
+    """Stage times of steps h = dt k / m over the grid t (5 per step, then the last node) and h."""
+    h = float(t[1] - t[0]) * k / m
+    n = (t.size - 1) * m // k
     nodes = t[0] + h * np.arange(n)
     ts = nodes[:, None] + h * np.array(DP5_C[:_N_NEW])[None, :]
     return np.concatenate([ts.ravel(), t[-1:]]), h
 
 
+def _attempt(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, m: int, k: int, tol: tuple[float, float]) -> Any:
+    """One fixed-step integration: a ConsistentSolution, or the worst error norm of its steps (a float)."""
+    ts, h = _stage_times(t, m, k)
+    D = np.ascontiguousarray(_curve_derivs(curve, ts))
+    n = (t.size - 1) * m // k + 1
+    Y, F = np.empty((n, 4)), np.empty((n, 4))
+    worst = _dp5(P, y0, D, h, tol[0], tol[1], Y, F)
+    if worst > 1.0:
+        return worst
+    sol = ConsistentSolution(curve, P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::_N_NEW]))
+    return sol if k == 1 or sol.defect(*tol) <= 1.0 else np.inf
+
+
 def integrate(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, rtol: float, atol: float) -> ConsistentSolution | None:
     """The consistent planning ODE from y0 over the uniform grid t, to the accuracy contract (module docstring).
 
-    Returns None when the contract needs more than ``MAX_SUBSTEPS`` substeps (or ``MAX_REFINE`` per grid
-    step) or the state becomes non-finite: the caller then integrates adaptively.
+    Tries steps of k grid steps first (k = the largest power of two dividing the grid with k dt <= ``MAX_STEP_S``,
+    then k / 2, ...; a coarse step must also pass the interpolant's defect check on the grid), then m = 1, 2,
+    4, ... substeps per grid step.  Returns None when the contract needs more than ``MAX_SUBSTEPS`` substeps
+    (or ``MAX_REFINE`` per grid step) or the state becomes non-finite: the caller then integrates adaptively.
     """
     y0 = np.ascontiguousarray(y0, dtype=np.float64)
+    tol = (rtol, atol)
+    dt, steps = float(t[1] - t[0]), t.size - 1
+    k = 1
+    while 2 * k * dt <= MAX_STEP_S and steps % (2 * k) == 0 and MAX_REFINE > 0:
+        k *= 2
+    while k > 1:
+        out = _attempt(curve, P, y0, t, 1, k, tol)
+        if isinstance(out, ConsistentSolution):
+            return out
+        k //= 2
     m = 1
-    while m <= MAX_REFINE and (t.size - 1) * m <= MAX_SUBSTEPS:
-        ts, h = _stage_times(t, m)
-        D = np.ascontiguousarray(_curve_derivs(curve, ts))
-        n = (t.size - 1) * m + 1
-        Y, F = np.empty((n, 4)), np.empty((n, 4))
-        worst = _dp5(P, y0, D, h, rtol, atol, Y, F)
-        if worst <= 1.0:
-            return ConsistentSolution(curve, P, t, m, Y, F, np.ascontiguousarray(D[:, ::_N_NEW]))
-        if not np.isfinite(worst):
+    while m <= MAX_REFINE and steps * m <= MAX_SUBSTEPS:
+        out = _attempt(curve, P, y0, t, m, 1, tol)
+        if isinstance(out, ConsistentSolution):
+            return out
+        if not np.isfinite(out):
             return None
         m *= 2
     return None
