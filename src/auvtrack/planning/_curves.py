@@ -115,7 +115,7 @@ class Helix:
         """The helix as the compiled kernels take it (``planning._kernels_curves.helix_at``)."""
         c = self.center_m
         w = _SENSES[self.sense] * self.angular_rate_rad_s
-        return HelixKernel(self.radius_m, w, self.z_rate_m_s, self.start_phase_rad, c[0], c[1], c[2])
+        return HelixKernel(*(float(x) for x in (self.radius_m, w, self.z_rate_m_s, self.start_phase_rad, *c)))
 
     def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s] (``helix_at``, compiled)."""
@@ -187,10 +187,8 @@ class Sinusoid:
         """The weave as the compiled kernels take it (``planning._kernels_curves.sinusoid_at``)."""
         p, e_a, e_n = self.start_m, self.direction, self.normal
         w = 2.0 * math.pi / self.period_s
-        return SinusoidKernel(
-            p[0], p[1], p[2], self.axial_speed_m_s, e_a[0], e_a[1], e_a[2], float(e_n[0]), float(e_n[1]),
-            float(e_n[2]), self.amplitude_m, w, self.phase_rad,
-        )  # fmt: skip
+        fields = (*p, self.axial_speed_m_s, *e_a, *e_n, self.amplitude_m, w, self.phase_rad)
+        return SinusoidKernel(*(float(x) for x in fields))  # floats: one compiled signature
 
     def derivatives(self, t: Any) -> np.ndarray:
         """(4, N, 3): position, velocity, acceleration, jerk at times ``t`` (N,) [s] (``sinusoid_at``, compiled)."""
