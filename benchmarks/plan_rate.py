@@ -97,9 +97,11 @@ def main() -> None:
         "max_residual": max(ref.report.residuals.values()),
         "state_dot_fd_error": ref.report.state_dot_fd_error,
         "substeps_per_step": getattr(ref._evaluate, "substeps_per_step", None),
+        "grid_steps_per_node": getattr(ref._evaluate, "grid_steps_per_node", None),
         "full_plant_samples_s": ref_full.t.size / t_full,
         "seconds": {"numba": t_nb, "numba_dop853": t_old, "numpy": t_np, "full": t_full},
         "cpu_seconds": dict(zip(("numba", "numba_dop853", "numpy", "full"), _CPU)),
+        "cpu_samples_s": {k: n / c for k, c in zip(("numba", "numba_dop853", "numpy", "full"), _CPU)},
         "target": {"paper_samples_s": 100_000, "full_samples_s": 20_000},
     }
     if a.json:
@@ -116,6 +118,10 @@ def main() -> None:
     print(
         f"  ratio {res['ratio']:.1f}x to numpy, {res['ratio_to_numba_dop853']:.1f}x to numba-dop853; max |state difference| "
         f"{diff:.2e} (attitude {res['max_abs_attitude_difference_rad']:.2e} rad); residuals <= {res['max_residual']:.1e}"
+    )
+    cpu = res["cpu_samples_s"]
+    print(
+        f"  by CPU time: numba {cpu['numba']:,.0f}, numba-dop853 {cpu['numba_dop853']:,.0f}, numpy {cpu['numpy']:,.0f} samples/s"
     )
     print(
         f"full plant (paper helix trim): {res['full_plant_samples_s']:12,.0f} samples/s  ({t_full:.3f} s)  target >= 20,000"
