@@ -34,8 +34,9 @@ from ._modes import _curve_derivs, consistent_core
 
 __all__ = ["DP5_A", "DP5_B", "DP5_BSTAR", "DP5_C", "MAX_SUBSTEPS", "ConsistentSolution", "integrate"]
 
-MAX_SUBSTEPS = 1_000_000
-"""Substeps over the horizon beyond which the compiled integration gives way to the adaptive Python path."""
+MAX_SUBSTEPS = 250_000
+"""Substeps over the horizon beyond which the compiled integration gives way to the adaptive Python path
+(the curve samples at the stage times take ~0.5 kB per substep)."""
 MAX_REFINE = 64
 """Largest number m of substeps per grid step (0: the compiled integration is off)."""
 MAX_STEP_S = 0.2
