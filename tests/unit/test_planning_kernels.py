@@ -214,3 +214,19 @@ def test_curve_kernel_is_the_documented_helix():
     ph = 0.5 + 0.2
     np.testing.assert_allclose(d[0], [1 + 70 * math.cos(ph), 2 + 70 * math.sin(ph), 3 + 3.0], rtol=1e-15)
     np.testing.assert_allclose(d[1], [-1.4 * math.sin(ph), 1.4 * math.cos(ph), 0.3], rtol=1e-14)
+
+
+def test_waypoint_turns_plan_on_the_compiled_path_agrees_with_dual_numbers():
+    """A curve without compiled derivatives (waypoint-turns, numpy) is sampled once per plan and integrated
+    compiled; the dual-number path (DOP853) gives the same reference to the stated tolerance."""
+    from auvtrack.planning import ConstantSpeed, TurnedWaypointPath
+
+    path = TurnedWaypointPath(
+        [[0, 0, 10], [50, 0, 10], [50, 60, 12]], turn_radius_m=30.0, transition_length_m=20.0, vertical_blend_m=20.0
+    )
+    kw = dict(curve=path, timing=ConstantSpeed(speed_m_s=1.5), mode="consistent", duration=60.0, dt=0.05)
+    a = plan(**kw)
+    assert isinstance(a._evaluate, _kernels.ConsistentSolution)
+    b = plan(**kw, backend="numpy")
+    assert np.max(np.abs(a.state[:, 9:12] - b.state[:, 9:12])) <= ODE_STATE_TOL
+    assert max(a.report.residuals.values()) <= 1e-8

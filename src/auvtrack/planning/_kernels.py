@@ -282,8 +282,16 @@ def integrate(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, rtol: float, at
     4, ... substeps per grid step.  Returns None when the contract needs more than ``MAX_SUBSTEPS`` substeps
     (or ``MAX_REFINE`` per grid step) or the state becomes non-finite: the caller then integrates adaptively.
     """
-    y0 = np.ascontiguousarray(y0, dtype=np.float64)
-    tol = (rtol, atol)
+    try:
+        return _integrate(curve, P, np.ascontiguousarray(y0, dtype=np.float64), t, (rtol, atol))
+    except (ZeroDivisionError, FloatingPointError):  # a singular state (u_r = 0): the adaptive path reports it
+        return None
+
+
+def _integrate(
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float]
+) -> ConsistentSolution | None:
+    """``integrate`` without the guard against a singular state."""
     dt, steps = float(t[1] - t[0]), t.size - 1
     k = 1
     while 2 * k * dt <= MAX_STEP_S and steps % (2 * k) == 0 and MAX_REFINE > 0:
