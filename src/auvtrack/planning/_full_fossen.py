@@ -15,7 +15,7 @@ Vc = |(c_N, c_E)|, betaVc = atan2(c_E, c_N), w_c = c_D (as the REMUS closed loop
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numba import njit
@@ -77,7 +77,7 @@ class FossenMatrixFullPlant:
         self.vehicle = vehicle
         self.name = f"the full {vehicle.name} (fossen-matrix, remus100.m)"
         self.params: Remus100Params = remus100_params(vehicle)
-        self._lifted = self.params._replace(max_fin_rad=math.pi, max_rpm=1e9)
+        self._lifted = cast(Any, self.params)._replace(max_fin_rad=math.pi, max_rpm=1e9)  # a NamedTuple at run time
         self._current = np.array(environment.current_ned_m_s, dtype=float)
         self.current = _remus_current(self._current)
         self._out = np.empty(12)
