@@ -24,6 +24,8 @@ BENCHMARKS = {
     "closed_loop": (["--json", "--repeats", "5", "--numpy-duration", "0.5"], ["closed_loop_steps_per_s"]),
     "campaign_rate": (["--json", "--runs", "100", "--skip-loop"], ["dask.runs_per_min"]),
 }
+# figures kept from whichever tree reports them (medians per tree; no ratio when only one tree has them)
+EXTRA = ["full_constrained_steps_per_s", "full_constrained_kernel_steps_per_s", "load_average_1min"]
 
 
 def _get(d: dict, path: str) -> float:
@@ -59,11 +61,15 @@ def main(argv: list[str] | None = None) -> None:
         for tree in (old, new):  # warm-up: compile or load each tree's cache
             _run(tree, name, args)
         samples: dict[str, dict[str, list[float]]] = {"old": {k: [] for k in keys}, "new": {k: [] for k in keys}}
+        extra: dict[str, dict[str, list[float]]] = {}
         for _ in range(a.rounds):
             for label, tree in (("old", old), ("new", new)):
                 res = _run(tree, name, args)
                 for k in keys:
                     samples[label][k].append(_get(res, k))
+                for k in EXTRA:
+                    if k in res:
+                        extra.setdefault(label, {}).setdefault(k, []).append(float(res[k]))
         result["benchmarks"][name] = {
             k: {
                 "old_median": statistics.median(samples["old"][k]),
@@ -74,6 +80,9 @@ def main(argv: list[str] | None = None) -> None:
             }
             for k in keys
         }
+        for label, figures in extra.items():
+            for k, v in figures.items():
+                result["benchmarks"][name][f"{label}_{k}"] = {"median": statistics.median(v), "samples": v}
     print(json.dumps(result, indent=1))
 
 

@@ -108,6 +108,8 @@ def main(argv=None):
         "repeats": args.repeats,
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}",
     }
+    if hasattr(os, "getloadavg"):
+        res["load_average_1min"] = os.getloadavg()[0]
     if args.json:
         print(json.dumps(res))
     else:
