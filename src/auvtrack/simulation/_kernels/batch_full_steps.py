@@ -2,36 +2,23 @@
 
 ``current`` is the NED current on the simulation grid, (n + 1, 3) or one row for a constant
 current, or ``None`` (then the plant record's own constant current: ``loop_full.rk4_step_full_first_status``
-and ``paper.rk4_step_paper`` are these steps with ``current=None``, the one source of both RK4 steps).
-Each RK4 stage evaluates the plant with the current of its time on the straight line of step k
-(``current_at_stage``: t_k, t_k + dt/2, t_k + dt/2, t_k + dt) put into the plant record by name
-(``with_current``, once per step and stage time), and adds J1^T V_c' for a time-varying current.  A
-current array whose rows equal the record's current gives the same record, hence bit-identical steps.
-
-Compiled, the choice between the two cases is made when the caller is typed, not at run time
-(``numba.extending.overload`` on the type of ``current``), and the chosen step is inlined into the
-loop (``inline="always"``): without a grid current every stage then sees the one record ``P`` and
-the constant zero slope, as a hand-written current-free RK4 step would (``BENCHMARKS.md``: passing
-three stage records through non-inlined stage functions halved the step rate of model (6)).
+and ``paper.rk4_step_paper`` are these steps with ``current=None``, the one source of both RK4 steps).  Each RK4 stage evaluates the plant with the current of its time on the
+straight line of step k (``current_at_stage``: t_k, t_k + dt/2, t_k + dt/2, t_k + dt) put into the
+plant record by name (``with_current``, once per step and stage time), and adds J1^T V_c' for a time-varying current.  A current
+array whose rows equal the record's current gives the same record, hence bit-identical steps.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from numba import types
-from numba.extending import overload, register_jitable
+from numba.extending import register_jitable
 
 from ...models.currents import current_at_stage, npsauv_current_rate_into, paper_current_rate_into, with_current
 from ...models.npsauv import npsauv_rhs_into
 from ...models.paper import paper_rhs_into
 
 __all__ = ["rk4_step_full_current", "rk4_step_paper_current"]
-
-
-def _no_current(current: Any) -> bool:
-    """Whether the numba type of ``current`` is None (passed, or omitted with default None)."""
-    return isinstance(current, types.NoneType) or (isinstance(current, types.Omitted) and current.value is None)
 
 
 @register_jitable
@@ -50,10 +37,7 @@ def _step_records(P: Any, current: Any, k: Any, dt: Any) -> Any:
     return Q0, Qm, with_current(P, vx, vy, vz), ax, ay, az
 
 
-# ---------------------------------------------------------------- full NPS AUV II
-
-
-@register_jitable(inline="always")
+@register_jitable
 def _full_stage(x: Any, ui: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> Any:
     s = npsauv_rhs_into(x, ui, Q, out)
     if s == 0:
@@ -61,13 +45,24 @@ def _full_stage(x: Any, ui: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) ->
     return s
 
 
-@register_jitable(inline="always")
+@register_jitable
+def rk4_step_full_current(
+    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
+) -> Any:
+    """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
+    record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
+    failed (``out`` then not written), or (0, 0)."""
+    if current is None:
+        return _rk4_full(x, ui, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
+    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
+    return _rk4_full(x, ui, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
+
+
+@register_jitable
 def _rk4_full(
     x: Any, ui: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
     k4: Any, xt: Any, out: Any,
 ) -> Any:  # fmt: skip
-    """The RK4 step of the full plant with the stage records Q0 (t_k), Qm (t_k + dt/2), Q1 (t_k + dt)
-    and the current's slope a: (model status, stage 1..4) of the first failed stage, or (0, 0)."""
     n = x.shape[0]
     s = _full_stage(x, ui, Q0, ax, ay, az, k1)
     if s != 0:
@@ -93,56 +88,29 @@ def _rk4_full(
     return 0, 0
 
 
-@register_jitable(inline="always")
-def _full_in_record_current(
-    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> Any:
-    return _rk4_full(x, ui, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
-
-
-@register_jitable(inline="always")
-def _full_in_grid_current(
-    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> Any:
-    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
-    return _rk4_full(x, ui, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
-
-
-def rk4_step_full_current(
-    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> Any:
-    """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
-    record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
-    failed (``out`` then not written), or (0, 0)."""
-    if current is None:
-        return _full_in_record_current(x, ui, P, current, k, dt, k1, k2, k3, k4, xt, out)
-    return _full_in_grid_current(x, ui, P, current, k, dt, k1, k2, k3, k4, xt, out)
-
-
-@overload(rk4_step_full_current, inline="always")
-def _rk4_step_full_current_typed(
-    x: Any, ui: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> Any:
-    """Compiled ``rk4_step_full_current``: the branch on ``current`` taken on its type."""
-    return _full_in_record_current if _no_current(current) else _full_in_grid_current
-
-
-# ---------------------------------------------------------------- model (6)
-
-
-@register_jitable(inline="always")
+@register_jitable
 def _paper_stage(x: Any, tau: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> None:
     paper_rhs_into(x, tau, Q, out)
     paper_current_rate_into(x, ax, ay, az, Q, out)
 
 
-@register_jitable(inline="always")
+@register_jitable
+def rk4_step_paper_current(
+    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
+) -> None:
+    """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
+    if current is None:
+        _rk4_paper(x, tau, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
+        return
+    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
+    _rk4_paper(x, tau, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
+
+
+@register_jitable
 def _rk4_paper(
     x: Any, tau: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
     k4: Any, xt: Any, out: Any,
 ) -> None:  # fmt: skip
-    """The classical RK4 step of (6) with the stage records Q0 (t_k), Qm (t_k + dt/2), Q1 (t_k + dt)
-    and the current's slope a, input held."""
     n = x.shape[0]
     _paper_stage(x, tau, Q0, ax, ay, az, k1)
     for i in range(n):
@@ -157,36 +125,3 @@ def _rk4_paper(
     h6 = dt / 6.0
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-
-
-@register_jitable(inline="always")
-def _paper_in_record_current(
-    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> None:
-    _rk4_paper(x, tau, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
-
-
-@register_jitable(inline="always")
-def _paper_in_grid_current(
-    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> None:
-    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
-    _rk4_paper(x, tau, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
-
-
-def rk4_step_paper_current(
-    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> None:
-    """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
-    if current is None:
-        _paper_in_record_current(x, tau, P, current, k, dt, k1, k2, k3, k4, xt, out)
-    else:
-        _paper_in_grid_current(x, tau, P, current, k, dt, k1, k2, k3, k4, xt, out)
-
-
-@overload(rk4_step_paper_current, inline="always")
-def _rk4_step_paper_current_typed(
-    x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
-) -> Any:
-    """Compiled ``rk4_step_paper_current``: the branch on ``current`` taken on its type."""
-    return _paper_in_record_current if _no_current(current) else _paper_in_grid_current
