@@ -130,6 +130,13 @@ def test_constrained_contract(tmp_path, _run):
 
     brute = cKDTree(dense).query(p)[0]
     d = frame["path_error"].to_numpy()[::50]
-    assert np.all(d <= brute + 1e-9) and np.all(brute - d < 1e-3)  # the distance to the smooth path
+    # the distance to the smooth path: never above the nearest of the dense samples, and above it by at most
+    # what a grid of spacing h allows (the foot point is within h/2 of a sample along the curve; the
+    # curvature <= 1/R stretches that offset by at most 1 + d/R)
+    h = float(np.max(np.linalg.norm(np.diff(dense, axis=0), axis=1)))
+    grid = np.sqrt(d**2 + (1.0 + d / t["turn_radius_m"]) * (h / 2) ** 2) - d
+    assert np.all(d <= brute + 1e-9) and np.all(brute - d <= grid + 1e-6)
     np.testing.assert_allclose(np.hypot(frame["y_e"], frame["z_e"]), frame["path_error"], rtol=1e-6, atol=1e-6)
-    np.testing.assert_allclose(frame["polyline_error"].to_numpy()[::50], _segment_distance(p), atol=1e-6)
+    # the distance to the polyline against its samples 1 mm apart, with the same grid bound as above
+    dp, brute_p = frame["polyline_error"].to_numpy()[::50], _segment_distance(p)
+    assert np.all(dp <= brute_p + 1e-9) and np.all(brute_p - dp <= np.sqrt(dp**2 + 0.5e-3**2) - dp + 1e-9)

@@ -62,7 +62,7 @@ def test_example_paper_helix_equals_builtin():
     assert b.curve == Helix(radius_m=70.0, angular_rate_rad_s=0.02, z_rate_m_s=0.3)
     assert b.fin_limit_rad == pytest.approx(math.radians(30.0))
     assert b.environment.density_kg_m3 == 1000.0
-    assert builtin_scenarios() == ("paper-helix",)
+    assert builtin_scenarios() == ("paper-helix", "remus-helix")
 
 
 def _base():

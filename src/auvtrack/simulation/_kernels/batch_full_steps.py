@@ -38,9 +38,9 @@ def _step_records(P: Any, current: Any, k: Any, dt: Any) -> Any:
 
 
 @register_jitable
-def _full_stage(x: Any, ui: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> Any:
+def _full_stage(x: Any, ui: Any, Q: Any, current: Any, ax: Any, ay: Any, az: Any, out: Any) -> Any:
     s = npsauv_rhs_into(x, ui, Q, out)
-    if s == 0:
+    if current is not None and s == 0:  # pruned when compiled for current=None (no slope term then)
         npsauv_current_rate_into(x, ax, ay, az, out)
     return s
 
@@ -51,35 +51,34 @@ def rk4_step_full_current(
 ) -> Any:
     """One RK4 step of the full plant, commands held, in the grid current of step ``k`` (None: the
     record's current).  Returns (model status, stage 1..4) of the first stage whose right-hand side
-    failed (``out`` then not written), or (0, 0)."""
+    failed (``out`` then not written), or (0, 0).
+
+    Compiled for ``current=None`` the branches on ``current`` are pruned and every stage reads the one
+    record ``P`` (no copies, no zero slope): the speed of a current-free step (issue #11, BENCHMARKS.md)."""
     if current is None:
-        return _rk4_full(x, ui, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
-    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
-    return _rk4_full(x, ui, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
-
-
-@register_jitable
-def _rk4_full(
-    x: Any, ui: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
-    k4: Any, xt: Any, out: Any,
-) -> Any:  # fmt: skip
+        Q0 = P
+        Qm = P
+        Q1 = P
+        ax = ay = az = 0.0
+    else:
+        Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
     n = x.shape[0]
-    s = _full_stage(x, ui, Q0, ax, ay, az, k1)
+    s = _full_stage(x, ui, Q0, current, ax, ay, az, k1)
     if s != 0:
         return s, 1
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    s = _full_stage(xt, ui, Qm, ax, ay, az, k2)
+    s = _full_stage(xt, ui, Qm, current, ax, ay, az, k2)
     if s != 0:
         return s, 2
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    s = _full_stage(xt, ui, Qm, ax, ay, az, k3)
+    s = _full_stage(xt, ui, Qm, current, ax, ay, az, k3)
     if s != 0:
         return s, 3
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    s = _full_stage(xt, ui, Q1, ax, ay, az, k4)
+    s = _full_stage(xt, ui, Q1, current, ax, ay, az, k4)
     if s != 0:
         return s, 4
     h6 = dt / 6.0
@@ -89,39 +88,37 @@ def _rk4_full(
 
 
 @register_jitable
-def _paper_stage(x: Any, tau: Any, Q: Any, ax: Any, ay: Any, az: Any, out: Any) -> None:
+def _paper_stage(x: Any, tau: Any, Q: Any, current: Any, ax: Any, ay: Any, az: Any, out: Any) -> None:
     paper_rhs_into(x, tau, Q, out)
-    paper_current_rate_into(x, ax, ay, az, Q, out)
+    if current is not None:  # pruned when compiled for current=None (no slope term then)
+        paper_current_rate_into(x, ax, ay, az, Q, out)
 
 
 @register_jitable
 def rk4_step_paper_current(
     x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
 ) -> None:
-    """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's)."""
+    """One classical RK4 step of (6), input held, in the grid current of step ``k`` (None: the record's).
+
+    Compiled for ``current=None`` every stage reads the one record ``P`` (see ``rk4_step_full_current``)."""
     if current is None:
-        _rk4_paper(x, tau, P, P, P, 0.0, 0.0, 0.0, dt, k1, k2, k3, k4, xt, out)
-        return
-    Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
-    _rk4_paper(x, tau, Q0, Qm, Q1, ax, ay, az, dt, k1, k2, k3, k4, xt, out)
-
-
-@register_jitable
-def _rk4_paper(
-    x: Any, tau: Any, Q0: Any, Qm: Any, Q1: Any, ax: Any, ay: Any, az: Any, dt: Any, k1: Any, k2: Any, k3: Any,
-    k4: Any, xt: Any, out: Any,
-) -> None:  # fmt: skip
+        Q0 = P
+        Qm = P
+        Q1 = P
+        ax = ay = az = 0.0
+    else:
+        Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
     n = x.shape[0]
-    _paper_stage(x, tau, Q0, ax, ay, az, k1)
+    _paper_stage(x, tau, Q0, current, ax, ay, az, k1)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    _paper_stage(xt, tau, Qm, ax, ay, az, k2)
+    _paper_stage(xt, tau, Qm, current, ax, ay, az, k2)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    _paper_stage(xt, tau, Qm, ax, ay, az, k3)
+    _paper_stage(xt, tau, Qm, current, ax, ay, az, k3)
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    _paper_stage(xt, tau, Q1, ax, ay, az, k4)
+    _paper_stage(xt, tau, Q1, current, ax, ay, az, k4)
     h6 = dt / 6.0
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
