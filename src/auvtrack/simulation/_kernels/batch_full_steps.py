@@ -88,13 +88,6 @@ def rk4_step_full_current(
 
 
 @register_jitable
-def _paper_stage(x: Any, tau: Any, Q: Any, current: Any, ax: Any, ay: Any, az: Any, out: Any) -> None:
-    paper_rhs_into(x, tau, Q, out)
-    if current is not None:  # pruned when compiled for current=None (no slope term then)
-        paper_current_rate_into(x, ax, ay, az, Q, out)
-
-
-@register_jitable
 def rk4_step_paper_current(
     x: Any, tau: Any, P: Any, current: Any, k: Any, dt: Any, k1: Any, k2: Any, k3: Any, k4: Any, xt: Any, out: Any
 ) -> None:
@@ -109,16 +102,24 @@ def rk4_step_paper_current(
     else:
         Q0, Qm, Q1, ax, ay, az = _step_records(P, current, k, dt)
     n = x.shape[0]
-    _paper_stage(x, tau, Q0, current, ax, ay, az, k1)
+    paper_rhs_into(x, tau, Q0, k1)
+    if current is not None:  # pruned when compiled for current=None (no slope term then)
+        paper_current_rate_into(x, ax, ay, az, Q0, k1)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k1[i]
-    _paper_stage(xt, tau, Qm, current, ax, ay, az, k2)
+    paper_rhs_into(xt, tau, Qm, k2)
+    if current is not None:
+        paper_current_rate_into(xt, ax, ay, az, Qm, k2)
     for i in range(n):
         xt[i] = x[i] + 0.5 * dt * k2[i]
-    _paper_stage(xt, tau, Qm, current, ax, ay, az, k3)
+    paper_rhs_into(xt, tau, Qm, k3)
+    if current is not None:
+        paper_current_rate_into(xt, ax, ay, az, Qm, k3)
     for i in range(n):
         xt[i] = x[i] + dt * k3[i]
-    _paper_stage(xt, tau, Q1, current, ax, ay, az, k4)
+    paper_rhs_into(xt, tau, Q1, k4)
+    if current is not None:
+        paper_current_rate_into(xt, ax, ay, az, Q1, k4)
     h6 = dt / 6.0
     for i in range(n):
         out[i] = x[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
