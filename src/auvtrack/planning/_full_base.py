@@ -16,7 +16,20 @@ import numpy as np
 
 from ..models.kinematics import J1_rows, J2_inverse_apply
 
-__all__ = ["Envelope", "FullPlant", "trim_kinematics"]
+__all__ = ["RIGID_BODY_GROUPS", "Envelope", "FullPlant", "trim_kinematics"]
+
+RIGID_BODY_GROUPS = {
+    "2": slice(6, 9),
+    "4": slice(9, 12),
+    "X": slice(0, 1),
+    "Y": slice(1, 2),
+    "Z": slice(2, 3),
+    "K": slice(3, 4),
+    "M": slice(4, 5),
+    "N": slice(5, 6),
+}
+"""The residual groups every full plant shares (state order u v w p q r x y z phi theta psi): position (2) and
+attitude (4) kinematics, the six force/moment equations (surge X ... yaw N)."""
 
 
 @dataclass(frozen=True)

@@ -28,20 +28,11 @@ from ..models.remus100 import (
     remus100_rhs,
 )
 from ..vehicles import Environment
-from ._full_base import Envelope, trim_kinematics
+from ._full_base import RIGID_BODY_GROUPS, Envelope, trim_kinematics
 
 __all__ = ["FOSSEN_RESIDUAL_EQUATIONS", "FossenMatrixFullPlant"]
 
-_GROUPS = {
-    "2": slice(6, 9),
-    "4": slice(9, 12),
-    "X": slice(0, 1),
-    "Y": slice(1, 2),
-    "Z": slice(2, 3),
-    "K": slice(3, 4),
-    "M": slice(4, 5),
-    "N": slice(5, 6),
-}
+_GROUPS = dict(RIGID_BODY_GROUPS)
 FOSSEN_RESIDUAL_EQUATIONS = tuple(_GROUPS)
 """Position (2) and attitude (4) kinematics and the six force/moment equations of remus100.m (X ... N)."""
 

@@ -25,19 +25,12 @@ from ..models.npsauv import (
     npsauv_rhs_into,
 )
 from ..vehicles import Environment, Vehicle
-from ._full_base import Envelope, trim_kinematics
+from ._full_base import RIGID_BODY_GROUPS, Envelope, trim_kinematics
 
 __all__ = ["NPS_RESIDUAL_EQUATIONS", "NpsAuvFullPlant"]
 
 _GROUPS = {
-    "2": slice(6, 9),
-    "4": slice(9, 12),
-    "X": slice(0, 1),
-    "Y": slice(1, 2),
-    "Z": slice(2, 3),
-    "K": slice(3, 4),
-    "M": slice(4, 5),
-    "N": slice(5, 6),
+    **RIGID_BODY_GROUPS,
     "delta_r": slice(12, 13),
     "delta_s": slice(13, 14),
     "delta_bp": slice(14, 15),
