@@ -22,6 +22,7 @@ import numpy as np
 
 from ..control import ParameterError, perturb_vehicle
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from ..models.remus100 import remus100_params
 from ..simulation.path_following_nmpc import run_sampled_remus
 from ..simulation.path_following_scenario import PathFollowingScenario
@@ -62,7 +63,7 @@ def _controller_function(ctrl: Any, ref: Any, h_plant: float) -> Any:
     def control(i: int, x: np.ndarray) -> tuple[np.ndarray, dict[str, float]]:
         refs, _, ff = ref.sample(i * h_plant + offsets)
         refs = np.array(refs)
-        refs[:, 11] = x[11] + np.remainder(refs[:, 11] - x[11] + math.pi, 2.0 * math.pi) - math.pi  # wrap psi
+        refs[:, 11] = x[11] + wrap_angle(refs[:, 11] - x[11])  # the reference heading nearest the vehicle's
         if memory[0] is None:
             memory[0] = ctrl.start(x, refs, np.asarray(ff))
         u, memory[0], info = ctrl.solve(ctrl.measured_state(x), refs, memory[0])
