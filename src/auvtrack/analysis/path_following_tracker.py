@@ -31,7 +31,7 @@ from ..errors import ConfigError
 from ..models.paper import STATE_LABELS
 from ..models.remus100 import remus100_params, remus100_propeller
 from ..planning import ConstantSpeed, TurnedWaypointPath, plan, polyline_distance
-from ..simulation.path_following_nmpc import mss_current_samples
+from ..simulation.path_following import mss_current_samples
 from ..simulation.path_following_scenario import PathFollowingScenario
 
 __all__ = [
@@ -80,7 +80,7 @@ def tracker_settings(sc: PathFollowingScenario) -> TrackerSettings:
 
 def mss_current_ned(sc: PathFollowingScenario, n: int) -> np.ndarray:
     """(n, 3) NED current at the scenario's samples t_i = i h, the draws of ``alos3d``'s run (same seed;
-    :func:`auvtrack.simulation.path_following_nmpc.mss_current_samples`, the one loop over the draws)."""
+    :func:`auvtrack.simulation.path_following.mss_current_samples`, the one loop over the draws)."""
     Vc, beta = mss_current_samples(sc.current, sc.time_step, n, sc.seed)
     return np.array([(v * math.cos(b), v * math.sin(b), sc.current.vertical) for v, b in zip(Vc, beta)]).reshape(n, 3)
 

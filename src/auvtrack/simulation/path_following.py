@@ -35,6 +35,7 @@ from ._mss_quaternion import (
 __all__ = [
     "MssCurrentParams",
     "mss_current_step",
+    "mss_current_samples",
     "PathFollowingRun",
     "run_alos3d_remus",
     "path_error_metrics",
@@ -77,6 +78,17 @@ def mss_current_step(
     else:
         betaVc = c.direction
     return Vc + c.speed_noise * n_V, betaVc + c.direction_noise * n_beta
+
+
+def mss_current_samples(cur: MssCurrentParams, h: float, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(Vc, betaVc) (n,) at t_i = i h, with the draws ``default_rng(seed).standard_normal((n, 2))`` of the alos3d run."""
+    noise = np.random.default_rng(seed).standard_normal((n, 2))
+    Vc, beta = np.empty(n), np.empty(n)
+    v, b = cur.speed, cur.direction
+    for i in range(n):
+        v, b = mss_current_step(v, b, i * h, cur, h, noise[i, 0], noise[i, 1])
+        Vc[i], beta[i] = v, b
+    return Vc, beta
 
 
 @register_jitable

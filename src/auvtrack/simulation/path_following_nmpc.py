@@ -19,20 +19,9 @@ from numba import njit
 from ..errors import SimulationError
 from ..models.remus100 import Remus100Params
 from ._mss_quaternion import euler_from_quaternion_jit, quaternion_from_euler_mss
-from .path_following import MssCurrentParams, _quaternion_step, _rk4_step, mss_current_step
+from .path_following import MssCurrentParams, _quaternion_step, _rk4_step, mss_current_samples
 
-__all__ = ["SampledRemusRun", "mss_current_samples", "run_sampled_remus"]
-
-
-def mss_current_samples(cur: MssCurrentParams, h: float, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(Vc, betaVc) (n,) at t_i = i h, with the draws ``default_rng(seed).standard_normal((n, 2))`` of the alos3d run."""
-    noise = np.random.default_rng(seed).standard_normal((n, 2))
-    Vc, beta = np.empty(n), np.empty(n)
-    v, b = cur.speed, cur.direction
-    for i in range(n):
-        v, b = mss_current_step(v, b, i * h, cur, h, noise[i, 0], noise[i, 1])
-        Vc[i], beta[i] = v, b
-    return Vc, beta
+__all__ = ["SampledRemusRun", "run_sampled_remus"]
 
 
 @njit(cache=True)
