@@ -62,7 +62,7 @@ def open_loop_full(x0, ui, P, dt, n_steps, out_x):
     xt = np.empty(17)
     out_x[0, :] = x0
     for k in range(n_steps):
-        s, stage = rk4_step_full_first_status(out_x[k], ui[k], P, dt, k1, k2, k3, k4, xt, out_x[k + 1])
+        s, stage = rk4_step_full_current(out_x[k], ui[k], P, None, 0, dt, k1, k2, k3, k4, xt, out_x[k + 1])
         if s != 0:
             return k, s, stage
         for i in range(17):

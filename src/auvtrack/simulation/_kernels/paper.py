@@ -15,7 +15,11 @@ __all__ = ["rk4_step_paper", "open_loop_paper", "open_loop_paper_batch"]
 @njit(cache=True)
 def rk4_step_paper(x, tau, P, dt, k1, k2, k3, k4, xt, out):
     """One classical RK4 step of (6) with the input held (zero-order hold); scratch arrays (12,).
-    (``batch_full_steps.rk4_step_paper_current`` without a grid current: the one source.)"""
+    (``batch_full_steps.rk4_step_paper_current`` without a grid current: the one source.)
+
+    The loops below call ``rk4_step_paper_current`` themselves: through this wrapper a step is two
+    calls deep, and the outer call (8 arrays and the record as arguments, reference counts) cost
+    ~20 % of the step rate (issue #11, BENCHMARKS.md)."""
     rk4_step_paper_current(x, tau, P, None, 0, dt, k1, k2, k3, k4, xt, out)
 
 
@@ -34,7 +38,7 @@ def open_loop_paper(x0, tau, P, dt, n_steps, out_x):
     for i in range(12):
         out_x[0, i] = x0[i]
     for k in range(n_steps):
-        rk4_step_paper(out_x[k], tau[k], P, dt, k1, k2, k3, k4, xt, out_x[k + 1])
+        rk4_step_paper_current(out_x[k], tau[k], P, None, 0, dt, k1, k2, k3, k4, xt, out_x[k + 1])
         for i in range(12):
             if not math.isfinite(out_x[k + 1, i]):
                 return k
@@ -57,7 +61,7 @@ def open_loop_paper_batch(x0, tau, P, dt, n_steps, out_final, out_steps):
         xb = np.empty(12)
         done = n_steps
         for k in range(n_steps):
-            rk4_step_paper(xa, tau[b], P[b], dt, k1, k2, k3, k4, xt, xb)
+            rk4_step_paper_current(xa, tau[b], P[b], None, 0, dt, k1, k2, k3, k4, xt, xb)
             finite = True
             for i in range(12):
                 if not math.isfinite(xb[i]):
