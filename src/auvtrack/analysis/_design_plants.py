@@ -19,9 +19,9 @@ from ..models.fossen import gravity_wgs84
 from ..models.npsauv import npsauv_mass_matrix, npsauv_params, npsauv_rhs_kernel
 from ..models.paper import paper_params, paper_rhs
 from ..models.remus100 import remus100_mass_matrices, remus100_params, remus100_propeller, remus100_rhs_batch
-from ..vehicles import Environment, Vehicle, load_environment
+from ..vehicles import Environment, Vehicle, load_environment, vehicle_family_of
 
-__all__ = ["DesignRigidBody", "PlantAdapter", "plant_adapter", "vehicle_family"]
+__all__ = ["ADAPTERS", "DesignRigidBody", "PlantAdapter", "plant_adapter", "vehicle_family"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,13 +66,8 @@ class PlantAdapter(Protocol):
 
 
 def vehicle_family(vehicle: Any) -> str:
-    """The model family of a loaded vehicle object ("paper6", "npsauv" or "fossen-matrix")."""
-    family = getattr(vehicle, "family", None)
-    if isinstance(family, str) and family:
-        return family
-    if isinstance(vehicle, Vehicle):
-        return "npsauv" if vehicle.propulsion is not None and vehicle.crossflow is not None else "paper6"
-    raise ConfigError(f"cannot tell the model family of {vehicle!r}; load it with auvtrack.vehicles")
+    """The model family of a loaded vehicle object (``auvtrack.vehicles.vehicle_family_of``)."""
+    return vehicle_family_of(vehicle)
 
 
 def _rigid_body(vehicle: Vehicle) -> DesignRigidBody:
@@ -91,7 +86,8 @@ class _Paper6:
     family = "paper6"
     has_bow_planes = True
 
-    def __init__(self, vehicle: Vehicle, environment: Environment) -> None:
+    def __init__(self, vehicle: Vehicle, environment: Environment | None, variant: str = "mss") -> None:
+        environment = environment or load_environment(vehicle.default_environment)
         self.name = vehicle.name
         self.source = vehicle.source
         self.environment = environment
@@ -127,7 +123,8 @@ class _NpsAuv:
     family = "npsauv"
     has_bow_planes = True
 
-    def __init__(self, vehicle: Vehicle, environment: Environment, variant: str) -> None:
+    def __init__(self, vehicle: Vehicle, environment: Environment | None, variant: str = "mss") -> None:
+        environment = environment or load_environment(vehicle.default_environment)
         rb = vehicle.rigid_body
         if abs(rb.weight_N - rb.buoyancy_N) > 1e-9 * rb.weight_N:
             raise ConfigError(f"{vehicle.name}: model (6) needs W = B; got W = {rb.weight_N}, B = {rb.buoyancy_N}")
@@ -167,7 +164,8 @@ class _FossenMatrix:
     family = "fossen-matrix"
     has_bow_planes = False
 
-    def __init__(self, vehicle: Any) -> None:
+    def __init__(self, vehicle: Any, environment: Environment | None = None, variant: str = "mss") -> None:
+        """``environment``, ``variant``: unused (the vehicle file holds its water; no variants)."""
         self.name = vehicle.name
         self.source = vehicle.source
         self.params = remus100_params(vehicle)
@@ -191,6 +189,11 @@ class _FossenMatrix:
         )
         self.fin_limit_rad = P.max_fin_rad
         self.shaft_limit = P.max_rpm
+
+    def shaft_thrust(self, n_rpm: np.ndarray, U: np.ndarray) -> np.ndarray:
+        """X_prop(n, U) [N] per sample: the propeller's thrust before thrust deduction (NaN where n is not finite)."""
+        p = self.params
+        return np.array([remus100_propeller(n / 60.0, s, p)[0] if np.isfinite(n) else np.nan for n, s in zip(n_rpm, U)])
 
     def thrust(self, U: np.ndarray, n_rpm: np.ndarray) -> np.ndarray:
         """T = (1 - t) X_prop(n, U): the propeller's surge force after thrust deduction [N]."""
@@ -224,14 +227,14 @@ class _FossenMatrix:
         return xdot[:, :6].copy(), self.thrust(speed, shaft)
 
 
+ADAPTERS: dict[str, Any] = {a.family: a for a in (_Paper6, _NpsAuv, _FossenMatrix)}
+"""Model family -> its plant adapter class (``adapter(vehicle, environment or None, variant)``)."""
+
+
 def plant_adapter(vehicle: Any, environment: Environment | None, variant: str = "mss") -> Any:
-    """The adapter of a vehicle's own plant (its model family)."""
+    """The adapter of a vehicle's own plant (:data:`ADAPTERS` of its model family; ``environment`` None: the
+    vehicle's default water)."""
     family = vehicle_family(vehicle)
-    if family == "fossen-matrix":
-        return _FossenMatrix(vehicle)
-    env = environment or load_environment(vehicle.default_environment)
-    if family == "npsauv":
-        return _NpsAuv(vehicle, env, variant)
-    if family == "paper6":
-        return _Paper6(vehicle, env)
-    raise ConfigError(f"no design-model fit for model family {family!r}")
+    if family not in ADAPTERS:
+        raise ConfigError(f"no design-model fit for model family {family!r}; fits exist for: {', '.join(ADAPTERS)}")
+    return ADAPTERS[family](vehicle, environment, variant)

@@ -1,12 +1,14 @@
-"""``auvtrack simulate`` on a REMUS 100 (family ``fossen-matrix``): :func:`run_remus` in the reproduce layout.
+"""``auvtrack simulate`` / ``reproduce`` on a vehicle flown with its own full plant (the REMUS 100 today):
+:func:`run_plant_vehicle` in the reproduce layout.
 
-:func:`auvtrack.analysis.remus_runs.run_remus` flies the law (plant ``design``: model (6) with the
-design coefficients; ``full``: the MSS REMUS 100).  This module views its result in the paper's
-input layout ``[T, delta_r, delta_s, delta_b]`` and builds the time series and the summary with the
-helpers of :func:`auvtrack.analysis.reproduction.run_section_iv` (one definition of each key).  On the
-full plant ``T`` is the propeller thrust ``X_prop`` of the shaft speed sent (``models.remus100``), ``delta_b``
-is 0 (no bow planes).  ``constrained`` adds ``max_abs_shaft_cmd_rpm`` and ``max_abs_fin_cmd_deg`` (the
-largest commands sent to the plant, after the law's own limits).  Pure (no I/O).
+:func:`auvtrack.analysis.remus_runs.run_plant_vehicle` flies the law (plant ``design``: model (6) with the
+design coefficients; ``full``: the full plant registered for the vehicle's family).  This module views a result
+whose inputs are not model (6)'s in the paper's input layout ``[T, delta_r, delta_s, delta_b]`` and builds the
+time series and the summary with the helpers of :func:`auvtrack.analysis.reproduction.run_section_iv` (one
+definition of each key).  On a full plant with a shaft, ``T`` is the propeller thrust of the shaft speed sent
+(the plant adapter's ``shaft_thrust``), a fin the plant has not (``delta_b``) is 0.  ``constrained`` adds
+``max_abs_shaft_cmd_rpm`` and ``max_abs_fin_cmd_deg`` (the largest commands sent to the plant, after the law's
+own limits).  Pure (no I/O).
 """
 
 from __future__ import annotations
@@ -18,13 +20,13 @@ from typing import Any
 import numpy as np
 
 from ..control import ParameterError, load_gains
-from .remus_runs import remus_controller, run_remus
+from .remus_runs import plant_scale, plant_vehicle_controller, run_plant_vehicle
 from .reproduction import _summary, _timeseries
 
-__all__ = ["remus_section_iv"]
+__all__ = ["plant_vehicle_section_iv", "remus_section_iv"]
 
 
-def remus_section_iv(
+def plant_vehicle_section_iv(
     controller_name: str,
     plant: str,
     reference: Any,
@@ -36,15 +38,21 @@ def remus_section_iv(
     dt: float,
     initial_error_vector: np.ndarray | None = None,
     parameter_error: ParameterError | None = None,
+    current: np.ndarray | None = None,
+    current_record: dict[str, Any] | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """(timeseries, summary) of one REMUS run, keys and columns as ``run_section_iv``'s.
+    """(timeseries, summary) of one run, keys and columns as ``run_section_iv``'s.
 
-    ``initial_error_vector`` None: the vehicle-scaled Sec. IV error (``remus_runs.section_iv_scaled_error``).
+    ``initial_error_vector`` None: the vehicle-scaled Sec. IV error (``remus_runs.section_iv_scaled_error``);
+    ``current``: the plant's (n+1, 3) NED grid current or None; ``current_record``: stored as
+    ``summary["current"]`` when given.
     """
     perr = parameter_error or ParameterError()
-    ctrl = remus_controller(controller_name, design_vehicle, design_environment, plant_vehicle, parameter_error=perr)
+    ctrl = plant_vehicle_controller(
+        controller_name, design_vehicle, design_environment, plant_vehicle, parameter_error=perr
+    )
     wall = time.perf_counter()
-    res, run = run_remus(
+    res, run = run_plant_vehicle(
         controller_name,
         plant,
         reference,
@@ -55,13 +63,14 @@ def remus_section_iv(
         dt=dt,
         controller=ctrl,
         initial_error_vector=initial_error_vector,
+        current=current,
     )
     wall = time.perf_counter() - wall
-    view = _paper_layout(res, plant_vehicle) if plant == "full" else res
+    view = _paper_layout(res, plant_vehicle)
     ts = _timeseries(view)
     e0 = np.asarray(run["initial_error"], dtype=float)
     gains = getattr(ctrl, "gains", None) or load_gains()
-    fin = float(plant_vehicle.max_fin_rad)
+    fin = plant_scale(plant_vehicle)[1]
     setup = (
         controller_name,
         plant,
@@ -83,24 +92,34 @@ def remus_section_iv(
             max_abs_shaft_cmd_rpm=run["max_abs_shaft_cmd_rpm"],
             max_abs_fin_cmd_deg=run["max_abs_fin_cmd_deg"],
         )
+    if current_record is not None:
+        summary["current"] = current_record
     return ts, summary
 
 
 def _paper_layout(res: Any, plant_vehicle: Any) -> Any:
-    """The full-plant result with ``u``, ``u_cmd`` as ``[T, delta_r, delta_s, delta_b]`` and the plant's water.
+    """The result with ``u``, ``u_cmd`` as ``[T, delta_r, delta_s, delta_b]`` and the plant's water (unchanged when
+    its inputs are model (6)'s already).
 
-    ``T`` is the propeller thrust of the shaft speed (the commanded one for ``u_cmd``) at the vehicle's speed."""
+    ``T`` is the propeller thrust of the shaft speed ``n_rpm`` (the commanded one for ``u_cmd``) at the vehicle's
+    speed (``shaft_thrust`` of the plant's adapter); an input the plant has not is 0."""
     from ..models.paper import INPUT_LABELS
-    from ..models.remus100 import remus100_params, remus100_propeller
+    from ._design_plants import plant_adapter
 
-    p = remus100_params(plant_vehicle)
+    labels = tuple(res.input_labels)
+    if labels == INPUT_LABELS:
+        return res
+    adapter = plant_adapter(plant_vehicle, None)
     speed = np.linalg.norm(np.asarray(res.x)[:, 0:3], axis=1)
 
     def layout(u: np.ndarray) -> np.ndarray:
-        thrust = [remus100_propeller(n / 60.0, U, p)[0] if np.isfinite(n) else np.nan for n, U in zip(u[:, 2], speed)]
-        return np.column_stack([thrust, u[:, 0], u[:, 1], np.zeros(len(u))])
+        thrust = adapter.shaft_thrust(u[:, labels.index("n_rpm")], speed)
+        rest = [u[:, labels.index(n)] if n in labels else np.zeros(len(u)) for n in INPUT_LABELS[1:]]
+        return np.column_stack([thrust, *rest])
 
-    water = dict(density_kg_m3=float(plant_vehicle.rho), environment=f"{plant_vehicle.name} [environment]")
+    water = dict(
+        density_kg_m3=float(adapter.environment.density_kg_m3), environment=f"{plant_vehicle.name} [environment]"
+    )
     return dataclasses.replace(
         res,
         u=layout(np.asarray(res.u)),
@@ -108,3 +127,6 @@ def _paper_layout(res: Any, plant_vehicle: Any) -> Any:
         input_labels=INPUT_LABELS,
         metadata={**res.metadata, **water},
     )
+
+
+remus_section_iv = plant_vehicle_section_iv  # session-4 name

@@ -17,7 +17,9 @@ import contextlib
 import json
 import os
 import shutil
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import Union
 
 from .._io import atomic_write_text
 from ..errors import ConfigError
@@ -33,25 +35,28 @@ __all__ = [
 
 MARKER = ".auvtrack-written.json"
 
+PathLike = Union[str, "os.PathLike[str]"]
+"""A path given as text or a path object."""
+
 
 def _same_or_inside(a: Path, b: Path) -> bool:
     a, b = a.resolve(), b.resolve()
     return a == b or b in a.parents or a in b.parents
 
 
-def check_not_an_input(out, inputs) -> None:
+def check_not_an_input(out: PathLike, inputs: Iterable[PathLike | None]) -> None:
     """Refuse an output path that is one of the inputs, holds one, or lies inside one."""
-    for i in inputs:
-        if i is None:
+    for given in inputs:
+        if given is None:
             continue
-        i = Path(i)
+        i = Path(given)
         if i.exists() and _same_or_inside(Path(out), i):
             raise ConfigError(f"{out}: the output would overwrite the input {i}; choose another output path")
 
 
-def check_output_file(out, *, inputs=(), force: bool = False) -> Path:
+def check_output_file(out_path: PathLike, *, inputs: Iterable[PathLike | None] = (), force: bool = False) -> Path:
     """A file output: not a directory, not an input, not an existing file unless ``force``."""
-    out = Path(out)
+    out = Path(out_path)
     if out.is_dir():
         raise ConfigError(f"{out}: is a directory; give a file name for the output")
     check_not_an_input(out, inputs)
@@ -62,7 +67,7 @@ def check_output_file(out, *, inputs=(), force: bool = False) -> Path:
 
 def _walk_files(root: Path) -> set[str]:
     """Relative paths of every file and symlink under root; symlinked directories are not entered."""
-    found = set()
+    found: set[str] = set()
     for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
         d = Path(dirpath)
         for name in filenames + [n for n in dirnames if (d / n).is_symlink()]:
@@ -71,7 +76,7 @@ def _walk_files(root: Path) -> set[str]:
     return found
 
 
-def written_files(out) -> list[str] | None:
+def written_files(out: PathLike) -> list[str] | None:
     """The files the last auvtrack run wrote into ``out`` (relative paths), or None without a marker."""
     p = Path(out) / MARKER
     if not p.is_file() or p.is_symlink():
@@ -106,7 +111,7 @@ def _clear(out: Path) -> None:
             f"{out}: not empty and not written by auvtrack (no {MARKER}); --force only clears "
             "auvtrack's own output: choose a new --out"
         )
-    dirs = set()
+    dirs: set[Path] = set()
     for rel in files:
         p = _safe_target(out, rel)
         if p is None:
@@ -120,11 +125,11 @@ def _clear(out: Path) -> None:
     (out / MARKER).unlink()
 
 
-def check_output_directory(out, *, force: bool = False, inputs=()) -> bool:
+def check_output_directory(out_path: PathLike, *, force: bool = False, inputs: Iterable[PathLike | None] = ()) -> bool:
     """The refusals of ``output_directory``, without touching anything (call it before a long run).
 
     Returns True when ``out`` holds an earlier auvtrack run that ``--force`` will clear."""
-    out = Path(out)
+    out = Path(out_path)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out}: exists and is not a directory; choose a directory for --out")
     check_not_an_input(out, inputs)
@@ -144,9 +149,11 @@ def check_output_directory(out, *, force: bool = False, inputs=()) -> bool:
 
 
 @contextlib.contextmanager
-def output_directory(out, *, force: bool = False, inputs=(), command: str = ""):
+def output_directory(
+    out_path: PathLike, *, force: bool = False, inputs: Iterable[PathLike | None] = (), command: str = ""
+) -> Iterator[Path]:
     """Context manager around everything a command writes into the directory ``out`` (see module doc)."""
-    out = Path(out)
+    out = Path(out_path)
     created = not out.exists()
     if check_output_directory(out, force=force, inputs=inputs):
         _clear(out)

@@ -23,7 +23,9 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import click
 
@@ -38,8 +40,9 @@ __all__ = [
     "PAPER_OUT_COLUMNS",
     "REMUS_IN_COLUMNS",
     "REMUS_OUT_COLUMNS",
-    "columns",
-    "plant_family",
+    "MODEL_FORMS",
+    "ModelForm",
+    "model_form",
     "read_table",
     "evaluate_rows",
 ]
@@ -224,7 +227,7 @@ def _nps_function(veh, environment, variant):
     return f
 
 
-def _remus_function(veh):
+def _fossen_function(veh, environment, variant):
     from ...models.remus100 import remus100_dynamics, remus100_params
 
     P = remus100_params(veh)
@@ -236,7 +239,7 @@ def _remus_function(veh):
     return f
 
 
-def _paper_function(veh, environment):
+def _paper_function(veh, environment, variant):
     import numpy as np
 
     from ...models.paper import paper_params, paper_rhs
@@ -250,42 +253,75 @@ def _paper_function(veh, environment):
     return f
 
 
-def plant_family(plant: str, vehicle) -> tuple[str, object]:
-    """(family, loaded vehicle) of ``--plant`` with ``--vehicle`` (default: the NPS AUV II of that plant)."""
-    from ...vehicles import load_any_vehicle, vehicle_family_of
+class ModelForm(NamedTuple):
+    """What ``auvtrack model`` reads and writes for one registered plant, and its right-hand side.
 
-    veh = load_any_vehicle(vehicle or ("nps-auv-ii-mss" if plant == "full" else "nps-auv-ii-paper"))
+    ``required``/``outputs``/``extra``/``derived`` as :func:`read_table`; ``function(vehicle, environment,
+    variant)`` returns the row function (input values in ``required`` order -> output values);
+    ``environment``: whether ``--environment`` applies (False: the vehicle file holds its water)."""
+
+    required: tuple[str, ...]
+    outputs: tuple[str, ...]
+    extra: tuple[str, ...]
+    derived: dict[str, Callable[[dict[str, float]], float]] | None
+    function: Callable[[Any, str | None, str], Callable[[list[float]], list[float]]]
+    environment: bool = True
+
+
+MODEL_FORMS: dict[str, ModelForm] = {
+    "paper": ModelForm(
+        PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS, ("t",), {"delta_b": lambda r: -r["delta_s"]}, _paper_function
+    ),
+    "npsauv": ModelForm(FULL_IN_COLUMNS, FULL_OUT_COLUMNS, (), None, _nps_function),
+    "remus100": ModelForm(
+        REMUS_IN_COLUMNS,
+        REMUS_OUT_COLUMNS,
+        (),
+        {c: (lambda r: 0.0) for c in REMUS_CURRENT_COLUMNS},
+        _fossen_function,
+        environment=False,
+    ),
+}
+"""Registered plant (``auvtrack.simulation.plants``) -> its ``auvtrack model`` form.  ``--plant paper`` is
+plant ``paper``; ``--plant full`` the full plant the plant registry holds for the vehicle's model family."""
+
+
+def model_form(plant: str, vehicle: str | None) -> tuple[Any, Any, ModelForm]:
+    """(plant definition, loaded vehicle, model form) of ``--plant`` with ``--vehicle`` (default: the registered
+    plant's default vehicle).
+
+    Raises ``ConfigError`` when the vehicle's family has no such plant: no full plant registered for it, or no
+    model (6) coefficients for ``--plant paper``."""
+    from ...simulation.plants import FULL, get_plant, resolve_plant  # the package registers the built-in plants
+    from ...vehicles import Vehicle, load_any_vehicle, vehicle_family_of
+
+    name = FULL if plant == "full" else plant
+    default = resolve_plant(name, None)[0].default_vehicle if vehicle is None else vehicle
+    veh = load_any_vehicle(default)
     family = vehicle_family_of(veh)
-    if plant == "full" and family == "paper6":
+    if name == FULL:
+        try:
+            definition = resolve_plant(FULL, veh)[0]
+        except ConfigError as exc:
+            raise ConfigError(f"vehicle '{veh.name}' (family {family}): {exc}; use --plant paper") from None
+    else:
+        definition = get_plant(name)
+        if not isinstance(veh, Vehicle):  # model (6)'s coefficients are the tables of a ``Vehicle``
+            raise ConfigError(
+                f"vehicle '{veh.name}' (family {family}) has no model (6) coefficients; use its design model "
+                f"(auvtrack design-model --vehicle {default} --out DESIGN.toml, then --vehicle DESIGN.toml)"
+            )
+    if definition.name not in MODEL_FORMS:
         raise ConfigError(
-            f"vehicle '{veh.name}' is a model (6) vehicle (family paper6): it has no full plant; use --plant paper"
+            f"`auvtrack model` has no column form for plant {definition.name!r}; it has: {', '.join(MODEL_FORMS)}"
         )
-    if plant == "paper" and family == "fossen-matrix":
-        raise ConfigError(
-            f"vehicle '{veh.name}' (family fossen-matrix) has no model (6) coefficients; use its design model "
-            "(auvtrack design-model, e.g. --vehicle remus100-design)"
-        )
-    return ("paper6" if plant == "paper" else family), veh
-
-
-def columns(family: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...], dict | None]:
-    """(required, outputs, extra, derived) input/output columns of a plant family."""
-    if family == "npsauv":
-        return FULL_IN_COLUMNS, FULL_OUT_COLUMNS, (), None
-    if family == "fossen-matrix":
-        return REMUS_IN_COLUMNS, REMUS_OUT_COLUMNS, (), {c: (lambda r: 0.0) for c in REMUS_CURRENT_COLUMNS}
-    return PAPER_IN_COLUMNS, PAPER_OUT_COLUMNS, ("t",), {"delta_b": lambda r: -r["delta_s"]}
+    return definition, veh, MODEL_FORMS[definition.name]
 
 
 def evaluate_rows(plant: str, values, *, vehicle=None, environment=None, variant: str = "mss"):
     """x_dot (and U for the full plants) of every row: list of lists of floats, output column order."""
-    family, veh = plant_family(plant, vehicle)
-    if family == "npsauv":
-        f = _nps_function(veh, environment, variant)
-    elif family == "fossen-matrix":
-        f = _remus_function(veh)
-    else:
-        f = _paper_function(veh, environment)
+    _, veh, form = model_form(plant, vehicle)
+    f = form.function(veh, environment, variant)
     out = []
     for k, vals in enumerate(values):
         try:
@@ -353,12 +389,14 @@ def command(plant, states, out, vehicle, environment, variant, force):
       auvtrack model --vehicle remus100-mss --plant full --states in.csv --out out.csv
       auvtrack model --plant paper --states paper_states.csv --out paper_xdot.csv
     """
-    family, _ = plant_family(plant, vehicle)
-    if family != "npsauv" and variant != "mss":
-        raise click.UsageError("--variant applies to the NPS AUV II full plant only")
-    if family == "fossen-matrix" and environment is not None:
-        raise click.UsageError("--environment does not apply to a fossen-matrix vehicle (its file holds its water)")
-    required, outputs, extra, derived = columns(family)
+    definition, _, form = model_form(plant, vehicle)
+    if variant != "mss" and variant not in definition.variants:
+        raise click.UsageError(f"--variant applies to a plant with variants; plant {definition.name!r} has none")
+    if environment is not None and not form.environment:
+        raise click.UsageError(
+            f"--environment does not apply to plant {definition.name!r} (the vehicle file holds its water)"
+        )
+    required, outputs, extra, derived = form.required, form.outputs, form.extra, form.derived
     from .._outdir import check_output_file
 
     check_output_file(out, inputs=[states], force=force)

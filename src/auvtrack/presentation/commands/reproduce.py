@@ -18,6 +18,7 @@ import click
 import numpy as np
 
 from ...errors import ConfigError
+from .._current import current_options, current_spec
 from .._io import atomic_write_text
 from .._options import backstepping_only, controller_option, quiet_option
 from .._vehicle import vehicle_option
@@ -150,19 +151,9 @@ def _check_constrained_options(plant, names, speed, direction):
     help="Signs of the Sec. IV initial errors: '+', '-' or 12 characters (u v w p q r x y z phi theta psi).",
 )
 @format_option()
-@click.option(
-    "--current-speed",
-    type=float,
-    default=0.0,
-    show_default=True,
-    help="Constant current [m/s] (with --controller constrained; the controller is not told).",
-)
-@click.option(
-    "--current-direction-deg",
-    type=float,
-    default=0.0,
-    show_default=True,
-    help="Direction the current flows towards [deg from north].",
+@current_options(
+    "with --controller constrained, or on a vehicle flown with its own full plant (there also gauss-markov); "
+    "the controller is not told it."
 )
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip DIR/report.html.")
@@ -182,13 +173,12 @@ def command(
     seed,
     error_signs,
     series_format,
-    current_speed,
-    current_direction_deg,
     no_figures,
     no_report,
     force,
     quiet,
     as_json,
+    **current_kw,
 ):
     """Reproduce Section IV (helix, 10 % parameter errors, 30 deg fins, 300 s) for each variant.
 
@@ -210,16 +200,15 @@ def command(
     """
     from ...control import ParameterError
 
+    current = current_spec(current_kw)
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     options = (parameter_error, parameter_signs, seed, error_signs)
     runs = dict(duration=duration, dt=dt, series_format=series_format)
     flags = (quiet or as_json, no_figures, no_report, force)
-    routed = _by_plant_vehicle(
-        vehicle, plant, reference_mode, current_speed, out_dir, controllers, options, runs, flags
-    )
+    routed = _by_plant_vehicle(vehicle, plant, reference_mode, current, out_dir, controllers, options, runs, flags)
     if routed is not None:
         return _finish(routed, controllers, as_json)
-    variants = _variants(controllers, plant, current_speed, current_direction_deg)
+    variants = _variants(controllers, plant, current)
     resolved = _resolve(vehicle, plant, variants)
     from ...simulation.memory import check_memory
     from .._outdir import check_output_directory, output_directory
@@ -236,9 +225,9 @@ def command(
     quiet = quiet or as_json
     run = dict(plant=plant, reference=ref, reference_mode=reference_mode, plant_reference=plant_reference)
     run.update(duration=duration, dt=dt, parameter_error=perr, error_signs=error_signs, **design)
-    current = (current_speed, current_direction_deg)
+    constant = (current.speed_m_s, current.direction_deg)
     with output_directory(out_dir, force=force, command="reproduce"):
-        summaries = _run_variants(out_dir, variants, run, current, quiet, no_figures, series_format)
+        summaries = _run_variants(out_dir, variants, run, constant, quiet, no_figures, series_format)
         atomic_write_text(out_dir / "claims.md", claims_markdown(summaries))
         if not quiet:
             click.echo(f"claims: {out_dir / 'claims.md'}")
@@ -258,9 +247,9 @@ def _finish(summaries, controllers, as_json: bool) -> None:
         raise click.exceptions.Exit(1)
 
 
-def _by_plant_vehicle(vehicle, plant, reference_mode, current_speed, out_dir, controllers, options, runs, flags):
+def _by_plant_vehicle(vehicle, plant, reference_mode, current, out_dir, controllers, options, runs, flags):
     """The summaries of a vehicle flown with its own full plant (the plant registry picks it:
-    ``simulate.vehicle_flight``), or None for the Sec. IV path."""
+    ``simulate.vehicle_flight``), or None for the Sec. IV path; ``current`` a ``CurrentSpec``."""
     if vehicle is None or plant != "full":
         return None
     from .simulate import vehicle_flight
@@ -268,11 +257,12 @@ def _by_plant_vehicle(vehicle, plant, reference_mode, current_speed, out_dir, co
     plant_vehicle, flight = vehicle_flight(None, vehicle)
     if flight is None:
         return None
-    if reference_mode is not None or current_speed != 0.0:
+    if reference_mode is not None:
         raise ConfigError(
-            f"--reference and --current-speed apply to the NPS AUV II's Sec. IV; --vehicle {vehicle} "
-            f"--plant full flies the shipped scenario {flight.scenario}"
+            f"--reference applies to the paper helix of Sec. IV; --vehicle {vehicle} --plant full flies the "
+            f"shipped scenario {flight.scenario}"
         )
+    runs = {**runs, "current": current}
     return _reproduce_plant_vehicle(out_dir, vehicle, plant_vehicle, flight, controllers, options, runs, *flags)
 
 
@@ -308,7 +298,7 @@ def _reproduce_plant_vehicle(
         for name in names:
             ts, summary = flight.fly(
                 sc, plant_vehicle, name, "full", runs["duration"], runs["dt"], e0, parameter_error, parameter_signs,
-                seed, False, ref=ref,
+                seed, False, ref=ref, current=runs["current"],
             )  # fmt: skip
             write_variant(out_dir, ts, summary, figures=not no_figures, series_format=runs["series_format"])
             summaries.append(summary)
@@ -325,14 +315,19 @@ def _reproduce_plant_vehicle(
     return summaries
 
 
-def _variants(controllers, plant, current_speed, current_direction_deg) -> list[str]:
+def _variants(controllers, plant, current) -> list[str]:
     from ...control import VARIANTS
 
     names = list(dict.fromkeys(controllers))
+    if current.process is not None:
+        raise ConfigError(
+            "--current-model gauss-markov: the Sec. IV runs of the paper helix take a constant current only; a "
+            "time-varying current flies on a vehicle flown with its own full plant (--vehicle NAME --plant full)"
+        )
     if "constrained" in names:
-        _check_constrained_options(plant, names, current_speed, current_direction_deg)
+        _check_constrained_options(plant, names, current.speed_m_s, current.direction_deg)
         return ["constrained"]
-    if current_speed != 0.0:
+    if not current.is_none:
         raise ConfigError("--current-speed is implemented for --controller constrained only")
     return backstepping_only(names, "reproduce") if names else list(VARIANTS)
 

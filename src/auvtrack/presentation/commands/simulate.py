@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 import click
 import numpy as np
 
+from .._current import current_options, current_spec
 from .._options import backstepping_only, controller_option, quiet_option
 from .._vehicle import vehicle_option
 from ..timeseries import format_option
@@ -53,24 +54,7 @@ __all__ = ["command"]
 )
 @click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
-@click.option(
-    "--current-speed",
-    "current_speed",
-    type=float,
-    default=0.0,
-    show_default=True,
-    metavar="M_S",
-    help="Constant ocean current in the plant [m/s] (the controller is not told it).",
-)
-@click.option(
-    "--current-direction-deg",
-    "current_direction_deg",
-    type=float,
-    default=0.0,
-    show_default=True,
-    metavar="DEG",
-    help="Direction the current flows towards [deg from north towards east].",
-)
+@current_options("the controller is not told it.  gauss-markov runs on a vehicle flown with its own full plant.")
 @format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-report", is_flag=True, help="Skip OUT/report.html.")
@@ -91,8 +75,6 @@ def command(
     parameter_error,
     parameter_signs,
     seed,
-    current_speed,
-    current_direction_deg,
     series_format,
     no_figures,
     no_report,
@@ -100,6 +82,7 @@ def command(
     quiet,
     as_json,
     retime,
+    **current_kw,
 ):
     """Plan SCENARIO (a scenario TOML, see docs/planning.md) and track it in closed loop.
 
@@ -114,7 +97,10 @@ def command(
       auvtrack simulate --builtin paper-helix --out runs/helix --controller printed
       auvtrack simulate --builtin paper-helix --vehicle remus100-mss --out runs/remus
       auvtrack simulate examples/remus-helix.toml --plant full --controller constrained --out runs/rc
+      auvtrack simulate examples/remus-helix.toml --plant full --out runs/gm --current-model gauss-markov \\
+          --current-speed 0.2 --current-time-constant 60 --current-speed-noise 0.01 --current-seed 1
     """
+    current = current_spec(current_kw)
     if scenario is not None and builtin is None and _path_following_hook(scenario):
         from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
 
@@ -141,19 +127,12 @@ def command(
     e0 = SECTION_IV_INITIAL_ERROR if initial_error == "section-iv" else np.zeros(12)
     perr = (parameter_error, parameter_signs, seed)
     if flight is not None:
-        if current_speed != 0.0:
-            from ...errors import ConfigError
-
-            raise ConfigError(
-                f"--current-speed with --vehicle {plant_vehicle.name}: not wired into its closed loop yet"
-            )
-        plant = "full" if plant == "full" else "design"
+        plant = FLIGHT_PLANTS[plant]
         e0 = None if initial_error == "section-iv" else e0  # None: the vehicle-scaled Sec. IV error
-        ts, summary = flight.fly(sc, plant_vehicle, variant, plant, T, step, e0, *perr, retime)
+        ts, summary = flight.fly(sc, plant_vehicle, variant, plant, T, step, e0, *perr, retime, current=current)
     else:
-        plant = "paper" if plant == "design" else plant  # model (6) with the vehicle's own (design) coefficients
-        current = _current(current_speed, current_direction_deg)
-        ts, summary = _run(sc, variant, plant, T, step, e0, *perr, current, retime)
+        plant = SECTION_IV_PLANTS[plant]
+        ts, summary = _run(sc, variant, plant, T, step, e0, *perr, constant_current(current, plant), retime)
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
         _write(out_dir, ts, summary, figures=not no_figures, series_format=series_format, report=not no_report)
     _finish(sc, variant, plant, summary, out_dir, quiet=quiet, as_json=as_json)
@@ -255,18 +234,41 @@ def _run(sc, variant, plant, T, step, e0, parameter_error, parameter_signs, seed
     return ts, summary
 
 
+FLIGHT_PLANTS = {"paper": "design", "design": "design", "full": "full"}
+"""``--plant`` -> the plant of a vehicle flown with its own full plant (``analysis.remus_runs.EXPERIMENT_PLANTS``):
+model (6) means its design model."""
+SECTION_IV_PLANTS = {"paper": "paper", "design": "paper", "full": "full"}
+"""``--plant`` -> the plant of the Sec. IV path (``analysis.reproduction.run_section_iv``): model (6) with the
+vehicle's own (design) coefficients, or the full plant."""
+
+
+def constant_current(current, plant: str):
+    """The (3,) NED current of a constant ``--current-*`` (None: still water); a Gauss-Markov current is refused
+    (the Sec. IV path's loops take the environment's constant current)."""
+    from ...errors import ConfigError
+
+    if current.process is not None:
+        raise ConfigError(
+            f"--current-model gauss-markov: the {plant} plant's closed loop here takes a constant current only; a "
+            "time-varying current flies on a vehicle flown with its own full plant (--vehicle NAME --plant full)"
+        )
+    return None if current.is_none else np.asarray(current.mean_ned_m_s, dtype=float)
+
+
 def fly_plant_vehicle(
-    sc, plant_vehicle, controller, plant, T, step, e0, parameter_error, parameter_signs, seed, retime, ref=None
-):
-    """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``: the REMUS 100): the scenario's design model
-    plans and designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's
-    own (``full``)."""
-    from ...analysis.remus_section_iv import remus_section_iv
+    sc, plant_vehicle, controller, plant, T, step, e0, parameter_error, parameter_signs, seed, retime, ref=None,
+    current=None,
+):  # fmt: skip
+    """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``): the scenario's design model plans and
+    designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's own
+    (``full``); ``current`` a ``presentation._current.CurrentSpec`` (None: still water)."""
+    from ...analysis.remus_section_iv import plant_vehicle_section_iv
     from ...control import ParameterError
 
     ref = _reference(sc, T, step, retime) if ref is None else ref
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
-    ts, summary = remus_section_iv(
+    still = current is None or current.is_none
+    ts, summary = plant_vehicle_section_iv(
         controller,
         plant,
         ref,
@@ -277,6 +279,8 @@ def fly_plant_vehicle(
         dt=step,
         initial_error_vector=e0,
         parameter_error=perr,
+        current=None if still else current.grid(int(round(T / step)), step),
+        current_record=None if still else current.record(),
     )
     summary["scenario"] = sc.name
     summary["controller_vehicle"] = sc.vehicle.name
@@ -292,13 +296,13 @@ class VehicleFlight(NamedTuple):
     scenario: str
 
 
-def _remus_flight() -> VehicleFlight:
-    from ...analysis.remus_runs import REMUS_CONTROLLERS
+def _fossen_matrix_flight() -> VehicleFlight:
+    from ...analysis.remus_runs import CONTROLLERS
 
-    return VehicleFlight(fly=fly_plant_vehicle, controllers=REMUS_CONTROLLERS, scenario="remus-helix")
+    return VehicleFlight(fly=fly_plant_vehicle, controllers=CONTROLLERS, scenario="remus-helix")
 
 
-VEHICLE_FLIGHTS: dict[str, Any] = {"remus100": _remus_flight}
+VEHICLE_FLIGHTS: dict[str, Any] = {"remus100": _fossen_matrix_flight}
 """Registered full plant (``auvtrack.simulation.plants``) -> its ``VehicleFlight`` (built on first use): how the
 CLI flies a vehicle of it with the plant vehicle itself (design model planned and controlled, the plant the
 vehicle's own).  A plant not listed (the NPS AUV II, model (6)) flies the Sec. IV path
@@ -346,15 +350,6 @@ def _backstepping_variant(controller: str) -> str:
             "with --plant full (e.g. examples/remus-helix.toml); `auvtrack reproduce` runs constrained and nmpc"
         )
     return backstepping_only([controller], "simulate")[0]
-
-
-def _current(speed_m_s: float, direction_deg: float):
-    """The plant's constant NED current of ``--current-speed`` / ``--current-direction-deg`` (None: none)."""
-    from ...models.currents import current_ned_from_speed_direction
-
-    if speed_m_s == 0.0:
-        return None
-    return current_ned_from_speed_direction(speed_m_s, direction_deg)
 
 
 def _path_following_hook(scenario) -> bool:
