@@ -41,8 +41,7 @@ def test_reproduce_pid_los_on_the_remus_full_plant(tmp_path, auvtrack_cli):
     ("args", "message"),
     [
         (["--controller", "printed"], "--controller printed is not available on --vehicle remus100-mss --plant full"),
-        (["--controller", "pid-los", "--reference", "paper"], "--reference and --current-speed apply to the NPS"),
-        (["--controller", "pid-los", "--current-speed", "0.1"], "flies the shipped scenario remus-helix"),
+        (["--controller", "pid-los", "--reference", "paper"], "flies the shipped scenario remus-helix"),
     ],
 )
 def test_what_is_not_available_is_one_line(tmp_path, auvtrack_cli, args, message):

@@ -77,12 +77,15 @@ def test_remus_runs_write_the_nps_summary_keys(tmp_path, repo_root, auvtrack_cli
         assert summary["max_abs_fin_cmd_deg"] == pytest.approx(math.degrees(fins), rel=1e-9)
 
 
+GM_DESIGN = ("--current-model", "gauss-markov", "--current-time-constant", "5")
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
         (("--controller", "constrained", "--plant", "design"), "run it on plant 'full'"),
         (("--controller", "constrained"), "run it on plant 'full'"),  # --plant paper: the design model
-        (("--plant", "full", "--current-speed", "0.2"), "not wired"),
+        (("--plant", "design", *GM_DESIGN), "constant current only"),
     ],
 )
 def test_remus_bad_combinations_are_one_line_exit_2(tmp_path, repo_root, auvtrack_cli, args, needle):

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..control import ParameterError, load_gains
+from ..errors import ConfigError
 from .remus_runs import plant_scale, plant_vehicle_controller, run_plant_vehicle
 from .reproduction import _summary, _timeseries
 
@@ -109,6 +110,8 @@ def _paper_layout(res: Any, plant_vehicle: Any) -> Any:
     labels = tuple(res.input_labels)
     if labels == INPUT_LABELS:
         return res
+    if "n_rpm" not in labels:
+        raise ConfigError(f"no paper-layout view of inputs {labels} (a shaft speed n_rpm is needed for T)")
     adapter = plant_adapter(plant_vehicle, None)
     speed = np.linalg.norm(np.asarray(res.x)[:, 0:3], axis=1)
 

@@ -104,6 +104,11 @@ def command(
     if scenario is not None and builtin is None and _path_following_hook(scenario):
         from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
 
+        if current.model != "none":
+            from ...errors import ConfigError
+
+            raise ConfigError("--current-* options do not apply to a path-following scenario (a [path] table)")
+
         return simulate_path_following(
             scenario,
             controller=controller,
@@ -262,9 +267,16 @@ def fly_plant_vehicle(
     """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``): the scenario's design model plans and
     designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's own
     (``full``); ``current`` a ``presentation._current.CurrentSpec`` (None: still water)."""
+    from ...analysis.remus_runs import EXPERIMENT_PLANTS
     from ...analysis.remus_section_iv import plant_vehicle_section_iv
     from ...control import ParameterError
+    from ...errors import ConfigError
 
+    if current is not None and current.process is not None and not EXPERIMENT_PLANTS[plant].grid_current:
+        raise ConfigError(
+            f"--current-model gauss-markov: plant {plant!r} takes a constant current only; a time-varying current "
+            "needs --plant full"
+        )
     ref = _reference(sc, T, step, retime) if ref is None else ref
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
     still = current is None or current.is_none
