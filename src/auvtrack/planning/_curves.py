@@ -25,6 +25,7 @@ from scipy.interpolate import make_interp_spline
 
 from ..errors import ConfigError, PlanningError
 from ._kernels_curves import HelixKernel, SinusoidKernel, fill_helix, fill_sinusoid
+from ._kernels_spline import SplineArrays, fill_spline, spline_segments
 from ._timing import TimingLaw
 
 __all__ = ["Curve", "Path", "Helix", "Sinusoid", "StraightLine", "WaypointSpline", "TimedPath"]
@@ -226,10 +227,6 @@ class StraightLine:
         return out
 
 
-# Gauss-Legendre nodes for the arc-length quadrature of one knot interval.
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
-
-
 class WaypointSpline:
     """Quintic (C^4) interpolating spline through waypoints, reparametrised by arc length.
 
@@ -272,13 +269,12 @@ class WaypointSpline:
         self._d = [self._spl.derivative(i) for i in (1, 2, 3)]
         self.waypoints_m = P
         self._knots = lam
-        # arc length at each knot
-        half = 0.5 * np.diff(lam)
-        mid = 0.5 * (lam[1:] + lam[:-1])
-        nodes = mid[:, None] + half[:, None] * _GL_X[None, :]
-        speed = np.linalg.norm(self._d[0](nodes.ravel()), axis=1).reshape(nodes.shape)
-        seg = (speed * _GL_W[None, :]).sum(axis=1) * half
-        self._s_knots = np.concatenate([[0.0], np.cumsum(seg)])
+        splines = [(np.ascontiguousarray(b.t), np.ascontiguousarray(b.c)) for b in (self._spl, *self._d)]
+        arrays = [a for tc in splines for a in tc]
+        S = SplineArrays(*arrays, 5, lam, np.zeros_like(lam))  # type: ignore[arg-type]
+        # arc length at each knot (16-point Gauss-Legendre per interval, ``spline_arc_from``)
+        self._s_knots = np.concatenate([[0.0], np.cumsum(spline_segments(S))])
+        self._arrays = S._replace(s_knots=self._s_knots)
         self.length_m = float(self._s_knots[-1])
         # cusp check on a fine grid
         fine = np.linspace(0.0, lam[-1], 64 * len(lam))
@@ -293,48 +289,16 @@ class WaypointSpline:
     def __repr__(self) -> Any:
         return f"WaypointSpline(waypoints_m={self.waypoints_m.tolist()!r})"
 
-    def _arc(self, lam: Any) -> np.ndarray:
-        """s(lam) for lam in [0, lam_end]."""
-        j = np.clip(np.searchsorted(self._knots, lam, side="right") - 1, 0, len(self._knots) - 2)
-        a = self._knots[j]
-        half = 0.5 * (lam - a)
-        nodes = (a + half)[:, None] + half[:, None] * _GL_X[None, :]
-        speed = np.linalg.norm(self._d[0](nodes.ravel()), axis=1).reshape(nodes.shape)
-        out: np.ndarray = self._s_knots[j] + (speed * _GL_W[None, :]).sum(axis=1) * half
-        return out
-
     def parameter(self, s: Any) -> np.ndarray:
-        """lam(s): the spline parameter at arc length ``s`` (N,) [m], by Newton's method."""
-        s = np.atleast_1d(np.asarray(s, dtype=float))
-        lam = np.interp(s, self._s_knots, self._knots)
-        for _ in range(30):
-            f = self._arc(lam) - s
-            step = f / np.linalg.norm(self._d[0](lam), axis=1)
-            lam = np.clip(lam - step, 0.0, self._knots[-1])
-            if np.all(np.abs(step) <= 1e-14 * (1.0 + self._knots[-1])):
-                break
-        out: np.ndarray = lam
-        return out
+        """lam(s): the spline parameter at arc length ``s`` (N,) [m], by Newton's method (``spline_parameter``)."""
+        return fill_spline(self._arrays, s, parameter=True)
 
     def path_derivatives(self, s: Any) -> np.ndarray:
-        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m."""
-        lam = self.parameter(s)
-        c0 = self._spl(lam)
-        c1, c2, c3 = (d(lam) for d in self._d)
-        n2 = np.einsum("ij,ij->i", c1, c1)
-        n = np.sqrt(n2)
-        l1 = 1.0 / n  # lam'
-        g = np.einsum("ij,ij->i", c1, c2)  # c_l . c_ll
-        l2 = -g / (n2 * n2)  # lam'' = -(c_l.c_ll) / |c_l|^4
-        # lam''' = d/ds lam'' = lam' d/dlam [-(c_l.c_ll) |c_l|^-4]
-        dg = np.einsum("ij,ij->i", c2, c2) + np.einsum("ij,ij->i", c1, c3)
-        l3 = l1 * (-dg / (n2 * n2) + 4.0 * g * g / (n2 * n2 * n2))
-        out = np.empty((4, lam.size, 3))
-        out[0] = c0
-        out[1] = c1 * l1[:, None]
-        out[2] = c2 * (l1 * l1)[:, None] + c1 * l2[:, None]
-        out[3] = c3 * (l1**3)[:, None] + 3.0 * c2 * (l1 * l2)[:, None] + c1 * l3[:, None]
-        return out
+        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m.
+
+        Compiled (``planning._kernels_spline.spline_path_at``): lambda(s), the B-spline values, the chain rule.
+        """
+        return fill_spline(self._arrays, s)
 
 
 @dataclass(frozen=True, slots=True)

@@ -38,30 +38,14 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from ..errors import ConfigError, PlanningError
+from ._kernels_turns import TurnArrays, fill_turned, heading_at, piece_position
 
 __all__ = ["TurnedWaypointPath", "polyline_distance"]
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 _TURN_EPS_RAD = 1e-9  # heading changes below this are straight continuations (no turn)
 _SAMPLE_STEP_M = 0.5  # spacing of the points that seed the nearest-point search
 
 FArray = NDArray[np.float64]
-
-
-def _ramp(x: FArray) -> tuple[FArray, FArray, FArray]:
-    """S(x) = 3x^2 - 2x^3, its integral Sint = x^3 - x^4/2 and its derivative S' = 6x - 6x^2."""
-    return 3.0 * x * x - 2.0 * x**3, x**3 - 0.5 * x**4, 6.0 * x - 6.0 * x * x
-
-
-def _heading(u: FArray, length: FArray, ka: FArray, kb: FArray, psi0: FArray) -> tuple[FArray, FArray, FArray]:
-    """Heading, curvature and d(curvature)/du at u in a piece of the horizontal curve."""
-    x = np.where(length > 0.0, u / np.where(length > 0.0, length, 1.0), 0.0)
-    s, sint, ds = _ramp(x)
-    dk = kb - ka
-    psi = psi0 + ka * u + dk * length * sint
-    kappa = ka + dk * s
-    dkappa = np.where(length > 0.0, dk * ds / np.where(length > 0.0, length, 1.0), 0.0)
-    return psi, kappa, dkappa
 
 
 def _turn_shape(dpsi: float, radius: float, transition: float) -> list[tuple[float, float, float]]:
@@ -74,42 +58,6 @@ def _turn_shape(dpsi: float, radius: float, transition: float) -> list[tuple[flo
         return [(transition, 0.0, sign * kappa), (arc, sign * kappa, sign * kappa), (transition, sign * kappa, 0.0)]
     kp = sign * a / transition
     return [(transition, 0.0, kp), (transition, kp, 0.0)]
-
-
-def _integrate_piece(u: FArray, length: FArray, ka: FArray, kb: FArray, psi0: FArray) -> FArray:
-    """(N, 2) integral of (cos psi, sin psi) over [0, u] (Gauss-Legendre, ``_GL_X`` nodes)."""
-    half = 0.5 * u
-    nodes = half[:, None] * (1.0 + _GL_X[None, :])
-    psi, _, _ = _heading(nodes, length[:, None], ka[:, None], kb[:, None], psi0[:, None])
-    out = np.empty((u.size, 2))
-    out[:, 0] = (np.cos(psi) * _GL_W).sum(axis=1) * half
-    out[:, 1] = (np.sin(psi) * _GL_W).sum(axis=1) * half
-    return out
-
-
-def _blend(lam: FArray, centres: FArray, dgrade: FArray, b: float) -> tuple[FArray, FArray, FArray, FArray]:
-    """Corrections (z, z', z'', z''') of the vertical blends to the piecewise-linear depth.
-
-    The windows [centre - b, centre + b] do not overlap, so each lambda sees at most the nearest one.
-    """
-    if centres.size == 0:
-        zero = np.zeros_like(lam)
-        return zero, zero.copy(), zero.copy(), zero.copy()
-    k = np.clip(np.searchsorted(centres, lam), 1, centres.size - 1 if centres.size > 1 else 1) - 1
-    if centres.size > 1:
-        k = np.where(np.abs(lam - centres[k + 1]) < np.abs(lam - centres[k]), k + 1, k)
-    sig = lam - centres[k]
-    dg = np.where(np.abs(sig) <= b, dgrade[k], 0.0)
-    x = np.clip(sig / b, -1.0, 1.0)
-    x2 = x * x
-    one = 1.0 - x2
-    w1 = 15.0 / 16.0 * (x * (1.0 + x2 * (-2.0 / 3.0 + x2 / 5.0)) + 8.0 / 15.0)
-    w2 = 15.0 / 16.0 * (x2 * (0.5 + x2 * (-1.0 / 6.0 + x2 / 30.0)) + 8.0 * x / 15.0 + 1.0 / 6.0)
-    c0 = dg * b * (w2 - np.maximum(x, 0.0))
-    c1 = dg * (w1 - (sig >= 0.0))  # the kink of np.interp at sig = 0
-    c2 = dg * 15.0 / (16.0 * b) * one * one
-    c3 = dg * 15.0 / (16.0 * b * b) * (-4.0 * x * one)
-    return c0, c1, c2, c3
 
 
 class TurnedWaypointPath:
@@ -207,16 +155,15 @@ class TurnedWaypointPath:
             if k + 1 < len(legs):
                 for length, ka, kb in shapes[k]:
                     pieces.append((length, ka, kb, psi))
-                    psi = float(
-                        _heading(np.array(length), np.array(length), np.array(ka), np.array(kb), np.array(psi))[0]
-                    )
+                    psi = float(heading_at(length, length, ka, kb, psi)[0])
                 psi = float(bearings[k + 1])  # removes the last-bit rounding of the turn's heading
         self._pl = np.array([p[0] for p in pieces])
         self._pka = np.array([p[1] for p in pieces])
         self._pkb = np.array([p[2] for p in pieces])
         self._ppsi = np.array([p[3] for p in pieces])
         self._plam = np.concatenate([[0.0], np.cumsum(self._pl)[:-1]])
-        ends = _integrate_piece(self._pl, self._pl, self._pka, self._pkb, self._ppsi)
+        w = np.empty(48)
+        ends = np.array([piece_position(L, L, ka_, kb_, p0, w) for L, ka_, kb_, p0 in pieces])
         self._pxy = P[0, :2] + np.concatenate([np.zeros((1, 2)), np.cumsum(ends, axis=0)[:-1]])
         self.horizontal_length_m = float(self._pl.sum())
         # horizontal arc length of each waypoint: the turns' mid-points, the ends
@@ -234,10 +181,10 @@ class TurnedWaypointPath:
     def _piece_chain(self, shape: list[tuple[float, float, float]], psi0: float, xy0: FArray) -> list[FArray]:
         """End points of a chain of pieces starting at ``xy0`` with heading ``psi0``."""
         out, psi, xy = [], psi0, xy0.copy()
+        w = np.empty(48)
         for length, ka, kb in shape:
-            L = np.array([length])
-            xy = xy + _integrate_piece(L, L, np.array([ka]), np.array([kb]), np.array([psi]))[0]
-            psi = float(_heading(L, L, np.array([ka]), np.array([kb]), np.array([psi]))[0][0])
+            xy = xy + np.array(piece_position(length, length, ka, kb, psi, w))
+            psi = float(heading_at(length, length, ka, kb, psi)[0])
             out.append(xy)
         return out
 
@@ -267,8 +214,18 @@ class TurnedWaypointPath:
             np.concatenate([[0.0, self.horizontal_length_m], self._centres - b, self._centres, self._centres + b])
         )
         self._brk = brk[(brk >= 0.0) & (brk <= self.horizontal_length_m)]
-        seg = self._arc_from_breaks(self._brk[1:], np.arange(self._brk.size - 1))
-        self._s_brk = np.concatenate([[0.0], np.cumsum(seg)])
+        T = TurnArrays(
+            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._pl, self._pka, self._pkb, self._ppsi)),
+            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._plam, self._pxy, self.waypoint_lambda_m)),
+            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self.waypoints_m[:, 2], self._grade)),
+            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._dgrade, self._centres)),
+            self.vertical_blend_m,
+            self.horizontal_length_m,
+            np.ascontiguousarray(self._brk, dtype=np.float64),
+            np.zeros(self._brk.size),
+        )
+        self._s_brk = np.concatenate([[0.0], np.cumsum(fill_turned(T, None, "segments"))])
+        self._arrays = T._replace(s_brk=self._s_brk)
         self.length_m = float(self._s_brk[-1])
 
     def _build_search(self) -> None:
@@ -276,74 +233,22 @@ class TurnedWaypointPath:
         self._lam_samples = np.linspace(0.0, self.horizontal_length_m, n)
         self._tree = cKDTree(self.curve_derivatives(self._lam_samples)[0])
 
-    # --- evaluation in the horizontal arc length lambda ----------------------------------------
-    def _vertical(self, lam: FArray) -> tuple[FArray, FArray, FArray, FArray]:
-        w = self.waypoint_lambda_m
-        j = np.clip(np.searchsorted(w, lam, side="right") - 1, 0, w.size - 2)
-        c0, c1, c2, c3 = _blend(lam, self._centres, self._dgrade, self.vertical_blend_m)
-        z = np.interp(lam, w, self.waypoints_m[:, 2]) + c0
-        return z, self._grade[j] + c1, c2, c3
-
-    def _arc_from_breaks(self, lam: FArray, j: NDArray[np.intp]) -> FArray:
-        """Arc length from break ``j`` to ``lam`` (Gauss-Legendre on sqrt(1 + z'^2))."""
-        a = self._brk[j]
-        half = 0.5 * (lam - a)
-        nodes = (a + half)[:, None] + half[:, None] * _GL_X[None, :]
-        zp = self._vertical(nodes.ravel())[1].reshape(nodes.shape)
-        out: FArray = (np.sqrt(1.0 + zp * zp) * _GL_W).sum(axis=1) * half
-        return out
-
+    # --- evaluation (compiled: ``planning._kernels_turns``) ------------------------------------
     def _arc(self, lam: FArray) -> FArray:
-        j = np.clip(np.searchsorted(self._brk, lam, side="right") - 1, 0, self._brk.size - 2)
-        out: FArray = self._s_brk[j] + self._arc_from_breaks(lam, j)
-        return out
+        """3-D arc length s at horizontal arc lengths ``lam`` (``turned_arc``)."""
+        return fill_turned(self._arrays, lam, "arc")
 
     def curve_derivatives(self, lam: Any) -> FArray:
-        """(4, N, 3): c, dc/dlambda, d2c/dlambda2, d3c/dlambda3 at horizontal arc lengths ``lam``."""
-        lam = np.clip(np.atleast_1d(np.asarray(lam, dtype=float)), 0.0, self.horizontal_length_m)
-        j = np.clip(np.searchsorted(self._plam, lam, side="right") - 1, 0, self._plam.size - 1)
-        u = lam - self._plam[j]
-        L, ka, kb, psi0 = self._pl[j], self._pka[j], self._pkb[j], self._ppsi[j]
-        psi, kappa, dkappa = _heading(u, L, ka, kb, psi0)
-        c, s = np.cos(psi), np.sin(psi)
-        out = np.empty((4, lam.size, 3))
-        out[0, :, :2] = self._pxy[j] + _integrate_piece(u, L, ka, kb, psi0)
-        out[1, :, 0], out[1, :, 1] = c, s
-        out[2, :, 0], out[2, :, 1] = -kappa * s, kappa * c
-        out[3, :, 0] = -dkappa * s - kappa * kappa * c
-        out[3, :, 1] = dkappa * c - kappa * kappa * s
-        out[0, :, 2], out[1, :, 2], out[2, :, 2], out[3, :, 2] = self._vertical(lam)
-        return out
+        """(4, N, 3): c, dc/dlambda, d2c/dlambda2, d3c/dlambda3 at horizontal arc lengths ``lam`` (``turned_curve_at``)."""
+        return fill_turned(self._arrays, lam, "curve")
 
     def parameter(self, s: Any) -> FArray:
-        """lambda(s): horizontal arc length at 3-D arc length ``s`` (N,) [m], by Newton's method."""
-        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length_m)
-        lam = np.interp(s, self._s_brk, self._brk)
-        for _ in range(30):
-            zp = self._vertical(lam)[1]
-            step = (self._arc(lam) - s) / np.sqrt(1.0 + zp * zp)
-            lam = np.clip(lam - step, 0.0, self.horizontal_length_m)
-            if np.all(np.abs(step) <= 1e-13 * (1.0 + self.horizontal_length_m)):
-                break
-        out: FArray = lam
-        return out
+        """lambda(s): horizontal arc length at 3-D arc length ``s`` (N,) [m], by Newton's method (``turned_parameter``)."""
+        return fill_turned(self._arrays, s, "parameter")
 
     def path_derivatives(self, s: Any) -> FArray:
-        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m."""
-        cd = self.curve_derivatives(self.parameter(s))
-        c1, c2, c3 = cd[1], cd[2], cd[3]
-        n2 = np.einsum("ij,ij->i", c1, c1)
-        l1 = 1.0 / np.sqrt(n2)
-        g = np.einsum("ij,ij->i", c1, c2)
-        l2 = -g / (n2 * n2)
-        dg = np.einsum("ij,ij->i", c2, c2) + np.einsum("ij,ij->i", c1, c3)
-        l3 = l1 * (-dg / (n2 * n2) + 4.0 * g * g / (n2 * n2 * n2))
-        out = np.empty_like(cd)
-        out[0] = cd[0]
-        out[1] = c1 * l1[:, None]
-        out[2] = c2 * (l1 * l1)[:, None] + c1 * l2[:, None]
-        out[3] = c3 * (l1**3)[:, None] + 3.0 * c2 * (l1 * l2)[:, None] + c1 * l3[:, None]
-        return out
+        """(4, N, 3): P, dP/ds, d2P/ds2, d3P/ds3 at arc lengths ``s`` (N,) [m], 0 <= s <= length_m (compiled)."""
+        return fill_turned(self._arrays, s, "path")
 
     # --- geometry queries ----------------------------------------------------------------------
     def waypoint_arc_lengths_m(self) -> FArray:

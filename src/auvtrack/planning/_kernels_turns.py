@@ -1,0 +1,210 @@
+"""``TurnedWaypointPath``'s per-sample work, compiled (issue #12 item 6).
+
+The geometry (``planning._waypoint_path`` module docstring): pieces of the horizontal curve with the
+curvature ramp kappa = kappa_a + (kappa_b - kappa_a) S(u / L), S(x) = 3 x^2 - 2 x^3, the heading
+psi = psi_0 + kappa_a u + (kappa_b - kappa_a) L Sint(u / L), Sint(x) = x^3 - x^4 / 2, the position as the
+24-point Gauss-Legendre integral of (cos psi, sin psi), the vertical blends
+z'' = Delta g 15 / (16 b) (1 - (sigma / b)^2)^2, the 3-D arc length int sqrt(1 + z'^2) dlambda and its
+inverse by Newton's method.  Each is a ``register_jitable`` function of one sample: the path's
+``numba.njit`` loops run them, its construction and the tests call them uncompiled.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numba.extending import register_jitable
+
+from ._kernels_arc import NEWTON_ITERATIONS, arc_chain, interp1, interval, pairwise_sum
+
+__all__ = [
+    "GL24_W",
+    "GL24_X",
+    "TurnArrays",
+    "blend_at",
+    "heading_at",
+    "piece_position",
+    "turned_curve_at",
+    "turned_arc",
+    "turned_parameter",
+    "fill_turned",
+]
+
+GL24_X, GL24_W = np.polynomial.legendre.leggauss(24)
+"""Gauss-Legendre nodes and weights of the position and arc-length integrals."""
+NEWTON_RTOL = 1e-13
+"""Newton stops when its step is below this times (1 + horizontal length)."""
+
+
+class TurnArrays(NamedTuple):
+    """A ``TurnedWaypointPath`` as arrays: pieces (length, kappa_a, kappa_b, psi_0, start lambda, start x, y),
+    waypoints' lambda and depth, grades, grade changes and blend centres, blend half-width b [m], horizontal
+    length [m], arc-length breaks (lambda) and the arc length at each."""
+
+    pl: np.ndarray
+    pka: np.ndarray
+    pkb: np.ndarray
+    ppsi: np.ndarray
+    plam: np.ndarray
+    pxy: np.ndarray
+    wlam: np.ndarray
+    wz: np.ndarray
+    grade: np.ndarray
+    dgrade: np.ndarray
+    centres: np.ndarray
+    blend_m: float
+    horizontal_m: float
+    brk: np.ndarray
+    s_brk: np.ndarray
+
+
+@register_jitable
+def heading_at(u: float, length: float, ka: float, kb: float, psi0: float) -> Any:
+    """Heading, curvature and d(curvature)/du at u in a piece (S, Sint, S' of the ramp at x = u / L)."""
+    x = u / length if length > 0.0 else 0.0
+    s = 3.0 * x * x - 2.0 * math.pow(x, 3.0)
+    sint = math.pow(x, 3.0) - 0.5 * math.pow(x, 4.0)
+    ds = 6.0 * x - 6.0 * x * x
+    dk = kb - ka
+    psi = psi0 + ka * u + dk * length * sint
+    kappa = ka + dk * s
+    dkappa = dk * ds / length if length > 0.0 else 0.0
+    return psi, kappa, dkappa
+
+
+@register_jitable
+def piece_position(u: float, length: float, ka: float, kb: float, psi0: float, w: Any) -> Any:
+    """int_0^u (cos psi, sin psi) du' in a piece (24-point Gauss-Legendre); w: work of 48."""
+    half = 0.5 * u
+    for i in range(24):
+        psi = heading_at(half * (1.0 + GL24_X[i]), length, ka, kb, psi0)[0]
+        w[i] = np.cos(psi) * GL24_W[i]
+        w[24 + i] = np.sin(psi) * GL24_W[i]
+    return pairwise_sum(w, 24) * half, pairwise_sum(w[24:], 24) * half
+
+
+@register_jitable
+def blend_at(lam: float, centres: Any, dgrade: Any, b: float) -> Any:
+    """Corrections (z, z', z'', z''') of the nearest vertical blend to the piecewise-linear depth."""
+    nc = centres.shape[0]
+    if nc == 0:
+        return 0.0, 0.0, 0.0, 0.0
+    top = nc - 1 if nc > 1 else 1
+    k = min(max(int(np.searchsorted(centres, lam)), 1), top) - 1
+    if nc > 1 and abs(lam - centres[k + 1]) < abs(lam - centres[k]):
+        k = k + 1
+    sig = lam - centres[k]
+    dg = dgrade[k] if abs(sig) <= b else 0.0
+    x = min(max(sig / b, -1.0), 1.0)
+    x2 = x * x
+    one = 1.0 - x2
+    w1 = 15.0 / 16.0 * (x * (1.0 + x2 * (-2.0 / 3.0 + x2 / 5.0)) + 8.0 / 15.0)
+    w2 = 15.0 / 16.0 * (x2 * (0.5 + x2 * (-1.0 / 6.0 + x2 / 30.0)) + 8.0 * x / 15.0 + 1.0 / 6.0)
+    c0 = dg * b * (w2 - max(x, 0.0))
+    c1 = dg * (w1 - (1.0 if sig >= 0.0 else 0.0))  # the kink of the linear interpolant at sig = 0
+    c2 = dg * 15.0 / (16.0 * b) * one * one
+    c3 = dg * 15.0 / (16.0 * b * b) * (-4.0 * x * one)
+    return c0, c1, c2, c3
+
+
+@register_jitable
+def _vertical(T: Any, lam: float) -> Any:
+    """z, dz/dlambda, d2z/dlambda2, d3z/dlambda3 at lambda."""
+    j = interval(lam, T.wlam, T.wlam.shape[0] - 2)
+    c0, c1, c2, c3 = blend_at(lam, T.centres, T.dgrade, T.blend_m)
+    return interp1(lam, T.wlam, T.wz) + c0, T.grade[j] + c1, c2, c3
+
+
+@register_jitable
+def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
+    """c, dc/dlambda, d2c/dlambda2, d3c/dlambda3 (3-tuples) at horizontal arc length lambda (clipped)."""
+    lam = min(max(lam, 0.0), T.horizontal_m)
+    j = interval(lam, T.plam, T.plam.shape[0] - 1)
+    u = lam - T.plam[j]
+    L, ka, kb, psi0 = T.pl[j], T.pka[j], T.pkb[j], T.ppsi[j]
+    psi, kappa, dkappa = heading_at(u, L, ka, kb, psi0)
+    c, s = np.cos(psi), np.sin(psi)
+    px, py = piece_position(u, L, ka, kb, psi0, w)
+    z = _vertical(T, lam)
+    kk = kappa * kappa
+    return (
+        (T.pxy[j, 0] + px, T.pxy[j, 1] + py, z[0]),
+        (c, s, z[1]),
+        (-kappa * s, kappa * c, z[2]),
+        (-dkappa * s - kk * c, dkappa * c - kk * s, z[3]),
+    )
+
+
+@register_jitable
+def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> float:
+    """int_a^lambda sqrt(1 + z'^2) dlambda' (24-point Gauss-Legendre; a, lambda between two breaks)."""
+    half = 0.5 * (lam - a)
+    for i in range(24):
+        zp = _vertical(T, (a + half) + half * GL24_X[i])[1]
+        w[i] = np.sqrt(1.0 + zp * zp) * GL24_W[i]
+    return pairwise_sum(w, 24) * half
+
+
+@register_jitable
+def turned_arc(T: Any, lam: float, w: Any) -> float:
+    """3-D arc length s(lambda) from the table at the breaks."""
+    j = interval(lam, T.brk, T.brk.shape[0] - 2)
+    return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w)
+
+
+@register_jitable
+def turned_parameter(T: Any, s: float, w: Any) -> float:
+    """lambda(s) by Newton's method from the interpolation of the break table, clipped to the path."""
+    H = T.horizontal_m
+    s = min(max(s, 0.0), T.s_brk[T.s_brk.shape[0] - 1])
+    lam = interp1(s, T.s_brk, T.brk)
+    for _ in range(NEWTON_ITERATIONS):
+        zp = _vertical(T, lam)[1]
+        step = (turned_arc(T, lam, w) - s) / np.sqrt(1.0 + zp * zp)
+        lam = min(max(lam - step, 0.0), H)
+        if abs(step) <= NEWTON_RTOL * (1.0 + H):
+            break
+    return lam
+
+
+@njit(cache=True)
+def _fill(T: Any, x: Any, what: int, out: Any) -> None:  # pragma: no cover - compiled
+    """x (N,): what 0: out (4, N, 3) = P and its s-derivatives at arc lengths x; 1: c and its lambda-derivatives at
+    lambda = x; 2: out[0, :, 0] = lambda(s) at s = x; 3: out[0, :, 0] = s(lambda) at lambda = x."""
+    w = np.empty(48)
+    for n in range(x.shape[0]):
+        if what >= 2:
+            out[0, n, 0] = turned_parameter(T, x[n], w) if what == 2 else turned_arc(T, x[n], w)
+            continue
+        lam = turned_parameter(T, x[n], w) if what == 0 else x[n]
+        d = turned_curve_at(T, lam, w)
+        if what == 0:
+            p1, p2, p3 = arc_chain(d[1], d[2], d[3])
+            d = (d[0], p1, p2, p3)
+        for i in range(4):
+            for c in range(3):
+                out[i, n, c] = d[i][c]
+
+
+@njit(cache=True)
+def _segments(T: Any, out: Any) -> None:  # pragma: no cover - compiled
+    w = np.empty(48)
+    for j in range(out.shape[0]):
+        out[j] = turned_arc_from(T, T.brk[j], T.brk[j + 1], w)
+
+
+def fill_turned(T: TurnArrays, x: Any, what: str) -> np.ndarray:
+    """Compiled evaluation at x (N,): ``what`` = "path" (4, N, 3) at arc lengths, "curve" (4, N, 3) at horizontal
+    arc lengths, "parameter" lambda(s) (N,), "arc" s(lambda) (N,), "segments" the arc length between the breaks."""
+    if what == "segments":
+        seg = np.empty(T.brk.size - 1)
+        _segments(T, seg)
+        return seg
+    xx = np.ascontiguousarray(np.atleast_1d(np.asarray(x, dtype=np.float64)))
+    code = ("path", "curve", "parameter", "arc").index(what)
+    out = np.empty((4, xx.size, 3)) if code < 2 else np.empty((1, xx.size, 1))
+    _fill(T, xx, code, out)
+    return out if code < 2 else out[0, :, 0].copy()
