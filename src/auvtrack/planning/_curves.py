@@ -25,7 +25,7 @@ from scipy.interpolate import make_interp_spline
 
 from ..errors import ConfigError, PlanningError
 from ._kernels_curves import HelixKernel, SinusoidKernel, fill_helix, fill_sinusoid
-from ._kernels_spline import SplineArrays, fill_spline, spline_segments
+from ._kernels_spline import SplineArrays, fill_spline, spline_segments, spline_table
 from ._timing import TimingLaw
 
 __all__ = ["Curve", "Path", "Helix", "Sinusoid", "StraightLine", "WaypointSpline", "TimedPath"]
@@ -269,12 +269,13 @@ class WaypointSpline:
         self._d = [self._spl.derivative(i) for i in (1, 2, 3)]
         self.waypoints_m = P
         self._knots = lam
-        splines = [(np.ascontiguousarray(b.t), np.ascontiguousarray(b.c)) for b in (self._spl, *self._d)]
-        arrays = [a for tc in splines for a in tc]
-        S = SplineArrays(*arrays, 5, lam, np.zeros_like(lam))  # type: ignore[arg-type]
+        # Taylor coefficients of each knot interval at its left knot: a_m = c^(m)(lambda_j) / m!
+        taylor = np.stack([self._spl(lam[:-1], nu=m) / math.factorial(m) for m in range(6)], axis=1)
+        empty = np.empty(0)
+        S = SplineArrays(lam, np.ascontiguousarray(taylor), np.zeros_like(lam), empty, empty, empty)
         # arc length at each knot (16-point Gauss-Legendre per interval, ``spline_arc_from``)
         self._s_knots = np.concatenate([[0.0], np.cumsum(spline_segments(S))])
-        self._arrays = S._replace(s_knots=self._s_knots)
+        self._arrays = spline_table(S._replace(s_knots=self._s_knots))
         self.length_m = float(self._s_knots[-1])
         # cusp check on a fine grid
         fine = np.linspace(0.0, lam[-1], 64 * len(lam))

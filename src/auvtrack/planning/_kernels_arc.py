@@ -50,14 +50,14 @@ def pairwise_sum(a: Any, n: int) -> float:
     return res
 
 
-@register_jitable
+@register_jitable(inline="always")
 def interval(x: float, xp: Any, last: int) -> int:
     """The j in [0, last] with xp[j] <= x < xp[j + 1] (clipped): ``clip(searchsorted(xp, x, 'right') - 1, 0, last)``."""
     j = int(np.searchsorted(xp, x, side="right")) - 1
     return min(max(j, 0), last)
 
 
-@register_jitable
+@register_jitable(inline="always")
 def interp1(x: float, xp: Any, fp: Any) -> float:
     """``numpy.interp(x, xp, fp)`` for one x (same cases, same formula)."""
     n = xp.shape[0]
@@ -72,12 +72,12 @@ def interp1(x: float, xp: Any, fp: Any) -> float:
     return slope * (x - xp[j]) + fp[j]
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _dot(a: Any, b: Any) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@register_jitable
+@register_jitable(inline="always")
 def arc_chain(c1: Any, c2: Any, c3: Any) -> Any:
     """dP/ds, d2P/ds2, d3P/ds3 of P(s) = c(lambda(s)) from c_l, c_ll, c_lll (3-tuples); docs/planning.md.
 

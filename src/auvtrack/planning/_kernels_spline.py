@@ -1,12 +1,13 @@
-"""``WaypointSpline``'s per-sample work, compiled (issue #12 item 6): B-spline values, arc length, lambda(s).
+"""``WaypointSpline``'s per-sample work, compiled (issue #12 item 6): spline values, arc length, lambda(s).
 
-The spline and its three derivative splines are built once by scipy (``make_interp_spline``,
-``BSpline.derivative``); here each is evaluated by the Cox-de Boor recursion (de Boor 1972) on its knots
-and coefficients, in the order of scipy's own evaluation, so the values repeat scipy's arithmetic.  The
-arc length s(lambda) = s(lambda_j) + int_{lambda_j}^{lambda} |c'| is the 16-point Gauss-Legendre sum of
-``WaypointSpline``, the inverse lambda(s) Newton's method to rounding, the arc-length derivatives
+The quintic spline is built once by scipy (``make_interp_spline``); here each knot interval's polynomial
+is evaluated from its Taylor coefficients at the interval's left knot, a_m = c^(m)(lambda_j) / m!
+(scipy's B-spline derivatives at the knots, ``WaypointSpline``), by Horner's rule for c and its first
+three derivatives (``spline_at``).  The arc length s(lambda) = s(lambda_j) + int_{lambda_j}^{lambda} |c'|
+is the 16-point Gauss-Legendre sum of ``WaypointSpline``, the inverse lambda(s) Newton's method to
+rounding from a cubic Hermite guess on a table of (s, lambda, dlambda/ds), the arc-length derivatives
 ``planning._kernels_arc.arc_chain``.  The functions are ``register_jitable``: ``path_derivatives`` runs
-them in the ``numba.njit`` loop below, the tests run them uncompiled.
+them in the ``numba.njit`` loops below, the tests run them uncompiled.
 """
 
 from __future__ import annotations
@@ -17,95 +18,109 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from ._kernels_arc import NEWTON_ITERATIONS, arc_chain, interp1, interval, pairwise_sum
+from ._kernels_arc import NEWTON_ITERATIONS, arc_chain, interval, pairwise_sum
 
-__all__ = ["GL16_W", "GL16_X", "SplineArrays", "bspline_at", "spline_arc", "spline_arc_from", "spline_parameter", "spline_segments", "spline_path_at", "fill_spline"]
+__all__ = [
+    "GL16_W",
+    "GL16_X",
+    "SplineArrays",
+    "spline_at",
+    "spline_arc",
+    "spline_arc_from",
+    "spline_parameter",
+    "spline_path_at",
+    "fill_spline",
+    "spline_segments",
+    "spline_table",
+]
 
 GL16_X, GL16_W = np.polynomial.legendre.leggauss(16)
 """Gauss-Legendre nodes and weights of the arc-length quadrature of one knot interval."""
 NEWTON_RTOL = 1e-14
 """Newton stops when its step is below this times (1 + lambda_end)."""
+TABLE_POINTS = 16
+"""Points per knot interval of the (s, lambda) table that seeds Newton's method."""
 
 
 class SplineArrays(NamedTuple):
-    """The spline as arrays: knots t_i and coefficients c_i (n, 3) of c and its derivative splines, the
-    interpolation parameters lambda_k and the arc length at each of them (``WaypointSpline``)."""
+    """The spline as arrays: knots lambda_k (K,), Taylor coefficients a (K - 1, 6, 3) of each interval at its left
+    knot, the arc length at the knots (K,), and the seed table: s, lambda, dlambda/ds at ``TABLE_POINTS`` points
+    per interval (``WaypointSpline``; zero-length tables before it is built)."""
 
-    t0: np.ndarray
-    c0: np.ndarray
-    t1: np.ndarray
-    c1: np.ndarray
-    t2: np.ndarray
-    c2: np.ndarray
-    t3: np.ndarray
-    c3: np.ndarray
-    degree: int
     knots: np.ndarray
+    taylor: np.ndarray
     s_knots: np.ndarray
+    table_s: np.ndarray
+    table_lam: np.ndarray
+    table_slope: np.ndarray
 
 
-@register_jitable
-def bspline_at(t: Any, c: Any, k: int, x: float, h: Any, hh: Any) -> Any:
-    """sum_i c_i B_{i,k}(x) (3,) by the Cox-de Boor recursion; h, hh: work arrays of k + 1.
-
-    The interval l has t_l <= x < t_{l+1}, k <= l < n (n = len(t) - k - 1: outside, the end
-    polynomials extrapolate); the k + 1 non-zero B_{l-k..l,k}(x) are built up degree by degree.
-    """
-    n = t.shape[0] - k - 1
-    ell = k + interval(x, t[k : n + 1], n - k - 1)
-    h[0] = 1.0
-    for j in range(1, k + 1):
-        for i in range(j):
-            hh[i] = h[i]
-        h[0] = 0.0
-        for m in range(1, j + 1):
-            xb = t[ell + m]
-            xa = t[ell + m - j]
-            if xb == xa:
-                h[m] = 0.0
-                continue
-            w = hh[m - 1] / (xb - xa)
-            h[m - 1] += w * (xb - x)
-            h[m] = w * (x - xa)
+@register_jitable(inline="always")
+def _taylor(S: Any, j: int, x: float, nu: int) -> Any:
+    """d^nu c / dlambda^nu (3,) at lambda = x on the polynomial of knot interval j:
+    sum_{m >= nu} a_m m! / (m - nu)! (x - lambda_j)^(m - nu), by Horner's rule."""
+    dx = x - S.knots[j]
+    A = S.taylor
     o0 = o1 = o2 = 0.0
-    for a in range(k + 1):
-        r = ell + a - k
-        o0 = o0 + c[r, 0] * h[a]
-        o1 = o1 + c[r, 1] * h[a]
-        o2 = o2 + c[r, 2] * h[a]
+    for m in range(A.shape[1] - 1, nu - 1, -1):
+        f = 1.0
+        for i in range(m - nu + 1, m + 1):
+            f *= i
+        o0 = o0 * dx + f * A[j, m, 0]
+        o1 = o1 * dx + f * A[j, m, 1]
+        o2 = o2 * dx + f * A[j, m, 2]
     return o0, o1, o2
 
 
-@register_jitable
-def _speed(S: Any, x: float, h: Any, hh: Any) -> float:
-    """|c'(x)| (numpy's norm: sqrt of the sum of squares in order)."""
-    d = bspline_at(S.t1, S.c1, S.degree - 1, x, h, hh)
+@register_jitable(inline="always")
+def spline_at(S: Any, x: float, nu: int) -> Any:
+    """d^nu c / dlambda^nu (3,) at lambda = x (outside [lambda_0, lambda_end] the end polynomials extrapolate,
+    as scipy's B-spline does)."""
+    return _taylor(S, interval(x, S.knots, S.knots.shape[0] - 2), x, nu)
+
+
+@register_jitable(inline="always")
+def _norm(d: Any) -> float:
+    """|d| (numpy's norm: sqrt of the sum of squares in order)."""
     return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
 
 @register_jitable
-def spline_arc_from(S: Any, a: float, lam: float, h: Any, hh: Any, w: Any) -> float:
-    """int_a^lambda |c'(x)| dx by 16-point Gauss-Legendre (a and lambda in one knot interval); w: work of 16."""
+def spline_arc_from(S: Any, j: int, a: float, lam: float, w: Any) -> float:
+    """int_a^lambda |c'(x)| dx by 16-point Gauss-Legendre (a and lambda in knot interval j); w: work of 16."""
     half = 0.5 * (lam - a)
     for i in range(16):
-        w[i] = _speed(S, (a + half) + half * GL16_X[i], h, hh) * GL16_W[i]
+        w[i] = _norm(_taylor(S, j, (a + half) + half * GL16_X[i], 1)) * GL16_W[i]
     return pairwise_sum(w, 16) * half
 
 
 @register_jitable
-def spline_arc(S: Any, lam: float, h: Any, hh: Any, w: Any) -> float:
+def spline_arc(S: Any, lam: float, w: Any) -> float:
     """s(lambda) = s(lambda_j) + int_{lambda_j}^{lambda} |c'(x)| dx, lambda_j <= lambda < lambda_j+1."""
     j = interval(lam, S.knots, S.knots.shape[0] - 2)
-    return S.s_knots[j] + spline_arc_from(S, S.knots[j], lam, h, hh, w)
+    return S.s_knots[j] + spline_arc_from(S, j, S.knots[j], lam, w)
+
+
+@register_jitable(inline="always")
+def _seed(S: Any, s: float) -> float:
+    """lambda near s: the cubic Hermite interpolant of the seed table."""
+    i = interval(s, S.table_s, S.table_s.shape[0] - 2)
+    h = S.table_s[i + 1] - S.table_s[i]
+    x = (s - S.table_s[i]) / h
+    y0, y1 = S.table_lam[i], S.table_lam[i + 1]
+    m0, m1 = h * S.table_slope[i], h * S.table_slope[i + 1]
+    x2 = x * x
+    x3 = x2 * x
+    return (2 * x3 - 3 * x2 + 1) * y0 + (x3 - 2 * x2 + x) * m0 + (3 * x2 - 2 * x3) * y1 + (x3 - x2) * m1
 
 
 @register_jitable
-def spline_parameter(S: Any, s: float, h: Any, hh: Any, w: Any) -> float:
-    """lambda(s) by Newton's method from the chord interpolation, clipped to [0, lambda_end]."""
+def spline_parameter(S: Any, s: float, w: Any) -> float:
+    """lambda(s): the root of s(lambda) = s by Newton's method from the seed, clipped to [0, lambda_end]."""
     end = S.knots[S.knots.shape[0] - 1]
-    lam = interp1(s, S.s_knots, S.knots)
+    lam = min(max(_seed(S, s), 0.0), end)
     for _ in range(NEWTON_ITERATIONS):
-        step = (spline_arc(S, lam, h, hh, w) - s) / _speed(S, lam, h, hh)
+        step = (spline_arc(S, lam, w) - s) / _norm(spline_at(S, lam, 1))
         lam = min(max(lam - step, 0.0), end)
         if abs(step) <= NEWTON_RTOL * (1.0 + end):
             break
@@ -113,29 +128,22 @@ def spline_parameter(S: Any, s: float, h: Any, hh: Any, w: Any) -> float:
 
 
 @register_jitable
-def spline_path_at(S: Any, s: float, h: Any, hh: Any, w: Any) -> Any:
+def spline_path_at(S: Any, s: float, w: Any) -> Any:
     """P, dP/ds, d2P/ds2, d3P/ds3 (3-tuples) at arc length s."""
-    lam = spline_parameter(S, s, h, hh, w)
-    k = S.degree
-    c0 = bspline_at(S.t0, S.c0, k, lam, h, hh)
-    c1 = bspline_at(S.t1, S.c1, k - 1, lam, h, hh)
-    c2 = bspline_at(S.t2, S.c2, k - 2, lam, h, hh)
-    c3 = bspline_at(S.t3, S.c3, k - 3, lam, h, hh)
-    p1, p2, p3 = arc_chain(c1, c2, c3)
-    return c0, p1, p2, p3
+    lam = spline_parameter(S, s, w)
+    p1, p2, p3 = arc_chain(spline_at(S, lam, 1), spline_at(S, lam, 2), spline_at(S, lam, 3))
+    return spline_at(S, lam, 0), p1, p2, p3
 
 
 @njit(cache=True)
 def _fill(S: Any, s: Any, out: Any, parameter: bool) -> None:  # pragma: no cover - compiled
     """out (4, N, 3) = ``spline_path_at`` at the arc lengths s (N,); ``parameter``: out[0, :, 0] = lambda(s)."""
-    h = np.empty(S.degree + 1)
-    hh = np.empty(S.degree + 1)
     w = np.empty(16)
     for n in range(s.shape[0]):
         if parameter:
-            out[0, n, 0] = spline_parameter(S, s[n], h, hh, w)
+            out[0, n, 0] = spline_parameter(S, s[n], w)
             continue
-        d = spline_path_at(S, s[n], h, hh, w)
+        d = spline_path_at(S, s[n], w)
         for i in range(4):
             for c in range(3):
                 out[i, n, c] = d[i][c]
@@ -144,11 +152,17 @@ def _fill(S: Any, s: Any, out: Any, parameter: bool) -> None:  # pragma: no cove
 @njit(cache=True)
 def _segments(S: Any, out: Any) -> None:  # pragma: no cover - compiled
     """out[j] = int |c'| over the knot interval j (the arc length table's increments)."""
-    h = np.empty(S.degree + 1)
-    hh = np.empty(S.degree + 1)
     w = np.empty(16)
     for j in range(out.shape[0]):
-        out[j] = spline_arc_from(S, S.knots[j], S.knots[j + 1], h, hh, w)
+        out[j] = spline_arc_from(S, j, S.knots[j], S.knots[j + 1], w)
+
+
+@njit(cache=True)
+def _table(S: Any, lam: Any, s: Any, slope: Any) -> None:  # pragma: no cover - compiled
+    w = np.empty(16)
+    for i in range(lam.shape[0]):
+        s[i] = spline_arc(S, lam[i], w)
+        slope[i] = 1.0 / _norm(spline_at(S, lam[i], 1))
 
 
 def fill_spline(S: SplineArrays, s: Any, parameter: bool = False) -> np.ndarray:
@@ -164,3 +178,13 @@ def spline_segments(S: SplineArrays) -> np.ndarray:
     out = np.empty(S.knots.size - 1)
     _segments(S, out)
     return out
+
+
+def spline_table(S: SplineArrays) -> SplineArrays:
+    """S with the seed table of Newton's method: ``TABLE_POINTS`` per knot interval (needs ``s_knots``)."""
+    k = S.knots
+    x = np.linspace(0.0, 1.0, TABLE_POINTS + 1)[:-1]
+    lam = np.concatenate([(k[:-1, None] + (k[1:] - k[:-1])[:, None] * x[None, :]).ravel(), k[-1:]])
+    s, slope = np.empty_like(lam), np.empty_like(lam)
+    _table(S, lam, s, slope)
+    return S._replace(table_s=s, table_lam=lam, table_slope=slope)

@@ -61,7 +61,7 @@ class TurnArrays(NamedTuple):
     s_brk: np.ndarray
 
 
-@register_jitable
+@register_jitable(inline="always")
 def heading_at(u: float, length: float, ka: float, kb: float, psi0: float) -> Any:
     """Heading, curvature and d(curvature)/du at u in a piece (S, Sint, S' of the ramp at x = u / L)."""
     x = u / length if length > 0.0 else 0.0
@@ -86,7 +86,7 @@ def piece_position(u: float, length: float, ka: float, kb: float, psi0: float, w
     return pairwise_sum(w, 24) * half, pairwise_sum(w[24:], 24) * half
 
 
-@register_jitable
+@register_jitable(inline="always")
 def blend_at(lam: float, centres: Any, dgrade: Any, b: float) -> Any:
     """Corrections (z, z', z'', z''') of the nearest vertical blend to the piecewise-linear depth."""
     nc = centres.shape[0]
@@ -110,7 +110,7 @@ def blend_at(lam: float, centres: Any, dgrade: Any, b: float) -> Any:
     return c0, c1, c2, c3
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _vertical(T: Any, lam: float) -> Any:
     """z, dz/dlambda, d2z/dlambda2, d3z/dlambda3 at lambda."""
     j = interval(lam, T.wlam, T.wlam.shape[0] - 2)
