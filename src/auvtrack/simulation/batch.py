@@ -102,8 +102,9 @@ def simulate_batch(
     initial_states : (B, 12) array
     controllers : sequence of B controllers (same law and variant), e.g. ``BacksteppingController``
     references : sequence of R references; ``reference_index (B,)`` picks one per run (default: all 0)
-    plant : a registered plant with a batch loop (``"paper"``: model (6); ``"full"``/``"npsauv"``: the full
-        NPS AUV II, ``simulation/batch_full.py``, one vehicle and one water for all runs)
+    plant : a registered plant with a batch loop (``"paper"``: model (6); ``"full"``: the full plant of the
+        vehicle's family -- ``"npsauv"``, the full NPS AUV II, ``simulation/batch_full.py``, or ``"remus100"``,
+        ``simulation/batch_fossen.py`` -- one vehicle and one water for all runs)
     vehicles, environments : one for all runs or one per run (plant parameters; e.g. currents)
     actuators, guards : as for ``simulate()`` (the fin limits default to the first vehicle's)
     output : Output, optional
@@ -111,7 +112,7 @@ def simulate_batch(
         every step); ``raise_on_failure`` (default True): raise ``SimulationError`` carrying the
         ``BatchResult`` when any run did not end ok (``False``: read ``status`` per run).
     currents : optional
-        Plants with grid currents (the full NPS AUV II): (B, 3) one constant NED current per run or
+        Plants with grid currents (the full plants): (B, 3) one constant NED current per run or
         (B, n_steps + 1, 3) one per run and sample [m/s]; None: each run's environment current.
     """
     act = option(actuators, Actuators, "actuators")
@@ -142,7 +143,8 @@ def simulate_batch(
     sampled = [sample_reference(r, t) for r in references]
     R = np.ascontiguousarray([s[0] for s in sampled])
     Rd = np.ascontiguousarray([s[1] for s in sampled])
-    fin_limit, fin_rate = act.fin_limits(vehicles[0])
+    limits = definition.fin_limits
+    fin_limit, fin_rate = limits(act, vehicles[0]) if limits else act.fin_limits(vehicles[0])
     setup = BatchSetup(
         plant=definition, variant=variant, X0=X0, controllers=list(controllers), vehicles=vehicles,
         environments=environments, R=R, Rd=Rd, ridx=ridx, t=t, n=n, dt=dt, fin_limit=fin_limit, fin_rate=fin_rate,

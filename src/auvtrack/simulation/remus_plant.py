@@ -39,6 +39,7 @@ from ._common import (
     controller_kernel_arguments,
     sample_reference,
 )
+from .batch_fossen import run_batch_fossen
 from .options import Actuators, Guards, Output
 from .plants import LoopRun, RunSetup, loop_kind_of, register_plant
 from .result import SimulationResult, Status
@@ -175,6 +176,7 @@ REMUS100 = register_plant(
     params=_params,
     initial_state=_initial_state,
     loops={"law": _loop, "constrained": _loop},
+    batch=run_batch_fossen,
     full=True,
     load_vehicle=load_any_vehicle,
     default_environment=_water,
