@@ -312,7 +312,7 @@ def run_campaign(
             for cs in spec.controllers:
                 load_controller_gains(cs)  # a bad gains file fails here, before anything is written
             if scheduler is None and workers == 0:
-                warm_up(spec.plant)
+                warm_up(spec)
                 session.open()
                 for b in batches:
                     session.stored(simulate_runs(spec, b, references))
@@ -399,7 +399,7 @@ def _run_dask(session: _Session, batches, references, workers, scheduler, securi
 
         if cluster is not None and dashboard:
             say(f"Dask dashboard: {cluster.dashboard_link}")
-        client.run(warm_up, session.spec.plant)
+        client.run(warm_up, session.spec)
         refs = client.scatter(references, broadcast=True)
         session.open()
         futures = [client.submit(simulate_runs, session.spec, b, refs, pure=False) for b in batches]

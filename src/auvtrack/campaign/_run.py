@@ -6,9 +6,7 @@ in the plain loop, with identical results.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,9 +16,11 @@ from ..control.perturb import scale_vehicle
 from ..errors import AuvtrackError, ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
-from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import PAPER_MODEL_COEFFICIENTS, Environment, Vehicle
+from ._plant import CampaignPlant, batch_options, campaign_plant, initial_error_scale, output
 from ._sampling import RunSample, current_grid, reference_grid, sample_run
 from ._spec import CampaignSpec, ControllerSpec
+from ._spec_tables import BATCH_KINDS, PATH_FOLLOWING_KINDS
 
 __all__ = [
     "SampledReference",
@@ -54,6 +54,8 @@ def plan_references(spec: CampaignSpec) -> list[SampledReference]:
     """Plan every distinct reference of the campaign once (``reference_grid`` order)."""
     from ..planning import builtin_scenario, load_scenario
 
+    if spec.path_following:
+        return []  # each run function plans its own reference (campaign._pathrun)
     scen = (
         load_scenario(spec.trajectory_path) if spec.trajectory_path is not None else builtin_scenario(spec.trajectory)
     )
@@ -85,7 +87,10 @@ def _controller_vehicle(design: Vehicle, sample: RunSample) -> Vehicle:
 
 
 def load_controller_gains(cs: ControllerSpec):
-    """The gains object of controller ``cs`` (its file, or the built-in default)."""
+    """The gains object of controller ``cs`` (its file, or the built-in default); None for the baselines of a
+    path-following campaign (``alos3d``, ``nmpc``: their run functions read their own parameters)."""
+    if cs.kind in PATH_FOLLOWING_KINDS:
+        return None
     if cs.is_constrained:
         from ..control.constrained import load_constrained_rule
 
@@ -122,40 +127,35 @@ def _make_controller(
     return PidLosController(vehicle=vehicle, environment=environment, gains=gains)
 
 
-def _design(spec: CampaignSpec, plant: Vehicle, env: Environment) -> tuple[Vehicle, Environment]:
-    """The vehicle and environment of the controllers' model (6) (before the run's parameter errors)."""
-    if spec.design_vehicle in ("", spec.vehicle) and spec.design_environment in ("", spec.environment):
-        return plant, env
-    return load_vehicle(spec.design_vehicle), load_environment(spec.design_environment)
-
-
 def build_run(
     spec: CampaignSpec,
     index: int,
     references,
     controller: ControllerSpec,
     *,
-    plant: Vehicle | None = None,
-    environment: Environment | None = None,
+    plant: CampaignPlant | None = None,
     gains=None,
-    design: tuple[Vehicle, Environment] | None = None,
 ):
     """(sample, x0 (12,), plant vehicle, plant environment, controller) of run ``index``.
 
     The controller's model (6) is the spec's ``design_vehicle`` (the plant vehicle itself for
     ``plant = "paper"``) with the run's parameter errors, in ``design_environment``; the plant
-    environment carries the run's constant current (the full plant takes its grid current from
-    ``current_grid`` instead)."""
-    plant = plant or load_vehicle(spec.vehicle)
-    env = environment or load_environment(spec.environment)
-    design = design or _design(spec, plant, env)
+    environment carries the run's constant current (the full plants take their grid current from
+    ``current_grid`` instead).  ``plant``: the spec's resolved plant (default ``campaign_plant(spec)``)."""
+    cp = plant or campaign_plant(spec)
     sample = sample_run(spec, index, len(PAPER_MODEL_COEFFICIENTS))
-    x0 = references[sample.trajectory_index].state[0] + sample.initial_error
-    plant_env = dataclasses.replace(env, current_ned_m_s=sample.current_ned_m_s)
+    ref0 = references[sample.trajectory_index].state[0]
+    x0 = ref0 + sample.initial_error * initial_error_scale(spec, cp, ref0)
+    plant_env = dataclasses.replace(cp.environment, current_ned_m_s=sample.current_ned_m_s)
     ctrl = _make_controller(
-        controller, _controller_vehicle(design[0], sample), design[1], gains, plant=plant, plant_environment=env
+        controller,
+        _controller_vehicle(cp.design, sample),
+        cp.design_environment,
+        gains,
+        plant=cp.vehicle,
+        plant_environment=cp.environment,
     )
-    return sample, x0, plant, plant_env, ctrl
+    return sample, x0, cp.vehicle, plant_env, ctrl
 
 
 def run_metrics(
@@ -227,43 +227,32 @@ def _row(spec, sample: RunSample, cs: ControllerSpec, status: str, message: str,
     return row
 
 
-def _batch(spec: CampaignSpec, items, references, save_every: int):
-    """The one call into the simulator: model (6) batch or the full-plant batch (grid currents)."""
-    common = dict(
-        controllers=[it[4] for it in items],
+def _batch(spec: CampaignSpec, items, references, save_every: int, plant: CampaignPlant | None = None):
+    """The one call into the simulator: ``simulate_batch`` on the plant the registry resolves for the spec
+    (the full plants take each run's grid current)."""
+    from ..simulation import simulate_batch
+
+    cp = plant or campaign_plant(spec)
+    controllers = [it[4] for it in items]
+    constrained = bool(controllers) and getattr(controllers[0], "loop_kind", "") == "constrained"
+    kw = batch_options(spec, cp, constrained)
+    if spec.plant == "full":
+        kw.update(
+            vehicles=cp.vehicle,
+            environments=cp.environment,
+            currents=np.stack([current_grid(spec, it[0]) for it in items]),
+        )
+    else:
+        kw.update(vehicles=[it[2] for it in items], environments=[it[3] for it in items])
+    return simulate_batch(
+        np.array([it[1] for it in items]),
+        controllers=controllers,
         references=references,
         reference_index=[it[0].trajectory_index for it in items],
         duration=spec.duration_s,
         dt=spec.dt_s,
-    )
-    fin_limit = math.radians(spec.fin_limit_deg)
-    fin_rate = math.radians(spec.fin_rate_limit_deg_s)
-    x0 = np.array([it[1] for it in items])
-    if spec.plant == "full":
-        from ..simulation.batch_full import simulate_batch_full
-
-        grids = [current_grid(spec, it[0]) for it in items]
-        return simulate_batch_full(
-            x0,
-            vehicle=items[0][2],
-            environment=load_environment(spec.environment),
-            currents=np.stack(grids),
-            save_every=save_every,
-            fin_limit_rad=fin_limit,
-            fin_rate_limit_rad_s=fin_rate,
-            divergence_m=spec.divergence_m,
-            **common,
-        )
-    from ..simulation import Actuators, Guards, Output, simulate_batch
-
-    return simulate_batch(
-        x0,
-        vehicles=[it[2] for it in items],
-        environments=[it[3] for it in items],
-        actuators=Actuators(fin_limit_rad=fin_limit, fin_rate_limit_rad_s=fin_rate),
-        guards=Guards(divergence_m=spec.divergence_m),
-        output=Output(raise_on_failure=False, save_every=save_every),
-        **common,
+        output=output(save_every),
+        **kw,
     )
 
 
@@ -286,8 +275,8 @@ def _metrics(spec: CampaignSpec, br, b: int, se: int = 1) -> tuple[str, dict[str
     return status, m
 
 
-def _simulate(spec, items, references, cs: ControllerSpec):
-    br = _batch(spec, items, references, spec.save_every)
+def _simulate(spec, items, references, cs: ControllerSpec, plant: CampaignPlant | None = None):
+    br = _batch(spec, items, references, spec.save_every, plant)
     rows = []
     for b, it in enumerate(items):
         status, m = _metrics(spec, br, b)
@@ -302,18 +291,18 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
     the batch raises, each run is retried alone and a run that still raises is recorded with
     status ``"error"`` and the exception's message, so one bad run never stops a campaign.
     """
+    if spec.path_following:
+        from ._pathrun import simulate_path_runs
+
+        return simulate_path_runs(spec, indices)
     rows: list[dict[str, Any]] = []
-    plant = load_vehicle(spec.vehicle)
-    env = load_environment(spec.environment)
-    design = _design(spec, plant, env)
+    cp = campaign_plant(spec)
     for cs in spec.controllers:
         items, bad = [], []
         gains = load_controller_gains(cs)
         for i in indices:
             try:
-                items.append(
-                    build_run(spec, int(i), references, cs, plant=plant, environment=env, gains=gains, design=design)
-                )
+                items.append(build_run(spec, int(i), references, cs, plant=cp, gains=gains))
             except (AuvtrackError, ValueError, ArithmeticError) as exc:
                 bad.append((int(i), f"{type(exc).__name__}: {exc}"))
         for i, msg in bad:
@@ -321,11 +310,11 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
         if not items:
             continue
         try:
-            rows.extend(_simulate(spec, items, references, cs))
+            rows.extend(_simulate(spec, items, references, cs, cp))
         except (AuvtrackError, ValueError, ArithmeticError):
             for it in items:
                 try:
-                    rows.extend(_simulate(spec, [it], references, cs))
+                    rows.extend(_simulate(spec, [it], references, cs, cp))
                 except (AuvtrackError, ValueError, ArithmeticError) as exc:
                     rows.append(_row(spec, it[0], cs, STATUS_ERROR, f"{type(exc).__name__}: {exc}", None))
     order = {c.name: k for k, c in enumerate(spec.controllers)}
@@ -333,14 +322,24 @@ def simulate_runs(spec: CampaignSpec, indices, references) -> list[dict[str, Any
     return rows
 
 
-def warm_up(plant: str = "paper") -> float:
-    """Load the compiled loop kernels of ``plant`` (numba cache) in this process; returns the time taken [s]."""
+def warm_up(spec: CampaignSpec | str = "paper") -> float:
+    """Load the compiled loop kernels of the spec's plant and controllers (numba cache) in this process,
+    with run 0 of each controller over two steps on a straight reference; returns the time taken [s].
+    A plant name (``"paper"``, ``"full"``) warms that plant's default campaign."""
     import time
 
     t0 = time.perf_counter()
-    from ..control.backstepping import BacksteppingController
-    from ..control.pid_los import PidLosController
+    if isinstance(spec, str):
+        from ._spec import spec_from_dict
 
+        kinds = ["corrected", "pid-los"] + (["constrained"] if spec == "full" else [])
+        data = dict(
+            campaign=dict(name="warm-up", runs=1, master_seed=0),
+            scenario=dict(plant=spec, duration_s=0.02),
+            controller=[dict(kind=k) for k in kinds],
+            metrics=dict(envelope_dt_s=0.01),
+        )
+        spec = spec_from_dict(data, "warm-up")
     x = np.zeros(12)
     x[0] = 1.5
     sd = np.zeros(12)
@@ -349,18 +348,13 @@ def warm_up(plant: str = "paper") -> float:
     ref = SampledReference(
         np.arange(n) * 0.01, np.tile(x, (n, 1)) + np.outer(np.arange(n) * 0.01, sd), np.tile(sd, (n, 1))
     )
-    controllers: list[Any] = [BacksteppingController(), PidLosController()]
-    from ..simulation import Output, simulate_batch
-
-    batch: Callable[..., Any] = functools.partial(simulate_batch, output=Output(raise_on_failure=False))
-    if plant == "full":
-        from ..control.constrained import ConstrainedController
-        from ..simulation.batch_full import simulate_batch_full
-
-        batch = simulate_batch_full
-        controllers.append(ConstrainedController())
-    for c in controllers:
-        batch(x[None, :], controllers=[c], references=[ref], duration=0.02, dt=0.01)
+    if spec.path_following:
+        return time.perf_counter() - t0  # the run functions load their own kernels
+    short = dataclasses.replace(spec, duration_s=0.02, dt_s=0.01, envelope_dt_s=0.01, current_model="constant")
+    cp = campaign_plant(short)
+    for cs in short.controllers:
+        if cs.kind in BATCH_KINDS:
+            _batch(short, [build_run(short, 0, [ref], cs, plant=cp)], [ref], 1, cp)
     assert len(STATE_LABELS) == 12
     return time.perf_counter() - t0
 
@@ -378,9 +372,15 @@ def rerun(spec: CampaignSpec, index: int, controller_name: str, references=None)
     if not (0 <= index < spec.runs):
         raise ConfigError(f"run id {index} is outside this campaign's runs 0..{spec.runs - 1}")
     cs = spec.controllers[names.index(controller_name)]
+    if spec.path_following:
+        raise ConfigError(
+            f"campaign {spec.name!r} flies a path-following scenario: `campaign rerun` replays batch campaigns "
+            "only; rerun the scenario with `auvtrack simulate SCENARIO --controller NAME`"
+        )
     references = plan_references(spec) if references is None else references
-    item = build_run(spec, index, references, cs)
-    br = _batch(spec, [item], references, 1)
+    cp = campaign_plant(spec)
+    item = build_run(spec, index, references, cs, plant=cp)
+    br = _batch(spec, [item], references, 1, cp)
     status, m = _metrics(spec, br, 0, spec.save_every)
     sample = item[0]
     return br, sample, _row(spec, sample, cs, status, br.message[0], m)

@@ -20,6 +20,7 @@ from .._version import __version__
 from ..config import TableReader, read_toml
 from ..control.names import CONTROLLER_NAMES
 from ..errors import ConfigError
+from ._spec_path import check_batch_controllers, check_path_campaign, is_path_campaign
 from ._spec_tables import (
     CONTROLLER_KINDS,
     CURRENT_MODELS,
@@ -97,6 +98,8 @@ class CampaignSpec:
     worst_runs: int
     design_vehicle: str = ""
     design_environment: str = ""
+    initial_scale_to_vehicle: bool = False
+    path_following: bool = False
     current_model: str = "constant"
     current_time_constants_s: tuple[float, float] = (0.0, 0.0)
     current_noise: tuple[float, float] = (0.0, 0.0)
@@ -197,6 +200,11 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
     sample = read_sample(top, scenario["divergence_m"], scenario["plant"])
     metrics = read_metrics(top)
     top.finish()
+    path_following = is_path_campaign(scenario["trajectory_path"])
+    if path_following:
+        check_path_campaign(where, scenario, controllers, sample)
+    else:
+        check_batch_controllers(where, controllers)
     dt_s, envelope_dt_s = scenario["dt_s"], metrics["envelope_dt_s"]
     if envelope_dt_s < dt_s or abs(envelope_dt_s / dt_s - round(envelope_dt_s / dt_s)) > 1e-9:
         raise ConfigError(
@@ -217,6 +225,7 @@ def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, sour
         controllers=controllers,
         **sample,
         **metrics,
+        path_following=path_following,
         source_text=source_text,
         file_digests=tuple(sorted(digests.items())),
         overrides=(),

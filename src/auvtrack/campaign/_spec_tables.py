@@ -17,8 +17,14 @@ from ..errors import ConfigError
 
 CONSTRAINED = "constrained"
 """The actuator-aware law (``control.constrained``): full plant only."""
-CONTROLLER_KINDS = (*CONTROLLER_NAMES, CONSTRAINED)
-"""Values of ``kind`` in a ``[[controller]]`` table: the controller names, plus ``constrained`` (plant = \"full\")."""
+BATCH_KINDS = (*CONTROLLER_NAMES, CONSTRAINED)
+"""Controllers a campaign flies in batches on the batch kernels (``simulation.simulate_batch``)."""
+PATH_FOLLOWING_KINDS = ("alos3d", "nmpc")
+"""Baselines flown one run at a time through their own run functions, on a path-following scenario only
+(``campaign._pathrun``): ALOS path following (waypoints) and nonlinear MPC."""
+CONTROLLER_KINDS = (*BATCH_KINDS, *PATH_FOLLOWING_KINDS)
+"""Values of ``kind`` in a ``[[controller]]`` table: the controller names, ``constrained`` (plant = \"full\")
+and the baselines ``alos3d`` and ``nmpc`` (a path-following scenario)."""
 MAX_DURATION_S = 3600.0
 """Largest ``duration_s`` (and ``--duration``): what runs within 24 GiB with 16 references, 2 workers and
 50-run batches at dt_s = 0.01 (references are held on the whole simulation grid; see docs/campaigns.md)."""
@@ -48,8 +54,10 @@ REQUIRED_METRICS = ("final_position_error_m", "max_position_error_m", "final_eul
 """Always kept."""
 
 
-PLANTS = ("paper", "full")
-"""``[scenario] plant``: model (6), or the full NPS AUV II (MSS npsauv.m with its actuators)."""
+PLANTS = ("paper", "full", "design")
+"""``[scenario] plant``: ``paper`` model (6) with ``vehicle``; ``full`` the full plant registered for the
+vehicle's model family (``simulation.plants``: the NPS AUV II of MSS npsauv.m, the REMUS 100 of MSS
+remus100.m), with its actuators; ``design`` model (6) with the vehicle's design model (``design_vehicle``)."""
 CURRENT_MODELS = ("constant", "gauss-markov")
 
 
@@ -187,11 +195,108 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
     return (v[0], v[1], v[2])
 
 
-_PLANT_DEFAULTS = {
-    # plant: (vehicle, environment, design vehicle, design environment, fin limit [deg])
-    "paper": (None, "paper", None, None, 30.0),
-    "full": ("nps-auv-ii-mss", "mss", "nps-auv-ii-paper", "paper", 20.0),
-}
+_FULL_DEFAULTS = ("nps-auv-ii-mss", "nps-auv-ii-paper")
+"""(vehicle, design vehicle) of ``plant = "full"`` when the spec names no vehicle (the session-4 default)."""
+
+
+def vehicle_reference(name: str, base_dir: Path | str, digests: dict[str, str] | None = None, key: str = "") -> str:
+    """A shipped vehicle name as it is, else the path of a vehicle TOML relative to the campaign file
+    (resolved against ``base_dir``; ConfigError when it does not exist); the file's digest goes into
+    ``digests[key]`` (the spec hash covers the file)."""
+    from ..vehicles.registry import SHIPPED_VEHICLES
+
+    if name in SHIPPED_VEHICLES:
+        return name
+    path = (Path(base_dir) / name).resolve()
+    if not path.is_file():
+        from ..vehicles import shipped_vehicles
+
+        raise ConfigError(
+            f"vehicle {name!r} is neither a shipped vehicle ({', '.join(shipped_vehicles())}) nor a vehicle "
+            "TOML file (paths are relative to the campaign file)"
+        )
+    if digests is not None:
+        digests[key] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return str(path)
+
+
+def load_spec_vehicle(name: str, base_dir: Path | str) -> Any:
+    """The vehicle a spec names (``vehicle`` / ``design_vehicle``): shipped name or path, any family."""
+    from ..vehicles import load_any_vehicle
+
+    return load_any_vehicle(vehicle_reference(name, base_dir))
+
+
+def _family(v: Any) -> str:
+    from ..vehicles import vehicle_family_of
+
+    return vehicle_family_of(v)
+
+
+def _plant_vehicles(ts: TableReader, plant: str, base_dir: Path, digests: dict[str, str]) -> dict[str, Any]:
+    """``vehicle``, ``design_vehicle`` (checked: family, a registered plant with a batch loop) and
+    their loaded objects."""
+    given = ts.str("vehicle", None)
+    vehicle = given if given is not None else (_FULL_DEFAULTS[0] if plant == "full" else "nps-auv-ii-paper")
+    where = f"{ts.where}: key 'vehicle' = {vehicle!r}"
+    try:
+        pv = load_any_vehicle_ref(vehicle, base_dir, digests, "vehicle")
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    fam = _family(pv)
+    if plant == "paper" and fam != "paper6":
+        raise ConfigError(
+            f'{where} is of family {fam!r}, not a model (6) vehicle: use plant = "full" (its full plant) or '
+            'plant = "design" (its model-(6) design model)'
+        )
+    definition = None
+    if plant == "full":
+        if fam == "paper6":
+            raise ConfigError(f'{where} is a model (6) vehicle (family paper6): it has no full plant; use plant = "paper"')
+        from ..simulation import plants as _plants
+        from ..simulation import simulate as _registers  # noqa: F401  (registers the built-in plants)
+
+        definition, _ = _plants.resolve_plant("full", pv)
+        if definition.batch is None:
+            raise ConfigError(f"{where}: its full plant {definition.name!r} has no batch loop")
+    default_design = vehicle if fam == "paper6" else (_FULL_DEFAULTS[1] if given is None else None)
+    design_vehicle = ts.str("design_vehicle", default_design)
+    if design_vehicle is None:
+        raise ConfigError(
+            f"{ts.where}: key 'design_vehicle' is required for vehicle {vehicle!r} (family {fam}): the "
+            "controllers' model (6); a shipped *-design vehicle, or the file written by "
+            "`auvtrack design-model --vehicle VEHICLE --out FILE`"
+        )
+    try:
+        dv = load_any_vehicle_ref(design_vehicle, base_dir, digests, "design_vehicle")
+    except ConfigError as exc:
+        raise ConfigError(f"{ts.where}: key 'design_vehicle' = {design_vehicle!r}: {exc}") from None
+    if _family(dv) != "paper6":
+        raise ConfigError(
+            f"{ts.where}: key 'design_vehicle' = {design_vehicle!r} is of family {_family(dv)!r}; the "
+            "controllers' model must be a model (6) vehicle (family paper6)"
+        )
+    return dict(vehicle=vehicle, design_vehicle=design_vehicle, _pv=pv, _dv=dv, _plant=definition)
+
+
+def load_any_vehicle_ref(name: str, base_dir: Path, digests: dict[str, str], key: str) -> Any:
+    from ..vehicles import load_any_vehicle
+
+    return load_any_vehicle(vehicle_reference(name, base_dir, digests, key))
+
+
+def _fin_default(plant: str, pv: Any, dv: Any, definition: Any) -> float:
+    """The loop's fin limit [deg] when the spec gives none: 30 (model (6), the paper), else the plant
+    vehicle's (the registered plant's ``fin_limits``)."""
+    from ..simulation import Actuators
+
+    if plant == "paper":
+        return 30.0
+    if plant == "design":
+        return round(math.degrees(dv.actuators.fin_limit_rad), 9)
+    hook = definition.fin_limits
+    fin = hook(Actuators(), pv)[0] if hook else Actuators().fin_limits(pv)[0]
+    return round(math.degrees(fin), 9)
 
 
 def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> dict[str, Any]:
@@ -211,27 +316,32 @@ def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> 
         digests["trajectory"] = hashlib.sha256(trajectory_path.read_bytes()).hexdigest()
     plan_mode = ts.str("plan_mode", None, choices=("paper", "consistent"))
     plant = ts.str("plant", "paper", choices=PLANTS)
-    d_vehicle, d_env, d_design, d_design_env, d_fin = _PLANT_DEFAULTS[plant]
-    vehicle = ts.str("vehicle", d_vehicle or "nps-auv-ii-paper")
-    environment = ts.str("environment", d_env)
-    design_vehicle = ts.str("design_vehicle", d_design or vehicle)
-    design_environment = ts.str("design_environment", d_design_env or environment)
+    vs = _plant_vehicles(ts, plant, base_dir, digests)
+    pv, dv, definition = vs.pop("_pv"), vs.pop("_dv"), vs.pop("_plant")
+    env_default = getattr(pv, "default_environment", None) or ""
+    environment = ts.str("environment", env_default)
+    design_environment = ts.str("design_environment", environment if plant == "paper" else dv.default_environment)
+    fin_default = _fin_default(plant, pv, dv, definition)
     out = dict(
         trajectory=trajectory,
         trajectory_path=trajectory_path,
         plan_mode=plan_mode,
-        vehicle=vehicle,
+        **vs,
         environment=environment,
         plant=plant,
-        design_vehicle=design_vehicle,
         design_environment=design_environment,
         duration_s=ts.float("duration_s", positive=True, hi=MAX_DURATION_S, unit="s"),
         dt_s=ts.float("dt_s", 0.01, positive=True, hi=1.0, unit="s"),
-        fin_limit_deg=ts.float("fin_limit_deg", d_fin, positive=True, hi=90.0, unit="deg"),
+        fin_limit_deg=ts.float("fin_limit_deg", fin_default, positive=True, hi=90.0, unit="deg"),
         fin_rate_limit_deg_s=ts.float("fin_rate_limit_deg_s", 0.0, nonnegative=True, unit="deg/s"),
         divergence_m=ts.float("divergence_m", 100.0, positive=True, unit="m"),
     )
     ts.finish()
+    if definition is not None and "fin_limit_rad" not in definition.actuator_fields and out["fin_limit_deg"] != fin_default:
+        raise ConfigError(
+            f"{ts.where}: key 'fin_limit_deg' = {out['fin_limit_deg']:g}: the full plant of {out['vehicle']!r} "
+            f"limits its fins itself ({fin_default:g} deg, the vehicle file's); leave the key out"
+        )
     return out
 
 
@@ -325,6 +435,7 @@ def read_sample(top: TableReader, divergence_m: float, plant: str) -> dict[str, 
         initial_angular_velocity_rad_s=_vec(ti, "angular_velocity_rad_s", (0.0, 0.0, 0.0), 0.5, "rad/s"),
         initial_signs=ti.str("signs", "plus", choices=INITIAL_SIGN_MODES),
         initial_scale=_distribution(ti, "scale", 1.0, lo=0.0, hi=10.0, unit="(factor)", allow=("fixed", "uniform")),
+        initial_scale_to_vehicle=ti.bool("scale_to_vehicle", False),
     )
     ti.finish()
     out.update(_read_current(sample, plant))
