@@ -87,11 +87,11 @@ def run_scenario(spec: CampaignSpec, sc: Any, sample: RunSample) -> Any:
 
 def _alos3d(sc: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """ALOS path following on the polyline: (time series, facts) in the trackers' layout."""
+    from ..analysis.path_following_run import path_end_index
     from ..control.alos3d_controller import initial_alos3d_state
     from ..planning import polyline_distance
     from ..simulation.path_following_scenario import run_path_following_scenario
     from ..simulation.path_following_timing import time_alos3d_steps
-    from ..analysis.path_following_run import path_end_index
 
     wall = time.perf_counter()
     run = run_path_following_scenario(sc)
@@ -183,7 +183,9 @@ def _metrics(spec: CampaignSpec, ts: dict[str, np.ndarray], f: dict[str, Any]) -
         time_per_step_p99_s=float(f["time_per_step_s"]["p99"]),
     )
     try:
-        m = path_following_metrics(ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], f["end"])
+        m = path_following_metrics(
+            ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], f["end"]
+        )
         out.update({k: float(m[k]) for k in PATH_METRICS[:4]})
     except SimulationError as exc:  # stopped before the second waypoint: no statistics after it
         out.update({k: math.nan for k in PATH_METRICS[:4]})

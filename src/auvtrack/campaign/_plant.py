@@ -22,7 +22,7 @@ import numpy as np
 
 from ..vehicles import Environment, load_environment
 from ._spec import CampaignSpec
-from ._spec_tables import load_spec_vehicle
+from ._spec_vehicles import load_spec_vehicle
 
 __all__ = ["CampaignPlant", "campaign_plant", "batch_options", "initial_error_scale"]
 

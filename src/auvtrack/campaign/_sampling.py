@@ -142,13 +142,15 @@ def sample_run(spec: CampaignSpec, index: int, n_coefficients: int) -> RunSample
 def current_grid(spec: CampaignSpec, sample: RunSample) -> np.ndarray:
     """The plant's NED current of run ``sample`` on the simulation grid (``auvtrack.models.currents``):
     one row (3,) for ``model = "constant"``; for ``"gauss-markov"`` (n_steps + 1, 3), started at the
-    run's sampled speed and direction (the process means), speed bounded to the spec's speed range,
+    run's sampled speed and direction (the process means), speed bounded to the spec's
+    ``[speed_min_m_s, speed_max_m_s]`` (default: the ``speed_m_s`` range),
     noise from the run's stream ``STREAM_CURRENT_NOISE``."""
     from ..models.currents import GaussMarkovCurrent
 
     if spec.current_model == "constant":
         return np.asarray(sample.current_ned_m_s, dtype=np.float64).reshape(1, 3)
     speed = float(np.hypot(sample.current_ned_m_s[0], sample.current_ned_m_s[1]))
+    lo, hi = spec.current_speed_bounds_m_s or (spec.current_speed_m_s.lo, spec.current_speed_m_s.hi)
     gm = GaussMarkovCurrent(
         speed_m_s=speed,
         direction_deg=math.degrees(math.atan2(sample.current_ned_m_s[1], sample.current_ned_m_s[0])),
@@ -156,7 +158,7 @@ def current_grid(spec: CampaignSpec, sample: RunSample) -> np.ndarray:
         direction_time_constant_s=spec.current_time_constants_s[1],
         speed_noise=spec.current_noise[0],
         direction_noise_deg=spec.current_noise[1],
-        speed_min_m_s=min(spec.current_speed_m_s.lo, speed),
-        speed_max_m_s=max(spec.current_speed_m_s.hi, speed),
+        speed_min_m_s=min(lo, speed),
+        speed_max_m_s=max(hi, speed),
     )
     return gm.sample(spec.n_steps, spec.dt_s, _rng(sample.seed, STREAM_CURRENT_NOISE))

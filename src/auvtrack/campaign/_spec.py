@@ -103,6 +103,7 @@ class CampaignSpec:
     current_model: str = "constant"
     current_time_constants_s: tuple[float, float] = (0.0, 0.0)
     current_noise: tuple[float, float] = (0.0, 0.0)
+    current_speed_bounds_m_s: tuple[float, float] | None = None
     source_text: str = ""
     file_digests: tuple[tuple[str, str], ...] = ()
     overrides: tuple[tuple[str, Any], ...] = field(default=())

@@ -14,6 +14,7 @@ from typing import Any
 from ..config import TableReader
 from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
 from ..errors import ConfigError
+from ._spec_vehicles import fin_default, plant_vehicles
 
 CONSTRAINED = "constrained"
 """The actuator-aware law (``control.constrained``): full plant only."""
@@ -195,110 +196,6 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
     return (v[0], v[1], v[2])
 
 
-_FULL_DEFAULTS = ("nps-auv-ii-mss", "nps-auv-ii-paper")
-"""(vehicle, design vehicle) of ``plant = "full"`` when the spec names no vehicle (the session-4 default)."""
-
-
-def vehicle_reference(name: str, base_dir: Path | str, digests: dict[str, str] | None = None, key: str = "") -> str:
-    """A shipped vehicle name as it is, else the path of a vehicle TOML relative to the campaign file
-    (resolved against ``base_dir``; ConfigError when it does not exist); the file's digest goes into
-    ``digests[key]`` (the spec hash covers the file)."""
-    from ..vehicles.registry import SHIPPED_VEHICLES
-
-    if name in SHIPPED_VEHICLES:
-        return name
-    path = (Path(base_dir) / name).resolve()
-    if not path.is_file():
-        from ..vehicles import shipped_vehicles
-
-        raise ConfigError(
-            f"vehicle {name!r} is neither a shipped vehicle ({', '.join(shipped_vehicles())}) nor a vehicle "
-            "TOML file (paths are relative to the campaign file)"
-        )
-    if digests is not None:
-        digests[key] = hashlib.sha256(path.read_bytes()).hexdigest()
-    return str(path)
-
-
-def load_spec_vehicle(name: str, base_dir: Path | str) -> Any:
-    """The vehicle a spec names (``vehicle`` / ``design_vehicle``): shipped name or path, any family."""
-    from ..vehicles import load_any_vehicle
-
-    return load_any_vehicle(vehicle_reference(name, base_dir))
-
-
-def _family(v: Any) -> str:
-    from ..vehicles import vehicle_family_of
-
-    return vehicle_family_of(v)
-
-
-def _plant_vehicles(ts: TableReader, plant: str, base_dir: Path, digests: dict[str, str]) -> dict[str, Any]:
-    """``vehicle``, ``design_vehicle`` (checked: family, a registered plant with a batch loop) and
-    their loaded objects."""
-    given = ts.str("vehicle", None)
-    vehicle = given if given is not None else (_FULL_DEFAULTS[0] if plant == "full" else "nps-auv-ii-paper")
-    where = f"{ts.where}: key 'vehicle' = {vehicle!r}"
-    try:
-        pv = load_any_vehicle_ref(vehicle, base_dir, digests, "vehicle")
-    except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from None
-    fam = _family(pv)
-    if plant == "paper" and fam != "paper6":
-        raise ConfigError(
-            f'{where} is of family {fam!r}, not a model (6) vehicle: use plant = "full" (its full plant) or '
-            'plant = "design" (its model-(6) design model)'
-        )
-    definition = None
-    if plant == "full":
-        if fam == "paper6":
-            raise ConfigError(f'{where} is a model (6) vehicle (family paper6): it has no full plant; use plant = "paper"')
-        from ..simulation import plants as _plants
-        from ..simulation import simulate as _registers  # noqa: F401  (registers the built-in plants)
-
-        definition, _ = _plants.resolve_plant("full", pv)
-        if definition.batch is None:
-            raise ConfigError(f"{where}: its full plant {definition.name!r} has no batch loop")
-    default_design = vehicle if fam == "paper6" else (_FULL_DEFAULTS[1] if given is None else None)
-    design_vehicle = ts.str("design_vehicle", default_design)
-    if design_vehicle is None:
-        raise ConfigError(
-            f"{ts.where}: key 'design_vehicle' is required for vehicle {vehicle!r} (family {fam}): the "
-            "controllers' model (6); a shipped *-design vehicle, or the file written by "
-            "`auvtrack design-model --vehicle VEHICLE --out FILE`"
-        )
-    try:
-        dv = load_any_vehicle_ref(design_vehicle, base_dir, digests, "design_vehicle")
-    except ConfigError as exc:
-        raise ConfigError(f"{ts.where}: key 'design_vehicle' = {design_vehicle!r}: {exc}") from None
-    if _family(dv) != "paper6":
-        raise ConfigError(
-            f"{ts.where}: key 'design_vehicle' = {design_vehicle!r} is of family {_family(dv)!r}; the "
-            "controllers' model must be a model (6) vehicle (family paper6)"
-        )
-    return dict(vehicle=vehicle, design_vehicle=design_vehicle, _pv=pv, _dv=dv, _plant=definition)
-
-
-def load_any_vehicle_ref(name: str, base_dir: Path, digests: dict[str, str], key: str) -> Any:
-    from ..vehicles import load_any_vehicle
-
-    return load_any_vehicle(vehicle_reference(name, base_dir, digests, key))
-
-
-def _fin_default(plant: str, pv: Any, dv: Any, definition: Any) -> float:
-    """The loop's fin limit [deg] when the spec gives none: 30 (model (6), the paper), else the plant
-    vehicle's (the registered plant's ``fin_limits``)."""
-    from ..simulation import Actuators
-
-    if plant == "paper":
-        return 30.0
-    if plant == "design":
-        return round(math.degrees(dv.actuators.fin_limit_rad), 9)
-    hook = definition.fin_limits
-    fin = hook(Actuators(), pv)[0] if hook else Actuators().fin_limits(pv)[0]
-    return round(math.degrees(fin), 9)
-
-
 def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> dict[str, Any]:
     """``[scenario]``: trajectory, plant, vehicles and the simulation grid (keys of ``CampaignSpec``)."""
     from ..planning import builtin_scenarios
@@ -316,12 +213,12 @@ def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> 
         digests["trajectory"] = hashlib.sha256(trajectory_path.read_bytes()).hexdigest()
     plan_mode = ts.str("plan_mode", None, choices=("paper", "consistent"))
     plant = ts.str("plant", "paper", choices=PLANTS)
-    vs = _plant_vehicles(ts, plant, base_dir, digests)
+    vs = plant_vehicles(ts, plant, base_dir, digests)
     pv, dv, definition = vs.pop("_pv"), vs.pop("_dv"), vs.pop("_plant")
     env_default = getattr(pv, "default_environment", None) or ""
     environment = ts.str("environment", env_default)
     design_environment = ts.str("design_environment", environment if plant == "paper" else dv.default_environment)
-    fin_default = _fin_default(plant, pv, dv, definition)
+    fin_lim = fin_default(plant, pv, dv, definition)
     out = dict(
         trajectory=trajectory,
         trajectory_path=trajectory_path,
@@ -332,15 +229,15 @@ def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> 
         design_environment=design_environment,
         duration_s=ts.float("duration_s", positive=True, hi=MAX_DURATION_S, unit="s"),
         dt_s=ts.float("dt_s", 0.01, positive=True, hi=1.0, unit="s"),
-        fin_limit_deg=ts.float("fin_limit_deg", fin_default, positive=True, hi=90.0, unit="deg"),
+        fin_limit_deg=ts.float("fin_limit_deg", fin_lim, positive=True, hi=90.0, unit="deg"),
         fin_rate_limit_deg_s=ts.float("fin_rate_limit_deg_s", 0.0, nonnegative=True, unit="deg/s"),
         divergence_m=ts.float("divergence_m", 100.0, positive=True, unit="m"),
     )
     ts.finish()
-    if definition is not None and "fin_limit_rad" not in definition.actuator_fields and out["fin_limit_deg"] != fin_default:
+    if definition is not None and "fin_limit_rad" not in definition.actuator_fields and out["fin_limit_deg"] != fin_lim:
         raise ConfigError(
             f"{ts.where}: key 'fin_limit_deg' = {out['fin_limit_deg']:g}: the full plant of {out['vehicle']!r} "
-            f"limits its fins itself ({fin_default:g} deg, the vehicle file's); leave the key out"
+            f"limits its fins itself ({fin_lim:g} deg, the vehicle file's); leave the key out"
         )
     return out
 
@@ -393,24 +290,66 @@ def read_controllers(
     return controllers
 
 
+GAUSS_MARKOV_KEYS = (
+    "speed_time_constant_s",
+    "direction_time_constant_s",
+    "speed_noise",
+    "direction_noise_deg",
+    "speed_min_m_s",
+    "speed_max_m_s",
+)
+"""Keys of ``[sample.current]`` that apply to ``model = "gauss-markov"`` only."""
+MAX_CURRENT_TIME_CONSTANT_S = 1.0e6
+MAX_SPEED_NOISE = 1.0  # m/s/sqrt(s): a stationary spread sigma sqrt(T/2) of metres per second for T = 2 s
+MAX_DIRECTION_NOISE_DEG = 180.0  # deg/sqrt(s)
+MAX_CURRENT_M_S = 2.0
+
+
+def _read_gauss_markov(tcur: TableReader, plant: str, speed: Distribution) -> dict[str, Any]:
+    """The Gauss-Markov keys (``models.currents.GaussMarkovCurrent``): time constants, noise intensities and
+    the speed bounds, each with its unit and range; the sampled mean speeds must lie inside the bounds."""
+    if plant != "full":
+        raise ConfigError(f'{tcur.where}: model = "gauss-markov" needs [scenario] plant = "full"')
+    tmax = MAX_CURRENT_TIME_CONSTANT_S
+    out: dict[str, Any] = dict(
+        current_time_constants_s=(
+            tcur.float("speed_time_constant_s", positive=True, hi=tmax, unit="s"),
+            tcur.float("direction_time_constant_s", positive=True, hi=tmax, unit="s"),
+        ),
+        current_noise=(
+            tcur.float("speed_noise", nonnegative=True, hi=MAX_SPEED_NOISE, unit="m/s/sqrt(s)"),
+            tcur.float("direction_noise_deg", nonnegative=True, hi=MAX_DIRECTION_NOISE_DEG, unit="deg/sqrt(s)"),
+        ),
+    )
+    lo = tcur.float("speed_min_m_s", speed.lo, nonnegative=True, hi=MAX_CURRENT_M_S, unit="m/s")
+    hi = tcur.float("speed_max_m_s", speed.hi, nonnegative=True, hi=MAX_CURRENT_M_S, unit="m/s")
+    if not lo <= speed.lo <= speed.hi <= hi:
+        raise ConfigError(
+            f"{tcur.where}: the Gauss-Markov speed bounds [speed_min_m_s, speed_max_m_s] = [{lo:g}, {hi:g}] m/s "
+            f"must contain the sampled mean speeds speed_m_s = [{speed.lo:g}, {speed.hi:g}] m/s"
+        )
+    out["current_speed_bounds_m_s"] = (lo, hi)
+    return out
+
+
 def _read_current(sample: TableReader, plant: str) -> dict[str, Any]:
+    """``[sample.current]``: the mean speed and direction distributions, and the model: ``constant``
+    (the draw for the whole run) or ``gauss-markov`` (first-order processes about the draw)."""
     tcur = sample.table("current", None)
     out: dict[str, Any] = dict(
-        current_speed_m_s=_distribution(tcur, "speed_m_s", 0.0, lo=0.0, hi=2.0, unit="m/s"),
+        current_speed_m_s=_distribution(tcur, "speed_m_s", 0.0, lo=0.0, hi=MAX_CURRENT_M_S, unit="m/s"),
         current_direction_deg=_distribution(tcur, "direction_deg", 0.0, lo=-360.0, hi=360.0, unit="deg"),
         current_model=tcur.str("model", "constant", choices=CURRENT_MODELS),
     )
     if out["current_model"] == "gauss-markov":
-        if plant != "full":
-            raise ConfigError(f'{tcur.where}: model = "gauss-markov" needs [scenario] plant = "full"')
-        out["current_time_constants_s"] = (
-            tcur.float("speed_time_constant_s", positive=True, unit="s"),
-            tcur.float("direction_time_constant_s", positive=True, unit="s"),
-        )
-        out["current_noise"] = (
-            tcur.float("speed_noise", nonnegative=True, unit="m/s/sqrt(s)"),
-            tcur.float("direction_noise_deg", nonnegative=True, unit="deg/sqrt(s)"),
-        )
+        out.update(_read_gauss_markov(tcur, plant, out["current_speed_m_s"]))
+    else:
+        stray = [k for k in GAUSS_MARKOV_KEYS if k in tcur.data]
+        if stray:
+            raise ConfigError(
+                f"{tcur.where}: key '{stray[0]}' applies to model = \"gauss-markov\" only (this current is "
+                f'"{out["current_model"]}"); remove it or set model = "gauss-markov"'
+            )
     tcur.finish()
     return out
 

@@ -20,7 +20,13 @@ DISTRIBUTION_METRICS = (
     "settle_time_s",
     "rudder_saturated_fraction",
     "stern_saturated_fraction",
+    "rms_path_error_m",
+    "max_path_error_m",
+    "rms_polyline_error_m",
+    "time_per_step_median_s",
 )
+"""Metrics summarised per controller (those the result rows hold: the path metrics come from path-following
+campaigns, ``campaign._pathrun``)."""
 
 
 def _stats(values) -> dict[str, Any]:
@@ -157,6 +163,8 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         "|---|" + "---|" * len(summary["controllers"]),
     ]
     for m in DISTRIBUTION_METRICS:
+        if not any(m in c["distributions"] for c in summary["controllers"].values()):
+            continue
         cells = []
         for c in summary["controllers"].values():
             s = c["distributions"].get(m, {}).get("ok_runs")

@@ -77,6 +77,10 @@ _SUMMARY_METRICS = (
     ("settle_time_s", "settle time [s]"),
     ("rudder_saturated_fraction", "rudder saturated fraction"),
     ("stern_saturated_fraction", "stern saturated fraction"),
+    ("rms_path_error_m", "path error RMS [m] (to the path given, after the first waypoint)"),
+    ("max_path_error_m", "path error max [m]"),
+    ("rms_polyline_error_m", "polyline error RMS [m]"),
+    ("time_per_step_median_s", "compute time per control step, median [s]"),
 )
 _PROVENANCE = (
     ("spec_name", "campaign"),

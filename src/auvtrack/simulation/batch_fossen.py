@@ -138,7 +138,11 @@ def _run_law(
         raise ConfigError("all controllers of one batch must use the same law and variant")
     n0 = np.array(
         [
-            np.clip(remus_rpm_for_thrust(-a[1].r2_Xuu * x[0] ** 2, float(np.linalg.norm(x[:3])), P), -lim.max_rpm, lim.max_rpm)
+            np.clip(
+                remus_rpm_for_thrust(-a[1].r2_Xuu * x[0] ** 2, float(np.linalg.norm(x[:3])), P),
+                -lim.max_rpm,
+                lim.max_rpm,
+            )
             for a, x in zip(args, X0)
         ],
         dtype=np.float64,
