@@ -14,11 +14,18 @@ from typing import Any
 from ..config import TableReader
 from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
 from ..errors import ConfigError
+from ._spec_vehicles import fin_default, plant_vehicles
 
 CONSTRAINED = "constrained"
 """The actuator-aware law (``control.constrained``): full plant only."""
-CONTROLLER_KINDS = (*CONTROLLER_NAMES, CONSTRAINED)
-"""Values of ``kind`` in a ``[[controller]]`` table: the controller names, plus ``constrained`` (plant = \"full\")."""
+BATCH_KINDS = (*CONTROLLER_NAMES, CONSTRAINED)
+"""Controllers a campaign flies in batches on the batch kernels (``simulation.simulate_batch``)."""
+PATH_FOLLOWING_KINDS = ("alos3d", "nmpc")
+"""Baselines flown one run at a time through their own run functions, on a path-following scenario only
+(``campaign._pathrun``): ALOS path following (waypoints) and nonlinear MPC."""
+CONTROLLER_KINDS = (*BATCH_KINDS, *PATH_FOLLOWING_KINDS)
+"""Values of ``kind`` in a ``[[controller]]`` table: the controller names, ``constrained`` (plant = \"full\")
+and the baselines ``alos3d`` and ``nmpc`` (a path-following scenario)."""
 MAX_DURATION_S = 3600.0
 """Largest ``duration_s`` (and ``--duration``): what runs within 24 GiB with 16 references, 2 workers and
 50-run batches at dt_s = 0.01 (references are held on the whole simulation grid; see docs/campaigns.md)."""
@@ -48,8 +55,10 @@ REQUIRED_METRICS = ("final_position_error_m", "max_position_error_m", "final_eul
 """Always kept."""
 
 
-PLANTS = ("paper", "full")
-"""``[scenario] plant``: model (6), or the full NPS AUV II (MSS npsauv.m with its actuators)."""
+PLANTS = ("paper", "full", "design")
+"""``[scenario] plant``: ``paper`` model (6) with ``vehicle``; ``full`` the full plant registered for the
+vehicle's model family (``simulation.plants``: the NPS AUV II of MSS npsauv.m, the REMUS 100 of MSS
+remus100.m), with its actuators; ``design`` model (6) with the vehicle's design model (``design_vehicle``)."""
 CURRENT_MODELS = ("constant", "gauss-markov")
 
 
@@ -187,13 +196,6 @@ def _vec(t: TableReader, key: str, default, hi: float, unit: str) -> tuple[float
     return (v[0], v[1], v[2])
 
 
-_PLANT_DEFAULTS = {
-    # plant: (vehicle, environment, design vehicle, design environment, fin limit [deg])
-    "paper": (None, "paper", None, None, 30.0),
-    "full": ("nps-auv-ii-mss", "mss", "nps-auv-ii-paper", "paper", 20.0),
-}
-
-
 def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> dict[str, Any]:
     """``[scenario]``: trajectory, plant, vehicles and the simulation grid (keys of ``CampaignSpec``)."""
     from ..planning import builtin_scenarios
@@ -211,27 +213,32 @@ def read_scenario(top: TableReader, base_dir: Path, digests: dict[str, str]) -> 
         digests["trajectory"] = hashlib.sha256(trajectory_path.read_bytes()).hexdigest()
     plan_mode = ts.str("plan_mode", None, choices=("paper", "consistent"))
     plant = ts.str("plant", "paper", choices=PLANTS)
-    d_vehicle, d_env, d_design, d_design_env, d_fin = _PLANT_DEFAULTS[plant]
-    vehicle = ts.str("vehicle", d_vehicle or "nps-auv-ii-paper")
-    environment = ts.str("environment", d_env)
-    design_vehicle = ts.str("design_vehicle", d_design or vehicle)
-    design_environment = ts.str("design_environment", d_design_env or environment)
+    vs = plant_vehicles(ts, plant, base_dir, digests)
+    pv, dv, definition = vs.pop("_pv"), vs.pop("_dv"), vs.pop("_plant")
+    env_default = getattr(pv, "default_environment", None) or ""
+    environment = ts.str("environment", env_default)
+    design_environment = ts.str("design_environment", environment if plant == "paper" else dv.default_environment)
+    fin_lim = fin_default(plant, pv, dv, definition)
     out = dict(
         trajectory=trajectory,
         trajectory_path=trajectory_path,
         plan_mode=plan_mode,
-        vehicle=vehicle,
+        **vs,
         environment=environment,
         plant=plant,
-        design_vehicle=design_vehicle,
         design_environment=design_environment,
         duration_s=ts.float("duration_s", positive=True, hi=MAX_DURATION_S, unit="s"),
         dt_s=ts.float("dt_s", 0.01, positive=True, hi=1.0, unit="s"),
-        fin_limit_deg=ts.float("fin_limit_deg", d_fin, positive=True, hi=90.0, unit="deg"),
+        fin_limit_deg=ts.float("fin_limit_deg", fin_lim, positive=True, hi=90.0, unit="deg"),
         fin_rate_limit_deg_s=ts.float("fin_rate_limit_deg_s", 0.0, nonnegative=True, unit="deg/s"),
         divergence_m=ts.float("divergence_m", 100.0, positive=True, unit="m"),
     )
     ts.finish()
+    if definition is not None and "fin_limit_rad" not in definition.actuator_fields and out["fin_limit_deg"] != fin_lim:
+        raise ConfigError(
+            f"{ts.where}: key 'fin_limit_deg' = {out['fin_limit_deg']:g}: the full plant of {out['vehicle']!r} "
+            f"limits its fins itself ({fin_lim:g} deg, the vehicle file's); leave the key out"
+        )
     return out
 
 
@@ -283,24 +290,66 @@ def read_controllers(
     return controllers
 
 
+GAUSS_MARKOV_KEYS = (
+    "speed_time_constant_s",
+    "direction_time_constant_s",
+    "speed_noise",
+    "direction_noise_deg",
+    "speed_min_m_s",
+    "speed_max_m_s",
+)
+"""Keys of ``[sample.current]`` that apply to ``model = "gauss-markov"`` only."""
+MAX_CURRENT_TIME_CONSTANT_S = 1.0e6
+MAX_SPEED_NOISE = 1.0  # m/s/sqrt(s): a stationary spread sigma sqrt(T/2) of metres per second for T = 2 s
+MAX_DIRECTION_NOISE_DEG = 180.0  # deg/sqrt(s)
+MAX_CURRENT_M_S = 2.0
+
+
+def _read_gauss_markov(tcur: TableReader, plant: str, speed: Distribution) -> dict[str, Any]:
+    """The Gauss-Markov keys (``models.currents.GaussMarkovCurrent``): time constants, noise intensities and
+    the speed bounds, each with its unit and range; the sampled mean speeds must lie inside the bounds."""
+    if plant != "full":
+        raise ConfigError(f'{tcur.where}: model = "gauss-markov" needs [scenario] plant = "full"')
+    tmax = MAX_CURRENT_TIME_CONSTANT_S
+    out: dict[str, Any] = dict(
+        current_time_constants_s=(
+            tcur.float("speed_time_constant_s", positive=True, hi=tmax, unit="s"),
+            tcur.float("direction_time_constant_s", positive=True, hi=tmax, unit="s"),
+        ),
+        current_noise=(
+            tcur.float("speed_noise", nonnegative=True, hi=MAX_SPEED_NOISE, unit="m/s/sqrt(s)"),
+            tcur.float("direction_noise_deg", nonnegative=True, hi=MAX_DIRECTION_NOISE_DEG, unit="deg/sqrt(s)"),
+        ),
+    )
+    lo = tcur.float("speed_min_m_s", speed.lo, nonnegative=True, hi=MAX_CURRENT_M_S, unit="m/s")
+    hi = tcur.float("speed_max_m_s", speed.hi, nonnegative=True, hi=MAX_CURRENT_M_S, unit="m/s")
+    if not lo <= speed.lo <= speed.hi <= hi:
+        raise ConfigError(
+            f"{tcur.where}: the Gauss-Markov speed bounds [speed_min_m_s, speed_max_m_s] = [{lo:g}, {hi:g}] m/s "
+            f"must contain the sampled mean speeds speed_m_s = [{speed.lo:g}, {speed.hi:g}] m/s"
+        )
+    out["current_speed_bounds_m_s"] = (lo, hi)
+    return out
+
+
 def _read_current(sample: TableReader, plant: str) -> dict[str, Any]:
+    """``[sample.current]``: the mean speed and direction distributions, and the model: ``constant``
+    (the draw for the whole run) or ``gauss-markov`` (first-order processes about the draw)."""
     tcur = sample.table("current", None)
     out: dict[str, Any] = dict(
-        current_speed_m_s=_distribution(tcur, "speed_m_s", 0.0, lo=0.0, hi=2.0, unit="m/s"),
+        current_speed_m_s=_distribution(tcur, "speed_m_s", 0.0, lo=0.0, hi=MAX_CURRENT_M_S, unit="m/s"),
         current_direction_deg=_distribution(tcur, "direction_deg", 0.0, lo=-360.0, hi=360.0, unit="deg"),
         current_model=tcur.str("model", "constant", choices=CURRENT_MODELS),
     )
     if out["current_model"] == "gauss-markov":
-        if plant != "full":
-            raise ConfigError(f'{tcur.where}: model = "gauss-markov" needs [scenario] plant = "full"')
-        out["current_time_constants_s"] = (
-            tcur.float("speed_time_constant_s", positive=True, unit="s"),
-            tcur.float("direction_time_constant_s", positive=True, unit="s"),
-        )
-        out["current_noise"] = (
-            tcur.float("speed_noise", nonnegative=True, unit="m/s/sqrt(s)"),
-            tcur.float("direction_noise_deg", nonnegative=True, unit="deg/sqrt(s)"),
-        )
+        out.update(_read_gauss_markov(tcur, plant, out["current_speed_m_s"]))
+    else:
+        stray = [k for k in GAUSS_MARKOV_KEYS if k in tcur.data]
+        if stray:
+            raise ConfigError(
+                f"{tcur.where}: key '{stray[0]}' applies to model = \"gauss-markov\" only (this current is "
+                f'"{out["current_model"]}"); remove it or set model = "gauss-markov"'
+            )
     tcur.finish()
     return out
 
@@ -325,6 +374,7 @@ def read_sample(top: TableReader, divergence_m: float, plant: str) -> dict[str, 
         initial_angular_velocity_rad_s=_vec(ti, "angular_velocity_rad_s", (0.0, 0.0, 0.0), 0.5, "rad/s"),
         initial_signs=ti.str("signs", "plus", choices=INITIAL_SIGN_MODES),
         initial_scale=_distribution(ti, "scale", 1.0, lo=0.0, hi=10.0, unit="(factor)", allow=("fixed", "uniform")),
+        initial_scale_to_vehicle=ti.bool("scale_to_vehicle", False),
     )
     ti.finish()
     out.update(_read_current(sample, plant))
