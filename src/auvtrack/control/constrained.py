@@ -36,6 +36,7 @@ __all__ = [
     "register_plant_setup",
     "plant_setup",
     "ABLATION_STAGES",
+    "steady_turn_rate_per_speed",
 ]
 
 _SWITCHES = (
@@ -46,6 +47,7 @@ _SWITCHES = (
     "use_sway_position",
     "use_crab",
     "use_los_rate",
+    "use_turn_limit",
 )
 
 
@@ -54,13 +56,14 @@ def _stage(*on: float) -> dict[str, float]:
 
 
 ABLATION_STAGES = {
-    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0),
-    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0),
-    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0),
-    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0),
-    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0),
-    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
-    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0),
+    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0),
+    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0),
+    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0),
 }
 """Ingredients switched on (docs/controller.md sections 10.4, 10.6): propeller/fin allocation only (linear
 command filters as differentiators); plus magnitude/rate-limited command filters with compensating signals;
@@ -68,7 +71,8 @@ plus body-frame integral action (``full``, the session-3 default); ``crab``: ``f
 integrator in the heading reference but no LOS term; ``los``: line-of-sight attitude references with the NED
 crab integrator; ``los-yz``: ``los`` with the y, z position errors only in the LOS references (not in
 alpha_v, alpha_w); ``los+ff``: ``los`` with the LOS references' rates fed forward (the default, named in
-``constrained_gains.toml``)."""
+``constrained_gains.toml`` in session 4); ``los+ff+turn``: ``los+ff`` with the yaw-rate command bounded by the
+rudder's steady turn rate (``constrained_kernel.turn_rate_limit``; section 10.7)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = (
@@ -157,9 +161,16 @@ def propeller_record(plant_vehicle: Vehicle, plant_environment: Environment, rul
 
 
 def gains_from_rule(
-    rule: ConstrainedRule, servo_time_constant_s: float, top_speed_m_s: float, **switches: float
+    rule: ConstrainedRule,
+    servo_time_constant_s: float,
+    top_speed_m_s: float,
+    *,
+    turn_rate_per_speed: float = 0.0,
+    **switches: float,
 ) -> ConstrainedGains:
-    """Gains by bandwidth separation (docs/controller.md section 10): w_s = 1 / T, N = separation."""
+    """Gains by bandwidth separation (docs/controller.md section 10): w_s = 1 / T, N = separation;
+    ``turn_rate_per_speed``: :func:`steady_turn_rate_per_speed` of the controller's model and rudder range (the
+    nested limits of stage ``los+ff+turn``; 0: none)."""
     if not servo_time_constant_s > 0.0:
         raise ConfigError(f"the actuator time constant must be > 0 s, got {servo_time_constant_s!r}")
     w_s = 1.0 / servo_time_constant_s
@@ -188,6 +199,7 @@ def gains_from_rule(
         att_max=math.radians(20.0),
         min_surge=lim["min_surge_m_s"],
         cos_theta_min=math.cos(math.radians(90.0 - lim["pitch_margin_deg"])),
+        turn_rate_per_speed=float(turn_rate_per_speed),
         **ABLATION_STAGES["full"],
     )
     unknown = set(switches) - set(ABLATION_STAGES["full"])  # every stage has the same switch names
@@ -195,6 +207,17 @@ def gains_from_rule(
         raise ConfigError(f"unknown switches {sorted(unknown)}; allowed: {sorted(ABLATION_STAGES['full'])}")
     values.update(switches)
     return ConstrainedGains(**values)
+
+
+def steady_turn_rate_per_speed(model: PaperParams, fin_max_rad: float) -> float:
+    """|r_ss| / u [rad/s per m/s]: the steady turn rate of the full rudder in the controller's model (6) per unit
+    surge, from the linear sway and yaw balances of (6b), (6f) at constant v, r (coupling and roll terms dropped):
+    0 = r2_Yv u v + (r3_Yr - m) u r and 0 = r3_Nv u v + r4_Nr u r + r3_Ndr u^2 delta_r, so
+    r_ss = -r3_Ndr u delta_r / (r4_Nr - r3_Nv (r3_Yr - m) / r2_Yv)."""
+    den = model.r4_Nr - model.r3_Nv * (model.r3_Yr - model.m) / model.r2_Yv
+    if not (math.isfinite(den) and den != 0.0):
+        raise ConfigError("the controller's model has no steady turn (r4_Nr - r3_Nv (r3_Yr - m) / r2_Yv = 0)")
+    return abs(model.r3_Ndr * fin_max_rad / den)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -301,7 +324,13 @@ class ConstrainedController:
         object.__setattr__(self, "allocation", alloc)
         object.__setattr__(self, "propeller", alloc.propeller)
         stage = ABLATION_STAGES[str(self.stage)]
-        gains = gains_from_rule(self.rule, alloc.time_constant_s, alloc.top_speed_m_s, **stage)
+        gains = gains_from_rule(
+            self.rule,
+            alloc.time_constant_s,
+            alloc.top_speed_m_s,
+            turn_rate_per_speed=steady_turn_rate_per_speed(model, alloc.fin_max_rad),
+            **stage,
+        )
         object.__setattr__(self, "gains", gains)
 
     @property

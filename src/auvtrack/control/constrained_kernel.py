@@ -39,6 +39,7 @@ from numba.extending import register_jitable
 from ..models.kinematics import J1_rows, wrap_angle
 from ..models.paper import PaperParams
 from .backstepping_law import design_inputs
+from .constrained_turn import _los_lateral, los_cotangent, turn_rate_limit
 from .propeller_allocation import allocate, register_allocator
 
 __all__ = [
@@ -53,6 +54,7 @@ __all__ = [
     "initial_state",
     "constrained_control",
     "allocate_npsauv",
+    "turn_rate_limit",
 ]
 
 _TWO_PI = 2.0 * math.pi
@@ -111,6 +113,8 @@ class ConstrainedGains(NamedTuple):
     use_sway_position: float  # 1: the body y, z position error also enters alpha_v, alpha_w (23) (switch)
     use_crab: float  # 1 (without use_los): heading reference psi_R + crab angle of the NED integrator (switch)
     use_los_rate: float  # 1 (with use_los): the LOS references' rates fed forward into q, r targets (switch)
+    use_turn_limit: float  # 1: nested limits of the lateral chain by the rudder's turn rate (switch; turn_rate_limit)
+    turn_rate_per_speed: float  # steady turn rate of the full rudder per surge speed [rad/s per m/s] (0: none)
 
 
 class ConstrainedState(NamedTuple):
@@ -242,7 +246,7 @@ def attitude_error(x: Any, ref: Any, s: ConstrainedState, g: ConstrainedGains) -
         return (
             ephi,
             wrap_angle(x[10] - ref[10] - math.atan(bz / d) - s_th),
-            wrap_angle(x[11] - ref[11] + math.atan(by / d) - crab_angle(x[11], s)),
+            wrap_angle(x[11] - ref[11] + _los_lateral(by, d, los_cotangent(x[0], g))[0] - crab_angle(x[11], s)),
         )
     if g.use_crab > 0.5:
         return ephi, wrap_angle(x[10] - ref[10]), wrap_angle(x[11] - ref[11] - crab_angle(x[11], s))
@@ -274,7 +278,11 @@ def los_rate_offsets(x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, g: Con
     psi_dot = (sf * q + cf * r) / ct
     crab_dot = psi_dot * (-math.cos(x[11]) * s.s_n - math.sin(x[11]) * s.s_e) - kl * by
     dth = (dbz / d) / (1.0 + (bz / d) ** 2) + kl * bz
-    dps = -(dby / d) / (1.0 + (by / d) ** 2) + crab_dot
+    c_los = los_cotangent(x[0], g)
+    if c_los == 0.0:
+        dps = -(dby / d) / (1.0 + (by / d) ** 2) + crab_dot
+    else:
+        dps = -_los_lateral(by, d, c_los)[1] * dby + crab_dot
     return cf * dth + ct * sf * dps, -sf * dth + ct * cf * dps
 
 
@@ -459,7 +467,8 @@ def constrained_control(
     uc, uc_d = command_filter(s.uc, s.uc_d, u0, g.u_min, g.u_max, a_lo, a_hi, g.w_u, dt, lim)
     big = 1e300
     qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
-    rc, rc_d = command_filter(s.rc, s.rc_d, r0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
+    r_lim = turn_rate_limit(u, g)
+    rc, rc_d = command_filter(s.rc, s.rc_d, r0, -r_lim, r_lim, -big, big, g.w_qr, dt, lim)
     am = g.att_max
     kl = (
         max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)
