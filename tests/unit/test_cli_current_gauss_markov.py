@@ -77,11 +77,11 @@ def test_zero_noise_gauss_markov_is_the_constant_current(tmp_path, repo_root, au
 def test_reproduce_flies_the_seeded_current_on_the_plant_vehicle(tmp_path, auvtrack_cli):
     base = ["reproduce", "--vehicle", "remus100-mss", "--plant", "full", "--controller", "pid-los", *FAST, *GM]
     got = []
-    for name, seed in (("a", "11"), ("b", "11"), ("c", "12")):
+    for name, seed in (("a", "11"), ("c", "12")):  # same-seed reproducibility: the simulate test (same runner)
         r = auvtrack_cli([*base, "--current-seed", seed, "--out", str(tmp_path / name)])
         assert r.returncode in (0, 1), r.stderr
         got.append(_series(tmp_path / name, "pid-los"))
-    assert np.array_equal(got[0], got[1], equal_nan=True) and not np.array_equal(got[0], got[2], equal_nan=True)
+    assert not np.array_equal(got[0], got[1], equal_nan=True)
     assert _summary(tmp_path / "a", "pid-los")["current"]["seed"] == 11
 
 
