@@ -67,7 +67,10 @@ class PlantAdapter(Protocol):
 
 def vehicle_family(vehicle: Any) -> str:
     """The model family of a loaded vehicle object (``auvtrack.vehicles.vehicle_family_of``)."""
-    return vehicle_family_of(vehicle)
+    try:
+        return vehicle_family_of(vehicle)
+    except ConfigError:
+        raise ConfigError(f"cannot tell the model family of {vehicle!r}; load it with auvtrack.vehicles") from None
 
 
 def _rigid_body(vehicle: Vehicle) -> DesignRigidBody:
