@@ -10,7 +10,8 @@ Every cell is a run of the shipped command (the commands are printed and written
   which flies the helix planned for the full plant; ``nmpc`` through
   :func:`auvtrack.analysis.nmpc_run.run_section_iv_nmpc`, which the CLI does not wire yet);
 * ``helix``: the REMUS 100 helix of ``examples/remus-helix.toml`` on the full REMUS 100
-  (``auvtrack simulate ... --plant full --initial-error section-iv``);
+  (``auvtrack simulate ... --plant full --initial-error section-iv``; ``nmpc`` too, through
+  :func:`auvtrack.analysis.nmpc_remus_helix.fly_remus_nmpc`);
 * ``waypoints``: the MSS demo's waypoints in its current (``auvtrack simulate examples/remus-alos3d.toml``;
   ``corrected`` and ``pid-los`` through :func:`auvtrack.analysis.path_following_tracker.run_tracker`,
   on the same smooth path as ``constrained``).
@@ -43,7 +44,6 @@ CONTROLLERS = ("corrected", "constrained", "pid-los", "alos3d", "nmpc")
 NOT_IMPLEMENTED = {
     ("nps", "alos3d"): "alos3d is implemented on the REMUS 100 plant only",
     ("helix", "alos3d"): "alos3d follows waypoint polylines; the helix scenario has none",
-    ("helix", "nmpc"): "nmpc on the REMUS runs on path-following scenarios only (not on remus-helix.toml yet)",
 }
 
 

@@ -17,7 +17,9 @@ T_j = (o_{j+1} - o_j) h: ``fine_steps`` of h, then ``coarse_steps`` of ``coarse_
 
 eta = (x, y, z, phi, theta, psi); W = diag(1 / tolerance) (Bryson's rule, ``control/data/nmpc.toml``).
 ``d`` is the acceleration disturbance estimate of :meth:`NmpcController.update_disturbance`
-(offset-free MPC).  CasADi is imported lazily (extra ``nmpc``).
+(offset-free MPC); with ``[estimator] current_time_constant_s`` > 0 it also carries an estimated
+constant NED current V_c (3,) that the prediction model uses like the plant (water-relative velocity;
+:func:`auvtrack.control.nmpc_current.current_transfer`).  CasADi is imported lazily (extra ``nmpc``).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ..models.npsauv_params import npsauv_params
 from ..models.paper import paper_params
 from ..vehicles import Environment, Vehicle
 from .nmpc_model import (
+    N_C,
     N_D,
     N_U,
     N_X,
@@ -41,7 +44,9 @@ from .nmpc_model import (
     augmented_rhs_symbolic,
     npsauv_rhs_symbolic,
     shaft_rad_s,
+    with_current,
 )
+from .nmpc_current import current_transfer
 from .nmpc_qp import BufferedMap, qp_options, runs
 from .nmpc_settings import NmpcSettings, load_nmpc_settings
 
@@ -69,7 +74,8 @@ def import_casadi() -> Any:
 @dataclass(frozen=True, slots=True)
 class PredictionModel:
     """What the NMPC predicts with: ``rhs(ca, x, u, d)`` with u = [n_rel, delta_r, delta_s] and d the
-    acceleration disturbance (6,), and the maps from the full plant's 17 states."""
+    acceleration disturbance (6,) (and the current estimate, :func:`~.nmpc_model.with_current`), and the
+    maps from the full plant's 17 states."""
 
     name: str
     n_x: int
@@ -83,8 +89,8 @@ class PredictionModel:
             assert self.actuators is not None
             return augmented_rhs_symbolic(ca, x, u, d, self.params, self.actuators)
         ui = ca.vertcat(u[1], u[2], -u[2], -u[2], u[0] * self.n_max_rpm)
-        f = npsauv_rhs_symbolic(ca, x, ui, self.params)
-        return ca.vertcat(f[:N_D] + d, f[N_D:])
+        f = npsauv_rhs_symbolic(ca, x, ui, with_current(ca, self.params, d))
+        return ca.vertcat(f[:N_D] + d[:N_D], f[N_D:])
 
     def measured_state(self, x17: np.ndarray) -> np.ndarray:
         """Model state from the plant's 17 states (servo and shaft feedback included)."""
@@ -145,7 +151,7 @@ class NmpcMemory:
     U: np.ndarray  # (N, N_U) inputs (warm start, already shifted)
     u_prev: np.ndarray  # (N_U,) command applied during the last period
     x_prev: np.ndarray  # (n_x,) measured state at the last step (NaN at the start)
-    d: np.ndarray  # (N_D,) acceleration disturbance estimate
+    d: np.ndarray  # (n_d,) acceleration disturbance estimate (N_D), then the NED current estimate (N_C) if modelled
     steps: int = 0
 
 
@@ -227,6 +233,10 @@ class NmpcController:
         self._w_nodes = w_eta[None, :] * np.sqrt(self.interval_s / h)[:, None]  # (N, 6)
         self._w_moves = w_rate[None, :] / np.sqrt(self.interval_s * h)[:, None]
         self.gain_d = min(1.0, h / s.disturbance_time_constant_s)
+        tau_c = s.current_time_constant_s
+        self.gain_c = min(1.0, h / tau_c) if tau_c > 0.0 else 0.0
+        self.n_d = N_D + N_C if tau_c > 0.0 else N_D
+        """Disturbance entries: the acceleration (6), then the NED current (3) when a current is modelled."""
         self._build(ca, jit)
 
     # -- CasADi functions ---------------------------------------------------------------------
@@ -251,9 +261,11 @@ class NmpcController:
                 "jit_temp_suffix": True,
                 "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()},
             }
-        x, u, d = ca.SX.sym("x", self.n_x), ca.SX.sym("u", N_U), ca.SX.sym("d", N_D)
+        x, u, d = ca.SX.sym("x", self.n_x), ca.SX.sym("u", N_U), ca.SX.sym("d", self.n_d)
         f = self.model.rhs(ca, x, u, d)
         self.rhs = ca.Function("rhs", [x, u, d], [f])
+        if self.n_d > N_D:  # d(body accelerations)/d(current estimate), (N_D, N_C)
+            self._dfdc = ca.Function("dfdc", [x, u, d], [ca.densify(ca.jacobian(f[:N_D], d[N_D:]))])
         try:
             f_jac = ca.Function(
                 "f_jac", [x, u, d], [f, ca.densify(ca.jacobian(f, x)), ca.densify(ca.jacobian(f, u))], opts
@@ -298,18 +310,24 @@ class NmpcController:
         U = np.clip(U, self.lbu, self.ubu)
         X = np.empty((N + 1, self.n_x))
         X[0] = x_meas
-        d = np.zeros(N_D)
+        d = np.zeros(self.n_d)
         for j in range(N):
             X[j + 1] = self._F[float(self.interval_s[j])](X[j], U[j], d).full().ravel()
         u_prev = self.model.inputs_from_state(x_meas)
         return NmpcMemory(X=X, U=U, u_prev=u_prev, x_prev=np.full(self.n_x, np.nan), d=d)
 
     def update_disturbance(self, x_meas: np.ndarray, memory: NmpcMemory) -> np.ndarray:
-        """d_k = d_{k-1} + (h / tau_d) e / h with e the velocity part of x(t_k) - F(x(t_{k-1}), u_{k-1}, d_{k-1})."""
+        """d_k = d_{k-1} + (h / tau_d) e / h with e the velocity part of x(t_k) - F(x(t_{k-1}), u_{k-1}, d_{k-1});
+        with a current model, then the current-shaped part of d moves into the current estimate
+        (:func:`~auvtrack.control.nmpc_current.current_transfer`, time constant tau_c)."""
         if not np.all(np.isfinite(memory.x_prev)):
             return memory.d
         pred = self.predict(memory.x_prev, memory.u_prev, memory.d)
-        d: np.ndarray = memory.d + self.gain_d * (x_meas[:N_D] - pred[:N_D]) / self.h
+        d: np.ndarray = memory.d.copy()
+        d[:N_D] += self.gain_d * (x_meas[:N_D] - pred[:N_D]) / self.h
+        if self.n_d > N_D:
+            S = self._dfdc(x_meas, memory.u_prev, d).full()
+            d[:N_D], d[N_D:] = current_transfer(S, d[:N_D], d[N_D:], self.gain_c)
         return d
 
     def solve(
@@ -319,7 +337,8 @@ class NmpcController:
 
         x_meas (self.n_x,), refs (N+1, 12) reference states at the nodes t_k + node_offsets h.  Returns the
         command ``[n_rel, delta_r, delta_s]``, the shifted memory for the next step, and info
-        (``qp_ok`` 1/0, ``step_norm``).
+        (``qp_ok`` 1/0, ``step_norm``; ``current_n``, ``current_e``, ``current_d`` the NED current estimate
+        when one is modelled).
         """
         d = self.update_disturbance(x_meas, memory)
         X, U = memory.X.copy(), memory.U.copy()
@@ -329,6 +348,8 @@ class NmpcController:
         if not np.all(np.isfinite(U[0])):
             raise ControlError("nmpc: the QP returned a non-finite command")
         u0 = np.clip(np.clip(U[0], self.lbu, self.ubu), memory.u_prev - self.rate, memory.u_prev + self.rate)
+        if self.n_d > N_D:  # the current estimate, for the record
+            info.update(current_n=float(d[N_D]), current_e=float(d[N_D + 1]), current_d=float(d[N_D + 2]))
         Xs, Us = self._shift(X, U, d)
         nxt = replace(memory, X=Xs, U=Us, u_prev=u0, x_prev=x_meas.copy(), d=d, steps=memory.steps + 1)
         return u0, nxt, info

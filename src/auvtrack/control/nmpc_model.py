@@ -17,6 +17,9 @@ The bow planes are tied as in the paper (delta_b = -delta_s).
   propeller balances the hull drag r2 X_uu u^2 at n = u / k for any Cd0.
 * Disturbance: a constant acceleration ``d`` (6,) added to (u, v, w, p, q, r)_dot, estimated by the
   controller (offset-free MPC, Pannocchia & Rawlings, AIChE J. 49(2), 2003).
+* Current (optional): ``d`` may carry N_C = 3 more entries, a constant NED current V_c estimated by
+  the controller (:func:`with_current`); the model then uses it as the plant models do (model (6):
+  hydrodynamic terms on nu_r = nu - J1^T V_c, :mod:`auvtrack.models.paper`; npsauv.m likewise).
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from ..models.paper import PaperParams, paper_body_rates
 __all__ = [
     "NMPC_INPUT_LABELS",
     "NMPC_STATE_LABELS",
+    "N_C",
     "N_D",
     "N_U",
     "N_X",
@@ -40,6 +44,7 @@ __all__ = [
     "augmented_rhs_symbolic",
     "paper_rhs_symbolic",
     "thrust_from_shaft",
+    "with_current",
 ]
 
 NMPC_STATE_LABELS: tuple[str, ...] = (
@@ -63,6 +68,8 @@ NMPC_INPUT_LABELS: tuple[str, ...] = ("n_rel_cmd", "delta_r_cmd", "delta_s_cmd")
 N_X = len(NMPC_STATE_LABELS)
 N_U = len(NMPC_INPUT_LABELS)
 N_D = 6
+N_C = 3
+"""Entries of the estimated constant NED current (V_c,x, V_c,y, V_c,z) appended to ``d`` (:func:`with_current`)."""
 
 
 class ActuatorModel(NamedTuple):
@@ -79,7 +86,7 @@ def thrust_from_shaft(n_rad_s: Any, act: ActuatorModel, fabs: Any = abs) -> Any:
     return act.thrust_per_rad2_s2 * n_rad_s * fabs(n_rad_s)
 
 
-def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, float]) -> Any:
+def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, Any]) -> Any:
     """x_dot of model (6) with kinematics (2)-(5), eqs. (6a)-(6f), as a CasADi expression.
 
     Not a transcription: the one source of (6), :func:`auvtrack.models.paper.paper_body_rates`, and of
@@ -98,17 +105,47 @@ def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, float]) -> Any
     return ca.vertcat(*body, *pos_dot, *eul_dot)
 
 
-def augmented_rhs_symbolic(ca: Any, xa: Any, ua: Any, d: Any, P: dict[str, float], act: ActuatorModel) -> Any:
-    """x_dot (15,) of the prediction model: (6) driven by the servo states, plus the servos and ``d``."""
+def with_current(ca: Any, P: Mapping[str, Any], d: Any) -> Mapping[str, Any]:
+    """``P`` with its constant NED current ``(Vc_x, Vc_y, Vc_z)`` replaced by the estimate ``d[N_D:N_D + 3]``
+    when the disturbance vector ``d`` carries one (``d.numel() > N_D``), else ``P`` itself.
+
+    The entries are CasADi symbols that answer ``!= 0`` with True: model (6)'s current terms
+    (``models.paper._current_terms``) skip nu_c = J1^T V_c for a current that compares equal to zero,
+    a float test a symbol cannot answer; the estimate is a parameter, never known to be zero."""
+    if d.numel() <= N_D:
+        return P
+    cls = _nonzero_symbol(ca)
+    return {**P, "Vc_x": cls(d[N_D]), "Vc_y": cls(d[N_D + 1]), "Vc_z": cls(d[N_D + 2])}
+
+
+def _nonzero_symbol(ca: Any) -> Any:
+    """A subclass of ``ca.SX`` whose ``!=`` is True (see :func:`with_current`), one per CasADi module."""
+    global _NONZERO
+    if _NONZERO is None or _NONZERO[0] is not ca:
+
+        class NonzeroSX(ca.SX):  # type: ignore[name-defined,misc]
+            def __ne__(self, other: object) -> bool:
+                return True
+
+        _NONZERO = (ca, NonzeroSX)
+    return _NONZERO[1]
+
+
+_NONZERO: tuple[Any, Any] | None = None
+
+
+def augmented_rhs_symbolic(ca: Any, xa: Any, ua: Any, d: Any, P: Mapping[str, Any], act: ActuatorModel) -> Any:
+    """x_dot (15,) of the prediction model: (6) driven by the servo states, plus the servos and ``d``
+    (the acceleration disturbance d[:6], and the current d[6:9] if given: :func:`with_current`)."""
     n = xa[14] * act.shaft_max_rad_s
     tau = ca.vertcat(thrust_from_shaft(n, act, ca.fabs), xa[12], xa[13], -xa[13])
-    f12 = paper_rhs_symbolic(ca, xa[:12], tau, P)
+    f12 = paper_rhs_symbolic(ca, xa[:12], tau, with_current(ca, P, d))
     servo = ca.vertcat(
         (ua[1] - xa[12]) / act.fin_time_constant_s,
         (ua[2] - xa[13]) / act.fin_time_constant_s,
         (ua[0] - xa[14]) / act.shaft_time_constant_s,
     )
-    return ca.vertcat(f12[:6] + d, f12[6:], servo)
+    return ca.vertcat(f12[:6] + d[:N_D], f12[6:], servo)
 
 
 def shaft_rad_s(rpm: float) -> float:
@@ -116,7 +153,7 @@ def shaft_rad_s(rpm: float) -> float:
     return rpm * 2.0 * math.pi / 60.0
 
 
-def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: Mapping[str, float]) -> Any:
+def npsauv_rhs_symbolic(ca: Any, x: Any, ui: Any, P: Mapping[str, Any]) -> Any:
     """x_dot (17,) of the full NPS AUV II (MSS npsauv.m) as a CasADi expression.
 
     Not a transcription: the term functions of :mod:`auvtrack.models.npsauv_terms` (items 1-7 of

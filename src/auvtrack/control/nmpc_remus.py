@@ -15,8 +15,10 @@ Issue #14 item 3 on the REMUS 100.  The controller :class:`auvtrack.control.nmpc
   U = 1 m/s), and the form is checked against it at construction (:func:`remus_thrust_coefficients`);
 * inputs ``[n_rel, delta_r, delta_s]`` are the plant's commands (n = n_rel n_max): the REMUS 100
   plant (MSS ``remus100.m``) has no servo dynamics, so the model has no actuator states (12 states);
-* the current is unknown to the controller (the model has none); its effect is left to the
-  NMPC's acceleration-disturbance estimate (offset-free MPC).
+* the current is unknown to the controller; with ``[estimator] current_time_constant_s`` > 0 (the
+  shipped REMUS setting) the model carries the controller's estimate of a constant NED current
+  (:func:`auvtrack.control.nmpc_model.with_current`: model (6)'s water-relative velocity), estimated by
+  :mod:`auvtrack.control.nmpc_current`; the rest is left to the acceleration-disturbance estimate.
 
 The REMUS limits (1525 rpm, 20 deg, fin rate) are in ``control/data/nmpc_remus100.toml``.
 """
@@ -33,7 +35,7 @@ from ..models.paper import paper_params
 from ..models.remus100 import remus100_params
 from ..vehicles import Environment, Vehicle
 from ..vehicles.fossen_matrix import FossenMatrixVehicle
-from .nmpc_model import N_D, paper_rhs_symbolic
+from .nmpc_model import N_D, paper_rhs_symbolic, with_current
 from .remus_allocation import remus_rpm_for_thrust, remus_thrust
 
 __all__ = ["RemusDesignPrediction", "remus_thrust_coefficients"]
@@ -89,10 +91,11 @@ class RemusDesignPrediction:
         return self.c_nn * n * ca.fabs(n) + self.c_nU * ca.fabs(n) * U
 
     def rhs(self, ca: Any, x: Any, u: Any, d: Any) -> Any:
-        """x_dot (12,) of model (6) with tau = [T(n, U), delta_r, delta_s, 0], plus d on the accelerations."""
+        """x_dot (12,) of model (6) with tau = [T(n, U), delta_r, delta_s, 0], plus d on the accelerations
+        (and the estimated current d[6:9] in the water-relative velocity, if d carries one)."""
         tau = ca.vertcat(self.thrust(ca, u[0], x), u[1], u[2], 0.0)
-        f = paper_rhs_symbolic(ca, x, tau, self.params)
-        return ca.vertcat(f[:N_D] + d, f[N_D:])
+        f = paper_rhs_symbolic(ca, x, tau, with_current(ca, self.params, d))
+        return ca.vertcat(f[:N_D] + d[:N_D], f[N_D:])
 
     def measured_state(self, x12: np.ndarray) -> np.ndarray:
         """The plant's 12 states are the model's."""

@@ -30,6 +30,7 @@ class NmpcSettings:
     fin_rate_tolerance_deg_s: float
     shaft_rate_tolerance_rpm_s: float
     disturbance_time_constant_s: float
+    current_time_constant_s: float  # 0: no current in the prediction model
     qp_solver: str
     cold_start_iterations: int
 
@@ -79,7 +80,10 @@ def load_nmpc_settings(path: str | Path | None = None) -> NmpcSettings:
     t.str("source", "")
     t.finish()
     t = top.table("estimator")
-    out.update(disturbance_time_constant_s=t.float("disturbance_time_constant_s", positive=True, unit="s"))
+    out.update(
+        disturbance_time_constant_s=t.float("disturbance_time_constant_s", positive=True, unit="s"),
+        current_time_constant_s=t.float("current_time_constant_s", nonnegative=True, unit="s"),
+    )
     t.str("source", "")
     t.finish()
     t = top.table("solver")

@@ -77,7 +77,7 @@ def run_sampled_remus(
     control: Callable[[int, np.ndarray], tuple[np.ndarray, dict[str, float]]],
     *,
     plant: Remus100Params,
-    current: MssCurrentParams,
+    current: MssCurrentParams | None,
     seed: int,
     time_step: float,
     hold_steps: int,
@@ -86,12 +86,16 @@ def run_sampled_remus(
     compiled: bool = True,
 ) -> SampledRemusRun:
     """Fly ``control(i, x) -> (ui [delta_r, delta_s, n_rpm], info)`` called at samples i = 0, m, 2m, ...
-    (m = ``hold_steps``); the run stops early (status ``"diverged"``) if the state becomes non-finite.
+    (m = ``hold_steps``) in the MSS ``current`` (None: still water); the run stops early (status ``"diverged"``) if the state becomes non-finite.
     ``compiled=False`` runs the plant uncompiled (the same source as Python: for short runs, no compile)."""
     if kinematics not in ("euler", "quaternion"):
         raise SimulationError(f"kinematics must be 'euler' or 'quaternion', got {kinematics!r}")
     n = int(round(duration / time_step)) + 1
-    Vc, beta = mss_current_samples(current, time_step, n, seed)
+    if current is None:  # still water
+        Vc, beta, wc = np.zeros(n), np.zeros(n), 0.0
+    else:
+        Vc, beta = mss_current_samples(current, time_step, n, seed)
+        wc = float(current.vertical)
     x = np.ascontiguousarray(x0, dtype=np.float64).copy()
     q = np.empty(4)
     quat = kinematics == "quaternion"
@@ -100,7 +104,7 @@ def run_sampled_remus(
         x[9], x[10], x[11] = euler_from_quaternion_jit(q)
     X, U = np.zeros((n, 12)), np.zeros((n, 3))
     hold = _hold if compiled else _hold.py_func
-    hold(x.copy(), q.copy(), np.zeros(3), plant, Vc, beta, current.vertical, float(time_step), 0, 0, quat, X)  # compile
+    hold(x.copy(), q.copy(), np.zeros(3), plant, Vc, beta, wc, float(time_step), 0, 0, quat, X)  # compile
     wall = time.perf_counter()
     walls: list[float] = []
     cpus: list[float] = []
@@ -115,7 +119,7 @@ def run_sampled_remus(
         ui = np.ascontiguousarray(ui, dtype=np.float64)
         m = min(hold_steps, n - i)
         U[i : i + m] = ui
-        done = hold(x, q, ui, plant, Vc, beta, current.vertical, float(time_step), i, m, quat, X)
+        done = hold(x, q, ui, plant, Vc, beta, wc, float(time_step), i, m, quat, X)
         if done < i + m:
             status, message, n = "diverged", f"the state became non-finite at t = {done * time_step:.2f} s", done
             break

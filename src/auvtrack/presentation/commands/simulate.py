@@ -261,6 +261,10 @@ def fly_plant_vehicle(
     """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``: the REMUS 100): the scenario's design model
     plans and designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's
     own (``full``)."""
+    if controller == "nmpc":  # a sampled controller: its own loop (issue #14, analysis/nmpc_remus_helix.py)
+        from ...analysis.nmpc_remus_helix import fly_remus_nmpc
+
+        return fly_remus_nmpc(sc, plant_vehicle, plant, T, step, e0, parameter_error, parameter_signs, seed, retime)
     from ...analysis.remus_section_iv import remus_section_iv
     from ...control import ParameterError
 
