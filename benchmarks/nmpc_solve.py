@@ -1,6 +1,11 @@
 """NMPC solve time per 0.1 s control step on the full NPS AUV II, Sec. IV (issue #14 item 3).
 
     python benchmarks/nmpc_solve.py [--duration 300] [--prediction-model full|paper] [--out summary.json]
+        [--current-speed M_S --current-direction-deg DEG] [--current-time-constant S]
+
+``--current-speed``: a constant current in the plant (not told to the controller);
+``--current-time-constant``: the NMPC's current observer (``[estimator] current_time_constant_s``; 0: none,
+default the shipped nmpc.toml's).
 
 Prints the run's status, final errors, the per-step wall-clock and CPU times (median, p99, max; the
 first, cold-start step apart), the real-time factor and the machine load (os.getloadavg) before and
@@ -11,6 +16,7 @@ for a core, CPU times do not.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import platform
@@ -27,14 +33,32 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=300.0)
     ap.add_argument("--prediction-model", choices=("full", "paper"), default="full")
     ap.add_argument("--no-jit", action="store_true", help="evaluate the CasADi functions in the virtual machine")
+    ap.add_argument("--current-speed", type=float, default=0.0, help="constant current in the plant [m/s]")
+    ap.add_argument("--current-direction-deg", type=float, default=0.0, help="direction it flows towards [deg]")
+    ap.add_argument(
+        "--current-time-constant", type=float, default=None, help="the NMPC's current observer [s] (0: no current model)"
+    )
     ap.add_argument("--out", default=None, help="also write the summary as JSON here")
     args = ap.parse_args(argv)
     from auvtrack._io import atomic_write_text
     from auvtrack.analysis.nmpc_run import run_section_iv_nmpc
 
     load0 = os.getloadavg()
+    from auvtrack.control.nmpc import load_nmpc_settings
+    from auvtrack.models.currents import current_ned_from_speed_direction
+
+    settings = load_nmpc_settings()
+    if args.current_time_constant is not None:
+        settings = dataclasses.replace(settings, current_time_constant_s=args.current_time_constant)
+    current = None
+    if args.current_speed:
+        current = current_ned_from_speed_direction(args.current_speed, args.current_direction_deg)
     _, summary = run_section_iv_nmpc(
-        duration=args.duration, prediction_model=args.prediction_model, jit=not args.no_jit
+        duration=args.duration,
+        prediction_model=args.prediction_model,
+        jit=not args.no_jit,
+        current_ned_m_s=current,
+        settings=settings,
     )
     load1 = os.getloadavg()
     summary["machine"] = dict(

@@ -78,11 +78,13 @@ def fly_remus_nmpc(
     *,
     jit: bool = True,
     settings: Any = None,
+    compiled: bool = True,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """(time series, summary) of ``nmpc`` flying scenario ``sc`` (planned on its design model) on
     ``plant_vehicle``'s full plant for ``T`` seconds, plant step ``step``; the arguments of
     ``presentation.commands.simulate.fly_plant_vehicle`` (``e0`` None: the vehicle-scaled Sec. IV error;
-    ``parameter_error`` in %)."""
+    ``parameter_error`` in %).  ``jit``: CasADi's C JIT for the model Jacobian; ``compiled=False``: the
+    plant as Python (short runs, no numba compile)."""
     if plant != "full":
         raise ConfigError("--controller nmpc flies the REMUS 100 full plant (remus100.m): add --plant full")
     perr = ParameterError(hydro_fraction=parameter_error / 100.0, signs=parameter_signs, seed=seed)
@@ -97,7 +99,9 @@ def fly_remus_nmpc(
         e0 = section_iv_scaled_error(float(plant_vehicle.length), float(np.linalg.norm(ref0[0:3])))
     e0 = np.asarray(e0, dtype=float)
     x0 = ref0 + e0
-    ctrl = remus_trajectory_nmpc(sc.vehicle, sc.environment, plant_vehicle, x0, parameter_error=perr, jit=jit)
+    ctrl = remus_trajectory_nmpc(
+        sc.vehicle, sc.environment, plant_vehicle, x0, parameter_error=perr, jit=jit, settings=s
+    )
     from ..simulation.path_following_nmpc import run_sampled_remus
 
     wall = time.perf_counter()
@@ -111,6 +115,7 @@ def fly_remus_nmpc(
         hold_steps=int(round(hold)),
         duration=T,
         kinematics="euler",
+        compiled=compiled,
     )
     wall = time.perf_counter() - wall
     ts = _timeseries(run, np.asarray(ref.sample(run.t)[0]), plant_vehicle)

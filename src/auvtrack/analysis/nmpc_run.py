@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -108,8 +109,14 @@ def run_section_iv_nmpc(
     prediction_model: str = "full",
     hydro_fraction: float = 0.10,
     jit: bool = True,
+    current_ned_m_s: Any = None,
+    settings: NmpcSettings | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """One Sec. IV run of ``nmpc`` on the full plant: (time series, JSON-ready summary).
+
+    ``current_ned_m_s``: a constant NED current in the plant [m/s] (the controller is not told it; with
+    ``settings.current_time_constant_s`` > 0 it estimates one); ``settings``: the controller's (default
+    ``control/data/nmpc.toml``).
 
     The summary has the keys of ``run_section_iv`` that apply (status, final and maximum errors),
     ``max_abs_shaft_cmd_rpm``, ``max_abs_fin_cmd_deg``, ``max_fin_cmd_rate_deg_s``,
@@ -121,18 +128,22 @@ def run_section_iv_nmpc(
     from ..simulation import Output, simulate
 
     ctrl = controller or nmpc_controller(
-        prediction_model=prediction_model, hydro_fraction=hydro_fraction, jit=jit, settings=load_nmpc_settings()
+        prediction_model=prediction_model, hydro_fraction=hydro_fraction, jit=jit, settings=settings or load_nmpc_settings()
     )
     horizon_s = float(ctrl.node_offsets[-1]) * ctrl.h
     ref = section_iv_reference(reference_mode, duration=duration + horizon_s + 1.0, dt=dt)
     e0 = initial_error(error_signs)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
+    env = load_environment("mss")
+    if current_ned_m_s is not None:
+        env = replace(env, current_ned_m_s=np.asarray(current_ned_m_s, dtype=float))
     wall = time.perf_counter()
     res = simulate(
         x0,
         duration=duration,
         dt=dt,
         plant="full",
+        environment=env,
         controller=ctrl,
         reference=ref,
         output=Output(raise_on_failure=False),
@@ -171,5 +182,7 @@ def run_section_iv_nmpc(
         fin_limit_deg=ctrl.settings.fin_limit_deg,
         fin_rate_limit_deg_s=ctrl.settings.fin_rate_limit_deg_s,
         shaft_limit_rpm=ctrl.n_max_rpm,
+        plant_current_ned_m_s=None if current_ned_m_s is None else [float(c) for c in current_ned_m_s],
+        current_model_time_constant_s=ctrl.settings.current_time_constant_s,
     )
     return ts, summary
