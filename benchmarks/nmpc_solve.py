@@ -36,7 +36,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--current-speed", type=float, default=0.0, help="constant current in the plant [m/s]")
     ap.add_argument("--current-direction-deg", type=float, default=0.0, help="direction it flows towards [deg]")
     ap.add_argument(
-        "--current-time-constant", type=float, default=None, help="the NMPC's current observer [s] (0: no current model)"
+        "--current-time-constant",
+        type=float,
+        default=None,
+        help="the NMPC's current observer [s] (0: no current model)",
     )
     ap.add_argument("--out", default=None, help="also write the summary as JSON here")
     args = ap.parse_args(argv)

@@ -32,7 +32,9 @@ def test_short_helix_run_closes_the_section_iv_error_within_the_limits() -> None
     20 deg and 30 deg/s, shaft within [0, 1525] rpm; the position error falls from the vehicle-scaled
     Sec. IV error (0.141 m) to below 0.05 m (measured 5 s run of the CLI: 0.025 m)."""
     pv = load_any_vehicle("remus100-mss")
-    ts, s = fly_remus_nmpc(_scenario(), pv, "full", 4.0, 0.01, None, 10.0, "plus", None, False, jit=False, compiled=False)
+    ts, s = fly_remus_nmpc(
+        _scenario(), pv, "full", 4.0, 0.01, None, 10.0, "plus", None, False, jit=False, compiled=False
+    )
     assert s["status"] == "ok" and s["qp_failures"] == 0 and s["time_per_step_s"]["steps"] == 41
     assert set(TIMESERIES_COLUMNS) <= set(ts) and len(ts["t"]) == 401
     e0 = math.dist([ts["x"][0], ts["y"][0], ts["z"][0]], [ts["x_ref"][0], ts["y_ref"][0], ts["z_ref"][0]])
@@ -47,4 +49,6 @@ def test_short_helix_run_closes_the_section_iv_error_within_the_limits() -> None
 
 def test_nmpc_on_the_design_plant_is_refused() -> None:
     with pytest.raises(ConfigError, match="--plant full"):
-        fly_remus_nmpc(_scenario(), load_any_vehicle("remus100-mss"), "design", 1.0, 0.01, None, 10.0, "plus", None, False)
+        fly_remus_nmpc(
+            _scenario(), load_any_vehicle("remus100-mss"), "design", 1.0, 0.01, None, 10.0, "plus", None, False
+        )

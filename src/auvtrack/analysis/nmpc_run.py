@@ -128,7 +128,10 @@ def run_section_iv_nmpc(
     from ..simulation import Output, simulate
 
     ctrl = controller or nmpc_controller(
-        prediction_model=prediction_model, hydro_fraction=hydro_fraction, jit=jit, settings=settings or load_nmpc_settings()
+        prediction_model=prediction_model,
+        hydro_fraction=hydro_fraction,
+        jit=jit,
+        settings=settings or load_nmpc_settings(),
     )
     horizon_s = float(ctrl.node_offsets[-1]) * ctrl.h
     ref = section_iv_reference(reference_mode, duration=duration + horizon_s + 1.0, dt=dt)

@@ -35,6 +35,7 @@ from ..errors import ConfigError, ControlError
 from ..models.npsauv_params import npsauv_params
 from ..models.paper import paper_params
 from ..vehicles import Environment, Vehicle
+from .nmpc_current import current_transfer
 from .nmpc_model import (
     N_C,
     N_D,
@@ -46,7 +47,6 @@ from .nmpc_model import (
     shaft_rad_s,
     with_current,
 )
-from .nmpc_current import current_transfer
 from .nmpc_qp import BufferedMap, qp_options, runs
 from .nmpc_settings import NmpcSettings, load_nmpc_settings
 

@@ -30,9 +30,7 @@ _MAX_CONDITION = 1e8
 """Below this condition number of S_t the transfer is made (S_t -> 0 as the vehicle stops in the water)."""
 
 
-def current_transfer(
-    S: np.ndarray, d: np.ndarray, current: np.ndarray, gain: float
-) -> tuple[np.ndarray, np.ndarray]:
+def current_transfer(S: np.ndarray, d: np.ndarray, current: np.ndarray, gain: float) -> tuple[np.ndarray, np.ndarray]:
     """One observer step (module docstring): (new d (6,), new current estimate (3,)).
 
     ``S`` (6, 3) = d(body accelerations)/d(V_c) at the measured state, ``d`` (6,) the acceleration

@@ -123,7 +123,7 @@ def _nonzero_symbol(ca: Any) -> Any:
     global _NONZERO
     if _NONZERO is None or _NONZERO[0] is not ca:
 
-        class NonzeroSX(ca.SX):  # type: ignore[name-defined,misc]
+        class NonzeroSX(ca.SX):  # type: ignore[misc]
             def __ne__(self, other: object) -> bool:
                 return True
 
