@@ -105,6 +105,7 @@ def run_nmpc_path(
     ts, s = tracker_timeseries(
         sc, path, run.t, run.x, run.u, run.u, np.asarray(R), current, np.full(len(run.t), math.nan)
     )
+    ts.update(_current_estimates(run.infos, int(round(hold)), len(run.t)))
     at_end = np.flatnonzero(s >= path.length_m - 1e-6)
     m = len(run.t)
     fin = float(sc.vehicle.max_fin_rad)
@@ -133,11 +134,28 @@ def run_nmpc_path(
             shaft_limit_rpm=ctrl.n_max_rpm,
             shaft_min_fraction=ctrl.settings.shaft_min_fraction,
             parameter_error="Sec. IV: +10 % on every coefficient of the design model",
-            current="unknown to the controller (acceleration-disturbance estimate only)",
+            current=(
+                "unknown to the controller; estimated as a constant NED current in the prediction model, "
+                f"observer time constant {ctrl.settings.current_time_constant_s:g} s (control/nmpc_current.py)"
+                if ctrl.n_d > 6
+                else "unknown to the controller (acceleration-disturbance estimate only)"
+            ),
         ),
         max_fin_cmd_rate_deg_s=_max_fin_rate_deg_s(run.u, ctrl.h, int(round(hold))),
     )
     return ts, facts
+
+
+def _current_estimates(infos: list[dict[str, float]], hold: int, m: int) -> dict[str, np.ndarray]:
+    """The NMPC's NED current estimate per sample (held between control steps), columns
+    ``current_hat_n``, ``current_hat_e``, ``current_hat_d`` [m/s]; none without a current model."""
+    if not infos or "current_n" not in infos[0]:
+        return {}
+    out: dict[str, np.ndarray] = {}
+    for axis in ("n", "e", "d"):
+        per_call = np.array([i.get(f"current_{axis}", math.nan) for i in infos])
+        out[f"current_hat_{axis}"] = np.repeat(per_call, hold)[:m]
+    return out
 
 
 def _max_fin_rate_deg_s(u: np.ndarray, h: float, hold: int) -> float:
