@@ -137,9 +137,7 @@ def run_section_iv_nmpc(
     ref = section_iv_reference(reference_mode, duration=duration + horizon_s + 1.0, dt=dt)
     e0 = initial_error(error_signs)
     x0 = np.asarray(ref.state[0], dtype=float) + e0
-    env = load_environment("mss")
-    if current_ned_m_s is not None:
-        env = replace(env, current_ned_m_s=np.asarray(current_ned_m_s, dtype=float))
+    env = _plant_environment(current_ned_m_s)
     wall = time.perf_counter()
     res = simulate(
         x0,
@@ -177,6 +175,23 @@ def run_section_iv_nmpc(
         wall_time_s=wall,
         qp_failures=int(res.stats["qp_failures"]),
         initial_error=dict(zip(STATE_LABELS, map(float, e0))),
+        plant_current_ned_m_s=None if current_ned_m_s is None else [float(c) for c in current_ned_m_s],
+        **_controller_facts(ctrl, hydro_fraction),
+    )
+    return ts, summary
+
+
+def _plant_environment(current_ned_m_s: Any) -> Any:
+    """The full plant's water (``mss``) with the constant NED current ``current_ned_m_s`` (None: still)."""
+    env = load_environment("mss")
+    if current_ned_m_s is None:
+        return env
+    return replace(env, current_ned_m_s=np.asarray(current_ned_m_s, dtype=float))
+
+
+def _controller_facts(ctrl: NmpcController, hydro_fraction: float) -> dict[str, Any]:
+    """The controller's parameter error, limits and current model, for the summary."""
+    return dict(
         parameter_error=dict(
             hydro_fraction=hydro_fraction,
             signs="plus",
@@ -185,7 +200,5 @@ def run_section_iv_nmpc(
         fin_limit_deg=ctrl.settings.fin_limit_deg,
         fin_rate_limit_deg_s=ctrl.settings.fin_rate_limit_deg_s,
         shaft_limit_rpm=ctrl.n_max_rpm,
-        plant_current_ned_m_s=None if current_ned_m_s is None else [float(c) for c in current_ned_m_s],
         current_model_time_constant_s=ctrl.settings.current_time_constant_s,
     )
-    return ts, summary
