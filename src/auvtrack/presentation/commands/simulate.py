@@ -267,10 +267,17 @@ def fly_plant_vehicle(
     """A vehicle flown with its own full plant (``VEHICLE_FLIGHTS``): the scenario's design model plans and
     designs the law, the plant is model (6) with those coefficients (``design``) or the vehicle's own
     (``full``); ``current`` a ``presentation._current.CurrentSpec`` (None: still water)."""
+    from ...errors import ConfigError
+
+    if controller == "nmpc":  # a sampled controller: its own loop (issue #14, analysis/nmpc_remus_helix.py)
+        from ...analysis.nmpc_remus_helix import fly_remus_nmpc
+
+        if current is not None and not current.is_none:
+            raise ConfigError("--controller nmpc on a helix flies in still water here; drop the --current-* options")
+        return fly_remus_nmpc(sc, plant_vehicle, plant, T, step, e0, parameter_error, parameter_signs, seed, retime)
     from ...analysis.remus_runs import EXPERIMENT_PLANTS
     from ...analysis.remus_section_iv import plant_vehicle_section_iv
     from ...control import ParameterError
-    from ...errors import ConfigError
 
     if current is not None and current.process is not None and not EXPERIMENT_PLANTS[plant].grid_current:
         raise ConfigError(
