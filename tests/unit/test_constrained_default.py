@@ -29,9 +29,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_the_shipped_rule_names_the_default_stage_and_the_controller_uses_it():
     rule = load_constrained_rule()
-    assert rule.stage == "los+ff" and rule.stage in ABLATION_STAGES
+    assert rule.stage == "los+ff+turn" and rule.stage in ABLATION_STAGES
     c = ConstrainedController()
-    assert c.stage == "los+ff" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
+    assert c.stage == "los+ff+turn" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
     assert isinstance(c.propeller, Propeller)
 
 
