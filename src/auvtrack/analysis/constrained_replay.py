@@ -29,8 +29,8 @@ STATE_FIELDS = ConstrainedState._fields
 CLASSES = ("ok", "late", "limit-cycle", "slow", "failed")
 """What :func:`classify` returns: met the bound; *late*: above the bound at the end, still converging, after an
 episode with the rudder in its stops (at its limit more than 5 % of the first ``episode_s``); *limit-cycle*:
-above the bound with the rudder still in its stops in the last ``window_s`` (more than 5 %) or a lateral
-peak-to-peak above 2 x bound there; *slow*: above the bound without such an episode (a linear slow
+above the bound with the rudder still in its stops in the last ``window_s`` (more than 5 % of it: the relay
+signature of 10.7); *slow*: above the bound without such an episode (a linear slow
 convergence); status not ok."""
 
 
@@ -182,7 +182,7 @@ def classify(
         return "failed", numbers
     if numbers["final_position_error_m"] <= bound_m:
         return "ok", numbers
-    if numbers["rudder_at_limit_last"] > 0.05 or numbers["lateral_peak_to_peak_last_m"] > 2.0 * bound_m:
+    if numbers["rudder_at_limit_last"] > 0.05:
         return "limit-cycle", numbers
     if numbers["rudder_at_limit_first"] > 0.05:
         return "late", numbers
