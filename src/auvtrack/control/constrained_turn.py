@@ -10,15 +10,18 @@ it for more than it can give.  Single-source ``register_jitable`` functions of t
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 from numba.extending import register_jitable
+
+if TYPE_CHECKING:
+    from .constrained_kernel import ConstrainedGains
 
 __all__ = ["turn_rate_limit", "los_cotangent"]
 
 
 @register_jitable
-def turn_rate_limit(u: float, g: Any) -> float:
+def turn_rate_limit(u: float, g: ConstrainedGains) -> float:
     """Bound of the yaw-rate command |r_c| [rad/s]: ``thrust_margin`` x the steady turn rate the rudder
     range gives in the controller's model (6) at surge u (``turn_rate_per_speed`` x u, from
     ``control.constrained.steady_turn_rate_per_speed``).  A command filter must not ask for a rate its actuator
@@ -29,7 +32,7 @@ def turn_rate_limit(u: float, g: Any) -> float:
 
 
 @register_jitable
-def los_cotangent(u: float, g: Any) -> float:
+def los_cotangent(u: float, g: ConstrainedGains) -> float:
     """1 / tan(chi_max) of the bounded lateral LOS angle (0: unbounded).  Nested saturation (Teel 1992): the
     outer loop may ask at most half the rate the loop inside it holds.  The LOS angle's rate is about
     k_yz sin(chi) (b_y' = u sin chi, Delta = u / k_yz), so sin chi_max = r_max / (2 k_yz) with r_max of
