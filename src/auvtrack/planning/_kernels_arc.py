@@ -24,7 +24,7 @@ NEWTON_ITERATIONS = 30
 
 
 @register_jitable
-def pairwise_sum(a: Any, n: int) -> float:
+def pairwise_sum(a: Any, n: int) -> Any:
     """sum(a[:n]) in numpy's pairwise order (8 running sums for n >= 8), so the sum matches ``ndarray.sum``."""
     if n < 8:
         res = 0.0
@@ -58,7 +58,7 @@ def interval(x: float, xp: Any, last: int) -> int:
 
 
 @register_jitable(inline="always")
-def interp1(x: float, xp: Any, fp: Any) -> float:
+def interp1(x: float, xp: Any, fp: Any) -> Any:
     """``numpy.interp(x, xp, fp)`` for one x (same cases, same formula)."""
     n = xp.shape[0]
     if x < xp[0]:
@@ -73,7 +73,7 @@ def interp1(x: float, xp: Any, fp: Any) -> float:
 
 
 @register_jitable(inline="always")
-def _dot(a: Any, b: Any) -> float:
+def _dot(a: Any, b: Any) -> Any:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 

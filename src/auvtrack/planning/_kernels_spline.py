@@ -80,13 +80,13 @@ def spline_at(S: Any, x: float, nu: int) -> Any:
 
 
 @register_jitable(inline="always")
-def _norm(d: Any) -> float:
+def _norm(d: Any) -> Any:
     """|d| (numpy's norm: sqrt of the sum of squares in order)."""
     return np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
 
 @register_jitable
-def spline_arc_from(S: Any, j: int, a: float, lam: float, w: Any) -> float:
+def spline_arc_from(S: Any, j: int, a: float, lam: float, w: Any) -> Any:
     """int_a^lambda |c'(x)| dx by 16-point Gauss-Legendre (a and lambda in knot interval j); w: work of 16."""
     half = 0.5 * (lam - a)
     for i in range(16):
@@ -95,14 +95,14 @@ def spline_arc_from(S: Any, j: int, a: float, lam: float, w: Any) -> float:
 
 
 @register_jitable
-def spline_arc(S: Any, lam: float, w: Any) -> float:
+def spline_arc(S: Any, lam: float, w: Any) -> Any:
     """s(lambda) = s(lambda_j) + int_{lambda_j}^{lambda} |c'(x)| dx, lambda_j <= lambda < lambda_j+1."""
     j = interval(lam, S.knots, S.knots.shape[0] - 2)
     return S.s_knots[j] + spline_arc_from(S, j, S.knots[j], lam, w)
 
 
 @register_jitable(inline="always")
-def _seed(S: Any, s: float) -> float:
+def _seed(S: Any, s: float) -> Any:
     """lambda near s: the cubic Hermite interpolant of the seed table."""
     i = interval(s, S.table_s, S.table_s.shape[0] - 2)
     h = S.table_s[i + 1] - S.table_s[i]
@@ -115,7 +115,7 @@ def _seed(S: Any, s: float) -> float:
 
 
 @register_jitable
-def spline_parameter(S: Any, s: float, w: Any) -> float:
+def spline_parameter(S: Any, s: float, w: Any) -> Any:
     """lambda(s): the root of s(lambda) = s by Newton's method from the seed, clipped to [0, lambda_end]."""
     end = S.knots[S.knots.shape[0] - 1]
     lam = min(max(_seed(S, s), 0.0), end)

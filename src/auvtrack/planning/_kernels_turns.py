@@ -139,7 +139,7 @@ def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
 
 
 @register_jitable
-def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> float:
+def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> Any:
     """int_a^lambda sqrt(1 + z'^2) dlambda' (24-point Gauss-Legendre; a, lambda between two breaks)."""
     half = 0.5 * (lam - a)
     for i in range(24):
@@ -149,14 +149,14 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> float:
 
 
 @register_jitable
-def turned_arc(T: Any, lam: float, w: Any) -> float:
+def turned_arc(T: Any, lam: float, w: Any) -> Any:
     """3-D arc length s(lambda) from the table at the breaks."""
     j = interval(lam, T.brk, T.brk.shape[0] - 2)
     return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w)
 
 
 @register_jitable
-def turned_parameter(T: Any, s: float, w: Any) -> float:
+def turned_parameter(T: Any, s: float, w: Any) -> Any:
     """lambda(s) by Newton's method from the interpolation of the break table, clipped to the path."""
     H = T.horizontal_m
     s = min(max(s, 0.0), T.s_brk[T.s_brk.shape[0] - 1])

@@ -214,15 +214,26 @@ class TurnedWaypointPath:
             np.concatenate([[0.0, self.horizontal_length_m], self._centres - b, self._centres, self._centres + b])
         )
         self._brk = brk[(brk >= 0.0) & (brk <= self.horizontal_length_m)]
+
+        def f64(a: Any) -> FArray:
+            return np.ascontiguousarray(a, dtype=np.float64)
+
         T = TurnArrays(
-            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._pl, self._pka, self._pkb, self._ppsi)),
-            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._plam, self._pxy, self.waypoint_lambda_m)),
-            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self.waypoints_m[:, 2], self._grade)),
-            *(np.ascontiguousarray(a, dtype=np.float64) for a in (self._dgrade, self._centres)),
-            self.vertical_blend_m,
-            self.horizontal_length_m,
-            np.ascontiguousarray(self._brk, dtype=np.float64),
-            np.zeros(self._brk.size),
+            pl=f64(self._pl),
+            pka=f64(self._pka),
+            pkb=f64(self._pkb),
+            ppsi=f64(self._ppsi),
+            plam=f64(self._plam),
+            pxy=f64(self._pxy),
+            wlam=f64(self.waypoint_lambda_m),
+            wz=f64(self.waypoints_m[:, 2]),
+            grade=f64(self._grade),
+            dgrade=f64(self._dgrade),
+            centres=f64(self._centres),
+            blend_m=self.vertical_blend_m,
+            horizontal_m=self.horizontal_length_m,
+            brk=f64(self._brk),
+            s_brk=np.zeros(self._brk.size),
         )
         self._s_brk = np.concatenate([[0.0], np.cumsum(fill_turned(T, None, "segments"))])
         self._arrays = T._replace(s_brk=self._s_brk)
