@@ -77,10 +77,13 @@ def test_remus_campaign_through_the_cli_writes_the_parquet_contract(tmp_path, au
     out = tmp_path / "run"
     r = auvtrack_cli(["campaign", str(spec), "--out", str(out), "--workers", "0", "--no-figures", "--no-report", "-q"])
     assert r.returncode == 0, r.stderr
-    table = pq.read_table(sorted((out / "results").glob("batch-*.parquet"))[0])
-    for col in ("run_id", "controller", "status", "final_position_error_m"):
-        assert col in table.column_names
-    df = table.to_pandas()
+    files = sorted((out / "results").glob("batch-*.parquet"))
+    for p in files:
+        names = pq.read_table(p).column_names
+        assert all(col in names for col in ("run_id", "controller", "status", "final_position_error_m"))
+    import pandas as pd
+
+    df = pd.concat([pq.read_table(p).to_pandas() for p in files])
     assert sorted(zip(df.run_id, df.controller)) == sorted(
         (i, c) for i in range(2) for c in ("constrained", "corrected", "pid-los")
     )
