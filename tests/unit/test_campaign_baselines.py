@@ -118,8 +118,11 @@ def test_two_run_baselines_campaign_resumes_after_interruption(tmp_path):
 
     fresh = pd.DataFrame(simulate_path_runs(spec, [0])).sort_values("controller").reset_index(drop=True)
     stored = df[df.run_id == 0].reset_index(drop=True)
-    for col in ("status", "final_position_error_m", "max_position_error_m", "position_error_trace_m"):
-        assert list(map(str, fresh[col])) == list(map(str, stored[col]))
+    assert list(fresh.status) == list(stored.status)
+    for col in ("final_position_error_m", "max_position_error_m"):
+        assert np.array_equal(fresh[col].to_numpy(), stored[col].to_numpy(), equal_nan=True)
+    for a, b in zip(fresh.position_error_trace_m, stored.position_error_trace_m):
+        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
     assert set(outcome.summary["controllers"]) == {"alos3d", "constrained"}
 
 
