@@ -72,7 +72,7 @@ def rk4_buffers(n):
     return np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def check_and_record(x, ref_k, pitch_limit, min_surge, diverge_m, stats):
     """Run-status checks of one sample (``_check``); records the largest position error in ``stats``."""
     status, e = _check(x, ref_k, pitch_limit, min_surge, diverge_m)
@@ -81,7 +81,7 @@ def check_and_record(x, ref_k, pitch_limit, min_surge, diverge_m, stats):
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def guarded_control(x, ref_k, ref_dot_k, cparams, gains, variant, cstate, dt, min_surge, fins, cmd, tau, stats):
     """The law's command ``cmd`` at one sample (``control.laws.control_step``) and its saturated,
     rate-limited version ``tau`` (``_apply_fins``); counts saturated samples in ``stats``.
