@@ -150,7 +150,8 @@ def _run_law(
     CS = np.ascontiguousarray([a[0] for a in args], dtype=np.float64)
     C = paper_params_array([a[1] for a in args])
     G = record_array(laws.pop(), [a[2] for a in args])
-    kb.batch_fossen_law(
+    law: Any = kb.batch_fossen_law  # a numba dispatcher: mypy cannot see the compiled signature
+    law(
         CS, X0, b.R, b.Rd, b.ridx, P, lim, C, G, int(variants.pop()), float(b.dt), b.n, *guards, n0, b.save_every,
         cur, *outs,
     )  # fmt: skip
