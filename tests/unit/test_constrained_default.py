@@ -29,9 +29,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_the_shipped_rule_names_the_default_stage_and_the_controller_uses_it():
     rule = load_constrained_rule()
-    assert rule.stage == "los+ff+turn" and rule.stage in ABLATION_STAGES
+    assert rule.stage == "los+ff" and rule.stage in ABLATION_STAGES
     c = ConstrainedController()
-    assert c.stage == "los+ff+turn" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
+    assert c.stage == "los+ff" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
     assert isinstance(c.propeller, Propeller)
 
 
@@ -139,6 +139,6 @@ def test_default_law_flies_the_remus_helix_to_2_cm(signs):
         dt=sc.dt_s,
         signs=signs,
     )
-    assert s["stage"] == "los+ff+turn" and s["status"] == "ok" and s["t_end_s"] == pytest.approx(300.0)
+    assert s["stage"] == "los+ff" and s["status"] == "ok" and s["t_end_s"] == pytest.approx(300.0)
     assert s["final_position_error_m"] <= 0.02
     assert s["max_abs_fin_cmd_deg"] <= 20.0 + 1e-12 and s["max_abs_shaft_cmd_rpm"] <= 1525.0

@@ -2,7 +2,7 @@
 it is the campaign's run (cross-check against the campaign's own batch kernel, an independent loop), and it
 reproduces the classification of run 31 of ``examples/campaign-full.toml``, one of the session-4 failures "just over
 0.1 m": with stage ``los+ff`` a late recovery from the rudder-saturated limit cycle (not a slow linear convergence),
-with the turn-limited default a success."""
+with the turn-limited stage ``los+ff+turn`` a success."""
 
 from __future__ import annotations
 
@@ -81,7 +81,7 @@ def test_the_replay_is_the_campaign_run_and_run_31_is_a_late_recovery_from_the_l
     assert num["rudder_at_limit_last"] == 0.0  # and it is over by the end: still settling, not cycling
 
 
-def test_the_turn_limited_default_flies_run_31_without_the_limit_cycle(campaign_run):
+def test_the_turn_limited_stage_flies_run_31_without_the_limit_cycle(campaign_run):
     from auvtrack.analysis.constrained_replay import classify
 
     rep = _replay(campaign_run, "los+ff+turn")

@@ -1,4 +1,4 @@
-"""Stage ``los+ff+turn`` of ``constrained`` (the default since session 5; docs/controller.md 10.7): the yaw-rate
+"""Stage ``los+ff+turn`` of ``constrained`` (a labelled stage since session 5, not the default; docs/controller.md 10.7): the yaw-rate
 command bounded by the rudder's steady turn rate in the controller's model (6), and the lateral LOS angle bounded
 so that its rate stays below half of that (nested saturation).  Checked against model (6) itself (the steady turn
 is an equilibrium of its sway and yaw equations), against finite differences, and against the unbounded LOS
@@ -23,9 +23,11 @@ from auvtrack.control.constrained_turn import _los_lateral, los_cotangent, turn_
 from auvtrack.models.paper import paper_rhs
 
 
-def test_the_shipped_default_is_the_turn_limited_stage():
-    c = ConstrainedController()
-    assert load_constrained_rule().stage == "los+ff+turn" == c.stage
+def test_the_turn_limited_stage_switches_on_only_the_turn_limit():
+    """Stage ``los+ff+turn`` is ``los+ff`` plus the nested limits (not the shipped default: it costs the REMUS
+    waypoint path its 5x margin over ALOS3D, docs/controller.md 10.7)."""
+    c = ConstrainedController(stage="los+ff+turn")
+    assert load_constrained_rule().stage == "los+ff" != c.stage
     assert c.gains.use_turn_limit == 1.0 and c.gains.use_los_rate == 1.0 and c.gains.turn_rate_per_speed > 0.0
     # every earlier stage keeps its law: no turn limit there
     assert all(ABLATION_STAGES[s]["use_turn_limit"] == 0.0 for s in ABLATION_STAGES if s != "los+ff+turn")
@@ -34,7 +36,7 @@ def test_the_shipped_default_is_the_turn_limited_stage():
 @pytest.mark.parametrize("u", [0.8, 1.43, 1.8])
 def test_the_turn_rate_is_a_steady_turn_of_model_6_with_the_rudder_at_its_limit(u):
     """Independent check: at (v, r) of the steady turn and delta_r = fin_max, model (6)'s own v' and r' vanish."""
-    c = ConstrainedController()
+    c = ConstrainedController(stage="los+ff+turn")
     md, dmax = c.model, c.fin_limit_rad
     den = md.r4_Nr - md.r3_Nv * (md.r3_Yr - md.m) / md.r2_Yv
     r = -md.r3_Ndr * u * dmax / den
@@ -51,7 +53,7 @@ def test_the_turn_rate_is_a_steady_turn_of_model_6_with_the_rudder_at_its_limit(
 
 
 def test_the_lateral_los_angle_is_bounded_by_half_the_turn_rate():
-    g = ConstrainedController().gains
+    g = ConstrainedController(stage="los+ff+turn").gains
     u = 1.43
     c = los_cotangent(u, g)
     chi_max = math.atan(1.0 / c)

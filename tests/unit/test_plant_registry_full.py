@@ -74,7 +74,7 @@ def test_full_resolves_to_the_registered_plant_of_the_vehicle_family(remus):
     d, variant = resolve_plant("full", pv)
     assert d.name == "remus100" and d.family == pv.family == "fossen-matrix" and variant is None
     assert resolve_plant("full", load_vehicle("nps-auv-ii-mss"))[0].name == "npsauv"
-    assert get_plant("npsauv").batch is not None and get_plant("remus100").batch is None
+    assert get_plant("npsauv").batch is not None and get_plant("remus100").batch is not None
 
 
 @pytest.mark.parametrize("name", ["corrected", "pid-los", "constrained"])
@@ -116,8 +116,6 @@ def test_remus_plant_refuses_what_it_does_not_do(remus):
         simulate(x0, duration=D, plant="remus100", vehicle=pv, inputs=np.zeros(3))
     with pytest.raises(ConfigError, match="not of family 'fossen-matrix'"):
         simulate(x0, duration=D, plant="remus100", vehicle=dv, controller=ctrl, reference=ref)
-    with pytest.raises(ConfigError, match="has no batch loop"):
-        simulate_batch(x0[None], controllers=[ctrl], references=[ref], duration=D, plant="full", vehicles=pv)
     with pytest.raises(ConfigError, match="shaft_rate_limit_rpm_s"):
         Actuators(shaft_rate_limit_rpm_s=0.0)
     with pytest.raises(ConfigError, match="does not apply to plant 'paper'"):

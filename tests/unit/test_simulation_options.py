@@ -208,5 +208,18 @@ def test_batch_output_raise_on_failure():
     with pytest.raises(SimulationError, match=r"1 of 2 runs stopped; run 0 \(diverged\)") as info:
         simulate_batch(X, **kw)
     np.testing.assert_array_equal(info.value.partial_result.x, br.x)
+
+
+def test_batch_refuses_a_plant_without_a_batch_loop(monkeypatch):
+    """Every shipped plant has a batch loop (the REMUS since session 5); a registered plant without one is
+    refused with the plants that have one."""
+    import dataclasses
+
+    from auvtrack.simulation import plants
+
+    ref = line_reference(10.0)
+    X = perturbed_start(ref)[None]
+    cs = [BacksteppingController(variant="corrected")]
+    monkeypatch.setitem(plants._PLANTS, "remus100", dataclasses.replace(plants.get_plant("remus100"), batch=None))
     with pytest.raises(ConfigError, match="plant 'remus100' has no batch loop; plants with one: npsauv, paper"):
-        simulate_batch(X, **kw, plant="remus100")
+        simulate_batch(X, controllers=cs, references=[ref], duration=10.0, plant="remus100")

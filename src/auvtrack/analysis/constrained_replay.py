@@ -11,15 +11,12 @@ Pure computation, no I/O.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
-from numba import njit
 
-from ..control.constrained_kernel import STATE_SIZE, ConstrainedState, constrained_control
-from ..simulation._kernels.batch_full_steps import rk4_step_full_current
-from ..simulation._kernels.loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, check_and_record, rk4_buffers
+from ..control.constrained_kernel import STATE_SIZE, ConstrainedState
+from ..simulation.replay_constrained import ST_OK, replay_loop
 
 __all__ = ["STATE_FIELDS", "replay_run", "classify", "CLASSES"]
 
@@ -32,49 +29,6 @@ episode with the rudder in its stops (at its limit more than 5 % of the first ``
 above the bound with the rudder still in its stops in the last ``window_s`` (more than 5 % of it: the relay
 signature of 10.7); *slow*: above the bound without such an episode (a linear slow
 convergence); status not ok."""
-
-
-@njit(cache=True)
-def _state_row(s: Any, out: Any) -> None:
-    out[0], out[1], out[2], out[3], out[4], out[5] = s.sx, s.sy, s.sz, s.s_n, s.s_e, s.xi_x
-    out[6], out[7], out[8], out[9], out[10], out[11] = s.xi_u, s.uc, s.uc_d, s.qc, s.qc_d, s.rc
-    out[12], out[13], out[14], out[15], out[16] = s.rc_d, s.n_prev, s.dr_prev, s.ds_prev, s.started
-
-
-@njit(cache=True)
-def _replay_loop(x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, limits, current, out_x, out_ui, out_dem, out_s):
-    """The loop of ``closed_loop_full_constrained`` with the controller state stored (row k: after sample k)."""
-    k1, k2, k3, k4, xt, xb = rk4_buffers(17)
-    xa = x0.copy()
-    ui = np.zeros(5)
-    stats = np.zeros(N_RUN_STATS)
-    s = s0
-    k = 0
-    while True:
-        status = check_and_record(xa, ref[k], limits[0], limits[1], limits[2], stats)
-        if status == ST_OK:
-            ok, cmd, dem, s = constrained_control(xa[:12], ref[k], ref_dot[k], s, md, pr, g, dt)
-            if not ok:
-                status = ST_SURGE
-            else:
-                for i in range(5):
-                    ui[i] = cmd[i]
-                    if not math.isfinite(cmd[i]):
-                        status = ST_NONFINITE
-                for i in range(4):
-                    out_dem[k, i] = dem[i]
-                out_ui[k, :] = ui
-                _state_row(s, out_s[k])
-        out_x[k, :] = xa
-        if status != ST_OK or k == n_steps:
-            break
-        model_status, _ = rk4_step_full_current(xa, ui, P, current, k, dt, k1, k2, k3, k4, xt, xb)
-        if model_status != 0:
-            status = ST_NONFINITE
-            break
-        xa, xb = xb, xa
-        k += 1
-    return status, k
 
 
 def replay_run(
@@ -122,7 +76,7 @@ def replay_run(
     R = np.ascontiguousarray(np.asarray(reference.state)[: n + 1, :12])
     Rd = np.ascontiguousarray(np.asarray(reference.state_dot)[: n + 1, :12])
     c = controller
-    status, last = _replay_loop(
+    status, last = replay_loop(
         X0, R, Rd, P, c.model, c.propeller, c.gains, s0, dt, n, limits, cur, out_x, out_ui, out_dem, out_s
     )
     return dict(
