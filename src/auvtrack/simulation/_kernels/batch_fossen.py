@@ -18,12 +18,11 @@ command sent| [rpm], max |fin command sent| [rad]).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from ...control.constrained_kernel import initial_state
+from .batch_full import largest_commands
 from .loop_fossen import N_FOSSEN_STATS, closed_loop_fossen, closed_loop_fossen_constrained
 
 __all__ = ["batch_fossen_constrained", "batch_fossen_law"]
@@ -38,16 +37,7 @@ def _store(X, UI, UC, V3, last, save_every, out_x, out_ui, out_ucmd, out_V3, out
         out_ui[j, :] = UI[k]
         out_ucmd[j, :] = UC[k]
         out_V3[j] = V3[k]
-    shaft = 0.0
-    fin = 0.0
-    for k in range(last + 1):
-        if math.isfinite(UI[k, 2]) and abs(UI[k, 2]) > shaft:
-            shaft = abs(UI[k, 2])
-        for i in range(2):
-            if math.isfinite(UI[k, i]) and abs(UI[k, i]) > fin:
-                fin = abs(UI[k, i])
-    out_max_cmd[0] = shaft
-    out_max_cmd[1] = fin
+    largest_commands(UI, last, 2, 2, out_max_cmd)
 
 
 @njit(cache=True)

@@ -41,12 +41,19 @@ def _store(X, UI, UC, last, save_every, out_x, out_ui, out_ucmd, out_max_cmd):
         out_x[j, :] = X[k]
         out_ui[j, :] = UI[k]
         out_ucmd[j, :] = UC[k]
+    largest_commands(UI, last, 4, 4, out_max_cmd)
+
+
+@njit(cache=True)
+def largest_commands(UI, last, shaft_col, n_fins, out_max_cmd):
+    """(max |shaft command| over rows 0..last of column ``shaft_col``, max |fin command| over columns
+    0..n_fins-1), non-finite entries skipped, into ``out_max_cmd`` (used by every batch kernel)."""
     shaft = 0.0
     fin = 0.0
     for k in range(last + 1):
-        if math.isfinite(UI[k, 4]) and abs(UI[k, 4]) > shaft:
-            shaft = abs(UI[k, 4])
-        for i in range(4):
+        if math.isfinite(UI[k, shaft_col]) and abs(UI[k, shaft_col]) > shaft:
+            shaft = abs(UI[k, shaft_col])
+        for i in range(n_fins):
             if math.isfinite(UI[k, i]) and abs(UI[k, i]) > fin:
                 fin = abs(UI[k, i])
     out_max_cmd[0] = shaft
