@@ -50,6 +50,7 @@ __all__ = [
     "PATH_FOLLOWING_COLUMNS",
     "is_path_following_scenario",
     "run_path_following",
+    "fly_alos3d_timed",
     "path_following_metrics",
     "path_end_index",
 ]
@@ -160,6 +161,31 @@ def _timeseries(sc: PathFollowingScenario, run: PathFollowingRun, polyline: np.n
     return ts
 
 
+def fly_alos3d_timed(sc: PathFollowingScenario) -> tuple[Any, np.ndarray, float]:
+    """(run, per-step compute times [s], wall time [s]) of ``alos3d`` on a path-following scenario: the run,
+    then its compiled step replayed once per control step on the run's states (the timing; the replay must
+    reproduce the run's commands).
+
+    Raises
+    ------
+    SimulationError
+        The timing replay did not reproduce the run's commands.
+    """
+    wall = time.perf_counter()
+    run = run_path_following_scenario(sc)
+    wall = time.perf_counter() - wall
+    step_times, replay = time_alos3d_steps(
+        run.x,
+        sc.path.points,
+        sc.controller.kernel_params(),
+        initial_alos3d_state(float(sc.initial_state[11]), sc.initial_shaft_rpm),
+        sc.time_step,
+    )
+    if not np.array_equal(replay, run.u):
+        raise SimulationError("the timing replay of alos3d did not reproduce the run's commands")
+    return run, step_times, wall
+
+
 def run_path_following(
     scenario: str | Path, controller: str, *, duration: float | None = None
 ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -180,18 +206,7 @@ def run_path_following(
         sc = dataclasses.replace(sc, duration=float(duration))
     if controller in ("constrained", "nmpc"):
         return _run_tracker(sc, controller)
-    wall = time.perf_counter()
-    run = run_path_following_scenario(sc)
-    wall = time.perf_counter() - wall
-    step_times, replay = time_alos3d_steps(
-        run.x,
-        sc.path.points,
-        sc.controller.kernel_params(),
-        initial_alos3d_state(float(sc.initial_state[11]), sc.initial_shaft_rpm),
-        sc.time_step,
-    )
-    if not np.array_equal(replay, run.u):
-        raise SimulationError("the timing replay of alos3d did not reproduce the run's commands")
+    run, step_times, wall = fly_alos3d_timed(sc)
     polyline = polyline_distance(run.x[:, 6:9], sc.path.points)
     ts = _timeseries(sc, run, polyline)
     end = path_end_index(run.x[:, 6:9], sc.path.points, ts["waypoint_index"])

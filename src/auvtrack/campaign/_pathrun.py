@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from typing import Any
 
 import numpy as np
@@ -87,22 +86,10 @@ def run_scenario(spec: CampaignSpec, sc: Any, sample: RunSample) -> Any:
 
 def _alos3d(sc: Any) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """ALOS path following on the polyline: (time series, facts) in the trackers' layout."""
-    from ..analysis.path_following_run import path_end_index
-    from ..control.alos3d_controller import initial_alos3d_state
+    from ..analysis.path_following_run import fly_alos3d_timed, path_end_index
     from ..planning import polyline_distance
-    from ..simulation.path_following_scenario import run_path_following_scenario
-    from ..simulation.path_following_timing import time_alos3d_steps
 
-    wall = time.perf_counter()
-    run = run_path_following_scenario(sc)
-    wall = time.perf_counter() - wall
-    step_times, _ = time_alos3d_steps(
-        run.x,
-        sc.path.points,
-        sc.controller.kernel_params(),
-        initial_alos3d_state(float(sc.initial_state[11]), sc.initial_shaft_rpm),
-        sc.time_step,
-    )
+    run, step_times, wall = fly_alos3d_timed(sc)
     poly = polyline_distance(run.x[:, 6:9], sc.path.points)
     ts = dict(
         t=run.t,
