@@ -21,7 +21,7 @@ import numpy as np
 from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.npsauv_params import npsauv_params
-from ..models.paper import PaperParams, paper_params
+from ..models.paper import PaperParams, paper_params, rudder_from_moment
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
 from .constrained_kernel import ConstrainedGains, ConstrainedState, Propeller, initial_state
 
@@ -217,7 +217,8 @@ def steady_turn_rate_per_speed(model: PaperParams, fin_max_rad: float) -> float:
     den = model.r4_Nr - model.r3_Nv * (model.r3_Yr - model.m) / model.r2_Yv
     if not (math.isfinite(den) and den != 0.0):
         raise ConfigError("the controller's model has no steady turn (r4_Nr - r3_Nv (r3_Yr - m) / r2_Yv = 0)")
-    return abs(model.r3_Ndr * fin_max_rad / den)
+    rudder_moment_per_rad = 1.0 / rudder_from_moment(model, 1.0, 1.0)  # u^2 r3_Ndr at u = 1 m/s, inverse of (6f)'s term
+    return abs(rudder_moment_per_rad * fin_max_rad / den)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
