@@ -217,7 +217,7 @@ def steady_turn_rate_per_speed(model: PaperParams, fin_max_rad: float) -> float:
     den = model.r4_Nr - model.r3_Nv * (model.r3_Yr - model.m) / model.r2_Yv
     if not (math.isfinite(den) and den != 0.0):
         raise ConfigError("the controller's model has no steady turn (r4_Nr - r3_Nv (r3_Yr - m) / r2_Yv = 0)")
-    rudder_moment_per_rad = 1.0 / rudder_from_moment(model, 1.0, 1.0)  # u^2 r3_Ndr at u = 1 m/s, inverse of (6f)'s term
+    rudder_moment_per_rad = 1.0 / float(rudder_from_moment(model, 1.0, 1.0))  # u^2 r3_Ndr at u = 1 m/s: (6f)
     return abs(rudder_moment_per_rad * fin_max_rad / den)
 
 
