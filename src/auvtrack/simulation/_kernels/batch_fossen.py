@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from ...control.constrained_kernel import initial_state
-from .batch_full import largest_commands
+from .batch_full import store_run
 from .loop_fossen import N_FOSSEN_STATS, closed_loop_fossen, closed_loop_fossen_constrained
 
 __all__ = ["batch_fossen_constrained", "batch_fossen_law"]
@@ -30,14 +30,10 @@ __all__ = ["batch_fossen_constrained", "batch_fossen_law"]
 
 @njit(cache=True)
 def _store(X, UI, UC, V3, last, save_every, out_x, out_ui, out_ucmd, out_V3, out_max_cmd):
-    """Rows 0..last of one run every ``save_every`` steps, and its largest commands sent."""
+    """The NPS batch's ``store_run`` (UI = [delta_r, delta_s, n_rpm]) plus the stored V3 rows."""
+    store_run(X, UI, UC, last, save_every, 2, 2, out_x, out_ui, out_ucmd, out_max_cmd)
     for k in range(0, last + 1, save_every):
-        j = k // save_every
-        out_x[j, :] = X[k]
-        out_ui[j, :] = UI[k]
-        out_ucmd[j, :] = UC[k]
-        out_V3[j] = V3[k]
-    largest_commands(UI, last, 2, 2, out_max_cmd)
+        out_V3[k // save_every] = V3[k]
 
 
 @njit(cache=True)

@@ -34,20 +34,21 @@ __all__ = ["batch_full_constrained", "batch_full_law"]
 
 
 @njit(cache=True)
-def _store(X, UI, UC, last, save_every, out_x, out_ui, out_ucmd, out_max_cmd):
-    """Rows 0..last of one run every ``save_every`` steps, and its largest commands sent."""
+def store_run(X, UI, UC, last, save_every, shaft_col, n_fins, out_x, out_ui, out_ucmd, out_max_cmd):
+    """Rows 0..last of one run every ``save_every`` steps, and its largest commands sent (shaft in column
+    ``shaft_col`` of UI, fins in its first ``n_fins`` columns); used by every full-plant batch kernel."""
     for k in range(0, last + 1, save_every):
         j = k // save_every
         out_x[j, :] = X[k]
         out_ui[j, :] = UI[k]
         out_ucmd[j, :] = UC[k]
-    largest_commands(UI, last, 4, 4, out_max_cmd)
+    largest_commands(UI, last, shaft_col, n_fins, out_max_cmd)
 
 
 @njit(cache=True)
 def largest_commands(UI, last, shaft_col, n_fins, out_max_cmd):
     """(max |shaft command| over rows 0..last of column ``shaft_col``, max |fin command| over columns
-    0..n_fins-1), non-finite entries skipped, into ``out_max_cmd`` (used by every batch kernel)."""
+    0..n_fins-1), non-finite entries skipped, into ``out_max_cmd``."""
     shaft = 0.0
     fin = 0.0
     for k in range(last + 1):
@@ -101,7 +102,7 @@ def batch_full_constrained(
             xb, ref[r], ref_dot[r], P, md[b], pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m,
             X, UI, UC, st, current[b],
         )  # fmt: skip
-        _store(X, UI, UC, last, save_every, out_x[b], out_ui[b], out_ucmd[b], out_max_cmd[b])
+        store_run(X, UI, UC, last, save_every, 4, 4, out_x[b], out_ui[b], out_ucmd[b], out_max_cmd[b])
         out_stats[b, :] = st
         out_status[b] = status
         out_last[b] = last
@@ -151,7 +152,7 @@ def batch_full_law(
             cs, x0[b], ref[r], ref_dot[r], P, cparams[b], gains[b], variant, dt, n_steps, fin_limit,
             fin_rate_limit, pitch_limit, min_surge, diverge_m, prop_floor, X, UI, UC, V3, st, current[b],
         )  # fmt: skip
-        _store(X, UI, UC, last, save_every, out_x[b], out_ui[b], out_ucmd[b], out_max_cmd[b])
+        store_run(X, UI, UC, last, save_every, 4, 4, out_x[b], out_ui[b], out_ucmd[b], out_max_cmd[b])
         out_stats[b, :] = st
         out_status[b] = status
         out_last[b] = last
