@@ -3,7 +3,9 @@
 import contextlib
 import io
 import os
+import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -79,6 +81,22 @@ def _auvtrack_in_process(argv, cwd=None) -> subprocess.CompletedProcess:
     finally:
         os.chdir(old)
     return subprocess.CompletedProcess(list(argv), code, out.getvalue(), err.getvalue())
+
+
+@pytest.fixture(scope="session")
+def auvtrack_script() -> Path:
+    """The installed ``auvtrack`` console script (beside this interpreter, else on PATH).  Missing: a failure in CI
+    (``CI=true``: `.ci/run` installs the package, so the script must be there), a skip elsewhere (e.g. a source
+    checkout run without installing)."""
+    exe = Path(sys.executable).with_name("auvtrack")
+    if not exe.exists():
+        found = shutil.which("auvtrack")
+        exe = Path(found) if found else exe
+    if not exe.exists():
+        if os.environ.get("CI") == "true":
+            pytest.fail("no installed `auvtrack` console script, but CI must test the installed command")
+        pytest.skip("no installed `auvtrack` console script (pip install -e . installs it)")
+    return exe
 
 
 @pytest.fixture(scope="session")

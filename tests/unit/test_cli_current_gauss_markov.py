@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -128,10 +127,8 @@ def test_plants_without_a_grid_current_refuse_gauss_markov(tmp_path, auvtrack_cl
     assert not out.exists()
 
 
-def test_installed_command_runs_a_seeded_gauss_markov_current(tmp_path, repo_root, auvtrack_cli):
-    script = Path(sys.executable).with_name("auvtrack")
-    if not script.exists():  # pragma: no cover - a non-venv run
-        pytest.skip("no installed `auvtrack` console script")
+def test_installed_command_runs_a_seeded_gauss_markov_current(tmp_path, repo_root, auvtrack_cli, auvtrack_script):
+    script = auvtrack_script
     scenario = str(repo_root / "examples" / "remus-helix.toml")
     argv = ["simulate", scenario, "--vehicle", "remus100-mss", "--plant", "full", "--controller", "pid-los",
             *FAST, *GM, "--current-seed", "5"]  # fmt: skip
