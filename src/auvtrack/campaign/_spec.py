@@ -183,13 +183,15 @@ class CampaignSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def spec_from_dict(data: dict, where: str, *, base_dir: Path | None = None, source_text: str = "") -> CampaignSpec:
+def spec_from_dict(
+    data: dict[str, Any], where: str, *, base_dir: Path | None = None, source_text: str = ""
+) -> CampaignSpec:
     """Build a ``CampaignSpec`` from parsed TOML (strict: unknown keys rejected with the allowed list)."""
     base_dir = base_dir or Path.cwd()
     digests: dict[str, str] = {}
     top = TableReader(data, where)
     tc = top.table("campaign")
-    head = dict(
+    head: dict[str, Any] = dict(
         name=tc.str("name"),
         description=tc.str("description", ""),
         runs=tc.int("runs", lo=1, hi=MAX_RUNS),
@@ -245,7 +247,7 @@ def load_campaign_spec(path: str | Path) -> CampaignSpec:
     return spec_from_dict(data, str(path), base_dir=path.resolve().parent, source_text=text)
 
 
-def spec_from_manifest(manifest: dict, where: str) -> CampaignSpec:
+def spec_from_manifest(manifest: object, where: str) -> CampaignSpec:
     """The spec a campaign directory was started with (its text, base directory and overrides)."""
     import tomllib
 

@@ -113,7 +113,7 @@ class ControllerSpec:
         return self.kind if self.is_backstepping else "none"
 
 
-def _jsonable(v):
+def _jsonable(v: object) -> object:
     if isinstance(v, Distribution):
         return v.to_json()
     if isinstance(v, ControllerSpec):

@@ -19,11 +19,14 @@ import io
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._io import atomic_write_bytes as write_atomic
 from ..errors import ConfigError
 from ._spec import CampaignSpec, package_version
+
+if TYPE_CHECKING:
+    from pandas import DataFrame
 
 __all__ = ["CampaignStore", "write_atomic"]
 
@@ -257,7 +260,7 @@ class CampaignStore:
         write_atomic(path, buf.getvalue())
         return path
 
-    def read_results(self):
+    def read_results(self) -> DataFrame:
         """All rows as a pandas DataFrame sorted by (run_id, controller order of the files)."""
         import pandas as pd
 

@@ -11,14 +11,14 @@ import datetime as _dt
 import functools
 import json
 import math
-from typing import Any
+from typing import Any, TypeGuard
 
 __all__ = ["fmt", "is_number", "flatten", "status_class", "rate", "render", "plotly_div", "generated_at"]
 
 PLOTLY_CONFIG = {"displaylogo": False, "responsive": True}
 
 
-def is_number(value: Any) -> bool:
+def is_number(value: Any) -> TypeGuard[float]:
     """A finite int or float (not a bool)."""
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 

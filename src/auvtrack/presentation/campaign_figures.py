@@ -10,28 +10,38 @@ from __future__ import annotations
 
 import io
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._io import atomic_write_bytes
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from pandas import DataFrame
+
 __all__ = ["write_campaign_figures"]
 
 
-def _save(fig, path: Path) -> None:
+def _save(fig: Figure, path: Path) -> None:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     atomic_write_bytes(path, buf.getvalue())
 
 
-def _trace(df, col):
+def _trace(df: DataFrame, col: str) -> np.ndarray:
     rows = [np.asarray(v, dtype=float) for v in df[col]]
     return np.vstack(rows) if rows else np.zeros((0, 0))
 
 
-def _envelope_figure(plt, df, names, colors, dt_trace_s: float, title: str):
+def _envelope_figure(
+    df: DataFrame, names: Sequence[str], colors: Sequence[str], dt_trace_s: float, title: str
+) -> Figure | None:
     """Position and Euler error envelopes over time (median, 5-95 % band, max) per controller; None without traces."""
+    import matplotlib.pyplot as plt
+
     traces = [c for c in ("position_error_trace_m", "euler_error_trace_deg") if c in df.columns]
     if not traces:
         return None
@@ -60,8 +70,10 @@ def _envelope_figure(plt, df, names, colors, dt_trace_s: float, title: str):
     return fig
 
 
-def _histogram_figure(plt, df, names, colors):
+def _histogram_figure(df: DataFrame, names: Sequence[str], colors: Sequence[str]) -> Figure:
     """Histograms (log bins) of the final and peak position errors and of the final Euler-angle errors."""
+    import matplotlib.pyplot as plt
+
     cols = [
         ("final_position_error_m", "final position error [m]"),
         ("max_position_error_m", "peak position error [m]"),
@@ -93,13 +105,15 @@ def _histogram_figure(plt, df, names, colors):
     return fig
 
 
-def _parameter_error(d):
+def _parameter_error(d: DataFrame) -> np.ndarray:
     col = "parameter_error_rms" if "parameter_error_rms" in d else "parameter_fraction"
-    return d[col].to_numpy(dtype=float)
+    return np.asarray(d[col].to_numpy(dtype=float))
 
 
-def _success_figure(plt, df, names, colors):
+def _success_figure(df: DataFrame, names: Sequence[str], colors: Sequence[str]) -> Figure:
     """Success rate against the parameter-error size (quantile bins), or per controller as bars when it is fixed."""
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 3.6))
     x_all = _parameter_error(df)
     edges = np.unique(np.quantile(x_all, np.linspace(0, 1, 9))) if len(x_all) else np.array([0.0])
@@ -152,9 +166,9 @@ def write_campaign_figures(directory: str | Path) -> list[Path]:
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     title = f"Campaign {spec.name}: error envelopes over {df['run_id'].nunique()} runs"
     figures = (
-        ("envelope.png", _envelope_figure(plt, df, names, colors, spec.save_every * spec.dt_s, title)),
-        ("histograms.png", _histogram_figure(plt, df, names, colors)),
-        ("success_vs_parameter_error.png", _success_figure(plt, df, names, colors)),
+        ("envelope.png", _envelope_figure(df, names, colors, spec.save_every * spec.dt_s, title)),
+        ("histograms.png", _histogram_figure(df, names, colors)),
+        ("success_vs_parameter_error.png", _success_figure(df, names, colors)),
     )
     written = []
     for filename, fig in figures:

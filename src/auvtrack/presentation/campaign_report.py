@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import shlex
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from .._version import __version__
 from ..errors import ConfigError
@@ -42,6 +43,10 @@ from .campaign_report_figures import (
     parameter_error_column,
 )
 from .comparison_section import campaign_comparison
+
+if TYPE_CHECKING:
+    from markupsafe import Markup
+    from pandas import DataFrame
 
 # the names the tests and older scripts use
 _figure_status = figure_status
@@ -99,14 +104,14 @@ _PROVENANCE = (
 # ----------------------------------------------------------------------------- loading
 
 
-def is_campaign_dir(path) -> bool:
+def is_campaign_dir(path: str | Path) -> bool:
     """True if ``path`` looks like a campaign directory (``manifest.json`` or ``results/*.parquet``)."""
     path = Path(path)
     results = path / _RESULTS
     return (path / _MANIFEST).is_file() or (results.is_dir() and any(results.glob("*.parquet")))
 
 
-def _read_json_object(path: Path, what: str) -> dict:
+def _read_json_object(path: Path, what: str) -> dict[str, Any]:
     try:
         obj = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError) as exc:
@@ -116,7 +121,7 @@ def _read_json_object(path: Path, what: str) -> dict:
     return obj
 
 
-def _read_results(results_dir: Path):
+def _read_results(results_dir: Path) -> DataFrame:
     import pandas as pd
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -148,7 +153,7 @@ def _read_results(results_dir: Path):
     return df.sort_values(["run_id"], kind="stable").reset_index(drop=True)
 
 
-def _check_summary(path: Path, summary: dict) -> None:
+def _check_summary(path: Path, summary: dict[str, Any]) -> None:
     controllers = summary.get("controllers")
     if not isinstance(controllers, dict) or not controllers:
         raise ConfigError(
@@ -161,7 +166,7 @@ def _check_summary(path: Path, summary: dict) -> None:
             raise ConfigError(f"{path}: controllers.{name} must be an object with keys {', '.join(keys)}")
 
 
-def load_campaign(campaign_dir):
+def load_campaign(campaign_dir: str | Path) -> tuple[dict[str, Any], dict[str, Any], DataFrame]:
     """Read a campaign directory.
 
     Parameters
@@ -213,7 +218,7 @@ def load_campaign(campaign_dir):
 # ----------------------------------------------------------------------------- data of the tables
 
 
-def _controller_rows(summary: dict) -> list[dict]:
+def _controller_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     return [
         dict(
             name=name,
@@ -227,12 +232,12 @@ def _controller_rows(summary: dict) -> list[dict]:
     ]
 
 
-def _stats(stats) -> dict | None:
+def _stats(stats: object) -> dict[str, Any] | None:
     """A distribution's (median, p95, max, n), or None when there is none (no runs)."""
     return stats if isinstance(stats, dict) and stats.get("n") else None
 
 
-def _distribution_rows(summary: dict) -> list[dict]:
+def _distribution_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     names = list(summary["controllers"])
     rows = []
     for key, label in _SUMMARY_METRICS:
@@ -244,7 +249,7 @@ def _distribution_rows(summary: dict) -> list[dict]:
     return rows
 
 
-def _paired_rows(summary: dict) -> list[dict]:
+def _paired_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     for key, v in (summary.get("paired") or {}).items():
         a, _, b = key.partition("|")
@@ -253,13 +258,13 @@ def _paired_rows(summary: dict) -> list[dict]:
     return rows
 
 
-def _rerun_command(campaign_dir: Path, run_id, controller: str) -> str:
+def _rerun_command(campaign_dir: Path, run_id: Any, controller: str) -> str:
     return (
         f"auvtrack campaign rerun {shlex.quote(str(campaign_dir))} {int(run_id)} --controller {shlex.quote(controller)}"
     )
 
 
-def _worst_rows(summary: dict, campaign_dir: Path) -> list[dict]:
+def _worst_rows(summary: dict[str, Any], campaign_dir: Path) -> list[dict[str, Any]]:
     return [
         dict(
             controller=name,
@@ -276,7 +281,7 @@ def _worst_rows(summary: dict, campaign_dir: Path) -> list[dict]:
     ]
 
 
-def _provenance_rows(manifest: dict, summary: dict) -> list[tuple]:
+def _provenance_rows(manifest: dict[str, Any], summary: dict[str, Any]) -> list[tuple[str, Any]]:
     rows = [(label, manifest.get(key)) for key, label in _PROVENANCE if key in manifest]
     spec = manifest.get("spec")
     if isinstance(spec, dict) and spec.get("description"):
@@ -289,15 +294,20 @@ def _provenance_rows(manifest: dict, summary: dict) -> list[tuple]:
 # ----------------------------------------------------------------------------- HTML
 
 
-def _trace_interval_s(manifest: dict) -> float | None:
-    spec = manifest.get("spec") if isinstance(manifest.get("spec"), dict) else {}
+def _trace_interval_s(manifest: dict[str, Any]) -> float | None:
+    spec = manifest.get("spec")
+    if not isinstance(spec, dict):
+        return None
     dt, env = spec.get("dt_s"), spec.get("envelope_dt_s")
     if is_number(dt) and is_number(env) and dt > 0:
-        return max(1, round(env / dt)) * dt
+        interval: float = max(1, round(env / dt)) * dt
+        return interval
     return None
 
 
-def _figure_divs(manifest: dict, summary: dict, results, names: list) -> dict:
+def _figure_divs(
+    manifest: dict[str, Any], summary: dict[str, Any], results: DataFrame, names: list[str]
+) -> dict[str, Markup | bool | None]:
     """The plotly divs of the report's figures (the envelopes' is None when no traces are stored)."""
     dt_trace = _trace_interval_s(manifest)
     env_fig = figure_envelopes(results, names, dt_trace if dt_trace is not None else 1.0)
@@ -310,7 +320,14 @@ def _figure_divs(manifest: dict, summary: dict, results, names: list) -> dict:
     )
 
 
-def render_campaign_report(manifest: dict, summary: dict, results, *, campaign_dir, title: str | None = None) -> str:
+def render_campaign_report(
+    manifest: dict[str, Any],
+    summary: dict[str, Any],
+    results: DataFrame,
+    *,
+    campaign_dir: str | Path,
+    title: str | None = None,
+) -> str:
     """Build the campaign report HTML (a string) from a loaded campaign.
 
     Parameters
@@ -367,7 +384,7 @@ def render_campaign_report(manifest: dict, summary: dict, results, *, campaign_d
     )
 
 
-def write_campaign_report(campaign_dir, *, out=None) -> Path:
+def write_campaign_report(campaign_dir: str | Path, *, out: str | Path | None = None) -> Path:
     """Read a campaign directory and write its self-contained HTML report atomically.
 
     Parameters

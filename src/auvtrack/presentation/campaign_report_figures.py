@@ -8,10 +8,16 @@ from __future__ import annotations
 
 import html
 import warnings
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .report_figures import f32 as _f32
+
+if TYPE_CHECKING:
+    from pandas import DataFrame
+    from plotly.graph_objects import Figure
 
 __all__ = [
     "ENVELOPE_PERCENTILES",
@@ -93,7 +99,7 @@ def figure_status(summary: dict):
     return fig
 
 
-def figure_distributions(results, names):
+def figure_distributions(results: DataFrame, names: Sequence[str]) -> Figure:
     """Box plots (all points shown) of the error metrics and settle times per controller."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
@@ -133,13 +139,13 @@ def figure_distributions(results, names):
     return fig
 
 
-def parameter_error_column(results):
+def parameter_error_column(results: DataFrame) -> tuple[str, str]:
     if "parameter_error_rms" in results.columns:
         return "parameter_error_rms", "RMS parameter error of the controller's model [%]"
     return "parameter_fraction", "sampled parameter-error fraction [%]"
 
 
-def figure_success_vs_parameter(results, names):
+def figure_success_vs_parameter(results: DataFrame, names: Sequence[str]) -> Figure:
     """Success rate in quantile bins of the parameter-error size (one point if it is fixed)."""
     import plotly.graph_objects as go
 
@@ -153,6 +159,7 @@ def figure_success_vs_parameter(results, names):
         d = results[results["controller"] == name]
         x = d[col].to_numpy(dtype=float)
         ok = (d["status"] == "ok").to_numpy()
+        centres: list[float] | np.ndarray
         if len(edges) < 2:  # the parameter error is fixed: a single bin
             centres, count = [float(np.nanmean(x)) if len(x) else 0.0], [len(ok)]
             rate = [float(ok.mean()) if len(ok) else None]
