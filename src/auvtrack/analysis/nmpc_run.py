@@ -21,6 +21,7 @@ import numpy as np
 from ..control import ParameterError, perturb_vehicle
 from ..control.nmpc import NmpcController, NmpcSettings, load_nmpc_settings
 from ..errors import ConfigError
+from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
@@ -89,7 +90,7 @@ def _nmpc_timeseries(res: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     wrapped Euler errors [m], [deg] per sample."""
     X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]
     epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs((X[:, 9:12] - R[:, 9:12] + np.pi) % (2 * np.pi) - np.pi))
+    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
     ts: dict[str, Any] = {"t": np.asarray(res.t)}
     for i, s in enumerate(STATE_LABELS):
         ts[s] = X[:, i]
