@@ -100,3 +100,17 @@ def test_lyapunov_bound_check():
     bump = check_lyapunov_bound(t, 4.0 * np.exp(-0.2 * t) + 10.0 * np.exp(-((t - 20) ** 2)))
     assert not bump.bound_observed  # V3 rose above V3(0)
     assert not check_lyapunov_bound(t, np.exp(-t), completed=False).bound_observed
+
+
+def test_max_fin_cmd_rate_is_the_largest_consecutive_move_per_second():
+    from auvtrack.analysis.metrics import max_fin_cmd_rate_deg_s
+
+    h = 0.1
+    # rudder ramps at 20 deg/s, stern holds then jumps 2.5 deg in one period (25 deg/s); the first command
+    # (-3 deg, far from the fins' zero start) is not a move between commands and does not count
+    rudder = np.radians(-3.0 + 20.0 * h * np.arange(6))
+    stern = np.radians([-3.0, -3.0, -3.0, -0.5, -0.5, -0.5])
+    rate = max_fin_cmd_rate_deg_s(np.column_stack([rudder, stern]), h)
+    assert rate == pytest.approx(25.0, rel=1e-12)
+    assert max_fin_cmd_rate_deg_s(np.column_stack([rudder, rudder]), h) == pytest.approx(20.0, rel=1e-12)
+    assert max_fin_cmd_rate_deg_s(np.radians([[7.0, -7.0]]), h) == 0.0

@@ -1,4 +1,5 @@
-"""Time-series metrics used by the claims of Sec. IV: settling time, saturation fraction, steady value.
+"""Time-series metrics used by the claims of Sec. IV: settling time, saturation fraction, steady value;
+and the command-rate metric of the NMPC summaries (``max_fin_cmd_rate_deg_s``).
 
 All functions are pure (numpy in, floats out) and work on the sampled signals of a run.
 """
@@ -9,7 +10,7 @@ import math
 
 import numpy as np
 
-__all__ = ["settling_time", "saturation_fraction", "steady_value", "first_time_above"]
+__all__ = ["settling_time", "saturation_fraction", "steady_value", "first_time_above", "max_fin_cmd_rate_deg_s"]
 
 
 def steady_value(t, y, *, tail_fraction: float = 0.1) -> float:
@@ -70,3 +71,18 @@ def first_time_above(t, y, level: float) -> float:
     y = np.asarray(y, dtype=float)
     idx = np.nonzero(np.abs(y) > level)[0]
     return float(t[idx[0]]) if idx.size else math.nan
+
+
+def max_fin_cmd_rate_deg_s(fin_commands_rad: np.ndarray, period_s: float) -> float:
+    """Largest fin command rate [deg/s]: ``max_k,i |c[k, i] - c[k-1, i]|`` in degrees, divided by ``period_s``.
+
+    The one definition of the NMPC summaries' ``max_fin_cmd_rate_deg_s``.  ``fin_commands_rad`` (K, m):
+    the fin commands [rad] the controller sent, one row per control step of ``period_s`` [s] (the
+    rudder and stern columns).  Only consecutive commands are compared: the move of the first command
+    from the fins' state at the start is not counted.  0.0 with fewer than two commands.  It is the
+    quantity the NMPC's rate limit ``|delta_cmd,j - delta_cmd,j-1| <= rate h`` bounds (``control/nmpc.py``).
+    """
+    c = np.asarray(fin_commands_rad, dtype=float)
+    if len(c) < 2:
+        return 0.0
+    return float(np.degrees(np.max(np.abs(np.diff(c, axis=0)))) / period_s)

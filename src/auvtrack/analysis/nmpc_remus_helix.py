@@ -28,6 +28,7 @@ from ..errors import ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..models.remus100 import remus100_params, remus100_propeller
+from .metrics import max_fin_cmd_rate_deg_s
 from .nmpc_run import step_time_summary
 from .path_following_nmpc import _controller_function, load_remus_nmpc_settings
 from .remus_runs import section_iv_scaled_error
@@ -157,8 +158,7 @@ def _summary(
     epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
     eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
     fin = math.radians(ctrl.settings.fin_limit_deg)
-    cmd = run.u[:: max(1, int(round(ctrl.h / step)))]
-    rate = np.degrees(np.max(np.abs(np.diff(cmd[:, :2], axis=0)), initial=0.0)) / ctrl.h
+    rate = max_fin_cmd_rate_deg_s(run.u[:: max(1, int(round(ctrl.h / step))), :2], ctrl.h)
     return dict(
         variant="nmpc",
         controller="nmpc",

@@ -25,6 +25,7 @@ from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
+from .metrics import max_fin_cmd_rate_deg_s
 from .reproduction import initial_error, section_iv_reference
 
 __all__ = ["nmpc_controller", "run_section_iv_nmpc", "step_time_summary"]
@@ -74,14 +75,14 @@ def step_time_summary(times_s: np.ndarray) -> dict[str, float]:
 
 def _command_extremes(cmd: np.ndarray, h: float) -> dict[str, float]:
     """Largest |shaft command| [rpm], |fin command| [deg] and fin command rate [deg/s] of the
-    commands ``cmd`` (K, 5) sent every ``h`` seconds (NaN without commands)."""
+    commands ``cmd`` (K, 5) sent every ``h`` seconds (NaN without commands; the rate as
+    :func:`auvtrack.analysis.metrics.max_fin_cmd_rate_deg_s` defines it)."""
     if not len(cmd):
         return dict(max_abs_shaft_cmd_rpm=math.nan, max_abs_fin_cmd_deg=math.nan, max_fin_cmd_rate_deg_s=math.nan)
-    prev = np.vstack([[0.0, 0.0], cmd[:-1, :2]])
     return dict(
         max_abs_shaft_cmd_rpm=float(np.max(np.abs(cmd[:, 4]))),
         max_abs_fin_cmd_deg=float(np.degrees(np.max(np.abs(cmd[:, :4])))),
-        max_fin_cmd_rate_deg_s=float(np.degrees(np.max(np.abs(cmd[:, :2] - prev))) / h),
+        max_fin_cmd_rate_deg_s=max_fin_cmd_rate_deg_s(cmd[:, :2], h),
     )
 
 

@@ -26,6 +26,7 @@ from ..models.kinematics import wrap_angle
 from ..models.remus100 import remus100_params
 from ..simulation.path_following_nmpc import run_sampled_remus
 from ..simulation.path_following_scenario import PathFollowingScenario
+from .metrics import max_fin_cmd_rate_deg_s
 from .nmpc_run import step_time_summary
 from .path_following_tracker import tracker_reference, tracker_settings, tracker_timeseries
 
@@ -141,7 +142,7 @@ def run_nmpc_path(
                 else "unknown to the controller (acceleration-disturbance estimate only)"
             ),
         ),
-        max_fin_cmd_rate_deg_s=_max_fin_rate_deg_s(run.u, ctrl.h, int(round(hold))),
+        max_fin_cmd_rate_deg_s=max_fin_cmd_rate_deg_s(run.u[:: int(round(hold)), :2], ctrl.h),
     )
     return ts, facts
 
@@ -156,11 +157,3 @@ def _current_estimates(infos: list[dict[str, float]], hold: int, m: int) -> dict
         per_call = np.array([i.get(f"current_{axis}", math.nan) for i in infos])
         out[f"current_hat_{axis}"] = np.repeat(per_call, hold)[:m]
     return out
-
-
-def _max_fin_rate_deg_s(u: np.ndarray, h: float, hold: int) -> float:
-    """Largest |change| of a fin command between control steps, per second [deg/s]."""
-    cmd = u[::hold, :2]
-    if len(cmd) < 2:
-        return 0.0
-    return float(np.degrees(np.max(np.abs(np.diff(cmd, axis=0)))) / h)
