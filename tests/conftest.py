@@ -100,6 +100,25 @@ def auvtrack_script() -> Path:
 
 
 @pytest.fixture(scope="session")
+def auvtrack_run(auvtrack_script, repo_root):
+    """``auvtrack_run(*args, cwd=repo root, timeout=900, env=None)`` -> CompletedProcess of the installed console
+    script (``auvtrack_script``) run as a fresh process, text output captured."""
+
+    def run(*args: str, cwd=None, timeout: float = 900, env=None) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [str(auvtrack_script), *map(str, args)],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            cwd=repo_root if cwd is None else cwd,
+            env=env,
+            check=False,
+        )
+
+    return run
+
+
+@pytest.fixture(scope="session")
 def auvtrack_cli():
     """``auvtrack_cli(argv, cwd=None)`` -> CompletedProcess (returncode, stdout, stderr) of an in-process run."""
     return _auvtrack_in_process

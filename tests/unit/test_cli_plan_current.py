@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,15 +18,9 @@ ROOT = Path(__file__).resolve().parents[2]
 LINE = ROOT / "examples" / "line.toml"
 
 
-def _cli(*args):
-    exe = Path(sys.executable).with_name("auvtrack")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "auvtrack"]
-    return subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=900, cwd=ROOT)
-
-
-def test_plan_in_a_current_matches_the_api(tmp_path):
+def test_plan_in_a_current_matches_the_api(tmp_path, auvtrack_run):
     out = tmp_path / "line.csv"
-    r = _cli("plan", str(LINE), "--mode", "consistent", "--current-speed", "0.2", "--current-direction-deg", "90",
+    r = auvtrack_run("plan", str(LINE), "--mode", "consistent", "--current-speed", "0.2", "--current-direction-deg", "90",
              "--duration", "10", "--dt", "0.1", "--out", str(out), "--json")  # fmt: skip
     assert r.returncode == 0, r.stderr
     payload = json.loads(r.stdout)
@@ -48,11 +40,11 @@ def test_plan_in_a_current_matches_the_api(tmp_path):
     assert np.all(psi < still.state[:, 11] - 0.01)
 
 
-def test_current_option_errors_are_one_line(tmp_path):
-    r = _cli("plan", str(LINE), "--current-direction-deg", "90", "--out", str(tmp_path / "a.csv"))
+def test_current_option_errors_are_one_line(tmp_path, auvtrack_run):
+    r = auvtrack_run("plan", str(LINE), "--current-direction-deg", "90", "--out", str(tmp_path / "a.csv"))
     assert r.returncode == 2 and r.stderr.startswith("auvtrack: error:") and "--current-speed" in r.stderr
     assert "Traceback" not in r.stderr
-    r = _cli("plan", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full", "--mode",
+    r = auvtrack_run("plan", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full", "--mode",
              "consistent", "--current-speed", "0.1", "--duration", "5", "--dt", "0.1", "--out",
              str(tmp_path / "b.csv"))  # fmt: skip
     assert r.returncode == 2 and "helix in a horizontal current" in r.stderr and "Traceback" not in r.stderr

@@ -8,23 +8,16 @@ has none: that is how ``importlib.util`` went missing from presentation/cli.py u
 from __future__ import annotations
 
 import os
-import shutil
 import site
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 import auvtrack
 from auvtrack.presentation.cli import SUBCOMMANDS
-
-_SCRIPT = Path(sys.executable).with_name("auvtrack")
-if not _SCRIPT.exists():  # pragma: no cover - e.g. a non-venv run
-    _found = shutil.which("auvtrack")
-    _SCRIPT = Path(_found) if _found else _SCRIPT
-
-pytestmark = pytest.mark.skipif(not _SCRIPT.exists(), reason="no installed `auvtrack` console script")
 
 
 def _paths() -> str:
@@ -36,17 +29,28 @@ def _paths() -> str:
     return os.pathsep.join([str(src), *sorted(deps), *site.getsitepackages()])
 
 
-def _run(*args: str) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-    env["PYTHONPATH"] = _paths()
-    return subprocess.run(
-        [sys.executable, "-S", str(_SCRIPT), *args], capture_output=True, text=True, timeout=120, check=False, env=env
-    )
+@pytest.fixture
+def run_script(auvtrack_script: Path) -> Callable[..., subprocess.CompletedProcess]:
+    """``run_script(*args)``: the console script (the ``auvtrack_script`` fixture) under ``python -S``."""
+
+    def run(*args: str) -> subprocess.CompletedProcess:
+        env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+        env["PYTHONPATH"] = _paths()
+        return subprocess.run(
+            [sys.executable, "-S", str(auvtrack_script), *args],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=False,
+            env=env,
+        )
+
+    return run
 
 
 @pytest.mark.parametrize("flag", ["--help", "-h"])
-def test_installed_script_help(flag):
-    r = _run(flag)
+def test_installed_script_help(flag, run_script):
+    r = run_script(flag)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("Usage: auvtrack"), r.stdout
     assert "Traceback" not in r.stderr
@@ -54,29 +58,29 @@ def test_installed_script_help(flag):
         assert name in r.stdout
 
 
-def test_installed_script_no_arguments_prints_usage_and_exits_0():
-    r = _run()
+def test_installed_script_no_arguments_prints_usage_and_exits_0(run_script):
+    r = run_script()
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("Usage: auvtrack") and "Commands:" in r.stdout
     assert r.stdout.count("\n") > 5  # the help as --help prints it, not one squashed line
     assert r.stderr == ""
 
 
-def test_installed_script_group_subcommand_without_arguments_prints_its_help():
-    r = _run("campaign")
+def test_installed_script_group_subcommand_without_arguments_prints_its_help(run_script):
+    r = run_script("campaign")
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("Usage: auvtrack campaign") and r.stderr == ""
 
 
-def test_installed_script_missing_argument_is_one_line_exit_2():
-    r = _run("report")
+def test_installed_script_missing_argument_is_one_line_exit_2(run_script):
+    r = run_script("report")
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == ["auvtrack: error: Missing argument 'RUN_DIR'."]
 
 
 @pytest.mark.parametrize("name", SUBCOMMANDS)
-def test_installed_script_subcommand_help(name):
-    r = _run(name, "--help")
+def test_installed_script_subcommand_help(name, run_script):
+    r = run_script(name, "--help")
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith(f"Usage: auvtrack {name}"), r.stdout
     assert "Traceback" not in r.stderr

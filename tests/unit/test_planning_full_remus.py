@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -140,15 +138,9 @@ def test_scenario_plans_for_its_scenario_vehicle():
     assert ref.plant_state.shape[1] == 12 and tuple(ref.report.residuals) == KEYS
 
 
-def _cli(*args):
-    exe = Path(sys.executable).with_name("auvtrack")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "auvtrack"]
-    return subprocess.run([*cmd, *args], capture_output=True, text=True, timeout=900, cwd=ROOT)
-
-
-def test_contract_2_cli_prints_the_remus_residuals(tmp_path, remus):
+def test_contract_2_cli_prints_the_remus_residuals(tmp_path, remus, auvtrack_run):
     out = tmp_path / "ref.csv"
-    r = _cli("plan", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full", "--mode",
+    r = auvtrack_run("plan", "examples/remus-helix.toml", "--vehicle", "remus100-mss", "--plant", "full", "--mode",
              "consistent", "--out", str(out), "--json", "--duration", "30", "--dt", "0.1")  # fmt: skip
     assert r.returncode == 0, r.stderr
     payload = json.loads(r.stdout)
