@@ -303,7 +303,23 @@ def fly_plant_vehicle(
     )
     summary["scenario"] = sc.name
     summary["controller_vehicle"] = sc.vehicle.name
+    summary["message"] = _backstepping_hint(summary, controller, plant)
     return ts, summary
+
+
+def _backstepping_hint(summary, controller: str, plant: str) -> str:
+    """The run's message, with the fix appended when a backstepping law stopped on a vehicle flown with its own
+    plant: its pitch runs away with the stern plane pinned at the limit (docs/remus.md, "Why `corrected` stops
+    surge_too_low"), long before the surge falls; ``constrained`` flies the vehicle."""
+    message = summary.get("message") or ""
+    if summary.get("status") != "surge_too_low" or controller not in ("corrected", "printed"):
+        return message
+    stern = summary.get("stern_saturated_fraction", float("nan"))
+    return (
+        f"{message}; the surge fell at the end of a pitch runaway (stern plane at its limit in {100 * stern:.0f} % "
+        "of the steps, docs/remus.md): fly this vehicle with --controller constrained"
+        + ("" if plant == "full" else " --plant full")
+    )
 
 
 class VehicleFlight(NamedTuple):
