@@ -43,6 +43,7 @@ from .nmpc_model import (
     N_X,
     ActuatorModel,
     augmented_rhs_symbolic,
+    current_estimate,
     npsauv_rhs_symbolic,
     shaft_rad_s,
     with_current,
@@ -89,7 +90,7 @@ class PredictionModel:
             assert self.actuators is not None
             return augmented_rhs_symbolic(ca, x, u, d, self.params, self.actuators)
         ui = ca.vertcat(u[1], u[2], -u[2], -u[2], u[0] * self.n_max_rpm)
-        f = npsauv_rhs_symbolic(ca, x, ui, with_current(ca, self.params, d))
+        f = npsauv_rhs_symbolic(ca, x, ui, with_current(self.params, current_estimate(d)))
         return ca.vertcat(f[:N_D] + d[:N_D], f[N_D:])
 
     def measured_state(self, x17: np.ndarray) -> np.ndarray:

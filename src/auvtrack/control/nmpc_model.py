@@ -24,10 +24,13 @@ The bow planes are tied as in the paper (delta_b = -delta_s).
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Mapping
+import types
+from collections.abc import Callable, Mapping
 from typing import Any, NamedTuple
 
+from ..models import paper as paper_module
 from ..models.kinematics import J1_apply, J1_trig, J2_apply_trig
 from ..models.npsauv_params import NpsAuvParams
 from ..models.npsauv_terms import PROP_EPS, with_math
@@ -42,6 +45,7 @@ __all__ = [
     "N_X",
     "ActuatorModel",
     "augmented_rhs_symbolic",
+    "current_estimate",
     "paper_rhs_symbolic",
     "thrust_from_shaft",
     "with_current",
@@ -86,52 +90,59 @@ def thrust_from_shaft(n_rad_s: Any, act: ActuatorModel, fabs: Any = abs) -> Any:
     return act.thrust_per_rad2_s2 * n_rad_s * fabs(n_rad_s)
 
 
-def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, Any]) -> Any:
+def paper_rhs_symbolic(ca: Any, x: Any, tau: Any, P: Mapping[str, Any], current: Any = None) -> Any:
     """x_dot of model (6) with kinematics (2)-(5), eqs. (6a)-(6f), as a CasADi expression.
 
     Not a transcription: the one source of (6), :func:`auvtrack.models.paper.paper_body_rates`, and of
     (3)-(5), :mod:`auvtrack.models.kinematics`, evaluated on CasADi symbols (they are generic, arithmetic
     only).  ``P`` maps the fields of :class:`~auvtrack.models.paper.PaperParams` to values
-    (``PaperParams._asdict()``).
+    (``PaperParams._asdict()``).  ``current``: None (``P``'s own current), or a symbolic NED current (3,)
+    (the estimate, :func:`current_estimate`) that replaces it; (6) then always applies nu_c = J1^T V_c
+    (:func:`_body_rates_with_current`) instead of testing the current against zero.
     """
-    rec = PaperParams(**P)
+    rec = PaperParams(**with_current(P, current))
     u, v, w, p, q, r = (x[i] for i in range(6))
     phi, theta, psi = x[9], x[10], x[11]
     cf, sf, ct, st = ca.cos(phi), ca.sin(phi), ca.cos(theta), ca.sin(theta)
     R = J1_trig(cf, sf, ct, st, ca.cos(psi), ca.sin(psi))  # eq. (3)
-    body = paper_body_rates(rec, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3])[:6]  # (6a)-(6f)
+    body_rates = paper_body_rates if current is None else _body_rates_with_current()
+    body = body_rates(rec, u, v, w, p, q, r, R, ct, sf, st, tau[0], tau[1], tau[2], tau[3])[:6]  # (6a)-(6f)
     pos_dot = J1_apply(R, u, v, w)  # (2)
     eul_dot = J2_apply_trig(cf, sf, ct, st, p, q, r)  # (4), (5)
     return ca.vertcat(*body, *pos_dot, *eul_dot)
 
 
-def with_current(ca: Any, P: Mapping[str, Any], d: Any) -> Mapping[str, Any]:
-    """``P`` with its constant NED current ``(Vc_x, Vc_y, Vc_z)`` replaced by the estimate ``d[N_D:N_D + 3]``
-    when the disturbance vector ``d`` carries one (``d.numel() > N_D``), else ``P`` itself.
-
-    The entries are CasADi symbols that answer ``!= 0`` with True: model (6)'s current terms
-    (``models.paper._current_terms``) skip nu_c = J1^T V_c for a current that compares equal to zero,
-    a float test a symbol cannot answer; the estimate is a parameter, never known to be zero."""
-    if d.numel() <= N_D:
-        return P
-    cls = _nonzero_symbol(ca)
-    return {**P, "Vc_x": cls(d[N_D]), "Vc_y": cls(d[N_D + 1]), "Vc_z": cls(d[N_D + 2])}
+def current_estimate(d: Any) -> Any:
+    """The estimated constant NED current ``d[N_D:N_D + 3]`` when the disturbance vector ``d`` carries one
+    (``d.numel() > N_D``), else None."""
+    return d[N_D : N_D + N_C] if d.numel() > N_D else None
 
 
-def _nonzero_symbol(ca: Any) -> Any:
-    """A subclass of ``ca.SX`` whose ``!=`` is True (see :func:`with_current`), one per CasADi module."""
-    global _NONZERO
-    if _NONZERO is None or _NONZERO[0] is not ca:
-
-        class NonzeroSX(ca.SX):  # type: ignore[misc]
-            def __ne__(self, other: object) -> bool:
-                return True
-
-        _NONZERO = (ca, NonzeroSX)
-    return _NONZERO[1]
+def with_current(P: Mapping[str, Any], current: Any) -> dict[str, Any]:
+    """``P`` with its constant NED current ``(Vc_x, Vc_y, Vc_z)`` replaced by ``current`` (3,) (CasADi symbols:
+    parameters of the prediction), or a copy of ``P`` when ``current`` is None."""
+    if current is None:
+        return dict(P)
+    return {**P, "Vc_x": current[0], "Vc_y": current[1], "Vc_z": current[2]}
 
 
-_NONZERO: tuple[Any, Any] | None = None
+@functools.cache
+def _body_rates_with_current() -> Callable[..., Any]:
+    """:func:`auvtrack.models.paper.paper_body_rates` (same code objects: one source) with
+    :func:`~auvtrack.models.paper.has_current` bound to "yes": model (6) for a symbolic current, which the
+    float test ``V_c != 0`` cannot take (the term nu_c = J1^T V_c is then always formed, as for any nonzero
+    current)."""
+    namespace = dict(vars(paper_module))
+    namespace["has_current"] = _yes
+    for name in ("_current_terms", "paper_body_rates"):
+        f = getattr(paper_module, name)
+        namespace[name] = types.FunctionType(f.__code__, namespace, f.__name__, f.__defaults__, f.__closure__)
+    body_rates: Callable[..., Any] = namespace["paper_body_rates"]
+    return body_rates
+
+
+def _yes(P: Any) -> bool:
+    return True
 
 
 def augmented_rhs_symbolic(ca: Any, xa: Any, ua: Any, d: Any, P: Mapping[str, Any], act: ActuatorModel) -> Any:
@@ -139,7 +150,7 @@ def augmented_rhs_symbolic(ca: Any, xa: Any, ua: Any, d: Any, P: Mapping[str, An
     (the acceleration disturbance d[:6], and the current d[6:9] if given: :func:`with_current`)."""
     n = xa[14] * act.shaft_max_rad_s
     tau = ca.vertcat(thrust_from_shaft(n, act, ca.fabs), xa[12], xa[13], -xa[13])
-    f12 = paper_rhs_symbolic(ca, xa[:12], tau, with_current(ca, P, d))
+    f12 = paper_rhs_symbolic(ca, xa[:12], tau, P, current_estimate(d))
     servo = ca.vertcat(
         (ua[1] - xa[12]) / act.fin_time_constant_s,
         (ua[2] - xa[13]) / act.fin_time_constant_s,

@@ -35,7 +35,7 @@ from ..models.paper import paper_params
 from ..models.remus100 import remus100_params
 from ..vehicles import Environment, Vehicle
 from ..vehicles.fossen_matrix import FossenMatrixVehicle
-from .nmpc_model import N_D, paper_rhs_symbolic, with_current
+from .nmpc_model import N_D, current_estimate, paper_rhs_symbolic
 from .remus_allocation import remus_rpm_for_thrust, remus_thrust
 
 __all__ = ["RemusDesignPrediction", "remus_thrust_coefficients"]
@@ -94,7 +94,7 @@ class RemusDesignPrediction:
         """x_dot (12,) of model (6) with tau = [T(n, U), delta_r, delta_s, 0], plus d on the accelerations
         (and the estimated current d[6:9] in the water-relative velocity, if d carries one)."""
         tau = ca.vertcat(self.thrust(ca, u[0], x), u[1], u[2], 0.0)
-        f = paper_rhs_symbolic(ca, x, tau, with_current(ca, self.params, d))
+        f = paper_rhs_symbolic(ca, x, tau, self.params, current_estimate(d))
         return ca.vertcat(f[:N_D] + d[:N_D], f[N_D:])
 
     def measured_state(self, x12: np.ndarray) -> np.ndarray:

@@ -43,6 +43,7 @@ __all__ = [
     "paper_params_array",
     "paper_rhs_into",
     "paper_body_rates",
+    "has_current",
     "paper_rhs",
     "rudder_from_moment",
     "stern_from_moment",
@@ -188,6 +189,14 @@ def paper_rhs_into(x: Any, tau: Any, P: Any, out: Any) -> None:
 
 
 @register_jitable(inline="always")
+def has_current(P: Any) -> Any:
+    """Whether the record's constant NED current ``(P.Vc_x, P.Vc_y, P.Vc_z)`` is nonzero (model (6) skips
+    nu_c = J1^T V_c without one).  A symbolic current (CasADi) cannot answer this float test: the NMPC's
+    prediction model evaluates (6) with this name bound to "yes" (``control.nmpc_model``)."""
+    return P.Vc_x != 0.0 or P.Vc_y != 0.0 or P.Vc_z != 0.0
+
+
+@register_jitable(inline="always")
 def _current_terms(P: Any, R: Any, p: Any, q: Any, r: Any) -> Any:
     """The constant NED current in body axes nu_c = J1^T V_c (zero without current) and omega x nu_c:
     (uc, vc, wc, (omega x nu_c)_x, _y, _z), the current terms of model (6)."""
@@ -195,7 +204,7 @@ def _current_terms(P: Any, R: Any, p: Any, q: Any, r: Any) -> Any:
     Vx = P.Vc_x
     Vy = P.Vc_y
     Vz = P.Vc_z
-    if Vx != 0.0 or Vy != 0.0 or Vz != 0.0:  # nu_c = J1^T V_c
+    if has_current(P):  # nu_c = J1^T V_c
         uc = R0[0] * Vx + R1[0] * Vy + R2[0] * Vz
         vc = R0[1] * Vx + R1[1] * Vy + R2[1] * Vz
         wc = R0[2] * Vx + R1[2] * Vy + R2[2] * Vz
