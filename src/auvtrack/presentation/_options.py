@@ -1,17 +1,22 @@
 """Click options shared by the subcommands, so that a flag means the same everywhere.
 
 ``--controller NAME`` takes a name of ``auvtrack.control.CONTROLLER_NAMES``; ``-q/--quiet`` prints
-nothing but errors (and what ``--json`` asks for), in every subcommand that has it.
+nothing but errors (and what ``--json`` asks for), in every subcommand that has it; ``--out DIR`` is a run's
+output directory; ``--parameter-error/--parameter-signs/--seed`` the controller's model error.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import click
 
 from ..control.names import BACKSTEPPING_NAMES, CONTROLLER_NAMES
 from ..errors import ConfigError
 
-__all__ = ["controller_option", "quiet_option", "backstepping_only"]
+__all__ = ["controller_option", "quiet_option", "backstepping_only", "out_dir_option", "parameter_error_options"]
 
 
 def controller_option(*, multiple: bool, default=None, what: str = "Controller", extra: tuple[str, ...] = ()):
@@ -36,6 +41,33 @@ def controller_option(*, multiple: bool, default=None, what: str = "Controller",
         show_default=not multiple,
         help=help_,
     )
+
+
+def out_dir_option(help_: str) -> Callable[[Any], Any]:
+    """``--out DIR`` (required; a directory, passed as the Path ``out_dir``)."""
+    return click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path), help=help_)
+
+
+def parameter_error_options(f: Any) -> Any:
+    """``--parameter-error PCT``, ``--parameter-signs {plus,minus,random}``, ``--seed N``: the controller's model
+    error (``auvtrack.control.ParameterError``), the same in every run command."""
+    f = click.option(
+        "--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs."
+    )(f)
+    f = click.option(
+        "--parameter-signs",
+        type=click.Choice(["plus", "minus", "random"]),
+        default="plus",
+        show_default=True,
+        help="Sign of the parameter errors (random: per coefficient, --seed).",
+    )(f)
+    return click.option(
+        "--parameter-error",
+        type=float,
+        default=10.0,
+        show_default=True,
+        help="Controller's hydrodynamic-coefficient error [%].",
+    )(f)
 
 
 def quiet_option():

@@ -20,7 +20,7 @@ import numpy as np
 from ...errors import ConfigError
 from .._current import current_options, current_spec
 from .._io import atomic_write_text
-from .._options import backstepping_only, controller_option, quiet_option
+from .._options import backstepping_only, controller_option, out_dir_option, parameter_error_options, quiet_option
 from .._vehicle import vehicle_option
 from ..timeseries import DEFAULT_FORMAT, format_option, timeseries_csv, write_timeseries
 
@@ -103,13 +103,7 @@ def _check_constrained_options(plant, names, speed, direction):
 
 
 @click.command("reproduce")
-@click.option(
-    "--out",
-    "out_dir",
-    required=True,
-    type=click.Path(file_okay=False, path_type=Path),
-    help="Output directory (created).",
-)
+@out_dir_option("Output directory (created).")
 @controller_option(multiple=True, extra=("constrained",))
 @click.option(
     "--plant",
@@ -129,21 +123,7 @@ def _check_constrained_options(plant, names, speed, direction):
 @vehicle_option("Default: the paper's NPS AUV II.")
 @click.option("--duration", type=float, default=300.0, show_default=True, help="Run length [s].")
 @click.option("--dt", type=float, default=0.01, show_default=True, help="Controller/RK4 step [s].")
-@click.option(
-    "--parameter-error",
-    type=float,
-    default=10.0,
-    show_default=True,
-    help="Controller's hydrodynamic-coefficient error [%].",
-)
-@click.option(
-    "--parameter-signs",
-    type=click.Choice(["plus", "minus", "random"]),
-    default="plus",
-    show_default=True,
-    help="Sign of the parameter errors (random: per coefficient, --seed).",
-)
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of the random parameter-error signs.")
+@parameter_error_options
 @click.option(
     "--error-signs",
     default="+",

@@ -9,7 +9,7 @@ import click
 import numpy as np
 
 from .._current import current_options, current_spec
-from .._options import backstepping_only, controller_option, quiet_option
+from .._options import backstepping_only, controller_option, out_dir_option, parameter_error_options, quiet_option
 from .._vehicle import vehicle_option
 from ..timeseries import format_option
 
@@ -19,13 +19,7 @@ __all__ = ["command"]
 @click.command("simulate")
 @click.argument("scenario", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--builtin", default=None, help="A built-in scenario instead of a file (e.g. paper-helix).")
-@click.option(
-    "--out",
-    "out_dir",
-    required=True,
-    type=click.Path(file_okay=False, path_type=Path),
-    help="Output directory (created); the run goes to OUT/CONTROLLER/.",
-)
+@out_dir_option("Output directory (created); the run goes to OUT/CONTROLLER/.")
 @controller_option(multiple=False, default="corrected", extra=("alos3d", "constrained", "nmpc"))
 @vehicle_option()
 @click.option(
@@ -45,15 +39,7 @@ __all__ = ["command"]
     show_default=True,
     help="Initial state = reference + this error (Sec. IV magnitudes, all signs +).",
 )
-@click.option(
-    "--parameter-error",
-    type=float,
-    default=10.0,
-    show_default=True,
-    help="Controller's hydrodynamic-coefficient error [%].",
-)
-@click.option("--parameter-signs", type=click.Choice(["plus", "minus", "random"]), default="plus", show_default=True)
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of random parameter-error signs.")
+@parameter_error_options
 @current_options("the controller is not told it.  gauss-markov runs on a vehicle flown with its own full plant.")
 @format_option()
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
