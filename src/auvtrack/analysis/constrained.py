@@ -17,8 +17,8 @@ import numpy as np
 from ..control import ParameterError, perturb_vehicle
 from ..control.constrained import ABLATION_STAGES, ConstrainedController, ConstrainedRule, load_constrained_rule
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
 from ..vehicles import load_environment, load_vehicle
+from .metrics import tracking_errors
 from .reproduction import SECTION_IV_INITIAL_ERROR, initial_error, section_iv_reference
 
 __all__ = [
@@ -110,8 +110,7 @@ def run_constrained_section_iv(
     )
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)[:, :12]
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     return dict(
         result=res,
         stage=ctrl.stage,

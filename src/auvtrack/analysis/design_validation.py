@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from ..control import BacksteppingController, load_gains
-from ..models.kinematics import wrap_angle
 from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from .metrics import tracking_errors
 from .reproduction import initial_error, section_iv_reference
 
 __all__ = ["run_design_on_paper_plant"]
@@ -61,8 +61,7 @@ def run_design_on_paper_plant(
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)[:, :12]
     Uc = np.asarray(res.u_cmd)[:, :4]
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     finite = np.isfinite(epos)
     last = int(np.nonzero(finite)[0][-1]) if finite.any() else 0
     fin = load_gains().fin_limit_rad

@@ -10,7 +10,16 @@ import math
 
 import numpy as np
 
-__all__ = ["settling_time", "saturation_fraction", "steady_value", "first_time_above", "max_fin_cmd_rate_deg_s"]
+from ..models.kinematics import wrap_angle
+
+__all__ = [
+    "settling_time",
+    "saturation_fraction",
+    "steady_value",
+    "first_time_above",
+    "max_fin_cmd_rate_deg_s",
+    "tracking_errors",
+]
 
 
 def steady_value(t, y, *, tail_fraction: float = 0.1) -> float:
@@ -86,3 +95,12 @@ def max_fin_cmd_rate_deg_s(fin_commands_rad: np.ndarray, period_s: float) -> flo
     if len(c) < 2:
         return 0.0
     return float(np.degrees(np.max(np.abs(np.diff(c, axis=0)))) / period_s)
+
+
+def tracking_errors(X: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample tracking errors of states ``X`` against the reference ``R`` (both (N, >= 12), ``STATE_LABELS``
+    order): the position error |eta1 - eta1_ref| [m] (N,) and the wrapped Euler-angle errors
+    |wrap(eta2 - eta2_ref)| [deg] (N, 3) (``models.kinematics.wrap_angle``)."""
+    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
+    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    return epos, eeul

@@ -25,10 +25,9 @@ import numpy as np
 
 from ..control import ParameterError, perturb_vehicle
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..models.remus100 import remus100_params, remus100_propeller
-from .metrics import max_fin_cmd_rate_deg_s
+from .metrics import max_fin_cmd_rate_deg_s, tracking_errors
 from .nmpc_run import step_time_summary
 from .path_following_nmpc import _controller_function, load_remus_nmpc_settings
 from .remus_runs import section_iv_scaled_error
@@ -155,8 +154,7 @@ def _summary(
 ) -> dict[str, Any]:  # fmt: skip
     X = run.x
     R = np.column_stack([ts[f"{s}_ref"] for s in STATE_LABELS])
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     fin = math.radians(ctrl.settings.fin_limit_deg)
     rate = max_fin_cmd_rate_deg_s(run.u[:: max(1, int(round(ctrl.h / step))), :2], ctrl.h)
     return dict(

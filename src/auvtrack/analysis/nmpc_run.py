@@ -21,11 +21,10 @@ import numpy as np
 from ..control import ParameterError, perturb_vehicle
 from ..control.nmpc import NmpcController, NmpcSettings, load_nmpc_settings
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
 from ..models.paper import STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
-from .metrics import max_fin_cmd_rate_deg_s
+from .metrics import max_fin_cmd_rate_deg_s, tracking_errors
 from .reproduction import initial_error, section_iv_reference
 
 __all__ = ["nmpc_controller", "run_section_iv_nmpc", "step_time_summary"]
@@ -90,8 +89,7 @@ def _nmpc_timeseries(res: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
     """The run's time series (states, reference, applied inputs, shaft speed) and its position and
     wrapped Euler errors [m], [deg] per sample."""
     X, R = np.asarray(res.x)[:, :12], np.asarray(res.reference)[:, :12]
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     ts: dict[str, Any] = {"t": np.asarray(res.t)}
     for i, s in enumerate(STATE_LABELS):
         ts[s] = X[:, i]

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, PidLosController, perturb_vehicle
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
+from .metrics import tracking_errors
 from .reproduction import initial_error
 
 __all__ = [
@@ -248,8 +248,7 @@ def summarize_run(res: Any, controller_name: str, plant: str, e0: np.ndarray) ->
     commands in ``stats``: those and the saturated samples; model (6): the thrust)."""
     X = np.asarray(res.x)[:, :12]
     R = np.asarray(res.reference)
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     last = len(res.t) - 1
     u = np.asarray(res.u)
     summary: dict[str, Any] = dict(

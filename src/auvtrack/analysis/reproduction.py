@@ -14,11 +14,11 @@ import numpy as np
 
 from ..control import BacksteppingController, ParameterError, load_gains, perturb_vehicle
 from ..errors import ConfigError
-from ..models.kinematics import wrap_angle
 from ..models.paper import FILE_STATE_ORDER, STATE_LABELS
 from ..vehicles import load_environment, load_vehicle
 from .claims import compute_claims
 from .lyapunov import check_lyapunov_bound
+from .metrics import tracking_errors
 
 __all__ = ["SECTION_IV_INITIAL_ERROR", "TIMESERIES_COLUMNS", "initial_error", "section_iv_reference", "run_section_iv"]
 
@@ -207,8 +207,7 @@ def _summary(res, ts, setup: tuple, *, with_claims: bool, plant_current_ned_m_s=
     R = np.asarray(res.reference)[:, :12]
     Uc = np.asarray(res.u_cmd)[:, :4]
     status = res.status.value
-    epos = np.linalg.norm(X[:, 6:9] - R[:, 6:9], axis=1)
-    eeul = np.degrees(np.abs(wrap_angle(X[:, 9:12] - R[:, 9:12])))
+    epos, eeul = tracking_errors(X, R)
     finite = np.isfinite(epos)
     last = int(np.nonzero(finite)[0][-1]) if finite.any() else 0
     claims = compute_claims(ts, fin_limit_rad=fin, status=status) if with_claims else []
