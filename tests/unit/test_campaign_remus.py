@@ -103,9 +103,8 @@ def test_a_campaign_row_is_the_single_run_simulator_on_the_same_run(tmp_path):
     cp = campaign_plant(spec)
     sample, x0, vehicle, env, ctrl = build_run(spec, 1, refs, spec.controllers[0], plant=cp)
     res = run_simulation(
-        x0, plant="full", vehicle=vehicle, controller=ctrl, reference=refs[0], duration=spec.duration_s,
-        dt=spec.dt_s, output=Output(raise_on_failure=False),
-        current=np.tile(sample.current_ned_m_s, (spec.n_steps + 1, 1)),
+        np.tile(sample.current_ned_m_s, (spec.n_steps + 1, 1)), x0, plant="full", vehicle=vehicle, controller=ctrl,
+        reference=refs[0], duration=spec.duration_s, dt=spec.dt_s, output=Output(raise_on_failure=False),
     )  # fmt: skip
     final = float(np.linalg.norm(res.x[-1, 6:9] - refs[0].state[spec.n_steps, 6:9]))
     assert row["status"] == res.status.value == "ok"

@@ -169,8 +169,8 @@ def _simulate(ep: ExperimentPlant, x0: np.ndarray, current: Any, **kw: Any) -> A
         else:
             env = dataclasses.replace(env, current_ned_m_s=np.asarray(current[0], dtype=float))
     return run_simulation(
-        x0, plant=ep.registered, environment=env, actuators=actuators, output=Output(raise_on_failure=False),
-        current=grid, **kw,
+        grid, x0, plant=ep.registered, environment=env, actuators=actuators, output=Output(raise_on_failure=False),
+        **kw,
     )  # fmt: skip
 
 

@@ -217,10 +217,10 @@ def simulate_fossen(
             raise ConfigError(f"the {name} must be > 0 (inf: none), got {value!r}")
     _, n = _grid(duration, dt)
     return run_simulation(
-        initial_state, duration=duration, dt=dt, plant="remus100", controller=controller, reference=reference,
+        _current_array(current_ned, n), initial_state, duration=duration, dt=dt, plant="remus100",
+        controller=controller, reference=reference,
         vehicle=vehicle, backend=backend,
         actuators=Actuators(fin_rate_limit_rad_s=fin_rate_limit_rad_s, shaft_rate_limit_rpm_s=shaft_rate_limit_rpm_s),
         guards=Guards(pitch_margin_rad=pitch_margin_rad, min_surge_m_s=min_surge_m_s, divergence_m=divergence_m),
         output=Output(raise_on_failure=raise_on_failure),
-        current=_current_array(current_ned, n),
     )  # fmt: skip

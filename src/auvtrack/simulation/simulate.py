@@ -7,10 +7,12 @@ An adaptive scipy integrator (``integrate_adaptive()``) is provided for cross-ch
 from __future__ import annotations
 
 import dataclasses
+import functools
+import inspect
 import math
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Concatenate, ParamSpec
 
 import numpy as np
 
@@ -46,9 +48,11 @@ __all__ = [
 ]
 
 _BACKENDS = ("numba", "numpy")
+_P = ParamSpec("_P")
 
 
-def simulate(
+def run_simulation(
+    current: np.ndarray | None,
     initial_state: Any,
     *,
     duration: float,
@@ -107,33 +111,11 @@ def simulate(
     Returns
     -------
     SimulationResult
+
+    ``run_simulation(current, initial_state, ...)`` (the compatibility wrappers: ``remus_plant.simulate_fossen``,
+    ``analysis.remus_runs``) takes one more, first, argument: ``current``, None or an (n+1, 3) NED grid current
+    handed to the loop as ``RunSetup.current``; ``simulate(...)`` is ``run_simulation(None, ...)``.
     """
-    return run_simulation(
-        initial_state, duration=duration, dt=dt, plant=plant, controller=controller, reference=reference,
-        inputs=inputs, vehicle=vehicle, environment=environment, actuators=actuators, guards=guards,
-        output=output, backend=backend,
-    )  # fmt: skip
-
-
-def run_simulation(
-    initial_state: Any,
-    *,
-    duration: float,
-    dt: float = 0.01,
-    plant: str | Plant = "paper",
-    controller: Any = None,
-    reference: Any = None,
-    inputs: Any = None,
-    vehicle: Any = None,
-    environment: Environment | None = None,
-    actuators: Actuators | None = None,
-    guards: Guards | None = None,
-    output: Output | None = None,
-    backend: str = "numba",
-    current: np.ndarray | None = None,
-) -> SimulationResult:
-    """``simulate()`` with one more input for the compatibility wrappers: ``current``, an (n+1, 3) NED
-    grid current handed to the loop as ``RunSetup.current`` (``remus_plant.simulate_fossen``)."""
     act = option(actuators, Actuators, "actuators")
     grd = option(guards, Guards, "guards")
     out = option(output, Output, "output")
@@ -152,6 +134,25 @@ def run_simulation(
     run = run_loop(setup)
     wall = time.perf_counter() - wall0
     return finish_run(setup, run, controller=controller, wall_time_s=wall, output=out)
+
+
+def _without_grid_current(
+    run: Callable[Concatenate[np.ndarray | None, _P], SimulationResult],
+) -> Callable[_P, SimulationResult]:
+    """``run`` with its first argument (the grid current) bound to None: the public ``simulate`` (its keywords are
+    ``run_simulation``'s, written once; the signature shown by ``help`` and ``inspect`` is the same list)."""
+
+    @functools.wraps(run)
+    def simulate(*args: _P.args, **kwargs: _P.kwargs) -> SimulationResult:
+        return run(None, *args, **kwargs)
+
+    signature = inspect.signature(run)
+    simulate.__signature__ = signature.replace(parameters=list(signature.parameters.values())[1:])  # type: ignore[attr-defined]
+    simulate.__name__ = simulate.__qualname__ = "simulate"
+    return simulate
+
+
+simulate = _without_grid_current(run_simulation)
 
 
 def _setup(
