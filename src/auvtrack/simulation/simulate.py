@@ -110,11 +110,7 @@ def run_simulation(
 
     Returns
     -------
-    SimulationResult
-
-    ``run_simulation(current, initial_state, ...)`` (the compatibility wrappers: ``remus_plant.simulate_fossen``,
-    ``analysis.remus_runs``) takes one more, first, argument: ``current``, None or an (n+1, 3) NED grid current
-    handed to the loop as ``RunSetup.current``; ``simulate(...)`` is ``run_simulation(None, ...)``.
+    SimulationResult (``run_simulation(current, ...)``: first an (n+1, 3) NED grid current or None, ``RunSetup.current``)
     """
     act = option(actuators, Actuators, "actuators")
     grd = option(guards, Guards, "guards")
