@@ -25,6 +25,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ..config import TableReader, read_toml
+from ..errors import ConfigError
 from .autopilots.ismc_heading import ismc_heading
 from .autopilots.pid_pitch import pid_pitch, pid_pitch_gains, pitch_integral_step
 from .guidance.alos3d import Alos3dGuidanceParams, alos3d_guidance
@@ -35,6 +36,7 @@ __all__ = [
     "Alos3dState",
     "Alos3dConfig",
     "load_alos3d_config",
+    "load_alos3d_config_for_plant",
     "alos3d_config_from_dict",
     "initial_alos3d_state",
     "alos3d_step",
@@ -155,7 +157,7 @@ _TABLES = {
         ("yaw_rate_limit_deg_s", "positive"),
     ),
     "heading": (
-        ("k_nomoto", "positive"),
+        ("k_nomoto", "nonzero"),  # signed: its sign is the rudder's turning direction
         ("t_nomoto_s", "positive"),
         ("lambda", "positive"),
         ("phi_b", "positive"),
@@ -193,6 +195,23 @@ def load_alos3d_config(path: str | Path | None = None) -> Alos3dConfig:
     return alos3d_config_from_dict(read_toml(path), str(path))
 
 
+def load_alos3d_config_for_plant(plant: str) -> Alos3dConfig:
+    """The shipped parameters ``control/data/alos3d_<plant>.toml`` of a registered full plant (``remus100``:
+    MSS's numbers; ``npsauv``: derived from them by ``analysis.path_following_gains``).
+
+    Raises
+    ------
+    ConfigError
+        No parameter file is shipped for ``plant``.
+    """
+    name = f"alos3d_{plant}.toml"
+    ref = resources.files("auvtrack.control.data").joinpath(name)
+    if not ref.is_file():
+        raise ConfigError(f"alos3d has no parameters for plant {plant!r} (no control/data/{name})")
+    with resources.as_file(ref) as p:
+        return alos3d_config_from_dict(read_toml(p), name)
+
+
 def alos3d_config_from_dict(data: object, where: str) -> Alos3dConfig:
     """Strictly parse the tables ``[guidance]``, ``[heading]``, ``[pitch]``, ``[actuators]`` of ``data``."""
     top = TableReader(data, where)
@@ -203,6 +222,10 @@ def alos3d_config_from_dict(data: object, where: str) -> Alos3dConfig:
         for key, kind in keys:
             if kind == "sign":
                 vals[_RENAME.get(key, key)] = t.float(key, lo=-1.0, hi=1.0)
+            elif kind == "nonzero":
+                vals[key] = t.float(key)
+                if vals[key] == 0.0:
+                    raise ConfigError(f"{where} [{name}]: key {key!r} must be nonzero, got 0")
             else:
                 vals[_RENAME.get(key, key)] = t.float(
                     key, positive=kind == "positive", nonnegative=kind == "nonnegative"

@@ -121,6 +121,9 @@ def command(
             as_json=as_json,
         )
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
+    if controller == "alos3d":  # issue #14: a planned helix flown by ALOS on the vehicle's full plant
+        opts = dict(out_dir=out_dir, force=force, figures=not no_figures, series_format=series_format)
+        return _fly_alos3d(sc, scenario, vehicle, plant, duration, dt, initial_error, current, quiet, as_json, **opts)
     plant_vehicle, flight = vehicle_flight(sc, vehicle, scenario)
     variant = controller if flight is not None else _backstepping_variant(controller)
     from .._outdir import check_output_directory, output_directory
@@ -141,6 +144,30 @@ def command(
     with output_directory(out_dir, force=force, inputs=[scenario], command="simulate"):
         _write(out_dir, ts, summary, figures=not no_figures, series_format=series_format, report=not no_report)
     _finish(sc, variant, plant, summary, out_dir, quiet=quiet, as_json=as_json)
+
+
+def _fly_alos3d(sc, scenario, vehicle, plant, duration, dt, initial_error, current, quiet, as_json, **opts) -> None:
+    """``--controller alos3d`` on a planned scenario: its helix as a waypoint polyline, the full plant
+    (``analysis.path_following_helix``); files as a path-following run."""
+    from ...analysis.path_following_helix import fly_alos3d_helix
+    from ...errors import ConfigError
+    from ..path_following_output import write_path_following_run
+
+    if plant != "full":
+        raise ConfigError("--controller alos3d flies the vehicle's full plant; add --plant full")
+    if current.model != "none":
+        raise ConfigError("--controller alos3d on a helix flies in still water here; drop the --current-* options")
+    from .._outdir import check_output_directory, output_directory
+
+    check_output_directory(opts["out_dir"], force=opts["force"], inputs=[scenario])
+    T, step = _horizon(sc, duration, dt)
+    ts, summary, poly = fly_alos3d_helix(sc, vehicle, T, step, initial_error)
+    with output_directory(opts["out_dir"], force=opts["force"], inputs=[scenario], command="simulate"):
+        write_path_following_run(
+            opts["out_dir"], ts, summary, waypoints=poly.points, figures=opts["figures"],
+            series_format=opts["series_format"],
+        )  # fmt: skip
+    _finish(sc, "alos3d", summary["plant"], summary, opts["out_dir"], quiet=quiet, as_json=as_json)
 
 
 def _write(out_dir, ts, summary, *, figures: bool, series_format: str, report: bool) -> None:
