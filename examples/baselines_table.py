@@ -6,7 +6,8 @@
 Every cell is a run of the shipped command (the commands are printed and written next to the table):
 
 * ``nps``: the Sec. IV helix on the full NPS AUV II (``auvtrack simulate examples/paper-helix.toml
-  --plant full --initial-error section-iv --dt 0.01``; ``constrained``: ``auvtrack reproduce --plant full``,
+  --plant full --initial-error section-iv --dt 0.01``, also ``alos3d``, which flies the helix as a waypoint
+  polyline (:mod:`auvtrack.analysis.path_following_helix`); ``constrained``: ``auvtrack reproduce --plant full``,
   which flies the helix planned for the full plant; ``nmpc`` through
   :func:`auvtrack.analysis.nmpc_run.run_section_iv_nmpc`, which the CLI does not wire yet);
 * ``helix``: the REMUS 100 helix of ``examples/remus-helix.toml`` on the full REMUS 100
@@ -41,10 +42,9 @@ import numpy as np  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CONTROLLERS = ("corrected", "constrained", "pid-los", "alos3d", "nmpc")
-NOT_IMPLEMENTED = {
-    ("nps", "alos3d"): "alos3d is implemented on the REMUS 100 plant only",
-    ("helix", "alos3d"): "alos3d follows waypoint polylines; the helix scenario has none",
-}
+NOT_IMPLEMENTED: dict[tuple[str, str], str] = {}
+"""(trajectory, controller) -> why the cell is not run (session 6: every cell runs; alos3d flies the helices as
+waypoint polylines, auvtrack.analysis.path_following_helix)."""
 
 
 def _cli(args: list[str]) -> tuple[int, str]:
@@ -100,7 +100,7 @@ def _metrics(ts: dict[str, np.ndarray], summary: dict[str, Any], *, remus: bool,
     m = comparison_metrics(cols, limits=limits, shaft_power=shaft)
     med, p99, basis = _per_step(summary)
     m.update(time_per_step_median_s=med, time_per_step_p99_s=p99, time_per_step_basis=basis)
-    for key in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m"):  # path followers' own windows
+    for key in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m", "rms_helix_error_m"):  # own windows
         if summary.get(key) is not None:
             m[key] = summary[key]
     m.update(status=summary.get("status"), message=summary.get("message", ""), t_end_s=summary.get("t_end_s"))
@@ -225,7 +225,9 @@ def _row(traj: str, ctrl: str, m: dict[str, Any]) -> str:
     if m.get("status") != "ok" and m.get("message"):
         status += f": {m['message']}"
     return (
-        f"| {traj} | {ctrl} | {status} | {_fmt(m.get('rms_path_error_m'))} | {_fmt(m.get('rms_polyline_error_m'))} "
+        f"| {traj} | {ctrl} | {status} | {_fmt(m.get('rms_path_error_m'))} | {_fmt(m.get('rms_polyline_error_m'))}"
+        + (f" (to the helix: {_fmt(m['rms_helix_error_m'])})" if m.get("rms_helix_error_m") is not None else "")
+        + " "
         f"| {_fmt(m.get('rms_position_error_m'))} / {_fmt(m.get('final_position_error_m'))} "
         f"| {_fmt(m.get('final_euler_error_rad'), 180 / math.pi)} | {_fmt(m.get('settle_time_s'), digits=4)} "
         f"| {_fmt(m.get('control_effort_J'), 1e-3)} ({m.get('effort_basis', '')}) | {_fmt(m.get('fin_activity_rad'))} "

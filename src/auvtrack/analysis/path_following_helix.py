@@ -40,7 +40,7 @@ from ..simulation.plants import FULL, resolve_plant
 from .path_following_run import path_end_index, path_following_metrics
 from .remus_runs import plant_scale, section_iv_scaled_error
 
-__all__ = ["fly_alos3d_helix", "helix_trim_start"]
+__all__ = ["check_helix_scenario", "fly_alos3d_helix", "helix_trim_start"]
 
 
 def helix_trim_start(sc: Any, plant_vehicle: Any, environment: Any) -> tuple[np.ndarray, float, float, str]:
@@ -56,12 +56,17 @@ def helix_trim_start(sc: Any, plant_vehicle: Any, environment: Any) -> tuple[np.
     return trim.x0.copy(), float(trim.ui[shaft[0]]), float(np.linalg.norm(d0[1, 0])), fp.input_labels[shaft[0]]
 
 
-def _plant(sc: Any, vehicle: str | None) -> tuple[Any, Any, Any]:
+def check_helix_scenario(sc: Any) -> None:
+    """``ConfigError`` unless the planned scenario's curve is a helix (the only curve alos3d discretises)."""
     if not isinstance(sc.curve, Helix):
         raise ConfigError(
             f"--controller alos3d on a planned scenario flies a helix (curve kind 'helix'), got "
             f"{type(sc.curve).__name__}; give waypoints as a path-following scenario ([path] table)"
         )
+
+
+def _plant(sc: Any, vehicle: str | None) -> tuple[Any, Any, Any]:
+    check_helix_scenario(sc)
     pv, env = _full_plant_vehicle(sc.vehicle, sc.environment, vehicle or sc.plant_vehicle)
     definition, _ = resolve_plant(FULL, pv)
     if definition.name not in ALOS3D_LOOPS:

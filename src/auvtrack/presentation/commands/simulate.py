@@ -8,6 +8,7 @@ from typing import Any, NamedTuple
 import click
 import numpy as np
 
+from ...errors import ConfigError
 from .._current import current_options, current_spec
 from .._options import backstepping_only, controller_option, quiet_option
 from .._vehicle import vehicle_option
@@ -105,8 +106,6 @@ def command(
         from ..path_following_output import simulate_path_following  # issue #14: [path] scenarios
 
         if current.model != "none":
-            from ...errors import ConfigError
-
             raise ConfigError("--current-* options do not apply to a path-following scenario (a [path] table)")
 
         return simulate_path_following(
@@ -122,8 +121,7 @@ def command(
         )
     sc = scenario_with_vehicle(scenario, builtin, vehicle, plant)
     if controller == "alos3d":  # issue #14: a planned helix flown by ALOS on the vehicle's full plant
-        opts = dict(out_dir=out_dir, force=force, figures=not no_figures, series_format=series_format)
-        return _fly_alos3d(sc, scenario, vehicle, plant, duration, dt, initial_error, current, quiet, as_json, **opts)
+        return _fly_alos3d(sc, scenario, current, click.get_current_context().params)
     plant_vehicle, flight = vehicle_flight(sc, vehicle, scenario)
     variant = controller if flight is not None else _backstepping_variant(controller)
     from .._outdir import check_output_directory, output_directory
@@ -146,28 +144,27 @@ def command(
     _finish(sc, variant, plant, summary, out_dir, quiet=quiet, as_json=as_json)
 
 
-def _fly_alos3d(sc, scenario, vehicle, plant, duration, dt, initial_error, current, quiet, as_json, **opts) -> None:
-    """``--controller alos3d`` on a planned scenario: its helix as a waypoint polyline, the full plant
-    (``analysis.path_following_helix``); files as a path-following run."""
-    from ...analysis.path_following_helix import fly_alos3d_helix
-    from ...errors import ConfigError
+def _fly_alos3d(sc, scenario, current, p) -> None:
+    """``--controller alos3d`` on a planned scenario (``p``: the command's parameters): its helix as a waypoint
+    polyline on the full plant (``analysis.path_following_helix``); files as a path-following run."""
+    from ...analysis.path_following_helix import check_helix_scenario, fly_alos3d_helix
+    from .._outdir import check_output_directory, output_directory
     from ..path_following_output import write_path_following_run
 
-    if plant != "full":
+    check_helix_scenario(sc)
+    if p["plant"] != "full":
         raise ConfigError("--controller alos3d flies the vehicle's full plant; add --plant full")
     if current.model != "none":
         raise ConfigError("--controller alos3d on a helix flies in still water here; drop the --current-* options")
-    from .._outdir import check_output_directory, output_directory
-
-    check_output_directory(opts["out_dir"], force=opts["force"], inputs=[scenario])
-    T, step = _horizon(sc, duration, dt)
-    ts, summary, poly = fly_alos3d_helix(sc, vehicle, T, step, initial_error)
-    with output_directory(opts["out_dir"], force=opts["force"], inputs=[scenario], command="simulate"):
+    out = p["out_dir"]
+    check_output_directory(out, force=p["force"], inputs=[scenario])
+    T, step = _horizon(sc, p["duration"], p["dt"])
+    ts, summary, poly = fly_alos3d_helix(sc, p["vehicle"], T, step, p["initial_error"])
+    with output_directory(out, force=p["force"], inputs=[scenario], command="simulate"):
         write_path_following_run(
-            opts["out_dir"], ts, summary, waypoints=poly.points, figures=opts["figures"],
-            series_format=opts["series_format"],
-        )  # fmt: skip
-    _finish(sc, "alos3d", summary["plant"], summary, opts["out_dir"], quiet=quiet, as_json=as_json)
+            out, ts, summary, waypoints=poly.points, figures=not p["no_figures"], series_format=p["series_format"]
+        )
+    _finish(sc, "alos3d", summary["plant"], summary, out, quiet=p["quiet"], as_json=p["as_json"])
 
 
 def _write(out_dir, ts, summary, *, figures: bool, series_format: str, report: bool) -> None:
