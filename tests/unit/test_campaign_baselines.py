@@ -133,3 +133,14 @@ def test_nmpc_is_a_per_run_campaign_controller(tmp_path):
     (row,) = _rows(tmp_path / "n").to_dict("records")
     assert row["controller"] == "nmpc" and row["status"] == "ok"
     assert row["time_per_step_median_s"] > 0 and np.isfinite(row["final_position_error_m"])
+
+
+def test_path_campaign_runs_on_a_dask_worker(tmp_path):
+    """A path-following spec has no shared references to scatter; on a Dask worker it must run as on
+    workers=0 (session 6: ``client.scatter({})`` raised) and store the same numbers."""
+    spec = spec_from_dict(_data(controllers=("alos3d",), runs=1, duration=2.0), "bl.toml", base_dir=tmp_path)
+    run_campaign(spec, tmp_path / "dask", workers=1)
+    run_campaign(spec, tmp_path / "local", workers=0)
+    a, b = _rows(tmp_path / "dask"), _rows(tmp_path / "local")
+    assert list(a.status) == list(b.status) == ["ok"]
+    assert np.array_equal(a.final_position_error_m.to_numpy(), b.final_position_error_m.to_numpy())

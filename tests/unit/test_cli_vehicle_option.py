@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 import pytest
 
 
@@ -36,8 +38,13 @@ def test_plan_with_a_full_plant_vehicle_plans_on_its_design_model(tmp_path, _auv
         str(tmp_path / "ref2.csv"),
     )
     assert shipped.returncode == 0, shipped.stderr
-    # the on-the-fly fit and the shipped file are the same numbers: the same plan
-    assert out.read_text() == (tmp_path / "ref2.csv").read_text()
+    # the on-the-fly fit and the shipped file are the same numbers: the same plan (to the round-off of the fit's
+    # least squares, which differs in the last bits between BLAS builds and CPUs: 5e-16 relative seen)
+    fly, ship = out.read_text().splitlines(), (tmp_path / "ref2.csv").read_text().splitlines()
+    assert fly[0] == ship[0] and len(fly) == len(ship)
+    a = np.loadtxt(fly[1:], delimiter=",")
+    b = np.loadtxt(ship[1:], delimiter=",")
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
 
 
 def test_simulate_and_reproduce_take_a_vehicle(tmp_path, _auvtrack):

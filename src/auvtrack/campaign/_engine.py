@@ -400,7 +400,8 @@ def _run_dask(session: _Session, batches, references, workers, scheduler, securi
         if cluster is not None and dashboard:
             say(f"Dask dashboard: {cluster.dashboard_link}")
         client.run(warm_up, session.spec)
-        refs = client.scatter(references, broadcast=True)
+        # an empty dict cannot be scattered (path-following specs plan per run: no shared references)
+        refs = client.scatter(references, broadcast=True) if references else references
         session.open()
         futures = [client.submit(simulate_runs, session.spec, b, refs, pure=False) for b in batches]
         try:
