@@ -53,6 +53,8 @@ class PlantAdapter(Protocol):
     fin_limit_rad: float
     shaft_limit: float
     has_bow_planes: bool
+    has_variants: bool
+    thrust_note: str
     source: str
 
     mass_matrix: np.ndarray
@@ -88,6 +90,8 @@ def _states(x: np.ndarray) -> np.ndarray:
 class _Paper6:
     family = "paper6"
     has_bow_planes = True
+    has_variants = False
+    thrust_note = "T is the model's own input"
 
     def __init__(self, vehicle: Vehicle, environment: Environment | None, variant: str = "mss") -> None:
         environment = environment or load_environment(vehicle.default_environment)
@@ -125,6 +129,10 @@ class _Paper6:
 class _NpsAuv:
     family = "npsauv"
     has_bow_planes = True
+    has_variants = True  # plant variants "mss" (npsauv.m signs) and "corrected"
+    thrust_note = (
+        "T = r2 Cd0 u^2 |prop| prop, prop = 0.012 n / u (npsauv.m propeller; shaft_rpm_from_thrust inverts it)"
+    )
 
     def __init__(self, vehicle: Vehicle, environment: Environment | None, variant: str = "mss") -> None:
         environment = environment or load_environment(vehicle.default_environment)
@@ -166,6 +174,8 @@ class _NpsAuv:
 class _FossenMatrix:
     family = "fossen-matrix"
     has_bow_planes = False
+    has_variants = False
+    thrust_note = "T = (1 - t) X_prop(n, U) (remus100.m propeller after thrust deduction)"
 
     def __init__(self, vehicle: Any, environment: Environment | None = None, variant: str = "mss") -> None:
         """``environment``, ``variant``: unused (the vehicle file holds its water; no variants)."""

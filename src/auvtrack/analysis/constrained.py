@@ -17,7 +17,7 @@ import numpy as np
 from ..control import ParameterError, perturb_vehicle
 from ..control.constrained import ABLATION_STAGES, ConstrainedController, ConstrainedRule, load_constrained_rule
 from ..errors import ConfigError
-from ..vehicles import load_environment, load_vehicle
+from ..vehicles import default_full_pair, load_environment, load_vehicle
 from .reproduction import SECTION_IV_INITIAL_ERROR, initial_error, section_iv_reference
 
 __all__ = [
@@ -55,10 +55,11 @@ def section_iv_controller(*, stage: str | None = None, rule: ConstrainedRule | N
     with +10 % errors, allocating to ``nps-auv-ii-mss`` in its own environment (no current)."""
     from ..models.npsauv_params import npsauv_params
 
-    plant = load_vehicle("nps-auv-ii-mss")
+    full, design = default_full_pair()  # data: vehicles.registry (nps-auv-ii-mss, nps-auv-ii-paper)
+    plant = load_vehicle(full)
     env = load_environment(plant.default_environment)
     ctrl = ConstrainedController(
-        vehicle=perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError()),
+        vehicle=perturb_vehicle(load_vehicle(design), ParameterError()),
         environment=load_environment("paper"),
         plant_vehicle=plant,
         plant_environment=env,

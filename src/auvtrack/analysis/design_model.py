@@ -44,7 +44,7 @@ from .._io import atomic_write_text
 from ..errors import ConfigError
 from ..models.kinematics import J1_trig
 from ..models.paper import paper_body_rates, paper_params
-from ..vehicles import Actuators, Environment, RigidBody, Vehicle, vehicle_from_dict
+from ..vehicles import DESIGN_FAMILY, Actuators, Environment, RigidBody, Vehicle, vehicle_from_dict
 from ..vehicles.coefficients import PAPER_MODEL_COEFFICIENTS
 from ._design_plants import plant_adapter, vehicle_family
 
@@ -236,7 +236,7 @@ def _design_vehicle(adapter: Any, hydro: dict[str, float], report_source: str) -
     rb = adapter.rigid_body
     return Vehicle(
         name=f"{adapter.name}-design",
-        family="paper6",
+        family=DESIGN_FAMILY,
         rigid_body=RigidBody(
             length_m=rb.length_m,
             mass_kg=rb.mass_kg,
@@ -337,25 +337,18 @@ def fit_design_model(
     report = {
         "plant": adapter.name,
         "family": vehicle_family(plant_vehicle),
-        "plant_variant": variant if adapter.family == "npsauv" else None,
+        "plant_variant": variant if adapter.has_variants else None,
         "environment": {"name": adapter.environment.name, "density_kg_m3": rho},
         "envelope": env.as_dict(),
         "seed": seed,
         "n_fit": int(fit.sum()),
         "n_holdout": int(hold.sum()),
-        "thrust_input": _THRUST_NOTE[adapter.family],
+        "thrust_input": adapter.thrust_note,
         "equations": equations,
         "accelerations": accel,
         "coefficients": dict(vehicle.hydro),
     }
     return DesignFit(vehicle=vehicle, environment=adapter.environment, report=report)
-
-
-_THRUST_NOTE = {
-    "paper6": "T is the model's own input",
-    "npsauv": "T = r2 Cd0 u^2 |prop| prop, prop = 0.012 n / u (npsauv.m propeller; shaft_rpm_from_thrust inverts it)",
-    "fossen-matrix": "T = (1 - t) X_prop(n, U) (remus100.m propeller after thrust deduction)",
-}
 
 
 def coefficient_comparison(fit: DesignFit, reference: Vehicle) -> list[dict[str, Any]]:

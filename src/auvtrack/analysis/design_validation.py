@@ -15,7 +15,7 @@ import numpy as np
 
 from ..control import BacksteppingController, load_gains
 from ..models.kinematics import wrap_angle
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from .reproduction import initial_error, section_iv_reference
 
 __all__ = ["run_design_on_paper_plant"]
@@ -52,7 +52,7 @@ def run_design_on_paper_plant(
     Returns a JSON-ready summary: status, final and maximum position error [m], final Euler error
     [deg], fin saturation fractions, and the controller's vehicle.
     """
-    plant = load_vehicle("nps-auv-ii-paper")
+    plant = load_vehicle(default_vehicle())
     env = load_environment("paper")
     ref = section_iv_reference(reference_mode, duration=duration, dt=dt)
     ctrl = BacksteppingController(vehicle=design, environment=env, gains=load_gains(), variant=variant)

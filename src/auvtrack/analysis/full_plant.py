@@ -37,7 +37,7 @@ from ..control import BacksteppingController, ParameterError, load_gains, pertur
 from ..errors import ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.npsauv import STATUS_NONFINITE, STATUS_OK, STATUS_PROPELLER_DOMAIN, npsauv_params
-from ..vehicles import CrossFlow, load_environment, load_vehicle
+from ..vehicles import CrossFlow, default_full_pair, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES, PAPER_MODEL_COEFFICIENTS
 from .reproduction import SECTION_IV_INITIAL_ERROR, section_iv_reference
 
@@ -184,13 +184,15 @@ ABLATION_CASES: tuple[FullPlantCase, ...] = (
 
 
 def plant_vehicle(case: FullPlantCase):
-    """The full-plant vehicle of ``case`` (``nps-auv-ii-mss`` with the case's changes)."""
-    veh = load_vehicle("nps-auv-ii-mss")
+    """The full-plant vehicle of ``case`` (``vehicles.default_full_pair()``: nps-auv-ii-mss, with the case's
+    changes; the model (6) of ``hydro="paper"`` and ``mass_matched`` is the pair's design model)."""
+    full, design = default_full_pair()
+    veh = load_vehicle(full)
     act, prop, rb = veh.actuators, veh.propulsion, veh.rigid_body
     if prop is None or veh.crossflow is None:
         raise ConfigError(f"vehicle '{veh.name}' has no [propulsion] or [crossflow] table; the full plant needs both")
     if case.hydro == "paper":
-        paper = load_vehicle("nps-auv-ii-paper")
+        paper = load_vehicle(design)
         hydro = {n: 0.0 for n in HYDRODYNAMIC_NAMES}
         hydro.update({n: paper.hydro[n] for n in PAPER_MODEL_COEFFICIENTS})
         cf = veh.crossflow
@@ -202,7 +204,7 @@ def plant_vehicle(case: FullPlantCase):
         )
         rb = paper.rigid_body
     if case.mass_matched:
-        rb = dataclasses.replace(rb, mass_kg=load_vehicle("nps-auv-ii-paper").rigid_body.mass_kg)
+        rb = dataclasses.replace(rb, mass_kg=load_vehicle(design).rigid_body.mass_kg)
     if case.plant_fin_limit_deg is not None:
         act = dataclasses.replace(act, fin_limit_rad=math.radians(case.plant_fin_limit_deg))
     if case.actuator_time_constant_s is not None:
@@ -220,10 +222,11 @@ def plant_environment(case: FullPlantCase):
 
 def controller_for(case: FullPlantCase) -> BacksteppingController:
     """The controller (designed on model (6)) of ``case``."""
+    full, design = default_full_pair()
     if case.controller_from_mss:
-        veh, env = load_vehicle("nps-auv-ii-mss"), plant_environment(case)
+        veh, env = load_vehicle(full), plant_environment(case)
     else:
-        veh, env = load_vehicle("nps-auv-ii-paper"), load_environment("paper")
+        veh, env = load_vehicle(design), load_environment("paper")
     err = ParameterError(hydro_fraction=case.parameter_error)
     return BacksteppingController(
         vehicle=perturb_vehicle(veh, err), environment=env, gains=load_gains(), variant=case.variant

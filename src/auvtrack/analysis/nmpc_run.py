@@ -22,7 +22,7 @@ from ..control import ParameterError, perturb_vehicle
 from ..control.nmpc import NmpcController, NmpcSettings, load_nmpc_settings
 from ..errors import ConfigError
 from ..models.paper import STATE_LABELS
-from ..vehicles import load_environment, load_vehicle
+from ..vehicles import default_full_pair, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
 from .reproduction import initial_error, section_iv_reference
 
@@ -39,19 +39,20 @@ def nmpc_controller(
     """The NMPC of the Sec. IV experiment: the controller's model has every hydrodynamic
     coefficient times (1 + hydro_fraction) (all 94 npsauv.m coefficients for ``"full"``, the
     27 of (6) for ``"paper"``)."""
+    full, design = default_full_pair()  # data: vehicles.registry (nps-auv-ii-mss, nps-auv-ii-paper)
     if prediction_model == "full":
         vehicle = perturb_vehicle(
-            load_vehicle("nps-auv-ii-mss"),
+            load_vehicle(full),
             ParameterError(hydro_fraction=hydro_fraction, coefficients=HYDRODYNAMIC_NAMES),
         )
         return NmpcController(vehicle, load_environment("mss"), prediction_model="full", settings=settings, jit=jit)
     if prediction_model == "paper":
-        vehicle = perturb_vehicle(load_vehicle("nps-auv-ii-paper"), ParameterError(hydro_fraction=hydro_fraction))
+        vehicle = perturb_vehicle(load_vehicle(design), ParameterError(hydro_fraction=hydro_fraction))
         return NmpcController(
             vehicle,
             load_environment("paper"),
             prediction_model="paper",
-            actuator_vehicle=load_vehicle("nps-auv-ii-mss"),
+            actuator_vehicle=load_vehicle(full),
             settings=settings,
             jit=jit,
         )

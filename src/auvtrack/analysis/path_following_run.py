@@ -44,6 +44,7 @@ from ..simulation.path_following_scenario import (
     run_path_following_scenario,
 )
 from ..simulation.path_following_timing import time_alos3d_steps
+from ..simulation.plants import FULL, resolve_plant
 
 __all__ = [
     "PATH_FOLLOWING_CONTROLLERS",
@@ -238,7 +239,7 @@ def _summary(
     return dict(
         variant=controller,
         controller=controller,
-        plant="remus100",
+        plant=resolve_plant(FULL, sc.vehicle)[0].name,  # the vehicle's registered full plant
         scenario=sc.name,
         status="ok",
         message="",

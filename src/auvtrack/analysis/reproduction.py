@@ -16,7 +16,7 @@ from ..control import BacksteppingController, ParameterError, load_gains, pertur
 from ..errors import ConfigError
 from ..models.kinematics import wrap_angle
 from ..models.paper import FILE_STATE_ORDER, STATE_LABELS
-from ..vehicles import load_environment, load_vehicle
+from ..vehicles import default_full_vehicle, default_vehicle, load_environment, load_vehicle
 from .claims import compute_claims
 from .lyapunov import check_lyapunov_bound
 
@@ -125,7 +125,7 @@ def run_section_iv(
     """
     from ..simulation import Actuators, Output, simulate
 
-    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
+    vehicle = vehicle or load_vehicle(default_vehicle())
     env = environment or load_environment("paper")
     gains = gains or load_gains()
     fin = gains.fin_limit_rad if fin_limit_deg is None else math.radians(fin_limit_deg)
@@ -157,10 +157,11 @@ def run_section_iv(
 
 def _plant_data(plant: str, vehicle, env, current) -> tuple:
     """The plant's vehicle and environment: each plant uses its own data by default (the full plant
-    the MSS vehicle and rho = 1025; model (6) the controller's), with ``current`` [m/s, NED] if given."""
+    the default full-plant vehicle, ``vehicles.default_full_vehicle()``, and its water; model (6) the
+    controller's), with ``current`` [m/s, NED] if given."""
     plant_vehicle, plant_env = (None, None) if plant == "full" else (vehicle, env)
     if current is not None:
-        base = plant_env or load_environment(load_vehicle("nps-auv-ii-mss").default_environment)
+        base = plant_env or load_environment(load_vehicle(default_full_vehicle()).default_environment)
         plant_env = dataclasses.replace(base, current_ned_m_s=np.asarray(current, dtype=float))
     return plant_vehicle, plant_env
 

@@ -10,11 +10,9 @@ from typing import Any
 
 from ..config import TableReader
 from ..errors import ConfigError
+from ..vehicles.registry import DESIGN_FAMILY, default_full_pair, default_vehicle
 
 __all__ = ["vehicle_reference", "load_spec_vehicle", "plant_vehicles", "fin_default"]
-
-_FULL_DEFAULTS = ("nps-auv-ii-mss", "nps-auv-ii-paper")
-"""(vehicle, design vehicle) of ``plant = "full"`` when the spec names no vehicle (the session-4 default)."""
 
 
 def vehicle_reference(name: str, base_dir: Path | str, digests: dict[str, str] | None = None, key: str = "") -> str:
@@ -55,23 +53,25 @@ def plant_vehicles(ts: TableReader, plant: str, base_dir: Path, digests: dict[st
     """``vehicle``, ``design_vehicle`` (checked: family, a registered plant with a batch loop) and
     their loaded objects."""
     given = ts.str("vehicle", None)
-    vehicle = given if given is not None else (_FULL_DEFAULTS[0] if plant == "full" else "nps-auv-ii-paper")
+    # defaults are data (vehicles.registry): plant "full" flies the default full pair, else model (6)'s vehicle
+    full_default, full_default_design = default_full_pair()
+    vehicle = given if given is not None else (full_default if plant == "full" else default_vehicle())
     where = f"{ts.where}: key 'vehicle' = {vehicle!r}"
     try:
         pv = load_any_vehicle_ref(vehicle, base_dir, digests, "vehicle")
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
     fam = _family(pv)
-    if plant == "paper" and fam != "paper6":
+    if plant == "paper" and fam != DESIGN_FAMILY:
         raise ConfigError(
             f'{where} is of family {fam!r}, not a model (6) vehicle: use plant = "full" (its full plant) or '
             'plant = "design" (its model-(6) design model)'
         )
     definition = None
     if plant == "full":
-        if fam == "paper6":
+        if fam == DESIGN_FAMILY:
             raise ConfigError(
-                f'{where} is a model (6) vehicle (family paper6): it has no full plant; use plant = "paper"'
+                f'{where} is a model (6) vehicle (family {DESIGN_FAMILY}): it has no full plant; use plant = "paper"'
             )
         from ..simulation import plants as _plants
         from ..simulation import simulate as _registers  # noqa: F401  (registers the built-in plants)
@@ -79,7 +79,7 @@ def plant_vehicles(ts: TableReader, plant: str, base_dir: Path, digests: dict[st
         definition, _ = _plants.resolve_plant("full", pv)
         if definition.batch is None:
             raise ConfigError(f"{where}: its full plant {definition.name!r} has no batch loop")
-    default_design = vehicle if fam == "paper6" else (_FULL_DEFAULTS[1] if given is None else None)
+    default_design = vehicle if fam == DESIGN_FAMILY else (full_default_design if given is None else None)
     design_vehicle = ts.str("design_vehicle", default_design)
     if design_vehicle is None:
         raise ConfigError(
@@ -91,10 +91,10 @@ def plant_vehicles(ts: TableReader, plant: str, base_dir: Path, digests: dict[st
         dv = load_any_vehicle_ref(design_vehicle, base_dir, digests, "design_vehicle")
     except ConfigError as exc:
         raise ConfigError(f"{ts.where}: key 'design_vehicle' = {design_vehicle!r}: {exc}") from None
-    if _family(dv) != "paper6":
+    if _family(dv) != DESIGN_FAMILY:
         raise ConfigError(
             f"{ts.where}: key 'design_vehicle' = {design_vehicle!r} is of family {_family(dv)!r}; the "
-            "controllers' model must be a model (6) vehicle (family paper6)"
+            f"controllers' model must be a model (6) vehicle (family {DESIGN_FAMILY})"
         )
     return dict(vehicle=vehicle, design_vehicle=design_vehicle, _pv=pv, _dv=dv, _plant=definition)
 

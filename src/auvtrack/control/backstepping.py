@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import ConfigError, ControlError
 from ..models.paper import PaperParams, paper_params
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from .backstepping_law import COMPLEX_STEP, _virtual_controls_at, backstepping_control, design_model_rates
 from .gains import BacksteppingGains, BacksteppingGainsRecord, gains_record, load_gains
 
@@ -195,7 +195,7 @@ class BacksteppingController:
         ``"printed"`` or ``"corrected"``.
     """
 
-    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle(default_vehicle()))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
     gains: BacksteppingGains = field(default_factory=load_gains)
     variant: str = "printed"

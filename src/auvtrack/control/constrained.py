@@ -22,7 +22,7 @@ from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.npsauv_params import npsauv_params
 from ..models.paper import PaperParams, paper_params, rudder_from_moment
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_full_pair, load_environment, load_vehicle
 from .constrained_kernel import ConstrainedGains, ConstrainedState, Propeller, initial_state
 
 __all__ = [
@@ -291,16 +291,16 @@ class ConstrainedController:
     ----------
     vehicle, environment : the controller's own model (6) (e.g. ``perturb_vehicle``: +10 %).
     plant_vehicle, plant_environment : the vehicle whose propeller and actuator ranges the law
-        allocates to (default ``nps-auv-ii-mss`` and its environment; the *current* of that
-        environment is not used); a ``fossen-matrix`` vehicle (REMUS 100) allocates through
+        allocates to (default ``vehicles.default_full_pair()``: nps-auv-ii-mss and its environment;
+        the *current* of that environment is not used); a ``fossen-matrix`` vehicle (REMUS 100) allocates through
         ``control.remus_allocation``.
     stage : key of :data:`ABLATION_STAGES` (default ``None``: the rule file's ``[rule] stage``).
     time_constant_s : actuator time constant of the gain rule (default: the plant family's own).
     """
 
-    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle(default_full_pair()[1]))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
-    plant_vehicle: Any = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
+    plant_vehicle: Any = field(default_factory=lambda: load_vehicle(default_full_pair()[0]))
     plant_environment: Environment | None = None
     rule: ConstrainedRule = field(default_factory=load_constrained_rule)
     stage: str | None = None

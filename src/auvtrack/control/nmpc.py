@@ -55,6 +55,7 @@ __all__ = [
     "NmpcMemory",
     "NmpcSettings",
     "PredictionModel",
+    "FULL_PREDICTION_MODELS",
     "full_prediction_model",
     "import_casadi",
     "load_nmpc_settings",
@@ -115,6 +116,12 @@ def full_prediction_model(vehicle: Vehicle, environment: Environment, variant: s
     prop = vehicle.propulsion
     assert prop is not None  # npsauv_params checked it
     return PredictionModel("full", 17, P, float(prop.max_speed_rpm), float(prop.advance_coefficient), None)
+
+
+FULL_PREDICTION_MODELS: dict[str, Any] = {"npsauv": full_prediction_model}
+"""Model family -> ``builder(vehicle, environment, plant_variant)`` of its full-plant prediction model
+(``prediction_model="full"`` picks it by ``vehicle.family``; other families pass a model object, e.g.
+``control.nmpc_remus``)."""
 
 
 def paper_prediction_model(
@@ -206,7 +213,13 @@ class NmpcController:
         if not isinstance(prediction_model, str):  # a model object (e.g. control.nmpc_remus)
             self.model = prediction_model
         elif prediction_model == "full":
-            self.model = full_prediction_model(vehicle, environment, plant_variant)
+            family = getattr(vehicle, "family", None)
+            if family not in FULL_PREDICTION_MODELS:
+                raise ConfigError(
+                    f"nmpc prediction_model 'full' exists for the families {', '.join(FULL_PREDICTION_MODELS)}, "
+                    f"not {family!r}; pass a prediction model object (e.g. control.nmpc_remus) or 'paper'"
+                )
+            self.model = FULL_PREDICTION_MODELS[family](vehicle, environment, plant_variant)
         elif prediction_model == "paper":
             self.model = paper_prediction_model(vehicle, environment, actuator_vehicle)
         else:

@@ -27,7 +27,7 @@ import numpy as np
 from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.paper import PaperParams, paper_params
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from .pid_los_law import N_PID_STATES, PidLosGainsRecord, pid_los_control
 
 __all__ = ["PidLosGains", "load_pid_los_gains", "pid_los_gains_record", "pid_los_law", "PidLosController"]
@@ -214,7 +214,7 @@ class PidLosController:
         Default: ``control/data/pid_los_gains.toml``.
     """
 
-    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle(default_vehicle()))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
     gains: PidLosGains = field(default_factory=load_pid_los_gains)
     name: str = "pid-los"

@@ -68,7 +68,7 @@ from numba import njit
 from numba.extending import register_jitable
 
 from ..errors import ConfigError, ControlError
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from .kinematics import J1_apply, J1_rows, J1_trig, J2_apply_trig
 from .npsauv_params import VARIANTS, NpsAuvParams, npsauv_mass_matrix, npsauv_params
 from .npsauv_terms import (
@@ -402,7 +402,7 @@ class NpsAuvModel:
     (rho = 1025 kg/m^3) and ``variant="mss"`` (reproduces npsauv.m).
     """
 
-    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-mss"))
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle(default_vehicle("npsauv")))
     environment: Environment = field(default_factory=lambda: load_environment("mss"))
     variant: str = "mss"
     params: NpsAuvParams = field(init=False, repr=False)

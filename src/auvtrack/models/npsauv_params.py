@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import ConfigError
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from ..vehicles.coefficients import HYDRODYNAMIC_NAMES
 
 __all__ = ["NpsAuvParams", "VARIANTS", "npsauv_mass_matrix", "npsauv_params"]
@@ -346,7 +346,7 @@ def npsauv_params(
         Missing coefficients or tables, a fin rate limit (npsauv.m has none), a zero time
         constant, an unknown variant or a singular mass matrix.
     """
-    vehicle = load_vehicle("nps-auv-ii-mss") if vehicle is None else vehicle
+    vehicle = load_vehicle(default_vehicle("npsauv")) if vehicle is None else vehicle
     environment = load_environment("mss") if environment is None else environment
     if variant not in _VARIANT_SIGNS:
         raise ConfigError(f"unknown npsauv variant {variant!r}; allowed: {', '.join(VARIANTS)}")

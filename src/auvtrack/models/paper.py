@@ -28,7 +28,7 @@ from numba.extending import register_jitable
 
 from ..errors import ConfigError
 from ..records import record_array
-from ..vehicles import Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from ..vehicles.coefficients import PAPER_MODEL_COEFFICIENTS
 from .kinematics import J1_trig, J2_apply_trig
 
@@ -329,7 +329,7 @@ class PaperModel:
     Defaults: the paper's NPS AUV II constants and rho = 1000 kg/m^3.
     """
 
-    vehicle: Vehicle = field(default_factory=lambda: load_vehicle("nps-auv-ii-paper"))
+    vehicle: Vehicle = field(default_factory=lambda: load_vehicle(default_vehicle()))
     environment: Environment = field(default_factory=lambda: load_environment("paper"))
     params: PaperParams = field(init=False, repr=False)
 

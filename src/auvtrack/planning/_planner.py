@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp
 from ..errors import ConfigError, PlanningError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
 from ..models.paper import paper_params, paper_rhs_into
-from ..vehicles import AnyVehicle, Environment, Vehicle, load_vehicle
+from ..vehicles import AnyVehicle, Environment, Vehicle, default_full_vehicle, default_vehicle, load_vehicle
 from . import _compiled, _kernels
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible
@@ -406,8 +406,8 @@ def _defaults(
     plant: str, vehicle: AnyVehicle | None, environment: Environment | None, fin_limit_rad: Any, pitch_margin_rad: Any
 ) -> tuple[Any, Environment, float]:
     """Default vehicle and water of the plant; the fin limit; range checks of the limits."""
-    default_vehicle = "nps-auv-ii-paper" if plant == "paper" else "nps-auv-ii-mss"
-    vehicle = load_vehicle(default_vehicle) if vehicle is None else vehicle
+    if vehicle is None:  # the defaults are data: auvtrack.vehicles.registry.DEFAULT_VEHICLES
+        vehicle = load_vehicle(default_vehicle() if plant == "paper" else default_full_vehicle())
     environment = full_default_environment(vehicle, plant) if environment is None else environment
     fin_limit = full_fin_limit(vehicle) if fin_limit_rad is None else float(fin_limit_rad)
     if not (0 < fin_limit <= math.pi / 2):
@@ -447,8 +447,8 @@ def plan(
     dt : float
         Sampling step [s] of the stored grid (the reference is continuous, see ``Reference.at``).
     vehicle, environment : optional
-        Defaults ``load_vehicle("nps-auv-ii-paper")``, ``load_environment("paper")`` (rho = 1000);
-        for ``plant="full"`` ``load_vehicle("nps-auv-ii-mss")`` and its default environment (rho = 1025).
+        Defaults ``vehicles.default_vehicle()`` (nps-auv-ii-paper), ``load_environment("paper")`` (rho = 1000);
+        for ``plant="full"`` ``vehicles.default_full_vehicle()`` (nps-auv-ii-mss) and its water (rho = 1025).
     timing : TimingLaw, optional
         Required for a Path, forbidden for a timed Curve.
     fin_limit_rad : float, optional

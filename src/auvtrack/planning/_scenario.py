@@ -19,7 +19,18 @@ import numpy as np
 from ..config import TableReader, read_toml
 from ..errors import ConfigError
 from ..models.kinematics import DEFAULT_PITCH_MARGIN_RAD
-from ..vehicles import Environment, Vehicle, load_any_vehicle, load_environment, load_vehicle, vehicle_family_of
+from ..vehicles import (
+    DESIGN_FAMILY,
+    Environment,
+    Vehicle,
+    default_full_vehicle,
+    default_vehicle,
+    full_vehicle_of_design,
+    load_any_vehicle,
+    load_environment,
+    load_vehicle,
+    vehicle_family_of,
+)
 from ._curves import Curve, Helix, Path, Sinusoid, StraightLine, WaypointSpline
 from ._full import full_plant_vehicle
 from ._planner import DEFAULT_PLAN_MIN_SURGE_M_S, MODES, PLANTS, Reference, plan
@@ -124,16 +135,17 @@ class Scenario:
 def _full_plant_vehicle(vehicle: Vehicle, environment: Environment, plant_vehicle: str = "") -> tuple[Any, Environment]:
     """The vehicle and water of the full plant for ``plant="full"`` (``Scenario.plan``): the scenario's
     ``[scenario] vehicle`` when it has a full plant (e.g. remus100-mss), else as below."""
-    if plant_vehicle and vehicle_family_of(load_any_vehicle(plant_vehicle)) != "paper6":
+    if plant_vehicle and vehicle_family_of(load_any_vehicle(plant_vehicle)) != DESIGN_FAMILY:
         return full_plant_vehicle(plant_vehicle, environment.current_ned_m_s)
     if vehicle.propulsion is not None:
         return vehicle, environment
-    if vehicle.name != "nps-auv-ii-paper":
+    full_name = full_vehicle_of_design(vehicle.name)  # data: vehicles.registry.DEFAULT_DESIGN_VEHICLES
+    if full_name is None:
         raise ConfigError(
             f"plant='full': vehicle '{vehicle.name}' has no full plant ([propulsion] and [crossflow] tables); "
-            "plan it with plant='paper' or give a full-plant vehicle (e.g. nps-auv-ii-mss)"
+            f"plan it with plant='paper' or give a full-plant vehicle (e.g. {default_full_vehicle()})"
         )
-    full = load_vehicle("nps-auv-ii-mss")
+    full = load_vehicle(full_name)
     water = load_environment(full.default_environment, current_ned_m_s=environment.current_ned_m_s)
     return full, water
 
@@ -259,7 +271,7 @@ def scenario_from_dict(data: dict, where: str, *, base_dir: FsPath | None = None
     plant = pt.str("plant", "paper", choices=PLANTS)
     duration = pt.float("duration_s", positive=True, unit="s")
     dt = pt.float("dt_s", positive=True, unit="s")
-    vname = pt.str("vehicle", "nps-auv-ii-paper")
+    vname = pt.str("vehicle", default_vehicle())
     if vname.endswith(".toml") and base_dir is not None and not FsPath(vname).is_absolute():
         vname = str(base_dir / vname)
     vehicle = load_vehicle(vname)

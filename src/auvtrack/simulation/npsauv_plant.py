@@ -159,7 +159,6 @@ NPSAUV = register_plant(
     "npsauv",
     family="npsauv",
     description="NPS AUV II, MSS npsauv.m, 17 states",
-    default_vehicle="nps-auv-ii-mss",
     variants=VARIANTS,
     state_labels=FULL_STATE_LABELS,
     params=_params,

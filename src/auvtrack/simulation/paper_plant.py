@@ -158,7 +158,6 @@ PAPER = register_plant(
     "paper",
     family="paper6",
     description="model (6) of the paper, 12 states",
-    default_vehicle="nps-auv-ii-paper",
     state_labels=STATE_LABELS,
     params=_params,
     initial_state=_initial_state,

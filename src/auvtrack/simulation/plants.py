@@ -41,6 +41,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from ..vehicles.registry import DEFAULT_FULL_FAMILY
+from ..vehicles.registry import default_vehicle as _family_default_vehicle
 from .options import ACTUATOR_FIELDS, Actuators, Guards, Plant
 from .result import Status
 
@@ -61,8 +63,8 @@ __all__ = [
 
 FULL = "full"
 """Alias resolved to the full plant of the vehicle's model family."""
-_DEFAULT_FAMILY = "npsauv"
-"""Family of a vehicle that names none (the NPS AUV II data files) and of ``vehicle=None`` for ``"full"``."""
+_DEFAULT_FAMILY = DEFAULT_FULL_FAMILY
+"""Family of a vehicle that names none and of ``vehicle=None`` for ``"full"`` (``vehicles.registry``)."""
 
 LOOP_KINDS: dict[str, str] = {
     "law": "control law compiled into the RK4 loop (kernel_arguments(); backstepping, PID/LOS)",
@@ -194,7 +196,6 @@ def register_plant(
     *,
     family: str,
     description: str,
-    default_vehicle: str,
     state_labels: tuple[str, ...],
     params: Callable[[Any, Any, str | None], Any],
     initial_state: Callable[[Any, bool, Guards, Any], np.ndarray],
@@ -210,11 +211,13 @@ def register_plant(
     default_environment: Callable[[Any], Any] | None = None,
     fin_limits: Callable[[Actuators, Any], tuple[float, float]] | None = None,
     actuator_fields: tuple[str, ...] = ACTUATOR_FIELDS[:3],
+    default_vehicle: str | None = None,
 ) -> PlantDefinition:
     """Register a plant under ``name`` and return its definition.
 
     family : the vehicle model family it simulates (``paper6``, ``npsauv``, ``fossen-matrix``)
-    default_vehicle : shipped vehicle name used when ``simulate(vehicle=None)``
+    default_vehicle : shipped vehicle name used when ``simulate(vehicle=None)`` (None: the family's
+        ``vehicles.registry.DEFAULT_VEHICLES`` entry, the one place a default vehicle is named)
     state_labels : labels of its state vector (the first 12 are ``models.paper.STATE_LABELS``)
     params(vehicle, environment, variant) -> kernel parameter record
     initial_state(x0, closed_loop, guards, params) -> validated initial state (ConfigError if bad)
@@ -247,7 +250,7 @@ def register_plant(
         name=name,
         family=family,
         description=description,
-        default_vehicle=default_vehicle,
+        default_vehicle=_family_default_vehicle(family) if default_vehicle is None else default_vehicle,
         variants=tuple(variants),
         state_labels=tuple(state_labels),
         params=params,

@@ -170,7 +170,6 @@ REMUS100 = register_plant(
     "remus100",
     family=FOSSEN_PLANT_FAMILY,
     description="REMUS 100, MSS remus100.m (Fossen matrix form), 12 states",
-    default_vehicle="remus100-mss",
     state_labels=REMUS_STATE_LABELS,
     input_labels=REMUS_INPUT_LABELS,
     params=_params,

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import ConfigError, SimulationError
 from ..models.paper import paper_params, paper_rhs
-from ..vehicles import AnyVehicle, Environment, Vehicle, load_environment, load_vehicle
+from ..vehicles import AnyVehicle, Environment, Vehicle, default_vehicle, load_environment, load_vehicle
 from . import npsauv_plant as _npsauv_plant  # noqa: F401  (registers plant "npsauv")
 from . import paper_plant as _paper_plant  # noqa: F401  (registers plant "paper")
 from . import remus_plant as _remus_plant  # noqa: F401  (registers plant "remus100")
@@ -239,7 +239,7 @@ def integrate_adaptive(
     pitch_margin_rad = option(guards, Guards, "guards").pitch_margin_rad
     raise_on_failure = option(output, Output, "output").raise_on_failure
 
-    vehicle = vehicle or load_vehicle("nps-auv-ii-paper")
+    vehicle = vehicle or load_vehicle(default_vehicle())
     environment = environment or load_environment(vehicle.default_environment)
     P = paper_params(vehicle, environment)
     x0 = check_initial_state(initial_state, closed_loop=False, pitch_margin_rad=pitch_margin_rad, min_surge_m_s=0.0)

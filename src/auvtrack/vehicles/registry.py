@@ -10,6 +10,12 @@ Every vehicle TOML names its model family in ``[vehicle] family``:
 
 ``load_any_vehicle(name_or_path)`` reads the family and hands the file to that family's loader, so
 a user's own vehicle is a TOML file given by path.  Every table of a file carries a ``source``.
+
+The defaults are data here, in one place (no module names a shipped vehicle or a family to pick one):
+``DESIGN_FAMILY`` (model (6), the planner's and the backstepping law's model), ``DEFAULT_FULL_FAMILY`` (the
+family of ``plant="full"`` when no vehicle is given), ``DEFAULT_VEHICLES`` (family -> the shipped vehicle its
+plant flies by default; the plant registry ``simulation.plants`` reads it) and ``DEFAULT_DESIGN_VEHICLES``
+(shipped full-plant vehicle -> the shipped model-(6) vehicle its controllers use by default).
 """
 
 from __future__ import annotations
@@ -32,8 +38,17 @@ __all__ = [
     "FAMILIES",
     "SHIPPED_VEHICLES",
     "ActuatorLimits",
+    "DEFAULT_DESIGN_VEHICLES",
+    "DEFAULT_FULL_FAMILY",
+    "DEFAULT_VEHICLES",
+    "DESIGN_FAMILY",
     "AnyVehicle",
     "actuator_limits",
+    "default_design_vehicle",
+    "default_full_pair",
+    "default_full_vehicle",
+    "default_vehicle",
+    "full_vehicle_of_design",
     "load_any_vehicle",
     "shipped_vehicles",
     "vehicle_family_of",
@@ -62,6 +77,59 @@ SHIPPED_VEHICLES: Mapping[str, str] = MappingProxyType(
     }
 )
 """Shipped vehicle name -> data file in ``auvtrack/vehicles/data``."""
+
+DESIGN_FAMILY = "paper6"
+"""The family of model (6): the design model of the planner and the backstepping law (registered plant ``paper``)."""
+
+DEFAULT_FULL_FAMILY = "npsauv"
+"""The family of ``plant="full"`` when no vehicle is given, and of a vehicle object that names none."""
+
+DEFAULT_VEHICLES: Mapping[str, str] = MappingProxyType(
+    {
+        "paper6": "nps-auv-ii-paper",
+        "npsauv": "nps-auv-ii-mss",
+        "fossen-matrix": "remus100-mss",
+    }
+)
+"""Model family -> the shipped vehicle its plant flies when none is given (``simulation.plants`` registers
+each plant's ``default_vehicle`` from here; the planner and the controllers default to the same)."""
+
+DEFAULT_DESIGN_VEHICLES: Mapping[str, str] = MappingProxyType({"nps-auv-ii-mss": "nps-auv-ii-paper"})
+"""Shipped full-plant vehicle -> the shipped model-(6) vehicle its planner and controllers use when none is
+given (the NPS AUV II of npsauv.m is controlled with the paper's coefficients, Sec. IV).  A vehicle not
+listed has no default design model: give one (``[plan] vehicle``, ``design_vehicle``) or fit it
+(``auvtrack design-model``)."""
+
+
+def default_vehicle(family: str = DESIGN_FAMILY) -> str:
+    """The shipped vehicle a plant of ``family`` flies when none is given (default: model (6)'s)."""
+    if family not in DEFAULT_VEHICLES:
+        raise ConfigError(f"model family {family!r} has no default vehicle; families: {', '.join(DEFAULT_VEHICLES)}")
+    return DEFAULT_VEHICLES[family]
+
+
+def default_full_vehicle() -> str:
+    """The shipped vehicle of ``plant="full"`` when none is given (the default full family's)."""
+    return default_vehicle(DEFAULT_FULL_FAMILY)
+
+
+def default_full_pair() -> tuple[str, str]:
+    """(default full-plant vehicle, its default design model): the Sec. IV pair of ``plant="full"``."""
+    full = default_full_vehicle()
+    design = DEFAULT_DESIGN_VEHICLES.get(full)
+    if design is None:
+        raise ConfigError(f"the default full-plant vehicle {full!r} has no entry in DEFAULT_DESIGN_VEHICLES")
+    return full, design
+
+
+def default_design_vehicle(full_vehicle: str) -> str | None:
+    """The shipped model-(6) vehicle the controllers of ``full_vehicle`` use by default (None: none)."""
+    return DEFAULT_DESIGN_VEHICLES.get(full_vehicle)
+
+
+def full_vehicle_of_design(design_vehicle: str) -> str | None:
+    """The shipped full-plant vehicle whose default design model is ``design_vehicle`` (None: none)."""
+    return next((full for full, design in DEFAULT_DESIGN_VEHICLES.items() if design == design_vehicle), None)
 
 
 def shipped_vehicles() -> tuple[str, ...]:
