@@ -4,7 +4,10 @@ Text is compared exactly; numbers with a tolerance: relative 1e-3 in general (pr
 quoted value's last printed digit when that is larger (a value on a rounding boundary, 62.65 %, prints as 62.6 or 62.7
 depending on the last bits of a long saturated run, which differ between CPUs and BLAS builds), and
 relative 5 % in the blocks and rows that quote Sec. IV runs of the printed law, which is unstable
-(+0.41 1/s) and amplifies round-off differences between library builds (as test_section_iv_golden.py).
+(+0.41 1/s) and amplifies round-off differences between library builds (as test_section_iv_golden.py), and in the
+full-plant ablation block: its runs are the laws of model (6) on the full NPS AUV II with saturated fins and shaft
+(limit cycles, fins at their limit 85-100 % of the time), which amplify round-off too (the same code on two CPUs,
+session 6: final position error 1.44 vs 1.41 m, time at the stern limit 86.2 vs 86.0 %).
 On a mismatch, regenerate with ``python tests/regression/docs_numbers.py --write`` after checking why.
 """
 
@@ -63,4 +66,4 @@ def test_last_printed_digit():
 def test_docs_quote_what_the_code_computes(name):
     now = D.BLOCKS[name][0]()
     for path in D.BLOCKS[name][1]:
-        _compare(D.quoted(name, path), now, f"{path} block {name}", loose_block=(name == "section-iv"))
+        _compare(D.quoted(name, path), now, f"{path} block {name}", loose_block=name in ("section-iv", "full-plant"))
