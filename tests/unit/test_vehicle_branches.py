@@ -49,6 +49,12 @@ ALLOWED: dict[str, tuple[frozenset[str], str]] = {
     "simulation/paper_plant.py": (frozenset({"paper6"}), _OWN_FAMILY),
     "simulation/remus_plant.py": (frozenset({"fossen-matrix", "remus100"}), _OWN_FAMILY),
     "simulation/path_following_scenario.py": (frozenset({"remus100"}), _OWN_FAMILY + " (REMUS ALOS3D scenarios)"),
+    "simulation/path_following_plants.py": (frozenset({"remus100", "npsauv"}), _FAMILY_REGISTRY + " (ALOS3D_LOOPS)"),
+    "analysis/path_following_gains.py": (
+        frozenset({"remus100-design", "nps-auv-ii-design"}),
+        "the alos3d gains rule names the vehicle MSS's gains were set for and the one it scales them to "
+        "(a derivation; its numbers are data in control/data/alos3d_npsauv.toml)",
+    ),
 }
 """File (relative to src/auvtrack) -> (the names it may spell, why)."""
 
