@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from importlib import resources
 
@@ -103,10 +104,22 @@ def test_report_is_complete_and_honest(nps_corrected):
         assert np.isfinite(e["rms_residual"]) and e["condition_number"] < 100
 
 
+_NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+
+
+def _same_numbers(written: str, shipped: str) -> None:
+    """The fit writes the shipped file: the same text, and the same numbers to 1e-9 relative (the least squares'
+    last bits differ between BLAS builds and CPUs: 5e-16 relative seen in session 6, not byte-equal)."""
+    assert _NUMBER.sub("#", written) == _NUMBER.sub("#", shipped)
+    a = [float(x) for x in _NUMBER.findall(written)]
+    b = [float(x) for x in _NUMBER.findall(shipped)]
+    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-300)
+
+
 def test_shipped_remus_design_file_is_what_the_fit_writes():
     fit = fit_design_model(load_fossen_matrix_vehicle("remus100-mss"))
     text = resources.files("auvtrack.vehicles.data").joinpath("remus100-design.toml").read_text()
-    assert design_vehicle_toml(fit, name="remus100-design") == text
+    _same_numbers(design_vehicle_toml(fit, name="remus100-design"), text)
     rep = fit.report
     assert rep["equations"]["6e"]["not_excited"] == ["Mdb"]  # no bow planes on a REMUS 100
     shipped = load_vehicle("remus100-design")
@@ -117,7 +130,7 @@ def test_shipped_remus_design_file_is_what_the_fit_writes():
 def test_shipped_nps_design_file_is_what_the_fit_writes():
     fit = fit_design_model(load_vehicle("nps-auv-ii-mss"))
     text = resources.files("auvtrack.vehicles.data").joinpath("nps-auv-ii-design.toml").read_text()
-    assert design_vehicle_toml(fit, name="nps-auv-ii-design") == text
+    _same_numbers(design_vehicle_toml(fit, name="nps-auv-ii-design"), text)
 
 
 def test_bad_envelope_and_family_are_config_errors(paper):
