@@ -111,8 +111,12 @@ def simulate_path_following(
     if as_json:
         click.echo(json.dumps(summary, default=_json_default))
     elif not quiet:
+        rms, worst = summary["rms_path_error_m"], summary["max_path_error_m"]
+        errors = (
+            f"RMS path error {rms:.4g} m (max {worst:.4g} m) after the first waypoint"
+            if rms is not None and worst is not None
+            else f"no path error statistics ({summary.get('metrics_note', 'the run stopped too early')})"
+        )
         click.echo(
-            f"{summary['scenario']} / {controller} on the {summary['plant']} plant: {summary['status']}, "
-            f"RMS path error {summary['rms_path_error_m']:.4g} m (max {summary['max_path_error_m']:.4g} m) "
-            f"after the first waypoint -> {d}"
+            f"{summary['scenario']} / {controller} on the {summary['plant']} plant: {summary['status']}, {errors} -> {d}"
         )
