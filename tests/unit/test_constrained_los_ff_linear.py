@@ -14,4 +14,4 @@ def test_linearised_loop_of_the_shipped_stage_is_exponentially_stable():
 
     lam, residual, final = steady_helix_exponents(duration=3000.0, stage="los+ff")
     assert residual < 1e-5 and final < 0.01  # the run reached its steady motion (a fixed point of the map)
-    assert lam.size == 33 and np.max(lam.real) < 0.0
+    assert lam.size == 34 and np.max(lam.real) < 0.0

@@ -86,7 +86,7 @@ def test_linearised_loop_on_the_helix_is_exponentially_stable():
 
     r_R = abs(section_iv_reference("paper", duration=1.0).state_dot[0][11])  # psi_R rate
     inert = np.abs(lam.real) < 1e-9
-    assert lam.size == 33 and inert.sum() == 2
+    assert lam.size == 34 and inert.sum() == 2
     np.testing.assert_allclose(np.abs(lam[inert].imag), r_R, rtol=1e-6)
     assert np.max(lam[~inert].real) < 0.0
 
@@ -96,4 +96,4 @@ def test_linearised_loop_of_the_los_stage_is_exponentially_stable():
 
     lam, residual, final = steady_helix_exponents(duration=3000.0, stage="los")
     assert residual < 1e-5 and final < 0.01
-    assert lam.size == 33 and np.max(lam.real) < 0.0
+    assert lam.size == 34 and np.max(lam.real) < 0.0

@@ -30,7 +30,7 @@ def test_the_turn_limited_stage_switches_on_only_the_turn_limit():
     assert load_constrained_rule().stage == "los+ff" != c.stage
     assert c.gains.use_turn_limit == 1.0 and c.gains.use_los_rate == 1.0 and c.gains.turn_rate_per_speed > 0.0
     # every earlier stage keeps its law: no turn limit there
-    assert all(ABLATION_STAGES[s]["use_turn_limit"] == 0.0 for s in ABLATION_STAGES if s != "los+ff+turn")
+    assert all(ABLATION_STAGES[s]["use_turn_limit"] == 0.0 for s in ABLATION_STAGES if not s.startswith("los+ff+turn"))
 
 
 @pytest.mark.parametrize("u", [0.8, 1.43, 1.8])
@@ -55,7 +55,7 @@ def test_the_turn_rate_is_a_steady_turn_of_model_6_with_the_rudder_at_its_limit(
 def test_the_lateral_los_angle_is_bounded_by_half_the_turn_rate():
     g = ConstrainedController(stage="los+ff+turn").gains
     u = 1.43
-    c = los_cotangent(u, g)
+    c = los_cotangent(u, 0.0, g)
     chi_max = math.atan(1.0 / c)
     d = u / g.k_yz
     # the rule: the LOS angle's rate k sin(chi) at chi_max is half the yaw-rate bound (small-angle tan for sin)
@@ -85,7 +85,7 @@ def test_the_feed_forward_is_the_rate_of_the_bounded_heading_reference():
     ref = np.zeros(12)
     ref_dot = np.zeros(12)
     ref_dot[6] = 1.4  # the reference moves north at 1.4 m/s, heading 0
-    s = ConstrainedState(*([0.0] * 17))._replace(uc=1.4, n_prev=1000.0)
+    s = ConstrainedState(*([0.0] * len(ConstrainedState._fields)))._replace(uc=1.4, n_prev=1000.0)
 
     def psi_d(h: float) -> float:
         xs = x.copy()

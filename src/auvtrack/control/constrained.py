@@ -48,6 +48,7 @@ _SWITCHES = (
     "use_crab",
     "use_los_rate",
     "use_turn_limit",
+    "use_turn_feedback",
 )
 
 
@@ -56,14 +57,15 @@ def _stage(*on: float) -> dict[str, float]:
 
 
 ABLATION_STAGES = {
-    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0),
-    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0),
-    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0),
-    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0),
+    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0),
+    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0),
+    "los+ff+turnfb": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0),
 }
 """Ingredients switched on (docs/controller.md sections 10.4, 10.6): propeller/fin allocation only (linear
 command filters as differentiators); plus magnitude/rate-limited command filters with compensating signals;
@@ -72,7 +74,9 @@ integrator in the heading reference but no LOS term; ``los``: line-of-sight atti
 crab integrator; ``los-yz``: ``los`` with the y, z position errors only in the LOS references (not in
 alpha_v, alpha_w); ``los+ff``: ``los`` with the LOS references' rates fed forward (the default, named in
 ``constrained_gains.toml`` in session 4); ``los+ff+turn``: ``los+ff`` with the yaw-rate command bounded by the
-rudder's steady turn rate (``constrained_kernel.turn_rate_limit``; section 10.7)."""
+rudder's steady turn rate (``constrained_kernel.turn_rate_limit``; section 10.7); ``los+ff+turnfb``: the same
+limits on the feedback part only (the reference's yaw rate kept), with the heading compensating signal
+(``constrained_turn``; section 10.8)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = (

@@ -39,7 +39,7 @@ from numba.extending import register_jitable
 from ..models.kinematics import J1_rows, wrap_angle
 from ..models.paper import PaperParams
 from .backstepping_law import design_inputs
-from .constrained_turn import _los_lateral, los_cotangent, turn_rate_limit
+from .constrained_turn import _los_lateral, heading_compensator, los_cotangent, turn_rate_limit, yaw_rate_command_range
 from .propeller_allocation import allocate, register_allocator
 
 __all__ = [
@@ -114,6 +114,7 @@ class ConstrainedGains(NamedTuple):
     use_crab: float  # 1 (without use_los): heading reference psi_R + crab angle of the NED integrator (switch)
     use_los_rate: float  # 1 (with use_los): the LOS references' rates fed forward into q, r targets (switch)
     use_turn_limit: float  # 1: nested limits of the lateral chain by the rudder's turn rate (switch; turn_rate_limit)
+    use_turn_feedback: float  # 1 (with use_turn_limit): the limits bound the feedback part only, heading compensated
     turn_rate_per_speed: float  # steady turn rate of the full rudder per surge speed [rad/s per m/s] (0: none)
 
 
@@ -127,6 +128,7 @@ class ConstrainedState(NamedTuple):
     s_e: float  # crab-angle integrator, NED east component [rad]
     xi_x: float  # xi_1, body-x component [m]
     xi_u: float  # surge compensator [m/s]
+    xi_psi: float  # heading compensator of the yaw-rate command's limit [rad] (stage los+ff+turnfb)
     uc: float
     uc_d: float
     qc: float
@@ -205,7 +207,7 @@ def command_filter(
 @register_jitable
 def initial_state(u: float, q: float, r: float, n_rpm: float) -> ConstrainedState:
     """State before the first sample: filters at the measured rates, shaft at ``n_rpm``."""
-    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
+    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
 
 
 @register_jitable
@@ -246,7 +248,7 @@ def attitude_error(x: Any, ref: Any, s: ConstrainedState, g: ConstrainedGains) -
         return (
             ephi,
             wrap_angle(x[10] - ref[10] - math.atan(bz / d) - s_th),
-            wrap_angle(x[11] - ref[11] + _los_lateral(by, d, los_cotangent(x[0], g))[0] - crab_angle(x[11], s)),
+            wrap_angle(x[11] - ref[11] + _los_lateral(by, d, los_cotangent(x[0], ref[5], g))[0] - crab_angle(x[11], s)),
         )
     if g.use_crab > 0.5:
         return ephi, wrap_angle(x[10] - ref[10]), wrap_angle(x[11] - ref[11] - crab_angle(x[11], s))
@@ -278,7 +280,7 @@ def los_rate_offsets(x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, g: Con
     psi_dot = (sf * q + cf * r) / ct
     crab_dot = psi_dot * (-math.cos(x[11]) * s.s_n - math.sin(x[11]) * s.s_e) - kl * by
     dth = (dbz / d) / (1.0 + (bz / d) ** 2) + kl * bz
-    c_los = los_cotangent(x[0], g)
+    c_los = los_cotangent(x[0], ref[5], g)
     if c_los == 0.0:
         dps = -(dby / d) / (1.0 + (by / d) ** 2) + crab_dot
     else:
@@ -352,6 +354,7 @@ def _demands(
     ct = math.cos(theta)
     tt = st / ct
     ephi, eth, epsi = attitude_error(x, ref, s, g)
+    epsi -= g.use_turn_feedback * s.xi_psi  # Farrell's compensated error in the cross terms J2^T v (10.8)
     m = md.m
     z_u = u - s.uc
     z_q = q - s.qc
@@ -467,8 +470,9 @@ def constrained_control(
     uc, uc_d = command_filter(s.uc, s.uc_d, u0, g.u_min, g.u_max, a_lo, a_hi, g.w_u, dt, lim)
     big = 1e300
     qc, qc_d = command_filter(s.qc, s.qc_d, q0, -g.qr_max, g.qr_max, -big, big, g.w_qr, dt, lim)
-    r_lim = turn_rate_limit(u, g)
-    rc, rc_d = command_filter(s.rc, s.rc_d, r0, -r_lim, r_lim, -big, big, g.w_qr, dt, lim)
+    r_lo, r_hi = yaw_rate_command_range(u, ref[5], g)
+    rc, rc_d = command_filter(s.rc, s.rc_d, r0, r_lo, r_hi, -big, big, g.w_qr, dt, lim)
+    xi_psi = heading_compensator(s.xi_psi, r0, r_lo, r_hi, x[9], x[10], g, dt) if lim else 0.0
     am = g.att_max
     kl = (
         max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)
@@ -477,5 +481,5 @@ def constrained_control(
     cps = math.cos(x[11])
     s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
     s_e = _clip(s.s_e - dt * kl * by * cps, -am, am)
-    new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
+    new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, xi_psi, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
     return True, (dr, ds, -ds, -ds, n), (T0, dr0, ds0, -ds0), new
