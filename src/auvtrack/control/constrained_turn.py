@@ -75,10 +75,13 @@ def los_cotangent(u: float, r_ref: float, g: ConstrainedGains) -> float:
     """1 / tan(chi_max) of the bounded lateral LOS angle (0: unbounded).  Nested saturation (Teel 1992): the
     outer loop may ask at most half the rate the loop inside it holds.  The LOS angle's rate is about
     k_yz sin(chi) (b_y' = u sin chi, Delta = u / k_yz), so sin chi_max = r_max / (2 k_yz) with r_max of
-    :func:`los_rate_room` (tan for sin: the small-angle form); r_ref: the reference's yaw rate r_R."""
+    :func:`los_rate_room` (tan for sin: the small-angle form); r_ref: the reference's yaw rate r_R.  Negative with
+    ``use_turn_feedback``: there the LOS angle is clipped, not smoothed (:func:`_los_lateral`), so that the law is
+    exactly ``los+ff`` wherever no bound is reached."""
     if g.use_turn_limit < 0.5 or not (g.turn_rate_per_speed > 0.0):
         return 0.0
-    return 2.0 * g.k_yz / los_rate_room(u, r_ref, g)
+    c = 2.0 * g.k_yz / los_rate_room(u, r_ref, g)
+    return -c if g.use_turn_feedback > 0.5 else c
 
 
 @register_jitable
@@ -97,11 +100,18 @@ def heading_compensator(
 
 @register_jitable
 def _los_lateral(by: float, d: float, c: float) -> tuple[float, float]:
-    """(chi, d chi / d b_y) of the lateral LOS angle chi = atan(b_y / Delta_e), Delta_e = sqrt(Delta^2 + (c b_y)^2):
-    atan(b_y / Delta) for small b_y, -> +-chi_max = atan(1 / c) for large |b_y|; c = 0: the plain LOS angle
-    atan(b_y / Delta) (the other stages, written as before)."""
+    """(chi, d chi / d b_y) of the lateral LOS angle.  c > 0 (stage ``los+ff+turn``): chi = atan(b_y / Delta_e),
+    Delta_e = sqrt(Delta^2 + (c b_y)^2): atan(b_y / Delta) for small b_y, -> +-chi_max = atan(1 / c) for large |b_y|;
+    c < 0 (stage ``los+ff+turnfb``): the plain LOS angle clipped at +-atan(1 / |c|) (exactly atan(b_y / Delta)
+    inside the bound, slope 0 outside); c = 0: the plain LOS angle atan(b_y / Delta) (the other stages)."""
     if c == 0.0:
         return math.atan(by / d), (1.0 / d) / (1.0 + (by / d) ** 2)
+    if c < 0.0:
+        chi = math.atan(by / d)
+        cm = math.atan(-1.0 / c)
+        if abs(chi) < cm:
+            return chi, (1.0 / d) / (1.0 + (by / d) ** 2)
+        return math.copysign(cm, chi), 0.0
     de2 = d * d + (c * by) ** 2
     gg = by / math.sqrt(de2)
     dg = d * d / (de2 * math.sqrt(de2))
