@@ -128,7 +128,6 @@ class ConstrainedState(NamedTuple):
     s_e: float  # crab-angle integrator, NED east component [rad]
     xi_x: float  # xi_1, body-x component [m]
     xi_u: float  # surge compensator [m/s]
-    xi_psi: float  # heading compensator of the yaw-rate command's limit [rad] (stage los+ff+turnfb)
     uc: float
     uc_d: float
     qc: float
@@ -139,6 +138,8 @@ class ConstrainedState(NamedTuple):
     dr_prev: float
     ds_prev: float
     started: float
+    xi_psi: float  # heading compensator of the yaw-rate command's limit [rad] (stage los+ff+turnfb; last: the replay
+    # kernel stores the first 17 fields by position)
 
 
 STATE_SIZE = len(ConstrainedState._fields)
@@ -207,7 +208,7 @@ def command_filter(
 @register_jitable
 def initial_state(u: float, q: float, r: float, n_rpm: float) -> ConstrainedState:
     """State before the first sample: filters at the measured rates, shaft at ``n_rpm``."""
-    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0)
+    return ConstrainedState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, u, 0.0, q, 0.0, r, 0.0, n_rpm, 0.0, 0.0, 0.0, 0.0)
 
 
 @register_jitable
@@ -481,5 +482,5 @@ def constrained_control(
     cps = math.cos(x[11])
     s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
     s_e = _clip(s.s_e - dt * kl * by * cps, -am, am)
-    new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, xi_psi, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0)
+    new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0, xi_psi)
     return True, (dr, ds, -ds, -ds, n), (T0, dr0, ds0, -ds0), new
