@@ -65,7 +65,9 @@ def _finite_difference_case(seed: int):
     ref[9:12] = x[9:12] + rng.uniform(-0.1, 0.1, 3)
     ref_dot = np.zeros(12)
     ref_dot[6:9] = rng.uniform(-1.5, 1.5, 3)
-    s = ConstrainedState(*([0.0] * len(ConstrainedState._fields)))._replace(sz=rng.uniform(-1, 1), s_n=0.05, s_e=-0.03, uc=1.4, n_prev=1000.0)
+    s = ConstrainedState(*([0.0] * len(ConstrainedState._fields)))._replace(
+        sz=rng.uniform(-1, 1), s_n=0.05, s_e=-0.03, uc=1.4, n_prev=1000.0
+    )
     g = gains_from_rule(load_constrained_rule(), 0.1, 1.8, **ABLATION_STAGES["los+ff"])
 
     def moved(h: float):

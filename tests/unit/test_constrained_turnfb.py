@@ -35,7 +35,7 @@ FF = ConstrainedController(stage="los+ff")
 
 def test_the_stage_is_the_turn_limited_stage_with_the_feedback_switch():
     on = {k for k, v in ABLATION_STAGES["los+ff+turnfb"].items() if v != ABLATION_STAGES["los+ff+turn"][k]}
-    assert on == {"use_turn_feedback"}
+    assert on == {"use_turn_feedback", "use_heading_compensation"}
     assert all(ABLATION_STAGES[s]["use_turn_feedback"] == 0.0 for s in ABLATION_STAGES if s != "los+ff+turnfb")
     assert FB.gains.turn_rate_per_speed > 0.0 and FB.gains.use_turn_feedback == 1.0
 
@@ -136,8 +136,7 @@ def test_a_short_closed_loop_run_inside_the_bounds_is_the_los_ff_run():
     x0 = np.asarray(ref.state[0], dtype=float).copy()
     x0[6:9] += (0.02, -0.02, 0.01)
     runs = [
-        replay_run(x0, c, ref, current=np.zeros((1, 3)), duration=30.0, dt=0.01, divergence_m=100.0)
-        for c in (FF, FB)
+        replay_run(x0, c, ref, current=np.zeros((1, 3)), duration=30.0, dt=0.01, divergence_m=100.0) for c in (FF, FB)
     ]
     a, b = runs
     assert a["status"] == b["status"] == 0

@@ -49,6 +49,7 @@ _SWITCHES = (
     "use_los_rate",
     "use_turn_limit",
     "use_turn_feedback",
+    "use_heading_compensation",
 )
 
 
@@ -57,15 +58,15 @@ def _stage(*on: float) -> dict[str, float]:
 
 
 ABLATION_STAGES = {
-    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0),
-    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0),
-    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0),
-    "los+ff+turnfb": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0),
+    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0),
+    "los+ff+turnfb": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0),
 }
 """Ingredients switched on (docs/controller.md sections 10.4, 10.6): propeller/fin allocation only (linear
 command filters as differentiators); plus magnitude/rate-limited command filters with compensating signals;

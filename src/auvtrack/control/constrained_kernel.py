@@ -114,7 +114,8 @@ class ConstrainedGains(NamedTuple):
     use_crab: float  # 1 (without use_los): heading reference psi_R + crab angle of the NED integrator (switch)
     use_los_rate: float  # 1 (with use_los): the LOS references' rates fed forward into q, r targets (switch)
     use_turn_limit: float  # 1: nested limits of the lateral chain by the rudder's turn rate (switch; turn_rate_limit)
-    use_turn_feedback: float  # 1 (with use_turn_limit): the limits bound the feedback part only, heading compensated
+    use_turn_feedback: float  # 1 (with use_turn_limit): the limits bound the feedback part only (10.8 items 1, 2)
+    use_heading_compensation: float  # 1: compensated heading error in the cross terms of (47), (48) (10.8 item 3)
     turn_rate_per_speed: float  # steady turn rate of the full rudder per surge speed [rad/s per m/s] (0: none)
 
 
@@ -355,7 +356,7 @@ def _demands(
     ct = math.cos(theta)
     tt = st / ct
     ephi, eth, epsi = attitude_error(x, ref, s, g)
-    epsi -= g.use_turn_feedback * s.xi_psi  # Farrell's compensated error in the cross terms J2^T v (10.8)
+    epsi -= g.use_heading_compensation * s.xi_psi  # Farrell's compensated error in the cross terms J2^T v (10.8)
     m = md.m
     z_u = u - s.uc
     z_q = q - s.qc

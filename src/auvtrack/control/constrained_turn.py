@@ -24,8 +24,14 @@ from numba.extending import register_jitable
 if TYPE_CHECKING:
     from .constrained_kernel import ConstrainedGains
 
-__all__ = ["turn_rate_limit", "feedback_rate_floor", "yaw_rate_command_range", "los_rate_room", "los_cotangent",
-           "heading_compensator"]
+__all__ = [
+    "turn_rate_limit",
+    "feedback_rate_floor",
+    "yaw_rate_command_range",
+    "los_rate_room",
+    "los_cotangent",
+    "heading_compensator",
+]
 
 
 @register_jitable
@@ -90,8 +96,8 @@ def heading_compensator(
 ) -> float:
     """Exact zero-order-hold step of the heading compensating signal (Farrell's (13) for the attitude step):
     xi' = -k23 xi + (cos phi / cos theta) (clip(r0, lo, hi) - r0), r0 the unlimited yaw-rate target; 0 unless
-    ``use_turn_feedback``.  It moves only while the bound clips r0, so the law is ``los+ff`` where it does not."""
-    if g.use_turn_feedback < 0.5:
+    ``use_heading_compensation``.  It moves only while the bound clips r0, so the law is ``los+ff`` where it does not."""
+    if g.use_heading_compensation < 0.5:
         return 0.0
     forcing = math.cos(phi) / math.cos(theta) * (min(max(r0, lo), hi) - r0)
     e = math.exp(-g.k23 * dt)
