@@ -53,23 +53,37 @@ def test_compiled_integration_agrees_with_dop853(name, monkeypatch):
 
 @pytest.mark.parametrize("dt", [0.01, 0.1])
 def test_contract_is_met_and_refinement_converges(dt):
-    """Steps 8 times shorter than the chosen ones change the solution by far less than the stated tolerance."""
+    """Uniform steps 8 times shorter than the shortest chosen one change the solution by far less than the stated
+    tolerance (at dt = 0.1 some grid steps of the dive are refined locally, the others are not)."""
     curve, _ = CURVES["dive"]
     ref = plan(curve, mode="consistent", duration=60.0, dt=dt)
     sol = ref._evaluate
     t = ref.t
     m, k = 8 * sol.substeps_per_step, sol.grid_steps_per_node
     ts, h = _kernels._stage_times(t, m, k)
-    assert h == pytest.approx(sol.h / 8, rel=1e-15)
+    assert h == pytest.approx(sol.h / 8 if sol.tn.size == 0 else sol.h / m, rel=1e-15)
     D = np.ascontiguousarray(curve.derivatives(ts))
-    n = sol.Y.shape[0] * 8 - 7
+    n = (t.size - 1) * m // k + 1
     Y, F = np.empty((n, 4)), np.empty((n, 4))
     worst = _kernels._dp5(sol.P, sol.Y[0], D, h, 1e-12, 1e-13, Y, F)
     assert worst <= 1.0
-    assert np.max(np.abs(Y[::8] - sol.Y)) <= 1e-10
-    # and the grid states between the nodes (interpolated when k > 1) against the fine nodes there
     fine = _kernels.ConsistentSolution(curve, sol.P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::5]))
+    assert np.max(np.abs(fine.ode_state(sol.node_times()) - sol.Y)) <= 1e-10
+    # and the grid states between the nodes (interpolated when k > 1) against the fine nodes there
     assert np.max(np.abs(fine.ode_state(t) - sol.ode_state(t))) <= 1e-10
+
+
+def test_failing_grid_steps_are_refined_alone():
+    """At dt = 0.1 the dive's steps of dt fail the contract in some grid steps (178 of 600): those are split,
+    every other grid step stays one DP5 step; the grid rows are the interpolant at the grid's own nodes."""
+    curve, _ = CURVES["dive"]
+    ref = plan(curve, mode="consistent", duration=60.0, dt=0.1)
+    sol = ref._evaluate
+    assert sol.tn.size > ref.t.size and 0 < sol.refined_steps < ref.t.size - 1
+    assert sol.substeps_per_step >= 2
+    np.testing.assert_array_equal(sol.ode_state(ref.t), ref.state[:, [9, 10, 11, 3]])
+    assert max(ref.report.residuals.values()) <= 1e-8
+    assert ref.report.state_dot_fd_error <= 1e-9
 
 
 def test_coarse_steps_are_taken_and_checked(monkeypatch):
@@ -98,8 +112,7 @@ def test_interpolant_reproduces_the_nodes_and_is_smooth():
     curve, _ = CURVES["weave"]
     ref = plan(curve, mode="consistent", duration=20.0, dt=0.1)
     sol = ref._evaluate
-    nodes = sol.t0 + sol.h * np.arange(sol.Y.shape[0])
-    np.testing.assert_allclose(sol.ode_state(nodes), sol.Y, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(sol.ode_state(sol.node_times()), sol.Y, rtol=0, atol=1e-14)
     # derivative of the interpolant at a midpoint against f there (the Hermite data are y, f, f')
     tm = ref.t[:-1] + 0.5 * 0.1
     e = 1e-4

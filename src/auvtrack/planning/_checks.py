@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import PlanningError
 from ._modes import _curve_derivs
 
-__all__: list[str] = []
+__all__ = ["fine_grid"]
 
 
 # ----------------------------------------------------------------------------- checks
@@ -18,10 +18,15 @@ def _where(t: Any, pos: Any) -> str:
     return f"t = {t:.6g} s (x, y, z = {pos[0]:.4g}, {pos[1]:.4g}, {pos[2]:.4g} m)"
 
 
+def fine_grid(t: Any) -> np.ndarray:
+    """The grid t and its midpoints, where ``_check_curve`` samples the curve."""
+    return np.linspace(t[0], t[-1], 2 * (t.size - 1) + 1)
+
+
 def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) -> Any:
-    """Sample the curve on the grid and its midpoints; raise PlanningError for unusable curves."""
+    """Sample the curve on the grid and its midpoints (``fine_grid``); raise PlanningError for unusable curves."""
     dt = t[1] - t[0]
-    tf = np.linspace(t[0], t[-1], 2 * (t.size - 1) + 1)
+    tf = fine_grid(t)
     d = _curve_derivs(curve, tf)
     finite = np.all(np.isfinite(d), axis=(0, 2))
     if not np.all(finite):

@@ -24,10 +24,12 @@ residuals of (2), (4), (6a)-(6f) stay exact to rounding.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from ._compiled import consistent_evaluate
 from ._modes import _curve_derivs, consistent_core
@@ -41,6 +43,8 @@ MAX_REFINE = 64
 """Largest number m of substeps per grid step (0: the compiled integration is off)."""
 MAX_STEP_S = 0.2
 """Longest step [s] tried (a power-of-two multiple of the grid step)."""
+MAX_LOCAL_REFINE = 512
+"""Most grid steps refined one by one (each costs a call back into Python); beyond, every grid step is refined."""
 
 DP5_C = (0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0)
 """Nodes c_i of the Dormand-Prince 5(4) pair."""
@@ -87,6 +91,26 @@ def _stage_state(y: Any, K: Any, i: int, h: float, out: Any) -> None:  # pragma:
         out[c] = y[c] + h * acc
 
 
+@register_jitable
+def _dp5_step(P: Any, y: Any, D: Any, base: int, h: float, tol: Any, K: Any, ys: Any, out: Any) -> float:
+    """One DP5 step from y with K[0] = f(y); stages from the curve samples base ... base + 5 of D.  Writes the
+    new state to out and f there to K[6]; returns the step's error norm (module docstring)."""
+    for i in range(1, 6):
+        _stage_state(y, K, i, h, ys)
+        _f(P, ys, D, base + i if i < 5 else base + _N_NEW, K[i])
+    _stage_state(y, K, 6, h, out)
+    _f(P, out, D, base + _N_NEW, K[6])
+    acc = 0.0
+    E = _E
+    for c in range(4):
+        e = 0.0
+        for i in range(7):
+            e += E[i] * K[i, c]
+        scale = tol[1] + tol[0] * max(abs(y[c]), abs(out[c]))
+        acc += (h * e / scale) ** 2
+    return np.sqrt(acc / 4.0)
+
+
 @njit(cache=True)
 def _dp5(P: Any, y0: Any, D: Any, h: float, rtol: float, atol: float, Y: Any, F: Any) -> float:  # pragma: no cover
     """Fixed-step DP5 from y0 over Y.shape[0] - 1 steps; D holds the curve at the stage times.
@@ -101,23 +125,9 @@ def _dp5(P: Any, y0: Any, D: Any, h: float, rtol: float, atol: float, Y: Any, F:
     _f(P, Y[0], D, 0, K[0])
     F[0] = K[0]
     worst = 0.0
-    E = _E
     for j in range(Y.shape[0] - 1):
-        base = _N_NEW * j
-        for i in range(1, 6):
-            _stage_state(Y[j], K, i, h, ys)
-            _f(P, ys, D, base + i if i < 5 else base + _N_NEW, K[i])
-        _stage_state(Y[j], K, 6, h, Y[j + 1])
-        _f(P, Y[j + 1], D, base + _N_NEW, K[6])
+        err = _dp5_step(P, Y[j], D, _N_NEW * j, h, (rtol, atol), K, ys, Y[j + 1])
         F[j + 1] = K[6]
-        acc = 0.0
-        for c in range(4):
-            e = 0.0
-            for i in range(7):
-                e += E[i] * K[i, c]
-            scale = atol + rtol * max(abs(Y[j, c]), abs(Y[j + 1, c]))
-            acc += (h * e / scale) ** 2
-        err = np.sqrt(acc / 4.0)
         if not np.isfinite(err):
             return np.inf
         worst = max(worst, err)
@@ -126,13 +136,38 @@ def _dp5(P: Any, y0: Any, D: Any, h: float, rtol: float, atol: float, Y: Any, F:
 
 
 @njit(cache=True)
-def _hermite(t0: float, h: float, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> None:  # pragma: no cover - compiled
-    """Quintic Hermite interpolant of (y, y', y'') on the uniform nodes t0 + j h, at the times tq."""
+def _dp5_until(P: Any, j0: int, D: Any, h: float, rtol: float, atol: float, Y: Any, F: Any) -> Any:  # pragma: no cover
+    """``_dp5`` from node j0 (Y[j0] given) until a step fails the contract: (index of that step, its error norm),
+    or (Y.shape[0] - 1, 0.0) when every step passes; nodes j0 + 1 ... up to the failing step are written."""
+    K = np.empty((7, 4))
+    ys = np.empty(4)
+    yn = np.empty(4)
+    _f(P, Y[j0], D, _N_NEW * j0, K[0])
+    F[j0] = K[0]
+    for j in range(j0, Y.shape[0] - 1):
+        err = _dp5_step(P, Y[j], D, _N_NEW * j, h, (rtol, atol), K, ys, yn)
+        if not err <= 1.0:
+            return j, err
+        Y[j + 1] = yn
+        F[j + 1] = K[6]
+        K[0] = K[6]
+    return Y.shape[0] - 1, 0.0
+
+
+@njit(cache=True)
+def _hermite(t0: float, h: float, TN: Any, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> None:  # pragma: no cover
+    """Quintic Hermite interpolant of (y, y', y'') on the nodes (``_locate``), at the times tq."""
     last = Y.shape[0] - 2
     for n in range(tq.shape[0]):
-        x = (tq[n] - t0) / h
-        j = min(max(int(np.floor(x)), 0), last)
-        s = x - j
+        if TN.shape[0] == 0:
+            x = (tq[n] - t0) / h
+            j = min(max(int(np.floor(x)), 0), last)
+            s = x - j
+            hj = h
+        else:
+            j = min(max(int(np.searchsorted(TN, tq[n], side="right")) - 1, 0), last)
+            hj = TN[j + 1] - TN[j]
+            s = (tq[n] - TN[j]) / hj
         s2 = s * s
         s3 = s2 * s
         s4 = s3 * s
@@ -146,11 +181,11 @@ def _hermite(t0: float, h: float, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> 
         for c in range(4):
             out[n, c] = (
                 h00 * Y[j, c]
-                + h * h10 * F[j, c]
-                + h * h * h20 * G[j, c]
+                + hj * h10 * F[j, c]
+                + hj * hj * h20 * G[j, c]
                 + h01 * Y[j + 1, c]
-                + h * h11 * F[j + 1, c]
-                + h * h * h21 * G[j + 1, c]
+                + hj * h11 * F[j + 1, c]
+                + hj * hj * h21 * G[j + 1, c]
             )
 
 
@@ -198,29 +233,48 @@ def _hermite_rate(t0: float, h: float, Y: Any, F: Any, G: Any, tq: Any, out: Any
 class ConsistentSolution:
     """A consistent plan integrated by ``integrate``: evaluation at any times in the horizon.
 
-    Nodes every h = dt k / m (m substeps per grid step, or one node every k grid steps).
-    ``__call__(t)`` -> state (M, 12), state_dot (M, 12), feedforward (M, 4), as ``planning._planner``'s
-    evaluator (on the plan's grid: rows computed once); ``state_only(t)`` -> state (M, 12)
-    (no derivatives: for the finite-difference check).
+    Nodes every h = dt k / m (m substeps per grid step, or one node every k grid steps), or, after a local
+    refinement, at the times ``tn`` (the grid times, with m_j substeps inside the grid steps that needed
+    them; the grid rows are the nodes ``grid_index``).  ``__call__(t)`` -> state (M, 12), state_dot (M, 12),
+    feedforward (M, 4), as ``planning._planner``'s evaluator (on the plan's grid: rows computed once);
+    ``state_only(t)`` -> state (M, 12) (no derivatives: for the finite-difference check).  ``grid_d``: the
+    curve on the grid t if already sampled (``_curve_derivs(curve, t)``), else None.
     """
 
     def __init__(
-        self, curve: Any, P: Any, t: np.ndarray, m: int, k: int, Y: np.ndarray, F: np.ndarray, D: np.ndarray
+        self,
+        curve: Any,
+        P: Any,
+        t: np.ndarray,
+        m: int,
+        k: int,
+        Y: np.ndarray,
+        F: np.ndarray,
+        D: np.ndarray,
+        grid_d: np.ndarray | None = None,
+        tn: np.ndarray | None = None,
+        grid_index: np.ndarray | None = None,
     ) -> None:
         self.curve, self.P, self.grid = curve, P, t
         self.substeps_per_step, self.grid_steps_per_node = m, k
-        self.t0, self.h = float(t[0]), float(t[1] - t[0]) * k / m
+        self.t0, self.h = float(t[0]), float(t[1] - t[0]) * k / (1 if tn is not None else m)
+        self.tn = np.empty(0) if tn is None else tn
+        self.refined_steps = 0 if grid_index is None else int(np.count_nonzero(np.diff(grid_index) > 1))
         S, SD, FF, G = consistent_evaluate(P, Y, D, F)
         self.Y, self.F, self.G = Y, F, G
-        if k == 1:
+        if grid_index is not None:
+            self._rows = (S[grid_index], SD[grid_index], FF[grid_index])
+        elif k == 1:
             self._rows = (S[::m], SD[::m], FF[::m])
         else:
-            S, SD, FF, _ = consistent_evaluate(P, self.ode_state(t), _curve_derivs(curve, t))
+            d = _curve_derivs(curve, t) if grid_d is None else grid_d
+            S, SD, FF, _ = consistent_evaluate(P, self.ode_state(t), d)
             self._rows = (S, SD, FF)
 
     def defect(self, rtol: float, atol: float) -> float:
         """Largest h |y_interp'(t) - f(y_interp(t))| / (atol + rtol |y|) (rms over the 4 states) on the grid:
-        how far the interpolant is from solving the ODE, integrated over a step, in the step contract's norm."""
+        how far the interpolant is from solving the ODE, integrated over a step, in the step contract's norm
+        (uniform nodes)."""
         out = np.empty((self.grid.size, 4))
         _hermite_rate(self.t0, self.h, self.Y, self.F, self.G, self.grid, out)
         S, SD, _ = self._rows
@@ -229,11 +283,15 @@ class ConsistentSolution:
         r = self.h * (out - f) / (atol + rtol * np.abs(y))
         return float(np.max(np.sqrt(np.mean(r * r, axis=1))))
 
+    def node_times(self) -> np.ndarray:
+        """Times of the nodes Y (M,) [s]."""
+        return self.tn if self.tn.size else self.t0 + self.h * np.arange(self.Y.shape[0])
+
     def ode_state(self, t: Any) -> np.ndarray:
         """(phi, theta, psi, p) at the times t (M,), (M, 4)."""
         tq = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=float)))
         out = np.empty((tq.size, 4))
-        _hermite(self.t0, self.h, self.Y, self.F, self.G, tq, out)
+        _hermite(self.t0, self.h, self.tn, self.Y, self.F, self.G, tq, out)
         return out
 
     def __call__(self, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -261,8 +319,18 @@ def _stage_times(t: np.ndarray, m: int, k: int = 1) -> tuple[np.ndarray, float]:
     return np.concatenate([ts.ravel(), t[-1:]]), h
 
 
-def _attempt(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, m: int, k: int, tol: tuple[float, float]) -> Any:
-    """One fixed-step integration: a ConsistentSolution, or the worst error norm of its steps (a float)."""
+def _halvings(err: float) -> int:
+    """Halvings of a step whose error norm is err > 1 predicted to pass (err ~ h^5): ceil(log2(err) / 5) >= 1."""
+    if not np.isfinite(err):
+        return 1
+    return max(1, math.ceil(math.log2(err) / 5.0))
+
+
+def _attempt(
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, m: int, k: int, tol: tuple[float, float], grid_d: Any = None
+) -> Any:
+    """One fixed-step integration: a ConsistentSolution, or the worst error norm of its steps (a float; inf for a
+    non-finite state or a failed defect check)."""
     ts, h = _stage_times(t, m, k)
     D = np.ascontiguousarray(_curve_derivs(curve, ts))
     n = (t.size - 1) * m // k + 1
@@ -270,26 +338,113 @@ def _attempt(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, m: int, k: int, 
     worst = _dp5(P, y0, D, h, tol[0], tol[1], Y, F)
     if worst > 1.0:
         return worst
-    sol = ConsistentSolution(curve, P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::_N_NEW]))
+    sol = ConsistentSolution(curve, P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::_N_NEW]), grid_d)
     return sol if k == 1 or sol.defect(*tol) <= 1.0 else np.inf
 
 
-def integrate(curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, rtol: float, atol: float) -> ConsistentSolution | None:
+def _refine_step(curve: Any, P: Any, y: np.ndarray, a: float, b: float, err: float, tol: tuple[float, float]) -> Any:
+    """The grid step [a, b] from y in m = 2, 4, ... substeps (the first m from err, ``_halvings``) until every
+    substep passes: (m, nodes (m + 1, 4), f there, curve samples (4, 5 m + 1, 3), h); None beyond ``MAX_REFINE``
+    or for a non-finite state."""
+    m = 2 ** _halvings(err)
+    while m <= MAX_REFINE:
+        h = (b - a) / m
+        ts = (a + h * np.arange(m))[:, None] + h * np.array(DP5_C[:_N_NEW])[None, :]
+        D = np.ascontiguousarray(_curve_derivs(curve, np.concatenate([ts.ravel(), [b]])))
+        Y, F = np.empty((m + 1, 4)), np.empty((m + 1, 4))
+        worst = _dp5(P, y, D, h, tol[0], tol[1], Y, F)
+        if not np.isfinite(worst):
+            return None
+        if worst <= 1.0:
+            return m, Y, F, D, h
+        m *= 2
+    return None
+
+
+def _locally_refined(
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float]
+) -> ConsistentSolution | float | None:
+    """Steps of dt, each grid step that fails the contract split into m_j = 2, 4, ... substeps on its own
+    (``_refine_step``).  A ConsistentSolution; the first failing step's error norm when more than
+    ``MAX_LOCAL_REFINE`` grid steps would need it (the caller then refines uniformly); None if a step cannot
+    be refined (``MAX_REFINE``, ``MAX_SUBSTEPS``, non-finite state)."""
+    n = t.size
+    if n - 1 > MAX_SUBSTEPS:
+        return None
+    ts, h = _stage_times(t, 1, 1)
+    D = np.ascontiguousarray(_curve_derivs(curve, ts))
+    Y, F = np.empty((n, 4)), np.empty((n, 4))
+    Y[0] = y0
+    inner: dict[int, Any] = {}
+    j, substeps = 0, n - 1
+    while True:
+        j, err = _dp5_until(P, j, D, h, tol[0], tol[1], Y, F)
+        if j == n - 1:
+            break
+        if not np.isfinite(err):
+            return None
+        if len(inner) >= MAX_LOCAL_REFINE:
+            return float(err)
+        a, b = float(ts[_N_NEW * j]), float(ts[_N_NEW * (j + 1)])
+        out = _refine_step(curve, P, Y[j], a, b, err, tol)
+        substeps += 0 if out is None else out[0] - 1
+        if out is None or substeps > MAX_SUBSTEPS:
+            return None
+        inner[j] = out
+        Y[j + 1] = out[1][-1]
+        j += 1
+    Dn = D[:, ::_N_NEW]
+    if not inner:
+        return ConsistentSolution(curve, P, t, 1, 1, Y, F, np.ascontiguousarray(Dn))
+    return _assemble(curve, P, t, ts[::_N_NEW], Y, F, Dn, inner)
+
+
+def _assemble(curve: Any, P: Any, t: np.ndarray, tg: np.ndarray, Y: Any, F: Any, Dn: Any, inner: Any) -> Any:
+    """The locally refined solution: the grid nodes (times tg) with the substeps' nodes inserted."""
+    parts_t, parts_y, parts_f, parts_d, grid_index = [], [], [], [], np.empty(tg.size, dtype=np.int64)
+    start, pos = 0, 0
+    for j in sorted(inner):
+        m, Ys, Fs, Ds, h = inner[j]
+        seg = slice(start, j + 1)
+        parts_t += [tg[seg], tg[j] + h * np.arange(1, m)]
+        parts_y += [Y[seg], Ys[1:-1]]
+        parts_f += [F[seg], Fs[1:-1]]
+        parts_d += [Dn[:, seg], Ds[:, _N_NEW:-1:_N_NEW]]
+        grid_index[seg] = pos + np.arange(j + 1 - start)
+        pos += j + 1 - start + m - 1
+        start = j + 1
+    seg = slice(start, tg.size)
+    parts_t.append(tg[seg])
+    parts_y.append(Y[seg])
+    parts_f.append(F[seg])
+    parts_d.append(Dn[:, seg])
+    grid_index[seg] = pos + np.arange(tg.size - start)
+    Yn, Fn = np.concatenate(parts_y), np.concatenate(parts_f)
+    Dn2 = np.ascontiguousarray(np.concatenate(parts_d, axis=1))
+    m_max = max(v[0] for v in inner.values())
+    return ConsistentSolution(curve, P, t, m_max, 1, Yn, Fn, Dn2, tn=np.concatenate(parts_t), grid_index=grid_index)
+
+
+def integrate(
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, rtol: float, atol: float, grid_d: Any = None
+) -> ConsistentSolution | None:
     """The consistent planning ODE from y0 over the uniform grid t, to the accuracy contract (module docstring).
 
-    Tries steps of k grid steps first (k = the largest power of two dividing the grid with k dt <= ``MAX_STEP_S``,
-    then k / 2, ...; a coarse step must also pass the interpolant's defect check on the grid), then m = 1, 2,
-    4, ... substeps per grid step.  Returns None when the contract needs more than ``MAX_SUBSTEPS`` substeps
-    (or ``MAX_REFINE`` per grid step) or the state becomes non-finite: the caller then integrates adaptively.
+    Tries steps of k grid steps first (k = the largest power of two dividing the grid with k dt <= ``MAX_STEP_S``;
+    after a failed attempt with error norm err, k / 2^``_halvings(err)``; a coarse step must also pass the
+    interpolant's defect check on the grid), then steps of dt with the failing ones refined locally, else
+    m = 2, 4, ... substeps in every grid step.  Returns None when the contract needs more than ``MAX_SUBSTEPS``
+    substeps (or ``MAX_REFINE`` per grid step) or the state becomes non-finite: the caller then integrates
+    adaptively.  ``grid_d``: the curve sampled on t, if the caller has it.
     """
     try:
-        return _integrate(curve, P, np.ascontiguousarray(y0, dtype=np.float64), t, (rtol, atol))
+        return _integrate(curve, P, np.ascontiguousarray(y0, dtype=np.float64), t, (rtol, atol), grid_d)
     except (ZeroDivisionError, FloatingPointError):  # a singular state (u_r = 0): the adaptive path reports it
         return None
 
 
 def _integrate(
-    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float]
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float], grid_d: Any
 ) -> ConsistentSolution | None:
     """``integrate`` without the guard against a singular state."""
     dt, steps = float(t[1] - t[0]), t.size - 1
@@ -297,16 +452,21 @@ def _integrate(
     while 2 * k * dt <= MAX_STEP_S and steps % (2 * k) == 0 and MAX_REFINE > 0:
         k *= 2
     while k > 1:
-        out = _attempt(curve, P, y0, t, 1, k, tol)
+        out = _attempt(curve, P, y0, t, 1, k, tol, grid_d)
         if isinstance(out, ConsistentSolution):
             return out
-        k //= 2
-    m = 1
+        k = max(1, k >> _halvings(out))
+    if MAX_REFINE == 0:
+        return None
+    local = _locally_refined(curve, P, y0, t, tol)
+    if not isinstance(local, float):
+        return local
+    m = 2 ** _halvings(local)
     while m <= MAX_REFINE and steps * m <= MAX_SUBSTEPS:
         out = _attempt(curve, P, y0, t, m, 1, tol)
         if isinstance(out, ConsistentSolution):
             return out
         if not np.isfinite(out):
             return None
-        m *= 2
+        m *= 2 ** _halvings(out)
     return None

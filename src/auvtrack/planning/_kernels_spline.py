@@ -12,6 +12,7 @@ them in the ``numba.njit`` loops below, the tests run them uncompiled.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -55,20 +56,24 @@ class SplineArrays(NamedTuple):
     table_slope: np.ndarray
 
 
+_DEGREE = 5
+"""Degree of the spline (``WaypointSpline``: quintic), so 6 Taylor coefficients per interval."""
+_FACTORS = np.array([[math.perm(m, nu) for m in range(_DEGREE + 1)] for nu in range(4)], dtype=np.float64)
+"""m! / (m - nu)! (0 for m < nu): the factor of a_m in the nu-th derivative."""
+
+
 @register_jitable(inline="always")
 def _taylor(S: Any, j: int, x: float, nu: int) -> Any:
     """d^nu c / dlambda^nu (3,) at lambda = x on the polynomial of knot interval j:
     sum_{m >= nu} a_m m! / (m - nu)! (x - lambda_j)^(m - nu), by Horner's rule."""
     dx = x - S.knots[j]
     A = S.taylor
+    f = _FACTORS
     o0 = o1 = o2 = 0.0
-    for m in range(A.shape[1] - 1, nu - 1, -1):
-        f = 1.0
-        for i in range(m - nu + 1, m + 1):
-            f *= i
-        o0 = o0 * dx + f * A[j, m, 0]
-        o1 = o1 * dx + f * A[j, m, 1]
-        o2 = o2 * dx + f * A[j, m, 2]
+    for m in range(_DEGREE, nu - 1, -1):
+        o0 = o0 * dx + f[nu, m] * A[j, m, 0]
+        o1 = o1 * dx + f[nu, m] * A[j, m, 1]
+        o2 = o2 * dx + f[nu, m] * A[j, m, 2]
     return o0, o1, o2
 
 

@@ -11,7 +11,6 @@ inverse by Newton's method.  Each is a ``register_jitable`` function of one samp
 
 from __future__ import annotations
 
-import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -42,7 +41,8 @@ NEWTON_RTOL = 1e-13
 class TurnArrays(NamedTuple):
     """A ``TurnedWaypointPath`` as arrays: pieces (length, kappa_a, kappa_b, psi_0, start lambda, start x, y),
     waypoints' lambda and depth, grades, grade changes and blend centres, blend half-width b [m], horizontal
-    length [m], arc-length breaks (lambda) and the arc length at each."""
+    length [m], arc-length breaks (lambda), the arc length at each, and sqrt(1 + g^2) of each break interval where
+    the grade g is constant there (outside the vertical blends; -1 inside one)."""
 
     pl: np.ndarray
     pka: np.ndarray
@@ -59,15 +59,18 @@ class TurnArrays(NamedTuple):
     horizontal_m: float
     brk: np.ndarray
     s_brk: np.ndarray
+    brk_slope: np.ndarray
 
 
 @register_jitable(inline="always")
 def heading_at(u: float, length: float, ka: float, kb: float, psi0: float) -> Any:
     """Heading, curvature and d(curvature)/du at u in a piece (S, Sint, S' of the ramp at x = u / L)."""
     x = u / length if length > 0.0 else 0.0
-    s = 3.0 * x * x - 2.0 * math.pow(x, 3.0)
-    sint = math.pow(x, 3.0) - 0.5 * math.pow(x, 4.0)
-    ds = 6.0 * x - 6.0 * x * x
+    x2 = x * x
+    x3 = x2 * x
+    s = 3.0 * x2 - 2.0 * x3
+    sint = x3 - 0.5 * (x3 * x)
+    ds = 6.0 * x - 6.0 * x2
     dk = kb - ka
     psi = psi0 + ka * u + dk * length * sint
     kappa = ka + dk * s
@@ -77,7 +80,15 @@ def heading_at(u: float, length: float, ka: float, kb: float, psi0: float) -> An
 
 @register_jitable
 def piece_position(u: float, length: float, ka: float, kb: float, psi0: float, w: Any) -> Any:
-    """int_0^u (cos psi, sin psi) du' in a piece (24-point Gauss-Legendre); w: work of 48."""
+    """int_0^u (cos psi, sin psi) du' in a piece: exact on a straight piece (u (cos psi0, sin psi0)) and on an
+    arc (chord 2 sin(kappa u / 2) / kappa at the mean heading psi0 + kappa u / 2), the 24-point Gauss-Legendre
+    sum on a curvature ramp; w: work of 48."""
+    if ka == kb:
+        if ka == 0.0:
+            return u * np.cos(psi0), u * np.sin(psi0)
+        a = 0.5 * ka * u
+        chord = 2.0 * np.sin(a) / ka
+        return chord * np.cos(psi0 + a), chord * np.sin(psi0 + a)
     half = 0.5 * u
     for i in range(24):
         psi = heading_at(half * (1.0 + GL24_X[i]), length, ka, kb, psi0)[0]
@@ -139,8 +150,11 @@ def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
 
 
 @register_jitable
-def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> Any:
-    """int_a^lambda sqrt(1 + z'^2) dlambda' (24-point Gauss-Legendre; a, lambda between two breaks)."""
+def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
+    """int_a^lambda sqrt(1 + z'^2) dlambda' (a, lambda in the break interval j, or between two breaks if j < 0):
+    (lambda - a) sqrt(1 + g^2) where the grade g is constant (``brk_slope`` >= 0), else 24-point Gauss-Legendre."""
+    if j >= 0 and T.brk_slope[j] >= 0.0:
+        return (lam - a) * T.brk_slope[j]
     half = 0.5 * (lam - a)
     for i in range(24):
         zp = _vertical(T, (a + half) + half * GL24_X[i])[1]
@@ -152,7 +166,7 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any) -> Any:
 def turned_arc(T: Any, lam: float, w: Any) -> Any:
     """3-D arc length s(lambda) from the table at the breaks."""
     j = interval(lam, T.brk, T.brk.shape[0] - 2)
-    return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w)
+    return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w, j)
 
 
 @register_jitable
@@ -193,7 +207,7 @@ def _fill(T: Any, x: Any, what: int, out: Any) -> None:  # pragma: no cover - co
 def _segments(T: Any, out: Any) -> None:  # pragma: no cover - compiled
     w = np.empty(48)
     for j in range(out.shape[0]):
-        out[j] = turned_arc_from(T, T.brk[j], T.brk[j + 1], w)
+        out[j] = turned_arc_from(T, T.brk[j], T.brk[j + 1], w, j)
 
 
 def fill_turned(T: TurnArrays, x: Any, what: str) -> np.ndarray:

@@ -234,10 +234,24 @@ class TurnedWaypointPath:
             horizontal_m=self.horizontal_length_m,
             brk=f64(self._brk),
             s_brk=np.zeros(self._brk.size),
+            brk_slope=f64(self._break_slopes()),
         )
         self._s_brk = np.concatenate([[0.0], np.cumsum(fill_turned(T, None, "segments"))])
         self._arrays = T._replace(s_brk=self._s_brk)
         self.length_m = float(self._s_brk[-1])
+
+    def _break_slopes(self) -> FArray:
+        """sqrt(1 + g^2) of each arc-length break interval outside the vertical blends (grade g constant), -1
+        inside one (the breaks include every blend's ends, so each interval is wholly inside or outside)."""
+        mid = 0.5 * (self._brk[:-1] + self._brk[1:])
+        if self._centres.size:
+            near = np.min(np.abs(mid[:, None] - self._centres[None, :]), axis=1)
+        else:
+            near = np.full(mid.size, np.inf)
+        lam_w = self.waypoint_lambda_m
+        j = np.clip(np.searchsorted(lam_w, mid, side="right") - 1, 0, lam_w.size - 2)
+        g = self._grade[j]
+        return np.where(near > self.vertical_blend_m, np.sqrt(1.0 + g * g), -1.0)
 
     def _build_search(self) -> None:
         n = max(2, int(math.ceil(self.horizontal_length_m / _SAMPLE_STEP_M)) + 1)
