@@ -2,7 +2,8 @@
 
 Whole ``plan(mode="consistent")`` calls (curve checks, ODE, evaluation on the grid, residual and
 finite-difference reports) on the shipped examples: the compiled path (``backend="numba"``: compiled curve,
-fixed-step DP5(4) and complex-step evaluation, ``planning._kernels*``) and, in the same run, the pure-Python
+DP5(4) on steps fixed on the grid, failing grid steps refined locally, and complex-step evaluation,
+``planning._kernels*``) and, in the same run, the pure-Python
 path (``backend="numpy"``: dual numbers in scipy's DOP853; the curves themselves are compiled on both), plus
 ``plant="full"`` on the NPS AUV II (paper helix) and the REMUS 100 (``remus-helix``).  Wall time
 (``perf_counter``) and CPU time of the process (``process_time``), medians of ``--repeats`` (numpy: one run);
@@ -78,6 +79,7 @@ def _case(name: str, repeats: int, numpy: bool) -> dict[str, Any]:
         "state_dot_fd_error": ref.report.state_dot_fd_error,
         "grid_steps_per_node": getattr(ref._evaluate, "grid_steps_per_node", None),
         "substeps_per_step": getattr(ref._evaluate, "substeps_per_step", None),
+        "refined_grid_steps": getattr(ref._evaluate, "refined_steps", None),
     }
     if numpy and plant == "paper":
         w_np, c_np, ref_np = _timed(lambda: run("numpy"), 1)

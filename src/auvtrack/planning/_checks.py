@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import PlanningError
 from ._modes import _curve_derivs
 
-__all__ = ["fine_grid"]
+__all__ = ["fine_grid", "grid_samples"]
 
 
 # ----------------------------------------------------------------------------- checks
@@ -21,6 +21,12 @@ def _where(t: Any, pos: Any) -> str:
 def fine_grid(t: Any) -> np.ndarray:
     """The grid t and its midpoints, where ``_check_curve`` samples the curve."""
     return np.linspace(t[0], t[-1], 2 * (t.size - 1) + 1)
+
+
+def grid_samples(t: Any, d: Any) -> np.ndarray | None:
+    """The grid's part of the curve samples d of ``_check_curve`` (every other one), if their times are the grid's
+    own (so the planner need not sample the grid again), else None."""
+    return np.ascontiguousarray(d[:, ::2]) if np.array_equal(fine_grid(t)[::2], t) else None
 
 
 def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) -> Any:

@@ -2,18 +2,23 @@
 
 The planning ODE of ``mode="consistent"`` (s = (phi, theta, psi, p), s_dot = (J2 nu_2, p_dot of (6d)),
 ``planning._modes.consistent_core``) is integrated by the Dormand-Prince 5(4) pair (Dormand & Prince 1980,
-the tableau below) with a *fixed* step h = k dt / m on the plan's grid (k or m a power of two).  With the step
-fixed, every stage time t_j + c_i h is known before the integration starts, so the curve (any ``Curve``,
-user curves and timed paths included) is sampled once, vectorised, at all stage times, and the compiled
-loop never calls back into Python.
+the tableau below) with steps fixed on the plan's grid: h = k dt (k a power of two), or dt with the grid steps
+that need it split into m_j = 2, 4, ... substeps.  With the steps fixed, every stage time t_j + c_i h is known
+before a pass starts, so the curve (any ``Curve``, user curves and timed paths included) is sampled once,
+vectorised, at all stage times of the pass, and the compiled loop never calls back into Python (a locally
+refined grid step is sampled and integrated on its own, then the pass resumes).
 
 Accuracy contract (the same numbers as the adaptive DOP853 of the Python path, ``_ODE_RTOL``,
 ``_ODE_ATOL`` of ``planning._planner``): every step's embedded error estimate err = h sum (b_i - b*_i) k_i
 satisfies rms(err / (atol + rtol max(|y_j|, |y_j+1|))) <= 1.  Steps longer than dt (k > 1) must in addition
-keep the interpolant's defect on the grid, h |y_H'(t) - f(y_H(t))|, within the same norm (``defect``); the
-longest such step up to ``MAX_STEP_S`` is used, else m = 1, 2, 4, ... substeps per grid step until every step
-passes; past ``MAX_SUBSTEPS`` substeps (or if the state becomes non-finite) ``integrate`` returns None and the
-planner uses the adaptive Python path, whose messages say where the curve fails.
+keep the interpolant's defect on the grid, h |y_H'(t) - f(y_H(t))|, within the same norm (``defect``).  Step
+choice: the longest k up to ``MAX_STEP_S`` first; after a failed attempt with worst error norm err the next k
+is k / 2^``_halvings(err)`` (the error of a 5th-order step scales as h^5, so halvings = ceil(log2(err) / 5):
+attempts predicted to fail are skipped); below k = 1, steps of dt, each failing grid step split on its own
+into m_j substeps (m_j from its error, doubled until every substep passes; ``_refine_step``).  More than
+``MAX_LOCAL_REFINE`` such grid steps: m = 2, 4, ... substeps in every grid step instead.  Past
+``MAX_SUBSTEPS`` substeps or ``MAX_REFINE`` per grid step (or if the state becomes non-finite) ``integrate``
+returns None and the planner uses the adaptive Python path, whose messages say where the curve fails.
 
 Between the nodes the state is the quintic Hermite interpolant of y, y_dot = f(y) and y_ddot (the
 complex-step time derivative of f along the solution, from the same pass of ``planning._compiled`` that

@@ -39,7 +39,7 @@ from ..models.paper import paper_params, paper_rhs_into
 from ..vehicles import AnyVehicle, Environment, Vehicle, load_vehicle
 from . import _compiled, _kernels
 from . import _dual as D
-from ._checks import _check_curve, _check_feasible, fine_grid
+from ._checks import _check_curve, _check_feasible, grid_samples
 from ._curves import Curve, Path, TimedPath
 from ._full import (
     FULL_RESIDUAL_EQUATIONS,
@@ -221,13 +221,11 @@ def _timed_curve(curve: Any, timing: TimingLaw | None) -> Any:
     return curve
 
 
-def _solve(
-    curve: Any, P: Any, mode: str, d0: Any, t: np.ndarray, current: Any, compiled: bool, grid_d: Any = None
-) -> tuple[Any, str]:
+def _solve(curve: Any, P: Any, mode: str, dfine: Any, t: np.ndarray, current: Any, compiled: bool) -> tuple[Any, str]:
     """Initial state and the planning ODE of ``mode``, integrated on the grid t: (dense solution, initial-condition
     text); compiled consistent mode: a ``planning._kernels.ConsistentSolution`` (the evaluator itself) if it
-    meets the accuracy contract, else the adaptive DOP853 solution as on the Python path.  ``grid_d``: the curve
-    already sampled on t (or None)."""
+    meets the accuracy contract, else the adaptive DOP853 solution as on the Python path."""
+    d0 = dfine[:, :1]
     if mode == "paper":
         y0 = _paper_initial(P, d0)
         ic = "quasi-steady sway/heave at t = 0: vdot = wdot = 0 in (6b), (6c) (the trim state on trim curves)"
@@ -254,7 +252,7 @@ def _solve(
     if not np.all(np.isfinite(ydot0)):
         raise PlanningError(f"the {mode} planning equations are singular at t = 0 (u = 0?); check the curve")
     if compiled:
-        fast = _kernels.integrate(curve, P, y0, t, _ODE_RTOL, _ODE_ATOL, grid_d)
+        fast = _kernels.integrate(curve, P, y0, t, _ODE_RTOL, _ODE_ATOL, grid_samples(t, dfine))
         if fast is not None:
             return fast, ic
     return _integrate(rhs, y0, float(t[-1]), mode), ic
@@ -376,9 +374,7 @@ def _plan_paper(
     )
     P = paper_params(vehicle, environment)
     compiled = numba and mode == "consistent"
-    # the curve checks sampled the grid already (every other sample of dfine) if their times are the grid's
-    grid_d = np.ascontiguousarray(dfine[:, ::2]) if np.array_equal(fine_grid(t)[::2], t) else None
-    sol, ic = _solve(curve, P, mode, dfine[:, :1], t, environment.current_ned_m_s, compiled, grid_d)
+    sol, ic = _solve(curve, P, mode, dfine, t, environment.current_ned_m_s, compiled)
     chi_grid = None
     if mode == "paper":
         Vg = dfine[1, ::2]
