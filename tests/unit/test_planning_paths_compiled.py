@@ -118,3 +118,18 @@ def test_turned_path_heading_and_blend_sources_by_hand():
     z2 = [kt.blend_at(100.0 + x, centres, dgrade, b)[2] for x in kt.GL24_X * b]
     assert math.isclose(float(np.dot(z2, kt.GL24_W)) * b, 0.2, rel_tol=1e-13)
     assert kt.blend_at(200.0, centres, dgrade, b) == (0.0, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    "piece",
+    [(37.0, 50.0, 0.0, 0.0, 0.7), (30.0, 30.0, 0.025, 0.025, -1.2), (12.0, 30.0, -0.025, -0.025, 2.9)],
+    ids=["straight", "arc-starboard", "arc-port"],
+)
+def test_straight_and_arc_pieces_in_closed_form_match_adaptive_quadrature(piece):
+    """piece_position's exact straight-piece and arc formulas against scipy's adaptive quadrature of
+    (cos psi, sin psi) with the heading of heading_at."""
+    u, L, ka, kb, psi0 = piece
+    x, y = kt.piece_position(u, L, ka, kb, psi0, np.empty(48))
+    for got, fn in ((x, math.cos), (y, math.sin)):
+        ref = quad(lambda v: fn(kt.heading_at(v, L, ka, kb, psi0)[0]), 0.0, u, epsabs=1e-12, epsrel=0.0)[0]
+        assert abs(got - ref) <= 1e-12
