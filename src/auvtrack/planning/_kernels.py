@@ -97,7 +97,7 @@ def _stage_state(y: Any, K: Any, i: int, h: float, out: Any) -> None:  # pragma:
 
 
 @register_jitable
-def _dp5_step(P: Any, y: Any, D: Any, base: int, h: float, tol: Any, K: Any, ys: Any, out: Any) -> float:
+def _dp5_step(P: Any, y: Any, D: Any, base: int, h: float, tol: Any, K: Any, ys: Any, out: Any) -> Any:
     """One DP5 step from y with K[0] = f(y); stages from the curve samples base ... base + 5 of D.  Writes the
     new state to out and f there to K[6]; returns the step's error norm (module docstring)."""
     for i in range(1, 6):
@@ -404,7 +404,9 @@ def _locally_refined(
     return _assemble(curve, P, t, ts[::_N_NEW], Y, F, Dn, inner)
 
 
-def _assemble(curve: Any, P: Any, t: np.ndarray, tg: np.ndarray, Y: Any, F: Any, Dn: Any, inner: Any) -> Any:
+def _assemble(
+    curve: Any, P: Any, t: np.ndarray, tg: np.ndarray, Y: Any, F: Any, Dn: Any, inner: Any
+) -> ConsistentSolution:
     """The locally refined solution: the grid nodes (times tg) with the substeps' nodes inserted."""
     parts_t, parts_y, parts_f, parts_d, grid_index = [], [], [], [], np.empty(tg.size, dtype=np.int64)
     start, pos = 0, 0
