@@ -273,8 +273,25 @@ class ConsistentSolution:
             self._rows = (S[::m], SD[::m], FF[::m])
         else:
             d = _curve_derivs(curve, t) if grid_d is None else grid_d
-            S, SD, FF, _ = consistent_evaluate(P, self.ode_state(t), d)
-            self._rows = (S, SD, FF)
+            self._rows = self._coarse_rows(t, k, d, D, (S, SD, FF))
+
+    def _coarse_rows(self, t: np.ndarray, k: int, d: np.ndarray, D: np.ndarray, node_rows: Any) -> Any:
+        """Rows on the grid t when a node spans k grid steps, from the interpolant and the curve d on the grid; a
+        grid point where both equal a node's (every k-th, when its time is the node's) takes the node's row (the
+        same function of the same numbers), the others are evaluated."""
+        y = self.ode_state(t)
+        same = np.zeros(t.size, dtype=bool)
+        if t[::k].size == self.Y.shape[0]:
+            same[::k] = np.all(y[::k] == self.Y, axis=1) & np.all(d[:, ::k] == D, axis=(0, 2))
+        if not np.any(same):
+            return consistent_evaluate(self.P, y, d)[:3]
+        other = ~same
+        rows = tuple(np.empty((t.size, r.shape[1])) for r in node_rows)
+        new = consistent_evaluate(self.P, y[other], np.ascontiguousarray(d[:, other]))
+        for out, nr, nw in zip(rows, node_rows, new):
+            out[same] = nr[same[::k]]
+            out[other] = nw
+        return rows
 
     def defect(self, rtol: float, atol: float) -> float:
         """Largest h |y_interp'(t) - f(y_interp(t))| / (atol + rtol |y|) (rms over the 4 states) on the grid:
