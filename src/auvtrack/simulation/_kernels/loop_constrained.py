@@ -12,12 +12,38 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
 
 from ...control.constrained_kernel import constrained_control
 from .batch_full_steps import rk4_step_full_current
 from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, check_and_record, rk4_buffers
 
-__all__ = ["closed_loop_full_constrained"]
+__all__ = ["closed_loop_full_constrained", "constrained_sample"]
+
+
+@register_jitable(inline="always")
+def constrained_sample(x, ref_k, ref_dot_k, s, md, pr, g, dt, limits, stats, ui, dem_k):
+    """One sample of the loop: run-status checks (``check_and_record``; ``limits = (pitch_limit,
+    min_surge, diverge_m)``), then the law ``constrained``: its five commands into ``ui``, its four
+    demands into ``dem_k``.  Returns (status, sampled, controller state): ``sampled`` when the law ran
+    and returned commands (``status`` then ST_OK, or ST_NONFINITE for a non-finite command).  The one
+    body of ``closed_loop_full_constrained`` and ``replay_constrained.replay_loop`` (inlined: no call)."""
+    pitch_limit, min_surge, diverge_m = limits
+    status = check_and_record(x, ref_k, pitch_limit, min_surge, diverge_m, stats)
+    sampled = False
+    if status == ST_OK:
+        ok, cmd, dem, s = constrained_control(x[:12], ref_k, ref_dot_k, s, md, pr, g, dt)
+        if not ok:
+            status = ST_SURGE
+        else:
+            sampled = True
+            for i in range(5):
+                ui[i] = cmd[i]
+                if not math.isfinite(cmd[i]):
+                    status = ST_NONFINITE
+            for i in range(4):
+                dem_k[i] = dem[i]
+    return status, sampled, s
 
 
 @njit(cache=True)
@@ -56,18 +82,9 @@ def closed_loop_full_constrained(
     stage = 0
     k = 0
     while True:
-        status = check_and_record(xa, ref[k], pitch_limit, min_surge, diverge_m, stats)
-        if status == ST_OK:
-            ok, cmd, dem, s = constrained_control(xa[:12], ref[k], ref_dot[k], s, md, pr, g, dt)
-            if not ok:
-                status = ST_SURGE
-            else:
-                for i in range(5):
-                    ui[i] = cmd[i]
-                    if not math.isfinite(cmd[i]):
-                        status = ST_NONFINITE
-                for i in range(4):
-                    out_ucmd[k, i] = dem[i]
+        status, _, s = constrained_sample(
+            xa, ref[k], ref_dot[k], s, md, pr, g, dt, (pitch_limit, min_surge, diverge_m), stats, ui, out_ucmd[k]
+        )
         out_x[k, :] = xa
         if status == ST_OK:
             out_ui[k, :] = ui

@@ -1,18 +1,18 @@
-"""The loop of ``closed_loop_full_constrained`` (``loop_constrained.py``) with the controller state stored on every
-sample: the kernel of ``analysis.constrained_replay`` (issue #13, docs/controller.md 10.7).  Its equality with the
-campaign's batch kernel is tested (tests/unit/test_constrained_replay.py)."""
+"""The loop of ``closed_loop_full_constrained`` (``loop_constrained.py``, the same per-sample body
+``constrained_sample``) with the controller state stored on every sample: the kernel of
+``analysis.constrained_replay`` (issue #13, docs/controller.md 10.7).  Its equality with the campaign's
+batch kernel is tested (tests/unit/test_constrained_replay.py)."""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numba import njit
 
-from ...control.constrained_kernel import constrained_control
 from .batch_full_steps import rk4_step_full_current
-from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, ST_SURGE, check_and_record, rk4_buffers
+from .loop import N_RUN_STATS, ST_NONFINITE, ST_OK, rk4_buffers
+from .loop_constrained import constrained_sample
 
 __all__ = ["replay_loop"]
 
@@ -34,20 +34,11 @@ def replay_loop(x0, ref, ref_dot, P, md, pr, g, s0, dt, n_steps, limits, current
     s = s0
     k = 0
     while True:
-        status = check_and_record(xa, ref[k], limits[0], limits[1], limits[2], stats)
-        if status == ST_OK:
-            ok, cmd, dem, s = constrained_control(xa[:12], ref[k], ref_dot[k], s, md, pr, g, dt)
-            if not ok:
-                status = ST_SURGE
-            else:
-                for i in range(5):
-                    ui[i] = cmd[i]
-                    if not math.isfinite(cmd[i]):
-                        status = ST_NONFINITE
-                for i in range(4):
-                    out_dem[k, i] = dem[i]
-                out_ui[k, :] = ui
-                _state_row(s, out_s[k])
+        lim = (limits[0], limits[1], limits[2])
+        status, sampled, s = constrained_sample(xa, ref[k], ref_dot[k], s, md, pr, g, dt, lim, stats, ui, out_dem[k])
+        if sampled:
+            out_ui[k, :] = ui
+            _state_row(s, out_s[k])
         out_x[k, :] = xa
         if status != ST_OK or k == n_steps:
             break
