@@ -5,7 +5,8 @@
 The box is shared, so absolute rates drift; running old and new alternately (old, new, old, new, ...)
 and comparing medians of the same run cancels most of the drift.  Each tree runs its *own*
 benchmark scripts (``<tree>/benchmarks/*.py``) against its own ``src`` (``PYTHONPATH``), so a
-changed API is benchmarked with the script that belongs to it.  Prints one JSON object.
+changed API is benchmarked with the script that belongs to it, and with its own numba cache
+(``<tree>/.numba_cache`` when that directory exists).  Prints one JSON object.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ def _get(d: dict, path: str) -> float:
 
 def _run(tree: Path, name: str, args: list[str]) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    if (tree / ".numba_cache").is_dir():  # the tree's own kernel cache (no cache races between trees)
+        env["NUMBA_CACHE_DIR"] = str(tree / ".numba_cache")
     out = subprocess.run(
         [sys.executable, str(tree / "benchmarks" / f"{name}.py"), *args],
         env=env,
