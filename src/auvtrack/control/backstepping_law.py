@@ -64,13 +64,12 @@ def _angle_error(a: Any, on: Any) -> Any:
     return a
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _kinematic_virtual_controls(trig: Any, ex: Any, ey: Any, ez: Any, ephi: Any, eth: Any, epsi: Any, g: Any) -> Any:
     """(18) alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e and (21) alpha_1 = -J1^T(eta2) (K + K1) eta1e, J1 of (3).
 
     ``trig = (cos phi, sin phi, cos theta, sin theta, cos psi, sin psi)``.  Returns
-    (alpha_p, alpha_q1, alpha_r1, alpha_u_eta1, alpha_v, alpha_w).  Inlined by numba's IR inliner (as
-    ``_virtual_controls_at``): LLVM kept both as calls, two more per closed-loop step (issue #11)."""
+    (alpha_p, alpha_q1, alpha_r1, alpha_u_eta1, alpha_v, alpha_w)."""
     cf, sf, ct, st, cps, sp = trig
     # (18): alpha_v2 = -J2^-1(eta2) (K2 + K3) eta2e
     k23 = g.k2 + g.k3
@@ -249,7 +248,7 @@ def _alpha_dots(
     return res[0].imag / h, res[4].imag / h, res[5].imag / h
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _virtual_controls_at(x: Any, ref: Any, cp: Any, g: Any, variant: Any) -> Any:
     """``virtual_controls()`` of the state ``x`` and reference ``ref`` (12,) arrays (float64)."""
     return virtual_controls(

@@ -28,7 +28,7 @@ from .pid_los_law import PidLosGainsRecord, pid_los_control
 __all__ = ["LAWS", "register_law", "control_step"]
 
 
-@register_jitable(inline="always")
+@register_jitable
 def _backstepping_step(
     x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
 ) -> Any:
@@ -74,7 +74,7 @@ def control_step(
     return LAWS[fields](x, ref, ref_dot, cparams, gains, variant, cstate, dt, out_tau)
 
 
-@overload(control_step, inline="always")
+@overload(control_step)
 def _control_step_overload(
     x: Any, ref: Any, ref_dot: Any, cparams: Any, gains: Any, variant: Any, cstate: Any, dt: Any, out_tau: Any
 ) -> Any:
