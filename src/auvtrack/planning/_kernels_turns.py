@@ -97,16 +97,28 @@ def piece_position(u: float, length: float, ka: float, kb: float, psi0: float, w
     return pairwise_sum(w, 24) * half, pairwise_sum(w[24:], 24) * half
 
 
-@register_jitable(inline="always")
-def blend_at(lam: float, centres: Any, dgrade: Any, b: float) -> Any:
-    """Corrections (z, z', z'', z''') of the nearest vertical blend to the piecewise-linear depth."""
+@register_jitable
+def _nearest_blend(lam: float, centres: Any) -> int:
+    """Index of the blend centre nearest lambda (the lower one on a tie), nondecreasing in lambda; centres non-empty."""
     nc = centres.shape[0]
-    if nc == 0:
-        return 0.0, 0.0, 0.0, 0.0
     top = nc - 1 if nc > 1 else 1
     k = min(max(int(np.searchsorted(centres, lam)), 1), top) - 1
     if nc > 1 and abs(lam - centres[k + 1]) < abs(lam - centres[k]):
         k = k + 1
+    return k
+
+
+@register_jitable(inline="always")
+def blend_at(lam: float, centres: Any, dgrade: Any, b: float) -> Any:
+    """Corrections (z, z', z'', z''') of the nearest vertical blend to the piecewise-linear depth."""
+    if centres.shape[0] == 0:
+        return 0.0, 0.0, 0.0, 0.0
+    return _blend_k(lam, _nearest_blend(lam, centres), centres, dgrade, b)
+
+
+@register_jitable(inline="always")
+def _blend_k(lam: float, k: int, centres: Any, dgrade: Any, b: float) -> Any:
+    """``blend_at``'s corrections of the blend k."""
     sig = lam - centres[k]
     dg = dgrade[k] if abs(sig) <= b else 0.0
     x = min(max(sig / b, -1.0), 1.0)
@@ -156,8 +168,25 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
     if j >= 0 and T.brk_slope[j] >= 0.0:
         return (lam - a) * T.brk_slope[j]
     half = 0.5 * (lam - a)
+    lo, hi = (a + half) + half * GL24_X[0], (a + half) + half * GL24_X[23]  # the extreme nodes
+    nw = T.wlam.shape[0] - 2
+    jw = interval(lo, T.wlam, nw)
+    # both look-ups are monotone in lambda: equal at the extreme nodes, they hold for all 24
+    same = interval(hi, T.wlam, nw) == jw
+    k = -1
+    if T.centres.shape[0] > 0:
+        k = _nearest_blend(lo, T.centres)
+        kh = _nearest_blend(hi, T.centres)
+        same = same and kh == k
+    g, centres, dgrade, b = T.grade[jw], T.centres, T.dgrade, T.blend_m
     for i in range(24):
-        zp = _vertical(T, (a + half) + half * GL24_X[i])[1]
+        li = (a + half) + half * GL24_X[i]
+        if not same:
+            zp = _vertical(T, li)[1]
+        elif k >= 0:
+            zp = g + _blend_k(li, k, centres, dgrade, b)[1]
+        else:
+            zp = g + 0.0
         w[i] = np.sqrt(1.0 + zp * zp) * GL24_W[i]
     return pairwise_sum(w, 24) * half
 
