@@ -161,12 +161,18 @@ def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
     )
 
 
+@register_jitable(inline="always")
+def _constant_grade_arc(T: Any, a: float, lam: float, j: int) -> Any:
+    """int_a^lambda sqrt(1 + g^2) dlambda' = (lambda - a) sqrt(1 + g^2) in the break interval j of constant grade g."""
+    return (lam - a) * T.brk_slope[j]
+
+
 @register_jitable
 def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
     """int_a^lambda sqrt(1 + z'^2) dlambda' (a, lambda in the break interval j, or between two breaks if j < 0):
     (lambda - a) sqrt(1 + g^2) where the grade g is constant (``brk_slope`` >= 0), else 24-point Gauss-Legendre."""
     if j >= 0 and T.brk_slope[j] >= 0.0:
-        return (lam - a) * T.brk_slope[j]
+        return _constant_grade_arc(T, a, lam, j)
     half = 0.5 * (lam - a)
     lo, hi = (a + half) + half * GL24_X[0], (a + half) + half * GL24_X[23]  # the extreme nodes
     nw = T.wlam.shape[0] - 2
@@ -195,6 +201,8 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
 def turned_arc(T: Any, lam: float, w: Any) -> Any:
     """3-D arc length s(lambda) from the table at the breaks."""
     j = interval(lam, T.brk, T.brk.shape[0] - 2)
+    if T.brk_slope[j] >= 0.0:  # the constant-grade case without the call of turned_arc_from
+        return T.s_brk[j] + _constant_grade_arc(T, T.brk[j], lam, j)
     return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w, j)
 
 
