@@ -26,7 +26,7 @@ import numpy as np
 from ..control import ParameterError, perturb_vehicle
 from ..errors import ConfigError
 from ..models.paper import STATE_LABELS
-from ..models.remus100 import remus100_params, remus100_propeller
+from ..models.remus100 import remus100_params, remus100_thrust
 from .metrics import max_fin_cmd_rate_deg_s, tracking_errors
 from .nmpc_run import step_time_summary
 from .path_following_nmpc import _controller_function, load_remus_nmpc_settings
@@ -135,8 +135,7 @@ def _plan(sc: Any, duration: float, dt: float, retime: bool) -> Any:
 def _timeseries(run: Any, R: np.ndarray, plant_vehicle: Any) -> dict[str, Any]:
     """The reproduce columns (module docstring) of the sampled run."""
     p = remus100_params(plant_vehicle)
-    speed = np.linalg.norm(run.x[:, 0:3], axis=1)
-    thrust = np.array([remus100_propeller(n / 60.0, U, p)[0] for n, U in zip(run.u[:, 2], speed)])
+    thrust = remus100_thrust(run.u[:, 2], run.x, p)
     ts: dict[str, Any] = {"t": run.t}
     for i, name in enumerate(STATE_LABELS):
         ts[name] = run.x[:, i]

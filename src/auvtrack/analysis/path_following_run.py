@@ -35,7 +35,7 @@ from ..config import read_toml
 from ..control.alos3d_controller import initial_alos3d_state
 from ..errors import ConfigError, SimulationError
 from ..models.paper import STATE_LABELS
-from ..models.remus100 import remus100_params, remus100_propeller
+from ..models.remus100 import remus100_params, remus100_thrust
 from ..planning import polyline_distance
 from ..simulation.path_following import PathFollowingRun, path_error_metrics
 from ..simulation.path_following_scenario import (
@@ -129,9 +129,7 @@ def path_following_metrics(
 
 def _thrust(sc: PathFollowingScenario, x: np.ndarray, rpm: np.ndarray) -> np.ndarray:
     """Propeller thrust [N] of the REMUS 100 model for the shaft speeds ``rpm`` (model step 7)."""
-    pp = remus100_params(sc.vehicle)
-    speed = np.linalg.norm(x[:, 0:3], axis=1)
-    return np.array([remus100_propeller(float(n) / 60.0, float(U), pp)[0] for n, U in zip(rpm, speed)])
+    return remus100_thrust(rpm, x, remus100_params(sc.vehicle))
 
 
 def _timeseries(sc: PathFollowingScenario, run: PathFollowingRun, polyline: np.ndarray) -> dict[str, np.ndarray]:

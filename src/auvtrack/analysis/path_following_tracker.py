@@ -29,7 +29,7 @@ import numpy as np
 from ..config import TableReader
 from ..errors import ConfigError
 from ..models.paper import STATE_LABELS
-from ..models.remus100 import remus100_params, remus100_propeller
+from ..models.remus100 import remus100_params, remus100_thrust
 from ..planning import ConstantSpeed, TurnedWaypointPath, plan, polyline_distance
 from ..simulation.path_following import mss_current_samples
 from ..simulation.path_following_scenario import PathFollowingScenario
@@ -147,10 +147,9 @@ def tracker_timeseries(
         ts[name] = X[:, i]
         ts[f"{name}_ref"] = R[:m, i]
     pp = remus100_params(sc.vehicle)
-    speed = np.linalg.norm(X[:, 0:3], axis=1)
-    thrust = [remus100_propeller(float(k) / 60.0, float(v), pp)[0] for k, v in zip(U[:, 2], speed)]
+    thrust = remus100_thrust(U[:, 2], X, pp)
     ts.update(
-        T=np.array(thrust),
+        T=thrust,
         delta_r=U[:, 0],
         delta_s=U[:, 1],
         delta_b=np.zeros(m),

@@ -64,6 +64,7 @@ from .fossen import (
 from .kinematics import J2_apply
 
 __all__ = [
+    "remus100_thrust",
     "REMUS_INPUT_LABELS",
     "REMUS_STATE_LABELS",
     "Remus100Params",
@@ -166,6 +167,13 @@ def remus100_propeller(n_rps: float, U: float, p: Remus100Params) -> tuple[float
         X_prop = p.rho * D**4 * p.KT_0 * abs(n_rps) * n_rps
         K_prop = p.rho * D**5 * p.KQ_0 * abs(n_rps) * n_rps
     return X_prop, K_prop
+
+
+def remus100_thrust(n_rpm: np.ndarray, x: np.ndarray, p: Remus100Params) -> np.ndarray:
+    """Propeller thrust X_prop [N] (model step 7) of the shaft speeds ``n_rpm`` (N,) [rpm] at the speeds
+    |(u, v, w)| of the states ``x`` (N, >= 3): the ``T`` column of a REMUS 100 run's time series."""
+    speed = np.linalg.norm(np.asarray(x)[:, 0:3], axis=1)
+    return np.array([remus100_propeller(float(n) / 60.0, float(U), p)[0] for n, U in zip(n_rpm, speed)])
 
 
 @register_jitable

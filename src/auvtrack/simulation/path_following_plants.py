@@ -26,7 +26,7 @@ from numba import njit
 
 from ..control.alos3d_controller import Alos3dParams, Alos3dState, alos3d_step, initial_alos3d_state
 from ..errors import SimulationError
-from ..models.remus100 import remus100_propeller
+from ..models.remus100 import remus100_thrust
 from ._kernels.loop_full import rk4_step_full_first_status
 from .full import applied_paper_inputs
 from .path_following import PATH_FOLLOWING_LOG_LABELS, MssCurrentParams, PathFollowingRun, run_alos3d_remus
@@ -129,8 +129,7 @@ def run_alos3d_remus_still(
         )
     except SimulationError as exc:
         raise SimulationError(f"alos3d on the REMUS 100: {exc}") from exc
-    speed = np.linalg.norm(run.x[:, 0:3], axis=1)
-    thrust = np.array([remus100_propeller(float(n) / 60.0, float(v), plant)[0] for n, v in zip(run.u[:, 2], speed)])
+    thrust = remus100_thrust(run.u[:, 2], run.x, plant)
     applied = np.column_stack([thrust, run.u[:, 0], run.u[:, 1], np.zeros(run.t.size)])  # no bow planes
     return Alos3dLoopRun(run=run, plant_state=run.x, applied=applied, stopped="")
 
