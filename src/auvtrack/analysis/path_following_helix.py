@@ -26,18 +26,22 @@ from typing import Any
 
 import numpy as np
 
-from ..control.alos3d_controller import initial_alos3d_state, load_alos3d_config_for_plant
+from ..control.alos3d_controller import load_alos3d_config_for_plant
 from ..control.guidance import check_waypoints
 from ..control.guidance.helix_waypoints import HelixPolyline, helix_distance, helix_polyline
-from ..errors import ConfigError, SimulationError
-from ..models.paper import STATE_LABELS
+from ..errors import ConfigError
 from ..planning import Helix, polyline_distance
 from ..planning._full import full_plant_params, full_trim, screw_rate
 from ..planning._scenario import _full_plant_vehicle
 from ..simulation.path_following_plants import ALOS3D_LOOPS
-from ..simulation.path_following_timing import time_alos3d_steps
 from ..simulation.plants import FULL, resolve_plant
-from .path_following_run import path_end_index, path_following_metrics
+from .path_following_run import (
+    alos3d_timeseries,
+    path_end_index,
+    path_error_statistics,
+    replayed_step_times,
+    step_timing,
+)
 from .remus_runs import plant_scale, section_iv_scaled_error
 
 __all__ = ["check_helix_scenario", "fly_alos3d_helix", "helix_trim_start"]
@@ -108,20 +112,15 @@ def fly_alos3d_helix(
     )
     wall = time.perf_counter() - wall
     run = lr.run
-    times, replay = time_alos3d_steps(run.x, points, cp, initial_alos3d_state(float(x0[11]), shaft), dt)
-    if not np.array_equal(replay, run.u):
-        raise SimulationError("the timing replay of alos3d did not reproduce the run's commands")
+    times = replayed_step_times(run, points, cp, float(x0[11]), shaft, dt)
     pos = run.x[:, 6:9]
     polyline, helix = polyline_distance(pos, points), helix_distance(sc.curve, pos)
-    ts = _timeseries(run, lr.applied, polyline)
+    still = np.zeros(run.t.size)
+    ts = alos3d_timeseries(run, lr.applied, polyline, still, still.copy())
     summary = _summary(sc, definition.name, pv, ts, lr.stopped, config, dt, duration, wall)
     summary |= _metrics(ts, points, helix)
     summary.update(
-        time_per_step_s={"median": float(np.median(times)), "p99": float(np.percentile(times, 99))},
-        time_per_step_note=(
-            "alos3d's compiled step called from Python once per control step on the run's states "
-            "(replay; includes numba's dispatch from Python, so an upper bound on the step itself)"
-        ),
+        **step_timing(times),
         discretisation=dict(
             rule="equal helix-angle steps, 3-D chord = 2 switch_radius_m (control.guidance.helix_waypoints)",
             step_deg=math.degrees(poly.step_rad),
@@ -143,51 +142,17 @@ def fly_alos3d_helix(
 
 def _metrics(ts: dict[str, np.ndarray], points: np.ndarray, helix: np.ndarray) -> dict[str, Any]:
     end = path_end_index(np.column_stack([ts["x"], ts["y"], ts["z"]]), points, ts["waypoint_index"])
-    try:
-        m: dict[str, Any] = path_following_metrics(
-            ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], end
-        )
-    except SimulationError as exc:  # stopped before the second waypoint
-        return {k: None for k in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m")} | {
-            "metrics_note": str(exc)
-        }
-    first = int(m["first_switch_time_index"])
-    h = helix[first:end]
+    m = path_error_statistics(ts, end)
+    if "metrics_note" in m:  # stopped before the second waypoint
+        return m
+    h = helix[int(m["first_switch_time_index"]) : end]
     m.update(
         rms_helix_error_m=float(np.sqrt(np.mean(h**2))),
         max_helix_error_m=float(np.max(h)),
         final_helix_error_m=float(helix[-1]),
-        path_error_window_s=[float(ts["t"][first]), float(ts["t"][end - 1])],
     )
+    m["path_error_window_s"] = m.pop("path_error_window_s")  # last, as before
     return m
-
-
-def _timeseries(run: Any, applied: np.ndarray, polyline: np.ndarray) -> dict[str, np.ndarray]:
-    n = run.t.size
-    ts: dict[str, np.ndarray] = {"t": run.t}
-    for i, name in enumerate(STATE_LABELS):
-        ts[name] = run.x[:, i]
-        ts[f"{name}_ref"] = np.full(n, math.nan)  # a path follower has no timed reference
-    ts.update(
-        T=applied[:, 0],
-        delta_r=applied[:, 1],
-        delta_s=applied[:, 2],
-        delta_b=applied[:, 3],
-        delta_r_cmd=run.u[:, 0],
-        delta_s_cmd=run.u[:, 1],
-        V3=np.full(n, math.nan),
-        y_e=run.signal("y_e"),
-        z_e=run.signal("z_e"),
-        path_error=polyline,
-        polyline_error=polyline,
-        shaft_rpm=run.u[:, 2],
-        alpha_c_hat=run.signal("alpha_c_hat"),
-        beta_c_hat=run.signal("beta_c_hat"),
-        waypoint_index=run.signal("waypoint_index"),
-        current_speed=np.zeros(n),
-        current_direction=np.zeros(n),
-    )
-    return ts
 
 
 def _summary(

@@ -54,6 +54,11 @@ __all__ = [
     "fly_alos3d_timed",
     "path_following_metrics",
     "path_end_index",
+    "path_error_statistics",
+    "alos3d_timeseries",
+    "replayed_step_times",
+    "step_timing",
+    "ALOS3D_STEP_TIMING_NOTE",
 ]
 
 PATH_FOLLOWING_CONTROLLERS = ("alos3d", "constrained", "nmpc")
@@ -127,22 +132,51 @@ def path_following_metrics(
     return m
 
 
+def path_error_statistics(ts: dict[str, np.ndarray], end: int) -> dict[str, Any]:
+    """:func:`path_following_metrics` of a run's time series up to sample ``end``, with the window it covers
+    (``path_error_window_s``); a run that stopped before the second waypoint has no statistics after it: the
+    error keys are None and ``metrics_note`` says why."""
+    try:
+        metrics: dict[str, Any] = path_following_metrics(
+            ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], end
+        )
+    except SimulationError as exc:
+        return {k: None for k in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m")} | {
+            "metrics_note": str(exc)
+        }
+    first = int(metrics["first_switch_time_index"])
+    metrics["path_error_window_s"] = [float(ts["t"][first]), float(ts["t"][end - 1])]
+    return metrics
+
+
 def _thrust(sc: PathFollowingScenario, x: np.ndarray, rpm: np.ndarray) -> np.ndarray:
     """Propeller thrust [N] of the REMUS 100 model for the shaft speeds ``rpm`` (model step 7)."""
     return remus100_thrust(rpm, x, remus100_params(sc.vehicle))
 
 
 def _timeseries(sc: PathFollowingScenario, run: PathFollowingRun, polyline: np.ndarray) -> dict[str, np.ndarray]:
+    u, n = run.u, run.t.size
+    applied = np.column_stack([_thrust(sc, run.x, u[:, 2]), u[:, 0], u[:, 1], np.zeros(n)])  # no bow planes
+    return alos3d_timeseries(run, applied, polyline, run.signal("Vc"), run.signal("betaVc"))
+
+
+def alos3d_timeseries(
+    run: PathFollowingRun, applied: np.ndarray, polyline: np.ndarray, current_speed: np.ndarray,
+    current_direction: np.ndarray,
+) -> dict[str, np.ndarray]:  # fmt: skip
+    """The time series of an ``alos3d`` run: states (no timed reference: ``*_ref`` NaN), the applied
+    ``[T, delta_r, delta_s, delta_b]`` (N, 4), the commands, ALOS's y_e, z_e and estimates, the distance to the
+    polyline (the given path) and the current."""
     x, u, n = run.x, run.u, run.t.size
     ts: dict[str, np.ndarray] = {"t": run.t}
     for i, name in enumerate(STATE_LABELS):
         ts[name] = x[:, i]
         ts[f"{name}_ref"] = np.full(n, math.nan)  # a path follower has no timed reference
     ts.update(
-        T=_thrust(sc, x, u[:, 2]),
-        delta_r=u[:, 0],
-        delta_s=u[:, 1],
-        delta_b=np.zeros(n),  # the REMUS 100 has no bow planes
+        T=applied[:, 0],
+        delta_r=applied[:, 1],
+        delta_s=applied[:, 2],
+        delta_b=applied[:, 3],
         delta_r_cmd=u[:, 0],
         delta_s_cmd=u[:, 1],
         V3=np.full(n, math.nan),  # no Lyapunov function of (45) for this controller
@@ -154,8 +188,8 @@ def _timeseries(sc: PathFollowingScenario, run: PathFollowingRun, polyline: np.n
         alpha_c_hat=run.signal("alpha_c_hat"),
         beta_c_hat=run.signal("beta_c_hat"),
         waypoint_index=run.signal("waypoint_index"),
-        current_speed=run.signal("Vc"),
-        current_direction=run.signal("betaVc"),
+        current_speed=current_speed,
+        current_direction=current_direction,
     )
     return ts
 
@@ -173,16 +207,41 @@ def fly_alos3d_timed(sc: PathFollowingScenario) -> tuple[Any, np.ndarray, float]
     wall = time.perf_counter()
     run = run_path_following_scenario(sc)
     wall = time.perf_counter() - wall
-    step_times, replay = time_alos3d_steps(
-        run.x,
+    step_times = replayed_step_times(
+        run,
         sc.path.points,
         sc.controller.kernel_params(),
-        initial_alos3d_state(float(sc.initial_state[11]), sc.initial_shaft_rpm),
+        float(sc.initial_state[11]),
+        sc.initial_shaft_rpm,
         sc.time_step,
     )
+    return run, step_times, wall
+
+
+ALOS3D_STEP_TIMING_NOTE = (
+    "alos3d's compiled step called from Python once per control step on the run's states "
+    "(replay; includes numba's dispatch from Python, so an upper bound on the step itself)"
+)
+
+
+def replayed_step_times(
+    run: PathFollowingRun, points: np.ndarray, params: Any, psi0: float, shaft_rpm: float, dt: float
+) -> np.ndarray:
+    """Per-step compute times [s] of ``alos3d``: its compiled step replayed once per control step on the run's
+    states from the initial controller state (heading ``psi0``, shaft ``shaft_rpm``); the replay must reproduce
+    the run's commands (``SimulationError`` otherwise)."""
+    times, replay = time_alos3d_steps(run.x, points, params, initial_alos3d_state(psi0, shaft_rpm), dt)
     if not np.array_equal(replay, run.u):
         raise SimulationError("the timing replay of alos3d did not reproduce the run's commands")
-    return run, step_times, wall
+    return times
+
+
+def step_timing(times: np.ndarray) -> dict[str, Any]:
+    """The summary's ``time_per_step_s`` (median, p99) and its note, of replayed ``alos3d`` step times."""
+    return dict(
+        time_per_step_s={"median": float(np.median(times)), "p99": float(np.percentile(times, 99))},
+        time_per_step_note=ALOS3D_STEP_TIMING_NOTE,
+    )
 
 
 def run_path_following(
@@ -213,11 +272,7 @@ def run_path_following(
     summary = _summary(sc, controller, ts, metrics, sc.controller.kernel_params().fin_limit, wall)
     summary.update(
         reference="waypoint polyline (ALOS path following)",
-        time_per_step_s={"median": float(np.median(step_times)), "p99": float(np.percentile(step_times, 99))},
-        time_per_step_note=(
-            "alos3d's compiled step called from Python once per control step on the run's states "
-            "(replay; includes numba's dispatch from Python, so an upper bound on the step itself)"
-        ),
+        **step_timing(step_times),
         waypoints_reached=int(np.max(run.signal("waypoint_index"))) + 1,
         final_estimates_rad={"alpha_c_hat": float(ts["alpha_c_hat"][-1]), "beta_c_hat": float(ts["beta_c_hat"][-1])},
     )
@@ -266,15 +321,7 @@ def _run_tracker(sc: PathFollowingScenario, controller: str) -> tuple[dict[str, 
         from .path_following_tracker import run_tracker
 
         ts, f = run_tracker(sc, "constrained")
-    try:
-        metrics: dict[str, Any] = path_following_metrics(
-            ts["path_error"], ts["polyline_error"], ts["y_e"], ts["z_e"], ts["waypoint_index"], f["end"]
-        )
-        first = int(metrics["first_switch_time_index"])
-        metrics["path_error_window_s"] = [float(ts["t"][first]), float(ts["t"][f["end"] - 1])]
-    except SimulationError as exc:  # stopped before the second waypoint: no statistics after it
-        metrics = {k: None for k in ("rms_path_error_m", "max_path_error_m", "rms_polyline_error_m")}
-        metrics["metrics_note"] = str(exc)
+    metrics = path_error_statistics(ts, f["end"])
     summary = _summary(sc, controller, ts, metrics, f["fin"], f["wall"])
     summary.update(
         status=f["status"],
