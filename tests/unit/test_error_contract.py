@@ -34,14 +34,17 @@ def assert_one_line_exit_2(r, *patterns):
 
 @contextlib.contextmanager
 def tmpfs(options: str):
-    """A fresh tmpfs mounted with ``options``; skips (with the reason) when mounting is not possible."""
+    """A fresh tmpfs mounted with ``options``.  Not possible: a failure in CI (``CI=true``: CI runs as root and
+    these full-disk / read-only tests must run there), a skip with the reason elsewhere (a developer's
+    unprivileged checkout cannot make a full or read-only disk otherwise)."""
+    unable = pytest.fail if os.environ.get("CI") == "true" else pytest.skip
     if os.geteuid() != 0:
-        pytest.skip("needs root to mount a small tmpfs (a full or read-only disk cannot be made otherwise)")
+        unable("needs root to mount a small tmpfs (a full or read-only disk cannot be made otherwise)")
     d = Path(tempfile.mkdtemp(prefix="auvtrack-tmpfs-"))
     r = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(d)], capture_output=True, text=True)
     if r.returncode != 0:
         d.rmdir()
-        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
+        unable(f"cannot mount a tmpfs here: {r.stderr.strip()}")
     try:
         yield d
     finally:
