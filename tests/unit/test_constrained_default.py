@@ -1,4 +1,4 @@
-"""The law ``constrained`` as shipped (stage ``los+ff``, named in control/data/constrained_gains.toml):
+"""The law ``constrained`` as shipped (stage ``los+ff+ilos`` since session 7, named in control/data/constrained_gains.toml):
 issue #13's REMUS target for two more sign patterns (the current target and the "+" REMUS run are in
 test_constrained_section_iv.py and test_remus_flies.py), the one controller class for both plant families, and the LOS
 reference-rate feed-forward checked against a finite difference of the LOS references themselves."""
@@ -29,9 +29,13 @@ REPO = Path(__file__).resolve().parents[2]
 
 def test_the_shipped_rule_names_the_default_stage_and_the_controller_uses_it():
     rule = load_constrained_rule()
-    assert rule.stage == "los+ff" and rule.stage in ABLATION_STAGES
+    assert rule.stage == "los+ff+ilos" and rule.stage in ABLATION_STAGES
     c = ConstrainedController()
-    assert c.stage == "los+ff" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
+    assert c.stage == "los+ff+ilos" and c.gains.use_los == 1.0 and c.gains.use_los_rate == 1.0
+    assert c.gains.use_ilos == 1.0 and c.gains.use_turn_limit == 0.0  # los+ff with the integral-LOS crab input
+    assert {k: v for k, v in ABLATION_STAGES["los+ff+ilos"].items() if k != "use_ilos"} == {
+        k: v for k, v in ABLATION_STAGES["los+ff"].items() if k != "use_ilos"
+    }
     assert isinstance(c.propeller, Propeller)
 
 
@@ -48,7 +52,7 @@ def test_one_controller_class_allocates_to_the_remus_through_its_own_records():
     assert c.fin_limit_rad == pytest.approx(pv.max_fin_rad)
 
 
-def _finite_difference_case(seed: int):
+def _finite_difference_case(seed: int, stage: str = "los+ff"):
     """A state moving with constant body velocities along straight kinematics (eta1' = J1 nu,
     eta2' = J2 omega at the current attitude, integrators by their own laws), u fixed."""
     from auvtrack.models.kinematics import J1_rows
@@ -68,7 +72,7 @@ def _finite_difference_case(seed: int):
     s = ConstrainedState(*([0.0] * len(ConstrainedState._fields)))._replace(
         sz=rng.uniform(-1, 1), s_n=0.05, s_e=-0.03, uc=1.4, n_prev=1000.0
     )
-    g = gains_from_rule(load_constrained_rule(), 0.1, 1.8, **ABLATION_STAGES["los+ff"])
+    g = gains_from_rule(load_constrained_rule(), 0.1, 1.8, **ABLATION_STAGES[stage])
 
     def moved(h: float):
         phi, th, psi = x[9:12]
@@ -85,11 +89,16 @@ def _finite_difference_case(seed: int):
         xh[9:12] += h * J2 @ x[3:6]
         rh = ref.copy()
         rh[6:9] += h * ref_dot[6:9]
-        # integrators: sz' = b_z, (s_n, s_e)' = kl b_y (sin psi, -cos psi), kl = k^2 / (4 u)
+        # integrators: sz' = b_z, (s_n, s_e)' = kl c(b_y) (sin psi, -cos psi), kl = k^2 / (4 u), c(b_y) = b_y
+        # (los+ff) or the integral-LOS input (Delta / 2) sin(2 atan(b_y / Delta)) (los+ff+ilos), written here
+        # in that trigonometric form, not the kernel's rational one
         from auvtrack.control.constrained_kernel import body_position_error
 
         _, by, bz = body_position_error(x, ref)
         kl = g.k_yz**2 / (4.0 * x[0])
+        if g.use_ilos:
+            d = x[0] / g.k_yz
+            by = 0.5 * d * math.sin(2.0 * math.atan(by / d))
         sh = s._replace(
             sz=s.sz + h * bz, s_n=s.s_n + h * kl * by * math.sin(x[11]), s_e=s.s_e - h * kl * by * math.cos(x[11])
         )
@@ -98,9 +107,10 @@ def _finite_difference_case(seed: int):
     return x, ref, ref_dot, s, g, moved
 
 
+@pytest.mark.parametrize("stage", ["los+ff", "los+ff+ilos"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_los_rate_feed_forward_is_the_derivative_of_the_los_references(seed):
-    x, ref, ref_dot, s, g, moved = _finite_difference_case(seed)
+def test_los_rate_feed_forward_is_the_derivative_of_the_los_references(seed, stage):
+    x, ref, ref_dot, s, g, moved = _finite_difference_case(seed, stage)
     h = 1e-6
 
     def offsets(h_):
@@ -141,6 +151,6 @@ def test_default_law_flies_the_remus_helix_to_2_cm(signs):
         dt=sc.dt_s,
         signs=signs,
     )
-    assert s["stage"] == "los+ff" and s["status"] == "ok" and s["t_end_s"] == pytest.approx(300.0)
+    assert s["stage"] == "los+ff+ilos" and s["status"] == "ok" and s["t_end_s"] == pytest.approx(300.0)
     assert s["final_position_error_m"] <= 0.02
     assert s["max_abs_fin_cmd_deg"] <= 20.0 + 1e-12 and s["max_abs_shaft_cmd_rpm"] <= 1525.0

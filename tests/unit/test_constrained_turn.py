@@ -27,7 +27,7 @@ def test_the_turn_limited_stage_switches_on_only_the_turn_limit():
     """Stage ``los+ff+turn`` is ``los+ff`` plus the nested limits (not the shipped default: it costs the REMUS
     waypoint path its 5x margin over ALOS3D, docs/controller.md 10.7)."""
     c = ConstrainedController(stage="los+ff+turn")
-    assert load_constrained_rule().stage == "los+ff" != c.stage
+    assert load_constrained_rule().stage == "los+ff+ilos" != c.stage
     assert c.gains.use_turn_limit == 1.0 and c.gains.use_los_rate == 1.0 and c.gains.turn_rate_per_speed > 0.0
     # every earlier stage keeps its law: no turn limit there
     assert all(ABLATION_STAGES[s]["use_turn_limit"] == 0.0 for s in ABLATION_STAGES if not s.startswith("los+ff+turn"))

@@ -50,6 +50,7 @@ _SWITCHES = (
     "use_turn_limit",
     "use_turn_feedback",
     "use_heading_compensation",
+    "use_ilos",
 )
 
 
@@ -58,15 +59,16 @@ def _stage(*on: float) -> dict[str, float]:
 
 
 ABLATION_STAGES = {
-    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0),
-    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0),
-    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0),
-    "los+ff+turnfb": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0),
+    "allocation": _stage(0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "allocation+filter": _stage(1.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "full": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "crab": _stage(1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los-yz": _stage(1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "los+ff": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
+    "los+ff+turn": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0),
+    "los+ff+turnfb": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0),
+    "los+ff+ilos": _stage(1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
 }
 """Ingredients switched on (docs/controller.md sections 10.4, 10.6): propeller/fin allocation only (linear
 command filters as differentiators); plus magnitude/rate-limited command filters with compensating signals;
@@ -77,7 +79,8 @@ alpha_v, alpha_w); ``los+ff``: ``los`` with the LOS references' rates fed forwar
 ``constrained_gains.toml`` in session 4); ``los+ff+turn``: ``los+ff`` with the yaw-rate command bounded by the
 rudder's steady turn rate (``constrained_kernel.turn_rate_limit``; section 10.7); ``los+ff+turnfb``: the same
 limits on the feedback part only (the reference's yaw rate kept), with the heading compensating signal
-(``constrained_turn``; section 10.8)."""
+(``constrained_turn``; section 10.8); ``los+ff+ilos``: ``los+ff`` with the NED crab integrator fed the
+integral-LOS input b_y Delta^2 / (b_y^2 + Delta^2) instead of b_y (``constrained_kernel.crab_input``; section 10.9)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = (

@@ -39,7 +39,14 @@ from numba.extending import register_jitable
 from ..models.kinematics import J1_rows, wrap_angle
 from ..models.paper import PaperParams
 from .backstepping_law import design_inputs
-from .constrained_turn import _los_lateral, heading_compensator, los_cotangent, turn_rate_limit, yaw_rate_command_range
+from .constrained_turn import (
+    _los_lateral,
+    crab_input,
+    heading_compensator,
+    los_cotangent,
+    turn_rate_limit,
+    yaw_rate_command_range,
+)
 from .propeller_allocation import allocate, register_allocator
 
 __all__ = [
@@ -116,6 +123,7 @@ class ConstrainedGains(NamedTuple):
     use_turn_limit: float  # 1: nested limits of the lateral chain by the rudder's turn rate (switch; turn_rate_limit)
     use_turn_feedback: float  # 1 (with use_turn_limit): the limits bound the feedback part only (10.8 items 1, 2)
     use_heading_compensation: float  # 1: compensated heading error in the cross terms of (47), (48) (10.8 item 3)
+    use_ilos: float  # 1: crab integrator fed b_y Delta^2 / (b_y^2 + Delta^2) (integral LOS input, 10.9)
     turn_rate_per_speed: float  # steady turn rate of the full rudder per surge speed [rad/s per m/s] (0: none)
 
 
@@ -280,7 +288,7 @@ def los_rate_offsets(x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, g: Con
     cf = math.cos(x[9])
     ct = math.cos(x[10])
     psi_dot = (sf * q + cf * r) / ct
-    crab_dot = psi_dot * (-math.cos(x[11]) * s.s_n - math.sin(x[11]) * s.s_e) - kl * by
+    crab_dot = psi_dot * (-math.cos(x[11]) * s.s_n - math.sin(x[11]) * s.s_e) - kl * crab_input(by, d, g)
     dth = (dbz / d) / (1.0 + (bz / d) ** 2) + kl * bz
     c_los = los_cotangent(x[0], ref[5], g)
     if c_los == 0.0:
@@ -481,7 +489,8 @@ def constrained_control(
     )  # critically damped: s^2 + k s + u kl
     sps = math.sin(x[11])
     cps = math.cos(x[11])
-    s_n = _clip(s.s_n + dt * kl * by * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
-    s_e = _clip(s.s_e - dt * kl * by * cps, -am, am)
+    byc = crab_input(by, u / g.k_yz, g)
+    s_n = _clip(s.s_n + dt * kl * byc * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
+    s_e = _clip(s.s_e - dt * kl * byc * cps, -am, am)
     new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0, xi_psi)
     return True, (dr, ds, -ds, -ds, n), (T0, dr0, ds0, -ds0), new

@@ -12,6 +12,9 @@ the ``1 - thrust_margin`` share of the steady turn rate that the margin reserves
 half of the feedback room; the part of the yaw-rate target the bound removes is carried by a heading
 compensating signal (Farrell et al. 2009, eq. (13)) so that the unit-gain heading cross terms of (47), (48) see
 only the heading error the bounded rate command can remove.
+
+Stage ``los+ff+ilos`` (switch ``use_ilos``, docs/controller.md 10.9, the shipped default since session 7) feeds the
+NED crab-angle integrator the integral-LOS input of :func:`crab_input` instead of the body-y position error.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ __all__ = [
     "los_rate_room",
     "los_cotangent",
     "heading_compensator",
+    "crab_input",
 ]
 
 
@@ -102,6 +106,18 @@ def heading_compensator(
     forcing = math.cos(phi) / math.cos(theta) * (min(max(r0, lo), hi) - r0)
     e = math.exp(-g.k23 * dt)
     return e * xi + (1.0 - e) / g.k23 * forcing
+
+
+@register_jitable
+def crab_input(by: float, d: float, g: ConstrainedGains) -> float:
+    """Input of the NED crab-angle integrator: the body-y position error b_y, or with ``use_ilos`` (stage
+    ``los+ff+ilos``, docs/controller.md 10.9) the integral-LOS input b_y Delta^2 / (b_y^2 + Delta^2) =
+    (Delta / 2) sin(2 chi), chi = atan(b_y / Delta) (Borhaug, Pavlov, Pettersen 2008; Caharija et al. 2016):
+    equal to b_y to third order near the path, at most Delta / 2 far from it, so a large lateral excursion
+    no longer winds the integrator at k_l b_y."""
+    if g.use_ilos > 0.5:
+        return by * d * d / (by * by + d * d)
+    return by
 
 
 @register_jitable
