@@ -10,7 +10,13 @@ import numpy as np
 from ..errors import PlanningError
 from ._modes import _curve_derivs
 
-__all__ = ["fine_grid", "grid_samples"]
+__all__ = ["FD_STEP_S", "FD_STRIDE", "fd_error", "fine_grid", "grid_samples"]
+
+FD_STEP_S = 1e-3
+"""Step h [s] of the finite-difference check of the reference's state_dot (``fd_error``)."""
+FD_STRIDE = 3
+"""The finite-difference check runs at every ``FD_STRIDE``-th grid point (3: prime to the power-of-two node spacing
+of the compiled integration, so the checked points fall at every position between its nodes)."""
 
 
 # ----------------------------------------------------------------------------- checks
@@ -82,6 +88,22 @@ def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) 
                 "derivatives (position, velocity, acceleration, jerk)"
             )
     return d
+
+
+def fd_error(evaluate: Any, t: Any, state_dot: Any) -> float:
+    """max |FD - state_dot| of the reference, FD the fourth-order central difference of the reference's *state*
+    (f(t - 2h) - 8 f(t - h) + 8 f(t + h) - f(t + 2h)) / (12 h), h = ``FD_STEP_S``, evaluated at the shifted times (an
+    independent check: differences of states, not the derivative code), at every ``FD_STRIDE``-th grid point whose
+    stencil lies in the horizon (the first such point, then every third; docs/planning.md, "The report")."""
+    h = FD_STEP_S
+    inner = np.flatnonzero((t - 2 * h >= t[0]) & (t + 2 * h <= t[-1]))[::FD_STRIDE]
+    if inner.size == 0:
+        return 0.0
+    ti = t[inner]
+    state_of = getattr(evaluate, "state_only", None) or (lambda tt: evaluate(tt)[0])
+    f = {k: state_of(ti + k * h) for k in (-2, -1, 1, 2)}
+    fd = (f[-2] - 8.0 * f[-1] + 8.0 * f[1] - f[2]) / (12.0 * h)
+    return float(np.max(np.abs(fd - state_dot[inner])))
 
 
 def _check_feasible(

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from ..errors import ConfigError, PlanningError
+from ._kernels_arc import time_chain
 from ._kernels_curves import HelixKernel, SinusoidKernel, fill_helix, fill_sinusoid
 from ._kernels_spline import SplineArrays, fill_spline, spline_segments, spline_table
 from ._timing import TimingLaw
@@ -330,11 +331,4 @@ class TimedPath:
                 f"the timing law reaches arc length s = {s[i]:.6g} m at t = {t[i]:.6g} s, outside the path "
                 f"[0, {L:.6g}] m; shorten the duration (the path ends at s = {L:.6g} m) or slow down"
             )
-        P = self.path.path_derivatives(np.clip(s, 0.0, L))
-        s1, s2, s3 = sd[1][:, None], sd[2][:, None], sd[3][:, None]
-        out = np.empty_like(P)
-        out[0] = P[0]
-        out[1] = P[1] * s1
-        out[2] = P[2] * s1**2 + P[1] * s2
-        out[3] = P[3] * s1**3 + 3.0 * P[2] * s1 * s2 + P[1] * s3
-        return out
+        return time_chain(self.path.path_derivatives(np.clip(s, 0.0, L)), sd)

@@ -37,6 +37,7 @@ from numba import njit
 from numba.extending import register_jitable
 
 from ._compiled import consistent_evaluate
+from ._kernels_hermite import _hermite, _hermite_rate
 from ._modes import _curve_derivs, consistent_core
 
 __all__ = ["DP5_A", "DP5_B", "DP5_BSTAR", "DP5_C", "MAX_SUBSTEPS", "ConsistentSolution", "integrate"]
@@ -48,6 +49,9 @@ MAX_REFINE = 64
 """Largest number m of substeps per grid step (0: the compiled integration is off)."""
 MAX_STEP_S = 0.2
 """Longest step [s] tried (a power-of-two multiple of the grid step)."""
+ATTEMPT_CHUNK = 1024
+"""Steps per chunk of a fixed-step attempt (``_attempt``): a coarse attempt whose worst error norm so far already
+sends the next attempt to steps of dt stops there, before the rest of the curve is sampled."""
 MAX_LOCAL_REFINE = 512
 """Most grid steps refined one by one (each costs a call back into Python); beyond, every grid step is refined."""
 
@@ -160,41 +164,6 @@ def _dp5_until(P: Any, j0: int, D: Any, h: float, rtol: float, atol: float, Y: A
 
 
 @njit(cache=True)
-def _hermite(t0: float, h: float, TN: Any, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> None:  # pragma: no cover
-    """Quintic Hermite interpolant of (y, y', y'') on the nodes (``_locate``), at the times tq."""
-    last = Y.shape[0] - 2
-    for n in range(tq.shape[0]):
-        if TN.shape[0] == 0:
-            x = (tq[n] - t0) / h
-            j = min(max(int(np.floor(x)), 0), last)
-            s = x - j
-            hj = h
-        else:
-            j = min(max(int(np.searchsorted(TN, tq[n], side="right")) - 1, 0), last)
-            hj = TN[j + 1] - TN[j]
-            s = (tq[n] - TN[j]) / hj
-        s2 = s * s
-        s3 = s2 * s
-        s4 = s3 * s
-        s5 = s4 * s
-        h00 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5
-        h10 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5
-        h20 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5)
-        h01 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5
-        h11 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5
-        h21 = 0.5 * (s3 - 2.0 * s4 + s5)
-        for c in range(4):
-            out[n, c] = (
-                h00 * Y[j, c]
-                + hj * h10 * F[j, c]
-                + hj * hj * h20 * G[j, c]
-                + h01 * Y[j + 1, c]
-                + hj * h11 * F[j + 1, c]
-                + hj * hj * h21 * G[j + 1, c]
-            )
-
-
-@njit(cache=True)
 def _states(P: Any, Y: Any, D: Any, S: Any) -> None:  # pragma: no cover - compiled
     """The 12 reference states alone (``planning._compiled`` without the complex step) from Y (N, 4), D (4, N, 3)."""
     for k in range(Y.shape[0]):
@@ -207,32 +176,6 @@ def _states(P: Any, Y: Any, D: Any, S: Any) -> None:  # pragma: no cover - compi
             S[k, 3 + i] = om[i]
             S[k, 6 + i] = D[0, k, i]
             S[k, 9 + i] = y[i]
-
-
-@njit(cache=True)
-def _hermite_rate(t0: float, h: float, Y: Any, F: Any, G: Any, tq: Any, out: Any) -> None:  # pragma: no cover
-    """Time derivative of the ``_hermite`` interpolant at the times tq."""
-    last = Y.shape[0] - 2
-    for n in range(tq.shape[0]):
-        x = (tq[n] - t0) / h
-        j = min(max(int(np.floor(x)), 0), last)
-        s = x - j
-        s2 = s * s
-        s3 = s2 * s
-        s4 = s3 * s
-        d00 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4
-        d10 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4
-        d20 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4)
-        d11 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4
-        d21 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4)
-        for c in range(4):
-            out[n, c] = (
-                d00 * (Y[j, c] - Y[j + 1, c]) / h
-                + d10 * F[j, c]
-                + h * d20 * G[j, c]
-                + d11 * F[j + 1, c]
-                + h * d21 * G[j + 1, c]
-            )
 
 
 class ConsistentSolution:
@@ -341,6 +284,27 @@ def _stage_times(t: np.ndarray, m: int, k: int = 1) -> tuple[np.ndarray, float]:
     return np.concatenate([ts.ravel(), t[-1:]]), h
 
 
+def _stage_samples(curve: Any, ts: np.ndarray, grid_nodes: Any) -> np.ndarray:
+    """The curve (4, M, 3) at the stage times ts of steps with nodes at samples 5 j (``_stage_times`` with m = 1,
+    the last node included).  ``grid_nodes``: the curve already sampled at those nodes (grid times), or None; then
+    only the other 4 stage times per step are sampled (the same values: a sample depends only on its own time)."""
+    if grid_nodes is None:
+        return np.ascontiguousarray(_curve_derivs(curve, ts))
+    n = grid_nodes.shape[1] - 1
+    D = np.empty((4, ts.size, 3))
+    D[:, ::_N_NEW] = grid_nodes
+    stages = D[:, :-1].reshape(4, n, _N_NEW, 3)[:, :, 1:]  # a view: the 4 stage times after each node
+    stages[...] = _curve_derivs(curve, ts[:-1].reshape(n, _N_NEW)[:, 1:].ravel()).reshape(4, n, _N_NEW - 1, 3)
+    return D
+
+
+def _grid_nodes(t: np.ndarray, ts: np.ndarray, k: int, grid_d: Any) -> Any:
+    """grid_d (the curve on t) at the nodes of steps of k grid steps if their times are exactly the grid's, else None."""
+    if grid_d is None or ts[::_N_NEW].size != t[::k].size or not np.array_equal(ts[::_N_NEW], t[::k]):
+        return None
+    return grid_d[:, ::k]
+
+
 def _halvings(err: float) -> int:
     """Halvings of a step whose error norm is err > 1 predicted to pass (err ~ h^5): ceil(log2(err) / 5) >= 1."""
     if not np.isfinite(err):
@@ -354,10 +318,20 @@ def _attempt(
     """One fixed-step integration: a ConsistentSolution, or the worst error norm of its steps (a float; inf for a
     non-finite state or a failed defect check)."""
     ts, h = _stage_times(t, m, k)
-    D = np.ascontiguousarray(_curve_derivs(curve, ts))
-    n = (t.size - 1) * m // k + 1
-    Y, F = np.empty((n, 4)), np.empty((n, 4))
-    worst = _dp5(P, y0, D, h, tol[0], tol[1], Y, F)
+    nodes = _grid_nodes(t, ts, k, grid_d if m == 1 else None)
+    n = (t.size - 1) * m // k
+    D, Y, F = np.empty((4, ts.size, 3)), np.empty((n + 1, 4)), np.empty((n + 1, 4))
+    Y[0], worst = y0, 0.0
+    for j0 in range(0, n, ATTEMPT_CHUNK):  # chunks of steps: the curve sampled and integrated chunk by chunk
+        j1 = min(n, j0 + ATTEMPT_CHUNK)
+        part = slice(_N_NEW * j0, _N_NEW * j1 + 1)
+        Dc = _stage_samples(curve, ts[part], None if nodes is None else nodes[:, j0 : j1 + 1])
+        worst = max(worst, _dp5(P, Y[j0], Dc, h, tol[0], tol[1], Y[j0 : j1 + 1], F[j0 : j1 + 1]))
+        D[:, part] = Dc
+        if not np.isfinite(worst):
+            return np.inf
+        if worst > 1.0 and m == 1 and k > 1 and k >> _halvings(worst) <= 1:
+            return worst  # the next attempt takes steps of dt whatever the later steps' errors (they only add)
     if worst > 1.0:
         return worst
     sol = ConsistentSolution(curve, P, t, m, k, Y, F, np.ascontiguousarray(D[:, ::_N_NEW]), grid_d)
@@ -384,7 +358,7 @@ def _refine_step(curve: Any, P: Any, y: np.ndarray, a: float, b: float, err: flo
 
 
 def _locally_refined(
-    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float]
+    curve: Any, P: Any, y0: np.ndarray, t: np.ndarray, tol: tuple[float, float], grid_d: Any = None
 ) -> ConsistentSolution | float | None:
     """Steps of dt, each grid step that fails the contract split into m_j = 2, 4, ... substeps on its own
     (``_refine_step``).  A ConsistentSolution; the first failing step's error norm when more than
@@ -394,7 +368,7 @@ def _locally_refined(
     if n - 1 > MAX_SUBSTEPS:
         return None
     ts, h = _stage_times(t, 1, 1)
-    D = np.ascontiguousarray(_curve_derivs(curve, ts))
+    D = _stage_samples(curve, ts, _grid_nodes(t, ts, 1, grid_d))
     Y, F = np.empty((n, 4)), np.empty((n, 4))
     Y[0] = y0
     inner: dict[int, Any] = {}
@@ -482,7 +456,7 @@ def _integrate(
         k = max(1, k >> _halvings(out))
     if MAX_REFINE == 0:
         return None
-    local = _locally_refined(curve, P, y0, t, tol)
+    local = _locally_refined(curve, P, y0, t, tol, grid_d)
     if not isinstance(local, float):
         return local
     m = 2 ** _halvings(local)

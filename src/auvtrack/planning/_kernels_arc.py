@@ -15,9 +15,10 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numba.extending import register_jitable
 
-__all__ = ["arc_chain", "interp1", "interval", "pairwise_sum", "NEWTON_ITERATIONS"]
+__all__ = ["arc_chain", "interp1", "interval", "pairwise_sum", "time_chain", "NEWTON_ITERATIONS"]
 
 NEWTON_ITERATIONS = 30
 """Most Newton iterations of the inverse lambda(s) (they converge in 3-6)."""
@@ -102,3 +103,27 @@ def arc_chain(c1: Any, c2: Any, c3: Any) -> Any:
         c3[2] * l111 + 3.0 * c2[2] * l12 + c1[2] * l3,
     )
     return p1, p2, p3
+
+
+@njit(cache=True)
+def _time_chain(P: Any, sd: Any, s1sq: Any, s1cube: Any, out: Any) -> None:  # pragma: no cover - compiled
+    """``time_chain``'s loop: the products and sums of its formulas, in the order numpy evaluates them."""
+    for n in range(P.shape[1]):
+        s1, s2, s3, q, c = sd[1, n], sd[2, n], sd[3, n], s1sq[n], s1cube[n]
+        for i in range(3):
+            p1, p2, p3 = P[1, n, i], P[2, n, i], P[3, n, i]
+            out[0, n, i] = P[0, n, i]
+            out[1, n, i] = p1 * s1
+            out[2, n, i] = p2 * q + p1 * s2
+            out[3, n, i] = p3 * c + 3.0 * p2 * s1 * s2 + p1 * s3
+
+
+def time_chain(P: np.ndarray, sd: np.ndarray) -> np.ndarray:
+    """c(t) = P(s(t)) and its time derivatives from P and its s-derivatives (4, N, 3) and s(t) and its time
+    derivatives (4, N): c' = P_s s', c'' = P_ss s'^2 + P_s s'', c''' = P_sss s'^3 + 3 P_ss s' s'' + P_s s'''
+    (a compiled loop; s'^2 and s'^3 by numpy's power, so the result is that of the same expressions in numpy)."""
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    sd = np.ascontiguousarray(sd, dtype=np.float64)
+    out = np.empty_like(P)
+    _time_chain(P, sd, sd[1] ** 2, sd[1] ** 3, out)
+    return out

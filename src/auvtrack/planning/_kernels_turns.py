@@ -150,7 +150,10 @@ def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
     L, ka, kb, psi0 = T.pl[j], T.pka[j], T.pkb[j], T.ppsi[j]
     psi, kappa, dkappa = heading_at(u, L, ka, kb, psi0)
     c, s = np.cos(psi), np.sin(psi)
-    px, py = piece_position(u, L, ka, kb, psi0, w)
+    if ka == 0.0 and kb == 0.0:  # straight: psi = psi0 + 0 exactly, so piece_position's u (cos psi0, sin psi0) is
+        px, py = u * c, u * s  # u (c, s); not computed twice
+    else:
+        px, py = piece_position(u, L, ka, kb, psi0, w)
     z = _vertical(T, lam)
     kk = kappa * kappa
     return (
@@ -197,7 +200,7 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
     return pairwise_sum(w, 24) * half
 
 
-@register_jitable
+@register_jitable(inline="always")
 def turned_arc(T: Any, lam: float, w: Any) -> Any:
     """3-D arc length s(lambda) from the table at the breaks."""
     j = interval(lam, T.brk, T.brk.shape[0] - 2)

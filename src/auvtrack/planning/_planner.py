@@ -40,6 +40,7 @@ from ..vehicles import AnyVehicle, Environment, Vehicle, default_full_vehicle, d
 from . import _compiled, _kernels
 from . import _dual as D
 from ._checks import _check_curve, _check_feasible, grid_samples
+from ._checks import fd_error as _fd_error
 from ._curves import Curve, Path, TimedPath
 from ._full import (
     FULL_RESIDUAL_EQUATIONS,
@@ -83,7 +84,6 @@ MODES = ("paper", "consistent")
 
 _ODE_RTOL = 1e-12
 _ODE_ATOL = 1e-13
-_FD_STEP = 1e-3
 
 
 # ----------------------------------------------------------------------------- evaluation
@@ -168,18 +168,6 @@ def _integrate(rhs: Any, y0: Any, t1: Any, mode: Any) -> Any:
             f"{sol.message}; the curve is not flyable there (too tight or too fast)"
         )
     return sol.sol
-
-
-def _fd_error(evaluate: Any, t: Any, state_dot: Any) -> Any:
-    h = _FD_STEP
-    inner = np.flatnonzero((t - 2 * h >= t[0]) & (t + 2 * h <= t[-1]))
-    if inner.size == 0:
-        return 0.0
-    ti = t[inner]
-    state_of = getattr(evaluate, "state_only", None) or (lambda tt: evaluate(tt)[0])
-    f = {k: state_of(ti + k * h) for k in (-2, -1, 1, 2)}
-    fd = (f[-2] - 8.0 * f[-1] + 8.0 * f[1] - f[2]) / (12.0 * h)
-    return float(np.max(np.abs(fd - state_dot[inner])))
 
 
 def _grid(mode: str, plant: str, duration: float, dt: float) -> np.ndarray:
