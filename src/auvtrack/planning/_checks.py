@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import PlanningError
+from ._kernels_checks import curve_check_stats
 from ._modes import _curve_derivs
 
 __all__ = ["FD_STEP_S", "FD_STRIDE", "fd_error", "fine_grid", "grid_samples"]
@@ -36,55 +37,45 @@ def grid_samples(t: Any, d: Any) -> np.ndarray | None:
 
 
 def _check_curve(curve: Any, t: Any, pitch_margin_rad: Any, min_surge_m_s: Any) -> Any:
-    """Sample the curve on the grid and its midpoints (``fine_grid``); raise PlanningError for unusable curves."""
+    """Sample the curve on the grid and its midpoints (``fine_grid``); raise PlanningError for unusable curves
+    (the reductions in one compiled pass: ``planning._kernels_checks``)."""
     dt = t[1] - t[0]
     tf = fine_grid(t)
     d = _curve_derivs(curve, tf)
-    finite = np.all(np.isfinite(d), axis=(0, 2))
-    if not np.all(finite):
-        i = int(np.argmin(finite))
-        raise PlanningError(f"the curve returns NaN or inf at t = {tf[i]:.6g} s; check its parameters")
-    V = d[1]
-    U = np.linalg.norm(V, axis=1)
-    i = int(np.argmin(U))
-    if U[i] <= min_surge_m_s:
+    ext, idx = curve_check_stats(d, dt)
+    if idx[0] >= 0:
+        raise PlanningError(f"the curve returns NaN or inf at t = {tf[idx[0]]:.6g} s; check its parameters")
+    i = int(idx[1])
+    if ext[1] <= min_surge_m_s:
         raise PlanningError(
-            f"the curve's speed |c'(t)| = {U[i]:.4g} m/s at {_where(tf[i], d[0, i])} is not above the minimum surge "
+            f"the curve's speed |c'(t)| = {ext[1]:.4g} m/s at {_where(tf[i], d[0, i])} is not above the minimum surge "
             f"speed {min_surge_m_s:g} m/s; model (6) and the fin feedforward need u > 0: keep the vehicle moving"
         )
-    gam = np.arctan2(-V[:, 2], np.hypot(V[:, 0], V[:, 1]))
-    i = int(np.argmax(np.abs(gam)))
-    if math.pi / 2 - abs(gam[i]) < pitch_margin_rad:
+    i = int(idx[2])
+    if math.pi / 2 - abs(ext[2]) < pitch_margin_rad:
         raise PlanningError(
-            f"the curve's flight-path angle reaches {math.degrees(gam[i]):.3f} deg at {_where(tf[i], d[0, i])}, "
+            f"the curve's flight-path angle reaches {math.degrees(ext[2]):.3f} deg at {_where(tf[i], d[0, i])}, "
             f"within {math.degrees(pitch_margin_rad):.3g} deg of +/-90 deg where the Euler kinematics (5) are "
             "singular; make the dive or climb shallower"
         )
     # jerk continuity: a jump shows as a midpoint far from the mean of the ends
-    J = d[3]
-    jdef = np.linalg.norm(J[1::2] - 0.5 * (J[0:-1:2] + J[2::2]), axis=1)
-    jscale = np.max(np.linalg.norm(J, axis=1))
-    j = int(np.argmax(jdef))
-    if jscale > 0 and jdef[j] > 0.02 * jscale:
+    j = int(idx[3])
+    if ext[4] > 0 and ext[3] > 0.02 * ext[4]:
         raise PlanningError(
             f"the curve is not smooth enough: its jerk is discontinuous (or varies faster than dt) near {_where(tf[2 * j + 1], d[0, 2 * j + 1])}: "
-            f"jump {jdef[j]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)"
+            f"jump {ext[3]:.3g} m/s^3; the feedforward needs a C^3 curve: smooth the curve (or reduce dt)"
         )
     # derivative consistency (Simpson on each step) for position, velocity, acceleration.  The jerk of a
     # C^3 curve may have kinks (e.g. at the end of a speed ramp), where Simpson's rule is only O(dt^2)
     # accurate: hence the looser tolerance on the last check; a jump of c'' still fails it.
     names = ("position", "velocity", "acceleration", "jerk")
     for k, rtol in enumerate((1e-5, 1e-5, 1e-2)):
-        lo, mid, hi = d[k + 1, 0:-1:2], d[k + 1, 1::2], d[k + 1, 2::2]
-        simpson = dt / 6.0 * (lo + 4.0 * mid + hi)
-        defect = np.linalg.norm(d[k, 2::2] - d[k, 0:-2:2] - simpson, axis=1)
-        scale = dt * np.max(np.linalg.norm(d[k + 1], axis=1)) + 1e-12 * (1.0 + np.max(np.abs(d[k])))
-        j = int(np.argmax(defect))
-        if defect[j] > rtol * scale:
+        defect, scale, j = ext[5 + k], ext[8 + k], int(idx[5 + k])
+        if defect > rtol * scale:
             raise PlanningError(
                 f"the curve is not smooth enough or its derivatives are inconsistent: the change of the {names[k]} "
                 f"over [{tf[2 * j]:.6g}, {tf[2 * j + 2]:.6g}] s differs from the integral of the {names[k + 1]} "
-                f"by {defect[j]:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
+                f"by {defect:.3g} (tolerance {rtol * scale:.3g}); the planner needs a C^3 curve with exact "
                 "derivatives (position, velocity, acceleration, jerk)"
             )
     return d
