@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..models.paper import paper_params_array
 from ..records import record_array
-from .batch_full import _one_plant, batch_currents
+from .batch_full import _one_plant, _shared_propeller, batch_currents, constrained_records
 from .memory import check_memory
 from .plants import BatchSetup, loop_kind_of
 
@@ -78,13 +78,11 @@ def run_batch_fossen(b: BatchSetup) -> dict[str, Any]:
     if kind == "constrained":
         if b.actuators.fin_limit_rad is not None or b.actuators.prop_floor is not None:
             raise ConfigError("the constrained law commands the actuators itself; give only rate limits")
-        c0 = b.controllers[0]
-        if any(c.propeller != c0.propeller or c.gains != c0.gains for c in b.controllers):
-            raise ConfigError("constrained controllers of one batch must share the plant's propeller and the gains")
-        md = paper_params_array([c.model for c in b.controllers])
+        c0 = _shared_propeller(b.controllers)
+        md, G = constrained_records(b.controllers)
         n_init = np.array([c.initial_state(x).n_prev for c, x in zip(b.controllers, X0)], dtype=np.float64)
         kb.batch_fossen_constrained(
-            X0, b.R, b.Rd, b.ridx, P, lim, md, c0.propeller, c0.gains, n_init, dt, n, *guards, save_every, cur, *outs
+            X0, b.R, b.Rd, b.ridx, P, lim, md, c0.propeller, G, n_init, dt, n, *guards, save_every, cur, *outs
         )
     else:
         _run_law(b, X0, P, lim, cur, guards, outs)

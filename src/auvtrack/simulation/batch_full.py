@@ -34,7 +34,7 @@ from .memory import check_memory
 from .options import Actuators, Guards, Output, Plant
 from .plants import BatchSetup, loop_kind_of
 
-__all__ = ["simulate_batch_full", "run_batch_full", "batch_currents"]
+__all__ = ["simulate_batch_full", "run_batch_full", "batch_currents", "constrained_records"]
 
 
 def batch_currents(currents: Any, B: int, n: int, environment: Environment) -> np.ndarray:
@@ -108,6 +108,25 @@ def run_batch_full(b: BatchSetup) -> dict[str, Any]:
     )
 
 
+def _shared_propeller(controllers: Sequence[Any]) -> Any:
+    """The first of the batch's ``constrained`` controllers, after checking that every one allocates to the
+    same plant propeller and actuator ranges (the batch kernels take one propeller record)."""
+    c0 = controllers[0]
+    if any(c.propeller != c0.propeller for c in controllers):
+        raise ConfigError("constrained controllers of one batch must share the plant's propeller and actuator ranges")
+    return c0
+
+
+def constrained_records(controllers: Sequence[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """(B,) records of each ``constrained`` controller's model (6) and of its own gains: the gains of the runs
+    of a campaign differ (``turn_rate_per_speed`` comes from each run's perturbed design model)."""
+    from ..control.constrained_kernel import ConstrainedGains
+
+    return paper_params_array([c.model for c in controllers]), record_array(
+        ConstrainedGains, [c.gains for c in controllers]
+    )
+
+
 def _run_kernels(
     b: BatchSetup, X0: np.ndarray, P: Any, cur: np.ndarray, prop_floor: float, limits: tuple[float, float, float]
 ) -> tuple[tuple[np.ndarray, ...], float]:
@@ -138,11 +157,9 @@ def _run_kernels(
                 f"the constrained law commands the actuators itself; Actuators({', '.join(b.actuators.given)}) "
                 "does not apply (leave actuators=None; its limits are the plant vehicle's)"
             )
-        c0 = controllers[0]
-        if any(c.propeller != c0.propeller or c.gains != c0.gains for c in controllers):
-            raise ConfigError("constrained controllers of one batch must share the plant's propeller and the gains")
-        md = paper_params_array([c.model for c in controllers])
-        batch_full_constrained(X0, R, Rd, ridx, P, md, c0.propeller, c0.gains, dt, n, *limits, save_every, cur, *outs)
+        c0 = _shared_propeller(controllers)
+        md, G = constrained_records(controllers)
+        batch_full_constrained(X0, R, Rd, ridx, P, md, c0.propeller, G, dt, n, *limits, save_every, cur, *outs)
         return outs, float(c0.fin_limit_rad)
     if kind != "law":
         raise ConfigError(

@@ -64,10 +64,11 @@ def batch_fossen_constrained(
     out_last,
     out_max_cmd,
 ):
-    """B runs of the law ``constrained``: x0 (B, 12); md (B,) records of each controller's model (6);
-    pr, g the plant's propeller record and the gains (shared); n_init (B,) each controller's last shaft
-    command before the first sample (``ConstrainedController.initial_state``: the shaft speed balancing
-    its model's drag).  The controller starts from ``constrained_kernel.initial_state``."""
+    """B runs of the law ``constrained``: x0 (B, 12); md, g (B,) records of each controller's model (6) and
+    gains (``ConstrainedGains``: ``turn_rate_per_speed`` is its own model's); pr the plant's propeller record
+    (shared); n_init (B,) each controller's last shaft command before the first sample
+    (``ConstrainedController.initial_state``: the shaft speed balancing its model's drag).  The controller
+    starts from ``constrained_kernel.initial_state``."""
     B = x0.shape[0]
     for b in range(B):
         X = np.full((n_steps + 1, 12), np.nan)
@@ -79,7 +80,7 @@ def batch_fossen_constrained(
         s0 = initial_state(xb[0], xb[4], xb[5], n_init[b])
         r = ref_index[b]
         status, last, _s = closed_loop_fossen_constrained(
-            xb, ref[r], ref_dot[r], P, lim, md[b], pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m,
+            xb, ref[r], ref_dot[r], P, lim, md[b], pr, g[b], s0, dt, n_steps, pitch_limit, min_surge, diverge_m,
             current[b], X, UI, UC, st,
         )  # fmt: skip
         _store(X, UI, UC, V3, last, save_every, out_x[b], out_ui[b], out_ucmd[b], out_V3[b], out_max_cmd[b])

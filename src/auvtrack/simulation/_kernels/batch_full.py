@@ -86,9 +86,10 @@ def batch_full_constrained(
     out_last,
     out_max_cmd,
 ):
-    """B runs of the law ``constrained``: x0 (B, 17); md (B,) records of each controller's model (6);
-    pr, g the plant's propeller record and the gains (shared).  The controller starts from
-    ``constrained_kernel.initial_state`` at x0 (as ``ConstrainedController.initial_state``)."""
+    """B runs of the law ``constrained``: x0 (B, 17); md, g (B,) records of each controller's model (6) and
+    gains (``ConstrainedGains``: ``turn_rate_per_speed`` is its own model's); pr the plant's propeller record
+    (shared).  The controller starts from ``constrained_kernel.initial_state`` at x0 (as
+    ``ConstrainedController.initial_state``)."""
     B = x0.shape[0]
     for b in range(B):
         X = np.full((n_steps + 1, 17), np.nan)
@@ -99,7 +100,7 @@ def batch_full_constrained(
         s0 = initial_state(xb[0], xb[4], xb[5], xb[16])
         r = ref_index[b]
         status, last, _ms, _stage, _s = closed_loop_full_constrained(
-            xb, ref[r], ref_dot[r], P, md[b], pr, g, s0, dt, n_steps, pitch_limit, min_surge, diverge_m,
+            xb, ref[r], ref_dot[r], P, md[b], pr, g[b], s0, dt, n_steps, pitch_limit, min_surge, diverge_m,
             X, UI, UC, st, current[b],
         )  # fmt: skip
         store_run(X, UI, UC, last, save_every, 4, 4, out_x[b], out_ui[b], out_ucmd[b], out_max_cmd[b])
