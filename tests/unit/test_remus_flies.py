@@ -46,5 +46,7 @@ def test_constrained_los_stage_meets_the_remus_target_inside_the_actuator_range(
 
 @pytest.mark.slow
 def test_constrained_default_stage_meets_the_remus_target(helix):
-    s = _run(helix, None)  # the default stage los+ff+ilos since session 7 (stage full stops surge_too_low at 99.4 s: docs/remus.md)
+    s = _run(
+        helix, None
+    )  # the default stage los+ff+ilos since session 7 (stage full stops surge_too_low at 99.4 s: docs/remus.md)
     assert s["status"] == "ok" and s["final_position_error_m"] <= TARGET_M
