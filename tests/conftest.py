@@ -201,3 +201,30 @@ def campaign_process():
         return proc
 
     return start
+
+
+def _remus_helix_case(duration: float, dt: float):
+    """(design vehicle, its environment, REMUS plant, remus-helix reference, x0 with the "+" vehicle-scaled Sec. IV error)."""
+    import numpy as np
+
+    from auvtrack.analysis.remus_runs import section_iv_scaled_error
+    from auvtrack.planning import load_scenario, plan
+    from auvtrack.vehicles import load_any_vehicle, load_environment, load_vehicle
+
+    dv = load_vehicle("remus100-design")
+    de = load_environment(dv.default_environment)
+    pv = load_any_vehicle("remus100-mss")
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "remus-helix.toml")
+    ref = plan(
+        sc.curve, mode=sc.mode, duration=duration, dt=dt, vehicle=dv, environment=de, fin_limit_rad=sc.fin_limit_rad
+    )
+    r0 = np.asarray(ref.state[0])
+    x0 = r0 + section_iv_scaled_error(pv.length, float(np.linalg.norm(r0[:3])), "+")
+    return dv, de, pv, ref, x0
+
+
+@pytest.fixture(scope="session")
+def remus_helix_case():
+    """``remus_helix_case(duration, dt)`` -> (design vehicle, its environment, REMUS 100 plant, remus-helix reference
+    planned on the design model, x0 = reference + the "+" vehicle-scaled Sec. IV error)."""
+    return _remus_helix_case

@@ -13,15 +13,14 @@ import numpy as np
 import pytest
 
 from auvtrack.analysis.constrained import section_iv_reference
-from auvtrack.analysis.remus_runs import remus_controller, section_iv_scaled_error
+from auvtrack.analysis.remus_runs import remus_controller
 from auvtrack.analysis.reproduction import initial_error
 from auvtrack.control import perturb_vehicle
 from auvtrack.control.constrained import ConstrainedController, load_constrained_rule
 from auvtrack.control.perturb import ParameterError
 from auvtrack.errors import ConfigError
-from auvtrack.planning import load_scenario, plan
 from auvtrack.simulation import Output, simulate, simulate_batch
-from auvtrack.vehicles import Environment, load_any_vehicle, load_environment, load_vehicle
+from auvtrack.vehicles import Environment, load_environment, load_vehicle
 
 REPO = Path(__file__).resolve().parents[2]
 D, DT = 1.0, 0.01
@@ -49,6 +48,25 @@ def _check_runs(b, singles, cols: int) -> None:
     assert not np.array_equal(b.x[0], b.x[1])
 
 
+def _singles(x0, ctrls, ref, vehicle, env, output=None) -> list:
+    """``simulate`` of each controller alone, with its own row of CURRENTS as a constant current."""
+    kw = {} if output is None else {"output": output}
+    return [
+        simulate(
+            x0,
+            duration=D,
+            dt=DT,
+            plant="full",
+            vehicle=vehicle,
+            controller=c,
+            reference=ref,
+            environment=dataclasses.replace(env, current_ned_m_s=cur),
+            **kw,
+        )  # fmt: skip
+        for c, cur in zip(ctrls, CURRENTS)
+    ]
+
+
 def test_nps_batch_of_per_run_gains_is_each_single_run():
     ref = section_iv_reference("paper", duration=D, dt=DT)
     design, paper = load_vehicle("nps-auv-ii-paper"), load_environment("paper")
@@ -66,30 +84,11 @@ def test_nps_batch_of_per_run_gains_is_each_single_run():
         np.array([x0] * 3), controllers=ctrls, references=[ref], duration=D, dt=DT, plant="full", vehicles=plant,
         environments=env, currents=CURRENTS,
     )  # fmt: skip
-    singles = [
-        simulate(
-            x0,
-            duration=D,
-            dt=DT,
-            plant="full",
-            vehicle=plant,
-            controller=c,
-            reference=ref,
-            environment=dataclasses.replace(env, current_ned_m_s=cur),
-        )  # fmt: skip
-        for c, cur in zip(ctrls, CURRENTS)
-    ]
-    _check_runs(b, singles, 12)
+    _check_runs(b, _singles(x0, ctrls, ref, plant, env), 12)
 
 
-def test_remus_batch_of_per_run_gains_is_each_single_run():
-    dv = load_vehicle("remus100-design")
-    de = load_environment(dv.default_environment)
-    pv = load_any_vehicle("remus100-mss")
-    sc = load_scenario(REPO / "examples" / "remus-helix.toml")
-    ref = plan(sc.curve, mode=sc.mode, duration=D, dt=DT, vehicle=dv, environment=de, fin_limit_rad=sc.fin_limit_rad)
-    r0 = np.asarray(ref.state[0])
-    x0 = r0 + section_iv_scaled_error(pv.length, float(np.linalg.norm(r0[:3])), "+")
+def test_remus_batch_of_per_run_gains_is_each_single_run(remus_helix_case):
+    dv, de, pv, ref, x0 = remus_helix_case(D, DT)
     ctrls = [remus_controller("constrained", dv, de, pv, parameter_error=e) for e in _errors()]
     _distinct_turn_rates(ctrls)
     water = Environment(density_kg_m3=pv.rho, name="test water")
@@ -97,21 +96,7 @@ def test_remus_batch_of_per_run_gains_is_each_single_run():
         np.array([x0] * 3), controllers=ctrls, references=[ref], duration=D, dt=DT, plant="full", vehicles=pv,
         environments=water, currents=CURRENTS, output=Output(raise_on_failure=False),
     )  # fmt: skip
-    singles = [
-        simulate(
-            x0,
-            duration=D,
-            dt=DT,
-            plant="full",
-            vehicle=pv,
-            controller=c,
-            reference=ref,
-            environment=dataclasses.replace(water, current_ned_m_s=cur),
-            output=Output(raise_on_failure=False),
-        )  # fmt: skip
-        for c, cur in zip(ctrls, CURRENTS)
-    ]
-    _check_runs(b, singles, 12)
+    _check_runs(b, _singles(x0, ctrls, ref, pv, water, Output(raise_on_failure=False)), 12)
 
 
 def test_a_batch_still_needs_one_propeller():

@@ -12,16 +12,15 @@ import numpy as np
 import pytest
 
 from auvtrack.analysis.constrained import current_ned, section_iv_controller, section_iv_reference
-from auvtrack.analysis.remus_runs import remus_controller, section_iv_scaled_error
+from auvtrack.analysis.remus_runs import remus_controller
 from auvtrack.analysis.reproduction import initial_error
 from auvtrack.control import BacksteppingController, perturb_vehicle
 from auvtrack.control.remus_allocation import remus_limits, remus_rpm_for_thrust
 from auvtrack.errors import ConfigError
 from auvtrack.models.remus100 import REMUS_INPUT_LABELS, remus100_params
-from auvtrack.planning import load_scenario, plan
 from auvtrack.simulation import Actuators, Guards, Output, Plant, simulate, simulate_batch
 from auvtrack.simulation.plants import get_plant, registered_plants, resolve_plant
-from auvtrack.vehicles import Environment, load_any_vehicle, load_environment, load_vehicle
+from auvtrack.vehicles import Environment, load_environment, load_vehicle
 
 REPO = Path(__file__).resolve().parents[2]
 D, DT = 1.0, 0.01
@@ -29,15 +28,8 @@ N = int(round(D / DT))
 
 
 @pytest.fixture(scope="module")
-def remus():
-    dv = load_vehicle("remus100-design")
-    de = load_environment(dv.default_environment)
-    pv = load_any_vehicle("remus100-mss")
-    sc = load_scenario(REPO / "examples" / "remus-helix.toml")
-    ref = plan(sc.curve, mode=sc.mode, duration=D, dt=DT, vehicle=dv, environment=de, fin_limit_rad=sc.fin_limit_rad)
-    r0 = np.asarray(ref.state[0])
-    x0 = r0 + section_iv_scaled_error(pv.length, float(np.linalg.norm(r0[:3])), "+")
-    return dv, de, pv, ref, x0
+def remus(remus_helix_case):
+    return remus_helix_case(D, DT)
 
 
 def _by_hand(controller, x0, ref, pv, current, fin_rate=math.inf, shaft_rate=math.inf):
