@@ -137,3 +137,31 @@ def test_compiled_curve_checks_are_the_numpy_reductions(name):
     assert np.allclose(ext[8:11], scales, rtol=1e-14, atol=0.0)
     d[2, 7, 1] = np.nan
     assert curve_check_stats(d, 0.05)[1][0] == 7
+
+
+def test_turned_parameter_compiled_equals_its_uncompiled_source_in_blends_and_ramps():
+    """lambda(s) and s(lambda) of the compiled waypoint-turns kernel (Newton and the arc quadrature given the path's
+    arrays one by one) are the Python run of the same sources bit for bit (arithmetic and sqrt only), on samples
+    inside the vertical blends and the curvature ramps as well as on the straight legs."""
+    from auvtrack.planning import _kernels_turns as kt
+
+    T, w = TURNS._arrays, np.empty(48)
+    s = np.random.default_rng(11).uniform(0.0, TURNS.length_m, 300)
+    lam = TURNS.parameter(s)
+    near = np.min(np.abs(lam[:, None] - T.centres[None, :]), axis=1) <= T.blend_m
+    j = np.clip(np.searchsorted(T.plam, lam, "right") - 1, 0, T.plam.size - 1)
+    ramp = T.pieces[j, 1] != T.pieces[j, 2]
+    assert near.sum() >= 20 and ramp.sum() >= 10 and (~near & ~ramp).sum() >= 20
+    want = np.array([kt.turned_parameter(T, float(x), w) for x in s])
+    assert np.array_equal(lam, want)
+    arc = kt.fill_turned(T, lam, "arc")
+    assert np.array_equal(arc, np.array([kt.turned_arc(T, float(x), w) for x in lam]))
+
+
+def test_turned_piece_table_holds_the_pieces_columns():
+    """The kernel's one piece table is the path's piece arrays side by side (length, kappa_a, kappa_b, psi_0, x, y)."""
+    T = TURNS._arrays
+    cols = [TURNS._pl, TURNS._pka, TURNS._pkb, TURNS._ppsi, TURNS._pxy[:, 0], TURNS._pxy[:, 1]]
+    assert T.pieces.shape == (TURNS._pl.size, 6) and T.pieces.flags.c_contiguous
+    for i, c in enumerate(cols):
+        assert np.array_equal(T.pieces[:, i], c)

@@ -39,17 +39,14 @@ NEWTON_RTOL = 1e-13
 
 
 class TurnArrays(NamedTuple):
-    """A ``TurnedWaypointPath`` as arrays: pieces (length, kappa_a, kappa_b, psi_0, start lambda, start x, y),
+    """A ``TurnedWaypointPath`` as arrays: pieces (n, 6: length, kappa_a, kappa_b, psi_0, start x, start y; one
+    table, so a sample's call takes one array for them), the pieces' start lambda,
     waypoints' lambda and depth, grades, grade changes and blend centres, blend half-width b [m], horizontal
     length [m], arc-length breaks (lambda), the arc length at each, and sqrt(1 + g^2) of each break interval where
     the grade g is constant there (outside the vertical blends; -1 inside one)."""
 
-    pl: np.ndarray
-    pka: np.ndarray
-    pkb: np.ndarray
-    ppsi: np.ndarray
+    pieces: np.ndarray
     plam: np.ndarray
-    pxy: np.ndarray
     wlam: np.ndarray
     wz: np.ndarray
     grade: np.ndarray
@@ -134,30 +131,64 @@ def _blend_k(lam: float, k: int, centres: Any, dgrade: Any, b: float) -> Any:
 
 
 @register_jitable(inline="always")
-def _vertical(T: Any, lam: float) -> Any:
-    """z, dz/dlambda, d2z/dlambda2, d3z/dlambda3 at lambda."""
-    j = interval(lam, T.wlam, T.wlam.shape[0] - 2)
-    c0, c1, c2, c3 = blend_at(lam, T.centres, T.dgrade, T.blend_m)
-    return interp1(lam, T.wlam, T.wz) + c0, T.grade[j] + c1, c2, c3
+def _depth(lam: float, xp: Any, fp: Any, r: int) -> Any:
+    """``interp1(lam, xp, fp)`` given r = searchsorted(xp, lam, "right") - 1 (the same cases, the same formula)."""
+    n = xp.shape[0]
+    if lam < xp[0]:
+        return fp[0]
+    if lam >= xp[n - 1]:
+        return fp[n - 1]
+    if xp[r] == lam:
+        return fp[r]
+    slope = (fp[r + 1] - fp[r]) / (xp[r + 1] - xp[r])
+    return slope * (lam - xp[r]) + fp[r]
+
+
+@register_jitable(inline="always")
+def _vertical(lam: float, wlam: Any, wz: Any, grade: Any, centres: Any, dgrade: Any, b: float) -> Any:
+    """z, dz/dlambda, d2z/dlambda2, d3z/dlambda3 at lambda (one search of the waypoints for the grade's
+    ``interval`` and the depth's ``interp1``)."""
+    r = int(np.searchsorted(wlam, lam, side="right")) - 1
+    j = min(max(r, 0), wlam.shape[0] - 2)
+    c0, c1, c2, c3 = blend_at(lam, centres, dgrade, b)
+    return _depth(lam, wlam, wz, r) + c0, grade[j] + c1, c2, c3
+
+
+@register_jitable(inline="always")
+def _slope_at(lam: float, wlam: Any, grade: Any, centres: Any, dgrade: Any, b: float) -> Any:
+    """dz/dlambda at lambda alone (``_vertical``'s second value, the same arithmetic; the arrays one by one)."""
+    return grade[interval(lam, wlam, wlam.shape[0] - 2)] + blend_at(lam, centres, dgrade, b)[1]
 
 
 @register_jitable
-def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
-    """c, dc/dlambda, d2c/dlambda2, d3c/dlambda3 (3-tuples) at horizontal arc length lambda (clipped)."""
-    lam = min(max(lam, 0.0), T.horizontal_m)
-    j = interval(lam, T.plam, T.plam.shape[0] - 1)
-    u = lam - T.plam[j]
-    L, ka, kb, psi0 = T.pl[j], T.pka[j], T.pkb[j], T.ppsi[j]
+def _curve_at(
+    lam: float,
+    H: float,
+    plam: Any,
+    pieces: Any,
+    wlam: Any,
+    wz: Any,
+    grade: Any,
+    centres: Any,
+    dgrade: Any,
+    b: float,
+    w: Any,
+) -> Any:
+    """``turned_curve_at`` with the path's arrays one by one (the pieces in one table)."""
+    lam = min(max(lam, 0.0), H)
+    j = interval(lam, plam, plam.shape[0] - 1)
+    u = lam - plam[j]
+    L, ka, kb, psi0 = pieces[j, 0], pieces[j, 1], pieces[j, 2], pieces[j, 3]
     psi, kappa, dkappa = heading_at(u, L, ka, kb, psi0)
     c, s = np.cos(psi), np.sin(psi)
     if ka == 0.0 and kb == 0.0:  # straight: psi = psi0 + 0 exactly, so piece_position's u (cos psi0, sin psi0) is
         px, py = u * c, u * s  # u (c, s); not computed twice
     else:
         px, py = piece_position(u, L, ka, kb, psi0, w)
-    z = _vertical(T, lam)
+    z = _vertical(lam, wlam, wz, grade, centres, dgrade, b)
     kk = kappa * kappa
     return (
-        (T.pxy[j, 0] + px, T.pxy[j, 1] + py, z[0]),
+        (pieces[j, 4] + px, pieces[j, 5] + py, z[0]),
         (c, s, z[1]),
         (-kappa * s, kappa * c, z[2]),
         (-dkappa * s - kk * c, dkappa * c - kk * s, z[3]),
@@ -165,33 +196,38 @@ def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
 
 
 @register_jitable(inline="always")
-def _constant_grade_arc(T: Any, a: float, lam: float, j: int) -> Any:
-    """int_a^lambda sqrt(1 + g^2) dlambda' = (lambda - a) sqrt(1 + g^2) in the break interval j of constant grade g."""
-    return (lam - a) * T.brk_slope[j]
+def turned_curve_at(T: Any, lam: float, w: Any) -> Any:
+    """c, dc/dlambda, d2c/dlambda2, d3c/dlambda3 (3-tuples) at horizontal arc length lambda (clipped)."""
+    return _curve_at(lam, T.horizontal_m, T.plam, T.pieces, T.wlam, T.wz, T.grade, T.centres, T.dgrade, T.blend_m, w)
+
+
+@register_jitable(inline="always")
+def _linear_arc(a: float, lam: float, slope: float) -> Any:
+    """int_a^lambda sqrt(1 + g^2) dlambda' = (lambda - a) sqrt(1 + g^2) where the grade g is constant (slope =
+    sqrt(1 + g^2), ``brk_slope``)."""
+    return (lam - a) * slope
 
 
 @register_jitable
-def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
-    """int_a^lambda sqrt(1 + z'^2) dlambda' (a, lambda in the break interval j, or between two breaks if j < 0):
-    (lambda - a) sqrt(1 + g^2) where the grade g is constant (``brk_slope`` >= 0), else 24-point Gauss-Legendre."""
-    if j >= 0 and T.brk_slope[j] >= 0.0:
-        return _constant_grade_arc(T, a, lam, j)
+def _gl_arc(a: float, lam: float, wlam: Any, grade: Any, centres: Any, dgrade: Any, b: float, w: Any) -> Any:
+    """int_a^lambda sqrt(1 + z'^2) dlambda' by 24-point Gauss-Legendre (``turned_arc_from``'s quadrature; the path's
+    vertical arrays passed one by one: a call with four arrays, not the path's 16-field tuple)."""
     half = 0.5 * (lam - a)
     lo, hi = (a + half) + half * GL24_X[0], (a + half) + half * GL24_X[23]  # the extreme nodes
-    nw = T.wlam.shape[0] - 2
-    jw = interval(lo, T.wlam, nw)
+    nw = wlam.shape[0] - 2
+    jw = interval(lo, wlam, nw)
     # both look-ups are monotone in lambda: equal at the extreme nodes, they hold for all 24
-    same = interval(hi, T.wlam, nw) == jw
+    same = interval(hi, wlam, nw) == jw
     k = -1
-    if T.centres.shape[0] > 0:
-        k = _nearest_blend(lo, T.centres)
-        kh = _nearest_blend(hi, T.centres)
+    if centres.shape[0] > 0:
+        k = _nearest_blend(lo, centres)
+        kh = _nearest_blend(hi, centres)
         same = same and kh == k
-    g, centres, dgrade, b = T.grade[jw], T.centres, T.dgrade, T.blend_m
+    g = grade[jw]
     for i in range(24):
         li = (a + half) + half * GL24_X[i]
         if not same:
-            zp = _vertical(T, li)[1]
+            zp = _slope_at(li, wlam, grade, centres, dgrade, b)
         elif k >= 0:
             zp = g + _blend_k(li, k, centres, dgrade, b)[1]
         else:
@@ -201,27 +237,62 @@ def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
 
 
 @register_jitable(inline="always")
+def turned_arc_from(T: Any, a: float, lam: float, w: Any, j: int = -1) -> Any:
+    """int_a^lambda sqrt(1 + z'^2) dlambda' (a, lambda in the break interval j, or between two breaks if j < 0):
+    (lambda - a) sqrt(1 + g^2) where the grade g is constant (``brk_slope`` >= 0), else 24-point Gauss-Legendre."""
+    if j >= 0 and T.brk_slope[j] >= 0.0:
+        return _linear_arc(a, lam, T.brk_slope[j])
+    return _gl_arc(a, lam, T.wlam, T.grade, T.centres, T.dgrade, T.blend_m, w)
+
+
+@register_jitable(inline="always")
+def _arc_at(
+    lam: float, brk: Any, s_brk: Any, brk_slope: Any, wlam: Any, grade: Any, centres: Any, dgrade: Any, b: float, w: Any
+) -> Any:
+    """``turned_arc`` with the path's arrays one by one."""
+    j = interval(lam, brk, brk.shape[0] - 2)
+    if brk_slope[j] >= 0.0:  # the constant-grade case without the quadrature
+        return s_brk[j] + _linear_arc(brk[j], lam, brk_slope[j])
+    return s_brk[j] + _gl_arc(brk[j], lam, wlam, grade, centres, dgrade, b, w)
+
+
+@register_jitable(inline="always")
 def turned_arc(T: Any, lam: float, w: Any) -> Any:
     """3-D arc length s(lambda) from the table at the breaks."""
-    j = interval(lam, T.brk, T.brk.shape[0] - 2)
-    if T.brk_slope[j] >= 0.0:  # the constant-grade case without the call of turned_arc_from
-        return T.s_brk[j] + _constant_grade_arc(T, T.brk[j], lam, j)
-    return T.s_brk[j] + turned_arc_from(T, T.brk[j], lam, w, j)
+    return _arc_at(lam, T.brk, T.s_brk, T.brk_slope, T.wlam, T.grade, T.centres, T.dgrade, T.blend_m, w)
 
 
 @register_jitable
-def turned_parameter(T: Any, s: float, w: Any) -> Any:
-    """lambda(s) by Newton's method from the interpolation of the break table, clipped to the path."""
-    H = T.horizontal_m
-    s = min(max(s, 0.0), T.s_brk[T.s_brk.shape[0] - 1])
-    lam = interp1(s, T.s_brk, T.brk)
+def _newton(
+    s: float,
+    H: float,
+    brk: Any,
+    s_brk: Any,
+    brk_slope: Any,
+    wlam: Any,
+    grade: Any,
+    centres: Any,
+    dgrade: Any,
+    b: float,
+    w: Any,
+) -> Any:
+    """``turned_parameter`` with the path's arrays one by one (a call of a function with the path's 16-field tuple
+    costs more than the whole Newton iteration on a straight leg)."""
+    s = min(max(s, 0.0), s_brk[s_brk.shape[0] - 1])
+    lam = interp1(s, s_brk, brk)
     for _ in range(NEWTON_ITERATIONS):
-        zp = _vertical(T, lam)[1]
-        step = (turned_arc(T, lam, w) - s) / np.sqrt(1.0 + zp * zp)
+        zp = _slope_at(lam, wlam, grade, centres, dgrade, b)
+        step = (_arc_at(lam, brk, s_brk, brk_slope, wlam, grade, centres, dgrade, b, w) - s) / np.sqrt(1.0 + zp * zp)
         lam = min(max(lam - step, 0.0), H)
         if abs(step) <= NEWTON_RTOL * (1.0 + H):
             break
     return lam
+
+
+@register_jitable(inline="always")
+def turned_parameter(T: Any, s: float, w: Any) -> Any:
+    """lambda(s) by Newton's method from the interpolation of the break table, clipped to the path."""
+    return _newton(s, T.horizontal_m, T.brk, T.s_brk, T.brk_slope, T.wlam, T.grade, T.centres, T.dgrade, T.blend_m, w)
 
 
 @njit(cache=True)
@@ -230,10 +301,13 @@ def _fill(T: Any, x: Any, what: int, out: Any) -> None:  # pragma: no cover - co
     lambda = x; 2: out[0, :, 0] = lambda(s) at s = x; 3: out[0, :, 0] = s(lambda) at lambda = x."""
     w = np.empty(48)
     for n in range(x.shape[0]):
-        if what >= 2:
-            out[0, n, 0] = turned_parameter(T, x[n], w) if what == 2 else turned_arc(T, x[n], w)
+        if what == 3:
+            out[0, n, 0] = turned_arc(T, x[n], w)
             continue
-        lam = turned_parameter(T, x[n], w) if what == 0 else x[n]
+        lam = turned_parameter(T, x[n], w) if what == 0 or what == 2 else x[n]
+        if what == 2:
+            out[0, n, 0] = lam
+            continue
         d = turned_curve_at(T, lam, w)
         if what == 0:
             p1, p2, p3 = arc_chain(d[1], d[2], d[3])

@@ -219,12 +219,8 @@ class TurnedWaypointPath:
             return np.ascontiguousarray(a, dtype=np.float64)
 
         T = TurnArrays(
-            pl=f64(self._pl),
-            pka=f64(self._pka),
-            pkb=f64(self._pkb),
-            ppsi=f64(self._ppsi),
+            pieces=f64(np.column_stack([self._pl, self._pka, self._pkb, self._ppsi, self._pxy[:, 0], self._pxy[:, 1]])),
             plam=f64(self._plam),
-            pxy=f64(self._pxy),
             wlam=f64(self.waypoint_lambda_m),
             wz=f64(self.waypoints_m[:, 2]),
             grade=f64(self._grade),
