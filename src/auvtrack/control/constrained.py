@@ -80,7 +80,7 @@ alpha_v, alpha_w); ``los+ff``: ``los`` with the LOS references' rates fed forwar
 rudder's steady turn rate (``constrained_kernel.turn_rate_limit``; section 10.7); ``los+ff+turnfb``: the same
 limits on the feedback part only (the reference's yaw rate kept), with the heading compensating signal
 (``constrained_turn``; section 10.8); ``los+ff+ilos``: ``los+ff`` with the NED crab integrator fed the
-integral-LOS input b_y Delta^2 / (b_y^2 + Delta^2) instead of b_y (``constrained_kernel.crab_input``; section 10.9)."""
+integral-LOS input b_y Delta^2 / (b_y^2 + Delta^2) instead of b_y (``constrained_turn.crab_input``; section 10.9)."""
 
 _PAPER_KEYS = ("c_zu3", "c_zq3", "c_zr3", "c_p", "c_q", "c_r")
 _LIMIT_KEYS = (

@@ -44,6 +44,8 @@ from .constrained_turn import (
     crab_input,
     heading_compensator,
     los_cotangent,
+    los_distance,
+    los_integral_gain,
     turn_rate_limit,
     yaw_rate_command_range,
 )
@@ -253,8 +255,8 @@ def attitude_error(x: Any, ref: Any, s: ConstrainedState, g: ConstrainedGains) -
     ephi = wrap_angle(x[9] - ref[9])
     if g.use_los > 0.5:
         _, by, bz = body_position_error(x, ref)
-        d = x[0] / g.k_yz
-        s_th = g.use_integral * g.k_yz * g.k_yz / (4.0 * x[0]) * s.sz
+        d = los_distance(x[0], g)
+        s_th = los_integral_gain(x[0], g) * s.sz
         return (
             ephi,
             wrap_angle(x[10] - ref[10] - math.atan(bz / d) - s_th),
@@ -282,8 +284,8 @@ def los_rate_offsets(x: Any, ref: Any, ref_dot: Any, s: ConstrainedState, g: Con
     r = x[5]
     dby = x[1] - (R0[1] * vn + R1[1] * ve + R2[1] * vd) - (r * bx - p * bz)
     dbz = x[2] - (R0[2] * vn + R1[2] * ve + R2[2] * vd) - (p * by - q * bx)
-    d = x[0] / g.k_yz
-    kl = g.use_integral * g.k_yz * g.k_yz / (4.0 * x[0])
+    d = los_distance(x[0], g)
+    kl = los_integral_gain(x[0], g)
     sf = math.sin(x[9])
     cf = math.cos(x[9])
     ct = math.cos(x[10])
@@ -484,12 +486,10 @@ def constrained_control(
     rc, rc_d = command_filter(s.rc, s.rc_d, r0, r_lo, r_hi, -big, big, g.w_qr, dt, lim)
     xi_psi = heading_compensator(s.xi_psi, r0, r_lo, r_hi, x[9], x[10], g, dt) if lim else 0.0
     am = g.att_max
-    kl = (
-        max(g.use_los, g.use_crab) * g.use_integral * g.k_yz * g.k_yz / (4.0 * u)
-    )  # critically damped: s^2 + k s + u kl
+    kl = max(g.use_los, g.use_crab) * los_integral_gain(u, g)  # critically damped: s^2 + k s + u kl
     sps = math.sin(x[11])
     cps = math.cos(x[11])
-    byc = crab_input(by, u / g.k_yz, g)
+    byc = crab_input(by, los_distance(u, g), g)
     s_n = _clip(s.s_n + dt * kl * byc * sps, -am, am)  # s_psi' = -kl b_y projected on (-sin, cos)
     s_e = _clip(s.s_e - dt * kl * byc * cps, -am, am)
     new = ConstrainedState(sx, sy, sz, s_n, s_e, xi_x, xi_u, uc, uc_d, qc, qc_d, rc, rc_d, n, dr, ds, 1.0, xi_psi)

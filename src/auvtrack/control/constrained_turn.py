@@ -35,6 +35,8 @@ __all__ = [
     "los_cotangent",
     "heading_compensator",
     "crab_input",
+    "los_distance",
+    "los_integral_gain",
 ]
 
 
@@ -106,6 +108,20 @@ def heading_compensator(
     forcing = math.cos(phi) / math.cos(theta) * (min(max(r0, lo), hi) - r0)
     e = math.exp(-g.k23 * dt)
     return e * xi + (1.0 - e) / g.k23 * forcing
+
+
+@register_jitable
+def los_distance(u: float, g: ConstrainedGains) -> float:
+    """The LOS distance Delta = u / k_yz [m] of the pitch and heading references (the LOS pole u / Delta is the
+    position bandwidth k_yz; docs/controller.md 10.1)."""
+    return u / g.k_yz
+
+
+@register_jitable
+def los_integral_gain(u: float, g: ConstrainedGains) -> float:
+    """k_l = k_yz^2 / (4 u) of the LOS integrators (pitch-reference sigma_z, NED crab angle): with the LOS pole at
+    k_yz the pair s^2 + k_yz s + u k_l is critically damped; 0 without integral action."""
+    return g.use_integral * g.k_yz * g.k_yz / (4.0 * u)
 
 
 @register_jitable

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-__all__ = ["arc_chain", "interp1", "interval", "pairwise_sum", "time_chain", "NEWTON_ITERATIONS"]
+__all__ = ["arc_chain", "interp1", "interp1_at", "interval", "pairwise_sum", "time_chain", "NEWTON_ITERATIONS"]
 
 NEWTON_ITERATIONS = 30
 """Most Newton iterations of the inverse lambda(s) (they converge in 3-6)."""
@@ -61,12 +61,17 @@ def interval(x: float, xp: Any, last: int) -> int:
 @register_jitable(inline="always")
 def interp1(x: float, xp: Any, fp: Any) -> Any:
     """``numpy.interp(x, xp, fp)`` for one x (same cases, same formula)."""
+    return interp1_at(x, xp, fp, int(np.searchsorted(xp, x, side="right")) - 1)
+
+
+@register_jitable(inline="always")
+def interp1_at(x: float, xp: Any, fp: Any, j: int) -> Any:
+    """:func:`interp1` given j = searchsorted(xp, x, "right") - 1 (for a caller that searched xp already)."""
     n = xp.shape[0]
     if x < xp[0]:
         return fp[0]
     if x >= xp[n - 1]:
         return fp[n - 1]
-    j = int(np.searchsorted(xp, x, side="right")) - 1
     if xp[j] == x:
         return fp[j]
     slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 from numba.extending import register_jitable
 
-from ._kernels_arc import NEWTON_ITERATIONS, arc_chain, interp1, interval, pairwise_sum
+from ._kernels_arc import NEWTON_ITERATIONS, arc_chain, interp1, interp1_at, interval, pairwise_sum
 
 __all__ = [
     "GL24_W",
@@ -131,27 +131,13 @@ def _blend_k(lam: float, k: int, centres: Any, dgrade: Any, b: float) -> Any:
 
 
 @register_jitable(inline="always")
-def _depth(lam: float, xp: Any, fp: Any, r: int) -> Any:
-    """``interp1(lam, xp, fp)`` given r = searchsorted(xp, lam, "right") - 1 (the same cases, the same formula)."""
-    n = xp.shape[0]
-    if lam < xp[0]:
-        return fp[0]
-    if lam >= xp[n - 1]:
-        return fp[n - 1]
-    if xp[r] == lam:
-        return fp[r]
-    slope = (fp[r + 1] - fp[r]) / (xp[r + 1] - xp[r])
-    return slope * (lam - xp[r]) + fp[r]
-
-
-@register_jitable(inline="always")
 def _vertical(lam: float, wlam: Any, wz: Any, grade: Any, centres: Any, dgrade: Any, b: float) -> Any:
     """z, dz/dlambda, d2z/dlambda2, d3z/dlambda3 at lambda (one search of the waypoints for the grade's
     ``interval`` and the depth's ``interp1``)."""
     r = int(np.searchsorted(wlam, lam, side="right")) - 1
     j = min(max(r, 0), wlam.shape[0] - 2)
     c0, c1, c2, c3 = blend_at(lam, centres, dgrade, b)
-    return _depth(lam, wlam, wz, r) + c0, grade[j] + c1, c2, c3
+    return interp1_at(lam, wlam, wz, r) + c0, grade[j] + c1, c2, c3
 
 
 @register_jitable(inline="always")
